@@ -1,0 +1,61 @@
+# Two entry points: `make run` (set up, then the paper3 experiment) and `make test` (every test).
+VENV    ?= .venv
+PY      := $(VENV)/bin/python
+BUILD   ?= build/cpp
+JOBS    ?= 2
+APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
+  libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev
+
+.PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs clean
+
+run: python
+	$(VENV)/bin/psofnn reproduce --quick --out results
+
+test: cpp python
+	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
+	$(PY) -m pytest
+	$(MAKE) examples
+
+deps: .stamps/apt $(VENV)/.deps
+
+.stamps/apt:
+	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  echo "installing Debian packages:$$missing"; \
+	  $$SUDO apt-get update && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y $$missing; \
+	fi
+	@mkdir -p .stamps && touch $@
+
+$(VENV)/.deps: .stamps/apt pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q scikit-build-core pybind11 cmake ninja numpy pyyaml matplotlib tqdm pytest pybind11-stubgen
+	touch $@
+
+python: deps
+	$(PY) -m pip install -q --no-build-isolation --no-deps .
+
+cpp: deps
+	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_BENCHMARKS=ON -DPSOFNN_BUILD_APPS=ON
+	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build $(BUILD) -j$(JOBS)
+
+examples: cpp python
+	$(BUILD)/examples/robot_basics
+	$(PY) examples/robot_basics.py
+
+sanitize: deps
+	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DPSOFNN_SANITIZE=ON -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_APPS=ON
+	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build build/asan -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j$(JOBS)
+
+bench: cpp python
+	$(PY) benchmarks/run_all.py
+
+stubs: python
+	$(VENV)/bin/pybind11-stubgen psofnn._core -o python --numpy-array-use-type-var
+
+clean:
+	rm -rf build .stamps $(VENV) results

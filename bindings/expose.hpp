@@ -1,0 +1,8 @@
+#pragma once
+// One function per concept header; module.cpp calls them in dependency order.
+#include <pybind11/pybind11.h>
+
+namespace psofnn::python {
+void expose_common(pybind11::module_& m);
+void expose_robot(pybind11::module_& m);
+}  // namespace psofnn::python

@@ -1,0 +1,1 @@
+# psofnn_rt is added by the control-loop work.

@@ -1,0 +1,49 @@
+#pragma once
+//! Shared types, bounded storage and the error hierarchy of psofnn.
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+
+namespace psofnn {
+
+//! Largest chain the allocation-free workspaces support.
+constexpr int kMaxDof = 12;
+
+//! Joint-space vector with inline storage: resizing up to kMaxDof never touches the heap.
+using VectorJ = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+//! Joint-space matrix with inline storage.
+using MatrixJ = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+//! Geometric Jacobian with inline storage (6 x dof).
+using Matrix6J = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDof>;
+
+//! Base of every exception psofnn throws.
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+//! A value given by the caller is invalid; Python sees ValueError.
+class InvalidInputError : public Error {
+ public:
+  using Error::Error;
+};
+
+//! A valid request could not be carried out (IK did not converge, ...); Python sees RuntimeError.
+class FailureError : public Error {
+ public:
+  using Error::Error;
+};
+
+//! Formats a double the way error messages quote values.
+std::string format_value(double value);
+
+//! Throws InvalidInputError("<where>: <what>, got <value>") unless ok.
+void require(bool ok, const std::string& where, const std::string& what, double value);
+
+//! Throws InvalidInputError naming where the first non-finite entry sits.
+void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, const std::string& where);
+
+//! Throws InvalidInputError unless values has the expected length.
+void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where);
+
+}  // namespace psofnn

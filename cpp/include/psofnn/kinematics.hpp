@@ -1,0 +1,67 @@
+#pragma once
+//! Kinematics workspace over KDL: FK of every link frame and the tool, Jacobian, IK.
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/jntarray.hpp>
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "psofnn/robot_model.hpp"
+
+namespace psofnn {
+
+//! Options of the IK search; the defaults suit arms up to 7 DOF.
+struct IkOptions {
+  int max_iterations = 500;        //!< per attempt
+  int max_attempts = 20;           //!< the seed first, then seeded random restarts within limits
+  double position_tolerance = 1e-6;     //!< [m]
+  double orientation_tolerance = 1e-5;  //!< [rad]; ignored when position_only
+  bool position_only = false;      //!< match the tool point only (chains with fewer than 6 DOF)
+  std::uint64_t seed = 0;          //!< restarts' random stream
+
+  void validate() const;
+};
+
+//! Workspace bound to one RobotModel (which must outlive it). Queries allocate nothing.
+class Kinematics {
+ public:
+  explicit Kinematics(const RobotModel& model);
+  ~Kinematics();
+  Kinematics(const Kinematics&) = delete;
+  Kinematics& operator=(const Kinematics&) = delete;
+
+  //! Pose of the tool point frame in the base frame.
+  const Eigen::Isometry3d& tool_pose(const Eigen::Ref<const VectorJ>& q);
+  //! Pose of link frame i (1..dof) in the base frame; i = 0 is the base.
+  Eigen::Isometry3d link_pose(const Eigen::Ref<const VectorJ>& q, int i);
+  //! Origins of link frames 1..dof, one row each [m]. Fills `link_positions`.
+  const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>& compute_link_positions(
+      const Eigen::Ref<const VectorJ>& q);
+  //! Geometric Jacobian of the tool point in the base frame, rows (v; omega). Fills `jacobian`.
+  const Matrix6J& compute_jacobian(const Eigen::Ref<const VectorJ>& q);
+  //! Joint values placing the tool at `target` (a pose in the base frame). Throws FailureError
+  //! after options.max_attempts when no solution within the limits is found. Allocates.
+  VectorJ inverse(const Eigen::Isometry3d& target, const Eigen::Ref<const VectorJ>& q_init,
+                  const IkOptions& options = IkOptions());
+
+  Eigen::Isometry3d tool;  //!< last tool_pose result
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3> link_positions;  //!< [m]
+  Matrix6J jacobian;  //!< last compute_jacobian result
+
+ private:
+  void load(const Eigen::Ref<const VectorJ>& q);
+
+  const RobotModel& model_;
+  KDL::ChainFkSolverPos_recursive fk_;
+  KDL::ChainJntToJacSolver jac_;
+  KDL::JntArray q_kdl_;
+  KDL::Jacobian jac_kdl_;
+};
+
+//! Pose conversion helpers shared by the bindings and the planner.
+Eigen::Isometry3d to_isometry(const Eigen::Matrix4d& matrix, const std::string& where);
+
+}  // namespace psofnn

@@ -1,0 +1,139 @@
+#pragma once
+//! Immutable description of a serial chain: geometry (a KDL::Chain), inertias, limits, flexibility.
+#include <kdl/chain.hpp>
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "psofnn/common.hpp"
+
+namespace psofnn {
+
+enum class JointType { Revolute, Prismatic };
+enum class DhConvention { Standard, Modified };
+
+//! Per-joint limits; infinity means unlimited. Symmetric limits are magnitudes.
+struct JointLimits {
+  double q_min = -std::numeric_limits<double>::infinity();  //!< lower position limit [rad or m]
+  double q_max = std::numeric_limits<double>::infinity();   //!< upper position limit [rad or m]
+  double qd_max = std::numeric_limits<double>::infinity();  //!< speed limit [rad/s or m/s]
+  double qdd_max = std::numeric_limits<double>::infinity();  //!< acceleration limit [rad/s^2]
+  double jerk_max = std::numeric_limits<double>::infinity();  //!< jerk limit [rad/s^3]
+  double tau_max = std::numeric_limits<double>::infinity();  //!< actuator effort limit [N m or N]
+
+  //! Throws InvalidInputError naming `where` for NaN, negative magnitudes or q_min > q_max.
+  void validate(const std::string& where) const;
+};
+
+//! Series-elastic joint (Spong model). A stiffness of zero means the joint is rigid.
+struct JointFlexibility {
+  double stiffness = 0.0;      //!< spring constant between motor and link [N m/rad]
+  double damping = 0.0;        //!< spring damping [N m s/rad]
+  double rotor_inertia = 0.0;  //!< motor inertia reflected through the gear [kg m^2]
+
+  bool is_flexible() const { return stiffness > 0.0; }
+  void validate(const std::string& where) const;
+};
+
+//! Rigid-body parameters of one link, in the link's own (distal DH) frame.
+struct LinkInertia {
+  double mass = 0.0;                                   //!< [kg]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();       //!< centre of mass in the link frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   //!< rotational inertia about the COM, link axes [kg m^2]
+
+  //! Throws for non-positive mass, non-finite values, an asymmetric, indefinite or
+  //! triangle-inequality-violating inertia.
+  void validate(const std::string& where) const;
+};
+
+//! One DH row. Standard: Rz(q+theta) Tz(d) Tx(a) Rx(alpha). Modified (Craig): row i holds
+//! (a_{i-1}, alpha_{i-1}, d_i, theta_i) and T = Rx(alpha) Tx(a) Rz(q+theta) Tz(d).
+struct DhRow {
+  double a = 0.0;       //!< link length [m]
+  double alpha = 0.0;   //!< link twist [rad]
+  double d = 0.0;       //!< link offset [m] (joint offset for prismatic joints)
+  double theta = 0.0;   //!< joint angle offset [rad]
+  JointType type = JointType::Revolute;
+};
+
+//! Everything known about one link and the joint that moves it.
+struct LinkSpec {
+  std::string name;          //!< link name (defaults to "link<i>")
+  DhRow dh;                  //!< geometry (DH construction only)
+  LinkInertia inertia;       //!< rigid-body parameters
+  JointLimits limits;        //!< joint limits
+  JointFlexibility flexibility;  //!< optional series elasticity
+};
+
+//! The joint motion of link i as used by the dynamics: T_{i-1,i}(q) = pre * J(q) * post, where
+//! J(q) rotates about (revolute) or translates along (prismatic) the local z axis.
+struct JointGeometry {
+  JointType type = JointType::Revolute;
+  Eigen::Matrix3d pre_rotation = Eigen::Matrix3d::Identity();   //!< fixed part before the joint
+  Eigen::Vector3d pre_translation = Eigen::Vector3d::Zero();    //!< [m]
+  Eigen::Matrix3d post_rotation = Eigen::Matrix3d::Identity();  //!< fixed part after the joint
+  Eigen::Vector3d post_translation = Eigen::Vector3d::Zero();   //!< [m]
+  double offset = 0.0;  //!< added to q inside J(q) [rad or m]
+};
+
+class RobotModel {
+ public:
+  //! Builds from DH rows; throws InvalidInputError on any invalid value.
+  static RobotModel from_dh(const std::string& name, DhConvention convention,
+                            const std::vector<LinkSpec>& links,
+                            const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
+                            const Eigen::Vector3d& tool = Eigen::Vector3d::Zero());
+  //! Robot file of DESIGN.md section 4 (YAML text / file path).
+  static RobotModel from_yaml_string(const std::string& text, const std::string& source = "<string>");
+  static RobotModel from_yaml_file(const std::string& path);
+  //! URDF chain from `base` to `tip`; fixed joints merged into their parent link.
+  static RobotModel from_urdf_string(const std::string& xml, const std::string& base,
+                                     const std::string& tip, const std::string& source = "<string>");
+  static RobotModel from_urdf_file(const std::string& path, const std::string& base,
+                                   const std::string& tip);
+
+  const std::string& name() const { return name_; }
+  int dof() const { return static_cast<int>(links_.size()); }
+  const std::vector<LinkSpec>& links() const { return links_; }
+  const std::vector<JointGeometry>& joints() const { return joints_; }
+  const Eigen::Vector3d& gravity() const { return gravity_; }  //!< [m/s^2] in the base frame
+  const Eigen::Vector3d& tool() const { return tool_; }        //!< tool point in the last frame [m]
+  bool is_flexible() const;  //!< true when any joint has a positive stiffness
+  //! KDL chain: one segment per joint (tip = link frame i), then a fixed tool segment.
+  const KDL::Chain& chain() const { return chain_; }
+
+  VectorJ q_min() const;
+  VectorJ q_max() const;
+  VectorJ tau_max() const;
+
+  //! A copy with a point mass added at the tool point (an unmodelled payload, for instance).
+  RobotModel with_tool_payload(double mass) const;
+  //! A copy with every joint's flexibility removed.
+  RobotModel rigid() const;
+  //! A copy with new per-joint flexibility (size dof).
+  RobotModel with_flexibility(const std::vector<JointFlexibility>& flexibility) const;
+  //! A copy with new per-joint limits (size dof).
+  RobotModel with_limits(const std::vector<JointLimits>& limits) const;
+
+  //! Robot file text (YAML) that from_yaml_string reads back to the same model (DH models only).
+  std::string to_yaml() const;
+  //! Human-readable multi-line summary.
+  std::string describe() const;
+
+ private:
+  RobotModel() = default;
+  void finalize();  // validates and builds chain_ from joints_ and links_
+
+  std::string name_;
+  std::vector<LinkSpec> links_;
+  std::vector<JointGeometry> joints_;
+  Eigen::Vector3d gravity_ = Eigen::Vector3d(0, 0, -9.81);
+  Eigen::Vector3d tool_ = Eigen::Vector3d::Zero();
+  bool has_dh_ = false;
+  DhConvention convention_ = DhConvention::Standard;
+  KDL::Chain chain_;
+};
+
+}  // namespace psofnn

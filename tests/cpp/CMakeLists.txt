@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One binary per concept keeps incremental rebuilds small; the data folder is passed by macro.
+file(GLOB PSOFNN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${PSOFNN_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} support.cpp)
+  target_link_libraries(${name} PRIVATE psofnn::core GTest::gtest_main yaml-cpp)
+  target_compile_definitions(${name} PRIVATE PSOFNN_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
