@@ -2,6 +2,7 @@
 //! Rigid-body dynamics workspace (Eigen): RNEA, CRBA, gravity, nonlinear effects, forward
 //! dynamics and energies. Every query writes a named member and allocates nothing.
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/Core>
 #include <array>
 
@@ -28,7 +29,7 @@ class Dynamics {
   //! qdd = M^-1 (tau - C qd - g) by a Cholesky solve. Fills `qdd` (and `mass`, `nonlinear`).
   const VectorJ& forward_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
                                   const Eigen::Ref<const VectorJ>& tau);
-  //! Solves M(q) x = rhs with the factor of the last forward_dynamics/factorize call.
+  //! Computes `mass` at q and its Cholesky factor `cholesky` (for repeated solves).
   void factorize(const Eigen::Ref<const VectorJ>& q);
   //! 1/2 qd' M qd [J].
   double kinetic_energy(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd);
@@ -54,7 +55,6 @@ class Dynamics {
     Eigen::Vector3d com;
     Eigen::Matrix3d inertia_origin;  // rotational inertia about the frame origin
   };
-  using Spatial6 = Eigen::Matrix<double, 6, 6>;
 
   void compute_placements(const Eigen::Ref<const VectorJ>& q);
   void rnea(const Eigen::Ref<const VectorJ>& qd, const Eigen::Ref<const VectorJ>& qdd, bool with_velocity,
@@ -67,8 +67,10 @@ class Dynamics {
   // Per-body placement parent->child: rotation R (child axes in parent) and child origin p in parent.
   std::array<Eigen::Matrix3d, kMaxDof> rot_;
   std::array<Eigen::Vector3d, kMaxDof> pos_;
-  std::array<Eigen::Vector3d, kMaxDof> w_, v_, dw_, dv_, f_, n_torque_;
-  std::array<Spatial6, kMaxDof> composite_;
+  std::array<Eigen::Vector3d, kMaxDof> f_, n_torque_;
+  std::array<double, kMaxDof> comp_mass_;
+  std::array<Eigen::Vector3d, kMaxDof> comp_moment_;
+  std::array<Eigen::Matrix3d, kMaxDof> comp_inertia_;
   VectorJ zero_;
 };
 

@@ -1,0 +1,264 @@
+#include "psofnn/robot_model.hpp"
+
+#include <kdl/frames.hpp>
+#include <kdl/joint.hpp>
+#include <kdl/rigidbodyinertia.hpp>
+#include <kdl/segment.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <sstream>
+
+namespace psofnn {
+
+namespace {
+
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+void require_finite_number(double value, const std::string& where) {
+  if (!std::isfinite(value)) throw InvalidInputError(where + ": must be finite, got " + format_value(value));
+}
+
+void require_magnitude(double value, const std::string& where) {
+  if (std::isnan(value)) throw InvalidInputError(where + ": must be a number, got nan");
+  require(value > 0.0, where, "must be positive", value);
+}
+
+Eigen::Matrix3d rot_x(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d rot_z(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+KDL::Frame to_kdl(const Eigen::Matrix3d& r, const Eigen::Vector3d& p) {
+  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+                    KDL::Vector(p.x(), p.y(), p.z()));
+}
+
+JointGeometry dh_geometry(const DhRow& row, DhConvention convention) {
+  JointGeometry g;
+  g.type = row.type;
+  const bool revolute = row.type == JointType::Revolute;
+  if (convention == DhConvention::Standard) {
+    // Rz(q + theta) Tz(d) Tx(a) Rx(alpha); Rz and Tz commute, so the joint sits at the start.
+    if (revolute) {
+      g.offset = row.theta;
+    } else {
+      g.pre_rotation = rot_z(row.theta);
+    }
+    g.post_rotation = rot_x(row.alpha);
+    g.post_translation = Eigen::Vector3d(row.a, 0.0, row.d);
+  } else {
+    // Rx(alpha) Tx(a) Rz(q + theta) Tz(d).
+    g.pre_rotation = rot_x(row.alpha);
+    g.pre_translation = Eigen::Vector3d(row.a, 0.0, 0.0);
+    if (revolute) {
+      g.offset = row.theta;
+    } else {
+      g.pre_rotation = g.pre_rotation * rot_z(row.theta);
+    }
+    g.post_translation = Eigen::Vector3d(0.0, 0.0, row.d);
+  }
+  return g;
+}
+
+KDL::Segment make_segment(const JointGeometry& g, const LinkSpec& link) {
+  const bool at_origin = g.pre_rotation.isIdentity(0.0) && g.pre_translation.isZero(0.0);
+  const bool revolute = g.type == JointType::Revolute;
+  KDL::Joint joint;
+  if (at_origin) {
+    joint = KDL::Joint(link.name, revolute ? KDL::Joint::RotZ : KDL::Joint::TransZ, 1.0, g.offset);
+  } else {
+    const Eigen::Vector3d axis = g.pre_rotation.col(2);
+    const Eigen::Vector3d& origin = g.pre_translation;
+    joint = KDL::Joint(link.name, KDL::Vector(origin.x(), origin.y(), origin.z()),
+                       KDL::Vector(axis.x(), axis.y(), axis.z()),
+                       revolute ? KDL::Joint::RotAxis : KDL::Joint::TransAxis, 1.0, g.offset);
+  }
+  // KDL applies the joint about an axis through `origin` in the root frame, which equals
+  // pre * J(q) * pre^-1; the tip is therefore pre * post.
+  const KDL::Frame tip = to_kdl(g.pre_rotation * g.post_rotation,
+                                g.pre_rotation * g.post_translation + g.pre_translation);
+  const Eigen::Matrix3d& I = link.inertia.inertia;
+  const KDL::RigidBodyInertia inertia(
+      link.inertia.mass, KDL::Vector(link.inertia.com.x(), link.inertia.com.y(), link.inertia.com.z()),
+      KDL::RotationalInertia(I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)));
+  return KDL::Segment(link.name, joint, tip, inertia);
+}
+
+}  // namespace
+
+void JointLimits::validate(const std::string& where) const {
+  if (std::isnan(q_min)) throw InvalidInputError(where + ".q_min: must be a number, got nan");
+  if (std::isnan(q_max)) throw InvalidInputError(where + ".q_max: must be a number, got nan");
+  if (q_min > q_max) {
+    throw InvalidInputError(where + ".q_min: must not exceed q_max (" + format_value(q_max) + "), got " +
+                            format_value(q_min));
+  }
+  require_magnitude(qd_max, where + ".qd_max");
+  require_magnitude(qdd_max, where + ".qdd_max");
+  require_magnitude(jerk_max, where + ".jerk_max");
+  require_magnitude(tau_max, where + ".tau_max");
+}
+
+void JointFlexibility::validate(const std::string& where) const {
+  require_finite_number(stiffness, where + ".stiffness");
+  require_finite_number(damping, where + ".damping");
+  require_finite_number(rotor_inertia, where + ".rotor_inertia");
+  require(stiffness >= 0.0, where + ".stiffness", "must be >= 0", stiffness);
+  require(damping >= 0.0, where + ".damping", "must be >= 0", damping);
+  require(rotor_inertia >= 0.0, where + ".rotor_inertia", "must be >= 0", rotor_inertia);
+  if (stiffness > 0.0) {
+    require(rotor_inertia > 0.0, where + ".rotor_inertia", "must be positive for a flexible joint", rotor_inertia);
+  }
+}
+
+void LinkInertia::validate(const std::string& where) const {
+  require_finite_number(mass, where + ".mass");
+  require(mass > 0.0, where + ".mass", "must be positive", mass);
+  if (!finite3(com)) require_finite(com, where + ".com");
+  if (!inertia.allFinite()) require_finite(inertia, where + ".inertia");
+  const double scale = inertia.cwiseAbs().maxCoeff();
+  const double asym = (inertia - inertia.transpose()).cwiseAbs().maxCoeff();
+  if (asym > 1e-12 * std::max(scale, 1e-300)) {
+    throw InvalidInputError(where + ".inertia: must be symmetric, asymmetry " + format_value(asym));
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(inertia);
+  const Eigen::Vector3d l = eig.eigenvalues();  // ascending
+  if (!(l(0) > 0.0)) {
+    throw InvalidInputError(where + ".inertia: must be positive definite, smallest principal moment " +
+                            format_value(l(0)));
+  }
+  if (l(0) + l(1) < l(2) * (1.0 - 1e-9)) {
+    throw InvalidInputError(where + ".inertia: principal moments violate the triangle inequality (" +
+                            format_value(l(0)) + " + " + format_value(l(1)) + " < " + format_value(l(2)) + ")");
+  }
+}
+
+RobotModel RobotModel::from_dh(const std::string& name, DhConvention convention, const std::vector<LinkSpec>& links,
+                               const Eigen::Vector3d& gravity, const Eigen::Vector3d& tool) {
+  RobotModel model;
+  model.name_ = name;
+  model.links_ = links;
+  model.gravity_ = gravity;
+  model.tool_ = tool;
+  model.has_dh_ = true;
+  model.convention_ = convention;
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const DhRow& row = links[i].dh;
+    const std::string where = "links[" + std::to_string(i) + "]";
+    require_finite_number(row.a, where + ".a");
+    require_finite_number(row.alpha, where + ".alpha");
+    require_finite_number(row.d, where + ".d");
+    require_finite_number(row.theta, where + ".theta");
+    model.joints_.push_back(dh_geometry(row, convention));
+  }
+  model.finalize();
+  return model;
+}
+
+void RobotModel::finalize() {
+  if (links_.empty()) throw InvalidInputError("links: a robot needs at least one link");
+  if (dof() > kMaxDof) {
+    throw InvalidInputError("links: at most " + std::to_string(kMaxDof) + " joints are supported, got " +
+                            std::to_string(dof()));
+  }
+  if (!gravity_.allFinite()) require_finite(gravity_, "gravity");
+  if (!tool_.allFinite()) require_finite(tool_, "tool");
+  chain_ = KDL::Chain();
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    LinkSpec& link = links_[i];
+    if (link.name.empty()) link.name = "link" + std::to_string(i + 1);
+    const std::string where = "links[" + std::to_string(i) + "] (" + link.name + ")";
+    link.inertia.validate(where);
+    link.limits.validate(where);
+    link.flexibility.validate(where);
+    chain_.addSegment(make_segment(joints_[i], link));
+  }
+  chain_.addSegment(KDL::Segment("tool", KDL::Joint(KDL::Joint::Fixed),
+                                 KDL::Frame(KDL::Vector(tool_.x(), tool_.y(), tool_.z()))));
+}
+
+bool RobotModel::is_flexible() const {
+  for (const auto& link : links_) {
+    if (link.flexibility.is_flexible()) return true;
+  }
+  return false;
+}
+
+VectorJ RobotModel::q_min() const {
+  VectorJ v(dof());
+  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.q_min;
+  return v;
+}
+
+VectorJ RobotModel::q_max() const {
+  VectorJ v(dof());
+  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.q_max;
+  return v;
+}
+
+VectorJ RobotModel::tau_max() const {
+  VectorJ v(dof());
+  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.tau_max;
+  return v;
+}
+
+RobotModel RobotModel::with_tool_payload(double mass) const {
+  require(std::isfinite(mass) && mass >= 0.0, "payload mass", "must be finite and >= 0", mass);
+  RobotModel copy = *this;
+  if (mass == 0.0) return copy;
+  LinkInertia& last = copy.links_.back().inertia;
+  const double total = last.mass + mass;
+  const Eigen::Vector3d com = (last.mass * last.com + mass * tool_) / total;
+  // Parallel-axis theorem: both bodies' inertia moved to the combined centre of mass.
+  auto shift = [](double m, const Eigen::Vector3d& r) {
+    return m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose());
+  };
+  last.inertia = last.inertia + shift(last.mass, last.com - com) + shift(mass, tool_ - com);
+  last.com = com;
+  last.mass = total;
+  copy.finalize();
+  return copy;
+}
+
+RobotModel RobotModel::rigid() const {
+  return with_flexibility(std::vector<JointFlexibility>(links_.size()));
+}
+
+RobotModel RobotModel::with_flexibility(const std::vector<JointFlexibility>& flexibility) const {
+  require_size(static_cast<Eigen::Index>(flexibility.size()), dof(), "flexibility");
+  RobotModel copy = *this;
+  for (int i = 0; i < dof(); ++i) copy.links_[i].flexibility = flexibility[i];
+  copy.finalize();
+  return copy;
+}
+
+RobotModel RobotModel::with_limits(const std::vector<JointLimits>& limits) const {
+  require_size(static_cast<Eigen::Index>(limits.size()), dof(), "limits");
+  RobotModel copy = *this;
+  for (int i = 0; i < dof(); ++i) copy.links_[i].limits = limits[i];
+  copy.finalize();
+  return copy;
+}
+
+std::string RobotModel::describe() const {
+  std::ostringstream out;
+  out.precision(6);
+  out << "Robot '" << name_ << "': " << dof() << " DOF, "
+      << (has_dh_ ? (convention_ == DhConvention::Standard ? "standard DH" : "modified DH") : "URDF")
+      << ", gravity (" << gravity_.transpose() << "), tool (" << tool_.transpose() << ")"
+      << (is_flexible() ? ", flexible joints" : ", rigid joints") << "\n";
+  for (int i = 0; i < dof(); ++i) {
+    const LinkSpec& l = links_[i];
+    out << "  " << l.name << ": " << (joints_[i].type == JointType::Revolute ? "revolute" : "prismatic");
+    if (has_dh_) out << " a=" << l.dh.a << " alpha=" << l.dh.alpha << " d=" << l.dh.d << " theta=" << l.dh.theta;
+    out << " mass=" << l.inertia.mass << " com=(" << l.inertia.com.transpose() << ")"
+        << " q=[" << l.limits.q_min << ", " << l.limits.q_max << "] tau_max=" << l.limits.tau_max;
+    if (l.flexibility.is_flexible()) {
+      out << " K=" << l.flexibility.stiffness << " D=" << l.flexibility.damping << " B=" << l.flexibility.rotor_inertia;
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace psofnn
