@@ -73,10 +73,11 @@ KDL::Segment make_segment(const JointGeometry& g, const LinkSpec& link) {
                        KDL::Vector(axis.x(), axis.y(), axis.z()),
                        revolute ? KDL::Joint::RotAxis : KDL::Joint::TransAxis, 1.0, g.offset);
   }
-  // KDL applies the joint about an axis through `origin` in the root frame, which equals
-  // pre * J(q) * pre^-1; the tip is therefore pre * post.
-  const KDL::Frame tip = to_kdl(g.pre_rotation * g.post_rotation,
-                                g.pre_rotation * g.post_translation + g.pre_translation);
+  // KDL applies the joint about an axis through `origin` in the root frame (pre J(q) pre^-1)
+  // and takes the segment's root-to-tip frame at q = 0, offset included: pre J(0) post.
+  const Eigen::Matrix3d j0 = revolute ? rot_z(g.offset) : Eigen::Matrix3d::Identity();
+  const KDL::Frame tip = to_kdl(g.pre_rotation * j0 * g.post_rotation,
+                                g.pre_rotation * j0 * g.post_translation + g.pre_translation);
   const Eigen::Matrix3d& I = link.inertia.inertia;
   const KDL::RigidBodyInertia inertia(
       link.inertia.mass, KDL::Vector(link.inertia.com.x(), link.inertia.com.y(), link.inertia.com.z()),
