@@ -1,0 +1,96 @@
+#pragma once
+//! The paper's five-layer fuzzy neural network (section 3): Gaussian fuzzification, product
+//! inference, normalization and a weighted-sum output, with exact gradients and online learning.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+#include "psofnn/common.hpp"
+
+namespace psofnn {
+
+//! y_k(x) = sum_j w_jk O_j(x), O_j = softmax_j(s_j), s_j = -sum_i ((x_i - a_ij) / sigma_ij)^2.
+//!
+//! The firing strengths exp(s_j) of eq 12 are normalized in log space (eq 13 as a softmax), so
+//! the output stays finite for any finite input, however far it lies from every centre.
+//! Every buffer is allocated by the constructor: forward, gradient and the training steps
+//! never touch the heap. Copies are independent networks (one per worker thread).
+class FuzzyNeuralNetwork {
+ public:
+  //! inputs N, rules M, outputs K (each >= 1). Parameters start as
+  //! initialize_from_ranges(-1, +1) with this seed.
+  FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::uint64_t seed = 0);
+
+  int inputs() const { return inputs_; }
+  int rules() const { return rules_; }
+  int outputs() const { return outputs_; }
+  //! 2 N M + M K.
+  int parameter_count() const { return static_cast<int>(parameters_.size()); }
+  std::uint64_t seed() const { return seed_; }
+
+  //! y(x), size outputs(). Throws InvalidInputError for a wrong size or a non-finite entry.
+  const Eigen::VectorXd& forward(const Eigen::Ref<const Eigen::VectorXd>& x);
+  //! dE/dp of E = 1/2 ||y(x) - target||^2 in the layout of parameters(); also refreshes forward().
+  const Eigen::VectorXd& gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const Eigen::Ref<const Eigen::VectorXd>& target);
+  //! One gradient-descent step p -= learning_rate dE/dp (eqs 24-26), then widths >= width_floor().
+  //! Returns E before the step.
+  double train_step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& target,
+                    double learning_rate);
+  //! Feedback-error learning: p -= learning_rate (dy/dp)^T output_error, i.e. a step with dE/dy
+  //! given directly (size outputs()), then widths >= width_floor().
+  void train_with_output_error(const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& output_error, double learning_rate);
+
+  //! Flat parameters: centres a_ij (N x M, rule-major: all inputs of rule 0, then rule 1, ...),
+  //! widths sigma_ij (same layout), weights w_jk (M x K, rule-major).
+  const Eigen::VectorXd& parameters() const { return parameters_; }
+  //! Validates the size, finiteness and widths > 0, then copies; allocation-free.
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p);
+  //! Centres by Latin-hypercube sampling of the box (seeded by seed()), every width the spacing
+  //! (upper_i - lower_i) / M^(1/N) of a grid of M points filling the box, weights zero.
+  void initialize_from_ranges(const Eigen::Ref<const Eigen::VectorXd>& lower,
+                              const Eigen::Ref<const Eigen::VectorXd>& upper);
+
+  //! Smallest width a training step leaves (input units); default 1e-6.
+  double width_floor() const { return width_floor_; }
+  //! Throws InvalidInputError unless floor is finite and > 0. Takes effect at the next step.
+  void set_width_floor(double floor);
+
+  //! Sizes, seed, width floor and parameters (17 significant digits: exact round trip).
+  std::string to_yaml() const;
+  //! Reads to_yaml's text; throws InvalidInputError naming the missing or invalid key.
+  static FuzzyNeuralNetwork from_yaml(const std::string& text);
+
+  //! Centres as an N x M matrix (column j = rule j).
+  Eigen::Map<const Eigen::MatrixXd> centres() const;
+  //! Widths as an N x M matrix.
+  Eigen::Map<const Eigen::MatrixXd> widths() const;
+  //! Weights as a K x M matrix (column j = rule j).
+  Eigen::Map<const Eigen::MatrixXd> weights() const;
+  //! Normalized firing strengths O_j of the last forward pass (eq 13), size M.
+  const Eigen::VectorXd& normalized_firing() const { return firing_; }
+
+ private:
+  Eigen::Map<Eigen::MatrixXd> mutable_block(Eigen::Index offset, Eigen::Index rows);
+  void log_firing(const Eigen::Ref<const Eigen::VectorXd>& x);
+  void normalize_far_input(const Eigen::Ref<const Eigen::VectorXd>& x);
+  // Fills gradient_ for dE/dy = dy, after forward().
+  void backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy);
+  void descend(double learning_rate);
+
+  int inputs_, rules_, outputs_;
+  std::uint64_t seed_;
+  double width_floor_ = 1e-6;
+  bool saturated_ = false;  // the last forward pass took the far-input path
+  Eigen::VectorXd parameters_;
+  Eigen::VectorXd gradient_;
+  Eigen::MatrixXd scaled_;  // (x_i - a_ij) / sigma_ij, N x M
+  Eigen::VectorXd log_firing_;  // s_j, M
+  Eigen::VectorXd firing_;      // O_j, M
+  Eigen::VectorXd rule_error_;  // dE/dO_j, then dE/ds_j, M
+  Eigen::VectorXd output_;      // y, K
+  Eigen::VectorXd output_error_;  // y - target, K
+};
+
+}  // namespace psofnn

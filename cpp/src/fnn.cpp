@@ -1,0 +1,263 @@
+#include "psofnn/fnn.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <vector>
+
+namespace psofnn {
+
+namespace {
+
+int checked_size(int value, const char* name) {
+  require(value >= 1, std::string("FuzzyNeuralNetwork: ") + name, "must be >= 1", value);
+  return value;
+}
+
+// The checks on the hot path build their message strings only when they fail.
+void check_rate(double learning_rate, const char* where) {
+  if (!(std::isfinite(learning_rate) && learning_rate > 0.0)) {
+    require(false, where, "learning_rate must be finite and > 0", learning_rate);
+  }
+}
+
+void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Index expected, const char* where) {
+  if (v.size() != expected) require_size(v.size(), expected, where);
+  if (!v.allFinite()) require_finite(v, where);
+}
+
+template <class T>
+T yaml_value(const YAML::Node& node, const char* key) {
+  const YAML::Node value = node[key];
+  if (!value) throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: missing key '") + key + "'");
+  try {
+    return value.as<T>();
+  } catch (const YAML::Exception& e) {
+    throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: key '") + key + "': " + e.what());
+  }
+}
+
+}  // namespace
+
+FuzzyNeuralNetwork::FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::uint64_t seed)
+    : inputs_(checked_size(inputs, "inputs")),
+      rules_(checked_size(rules, "rules")),
+      outputs_(checked_size(outputs, "outputs")),
+      seed_(seed),
+      parameters_(Eigen::VectorXd::Zero(2 * inputs * rules + rules * outputs)),
+      gradient_(Eigen::VectorXd::Zero(parameters_.size())),
+      scaled_(Eigen::MatrixXd::Zero(inputs, rules)),
+      log_firing_(Eigen::VectorXd::Zero(rules)),
+      firing_(Eigen::VectorXd::Zero(rules)),
+      rule_error_(Eigen::VectorXd::Zero(rules)),
+      output_(Eigen::VectorXd::Zero(outputs)),
+      output_error_(Eigen::VectorXd::Zero(outputs)) {
+  initialize_from_ranges(Eigen::VectorXd::Constant(inputs, -1.0), Eigen::VectorXd::Constant(inputs, 1.0));
+}
+
+Eigen::Map<const Eigen::MatrixXd> FuzzyNeuralNetwork::centres() const {
+  return {parameters_.data(), inputs_, rules_};
+}
+
+Eigen::Map<const Eigen::MatrixXd> FuzzyNeuralNetwork::widths() const {
+  return {parameters_.data() + inputs_ * rules_, inputs_, rules_};
+}
+
+Eigen::Map<const Eigen::MatrixXd> FuzzyNeuralNetwork::weights() const {
+  return {parameters_.data() + 2 * inputs_ * rules_, outputs_, rules_};
+}
+
+Eigen::Map<Eigen::MatrixXd> FuzzyNeuralNetwork::mutable_block(Eigen::Index offset, Eigen::Index rows) {
+  return {parameters_.data() + offset, rows, rules_};
+}
+
+const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  check_vector(x, inputs_, "FuzzyNeuralNetwork.forward x");
+  log_firing(x);
+  const double peak = log_firing_.maxCoeff();
+  if (std::isfinite(peak)) {
+    firing_ = (log_firing_.array() - peak).exp();
+    firing_ /= firing_.sum();
+  } else {
+    normalize_far_input(x);
+  }
+  saturated_ = !std::isfinite(peak);
+  output_.noalias() = weights() * firing_;
+  return output_;
+}
+
+// s_j = log of the product of memberships (eqs 11-12), kept in log space.
+void FuzzyNeuralNetwork::log_firing(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  scaled_ = (x.replicate(1, rules_) - centres()).cwiseQuotient(widths());
+  log_firing_ = -scaled_.colwise().squaredNorm().transpose();
+}
+
+// Every s_j overflowed to -inf: compare the rules on squared distances rescaled in log space
+// (log |z_ij| = log |x_i/2 - a_ij/2| + log 2 - log sigma_ij cannot overflow). The softmax of
+// values this far apart is exactly one-hot on the nearest rule (ties share equally).
+void FuzzyNeuralNetwork::normalize_far_input(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  scaled_ = ((0.5 * x).replicate(1, rules_) - 0.5 * centres()).cwiseAbs().array().log() + std::log(2.0) -
+            widths().array().log();
+  const double log_top = scaled_.maxCoeff();
+  log_firing_ = -(2.0 * (scaled_.array() - log_top)).exp().colwise().sum().transpose();
+  const double peak = log_firing_.maxCoeff();
+  firing_ = (log_firing_.array() == peak).cast<double>();
+  firing_ /= firing_.sum();
+}
+
+void FuzzyNeuralNetwork::backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy) {
+  const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
+  // dE/dw_jk = dy_k O_j
+  Eigen::Map<Eigen::MatrixXd>(gradient_.data() + 2 * nm, outputs_, rules_).noalias() = dy * firing_.transpose();
+  // dE/dO_j = sum_k dy_k w_jk; through the softmax dE/ds_j = O_j (dE/dO_j - sum_l O_l dE/dO_l).
+  rule_error_.noalias() = weights().transpose() * dy;
+  const double mean = firing_.dot(rule_error_);
+  rule_error_ = firing_.cwiseProduct((rule_error_.array() - mean).matrix());
+  Eigen::Map<Eigen::MatrixXd> d_centres(gradient_.data(), inputs_, rules_);
+  Eigen::Map<Eigen::MatrixXd> d_widths(gradient_.data() + nm, inputs_, rules_);
+  if (saturated_) {  // saturated firing: its derivative is zero to double precision
+    d_centres.setZero();
+    d_widths.setZero();
+    return;
+  }
+  // ds_j/da_ij = 2 z_ij / sigma_ij and ds_j/dsigma_ij = 2 z_ij^2 / sigma_ij, z = (x - a) / sigma.
+  const Eigen::Map<const Eigen::MatrixXd> sigma = widths();
+  for (int j = 0; j < rules_; ++j) {
+    if (rule_error_[j] == 0.0) {  // a rule that does not fire may hold an overflowed z
+      d_centres.col(j).setZero();
+      d_widths.col(j).setZero();
+      continue;
+    }
+    d_centres.col(j) = (2.0 * rule_error_[j]) * scaled_.col(j).cwiseQuotient(sigma.col(j));
+    d_widths.col(j) = d_centres.col(j).cwiseProduct(scaled_.col(j));
+  }
+}
+
+const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                    const Eigen::Ref<const Eigen::VectorXd>& target) {
+  check_vector(target, outputs_, "FuzzyNeuralNetwork.gradient target");
+  output_error_ = forward(x) - target;
+  backpropagate(output_error_);
+  return gradient_;
+}
+
+void FuzzyNeuralNetwork::descend(double learning_rate) {
+  parameters_ -= learning_rate * gradient_;
+  auto widths = mutable_block(inputs_ * rules_, inputs_);
+  widths = widths.cwiseMax(width_floor_);
+}
+
+double FuzzyNeuralNetwork::train_step(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      const Eigen::Ref<const Eigen::VectorXd>& target, double learning_rate) {
+  check_rate(learning_rate, "FuzzyNeuralNetwork.train_step");
+  gradient(x, target);
+  descend(learning_rate);
+  return 0.5 * output_error_.squaredNorm();
+}
+
+void FuzzyNeuralNetwork::train_with_output_error(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                 const Eigen::Ref<const Eigen::VectorXd>& output_error,
+                                                 double learning_rate) {
+  check_rate(learning_rate, "FuzzyNeuralNetwork.train_with_output_error");
+  check_vector(output_error, outputs_, "FuzzyNeuralNetwork.train_with_output_error output_error");
+  forward(x);
+  backpropagate(output_error);
+  descend(learning_rate);
+}
+
+void FuzzyNeuralNetwork::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  const char* where = "FuzzyNeuralNetwork.set_parameters";
+  check_vector(p, parameters_.size(), where);
+  const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
+  Eigen::Index index = 0;
+  if (p.segment(nm, nm).minCoeff(&index) <= 0.0) {
+    require(false,
+            std::string(where) + "[" + std::to_string(nm + index) + "] (width of input " +
+                std::to_string(index % inputs_) + ", rule " + std::to_string(index / inputs_) + ")",
+            "must be > 0", p[nm + index]);
+  }
+  parameters_ = p;
+}
+
+void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::VectorXd>& lower,
+                                                const Eigen::Ref<const Eigen::VectorXd>& upper) {
+  const char* where = "FuzzyNeuralNetwork.initialize_from_ranges";
+  require_size(lower.size(), inputs_, std::string(where) + " lower");
+  require_size(upper.size(), inputs_, std::string(where) + " upper");
+  require_finite(lower, std::string(where) + " lower");
+  require_finite(upper, std::string(where) + " upper");
+  for (int i = 0; i < inputs_; ++i) {
+    require(lower[i] < upper[i], std::string(where) + " upper[" + std::to_string(i) + "]",
+            "must exceed lower = " + format_value(lower[i]), upper[i]);
+  }
+  std::mt19937_64 rng(seed_);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<int> strata(static_cast<std::size_t>(rules_));
+  auto centres = mutable_block(0, inputs_);
+  for (int i = 0; i < inputs_; ++i) {
+    std::iota(strata.begin(), strata.end(), 0);
+    std::shuffle(strata.begin(), strata.end(), rng);
+    const double range = upper[i] - lower[i];
+    for (int j = 0; j < rules_; ++j) centres(i, j) = lower[i] + range * (strata[j] + unit(rng)) / rules_;
+  }
+  const double per_axis = std::pow(static_cast<double>(rules_), 1.0 / inputs_);
+  mutable_block(inputs_ * rules_, inputs_) = ((upper - lower) / per_axis).replicate(1, rules_);
+  mutable_block(2 * inputs_ * rules_, outputs_).setZero();
+}
+
+void FuzzyNeuralNetwork::set_width_floor(double floor) {
+  require(std::isfinite(floor) && floor > 0.0, "FuzzyNeuralNetwork.set_width_floor", "must be finite and > 0",
+          floor);
+  width_floor_ = floor;
+}
+
+std::string FuzzyNeuralNetwork::to_yaml() const {
+  const auto flat = [](const auto& block) {
+    return std::vector<double>(block.data(), block.data() + block.size());
+  };
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "inputs" << YAML::Value << inputs_;
+  out << YAML::Key << "rules" << YAML::Value << rules_;
+  out << YAML::Key << "outputs" << YAML::Value << outputs_;
+  out << YAML::Key << "seed" << YAML::Value << seed_;
+  out << YAML::Key << "width_floor" << YAML::Value << width_floor_;
+  out << YAML::Key << "centres" << YAML::Value << YAML::Flow << flat(centres());
+  out << YAML::Key << "widths" << YAML::Value << YAML::Flow << flat(widths());
+  out << YAML::Key << "weights" << YAML::Value << YAML::Flow << flat(weights());
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+FuzzyNeuralNetwork FuzzyNeuralNetwork::from_yaml(const std::string& text) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: ") + e.what());
+  }
+  if (!node.IsMap()) throw InvalidInputError("FuzzyNeuralNetwork YAML: expected a mapping");
+  FuzzyNeuralNetwork network(yaml_value<int>(node, "inputs"), yaml_value<int>(node, "rules"),
+                             yaml_value<int>(node, "outputs"),
+                             node["seed"] ? yaml_value<std::uint64_t>(node, "seed") : 0);
+  if (node["width_floor"]) network.set_width_floor(yaml_value<double>(node, "width_floor"));
+  const Eigen::Index nm = static_cast<Eigen::Index>(network.inputs_) * network.rules_;
+  Eigen::VectorXd p(network.parameters_.size());
+  Eigen::Index offset = 0;
+  for (const auto& [key, count] : {std::pair<const char*, Eigen::Index>{"centres", nm}, {"widths", nm},
+                                   {"weights", static_cast<Eigen::Index>(network.rules_) * network.outputs_}}) {
+    const auto values = yaml_value<std::vector<double>>(node, key);
+    require_size(static_cast<Eigen::Index>(values.size()), count, std::string("FuzzyNeuralNetwork YAML: key '") + key + "'");
+    p.segment(offset, count) = Eigen::Map<const Eigen::VectorXd>(values.data(), count);
+    offset += count;
+  }
+  network.set_parameters(p);
+  return network;
+}
+
+}  // namespace psofnn
