@@ -1,0 +1,181 @@
+#pragma once
+//! The deterministic fixed-period control cycle: reference -> sensors -> controller -> safety ->
+//! actuator -> plant, with disturbances, injected sensor faults and a preallocated log.
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "psofnn/controller.hpp"
+#include "psofnn/metrics.hpp"
+#include "psofnn/plant.hpp"
+
+namespace psofnn {
+
+//! Dual encoders (motor and link side) per joint; rigid joints have one, read as both.
+struct SensorOptions {
+  double link_noise = 0.0;            //!< Gaussian noise sigma of the link encoders [rad]
+  double motor_noise = 0.0;           //!< Gaussian noise sigma of the motor encoders [rad]
+  double quantization = 0.0;          //!< encoder resolution [rad per count]; 0 = continuous
+  double velocity_cutoff_hz = 200.0;  //!< low-pass of the position difference giving speeds [Hz]
+  std::uint64_t seed = 0;             //!< noise stream
+
+  void validate(const std::string& where = "sensors") const;
+};
+
+enum class DisturbanceKind { Sine, Step, Noise };
+enum class DisturbanceSide { Motor, Link };
+
+//! One joint torque disturbance, active for start <= t < stop.
+struct TorqueDisturbance {
+  DisturbanceKind kind = DisturbanceKind::Sine;
+  double amplitude = 0.0;     //!< sine amplitude, step value or noise sigma [N m]
+  double frequency_hz = 0.0;  //!< sine frequency [Hz]
+  double phase = 0.0;         //!< sine phase [rad]
+  int joint = -1;             //!< joint index; -1 = every joint
+  double start = 0.0;         //!< [s]
+  double stop = std::numeric_limits<double>::infinity();  //!< [s]
+  DisturbanceSide side = DisturbanceSide::Motor;  //!< added to the actuator torque or on the link
+
+  void validate(int dof, const std::string& where) const;
+};
+
+//! The tool payload becomes `mass` [kg] from `time` [s] on.
+struct PayloadChange {
+  double time = 0.0;  //!< [s]
+  double mass = 0.0;  //!< [kg]
+};
+
+struct DisturbanceOptions {
+  std::vector<TorqueDisturbance> torques;       //!< summed each cycle (zero-order hold)
+  std::vector<PayloadChange> payload_changes;   //!< applied in time order
+  std::uint64_t seed = 0;                       //!< noise disturbances' stream
+
+  void validate(int dof, const std::string& where = "disturbances") const;
+};
+
+//! An injected encoder failure, for testing the loop's safety logic.
+struct SensorFault {
+  bool missing = false;    //!< true: no value arrives; false: the value is NaN
+  bool motor_side = false; //!< the motor encoder instead of the link encoder
+  int joint = 0;           //!< joint index
+  double start = 0.0;      //!< [s]
+  double stop = std::numeric_limits<double>::infinity();  //!< [s]
+
+  void validate(int dof, const std::string& where) const;
+};
+
+enum class SafeMode {
+  Hold,        //!< motor-side PD holding the last valid motor angles, with gravity feed-forward
+  ZeroTorque,  //!< no actuator torque (the arm hangs passively)
+};
+
+//! What the loop does after a fault. The safe state latches until reset().
+struct SafetyOptions {
+  SafeMode mode = SafeMode::Hold;
+  VectorJ kp;  //!< hold stiffness per joint [N m/rad]; empty = 20
+  VectorJ kd;  //!< hold damping per joint [N m s/rad]; empty = 1
+  double torque_tolerance = 1e-9;  //!< relative slack before a command counts as beyond tau_max [-]
+  double joint_limit_margin = 0.0; //!< slack beyond q_min/q_max before JointLimit [rad]
+
+  void validate(int dof, const std::string& where = "safety") const;
+};
+
+struct LoopOptions {
+  double period = 1e-3;  //!< control period [s]
+  int steps = 3000;      //!< log capacity (cycles)
+  double hold_start = std::numeric_limits<double>::quiet_NaN();  //!< metrics' hold window start [s]; NaN = reference duration
+  PlantOptions plant;
+  SensorOptions sensors;
+  DisturbanceOptions disturbances;
+  std::vector<SensorFault> faults;
+  SafetyOptions safety;
+
+  void validate(int dof) const;
+};
+
+//! Outcome of one ControlLoop::step().
+enum class LoopStatus {
+  Ok,       //!< nominal cycle
+  Fault,    //!< a fault was detected in this cycle; the loop switched to its safe state
+  Safe,     //!< running in the safe state after an earlier fault
+  Halted,   //!< the plant diverged; nothing is integrated any more
+  LogFull,  //!< the log holds options().steps cycles; nothing was done
+};
+
+const char* status_name(LoopStatus status);
+
+class ControlLoop {
+ public:
+  //! Copies the model, clones the reference and the controller; allocates everything.
+  ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
+              const LoopOptions& options = LoopOptions());
+  ControlLoop(const ControlLoop&) = delete;
+  ControlLoop& operator=(const ControlLoop&) = delete;
+
+  int dof() const { return n_; }
+  const LoopOptions& options() const { return options_; }
+  //! Back to cycle 0: plant at rest at the reference start, log cleared, controller reset,
+  //! noise streams reseeded. Allocation-free.
+  void reset();
+  //! One control cycle. Allocation-free, never throws.
+  LoopStatus step();
+  //! Up to `steps` cycles; stops early when the log is full or the plant halted. Returns the
+  //! number of cycles run.
+  int run(int steps);
+  //! Metrics of the log so far with the hold window at options().hold_start. Allocation-free.
+  const Metrics& evaluate(double settle_band_mm = 0.1);
+  //! Hold window start used by evaluate() [s].
+  double hold_start() const { return hold_start_; }
+
+  int cycle() const { return cycle_; }
+  bool in_safe_state() const { return safe_; }
+  const LoopLog& log() const { return log_; }
+  Controller& controller() { return *controller_; }
+  const Trajectory& reference() const { return *reference_; }
+  //! The reference itself, e.g. to change a BSplineTrajectory's interior between runs.
+  Trajectory& mutable_reference() { return *reference_; }
+  Plant& plant() { return plant_; }
+  const RobotModel& model() const { return model_; }
+  const Measurement& measurement() const { return measured_; }
+
+ private:
+  void read_sensors(double t);
+  std::int32_t check_measurement();
+  std::int32_t check_command(const VectorJ& tau) const;
+  void enter_safe_state(std::int32_t faults);
+  void safe_torque();
+  void disturbances(double t);
+  void record(double t, std::int32_t faults);
+  double quantize(double value) const;
+
+  int n_;
+  LoopOptions options_;
+  RobotModel model_;
+  std::unique_ptr<Trajectory> reference_;
+  std::unique_ptr<Controller> controller_;
+  Plant plant_;
+  Dynamics nominal_;
+  Kinematics kinematics_;
+  MetricsEvaluator evaluator_;
+  LoopLog log_;
+  double hold_start_;
+  std::vector<int> payload_variants_;  // Plant variant of each payload change
+  std::size_t next_payload_ = 0;
+
+  std::mt19937_64 sensor_rng_, disturbance_rng_;
+  std::normal_distribution<double> normal_;
+  TrajectorySample ref_;
+  Measurement measured_, last_valid_;
+  Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1> valid_;
+  VectorJ previous_q_, previous_theta_;
+  bool first_reading_ = true;
+  VectorJ q_min_, q_max_, tau_max_, safe_kp_, safe_kd_;
+  VectorJ tau_, tau_motor_, tau_link_, hold_theta_;
+  int cycle_ = 0;
+  bool safe_ = false;
+  bool halted_ = false;
+};
+
+}  // namespace psofnn

@@ -1,0 +1,202 @@
+#pragma once
+//! Joint torque controllers behind one interface: PID, computed-torque and the FNN controller.
+//! Every compute() call is allocation-free; parameters form a flat vector for the PSO.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "psofnn/dynamics.hpp"
+#include "psofnn/fnn.hpp"
+#include "psofnn/trajectory.hpp"
+
+namespace psofnn {
+
+//! What the controller sees in one cycle (sensor values, not the true state).
+struct Measurement {
+  VectorJ q;       //!< link-side encoder angles [rad]
+  VectorJ qd;      //!< link-side speed estimates [rad/s]
+  VectorJ theta;   //!< motor-side encoder angles (= q for rigid joints) [rad]
+  VectorJ thetad;  //!< motor-side speed estimates [rad/s]
+};
+
+//! A decision vector's box, as the planner's PSO uses it.
+struct ParameterBounds {
+  Eigen::VectorXd lower;  //!< per parameter, in the layout of parameters()
+  Eigen::VectorXd upper;  //!< per parameter
+};
+
+//! One torque command per cycle from the reference and the measurements.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual int dof() const = 0;
+  //! "pid", "computed_torque" or "fnn" (the YAML `controller.type`).
+  virtual std::string type() const = 0;
+  //! Clears the internal state (integrators, filters, learned FNN parameters) back to the state
+  //! after the last set_parameters(). Allocation-free.
+  virtual void reset() = 0;
+  //! Torque command [N m], within +-tau_max of the nominal model; dt: control period [s].
+  virtual const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured,
+                                 double dt) = 0;
+  //! The tunable numbers as one flat vector (see parameter_names()).
+  virtual const Eigen::VectorXd& parameters() const = 0;
+  //! Validates (size, finiteness, sign) and takes the values; allocation-free when valid.
+  virtual void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) = 0;
+  //! One name per parameter, e.g. "kp[0]", "fnn.centre[2][5]".
+  virtual std::vector<std::string> parameter_names() const = 0;
+  //! A sensible search box around the current values for the PSO.
+  virtual ParameterBounds parameter_bounds() const = 0;
+  //! The YAML map of `controller:` that reads back to this controller (17 significant digits).
+  virtual std::string to_yaml() const = 0;
+  virtual std::unique_ptr<Controller> clone() const = 0;
+};
+
+//! Motor-side (collocated) PD with gravity and spring-deflection feed-forward, shared by the PID and
+//! the FNN controller: theta_ref = q_ref + (g_nom(q_ref) + tau_extra) / K for a flexible joint
+//! (q_ref for a rigid one), tau = g_nom(q_ref) + tau_extra + kp (theta_ref - theta) + kd (qd_ref - thetad).
+class CollocatedPd {
+ public:
+  CollocatedPd(const RobotModel& nominal, bool gravity_feedforward);
+  int dof() const { return static_cast<int>(stiffness_.size()); }
+  //! Feed-forward gravity at q_ref [N m] and the PD feedback with `extra` [N m] fed forward.
+  void compute(const TrajectorySample& reference, const Measurement& measured, const VectorJ& kp,
+               const VectorJ& kd, const VectorJ& extra);
+  VectorJ feedforward;  //!< g_nom(q_ref) [N m] (zero without gravity feed-forward)
+  VectorJ feedback;     //!< kp (theta_ref - theta) + kd (qd_ref - thetad) [N m]
+  VectorJ motor_error;  //!< theta_ref - theta [rad]
+
+ private:
+  Dynamics nominal_;
+  bool gravity_feedforward_;
+  VectorJ stiffness_;  // 0 for rigid joints
+};
+
+//! PID gains and options; vectors hold one value per joint.
+struct PidOptions {
+  VectorJ kp;  //!< motor-side proportional gain [N m/rad]
+  VectorJ ki;  //!< integral gain on the link-side error [N m/(rad s)]
+  VectorJ kd;  //!< motor-side derivative gain [N m s/rad]
+  double derivative_cutoff_hz = 100.0;  //!< first-order filter on the error derivative [Hz]
+  bool gravity_feedforward = true;      //!< add g_nom(q_ref) and its spring deflection
+
+  void validate(int dof, const std::string& where = "controller") const;
+};
+
+//! Per joint: tau = g_nom(q_ref) + kp e_m + kd D[e_m] + ki integral(q_ref - q) dt, where
+//! e_m = theta_ref - theta is the motor-side error (theta_ref = q_ref + g_nom(q_ref)/K on a
+//! flexible joint, q_ref and theta = q on a rigid one) and D[.] the backward difference of e_m
+//! through a first-order low-pass. Anti-windup by conditional integration: the integrator stops
+//! while the output is saturated at tau_max and the error would drive it further out.
+//! parameters(): kp[0..n), ki[0..n), kd[0..n).
+class Pid final : public Controller {
+ public:
+  Pid(const RobotModel& nominal, const PidOptions& options);
+  int dof() const override { return n_; }
+  std::string type() const override { return "pid"; }
+  void reset() override;
+  const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<std::string> parameter_names() const override;
+  ParameterBounds parameter_bounds() const override;
+  std::string to_yaml() const override;
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<Pid>(*this); }
+  const PidOptions& options() const { return options_; }
+
+ private:
+  int n_;
+  PidOptions options_;
+  Eigen::VectorXd parameters_;
+  CollocatedPd pd_;
+  VectorJ tau_max_, zero_, integral_, derivative_, previous_error_, tau_;
+  bool first_ = true;
+};
+
+//! Computed-torque gains; vectors hold one value per joint.
+struct ComputedTorqueOptions {
+  VectorJ kp;        //!< outer-loop stiffness [1/s^2]
+  VectorJ kd;        //!< outer-loop damping [1/s]
+  VectorJ motor_kp;  //!< motor-side PD for flexible joints [N m/rad] (ignored when rigid)
+  VectorJ motor_kd;  //!< [N m s/rad] (ignored when rigid)
+
+  void validate(int dof, bool flexible, const std::string& where = "controller") const;
+};
+
+//! tau_l = M_nom(q) (qdd_ref + kd (qd_ref - qd) + kp (q_ref - q)) + C_nom(q, qd) qd + g_nom(q) on the
+//! link side. Rigid joints apply tau_l. Flexible joints apply it through the motor with the spring
+//! fed forward, tau = tau_l + B qdd_ref + motor_kp (theta_ref - theta) + motor_kd (qd_ref - thetad),
+//! theta_ref = q_ref + tau_l / K: the approximation neglects the spring dynamics (the link follows
+//! the motor quasi-statically), which holds well below the joint's elastic mode.
+//! parameters(): kp, kd, then motor_kp, motor_kd when the nominal model is flexible.
+class ComputedTorque final : public Controller {
+ public:
+  ComputedTorque(const RobotModel& nominal, const ComputedTorqueOptions& options);
+  int dof() const override { return n_; }
+  std::string type() const override { return "computed_torque"; }
+  void reset() override {}
+  const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<std::string> parameter_names() const override;
+  ParameterBounds parameter_bounds() const override;
+  std::string to_yaml() const override;
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<ComputedTorque>(*this); }
+  const ComputedTorqueOptions& options() const { return options_; }
+
+ private:
+  int n_;
+  bool flexible_;
+  ComputedTorqueOptions options_;
+  Eigen::VectorXd parameters_;
+  Dynamics nominal_;
+  VectorJ stiffness_, rotor_, tau_max_, qdd_, tau_;
+};
+
+//! FNN controller gains and learning options.
+struct FnnControllerOptions {
+  VectorJ kp;                  //!< motor-side PD [N m/rad]
+  VectorJ kd;                  //!< [N m s/rad]
+  double learning_rate = 0.0;  //!< feedback-error learning rate (0: no online learning) [-]
+  bool gravity_feedforward = true;  //!< add g_nom(q_ref) and its spring deflection
+
+  void validate(int dof, const std::string& where = "controller") const;
+};
+
+//! The collocated PD of CollocatedPd plus the FNN's torque y(x), fed forward through the spring.
+//! x = (q_ref - q, qd_ref - qd): link-side errors and rates of every joint (2 dof inputs), dof outputs.
+//! Feedback-error learning: each cycle the network takes one step with dE/dy = -tau_feedback, so
+//! y moves towards y + tau_feedback and takes over the feedback's job.
+//! parameters(): kp[0..n), kd[0..n), learning_rate, then the network's parameters.
+class FnnController final : public Controller {
+ public:
+  //! The network needs 2 dof inputs and dof outputs; it is copied.
+  FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network, const FnnControllerOptions& options);
+  int dof() const override { return n_; }
+  std::string type() const override { return "fnn"; }
+  void reset() override;
+  const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<std::string> parameter_names() const override;
+  ParameterBounds parameter_bounds() const override;
+  std::string to_yaml() const override;
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<FnnController>(*this); }
+  const FnnControllerOptions& options() const { return options_; }
+  //! The live network (parameters change while learning).
+  const FuzzyNeuralNetwork& network() const { return network_; }
+  //! The network's last output [N m].
+  const VectorJ& fnn_torque() const { return fnn_torque_; }
+
+ private:
+  void unpack();
+
+  int n_;
+  FnnControllerOptions options_;
+  FuzzyNeuralNetwork network_;
+  Eigen::VectorXd parameters_;
+  CollocatedPd pd_;
+  Eigen::VectorXd x_, output_error_;
+  VectorJ tau_max_, fnn_torque_, tau_;
+};
+
+}  // namespace psofnn

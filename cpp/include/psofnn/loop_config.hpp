@@ -1,0 +1,66 @@
+#pragma once
+//! The loop config file (YAML) that psofnn_rt runs and Plan.save writes:
+//!
+//!   robot: paper3                 # preset name, a robot file path (relative to this file) or a map
+//!   plant: {flexible: true, payload: 0.1, viscous_friction: 0.0, coulomb_friction: 0.0,
+//!           coulomb_velocity: 0.001, substeps: 1, velocity_limit: 1000}
+//!   sensors: {noise: 2.0e-5, link_noise: .., motor_noise: .., quantization: 0,
+//!             velocity_cutoff_hz: 200, seed: 1}
+//!   disturbances:
+//!     seed: 2
+//!     torques:                    # type sine|step|noise, joint: index or all, side: motor|link
+//!       - {type: sine, amplitude: 0.05, frequency_hz: 3, phase: 0, joint: all, start: 0, stop: 1.5}
+//!     payload_changes: [{time: 2.0, mass: 0.3}]
+//!   faults: [{type: sensor_nan|sensor_missing, encoder: link|motor, joint: 0, start: 1.0, stop: 1.1}]
+//!   safety: {mode: hold|zero_torque, kp: 20, kd: 1, torque_tolerance: 1e-9, joint_limit_margin: 0}
+//!   controller:                   # type pid | computed_torque | fnn
+//!     type: fnn
+//!     kp: [40, 40, 10]            # a number is used for every joint
+//!     kd: [1, 1, 0.3]
+//!     learning_rate: 0.01
+//!     network: {...}              # FuzzyNeuralNetwork::to_yaml, or rules/seed/error_range/rate_range
+//!   reference:                    # type quintic | bspline | scurve | shaped
+//!     {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}
+//!   period: 0.001
+//!   steps: 3000
+//!   hold_start: 1.5               # default: the reference's duration
+//!
+//! Every error names the key path, e.g. "controller.kp[2]: must be finite and >= 0, got -1".
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "psofnn/control_loop.hpp"
+
+namespace psofnn {
+
+//! Everything a loop config describes, ready to build a ControlLoop.
+struct LoopConfig {
+  std::unique_ptr<RobotModel> robot;       //!< the robot (rigid when plant.flexible is false)
+  std::unique_ptr<Trajectory> reference;   //!< the reference move
+  std::unique_ptr<Controller> controller;  //!< configured on `robot` (the nominal model)
+  LoopOptions options;                     //!< period, steps, plant, sensors, disturbances, ...
+
+  //! A loop over copies of these parts.
+  std::unique_ptr<ControlLoop> make_loop() const;
+};
+
+//! Parses config text. base_dir: where relative robot paths start; preset_dirs: folders searched
+//! for "<name>.yaml" when `robot` is a bare name. Throws InvalidInputError naming the key path.
+LoopConfig parse_loop_config(const std::string& text, const std::string& base_dir = ".",
+                             const std::vector<std::string>& preset_dirs = {},
+                             const std::string& source = "<string>");
+//! Reads a config file; relative robot paths start at its folder.
+LoopConfig load_loop_config(const std::string& path, const std::vector<std::string>& preset_dirs = {});
+
+//! Only the loop options (the keys period, steps, hold_start, plant, sensors, disturbances, faults,
+//! safety of a config) of a YAML map; other keys are rejected. `plant.flexible` is not accepted here.
+LoopOptions parse_loop_options(const std::string& text, int dof);
+
+//! A controller from the YAML map of `controller:` for the nominal model.
+std::unique_ptr<Controller> parse_controller(const std::string& text, const RobotModel& nominal);
+
+//! A reference from the YAML map of `reference:` (scurve limits default to the model's).
+std::unique_ptr<Trajectory> parse_reference(const std::string& text, const RobotModel& model);
+
+}  // namespace psofnn

@@ -1,0 +1,366 @@
+#include "psofnn/controller.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace psofnn {
+
+namespace {
+
+const char* kSep = ", ";
+
+// One "name[j]" label per joint for each block name, in order.
+std::vector<std::string> joint_names(const std::vector<std::string>& blocks, int n) {
+  std::vector<std::string> names;
+  for (const auto& block : blocks) {
+    for (int j = 0; j < n; ++j) names.push_back(block + "[" + std::to_string(j) + "]");
+  }
+  return names;
+}
+
+void require_gains(const VectorJ& gains, int n, const std::string& where) {
+  require_size(gains.size(), n, where);
+  for (int j = 0; j < n; ++j) {
+    require(std::isfinite(gains[j]) && gains[j] >= 0.0, where + "[" + std::to_string(j) + "]",
+            "must be finite and >= 0", gains[j]);
+  }
+}
+
+// Checks a whole decision vector: size, and entries [0, nonnegative) finite and >= 0, the rest finite.
+void require_decision(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Index size, Eigen::Index nonnegative,
+                      const Controller& c) {
+  require_size(p.size(), size, c.type() + " parameters");
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!std::isfinite(p[i]) || (i < nonnegative && p[i] < 0.0)) {
+      const std::string what = i < nonnegative ? "must be finite and >= 0" : "must be finite";
+      require(false, c.type() + " parameters[" + std::to_string(i) + "] (" + c.parameter_names()[i] + ")", what,
+              p[i]);
+    }
+  }
+}
+
+VectorJ block(const Eigen::Ref<const Eigen::VectorXd>& p, int index, int n) { return p.segment(index * n, n); }
+
+VectorJ saturate(const VectorJ& tau, const VectorJ& limit) { return tau.cwiseMin(limit).cwiseMax(-limit); }
+
+// Gains box: [0, 4 x the current value], at least [0, floor].
+ParameterBounds gain_bounds(const Eigen::VectorXd& p, const Eigen::VectorXd& floor) {
+  return {Eigen::VectorXd::Zero(p.size()), (4.0 * p).cwiseMax(floor)};
+}
+
+std::string yaml_list(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? kSep : "") << v[i];
+  out << "]";
+  return out.str();
+}
+
+std::string yaml_number(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+// ---- CollocatedPd -------------------------------------------------------------------------------
+
+CollocatedPd::CollocatedPd(const RobotModel& nominal, bool gravity_feedforward)
+    : nominal_(nominal), gravity_feedforward_(gravity_feedforward) {
+  const int n = nominal.dof();
+  stiffness_.resize(n);
+  for (int j = 0; j < n; ++j) stiffness_[j] = nominal.links()[j].flexibility.stiffness;
+  feedforward.setZero(n);
+  feedback.setZero(n);
+  motor_error.setZero(n);
+}
+
+void CollocatedPd::compute(const TrajectorySample& reference, const Measurement& measured, const VectorJ& kp,
+                           const VectorJ& kd, const VectorJ& extra) {
+  if (gravity_feedforward_) {
+    feedforward = nominal_.gravity_torques(reference.q);
+  } else {
+    feedforward.setZero();
+  }
+  for (int j = 0; j < dof(); ++j) {
+    double theta_ref = reference.q[j];
+    if (stiffness_[j] > 0.0) theta_ref += (feedforward[j] + extra[j]) / stiffness_[j];
+    motor_error[j] = theta_ref - measured.theta[j];
+    feedback[j] = kp[j] * motor_error[j] + kd[j] * (reference.qd[j] - measured.thetad[j]);
+  }
+}
+
+// ---- Pid ----------------------------------------------------------------------------------------
+
+void PidOptions::validate(int dof, const std::string& where) const {
+  require_gains(kp, dof, where + ".kp");
+  require_gains(ki, dof, where + ".ki");
+  require_gains(kd, dof, where + ".kd");
+  require(std::isfinite(derivative_cutoff_hz) && derivative_cutoff_hz > 0.0, where + ".derivative_cutoff_hz",
+          "must be finite and > 0", derivative_cutoff_hz);
+}
+
+Pid::Pid(const RobotModel& nominal, const PidOptions& options)
+    : n_(nominal.dof()), options_(options), pd_(nominal, options.gravity_feedforward) {
+  options_.validate(n_);
+  parameters_.resize(3 * n_);
+  parameters_ << options_.kp, options_.ki, options_.kd;
+  tau_max_ = nominal.tau_max();
+  zero_.setZero(n_);
+  integral_.setZero(n_);
+  derivative_.setZero(n_);
+  previous_error_.setZero(n_);
+  tau_.setZero(n_);
+}
+
+void Pid::reset() {
+  integral_.setZero();
+  derivative_.setZero();
+  previous_error_.setZero();
+  tau_.setZero();
+  first_ = true;
+}
+
+const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
+  pd_.compute(reference, measured, options_.kp, zero_, zero_);
+  // The derivative of the motor-side error, filtered: y += a (raw - y), a = 1 - exp(-2 pi fc dt).
+  const double a = 1.0 - std::exp(-2.0 * M_PI * options_.derivative_cutoff_hz * dt);
+  if (first_) previous_error_ = pd_.motor_error;
+  first_ = false;
+  derivative_ += a * ((pd_.motor_error - previous_error_) / dt - derivative_);
+  previous_error_ = pd_.motor_error;
+  for (int j = 0; j < n_; ++j) {
+    const double link_error = reference.q[j] - measured.q[j];
+    const double fixed = pd_.feedforward[j] + pd_.feedback[j] + options_.kd[j] * derivative_[j];
+    const double trial = fixed + options_.ki[j] * (integral_[j] + link_error * dt);
+    // Conditional integration: integrate unless saturated and the error pushes further out.
+    const bool winding = std::abs(trial) > tau_max_[j] && link_error * trial > 0.0;
+    if (!winding) integral_[j] += link_error * dt;
+    tau_[j] = fixed + options_.ki[j] * integral_[j];
+  }
+  tau_ = saturate(tau_, tau_max_);
+  return tau_;
+}
+
+void Pid::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  require_decision(p, 3 * n_, 3 * n_, *this);
+  parameters_ = p;
+  options_.kp = block(p, 0, n_);
+  options_.ki = block(p, 1, n_);
+  options_.kd = block(p, 2, n_);
+}
+
+std::vector<std::string> Pid::parameter_names() const { return joint_names({"kp", "ki", "kd"}, n_); }
+
+ParameterBounds Pid::parameter_bounds() const {
+  Eigen::VectorXd floor(3 * n_);
+  floor << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 200.0),
+      Eigen::VectorXd::Constant(n_, 5.0);
+  return gain_bounds(parameters_, floor);
+}
+
+std::string Pid::to_yaml() const {
+  std::ostringstream out;
+  out << "type: pid\nkp: " << yaml_list(options_.kp) << "\nki: " << yaml_list(options_.ki)
+      << "\nkd: " << yaml_list(options_.kd) << "\nderivative_cutoff_hz: " << yaml_number(options_.derivative_cutoff_hz)
+      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false") << "\n";
+  return out.str();
+}
+
+// ---- ComputedTorque -----------------------------------------------------------------------------
+
+void ComputedTorqueOptions::validate(int dof, bool flexible, const std::string& where) const {
+  require_gains(kp, dof, where + ".kp");
+  require_gains(kd, dof, where + ".kd");
+  if (flexible) {
+    require_gains(motor_kp, dof, where + ".motor_kp");
+    require_gains(motor_kd, dof, where + ".motor_kd");
+  }
+}
+
+ComputedTorque::ComputedTorque(const RobotModel& nominal, const ComputedTorqueOptions& options)
+    : n_(nominal.dof()), flexible_(nominal.is_flexible()), options_(options), nominal_(nominal) {
+  options_.validate(n_, flexible_);
+  if (!flexible_) {
+    options_.motor_kp.setZero(n_);
+    options_.motor_kd.setZero(n_);
+  }
+  parameters_.resize((flexible_ ? 4 : 2) * n_);
+  parameters_.head(2 * n_) << options_.kp, options_.kd;
+  if (flexible_) parameters_.tail(2 * n_) << options_.motor_kp, options_.motor_kd;
+  stiffness_.resize(n_);
+  rotor_.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    stiffness_[j] = nominal.links()[j].flexibility.stiffness;
+    rotor_[j] = nominal.links()[j].flexibility.rotor_inertia;
+  }
+  tau_max_ = nominal.tau_max();
+  qdd_.setZero(n_);
+  tau_.setZero(n_);
+}
+
+const VectorJ& ComputedTorque::compute(const TrajectorySample& reference, const Measurement& measured, double) {
+  qdd_ = reference.qdd + options_.kd.cwiseProduct(reference.qd - measured.qd) +
+         options_.kp.cwiseProduct(reference.q - measured.q);
+  tau_ = nominal_.inverse_dynamics(measured.q, measured.qd, qdd_);
+  for (int j = 0; j < n_; ++j) {
+    if (stiffness_[j] <= 0.0) continue;
+    const double theta_ref = reference.q[j] + tau_[j] / stiffness_[j];
+    tau_[j] += rotor_[j] * reference.qdd[j] + options_.motor_kp[j] * (theta_ref - measured.theta[j]) +
+               options_.motor_kd[j] * (reference.qd[j] - measured.thetad[j]);
+  }
+  tau_ = saturate(tau_, tau_max_);
+  return tau_;
+}
+
+void ComputedTorque::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  require_decision(p, parameters_.size(), parameters_.size(), *this);
+  parameters_ = p;
+  options_.kp = block(p, 0, n_);
+  options_.kd = block(p, 1, n_);
+  if (flexible_) {
+    options_.motor_kp = block(p, 2, n_);
+    options_.motor_kd = block(p, 3, n_);
+  }
+}
+
+std::vector<std::string> ComputedTorque::parameter_names() const {
+  if (flexible_) return joint_names({"kp", "kd", "motor_kp", "motor_kd"}, n_);
+  return joint_names({"kp", "kd"}, n_);
+}
+
+ParameterBounds ComputedTorque::parameter_bounds() const {
+  Eigen::VectorXd floor(parameters_.size());
+  floor.head(2 * n_) << Eigen::VectorXd::Constant(n_, 2500.0), Eigen::VectorXd::Constant(n_, 100.0);
+  if (flexible_) floor.tail(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
+  return gain_bounds(parameters_, floor);
+}
+
+std::string ComputedTorque::to_yaml() const {
+  std::ostringstream out;
+  out << "type: computed_torque\nkp: " << yaml_list(options_.kp) << "\nkd: " << yaml_list(options_.kd) << "\n";
+  if (flexible_) {
+    out << "motor_kp: " << yaml_list(options_.motor_kp) << "\nmotor_kd: " << yaml_list(options_.motor_kd) << "\n";
+  }
+  return out.str();
+}
+
+// ---- FnnController ------------------------------------------------------------------------------
+
+void FnnControllerOptions::validate(int dof, const std::string& where) const {
+  require_gains(kp, dof, where + ".kp");
+  require_gains(kd, dof, where + ".kd");
+  require(std::isfinite(learning_rate) && learning_rate >= 0.0, where + ".learning_rate",
+          "must be finite and >= 0", learning_rate);
+}
+
+FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network,
+                             const FnnControllerOptions& options)
+    : n_(nominal.dof()),
+      options_(options),
+      network_(network),
+      pd_(nominal, options.gravity_feedforward) {
+  options_.validate(n_);
+  require(network.inputs() == 2 * n_, "controller.network.inputs", "must be 2 x dof = " + std::to_string(2 * n_),
+          network.inputs());
+  require(network.outputs() == n_, "controller.network.outputs", "must be dof = " + std::to_string(n_),
+          network.outputs());
+  parameters_.resize(2 * n_ + 1 + network.parameter_count());
+  parameters_ << options_.kp, options_.kd, options_.learning_rate, network.parameters();
+  x_.setZero(2 * n_);
+  output_error_.setZero(n_);
+  tau_max_ = nominal.tau_max();
+  fnn_torque_.setZero(n_);
+  tau_.setZero(n_);
+}
+
+void FnnController::reset() {
+  network_.set_parameters(parameters_.tail(network_.parameter_count()));
+  fnn_torque_.setZero();
+  tau_.setZero();
+}
+
+const VectorJ& FnnController::compute(const TrajectorySample& reference, const Measurement& measured, double) {
+  x_.head(n_) = reference.q - measured.q;
+  x_.tail(n_) = reference.qd - measured.qd;
+  fnn_torque_ = network_.forward(x_);
+  pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_);
+  tau_ = saturate(pd_.feedforward + fnn_torque_ + pd_.feedback, tau_max_);
+  if (options_.learning_rate > 0.0) {
+    output_error_ = -pd_.feedback;
+    network_.train_with_output_error(x_, output_error_, options_.learning_rate);
+  }
+  return tau_;
+}
+
+void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  require_decision(p, parameters_.size(), 2 * n_ + 1, *this);
+  // The network validates its own block (widths > 0) before anything changes.
+  network_.set_parameters(p.tail(network_.parameter_count()));
+  parameters_ = p;
+  options_.kp = block(p, 0, n_);
+  options_.kd = block(p, 1, n_);
+  options_.learning_rate = p[2 * n_];
+}
+
+std::vector<std::string> FnnController::parameter_names() const {
+  std::vector<std::string> names = joint_names({"kp", "kd"}, n_);
+  names.push_back("learning_rate");
+  const int rules = network_.rules();
+  for (const char* kind : {"centre", "width"}) {
+    for (int r = 0; r < rules; ++r) {
+      for (int i = 0; i < network_.inputs(); ++i) {
+        names.push_back(std::string("network.") + kind + "[" + std::to_string(r) + "][" + std::to_string(i) + "]");
+      }
+    }
+  }
+  for (int r = 0; r < rules; ++r) {
+    for (int k = 0; k < network_.outputs(); ++k) {
+      names.push_back("network.weight[" + std::to_string(r) + "][" + std::to_string(k) + "]");
+    }
+  }
+  return names;
+}
+
+ParameterBounds FnnController::parameter_bounds() const {
+  const int head = 2 * n_ + 1;
+  const int nm = network_.inputs() * network_.rules();
+  Eigen::VectorXd floor(head);
+  floor << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0), 0.1;
+  ParameterBounds b = gain_bounds(parameters_.head(head), floor);
+  b.lower.conservativeResize(parameters_.size());
+  b.upper.conservativeResize(parameters_.size());
+  const Eigen::VectorXd centres = parameters_.segment(head, nm);
+  const Eigen::VectorXd widths = parameters_.segment(head + nm, nm);
+  // Centres may move by two widths, widths shrink or grow fourfold, weights span the torque range.
+  b.lower.segment(head, nm) = centres - 2.0 * widths;
+  b.upper.segment(head, nm) = centres + 2.0 * widths;
+  b.lower.segment(head + nm, nm) = (0.25 * widths).cwiseMax(network_.width_floor());
+  b.upper.segment(head + nm, nm) = 4.0 * widths;
+  for (int r = 0; r < network_.rules(); ++r) {
+    for (int k = 0; k < n_; ++k) {
+      const double limit = std::isfinite(tau_max_[k]) ? tau_max_[k] : 10.0;
+      b.lower[head + 2 * nm + r * n_ + k] = -limit;
+      b.upper[head + 2 * nm + r * n_ + k] = limit;
+    }
+  }
+  return b;
+}
+
+std::string FnnController::to_yaml() const {
+  std::ostringstream out;
+  out << "type: fnn\nkp: " << yaml_list(options_.kp) << "\nkd: " << yaml_list(options_.kd)
+      << "\nlearning_rate: " << yaml_number(options_.learning_rate)
+      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false") << "\nnetwork:\n";
+  // The configured network (before online learning), indented under `network:`.
+  FuzzyNeuralNetwork configured = network_;
+  configured.set_parameters(parameters_.tail(network_.parameter_count()));
+  std::istringstream lines(configured.to_yaml());
+  for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
+  return out.str();
+}
+
+}  // namespace psofnn

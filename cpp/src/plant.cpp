@@ -1,0 +1,212 @@
+#include "psofnn/plant.hpp"
+
+#include <cmath>
+
+namespace psofnn {
+
+namespace {
+
+void validate_per_joint(const VectorJ& values, int dof, const std::string& where) {
+  if (values.size() == 0) return;
+  require_size(values.size(), dof, where);
+  for (int j = 0; j < dof; ++j) {
+    require(std::isfinite(values[j]) && values[j] >= 0.0, where + "[" + std::to_string(j) + "]",
+            "must be finite and >= 0", values[j]);
+  }
+}
+
+VectorJ or_zero(const VectorJ& values, int dof) { return values.size() == 0 ? VectorJ(VectorJ::Zero(dof)) : values; }
+
+}  // namespace
+
+void PlantOptions::validate(int dof, const std::string& where) const {
+  require(std::isfinite(payload) && payload >= 0.0, where + ".payload", "must be finite and >= 0", payload);
+  validate_per_joint(viscous_friction, dof, where + ".viscous_friction");
+  validate_per_joint(coulomb_friction, dof, where + ".coulomb_friction");
+  require(std::isfinite(coulomb_velocity) && coulomb_velocity > 0.0, where + ".coulomb_velocity",
+          "must be finite and > 0", coulomb_velocity);
+  require(substeps >= 1 && substeps <= 1000, where + ".substeps", "must be in [1, 1000]", substeps);
+  require(velocity_limit > 0.0, where + ".velocity_limit", "must be > 0", velocity_limit);
+}
+
+Plant::Plant(const RobotModel& model, const PlantOptions& options)
+    : n_(model.dof()), options_(options), model_(model) {
+  options_.validate(n_);
+  options_.viscous_friction = or_zero(options.viscous_friction, n_);
+  options_.coulomb_friction = or_zero(options.coulomb_friction, n_);
+  stiffness_.resize(n_);
+  damping_.resize(n_);
+  rotor_.resize(n_);
+  flexible_.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    const JointFlexibility& f = model.links()[j].flexibility;
+    stiffness_[j] = f.stiffness;
+    damping_[j] = f.damping;
+    rotor_[j] = f.rotor_inertia;
+    flexible_[j] = f.is_flexible();
+    // The motor equation divides by the rotor inertia.
+    if (flexible_[j]) {
+      require(f.rotor_inertia > 0.0, "robot.links[" + std::to_string(j) + "].rotor_inertia",
+              "must be > 0 for a flexible joint", f.rotor_inertia);
+    }
+  }
+  any_flexible_ = flexible_.any();
+  tau_max_ = model.tau_max();
+  variants_.reserve(4);
+  prepare_payload(options_.payload);
+  for (State* s : {&x_, &k1_, &k2_, &k3_, &k4_, &tmp_}) {
+    s->q.setZero(n_);
+    s->qd.setZero(n_);
+    s->theta.setZero(n_);
+    s->thetad.setZero(n_);
+  }
+  tau_sat_.setZero(n_);
+  tau_motor_.setZero(n_);
+  tau_link_.setZero(n_);
+  rhs_.setZero(n_);
+  mass_.setZero(n_, n_);
+  reset(VectorJ::Zero(n_));
+}
+
+int Plant::prepare_payload(double mass) {
+  require(std::isfinite(mass) && mass >= 0.0, "payload", "must be finite and >= 0", mass);
+  variants_.emplace_back(mass > 0.0 ? model_.with_tool_payload(mass) : model_);
+  return static_cast<int>(variants_.size()) - 1;
+}
+
+void Plant::select_payload(int index) {
+  if (index >= 0 && index < static_cast<int>(variants_.size())) variant_ = index;
+}
+
+void Plant::reset(const Eigen::Ref<const VectorJ>& q0) {
+  require_size(q0.size(), n_, "plant.reset q0");
+  require_finite(q0, "plant.reset q0");
+  variant_ = 0;
+  const VectorJ& g = variants_[0].gravity_torques(q0);
+  VectorJ theta = q0;
+  for (int j = 0; j < n_; ++j) {
+    if (flexible_[j]) theta[j] += g[j] / stiffness_[j];
+  }
+  set_state(q0, VectorJ::Zero(n_), theta, VectorJ::Zero(n_));
+}
+
+void Plant::set_state(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
+                      const Eigen::Ref<const VectorJ>& theta, const Eigen::Ref<const VectorJ>& thetad) {
+  const std::pair<const Eigen::Ref<const VectorJ>*, const char*> inputs[] = {
+      {&q, "q"}, {&qd, "qd"}, {&theta, "theta"}, {&thetad, "thetad"}};
+  for (const auto& [v, name] : inputs) {
+    require_size(v->size(), n_, std::string("plant state ") + name);
+    require_finite(*v, std::string("plant state ") + name);
+  }
+  q_ = q;
+  qd_ = qd;
+  theta_ = theta;
+  thetad_ = thetad;
+  for (int j = 0; j < n_; ++j) {
+    if (!flexible_[j]) {
+      theta_[j] = q_[j];
+      thetad_[j] = qd_[j];
+    }
+  }
+  tau_sat_.setZero();
+}
+
+VectorJ Plant::friction(const VectorJ& speed) const {
+  VectorJ f(n_);
+  for (int j = 0; j < n_; ++j) {
+    f[j] = options_.viscous_friction[j] * speed[j] +
+           options_.coulomb_friction[j] * std::tanh(speed[j] / options_.coulomb_velocity);
+  }
+  return f;
+}
+
+void Plant::derivative(const State& x, State& dx) {
+  Dynamics& dyn = variants_[variant_];
+  mass_ = dyn.mass_matrix(x.q);
+  const VectorJ& nle = dyn.nonlinear_effects(x.q, x.qd);
+  const VectorJ drive = tau_sat_ + tau_motor_;
+  const VectorJ f_motor = friction(x.thetad);
+  for (int j = 0; j < n_; ++j) {
+    double joint_torque;
+    if (flexible_[j]) {
+      const double spring = stiffness_[j] * (x.theta[j] - x.q[j]) + damping_[j] * (x.thetad[j] - x.qd[j]);
+      joint_torque = spring;
+      dx.thetad[j] = (drive[j] - f_motor[j] - spring) / rotor_[j];
+    } else {
+      joint_torque = drive[j] - f_motor[j];
+      mass_(j, j) += rotor_[j];
+    }
+    rhs_[j] = joint_torque + tau_link_[j] - nle[j];
+  }
+  llt_.compute(mass_);
+  dx.q = x.qd;
+  dx.qd = llt_.solve(rhs_);
+  for (int j = 0; j < n_; ++j) {
+    if (flexible_[j]) {
+      dx.theta[j] = x.thetad[j];
+    } else {
+      dx.theta[j] = x.qd[j];
+      dx.thetad[j] = dx.qd[j];
+    }
+  }
+}
+
+void Plant::axpy(const State& x, double h, const State& dx, State& out) const {
+  out.q = x.q + h * dx.q;
+  out.qd = x.qd + h * dx.qd;
+  out.theta = x.theta + h * dx.theta;
+  out.thetad = x.thetad + h * dx.thetad;
+}
+
+bool Plant::acceptable(const State& x) const {
+  return x.q.allFinite() && x.qd.allFinite() && x.theta.allFinite() && x.thetad.allFinite() &&
+         x.qd.cwiseAbs().maxCoeff() <= options_.velocity_limit &&
+         x.thetad.cwiseAbs().maxCoeff() <= options_.velocity_limit;
+}
+
+PlantStatus Plant::advance(const Eigen::Ref<const VectorJ>& tau, const Eigen::Ref<const VectorJ>& tau_motor,
+                           const Eigen::Ref<const VectorJ>& tau_link, double dt) {
+  if (tau.size() != n_ || tau_motor.size() != n_ || tau_link.size() != n_ || !tau.allFinite() ||
+      !tau_motor.allFinite() || !tau_link.allFinite() || !(dt > 0.0) || !std::isfinite(dt)) {
+    return PlantStatus::InvalidInput;
+  }
+  tau_sat_ = tau.cwiseMin(tau_max_).cwiseMax(-tau_max_);
+  tau_motor_ = tau_motor;
+  tau_link_ = tau_link;
+  x_.q = q_;
+  x_.qd = qd_;
+  x_.theta = theta_;
+  x_.thetad = thetad_;
+  const double h = dt / options_.substeps;
+  for (int s = 0; s < options_.substeps; ++s) {
+    derivative(x_, k1_);
+    axpy(x_, 0.5 * h, k1_, tmp_);
+    derivative(tmp_, k2_);
+    axpy(x_, 0.5 * h, k2_, tmp_);
+    derivative(tmp_, k3_);
+    axpy(x_, h, k3_, tmp_);
+    derivative(tmp_, k4_);
+    x_.q += h / 6.0 * (k1_.q + 2.0 * k2_.q + 2.0 * k3_.q + k4_.q);
+    x_.qd += h / 6.0 * (k1_.qd + 2.0 * k2_.qd + 2.0 * k3_.qd + k4_.qd);
+    x_.theta += h / 6.0 * (k1_.theta + 2.0 * k2_.theta + 2.0 * k3_.theta + k4_.theta);
+    x_.thetad += h / 6.0 * (k1_.thetad + 2.0 * k2_.thetad + 2.0 * k3_.thetad + k4_.thetad);
+    if (!acceptable(x_)) return PlantStatus::Diverged;
+  }
+  q_ = x_.q;
+  qd_ = x_.qd;
+  theta_ = x_.theta;
+  thetad_ = x_.thetad;
+  return PlantStatus::Ok;
+}
+
+double Plant::energy() {
+  Dynamics& dyn = variants_[variant_];
+  double e = dyn.kinetic_energy(q_, qd_) + dyn.potential_energy(q_);
+  for (int j = 0; j < n_; ++j) {
+    e += 0.5 * rotor_[j] * thetad_[j] * thetad_[j];
+    if (flexible_[j]) e += 0.5 * stiffness_[j] * (theta_[j] - q_[j]) * (theta_[j] - q_[j]);
+  }
+  return e;
+}
+
+}  // namespace psofnn
