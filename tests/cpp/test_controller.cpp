@@ -1,0 +1,252 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "psofnn/controller.hpp"
+#include "psofnn/loop_config.hpp"
+#include "support.hpp"
+
+namespace psofnn {
+namespace {
+
+RobotModel paper3() { return RobotModel::from_yaml_file(testing::data_path("paper3.yaml")); }
+
+VectorJ vec(std::initializer_list<double> values) {
+  VectorJ v(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double x : values) v[i++] = x;
+  return v;
+}
+
+TrajectorySample sample(const VectorJ& q, const VectorJ& qd, const VectorJ& qdd) {
+  TrajectorySample s;
+  s.q = q;
+  s.qd = qd;
+  s.qdd = qdd;
+  s.jerk = VectorJ::Zero(q.size());
+  return s;
+}
+
+// The measurement of an arm exactly on the reference (motor at the deflection carrying `link_torque`).
+Measurement on_reference(const RobotModel& model, const TrajectorySample& ref, const VectorJ& link_torque) {
+  Measurement m{ref.q, ref.qd, ref.q, ref.qd};
+  for (int j = 0; j < model.dof(); ++j) {
+    const double k = model.links()[j].flexibility.stiffness;
+    if (k > 0.0) m.theta[j] += link_torque[j] / k;
+  }
+  return m;
+}
+
+PidOptions pid_options() {
+  PidOptions o;
+  o.kp = vec({40, 40, 10});
+  o.ki = vec({20, 20, 5});
+  o.kd = vec({1, 1, 0.3});
+  return o;
+}
+
+TEST(Pid, OnReferenceGivesGravityFeedforward) {
+  for (const RobotModel& model : {paper3(), paper3().rigid()}) {
+    Pid pid(model, pid_options());
+    const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
+    const VectorJ g = Dynamics(model).gravity_torques(ref.q);
+    const VectorJ tau = pid.compute(ref, on_reference(model, ref, g), 1e-3);
+    EXPECT_LT((tau - g).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Pid, HandComputedProportionalIntegralDerivative) {
+  const RobotModel model = paper3().rigid();
+  PidOptions o = pid_options();
+  o.gravity_feedforward = false;
+  o.derivative_cutoff_hz = 50.0;
+  Pid pid(model, o);
+  const double dt = 1e-3;
+  const TrajectorySample ref = sample(vec({0.1, 0.2, 0.3}), VectorJ::Zero(3), VectorJ::Zero(3));
+  Measurement m{ref.q, VectorJ::Zero(3), ref.q, VectorJ::Zero(3)};
+  EXPECT_LT(pid.compute(ref, m, dt).cwiseAbs().maxCoeff(), 1e-15);
+  // A step of 0.01 rad in joint 1's error: P + I (one sample) + filtered D of the jump.
+  m.q[1] = m.theta[1] = ref.q[1] - 0.01;
+  const double a = 1.0 - std::exp(-2.0 * M_PI * 50.0 * dt);
+  const double expected = 40.0 * 0.01 + 20.0 * 0.01 * dt + 1.0 * a * 0.01 / dt;
+  EXPECT_NEAR(pid.compute(ref, m, dt)[1], expected, 1e-12);
+  // Next cycle: same error, derivative decays by (1 - a), integral doubles.
+  const double next = 40.0 * 0.01 + 20.0 * 0.02 * dt + 1.0 * (1.0 - a) * a * 0.01 / dt;
+  EXPECT_NEAR(pid.compute(ref, m, dt)[1], next, 1e-12);
+  pid.reset();
+  EXPECT_NEAR(pid.compute(ref, m, dt)[1], 40.0 * 0.01 + 20.0 * 0.01 * dt, 1e-12);
+}
+
+TEST(Pid, AntiWindupStopsIntegratingWhileSaturated) {
+  const RobotModel model = paper3().rigid();
+  PidOptions o = pid_options();
+  o.gravity_feedforward = false;
+  o.ki = vec({100, 100, 100});
+  Pid pid(model, o);
+  const TrajectorySample ref = sample(vec({0, 0, 0}), VectorJ::Zero(3), VectorJ::Zero(3));
+  Measurement m{vec({-0.5, 0, 0}), VectorJ::Zero(3), vec({-0.5, 0, 0}), VectorJ::Zero(3)};
+  for (int k = 0; k < 5000; ++k) EXPECT_LE(pid.compute(ref, m, 1e-3)[0], 5.0);
+  // Without anti-windup the integral would hold 0.5 * 5 s * 100 = 250 N m; once the error
+  // reverses the output must leave saturation at once.
+  m.q[0] = m.theta[0] = 0.05;
+  EXPECT_LT(pid.compute(ref, m, 1e-3)[0], 5.0);
+}
+
+TEST(ComputedTorque, MatchesInverseDynamicsOnReference) {
+  const RobotModel model = paper3().rigid();
+  ComputedTorqueOptions o{vec({400, 400, 400}), vec({40, 40, 40}), {}, {}};
+  ComputedTorque ct(model, o);
+  Dynamics dyn(model);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const TrajectorySample ref = sample(vec({u(rng), u(rng), u(rng)}), vec({u(rng), u(rng), u(rng)}),
+                                        vec({u(rng), u(rng), u(rng)}));
+    const VectorJ expected = dyn.inverse_dynamics(ref.q, ref.qd, ref.qdd).cwiseMin(model.tau_max()).cwiseMax(-model.tau_max());
+    EXPECT_LT((ct.compute(ref, on_reference(model, ref, VectorJ::Zero(3)), 1e-3) - expected).norm(), 1e-12);
+  }
+}
+
+TEST(ComputedTorque, FlexibleAddsRotorInertiaThroughTheMotor) {
+  const RobotModel model = paper3();
+  ComputedTorqueOptions o{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})};
+  ComputedTorque ct(model, o);
+  const TrajectorySample ref = sample(vec({0.1, 0.4, -0.5}), vec({0.2, -0.1, 0.3}), vec({0.5, 0.3, -0.2}));
+  const VectorJ tau_link = Dynamics(model).inverse_dynamics(ref.q, ref.qd, ref.qdd);
+  VectorJ expected = tau_link;
+  for (int j = 0; j < 3; ++j) expected[j] += model.links()[j].flexibility.rotor_inertia * ref.qdd[j];
+  EXPECT_LT((ct.compute(ref, on_reference(model, ref, tau_link), 1e-3) - expected).norm(), 1e-12);
+  EXPECT_EQ(ct.parameters().size(), 12);
+  EXPECT_EQ(ComputedTorque(model.rigid(), o).parameters().size(), 6);
+}
+
+FuzzyNeuralNetwork network(int dof, std::uint64_t seed = 4) {
+  FuzzyNeuralNetwork net(2 * dof, 15, dof, seed);
+  Eigen::VectorXd upper = Eigen::VectorXd::Constant(2 * dof, 0.05);
+  net.initialize_from_ranges(-upper, upper);
+  Eigen::VectorXd p = net.parameters();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, 0.2);
+  for (Eigen::Index i = p.size() - 15 * dof; i < p.size(); ++i) p[i] = n(rng);  // non-zero weights
+  net.set_parameters(p);
+  return net;
+}
+
+TEST(FnnController, PdPlusNetworkTorque) {
+  const RobotModel model = paper3();
+  FuzzyNeuralNetwork net = network(3);
+  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.0, true};
+  FnnController fnn(model, net, o);
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
+  Measurement m = on_reference(model, ref, VectorJ::Zero(3));
+  m.q += vec({0.01, -0.02, 0.005});
+  m.qd += vec({-0.1, 0.05, 0.2});
+  Eigen::VectorXd x(6);
+  x << ref.q - m.q, ref.qd - m.qd;
+  const VectorJ y = net.forward(x);
+  const VectorJ g = Dynamics(model).gravity_torques(ref.q);
+  VectorJ expected(3);
+  for (int j = 0; j < 3; ++j) {
+    const double theta_ref = ref.q[j] + (g[j] + y[j]) / model.links()[j].flexibility.stiffness;
+    expected[j] = g[j] + y[j] + o.kp[j] * (theta_ref - m.theta[j]) + o.kd[j] * (ref.qd[j] - m.thetad[j]);
+  }
+  EXPECT_LT((fnn.compute(ref, m, 1e-3) - expected).norm(), 1e-12);
+  EXPECT_LT((fnn.fnn_torque() - y).norm(), 1e-15);
+}
+
+TEST(FnnController, FeedbackErrorLearningTakesOverTheFeedback) {
+  const RobotModel model = paper3().rigid();
+  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.05, false};
+  FnnController fnn(model, network(3), o);
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), VectorJ::Zero(3), VectorJ::Zero(3));
+  Measurement m{ref.q - vec({0.01, 0.02, -0.01}), VectorJ::Zero(3), ref.q - vec({0.01, 0.02, -0.01}), VectorJ::Zero(3)};
+  const VectorJ feedback = vec({0.4, 0.8, -0.1});  // kp times the motor error
+  fnn.compute(ref, m, 1e-3);
+  const VectorJ y0 = fnn.fnn_torque();
+  for (int k = 0; k < 400; ++k) fnn.compute(ref, m, 1e-3);
+  // The network output moved along the feedback torque it learns from.
+  EXPECT_GT((fnn.fnn_torque() - y0).dot(feedback), 0.05);
+  // reset() restores the configured network.
+  fnn.reset();
+  fnn.compute(ref, m, 1e-3);
+  EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
+}
+
+TEST(Controllers, ParametersRoundTripNamesAndBounds) {
+  const RobotModel model = paper3();
+  std::vector<std::unique_ptr<Controller>> controllers;
+  controllers.push_back(std::make_unique<Pid>(model, pid_options()));
+  controllers.push_back(std::make_unique<ComputedTorque>(
+      model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})}));
+  controllers.push_back(
+      std::make_unique<FnnController>(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true}));
+  for (auto& c : controllers) {
+    SCOPED_TRACE(c->type());
+    const Eigen::VectorXd p = c->parameters();
+    EXPECT_EQ(c->parameter_names().size(), static_cast<std::size_t>(p.size()));
+    const ParameterBounds b = c->parameter_bounds();
+    EXPECT_TRUE((b.lower.array() <= p.array()).all() && (p.array() <= b.upper.array()).all());
+    Eigen::VectorXd q = p;
+    q[1] *= 1.5;
+    c->set_parameters(q);
+    EXPECT_EQ(c->parameters(), q);
+    // The YAML form reads back to the same parameters, bit for bit.
+    EXPECT_EQ(parse_controller(c->to_yaml(), model)->parameters(), q);
+    q[1] = -1.0;
+    try {
+      c->set_parameters(q);
+      ADD_FAILURE() << "negative gain accepted";
+    } catch (const InvalidInputError& e) {
+      EXPECT_NE(std::string(e.what()).find("(kp[1]): must be finite and >= 0, got -1"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(c->set_parameters(p.head(2)), InvalidInputError);
+  }
+  // A non-positive FNN width is rejected by the network.
+  Eigen::VectorXd q = controllers[2]->parameters();
+  q[7 + 90] = 0.0;
+  EXPECT_THROW(controllers[2]->set_parameters(q), InvalidInputError);
+}
+
+TEST(Controllers, OptionValidationNamesTheKey) {
+  const RobotModel model = paper3();
+  PidOptions o = pid_options();
+  o.kp[2] = -1.0;
+  try {
+    Pid pid(model, o);
+    ADD_FAILURE();
+  } catch (const InvalidInputError& e) {
+    EXPECT_STREQ(e.what(), "controller.kp[2]: must be finite and >= 0, got -1");
+  }
+  o = pid_options();
+  o.kd = vec({1, 1});
+  EXPECT_THROW(Pid(model, o), InvalidInputError);
+  EXPECT_THROW(ComputedTorque(model, ComputedTorqueOptions{vec({1, 1, 1}), vec({1, 1, 1}), {}, {}}), InvalidInputError);
+  EXPECT_THROW(FnnController(model, FuzzyNeuralNetwork(5, 3, 3), FnnControllerOptions{vec({1, 1, 1}), vec({1, 1, 1}), 0, true}),
+               InvalidInputError);
+  EXPECT_THROW(FnnController(model, network(3), FnnControllerOptions{vec({1, 1, 1}), vec({1, 1, 1}), -0.1, true}),
+               InvalidInputError);
+}
+
+TEST(Controllers, ComputeAllocatesNothing) {
+  const RobotModel model = paper3();
+  Pid pid(model, pid_options());
+  ComputedTorque ct(model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})});
+  FnnController fnn(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true});
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), vec({0.1, 0.1, 0.1}));
+  Measurement m = on_reference(model, ref, VectorJ::Zero(3));
+  m.q[0] += 0.01;
+  const Eigen::VectorXd p = fnn.parameters();
+  testing::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) {
+    pid.compute(ref, m, 1e-3);
+    ct.compute(ref, m, 1e-3);
+    fnn.compute(ref, m, 1e-3);
+  }
+  fnn.set_parameters(p);
+  fnn.reset();
+  pid.reset();
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+}  // namespace
+}  // namespace psofnn
