@@ -5,4 +5,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = PSOFNN_VERSION;
   psofnn::python::expose_common(m);
   psofnn::python::expose_robot(m);
+  psofnn::python::expose_trajectory(m);
 }

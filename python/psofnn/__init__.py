@@ -1,5 +1,11 @@
 """psofnn: jitter-suppressed trajectory planning and tracking for medical manipulators."""
 from ._core import __version__, MAX_DOF, Robot  # noqa: F401
+from ._core import (  # noqa: F401
+    Trajectory, QuinticTrajectory, BSplineTrajectory, SCurveTrajectory, ShapedTrajectory,
+    LimitViolation, check_limits,
+)
 from . import robots  # noqa: F401
 
 __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
+__all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTrajectory",
+            "ShapedTrajectory", "LimitViolation", "check_limits"]

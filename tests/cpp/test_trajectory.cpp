@@ -328,7 +328,7 @@ TEST(BSplineTrajectory, SetInteriorReshapesWithoutAllocating) {
   TrajectorySample a, b;
   spline.sample(0.5, a);
   before->sample(0.5, b);
-  // At the midpoint only interior points have weight, and the weights sum to one.
+  // With 6 interior points only they have weight at the midpoint, and the weights sum to one.
   EXPECT_LE(((a.q - b.q).array() - 0.2).abs().maxCoeff(), 1e-12);
   // The ends did not move.
   spline.sample(1.0, a);
