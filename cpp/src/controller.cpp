@@ -26,10 +26,10 @@ void require_gains(const VectorJ& gains, int n, const std::string& where) {
   }
 }
 
-// Checks a whole decision vector: size, and entries [0, nonnegative) finite and >= 0, the rest finite.
+// Checks a whole decision vector (allocation-free unless it throws): size, and entries [0, nonnegative) finite and >= 0, the rest finite.
 void require_decision(const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Index size, Eigen::Index nonnegative,
                       const Controller& c) {
-  require_size(p.size(), size, c.type() + " parameters");
+  if (p.size() != size) require_size(p.size(), size, c.type() + " parameters");
   for (Eigen::Index i = 0; i < size; ++i) {
     if (!std::isfinite(p[i]) || (i < nonnegative && p[i] < 0.0)) {
       const std::string what = i < nonnegative ? "must be finite and >= 0" : "must be finite";

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -20,7 +21,9 @@ class Key {
 
   const std::string& path() const { return path_; }
   bool defined() const { return node_.IsDefined() && !node_.IsNull(); }
-  bool has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull(); }
+  bool has(const std::string& key) const {
+    return defined() && node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+  }
   Key operator[](const std::string& key) const { return {node_[key], path_.empty() ? key : path_ + "." + key}; }
   std::size_t size() const { return node_.size(); }
   Key at(std::size_t i) const { return {node_[i], path_ + "[" + std::to_string(i) + "]"}; }
@@ -33,9 +36,12 @@ class Key {
     return (*this)[key];
   }
   void map(const std::vector<std::string>& known) const {
-    if (!node_.IsMap()) fail("must be a mapping");
+    if (!defined() || !node_.IsMap()) fail("must be a mapping");
+    std::vector<std::string> seen;
     for (const auto& item : node_) {
       const std::string key = item.first.as<std::string>();
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) (*this)[key].fail("duplicate key");
+      seen.push_back(key);
       if (std::find(known.begin(), known.end(), key) == known.end()) {
         std::string list;
         for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -44,11 +50,11 @@ class Key {
     }
   }
   void sequence() const {
-    if (!node_.IsSequence()) fail("must be a list");
+    if (!defined() || !node_.IsSequence()) fail("must be a list");
   }
 
   std::string text() const {
-    if (!node_.IsScalar()) fail("must be a scalar");
+    if (!defined() || !node_.IsScalar()) fail("must be a scalar");
     return node_.Scalar();
   }
   double number() const {
@@ -81,7 +87,7 @@ class Key {
   }
   // One number per joint; a single number is used for every joint.
   VectorJ joints(int dof) const {
-    if (node_.IsScalar()) return VectorJ::Constant(dof, number());
+    if (defined() && node_.IsScalar()) return VectorJ::Constant(dof, number());
     sequence();
     if (static_cast<int>(size()) != dof) {
       fail("must have " + std::to_string(dof) + " entries (one per joint), got " + std::to_string(size()));
@@ -148,7 +154,7 @@ auto located(const std::string& path, F&& make) {
 }
 
 RobotModel read_robot(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
-  if (key.node().IsMap()) {
+  if (key.defined() && key.node().IsMap()) {
     return located(key.path(), [&] { return RobotModel::from_yaml_string(emit(key.node()), key.path()); });
   }
   const std::string name = key.text();

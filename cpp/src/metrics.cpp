@@ -42,12 +42,15 @@ MetricsEvaluator::MetricsEvaluator(const RobotModel& model) : model_(model), kin
 }
 
 void MetricsEvaluator::check(const LoopLog& log, double hold_start, double settle_band_mm) const {
-  require(log.dof == model_.dof(), "log.dof", "must match the robot's dof " + std::to_string(model_.dof()),
-          log.dof);
-  require(log.size >= 1, "log.size", "must be >= 1 (run the loop first)", log.size);
-  require(std::isfinite(hold_start), "hold_start", "must be finite", hold_start);
-  require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "settle_band_mm", "must be finite and > 0",
-          settle_band_mm);
+  // Messages are built only on failure: evaluate() must not allocate.
+  if (log.dof != model_.dof()) {
+    require(false, "log.dof", "must match the robot's dof " + std::to_string(model_.dof()), log.dof);
+  }
+  if (log.size < 1) require(false, "log.size", "must be >= 1 (run the loop first)", log.size);
+  if (!std::isfinite(hold_start)) require(false, "hold_start", "must be finite", hold_start);
+  if (!(std::isfinite(settle_band_mm) && settle_band_mm > 0.0)) {
+    require(false, "settle_band_mm", "must be finite and > 0", settle_band_mm);
+  }
 }
 
 const Metrics& MetricsEvaluator::evaluate(const LoopLog& log, double hold_start, double settle_band_mm) {
@@ -97,7 +100,9 @@ void MetricsEvaluator::jitter(const LoopLog& log, double hold_start, double sett
     metrics.jitter_peak_mm = metrics.jitter_rms_mm = metrics.static_error_mm = inf;
     return;
   }
-  const Eigen::Vector3d mean = log.tool.middleRows(first, metrics.hold_samples).colwise().mean().transpose();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int k = first; k < log.size; ++k) mean += log.tool.row(k).transpose();
+  mean /= metrics.hold_samples;
   double sq = 0.0, peak = 0.0;
   for (int k = first; k < log.size; ++k) {
     const double d = 1e3 * (log.tool.row(k).transpose() - mean).norm();
@@ -125,13 +130,15 @@ void MetricsEvaluator::jitter(const LoopLog& log, double hold_start, double sett
 
 void MetricsEvaluator::torque(const LoopLog& log) {
   const int n = log.dof;
-  metrics.torque_peak = log.tau.topRows(log.size).cwiseAbs().colwise().maxCoeff().transpose();
+  metrics.torque_peak.setZero(n);
   metrics.torque_rate_mean.setZero(n);
-  if (log.size < 2) return;
-  for (int k = 1; k < log.size; ++k) {
-    metrics.torque_rate_mean += (log.tau.row(k) - log.tau.row(k - 1)).cwiseAbs().transpose();
+  for (int k = 0; k < log.size; ++k) {
+    for (int j = 0; j < n; ++j) {
+      metrics.torque_peak[j] = std::max(metrics.torque_peak[j], std::abs(log.tau(k, j)));
+      if (k > 0) metrics.torque_rate_mean[j] += std::abs(log.tau(k, j) - log.tau(k - 1, j));
+    }
   }
-  metrics.torque_rate_mean /= (log.size - 1) * log.period;
+  if (log.size > 1) metrics.torque_rate_mean /= (log.size - 1) * log.period;
 }
 
 Metrics evaluate(const LoopLog& log, const RobotModel& model, double hold_start, double settle_band_mm) {

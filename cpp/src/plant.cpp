@@ -15,6 +15,13 @@ void validate_per_joint(const VectorJ& values, int dof, const std::string& where
   }
 }
 
+// Allocation-free unless it throws (reset() runs between PSO evaluations).
+void check_vector(const Eigen::Ref<const VectorJ>& v, int dof, const char* name) {
+  if (v.size() == dof && v.allFinite()) return;
+  require_size(v.size(), dof, name);
+  require_finite(v, name);
+}
+
 VectorJ or_zero(const VectorJ& values, int dof) { return values.size() == 0 ? VectorJ(VectorJ::Zero(dof)) : values; }
 
 }  // namespace
@@ -79,8 +86,7 @@ void Plant::select_payload(int index) {
 }
 
 void Plant::reset(const Eigen::Ref<const VectorJ>& q0) {
-  require_size(q0.size(), n_, "plant.reset q0");
-  require_finite(q0, "plant.reset q0");
+  check_vector(q0, n_, "plant.reset q0");
   variant_ = 0;
   const VectorJ& g = variants_[0].gravity_torques(q0);
   VectorJ theta = q0;
@@ -92,12 +98,10 @@ void Plant::reset(const Eigen::Ref<const VectorJ>& q0) {
 
 void Plant::set_state(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
                       const Eigen::Ref<const VectorJ>& theta, const Eigen::Ref<const VectorJ>& thetad) {
-  const std::pair<const Eigen::Ref<const VectorJ>*, const char*> inputs[] = {
-      {&q, "q"}, {&qd, "qd"}, {&theta, "theta"}, {&thetad, "thetad"}};
-  for (const auto& [v, name] : inputs) {
-    require_size(v->size(), n_, std::string("plant state ") + name);
-    require_finite(*v, std::string("plant state ") + name);
-  }
+  check_vector(q, n_, "plant state q");
+  check_vector(qd, n_, "plant state qd");
+  check_vector(theta, n_, "plant state theta");
+  check_vector(thetad, n_, "plant state thetad");
   q_ = q;
   qd_ = qd;
   theta_ = theta;

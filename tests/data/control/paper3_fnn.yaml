@@ -11,7 +11,7 @@ controller:
   type: fnn
   kp: [40, 40, 10]
   kd: [1.0, 1.0, 0.3]
-  learning_rate: 0.05
+  learning_rate: 0.001
   network: {rules: 15, seed: 3, error_range: 0.02, rate_range: 0.2}
 reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}
 period: 0.001

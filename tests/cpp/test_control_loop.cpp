@@ -1,0 +1,303 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "psofnn/loop_config.hpp"
+#include "support.hpp"
+
+namespace psofnn {
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A config from tests/data/control with the top-level keys of `extra` (YAML) replaced or added.
+std::string config_text(const std::string& name, const std::string& extra = "") {
+  YAML::Node root = YAML::Load(read_text(testing::data_path("control/" + name)));
+  for (const auto& item : YAML::Load(extra.empty() ? "{}" : extra)) root[item.first.as<std::string>()] = item.second;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << root;
+  return out.c_str();
+}
+
+LoopConfig config(const std::string& name, const std::string& extra = "") {
+  return parse_loop_config(config_text(name, extra), testing::data_path("control"));
+}
+
+bool same_log(const LoopLog& a, const LoopLog& b) {
+  return a.size == b.size && a.t == b.t && a.q == b.q && a.qd == b.qd && a.theta == b.theta && a.tau == b.tau &&
+         a.tool == b.tool && a.links == b.links && a.faults == b.faults && a.q_ref == b.q_ref;
+}
+
+TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
+  const LoopConfig c = config("paper3_fnn.yaml");
+  auto a = c.make_loop(), b = c.make_loop();
+  EXPECT_EQ(a->run(3000), 3000);
+  EXPECT_EQ(b->run(3000), 3000);
+  EXPECT_TRUE(same_log(a->log(), b->log()));
+  const LoopLog first = a->log();
+  a->reset();
+  a->run(3000);
+  EXPECT_TRUE(same_log(first, a->log()));
+  // Another sensor seed gives another run.
+  LoopConfig other = config("paper3_fnn.yaml");
+  other.options.sensors.seed = 99;
+  auto c2 = other.make_loop();
+  c2->run(3000);
+  EXPECT_FALSE(same_log(first, c2->log()));
+}
+
+TEST(ControlLoop, HundredThousandStepsAllocateNothing) {
+  LoopConfig c = config("paper3_fnn.yaml");
+  c.options.steps = 100000;
+  c.options.disturbances.torques.push_back({DisturbanceKind::Noise, 0.01, 0, 0, -1, 0, 50, DisturbanceSide::Motor});
+  c.options.disturbances.payload_changes.push_back({2.0, 0.3});
+  auto loop = c.make_loop();
+  const Eigen::VectorXd p = loop->controller().parameters();
+  testing::AllocationCounter counter;
+  for (int k = 0; k < 100000; ++k) ASSERT_EQ(loop->step(), LoopStatus::Ok) << k;
+  loop->evaluate();
+  // The PSO cycle: reset, new parameters, run, evaluate.
+  loop->reset();
+  loop->controller().set_parameters(p);
+  loop->run(3000);
+  loop->evaluate();
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+TEST(ControlLoop, LogRowsHoldTimeReferenceAndKinematics) {
+  auto loop = config("paper3_pid.yaml").make_loop();
+  loop->run(1000);
+  const LoopLog& log = loop->log();
+  EXPECT_EQ(log.size, 1000);
+  EXPECT_EQ(loop->run(5000), 2000);  // stops when the log is full
+  EXPECT_EQ(loop->step(), LoopStatus::LogFull);
+  Kinematics kin(loop->model());
+  TrajectorySample ref;
+  for (int k : {0, 700, 2999}) {
+    EXPECT_DOUBLE_EQ(log.t[k], k * 1e-3);
+    loop->reference().sample(log.t[k], ref);
+    EXPECT_EQ(VectorJ(log.q_ref.row(k).transpose()), ref.q);
+    const VectorJ q = log.q.row(k).transpose();
+    EXPECT_LT((log.tool.row(k).transpose() - kin.tool_pose(q).translation()).norm(), 1e-15);
+    const auto& links = kin.compute_link_positions(q);
+    for (int i = 0; i < 3; ++i) EXPECT_LT((log.links.block<1, 3>(k, 3 * i) - links.row(i)).norm(), 1e-15);
+  }
+}
+
+TEST(ControlLoop, ControllersTrackThePaperMove) {
+  for (const char* name : {"paper3_pid.yaml", "paper3_ct.yaml", "paper3_fnn.yaml"}) {
+    SCOPED_TRACE(name);
+    auto loop = config(name).make_loop();
+    EXPECT_EQ(loop->run(3000), 3000);
+    const Metrics& m = loop->evaluate();
+    EXPECT_EQ(loop->log().first_fault, FaultCode::None);
+    // DESIGN.md section 5: collocated feedback keeps RMS errors in the tens of mrad at most.
+    EXPECT_LT(m.rms_error.maxCoeff(), 0.03);
+    EXPECT_LT(m.static_error_mm, 6.0);
+    EXPECT_GT(m.rms_error.maxCoeff(), 1e-4);  // the unmodelled payload and ripple do show
+  }
+}
+
+// Checks the loop survived a fault: recorded at `cycle`, safe afterwards, finite bounded torques.
+void expect_survived(ControlLoop& loop, FaultCode code, int cycle) {
+  const LoopLog& log = loop.log();
+  EXPECT_EQ(log.first_fault, code) << fault_name(log.first_fault);
+  EXPECT_EQ(log.fault_cycle, cycle);
+  EXPECT_NE(log.faults[cycle] & static_cast<std::int32_t>(code), 0);
+  EXPECT_TRUE(loop.in_safe_state());
+  const VectorJ tau_max = loop.model().tau_max();
+  for (int k = 0; k < log.size; ++k) {
+    ASSERT_TRUE(log.tau.row(k).allFinite()) << k;
+    ASSERT_TRUE(log.q.row(k).allFinite()) << k;
+    for (int j = 0; j < 3; ++j) ASSERT_LE(std::abs(log.tau(k, j)), tau_max[j]) << k;
+  }
+}
+
+TEST(ControlLoop, SensorNanFaultHoldsTheArm) {
+  auto loop = config("paper3_pid.yaml", "faults: [{type: sensor_nan, joint: 1, start: 0.8, stop: 0.9}]\n").make_loop();
+  EXPECT_EQ(loop->run(800), 800);
+  EXPECT_EQ(loop->step(), LoopStatus::Fault);
+  EXPECT_EQ(loop->step(), LoopStatus::Safe);
+  loop->run(3000);
+  expect_survived(*loop, FaultCode::SensorNan, 800);
+  // The hold keeps the arm near where it was at the fault, well short of the goal.
+  const LoopLog& log = loop->log();
+  EXPECT_LT((log.q.row(2999) - log.q.row(800)).cwiseAbs().maxCoeff(), 0.05);
+  EXPECT_GT((log.q_ref.row(2999) - log.q.row(2999)).cwiseAbs().maxCoeff(), 0.2);
+}
+
+TEST(ControlLoop, MissingMotorEncoderFault) {
+  auto loop = config("paper3_fnn.yaml",
+                     "faults: [{type: sensor_missing, encoder: motor, joint: 2, start: 0.5}]\n"
+                     "safety: {mode: zero_torque}\n")
+                  .make_loop();
+  loop->run(3000);
+  expect_survived(*loop, FaultCode::SensorMissing, 500);
+  EXPECT_EQ(loop->log().tau.bottomRows(2000).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// A working controller that starts misbehaving at a given cycle.
+class FaultyController final : public Controller {
+ public:
+  FaultyController(const Controller& inner, int cycle, double value)
+      : inner_(inner.clone()), cycle_(cycle), value_(value) {}
+  FaultyController(const FaultyController& other)
+      : inner_(other.inner_->clone()), cycle_(other.cycle_), count_(other.count_), value_(other.value_) {}
+  int dof() const override { return 3; }
+  std::string type() const override { return "faulty"; }
+  void reset() override {
+    count_ = 0;
+    inner_->reset();
+  }
+  const VectorJ& compute(const TrajectorySample& r, const Measurement& m, double dt) override {
+    tau_ = inner_->compute(r, m, dt);
+    if (count_++ >= cycle_) tau_.setConstant(value_);
+    return tau_;
+  }
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>&) override {}
+  std::vector<std::string> parameter_names() const override { return {}; }
+  ParameterBounds parameter_bounds() const override { return {}; }
+  std::string to_yaml() const override { return ""; }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<FaultyController>(*this); }
+
+ private:
+  std::unique_ptr<Controller> inner_;
+  int cycle_, count_ = 0;
+  double value_;
+  VectorJ tau_;
+  Eigen::VectorXd parameters_;
+};
+
+TEST(ControlLoop, ControllerNanAndOutOfLimitFaults) {
+  const LoopConfig c = config("paper3_pid.yaml");
+  for (const auto& [value, code] : {std::pair{std::numeric_limits<double>::quiet_NaN(), FaultCode::ControllerNan},
+                                    std::pair{50.0, FaultCode::ControllerLimit}}) {
+    ControlLoop loop(*c.robot, *c.reference, FaultyController(*c.controller, 1234, value), c.options);
+    loop.run(3000);
+    expect_survived(loop, code, 1234);
+  }
+}
+
+TEST(ControlLoop, PlantDivergenceHalts) {
+  auto loop = config("paper3_pid.yaml",
+                     "disturbances: {torques: [{type: step, amplitude: 1.0e9, joint: 0, side: link, start: 0.3}]}\n")
+                  .make_loop();
+  EXPECT_EQ(loop->run(3000), 301);
+  EXPECT_EQ(loop->step(), LoopStatus::Halted);
+  const LoopLog& log = loop->log();
+  EXPECT_EQ(log.first_fault, FaultCode::PlantDiverged);
+  EXPECT_EQ(log.fault_cycle, 300);
+  EXPECT_TRUE(log.q.topRows(log.size).allFinite());
+}
+
+TEST(ControlLoop, JointLimitViolationFault) {
+  LoopConfig c = config("paper3_pid.yaml");
+  std::vector<JointLimits> limits;
+  for (const auto& link : c.robot->links()) limits.push_back(link.limits);
+  limits[0].q_max = 0.5;  // the move takes joint 0 to 1.0 rad
+  const RobotModel limited = c.robot->with_limits(limits);
+  ControlLoop loop(limited, *c.reference, *c.controller, c.options);
+  loop.run(3000);
+  const int cycle = loop.log().fault_cycle;
+  expect_survived(loop, FaultCode::JointLimit, cycle);
+  EXPECT_GT(loop.log().q(cycle, 0), 0.5 - 1e-3);
+  EXPECT_LT(loop.log().q(cycle - 1, 0), 0.5 + 1e-3);
+}
+
+TEST(ControlLoop, DisturbancesAndPayloadChangeAct) {
+  auto base = config("paper3_pid.yaml", "disturbances: {}\n").make_loop();
+  base->run(3000);
+  auto changed = config("paper3_pid.yaml", "disturbances: {payload_changes: [{time: 2.0, mass: 0.4}]}\n").make_loop();
+  changed->run(3000);
+  // Identical until the change, then the heavier tool sags.
+  EXPECT_EQ(base->log().q.topRows(2001), changed->log().q.topRows(2001));
+  EXPECT_GT((base->log().tool.row(2999) - changed->log().tool.row(2999)).norm(), 1e-4);
+  auto noisy = config("paper3_pid.yaml", "disturbances: {seed: 5, torques: [{type: noise, amplitude: 0.05}]}\n").make_loop();
+  noisy->run(3000);
+  EXPECT_FALSE(noisy->log().q == base->log().q);
+}
+
+TEST(ControlLoop, QuantizedEncoders) {
+  auto loop = config("paper3_pid.yaml", "sensors: {quantization: 1.0e-4, noise: 0}\n").make_loop();
+  loop->run(100);
+  const VectorJ q = loop->measurement().q;
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(q[j] / 1e-4, std::round(q[j] / 1e-4), 1e-6);
+}
+
+TEST(LoopConfig, ErrorsNameTheKeyPath) {
+  auto message = [](const std::string& name, const std::string& extra) {
+    try {
+      config(name, extra);
+    } catch (const InvalidInputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string pid = read_text(testing::data_path("control/paper3_pid.yaml"));
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = pid;
+    text.replace(text.find(from), from.size(), to);
+    try {
+      parse_loop_config(text, testing::data_path("control"));
+    } catch (const InvalidInputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(replaced("kp: [40, 40, 10]", "kp: [40, 40, -1]"), "controller.kp[2]: must be finite and >= 0, got -1");
+  EXPECT_EQ(replaced("kp: [40, 40, 10]", "kp: [40, 40]"),
+            "controller.kp: must have 3 entries (one per joint), got 2");
+  EXPECT_EQ(replaced("type: pid", "type: lqr"), "controller.type: must be one of pid, computed_torque, fnn, got 'lqr'");
+  EXPECT_EQ(replaced("period: 0.001", "period: fast"), "period: must be a number, got 'fast'");
+  EXPECT_EQ(replaced("payload: 0.1", "payload: -0.1"), "plant.payload: must be finite and >= 0, got -0.1");
+  EXPECT_EQ(replaced("substeps: 1", "substep: 1"),
+            "plant.substep: unknown key (known: flexible, payload, viscous_friction, coulomb_friction, "
+            "coulomb_velocity, substeps, velocity_limit)");
+  EXPECT_EQ(replaced("robot: ../paper3.yaml", "robot: nowhere.yaml"), "robot: no robot file or preset named 'nowhere.yaml'");
+  EXPECT_EQ(replaced("duration: 1.5", "duration: -1"), replaced("duration: 1.5", "duration: -1"));
+  EXPECT_EQ(replaced("duration: 1.5", "duration: -1").rfind("reference: ", 0), 0u);
+  EXPECT_EQ(replaced("frequency_hz: 7, joint: all", "frequency_hz: 7, joint: 3"),
+            "disturbances.torques[1].joint: must be in [0, 3) or all, got 3");
+  EXPECT_EQ(message("paper3_pid.yaml", "faults: [{type: sensor_nan, joint: 0, start: 1, stop: 0.5}]\n"),
+            "faults[0].stop: must be > start, got 0.5");
+  EXPECT_EQ(message("paper3_pid.yaml", "steps: 0\n"), "steps: must be >= 1, got 0");
+  EXPECT_EQ(message("paper3_pid.yaml", "extra: 1\n").rfind("extra: unknown key", 0), 0u);
+  EXPECT_EQ(replaced("seed: 1", "seed: -3"), "sensors.seed: must be >= 0, got -3");
+  EXPECT_EQ(replaced("controller:", "controller: [1, 2]\nunused:").rfind("unused: unknown key", 0), 0u);
+  EXPECT_NE(replaced("reference: {", "reference: {{").find("invalid YAML"), std::string::npos);
+  EXPECT_EQ(replaced("steps: 3000", "steps: 3000\nsteps: 10"), "steps: duplicate key");
+  EXPECT_THROW(parse_loop_config("robot: paper3\n", ".", {testing::data_path("")}), InvalidInputError);
+}
+
+TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
+  const std::string tail =
+      "controller: {type: pid, kp: 30, kd: 1}\n"
+      "plant: {flexible: false}\n"
+      "steps: 10\n";
+  for (const std::string reference :
+       {"reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}",
+        "reference: {type: bspline, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5, interior: [[0.5, 0.6, -0.9]]}",
+        "reference: {type: scurve, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2]}",
+        "reference: {type: shaped, frequency_hz: 8, damping_ratio: 0.02, base: {type: quintic, q0: [0, 0.3, -0.6], "
+        "qf: [1.0, 0.9, -1.2], duration: 1.5}}"}) {
+    SCOPED_TRACE(reference);
+    const LoopConfig c = parse_loop_config("robot: paper3\n" + reference + "\n" + tail, ".", {testing::data_path("")});
+    EXPECT_FALSE(c.robot->is_flexible());
+    EXPECT_EQ(c.reference->dof(), 3);
+    EXPECT_GT(c.reference->duration(), 0.3);
+    EXPECT_EQ(c.make_loop()->run(10), 10);
+  }
+}
+
+}  // namespace
+}  // namespace psofnn
