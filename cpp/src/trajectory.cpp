@@ -49,7 +49,7 @@ void resize_sample(TrajectorySample& out, int dof) {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kDegree = BSplineTrajectory::kDegree;
-constexpr int kDerivatives = 3;  // up to jerk
+constexpr int kDerivatives = kDegree;  // all of them: they give each span's Taylor polynomial
 using BasisDerivatives = std::array<std::array<double, kDegree + 1>, kDerivatives + 1>;
 
 // Knot i of the uniform clamped knot vector on [0, 1] with `interior` inner knots.
@@ -63,8 +63,7 @@ int knot_span(double u, int interior) {
   return kDegree + std::clamp(inner, 0, interior);
 }
 
-// The kDegree + 1 nonzero basis functions at u in `span` and their first kDerivatives derivatives
-// with respect to u (Piegl & Tiller, The NURBS Book, algorithm A2.3), on the stack.
+// The kDegree + 1 nonzero basis functions at u in `span` and all their derivatives with respect to u (Piegl & Tiller, The NURBS Book, algorithm A2.3), on the stack.
 BasisDerivatives basis_derivatives(const Eigen::VectorXd& knots, int span, double u) {
   constexpr int p = kDegree;
   double ndu[p + 1][p + 1];
@@ -236,9 +235,10 @@ BSplineTrajectory::BSplineTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0
     control_.col(i) = start;
     control_.col(k + 3 + i) = goal;
   }
-  set_interior(interior);
   knots_.resize(k + 12);
   for (int i = 0; i < knots_.size(); ++i) knots_[i] = clamped_knot(i, k);
+  taylor_.resize(q0.size(), (kDegree + 1) * (k + 1));
+  set_interior(interior);
 }
 
 Eigen::MatrixXd BSplineTrajectory::quintic_interior(const Eigen::Ref<const Eigen::VectorXd>& q0,
@@ -271,31 +271,49 @@ void BSplineTrajectory::set_interior(const Eigen::Ref<const Eigen::MatrixXd>& in
   }
   if (!interior.allFinite()) require_finite(interior, "BSplineTrajectory: interior");
   control_.middleCols(3, k) = interior.transpose();
+  update_taylor();
 }
 
 Eigen::MatrixXd BSplineTrajectory::interior() const {
   return control_.middleCols(3, interior_count()).transpose();
 }
 
+void BSplineTrajectory::update_taylor() {
+  const int k = interior_count();
+  for (int span = 0; span <= k; ++span) {
+    const int s = span + kDegree;
+    const BasisDerivatives ders = basis_derivatives(knots_, s, knots_[s]);
+    double factorial = 1.0;
+    for (int m = 0; m <= kDegree; ++m) {
+      if (m > 0) factorial *= m;
+      auto c = taylor_.col((kDegree + 1) * span + m);
+      c.setZero();
+      for (int j = 0; j <= kDegree; ++j) c += (ders[m][j] / factorial) * control_.col(span + j);
+    }
+  }
+}
+
 void BSplineTrajectory::sample(double t, TrajectorySample& out) const {
-  const int n = dof();
   if (sample_hold(t, duration_, control_.col(0), control_.col(control_.cols() - 1), out)) return;
   const double u = t / duration_;
   const int span = knot_span(u, interior_count());
-  const BasisDerivatives ders = basis_derivatives(knots_, span, u);
-  resize_sample(out, n);
-  out.q.setZero();
-  out.qd.setZero();
-  out.qdd.setZero();
-  out.jerk.setZero();
-  const double inv_t = 1.0 / duration_;
-  for (int j = 0; j <= kDegree; ++j) {
-    const auto point = control_.col(span - kDegree + j);
-    out.q += ders[0][j] * point;
-    out.qd += (ders[1][j] * inv_t) * point;
-    out.qdd += (ders[2][j] * inv_t * inv_t) * point;
-    out.jerk += (ders[3][j] * inv_t * inv_t * inv_t) * point;
+  const double x = u - knots_[span];
+  const auto c = taylor_.middleCols((kDegree + 1) * (span - kDegree), kDegree + 1);
+  // Horner on the span's polynomial and on its derivatives.
+  out.q = c.col(kDegree);
+  out.qd = kDegree * c.col(kDegree);
+  out.qdd = (kDegree * (kDegree - 1)) * c.col(kDegree);
+  out.jerk = (kDegree * (kDegree - 1) * (kDegree - 2)) * c.col(kDegree);
+  for (int m = kDegree - 1; m >= 0; --m) {
+    out.q = out.q * x + c.col(m);
+    if (m >= 1) out.qd = out.qd * x + m * c.col(m);
+    if (m >= 2) out.qdd = out.qdd * x + (m * (m - 1)) * c.col(m);
+    if (m >= 3) out.jerk = out.jerk * x + (m * (m - 1) * (m - 2)) * c.col(m);
   }
+  const double inv_t = 1.0 / duration_;
+  out.qd *= inv_t;
+  out.qdd *= inv_t * inv_t;
+  out.jerk *= inv_t * inv_t * inv_t;
 }
 
 std::unique_ptr<Trajectory> BSplineTrajectory::clone() const {

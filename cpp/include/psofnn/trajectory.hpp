@@ -56,7 +56,9 @@ class QuinticTrajectory final : public Trajectory {
 //! Control points: q0 three times, the k free interior points, qf three times. The repeated end
 //! points pin the end positions and make the velocity and the acceleration zero at both ends for any
 //! interior points; with k = 0 the curve is exactly the quintic point-to-point move. Derivatives up
-//! to jerk are analytic (Piegl & Tiller's basis-function derivatives, The NURBS Book A2.3).
+//! to jerk are analytic: whenever the control points change, each knot span's polynomial is stored as
+//! its Taylor coefficients at the span start (from Piegl & Tiller's basis-function derivatives, The
+//! NURBS Book A2.3), so sample() is one Horner evaluation.
 class BSplineTrajectory final : public Trajectory {
  public:
   static constexpr int kDegree = 5;
@@ -84,8 +86,11 @@ class BSplineTrajectory final : public Trajectory {
   std::unique_ptr<Trajectory> clone() const override;
 
  private:
+  void update_taylor();  // recomputes taylor_ from control_, allocation-free
+
   Eigen::MatrixXd control_;  // dof x (k + 6): one control point per column
   Eigen::VectorXd knots_;    // k + 12 knots on the normalized interval [0, 1]
+  Eigen::MatrixXd taylor_;   // dof x 6 (k + 1): span s, power m in column 6 s + m (normalized time)
   double duration_;
 };
 
