@@ -1,0 +1,161 @@
+// psofnn_rt: runs a loop config (YAML) with no Python, optionally paced in real time, prints
+// cycle-time statistics and writes the log as CSV.
+// Exit status: 0 ran without fault, 1 ran but the loop recorded a fault, 2 bad usage or config.
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "psofnn/loop_config.hpp"
+
+namespace {
+
+using psofnn::LoopLog;
+
+std::int64_t now_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+timespec to_timespec(std::int64_t ns) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000);
+  return ts;
+}
+
+// Locked memory and SCHED_FIFO when permitted; a warning for each that is not.
+void enter_realtime() {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "psofnn_rt: warning: mlockall failed (%s); memory may page\n", std::strerror(errno));
+  }
+  sched_param param{};
+  param.sched_priority = 80;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+    std::fprintf(stderr, "psofnn_rt: warning: SCHED_FIFO refused (%s); running with the normal scheduler\n",
+                 std::strerror(errno));
+  }
+}
+
+struct Timing {
+  std::vector<double> cycle_us;  // step() durations
+  int overruns = 0;              // cycles that ended after their deadline
+};
+
+// Runs until the log is full or the plant halts; paced to absolute deadlines when realtime.
+Timing run(psofnn::ControlLoop& loop, bool realtime) {
+  Timing timing;
+  timing.cycle_us.reserve(loop.options().steps);
+  const auto period_ns = static_cast<std::int64_t>(loop.options().period * 1e9);
+  std::int64_t deadline = now_ns();
+  for (;;) {
+    const std::int64_t start = now_ns();
+    const psofnn::LoopStatus status = loop.step();
+    const std::int64_t end = now_ns();
+    if (status == psofnn::LoopStatus::LogFull) break;
+    timing.cycle_us.push_back(1e-3 * static_cast<double>(end - start));
+    deadline += period_ns;
+    if (end > (realtime ? deadline : start + period_ns)) ++timing.overruns;
+    if (status == psofnn::LoopStatus::Halted) break;
+    if (realtime) {
+      const timespec ts = to_timespec(deadline);
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      }
+    }
+  }
+  return timing;
+}
+
+void print_statistics(Timing timing, bool realtime) {
+  std::vector<double>& c = timing.cycle_us;
+  if (c.empty()) return;
+  std::sort(c.begin(), c.end());
+  const auto at = [&](double f) { return c[static_cast<std::size_t>(f * static_cast<double>(c.size() - 1))]; };
+  std::printf("cycles %zu  step time [us]: min %.3f  median %.3f  p99 %.3f  max %.3f  overruns %d (%s)\n", c.size(),
+              c.front(), at(0.5), at(0.99), c.back(), timing.overruns,
+              realtime ? "paced, deadline missed" : "unpaced, step longer than the period");
+}
+
+void columns(std::FILE* out, const char* name, int n) {
+  for (int j = 0; j < n; ++j) std::fprintf(out, ",%s%d", name, j);
+}
+
+void values(std::FILE* out, const LoopLog::Rows& m, int row) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j) std::fprintf(out, ",%.17g", m(row, j));
+}
+
+// One row per cycle; 17 significant digits so every value reads back bit for bit.
+void write_csv(const LoopLog& log, const std::string& path) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) throw psofnn::InvalidInputError("--csv " + path + ": cannot write (" + std::strerror(errno) + ")");
+  const int n = log.dof;
+  std::fprintf(out, "t");
+  for (const char* name : {"q_ref", "qd_ref", "q", "qd", "theta", "tau"}) columns(out, name, n);
+  std::fprintf(out, ",tool_x,tool_y,tool_z");
+  for (int i = 0; i < n; ++i) std::fprintf(out, ",link%d_x,link%d_y,link%d_z", i, i, i);
+  std::fprintf(out, ",faults\n");
+  for (int k = 0; k < log.size; ++k) {
+    std::fprintf(out, "%.17g", log.t[k]);
+    for (const LoopLog::Rows* m : {&log.q_ref, &log.qd_ref, &log.q, &log.qd, &log.theta, &log.tau, &log.tool, &log.links}) {
+      values(out, *m, k);
+    }
+    std::fprintf(out, ",%d\n", log.faults[k]);
+  }
+  if (std::fclose(out) != 0) throw psofnn::InvalidInputError("--csv " + path + ": write failed");
+}
+
+std::vector<std::string> preset_dirs(const std::string& data_dir) {
+  std::vector<std::string> dirs;
+  if (!data_dir.empty()) dirs.push_back(data_dir);
+  if (const char* env = std::getenv("PSOFNN_DATA_DIR")) dirs.emplace_back(env);
+  dirs.emplace_back(PSOFNN_DATA);
+  return dirs;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Runs a psofnn loop config (robot, plant, controller, reference) with no Python."};
+  std::string config_path, csv_path, data_dir;
+  int steps = 0;
+  bool realtime = false;
+  app.add_option("config", config_path, "loop config YAML (for instance a saved plan)")->required();
+  app.add_option("--steps", steps, "cycles to run (default: the config's steps)")->check(CLI::PositiveNumber);
+  app.add_flag("--realtime", realtime, "pace cycles to the period (absolute deadlines, SCHED_FIFO, locked memory)");
+  app.add_option("--csv", csv_path, "write the log to this CSV file");
+  app.add_option("--data-dir", data_dir, "folder of robot presets (<name>.yaml)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    psofnn::LoopConfig config = psofnn::load_loop_config(config_path, preset_dirs(data_dir));
+    if (steps > 0) config.options.steps = steps;
+    auto loop = config.make_loop();
+    if (realtime) enter_realtime();
+    print_statistics(run(*loop, realtime), realtime);
+    const LoopLog& log = loop->log();
+    if (!csv_path.empty()) write_csv(log, csv_path);
+    if (log.first_fault != psofnn::FaultCode::None) {
+      std::printf("fault: %s at cycle %d (t = %.6f s); the loop ran on in its safe state\n",
+                  psofnn::fault_name(log.first_fault), log.fault_cycle, log.t[log.fault_cycle]);
+      return 1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "psofnn_rt: error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,137 @@
+// psofnn_rt against the library: the same config gives the same log, bit for bit; bad configs
+// give a message naming the key and exit status 2.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "psofnn/loop_config.hpp"
+#include "support.hpp"
+
+namespace psofnn {
+namespace {
+
+namespace fs = std::filesystem;
+
+// <build>/tests/cpp/test_rt_app -> <build>/cpp/apps/psofnn_rt
+fs::path rt_path() { return fs::read_symlink("/proc/self/exe").parent_path() / "../../cpp/apps/psofnn_rt"; }
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run_rt(const std::string& args) {
+  const std::string command = rt_path().string() + " " + args + " 2>&1";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::vector<std::vector<double>> read_csv(const fs::path& path, std::string& header) {
+  std::ifstream in(path);
+  std::getline(in, header);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::strtod(cell.c_str(), nullptr));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+class RtApp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(rt_path())) GTEST_SKIP() << "psofnn_rt not built (PSOFNN_BUILD_APPS=OFF)";
+    dir_ = fs::temp_directory_path() / ("psofnn_rt_test_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+void expect_same_log(const LoopLog& log, const std::vector<std::vector<double>>& rows) {
+  ASSERT_EQ(static_cast<int>(rows.size()), log.size);
+  const int n = log.dof;
+  for (int k = 0; k < log.size; ++k) {
+    std::vector<double> expected{log.t[k]};
+    for (const LoopLog::Rows* m : {&log.q_ref, &log.qd_ref, &log.q, &log.qd, &log.theta, &log.tau, &log.tool, &log.links}) {
+      for (Eigen::Index j = 0; j < m->cols(); ++j) expected.push_back((*m)(k, j));
+    }
+    expected.push_back(log.faults[k]);
+    ASSERT_EQ(rows[k].size(), expected.size());
+    ASSERT_EQ(expected.size(), static_cast<std::size_t>(1 + 6 * n + 3 + 3 * n + 1));
+    for (std::size_t c = 0; c < expected.size(); ++c) ASSERT_EQ(rows[k][c], expected[c]) << "row " << k << " col " << c;
+  }
+}
+
+TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
+  for (const std::string name : {"paper3_fnn.yaml", "paper3_ct.yaml"}) {
+    SCOPED_TRACE(name);
+    const std::string config = testing::data_path("control/" + name);
+    const fs::path csv = dir_ / "log.csv";
+    const Result r = run_rt(config + " --csv " + csv.string());
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("median"), std::string::npos) << r.output;
+    std::string header;
+    const auto rows = read_csv(csv, header);
+    EXPECT_EQ(header.rfind("t,q_ref0,q_ref1,q_ref2,qd_ref0", 0), 0u);
+    auto loop = load_loop_config(config).make_loop();
+    loop->run(loop->options().steps);
+    expect_same_log(loop->log(), rows);
+  }
+}
+
+TEST_F(RtApp, FaultGivesStatusOneAndStepsOptionLimitsTheRun) {
+  std::ofstream(dir_ / "fault.yaml")
+      << "robot: " << testing::data_path("paper3.yaml") << "\n"
+      << "controller: {type: pid, kp: [40, 40, 10], kd: [1, 1, 0.3]}\n"
+      << "reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}\n"
+      << "faults: [{type: sensor_nan, joint: 0, start: 0.2}]\n";
+  const Result r = run_rt((dir_ / "fault.yaml").string() + " --steps 400 --csv " + (dir_ / "f.csv").string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("fault: sensor_nan at cycle 200"), std::string::npos) << r.output;
+  std::string header;
+  EXPECT_EQ(read_csv(dir_ / "f.csv", header).size(), 400u);
+}
+
+TEST_F(RtApp, BadConfigNamesTheKeyAndExitsWithTwo) {
+  std::ofstream(dir_ / "bad.yaml") << "robot: " << testing::data_path("paper3.yaml") << "\n"
+                                   << "controller: {type: pid, kp: [40, 40, -1], kd: 1}\n"
+                                   << "reference: {type: quintic, q0: [0, 0, 0], qf: [1, 1, 1], duration: 1}\n";
+  Result r = run_rt((dir_ / "bad.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("controller.kp[2]: must be finite and >= 0, got -1"), std::string::npos) << r.output;
+  std::ofstream(dir_ / "broken.yaml") << "robot: [unclosed\n";
+  r = run_rt((dir_ / "broken.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("invalid YAML"), std::string::npos) << r.output;
+  r = run_rt((dir_ / "missing.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(run_rt("").status, 2);
+  EXPECT_EQ(run_rt(testing::data_path("control/paper3_pid.yaml") + " --steps -5").status, 2);
+}
+
+TEST_F(RtApp, RobotPathIsRelativeToTheConfigAndPresetsResolve) {
+  // paper3_pid.yaml names ../paper3.yaml; run it from another working directory.
+  const Result r = run_rt(testing::data_path("control/paper3_pid.yaml") + " --steps 5");
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::ofstream(dir_ / "preset.yaml") << "robot: arm7\n"
+                                      << "controller: {type: pid, kp: 100, kd: 5}\n"
+                                      << "reference: {type: quintic, q0: [0, 0, 0, 0, 0, 0, 0], "
+                                         "qf: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], duration: 1}\n";
+  const Result p = run_rt((dir_ / "preset.yaml").string() + " --steps 5 --data-dir " + testing::data_path(""));
+  EXPECT_EQ(p.status, 0) << p.output;
+}
+
+}  // namespace
+}  // namespace psofnn
