@@ -1,0 +1,329 @@
+#include "psofnn/pso.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace psofnn {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+std::string field(const std::string& name) { return "PsoOptions." + name; }
+
+void require_finite_field(double value, const std::string& name) {
+  require(std::isfinite(value), field(name), "must be finite", value);
+}
+
+// Counter-based random streams: draw n of a stream with key k is SplitMix64's output mix(k + n gamma)
+// (Steele, Lea & Flood 2014, the generator of java.util.SplittableRandom). Any draw can be computed
+// independently, so particles need no shared state and the results cannot depend on threads.
+constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ULL;
+
+std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t stream_key(std::uint64_t seed, int particle) {
+  return mix64(mix64(seed) + static_cast<std::uint64_t>(particle + 1) * kGamma);
+}
+
+// Two uniforms in [0, 1) from the halves of one draw: 32 bits are the resolution PSO needs.
+double high_unit(std::uint64_t bits) { return static_cast<double>(static_cast<std::uint32_t>(bits >> 32)) * 0x1p-32; }
+double low_unit(std::uint64_t bits) { return static_cast<double>(static_cast<std::uint32_t>(bits)) * 0x1p-32; }
+
+std::string format_vector(const Eigen::VectorXd& x) {
+  constexpr Eigen::Index kShown = 6;
+  std::ostringstream out;
+  out << "[";
+  for (Eigen::Index i = 0; i < std::min(x.size(), kShown); ++i) out << (i ? ", " : "") << format_value(x[i]);
+  if (x.size() > kShown) out << ", ... (" << x.size() << " values)";
+  out << "]";
+  return out.str();
+}
+
+}  // namespace
+
+std::string to_string(InertiaRule rule) {
+  switch (rule) {
+    case InertiaRule::Paper:
+      return "paper";
+    case InertiaRule::Adaptive:
+      return "adaptive";
+    case InertiaRule::Linear:
+      return "linear";
+  }
+  return "?";
+}
+
+std::string to_string(BoundHandling handling) { return handling == BoundHandling::Clamp ? "clamp" : "reflect"; }
+
+InertiaRule inertia_rule_from_string(const std::string& name) {
+  for (InertiaRule rule : {InertiaRule::Paper, InertiaRule::Adaptive, InertiaRule::Linear}) {
+    if (to_string(rule) == name) return rule;
+  }
+  throw InvalidInputError("PsoOptions.inertia: expected 'paper', 'adaptive' or 'linear', got '" + name + "'");
+}
+
+BoundHandling bound_handling_from_string(const std::string& name) {
+  for (BoundHandling handling : {BoundHandling::Clamp, BoundHandling::Reflect}) {
+    if (to_string(handling) == name) return handling;
+  }
+  throw InvalidInputError("PsoOptions.bounds: expected 'clamp' or 'reflect', got '" + name + "'");
+}
+
+void PsoOptions::validate() const {
+  require(particles >= 2, field("particles"), "must be >= 2", particles);
+  require(iterations >= 1, field("iterations"), "must be >= 1", iterations);
+  require_finite_field(w_max, "w_max");
+  require_finite_field(w_min, "w_min");
+  require(w_min >= 0.0, field("w_min"), "must be >= 0", w_min);
+  require(w_max >= w_min, field("w_max"), "must be >= w_min = " + format_value(w_min), w_max);
+  require_finite_field(c1, "c1");
+  require(c1 >= 0.0, field("c1"), "must be >= 0", c1);
+  require_finite_field(c2, "c2");
+  require(c2 >= 0.0, field("c2"), "must be >= 0", c2);
+  require(velocity_clamp > 0.0 && velocity_clamp <= 1.0, field("velocity_clamp"), "must lie in (0, 1]",
+          velocity_clamp);
+  require(threads >= 0, field("threads"), "must be >= 0 (0 = OpenMP default)", threads);
+  if (target) require_finite_field(*target, "target");
+}
+
+std::string PsoOptions::describe() const {
+  std::ostringstream out;
+  out << "particles=" << particles << ", iterations=" << iterations << ", inertia='" << to_string(inertia)
+      << "', w_max=" << format_value(w_max) << ", w_min=" << format_value(w_min) << ", c1=" << format_value(c1)
+      << ", c2=" << format_value(c2) << ", velocity_clamp=" << format_value(velocity_clamp) << ", bounds='"
+      << to_string(bounds) << "', seed=" << seed << ", threads=" << threads
+      << ", target=" << (target ? format_value(*target) : std::string("None"));
+  return out.str();
+}
+
+std::string PsoResult::describe() const {
+  std::ostringstream out;
+  out << "f=" << format_value(f) << ", evaluations=" << evaluations << ", iterations=" << iterations
+      << ", converged_iteration=" << converged_iteration << ", nan_evaluations=" << nan_evaluations
+      << ", stopped_by_callback=" << (stopped_by_callback ? "True" : "False") << ", x=" << format_vector(x);
+  return out.str();
+}
+
+double inertia_weight(const PsoOptions& options, double progress, double fit, double fit_mean, double fit_min) {
+  const double w_max = options.w_max, w_min = options.w_min, s = progress;
+  const bool better = fit < kInfinity && fit <= fit_mean;
+  switch (options.inertia) {
+    case InertiaRule::Paper:
+      return (1.0 - s) * w_max + (better ? 1.0 + s : s) * w_min;
+    case InertiaRule::Adaptive:
+      if (!better) return w_max;
+      return fit_mean > fit_min ? w_min + (w_max - w_min) * (fit - fit_min) / (fit_mean - fit_min) : w_min;
+    case InertiaRule::Linear:
+      return w_max - (w_max - w_min) * s;
+  }
+  return w_max;  // unreachable: every rule is handled above
+}
+
+AdaptivePso::AdaptivePso(Eigen::VectorXd lower, Eigen::VectorXd upper, PsoOptions options)
+    : lower_(std::move(lower)), upper_(std::move(upper)), options_(options) {
+  require(lower_.size() >= 1, "AdaptivePso lower", "needs at least one dimension", static_cast<double>(lower_.size()));
+  require_size(upper_.size(), lower_.size(), "AdaptivePso upper (size of lower)");
+  require_finite(lower_, "AdaptivePso lower");
+  require_finite(upper_, "AdaptivePso upper");
+  for (Eigen::Index d = 0; d < lower_.size(); ++d) {
+    require(lower_[d] < upper_[d], "AdaptivePso upper[" + std::to_string(d) + "]",
+            "must exceed lower[" + std::to_string(d) + "] = " + format_value(lower_[d]), upper_[d]);
+  }
+  options_.validate();
+  workers_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();
+  max_speed_ = options_.velocity_clamp * (upper_ - lower_);
+  const Eigen::Index n = dimension(), k = options_.particles;
+  keys_.resize(static_cast<std::size_t>(k));
+  position_.resize(n, k);
+  random1_.resize(n, k);
+  random2_.resize(n, k);
+  velocity_.resize(n, k);
+  best_position_.resize(n, k);
+  global_best_.resize(n);
+  cost_.resize(k);
+  best_cost_.resize(k);
+  inertia_.resize(k);
+  invalid_.resize(k);
+  batch_positions_.resize(k, n);
+  batch_costs_.resize(k);
+  errors_.resize(static_cast<std::size_t>(k));
+}
+
+void AdaptivePso::set_initial_guess(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  require_size(x.size(), dimension(), "AdaptivePso.set_initial_guess");
+  require_finite(x, "AdaptivePso.set_initial_guess");
+  for (Eigen::Index d = 0; d < x.size(); ++d) {
+    require(x[d] >= lower_[d] && x[d] <= upper_[d], "AdaptivePso.set_initial_guess[" + std::to_string(d) + "]",
+            "must lie in [" + format_value(lower_[d]) + ", " + format_value(upper_[d]) + "]", x[d]);
+  }
+  initial_guess_ = x;
+}
+
+std::uint64_t AdaptivePso::draw(int particle, int iteration, Eigen::Index d) const {
+  const auto counter = static_cast<std::uint64_t>(iteration) * static_cast<std::uint64_t>(dimension()) +
+                       static_cast<std::uint64_t>(d);
+  return mix64(keys_[static_cast<std::size_t>(particle)] + counter * kGamma);
+}
+
+void AdaptivePso::initialize_swarm() {
+  for (int i = 0; i < options_.particles; ++i) {
+    keys_[static_cast<std::size_t>(i)] = stream_key(options_.seed, i);
+    for (Eigen::Index d = 0; d < dimension(); ++d) {
+      const std::uint64_t bits = draw(i, 0, d);
+      position_(d, i) = lower_[d] + (upper_[d] - lower_[d]) * high_unit(bits);
+      velocity_(d, i) = max_speed_[d] * (2.0 * low_unit(bits) - 1.0);
+    }
+  }
+  if (initial_guess_) position_.col(0) = *initial_guess_;
+  best_position_ = position_;
+  best_cost_.setConstant(kInfinity);
+  cost_.setConstant(kInfinity);
+  invalid_.setZero();
+  leader_ = 0;
+  global_best_ = position_.col(0);
+  std::fill(errors_.begin(), errors_.end(), nullptr);
+}
+
+// Eqs 27-28 with per-dimension random coefficients, the velocity clamp and the bound rule; the
+// particle's draws of this iteration give r1 (high halves) and r2 (low halves).
+void AdaptivePso::move_particle(int i, int iteration) {
+  auto r1 = random1_.col(i), r2 = random2_.col(i);
+  const double scale1 = options_.c1 * 0x1p-32, scale2 = options_.c2 * 0x1p-32;
+  std::uint64_t counter = keys_[static_cast<std::size_t>(i)] +
+                          static_cast<std::uint64_t>(iteration) * static_cast<std::uint64_t>(dimension()) * kGamma;
+  for (Eigen::Index d = 0; d < dimension(); ++d, counter += kGamma) {  // draw(i, iteration, d)
+    const std::uint64_t bits = mix64(counter);
+    r1[d] = scale1 * static_cast<double>(static_cast<std::uint32_t>(bits >> 32));
+    r2[d] = scale2 * static_cast<double>(static_cast<std::uint32_t>(bits));
+  }
+  auto x = position_.col(i).array();
+  auto v = velocity_.col(i).array();
+  v = (inertia_[i] * v + r1.array() * (best_position_.col(i).array() - x) + r2.array() * (global_best_.array() - x))
+          .max(-max_speed_.array())
+          .min(max_speed_.array());
+  x += v;
+  if ((x < lower_.array()).any() || (x > upper_.array()).any()) {
+    for (Eigen::Index d = 0; d < dimension(); ++d) confine(i, d);
+  }
+}
+
+// |v| <= upper - lower, so one mirror image brings a reflected particle back into the box.
+void AdaptivePso::confine(int i, Eigen::Index d) {
+  double& x = position_(d, i);
+  const double bound = x < lower_[d] ? lower_[d] : (x > upper_[d] ? upper_[d] : x);
+  if (bound == x) return;
+  if (options_.bounds == BoundHandling::Clamp) {
+    x = bound;
+    velocity_(d, i) = 0.0;
+  } else {
+    x = 2.0 * bound - x;
+    velocity_(d, i) = -velocity_(d, i);
+  }
+}
+
+void AdaptivePso::record_cost(int i, double cost) {
+  const bool invalid = std::isnan(cost) || cost == -kInfinity;
+  invalid_[i] = invalid ? 1 : 0;
+  cost_[i] = invalid ? kInfinity : cost;
+  if (cost_[i] < best_cost_[i]) {
+    best_cost_[i] = cost_[i];
+    best_position_.col(i) = position_.col(i);
+  }
+}
+
+double AdaptivePso::mean_finite_cost() const {
+  double sum = 0.0;
+  int count = 0;
+  for (Eigen::Index i = 0; i < cost_.size(); ++i) {
+    if (cost_[i] < kInfinity) {
+      sum += cost_[i];
+      ++count;
+    }
+  }
+  return count > 0 ? sum / count : kInfinity;
+}
+
+void AdaptivePso::update_inertia(int iteration) {
+  const double progress = static_cast<double>(iteration) / options_.iterations;
+  const double mean = mean_finite_cost(), lowest = cost_.minCoeff();
+  for (Eigen::Index i = 0; i < cost_.size(); ++i) inertia_[i] = inertia_weight(options_, progress, cost_[i], mean, lowest);
+}
+
+void AdaptivePso::elect_leader() {
+  for (int i = 0; i < options_.particles; ++i) {
+    if (best_cost_[i] < best_cost_[leader_]) leader_ = i;
+  }
+  global_best_ = best_position_.col(leader_);
+}
+
+template <class EvaluateSwarm>
+PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& callback) {
+  initialize_swarm();
+  PsoResult result{};
+  result.history.reserve(static_cast<std::size_t>(options_.iterations));
+  for (int t = 1; t <= options_.iterations; ++t) {
+    evaluate_swarm(t);
+    elect_leader();
+    const double best = best_cost_[leader_];
+    result.history.push_back(best);
+    result.iterations = t;
+    result.evaluations = t * options_.particles;
+    result.nan_evaluations += invalid_.sum();
+    if (callback && !callback(PsoProgress{t, best, mean_finite_cost(), result.evaluations})) {
+      result.stopped_by_callback = true;
+      break;
+    }
+    if (options_.target && best <= *options_.target) break;
+    update_inertia(t);
+  }
+  result.x = global_best_;
+  result.f = best_cost_[leader_];
+  const double tolerance = 0.01 * std::abs(result.f);
+  const auto first = std::find_if(result.history.begin(), result.history.end(),
+                                  [&](double h) { return h <= result.f + tolerance; });
+  result.converged_iteration = static_cast<int>(first - result.history.begin()) + 1;
+  return result;
+}
+
+PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callback) {
+  return run(
+      [&](int t) {
+        const int k = options_.particles;
+#pragma omp parallel for num_threads(workers_) schedule(static) if (workers_ > 1)
+        for (int i = 0; i < k; ++i) {
+          if (t > 1) move_particle(i, t - 1);
+          try {
+            record_cost(i, f(position_.col(i), omp_get_thread_num()));
+          } catch (...) {
+            errors_[static_cast<std::size_t>(i)] = std::current_exception();
+          }
+        }
+        for (const auto& error : errors_) {
+          if (error) std::rethrow_exception(error);
+        }
+      },
+      callback);
+}
+
+PsoResult AdaptivePso::minimize_batch(const PsoBatchObjective& f, const PsoCallback& callback) {
+  return run(
+      [&](int t) {
+        for (int i = 0; t > 1 && i < options_.particles; ++i) move_particle(i, t - 1);
+        batch_positions_ = position_.transpose();
+        batch_costs_.setConstant(std::numeric_limits<double>::quiet_NaN());
+        f(batch_positions_, batch_costs_);
+        for (int i = 0; i < options_.particles; ++i) record_cost(i, batch_costs_[i]);
+      },
+      callback);
+}
+
+}  // namespace psofnn
