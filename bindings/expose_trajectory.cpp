@@ -59,7 +59,9 @@ py::dict sample_dict(const Trajectory& traj, double t) {
 py::dict sample_many(const Trajectory& traj, const DoubleArray& times) {
   const Eigen::VectorXd t = vector_arg(times, "sample_many: times");
   for (Eigen::Index k = 0; k < t.size(); ++k) {
-    require(!std::isnan(t[k]), "sample_many: times[" + std::to_string(k) + "]", "must not be NaN", t[k]);
+    if (std::isnan(t[k])) {
+      throw InvalidInputError("sample_many: times[" + std::to_string(k) + "]: must not be NaN");
+    }
   }
   const auto k = static_cast<py::ssize_t>(t.size());
   const int n = traj.dof();
