@@ -21,9 +21,10 @@ const RobotModel& robot(int which) {
   return which == 0 ? paper3 : arm7;
 }
 
+// Two states, alternated every call, so that no solver can reuse work from the previous call.
 struct State {
-  explicit State(int n) : q(n), qd(n), qdd(n), kq(n), kqd(n), kqdd(n), ktau(n) {
-    std::mt19937_64 rng(7);
+  explicit State(int n, int seed = 7) : q(n), qd(n), qdd(n), kq(n), kqd(n), kqdd(n), ktau(n) {
+    std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < n; ++i) {
       q(i) = u(rng);
@@ -38,6 +39,13 @@ struct State {
   KDL::JntArray kq, kqd, kqdd, ktau;
 };
 
+struct States {
+  explicit States(int n) : pair{State(n, 7), State(n, 8)} {}
+  State& next() { return pair[flip ^= 1]; }
+  State pair[2];
+  int flip = 0;
+};
+
 KDL::Vector kdl_gravity(const RobotModel& m) { return KDL::Vector(m.gravity().x(), m.gravity().y(), m.gravity().z()); }
 
 void set_label(benchmark::State& s, int which) { s.SetLabel(which == 0 ? "paper3" : "arm7"); }
@@ -45,8 +53,11 @@ void set_label(benchmark::State& s, int which) { s.SetLabel(which == 0 ? "paper3
 void BM_Ours_Rnea(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   Dynamics dyn(m);
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(dyn.inverse_dynamics(x.q, x.qd, x.qdd).data());
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(dyn.inverse_dynamics(x.q, x.qd, x.qdd).data());
+  }
   set_label(s, s.range(0));
 }
 
@@ -54,16 +65,22 @@ void BM_Kdl_Rnea(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   KDL::ChainIdSolver_RNE solver(m.chain(), kdl_gravity(m));
   KDL::Wrenches wrenches(m.chain().getNrOfSegments(), KDL::Wrench::Zero());
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
+  }
   set_label(s, s.range(0));
 }
 
 void BM_Ours_Crba(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   Dynamics dyn(m);
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(dyn.mass_matrix(x.q).data());
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(dyn.mass_matrix(x.q).data());
+  }
   set_label(s, s.range(0));
 }
 
@@ -71,16 +88,22 @@ void BM_Kdl_Crba(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   KDL::ChainDynParam param(m.chain(), kdl_gravity(m));
   KDL::JntSpaceInertiaMatrix mass(m.dof());
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(param.JntToMass(x.kq, mass));
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(param.JntToMass(x.kq, mass));
+  }
   set_label(s, s.range(0));
 }
 
 void BM_Ours_ForwardDynamics(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   Dynamics dyn(m);
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(dyn.forward_dynamics(x.q, x.qd, x.qdd).data());
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(dyn.forward_dynamics(x.q, x.qd, x.qdd).data());
+  }
   set_label(s, s.range(0));
 }
 
@@ -88,16 +111,22 @@ void BM_Kdl_ForwardDynamics(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   KDL::ChainFdSolver_RNE solver(m.chain(), kdl_gravity(m));
   KDL::Wrenches wrenches(m.chain().getNrOfSegments(), KDL::Wrench::Zero());
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
+  }
   set_label(s, s.range(0));
 }
 
 void BM_Ours_Fk(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   Kinematics kin(m);
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(kin.tool_pose(x.q).data());
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(kin.tool_pose(x.q).data());
+  }
   set_label(s, s.range(0));
 }
 
@@ -105,16 +134,22 @@ void BM_Kdl_Fk(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   KDL::ChainFkSolverPos_recursive fk(m.chain());
   KDL::Frame f;
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(fk.JntToCart(x.kq, f));
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(fk.JntToCart(x.kq, f));
+  }
   set_label(s, s.range(0));
 }
 
 void BM_Ours_Jacobian(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   Kinematics kin(m);
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(kin.compute_jacobian(x.q).data());
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(kin.compute_jacobian(x.q).data());
+  }
   set_label(s, s.range(0));
 }
 
@@ -122,8 +157,11 @@ void BM_Kdl_Jacobian(benchmark::State& s) {
   const RobotModel& m = robot(s.range(0));
   KDL::ChainJntToJacSolver solver(m.chain());
   KDL::Jacobian jac(m.dof());
-  State x(m.dof());
-  for (auto _ : s) benchmark::DoNotOptimize(solver.JntToJac(x.kq, jac));
+  States xs(m.dof());
+  for (auto _ : s) {
+    State& x = xs.next();
+    benchmark::DoNotOptimize(solver.JntToJac(x.kq, jac));
+  }
   set_label(s, s.range(0));
 }
 

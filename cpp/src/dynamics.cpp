@@ -49,6 +49,10 @@ void Dynamics::check(const Eigen::Ref<const VectorJ>& v, const char* what) const
 }
 
 void Dynamics::compute_placements(const Eigen::Ref<const VectorJ>& q) {
+  // Callers often query several quantities at one q (the plant asks for M and C qd + g).
+  if (placed_ && (q.array() == placed_q_.array()).all()) return;
+  placed_q_ = q;
+  placed_ = true;
   for (int i = 0; i < n_; ++i) {
     const Body& b = bodies_[i];
     if (b.type == JointType::Revolute) {

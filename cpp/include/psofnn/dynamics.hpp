@@ -72,6 +72,8 @@ class Dynamics {
   std::array<Eigen::Vector3d, kMaxDof> comp_moment_;
   std::array<Eigen::Matrix3d, kMaxDof> comp_inertia_;
   VectorJ zero_;
+  VectorJ placed_q_;     // q of the cached placements
+  bool placed_ = false;
 };
 
 }  // namespace psofnn
