@@ -48,23 +48,22 @@ void require_same_count(const JointBatch& a, const JointBatch& b, const std::str
   }
 }
 
-// Applies f to every state and stacks the results (shape k x result or just result).
+// Applies f to every state and writes the results straight into one array (k x result, or
+// just the result for a single state).
 template <typename F>
 py::array stack(const JointBatch& q, F&& f) {
-  std::vector<Eigen::MatrixXd> out;
-  out.reserve(q.rows.rows());
-  for (Eigen::Index k = 0; k < q.rows.rows(); ++k) out.push_back(f(k));
-  const Eigen::Index r = out.front().rows(), c = out.front().cols();
+  const Eigen::Index k_states = q.rows.rows();
+  const auto& first = f(0);
+  const Eigen::Index r = first.rows(), c = first.cols();
   std::vector<py::ssize_t> shape;
-  if (q.batched) shape.push_back(static_cast<py::ssize_t>(out.size()));
+  if (q.batched) shape.push_back(static_cast<py::ssize_t>(k_states));
   shape.push_back(r);
   if (c > 1) shape.push_back(c);
   py::array_t<double> result(shape);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   double* dst = result.mutable_data();
-  for (const auto& m : out) {
-    for (Eigen::Index i = 0; i < r; ++i)
-      for (Eigen::Index j = 0; j < c; ++j) *dst++ = m(i, j);
-  }
+  Eigen::Map<RowMajor>(dst, r, c) = first;
+  for (Eigen::Index k = 1; k < k_states; ++k) Eigen::Map<RowMajor>(dst + k * r * c, r, c) = f(k);
   return std::move(result);
 }
 
@@ -184,7 +183,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "fk",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().tool_pose(b.rows.row(k).transpose()).matrix();
             });
           },
@@ -199,7 +198,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "link_positions",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().compute_link_positions(b.rows.row(k).transpose());
             });
           },
@@ -208,7 +207,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "jacobian",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().compute_jacobian(b.rows.row(k).transpose());
             });
           },
@@ -235,7 +234,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), ba = joint_batch(qdd, n, "qdd");
             require_same_count(bq, bv, "qd");
             require_same_count(bq, ba, "qdd");
-            return stack(bq, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().inverse_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
                                                    ba.rows.row(k).transpose());
             });
@@ -245,7 +244,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "mass_matrix",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().mass_matrix(b.rows.row(k).transpose());
             });
           },
@@ -254,7 +253,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "gravity_torques",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().gravity_torques(b.rows.row(k).transpose());
             });
           },
@@ -265,7 +264,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const int n = r.model().dof();
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd");
             require_same_count(bq, bv, "qd");
-            return stack(bq, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().nonlinear_effects(bq.rows.row(k).transpose(), bv.rows.row(k).transpose());
             });
           },
@@ -277,7 +276,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), bt = joint_batch(tau, n, "tau");
             require_same_count(bq, bv, "qd");
             require_same_count(bq, bt, "tau");
-            return stack(bq, [&](Eigen::Index k) -> Eigen::MatrixXd {
+            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().forward_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
                                                    bt.rows.row(k).transpose());
             });
