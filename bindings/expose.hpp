@@ -6,4 +6,5 @@ namespace psofnn::python {
 void expose_common(pybind11::module_& m);
 void expose_robot(pybind11::module_& m);
 void expose_trajectory(pybind11::module_& m);
+void expose_control(pybind11::module_& m);
 }  // namespace psofnn::python

@@ -4,8 +4,14 @@ from ._core import (  # noqa: F401
     Trajectory, QuinticTrajectory, BSplineTrajectory, SCurveTrajectory, ShapedTrajectory,
     LimitViolation, check_limits,
 )
+from ._core import (  # noqa: F401
+    Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
+    FaultCode, evaluate,
+)
 from . import robots  # noqa: F401
 
 __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
 __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTrajectory",
             "ShapedTrajectory", "LimitViolation", "check_limits"]
+__all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
+            "LoopStatus", "LoopLog", "FaultCode", "evaluate"]

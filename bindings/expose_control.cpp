@@ -1,0 +1,356 @@
+// Python face of the control layer: Plant, the controllers, ControlLoop with its zero-copy log,
+// and evaluate().
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+
+#include "expose.hpp"
+#include "psofnn/loop_config.hpp"
+#include "robot_binding.hpp"
+
+namespace py = pybind11;
+
+namespace psofnn::python {
+
+namespace {
+
+VectorJ optional_joints(const std::optional<DoubleArray>& array, int n, const std::string& name) {
+  return array ? joint_vector(*array, n, name) : VectorJ();
+}
+
+// A joint vector or a single number used for every joint.
+VectorJ gains(const py::object& value, int n, const std::string& name) {
+  if (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) {
+    return VectorJ::Constant(n, value.cast<double>());
+  }
+  return joint_vector(value.cast<DoubleArray>(), n, name);
+}
+
+py::array_t<double> to_array(const VectorJ& v) { return py::array_t<double>(v.size(), v.data()); }
+
+// A view of the first `rows` rows of a row-major log matrix; `owner` keeps the buffer alive.
+py::array view(const LoopLog::Rows& m, int rows, const py::handle& owner) {
+  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(m.cols())},
+                             {static_cast<py::ssize_t>(m.cols() * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                             m.data(), owner);
+}
+
+py::dict metrics_dict(const Metrics& m) {
+  py::dict d;
+  d["rms_error"] = to_array(m.rms_error);
+  d["peak_error"] = to_array(m.peak_error);
+  d["link_rms_mm"] = to_array(m.link_rms_mm);
+  d["link_peak_mm"] = to_array(m.link_peak_mm);
+  d["tool_rms_mm"] = m.tool_rms_mm;
+  d["tool_peak_mm"] = m.tool_peak_mm;
+  d["jitter_peak_mm"] = m.jitter_peak_mm;
+  d["jitter_rms_mm"] = m.jitter_rms_mm;
+  d["static_error_mm"] = m.static_error_mm;
+  d["settled"] = m.settled;
+  d["settling_time"] = m.settling_time;
+  d["torque_rate_mean"] = to_array(m.torque_rate_mean);
+  d["torque_peak"] = to_array(m.torque_peak);
+  d["samples"] = m.samples;
+  d["hold_samples"] = m.hold_samples;
+  return d;
+}
+
+std::vector<std::string> preset_dirs() {
+  const std::string init = py::module_::import("psofnn").attr("__file__").cast<std::string>();
+  return {(std::filesystem::path(init).parent_path() / "data").string()};
+}
+
+// The loop option keys (period, steps, plant, ...) of a dict, read by the same parser as configs.
+LoopOptions options_from_dict(const py::dict& options, int dof) {
+  if (options.empty()) return parse_loop_options("", dof);
+  const std::string text = py::module_::import("yaml").attr("safe_dump")(options).cast<std::string>();
+  return parse_loop_options(text, dof);
+}
+
+std::unique_ptr<ControlLoop> loop_from_yaml(const std::string& source) {
+  std::error_code error;
+  if (source.find('\n') == std::string::npos && std::filesystem::is_regular_file(source, error)) {
+    return load_loop_config(source, preset_dirs()).make_loop();
+  }
+  return parse_loop_config(source, std::filesystem::current_path().string(), preset_dirs()).make_loop();
+}
+
+TrajectorySample reference_sample(const DoubleArray& q, const DoubleArray& qd, const std::optional<DoubleArray>& qdd,
+                                  int n) {
+  TrajectorySample s;
+  s.q = joint_vector(q, n, "q_ref");
+  s.qd = joint_vector(qd, n, "qd_ref");
+  s.qdd = qdd ? joint_vector(*qdd, n, "qdd_ref") : VectorJ(VectorJ::Zero(n));
+  s.jerk = VectorJ::Zero(n);
+  return s;
+}
+
+std::string repr_controller(const Controller& c) {
+  return "<psofnn." + std::string(c.type() == "pid" ? "Pid" : c.type() == "fnn" ? "FnnController" : "ComputedTorque") +
+         " dof=" + std::to_string(c.dof()) + " parameters=" + std::to_string(c.parameters().size()) + ">";
+}
+
+void expose_plant(py::module_& m) {
+  py::enum_<PlantStatus>(m, "PlantStatus", "Outcome of Plant.advance.")
+      .value("OK", PlantStatus::Ok)
+      .value("DIVERGED", PlantStatus::Diverged)
+      .value("INVALID_INPUT", PlantStatus::InvalidInput);
+
+  py::class_<Plant>(m, "Plant", "Rigid or flexible-joint (Spong) arm with friction, saturation and payload; RK4.")
+      .def(py::init([](const PyRobot& robot, double payload, const std::optional<DoubleArray>& viscous,
+                       const std::optional<DoubleArray>& coulomb, double coulomb_velocity, int substeps,
+                       double velocity_limit) {
+             const int n = robot.model().dof();
+             PlantOptions o;
+             o.payload = payload;
+             o.viscous_friction = optional_joints(viscous, n, "viscous_friction");
+             o.coulomb_friction = optional_joints(coulomb, n, "coulomb_friction");
+             o.coulomb_velocity = coulomb_velocity;
+             o.substeps = substeps;
+             o.velocity_limit = velocity_limit;
+             return std::make_unique<Plant>(robot.model(), o);
+           }),
+           py::arg("robot"), py::arg("payload") = 0.0, py::arg("viscous_friction") = py::none(),
+           py::arg("coulomb_friction") = py::none(), py::arg("coulomb_velocity") = 1e-3, py::arg("substeps") = 1,
+           py::arg("velocity_limit") = 1e3)
+      .def_property_readonly("dof", &Plant::dof)
+      .def_property_readonly("is_flexible", &Plant::is_flexible)
+      .def("reset", [](Plant& p, const DoubleArray& q0) { p.reset(joint_vector(q0, p.dof(), "q0")); }, py::arg("q0"),
+           "Rest at link angles q0 [rad], springs deflected to carry gravity.")
+      .def("set_state",
+           [](Plant& p, const DoubleArray& q, const DoubleArray& qd, const DoubleArray& theta, const DoubleArray& thetad) {
+             const int n = p.dof();
+             p.set_state(joint_vector(q, n, "q"), joint_vector(qd, n, "qd"), joint_vector(theta, n, "theta"),
+                         joint_vector(thetad, n, "thetad"));
+           },
+           py::arg("q"), py::arg("qd"), py::arg("theta"), py::arg("thetad"))
+      .def("advance",
+           [](Plant& p, const DoubleArray& tau, double dt, const std::optional<DoubleArray>& tau_motor,
+              const std::optional<DoubleArray>& tau_link) {
+             const int n = p.dof();
+             const VectorJ zero = VectorJ::Zero(n);
+             return p.advance(joint_vector(tau, n, "tau"), tau_motor ? joint_vector(*tau_motor, n, "tau_motor") : zero,
+                              tau_link ? joint_vector(*tau_link, n, "tau_link") : zero, dt);
+           },
+           py::arg("tau"), py::arg("dt"), py::arg("tau_motor") = py::none(), py::arg("tau_link") = py::none(),
+           "Integrate over dt [s] with actuator torque tau [N m] (saturated), plus motor/link disturbances.")
+      .def("energy", &Plant::energy, "Total mechanical energy [J].")
+      .def_property_readonly("q", [](const Plant& p) { return to_array(p.q()); }, "Link angles [rad] (a copy).")
+      .def_property_readonly("qd", [](const Plant& p) { return to_array(p.qd()); })
+      .def_property_readonly("theta", [](const Plant& p) { return to_array(p.theta()); })
+      .def_property_readonly("thetad", [](const Plant& p) { return to_array(p.thetad()); })
+      .def_property_readonly("applied_torque", [](const Plant& p) { return to_array(p.applied_torque()); },
+                             "Last actuator torque after saturation [N m].")
+      .def("__repr__", [](const Plant& p) {
+        return "<psofnn.Plant dof=" + std::to_string(p.dof()) + (p.is_flexible() ? " flexible" : " rigid") +
+               " payload=" + format_value(p.options().payload) + " kg substeps=" + std::to_string(p.options().substeps) +
+               ">";
+      });
+}
+
+void expose_controllers(py::module_& m) {
+  py::class_<Controller>(m, "Controller", "Torque controller; its tunable numbers form one flat vector.")
+      .def_property_readonly("dof", &Controller::dof)
+      .def_property_readonly("type", &Controller::type)
+      .def_property_readonly("parameters", [](const Controller& c) { return Eigen::VectorXd(c.parameters()); },
+                             "The decision vector (a copy).")
+      .def("set_parameters", [](Controller& c, const Eigen::VectorXd& p) { c.set_parameters(p); }, py::arg("p"))
+      .def_property_readonly("parameter_names", &Controller::parameter_names)
+      .def("parameter_bounds",
+           [](const Controller& c) {
+             const ParameterBounds b = c.parameter_bounds();
+             return py::make_tuple(b.lower, b.upper);
+           },
+           "(lower, upper): a search box around the current parameters.")
+      .def("reset", &Controller::reset)
+      .def("to_yaml", &Controller::to_yaml, "The `controller:` map of a loop config.")
+      .def("compute",
+           [](Controller& c, const DoubleArray& q_ref, const DoubleArray& qd_ref, const DoubleArray& q,
+              const DoubleArray& qd, const std::optional<DoubleArray>& theta, const std::optional<DoubleArray>& thetad,
+              const std::optional<DoubleArray>& qdd_ref, double dt) {
+             const int n = c.dof();
+             const TrajectorySample ref = reference_sample(q_ref, qd_ref, qdd_ref, n);
+             Measurement meas;
+             meas.q = joint_vector(q, n, "q");
+             meas.qd = joint_vector(qd, n, "qd");
+             meas.theta = theta ? joint_vector(*theta, n, "theta") : meas.q;
+             meas.thetad = thetad ? joint_vector(*thetad, n, "thetad") : meas.qd;
+             require(std::isfinite(dt) && dt > 0.0, "dt", "must be finite and > 0", dt);
+             return to_array(c.compute(ref, meas, dt));
+           },
+           py::arg("q_ref"), py::arg("qd_ref"), py::arg("q"), py::arg("qd"), py::arg("theta") = py::none(),
+           py::arg("thetad") = py::none(), py::arg("qdd_ref") = py::none(), py::arg("dt") = 1e-3,
+           "One torque command [N m] (theta defaults to q: a rigid arm).")
+      .def("__repr__", &repr_controller);
+
+  py::class_<Pid, Controller>(m, "Pid", "Per-joint PID: motor-side P and D, link-side I, anti-windup.")
+      .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, const py::object& ki,
+                       double cutoff, bool gravity) {
+             const int n = robot.model().dof();
+             PidOptions o{gains(kp, n, "kp"), gains(ki, n, "ki"), gains(kd, n, "kd"), cutoff, gravity};
+             return std::make_unique<Pid>(robot.model(), o);
+           }),
+           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("ki") = 0.0, py::arg("derivative_cutoff_hz") = 100.0,
+           py::arg("gravity_feedforward") = true);
+
+  py::class_<ComputedTorque, Controller>(m, "ComputedTorque",
+                                         "Computed torque on the nominal model, through the motor when flexible.")
+      .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, const py::object& motor_kp,
+                       const py::object& motor_kd) {
+             const int n = robot.model().dof();
+             ComputedTorqueOptions o{gains(kp, n, "kp"), gains(kd, n, "kd"), {}, {}};
+             if (!motor_kp.is_none()) o.motor_kp = gains(motor_kp, n, "motor_kp");
+             if (!motor_kd.is_none()) o.motor_kd = gains(motor_kd, n, "motor_kd");
+             return std::make_unique<ComputedTorque>(robot.model(), o);
+           }),
+           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("motor_kp") = py::none(),
+           py::arg("motor_kd") = py::none());
+
+  py::class_<FnnController, Controller>(m, "FnnController",
+                                        "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
+      .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
+                       const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
+                       bool gravity) {
+             const int n = robot.model().dof();
+             FnnControllerOptions o{gains(kp, n, "kp"), gains(kd, n, "kd"), learning_rate, gravity};
+             if (!network.is_none()) {
+               return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
+             }
+             require(rules >= 1, "rules", "must be >= 1", rules);
+             require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
+             require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
+             FuzzyNeuralNetwork net(2 * n, rules, n, seed);
+             Eigen::VectorXd upper(2 * n);
+             upper << Eigen::VectorXd::Constant(n, error_range), Eigen::VectorXd::Constant(n, rate_range);
+             net.initialize_from_ranges(-upper, upper);
+             return std::make_unique<FnnController>(robot.model(), net, o);
+           }),
+           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = 0.0, py::arg("network") = py::none(),
+           py::arg("rules") = 15, py::arg("seed") = 0, py::arg("error_range") = 0.05, py::arg("rate_range") = 0.5,
+           py::arg("gravity_feedforward") = true)
+      .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
+                             "The network's last output [N m].")
+      .def_property_readonly("network_parameters",
+                             [](const FnnController& c) { return Eigen::VectorXd(c.network().parameters()); },
+                             "The live (learned) network parameters.");
+}
+
+void expose_log(py::module_& m) {
+  py::enum_<FaultCode>(m, "FaultCode", "Faults the loop detects (bits of LoopLog.faults).")
+      .value("NONE", FaultCode::None)
+      .value("SENSOR_NAN", FaultCode::SensorNan)
+      .value("SENSOR_MISSING", FaultCode::SensorMissing)
+      .value("CONTROLLER_NAN", FaultCode::ControllerNan)
+      .value("CONTROLLER_LIMIT", FaultCode::ControllerLimit)
+      .value("PLANT_DIVERGED", FaultCode::PlantDiverged)
+      .value("JOINT_LIMIT", FaultCode::JointLimit);
+
+  // Every array views the loop's preallocated buffer (first `size` rows); it changes when the loop
+  // is reset and run again.
+  py::class_<LoopLog> log(m, "LoopLog", "The loop's record, one row per cycle, as numpy views.");
+  log.def_readonly("dof", &LoopLog::dof)
+      .def_readonly("size", &LoopLog::size)
+      .def_readonly("period", &LoopLog::period)
+      .def_readonly("first_fault", &LoopLog::first_fault)
+      .def_readonly("fault_cycle", &LoopLog::fault_cycle)
+      .def_property_readonly("capacity", &LoopLog::capacity)
+      .def_property_readonly("t", [](py::object self) {
+        const LoopLog& l = self.cast<const LoopLog&>();
+        return py::array_t<double>({static_cast<py::ssize_t>(l.size)}, {static_cast<py::ssize_t>(sizeof(double))},
+                                   l.t.data(), self);
+      })
+      .def_property_readonly("faults", [](py::object self) {
+        const LoopLog& l = self.cast<const LoopLog&>();
+        return py::array_t<std::int32_t>({static_cast<py::ssize_t>(l.size)},
+                                         {static_cast<py::ssize_t>(sizeof(std::int32_t))}, l.faults.data(), self);
+      })
+      .def_property_readonly("links", [](py::object self) {
+        const LoopLog& l = self.cast<const LoopLog&>();
+        const auto s = static_cast<py::ssize_t>(sizeof(double));
+        return py::array_t<double>({static_cast<py::ssize_t>(l.size), static_cast<py::ssize_t>(l.dof), py::ssize_t{3}},
+                                   {3 * l.dof * s, 3 * s, s}, l.links.data(), self);
+      }, "Origins of link frames 1..dof [m], shape (size, dof, 3).");
+  const std::pair<const char*, LoopLog::Rows LoopLog::*> fields[] = {
+      {"q_ref", &LoopLog::q_ref}, {"qd_ref", &LoopLog::qd_ref}, {"q", &LoopLog::q},     {"qd", &LoopLog::qd},
+      {"theta", &LoopLog::theta}, {"tau", &LoopLog::tau},       {"tool", &LoopLog::tool}};
+  for (const auto& [name, field] : fields) {
+    log.def_property_readonly(name, [field = field](py::object self) {
+      const LoopLog& l = self.cast<const LoopLog&>();
+      return view(l.*field, l.size, self);
+    });
+  }
+  log.def("__repr__", [](const LoopLog& l) {
+    return "<psofnn.LoopLog dof=" + std::to_string(l.dof) + " size=" + std::to_string(l.size) + "/" +
+           std::to_string(l.capacity()) + " period=" + format_value(l.period) + " s first_fault=" +
+           fault_name(l.first_fault) + ">";
+  });
+
+  m.def("evaluate",
+        [](const LoopLog& log, const PyRobot& robot, double hold_start, double band) {
+          return metrics_dict(evaluate(log, robot.model(), hold_start, band));
+        },
+        py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = 0.1,
+        "Every DESIGN.md section 6 metric of a log as a dict (lengths in mm, times in s).");
+}
+
+void expose_loop(py::module_& m) {
+  py::enum_<LoopStatus>(m, "LoopStatus", "Outcome of ControlLoop.step().")
+      .value("OK", LoopStatus::Ok)
+      .value("FAULT", LoopStatus::Fault)
+      .value("SAFE", LoopStatus::Safe)
+      .value("HALTED", LoopStatus::Halted)
+      .value("LOG_FULL", LoopStatus::LogFull);
+
+  py::class_<ControlLoop>(m, "ControlLoop", R"doc(
+Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
+
+ControlLoop(robot, reference, controller, **options): options are the loop keys of a config file
+(period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain dicts/lists.
+)doc")
+      .def(py::init([](const PyRobot& robot, const Trajectory& reference, const Controller& controller,
+                       const py::kwargs& options) {
+             return std::make_unique<ControlLoop>(robot.model(), reference, controller,
+                                                  options_from_dict(options, robot.model().dof()));
+           }),
+           py::arg("robot"), py::arg("reference"), py::arg("controller"))
+      .def_static("from_yaml", &loop_from_yaml, py::arg("source"),
+                  "A loop from a config file path or YAML text (relative robot paths from its folder).")
+      .def("step", &ControlLoop::step)
+      .def("run",
+           [](ControlLoop& loop, std::optional<int> steps) -> const LoopLog& {
+             loop.run(steps ? *steps : loop.options().steps - loop.log().size);
+             return loop.log();
+           },
+           py::arg("steps") = py::none(), py::return_value_policy::reference_internal,
+           "Runs up to `steps` cycles (default: until the log is full) and returns the log.")
+      .def("reset", &ControlLoop::reset)
+      .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
+      .def("evaluate", [](ControlLoop& loop, double band) { return metrics_dict(loop.evaluate(band)); },
+           py::arg("settle_band_mm") = 0.1, "Metrics of the log so far (hold window from hold_start).")
+      .def_property_readonly("controller", py::overload_cast<>(&ControlLoop::controller),
+                             py::return_value_policy::reference_internal)
+      .def_property_readonly("reference", &ControlLoop::reference, py::return_value_policy::reference_internal)
+      .def_property_readonly("dof", &ControlLoop::dof)
+      .def_property_readonly("cycle", &ControlLoop::cycle)
+      .def_property_readonly("hold_start", &ControlLoop::hold_start)
+      .def_property_readonly("period", [](const ControlLoop& l) { return l.options().period; })
+      .def_property_readonly("in_safe_state", &ControlLoop::in_safe_state)
+      .def("__repr__", [](const ControlLoop& l) {
+        return "<psofnn.ControlLoop dof=" + std::to_string(l.dof()) + " period=" + format_value(l.options().period) +
+               " s cycle=" + std::to_string(l.cycle()) + "/" + std::to_string(l.options().steps) +
+               (l.in_safe_state() ? " SAFE" : "") + ">";
+      });
+}
+
+}  // namespace
+
+void expose_control(py::module_& m) {
+  expose_plant(m);
+  expose_controllers(m);
+  expose_log(m);
+  expose_loop(m);
+}
+
+}  // namespace psofnn::python

@@ -1,0 +1,189 @@
+"""Control layer from Python: loops, zero-copy logs, metrics, faults, psofnn_rt parity, bad input."""
+import math
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import psofnn as pf
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data"
+FNN_CONFIG = DATA / "control" / "paper3_fnn.yaml"
+PID_CONFIG = DATA / "control" / "paper3_pid.yaml"
+Q0, QF = [0.0, 0.3, -0.6], [1.0, 0.9, -1.2]
+LOG_FIELDS = ["t", "q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool", "links", "faults"]
+
+
+def robot():
+    return pf.Robot.from_yaml(str(DATA / "paper3.yaml"))
+
+
+def psofnn_rt():
+    """The psofnn_rt executable: $PSOFNN_RT, else the newest build/*/cpp/apps/psofnn_rt."""
+    if os.environ.get("PSOFNN_RT"):
+        return pathlib.Path(os.environ["PSOFNN_RT"])
+    found = sorted(ROOT.glob("build/*/cpp/apps/psofnn_rt"), key=lambda p: p.stat().st_mtime)
+    return found[-1] if found else None
+
+
+def test_log_arrays_view_the_preallocated_buffers():
+    loop = pf.ControlLoop.from_yaml(str(FNN_CONFIG))
+    log = loop.run(1000)
+    assert log.size == 1000 and log.capacity == 3000
+    assert log.q.shape == (1000, 3) and log.tool.shape == (1000, 3) and log.links.shape == (1000, 3, 3)
+    q = log.q
+    assert not q.flags["OWNDATA"]
+    before = q.copy()
+    loop.reset()
+    loop.run(1000)
+    # Same buffer, refilled with the same (deterministic) numbers.
+    assert np.shares_memory(q, loop.log.q)
+    assert np.array_equal(before, loop.log.q)
+    assert np.array_equal(log.t, np.arange(1000) * 1e-3)
+
+
+def test_constructed_loop_equals_yaml_loop():
+    r = robot()
+    reference = pf.QuinticTrajectory(Q0, QF, 1.5)
+    fnn = pf.FnnController(r, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], learning_rate=0.001, rules=15, seed=3,
+                           error_range=0.02, rate_range=0.2)
+    options = {
+        "plant": {"payload": 0.1, "substeps": 1},
+        "sensors": {"noise": 2e-5, "velocity_cutoff_hz": 200, "seed": 1},
+        "disturbances": {"seed": 2, "torques": [
+            {"type": "sine", "amplitude": 0.05, "frequency_hz": 3, "joint": "all", "start": 0, "stop": 1.5},
+            {"type": "sine", "amplitude": 0.02, "frequency_hz": 7, "joint": "all", "start": 0, "stop": 1.5}]},
+        "period": 0.001, "steps": 3000,
+    }
+    built = pf.ControlLoop(r, reference, fnn, **options).run()
+    loaded = pf.ControlLoop.from_yaml(str(FNN_CONFIG)).run()
+    for name in LOG_FIELDS:
+        assert np.array_equal(getattr(built, name), getattr(loaded, name)), name
+
+
+def test_python_and_psofnn_rt_give_identical_logs(tmp_path):
+    rt = psofnn_rt()
+    if rt is None or not rt.exists():
+        pytest.skip("psofnn_rt is not built (make cpp, or set PSOFNN_RT)")
+    for config in (FNN_CONFIG, DATA / "control" / "paper3_ct.yaml"):
+        csv = tmp_path / "log.csv"
+        done = subprocess.run([str(rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
+        assert done.returncode == 0, done.stderr
+        table = np.genfromtxt(csv, delimiter=",", names=True)
+        log = pf.ControlLoop.from_yaml(str(config)).run()
+        assert len(table) == log.size
+        assert np.array_equal(table["t"], log.t)
+        for name in ("q_ref", "qd_ref", "q", "qd", "theta", "tau"):
+            for j in range(3):
+                assert np.array_equal(table[f"{name}{j}"], getattr(log, name)[:, j]), (config.name, name, j)
+        for j, axis in enumerate("xyz"):
+            assert np.array_equal(table[f"tool_{axis}"], log.tool[:, j])
+            for i in range(3):
+                assert np.array_equal(table[f"link{i}_{axis}"], log.links[:, i, j])
+        assert np.array_equal(table["faults"], log.faults)
+
+
+def test_evaluate_matches_the_loop_and_hand_checks():
+    loop = pf.ControlLoop.from_yaml(str(PID_CONFIG))
+    log = loop.run()
+    metrics = pf.evaluate(log, robot(), loop.hold_start)
+    assert metrics.keys() == loop.evaluate().keys()
+    for key, value in loop.evaluate().items():
+        assert np.array_equal(metrics[key], value), key
+    error = log.q_ref - log.q
+    assert np.allclose(metrics["rms_error"], np.sqrt(np.mean(error ** 2, axis=0)), rtol=1e-12)
+    assert np.allclose(metrics["peak_error"], np.abs(error).max(axis=0), rtol=1e-12)
+    hold = log.tool[log.t >= 1.5]
+    jitter = 1e3 * np.linalg.norm(hold - hold.mean(axis=0), axis=1)
+    assert math.isclose(metrics["jitter_peak_mm"], jitter.max(), rel_tol=1e-9)
+    assert metrics["hold_samples"] == len(hold)
+    assert np.allclose(metrics["torque_peak"], np.abs(log.tau).max(axis=0))
+
+
+def test_sensor_fault_enters_the_safe_state():
+    text = PID_CONFIG.read_text() + "faults: [{type: sensor_nan, joint: 1, start: 0.5, stop: 0.6}]\n"
+    os.chdir(PID_CONFIG.parent)  # the config's robot path is relative
+    loop = pf.ControlLoop.from_yaml(text)
+    statuses = [loop.step() for _ in range(502)]
+    assert statuses[499] == pf.LoopStatus.OK
+    assert statuses[500] == pf.LoopStatus.FAULT
+    assert statuses[501] == pf.LoopStatus.SAFE
+    log = loop.run()
+    assert log.first_fault == pf.FaultCode.SENSOR_NAN and log.fault_cycle == 500
+    assert log.faults[500] & int(pf.FaultCode.SENSOR_NAN)
+    assert np.isfinite(log.tau).all() and (np.abs(log.tau) <= [5, 5, 2]).all()
+    assert loop.in_safe_state
+
+
+def test_plant_saturates_and_conserves_energy():
+    r = robot()
+    plant = pf.Plant(r, payload=0.1, substeps=4)
+    plant.reset([0.1, 0.5, -0.4])
+    assert plant.is_flexible and "flexible" in repr(plant)
+    assert plant.advance([100.0, 0.0, -9.0], 1e-3) == pf.PlantStatus.OK
+    assert np.array_equal(plant.applied_torque, [5.0, 0.0, -2.0])
+    with pytest.raises(ValueError, match=r"tau\[0\]: must be finite"):
+        plant.advance([math.nan, 0.0, 0.0], 1e-3)
+    assert plant.advance([0.0, 0.0, 0.0], 1e-3, tau_link=[1e9, 0.0, 0.0]) == pf.PlantStatus.DIVERGED
+    free = pf.Plant(r.rigid())
+    free.set_state([0.2, 0.5, -0.9], [0.5, -0.3, 0.8], [0.2, 0.5, -0.9], [0.5, -0.3, 0.8])
+    e0 = free.energy()
+    for _ in range(400):
+        free.advance([0.0, 0.0, 0.0], 2.5e-4)
+    assert abs(free.energy() - e0) < 1e-5
+
+
+def test_controllers_parameters_and_yaml_round_trip():
+    r = robot()
+    controllers = [pf.Pid(r, kp=[40, 40, 10], kd=1.0, ki=5.0),
+                   pf.ComputedTorque(r, kp=400, kd=40, motor_kp=[40, 40, 10], motor_kd=1.0),
+                   pf.FnnController(r, kp=40, kd=1, learning_rate=0.01)]
+    for c in controllers:
+        p = c.parameters
+        assert len(c.parameter_names) == len(p)
+        lower, upper = c.parameter_bounds()
+        assert (lower <= p).all() and (p <= upper).all()
+        p[0] = 12.5
+        c.set_parameters(p)
+        assert np.array_equal(c.parameters, p)
+        text = PID_CONFIG.read_text().split("controller:")[0] + "controller:\n" + "".join(
+            "  " + line + "\n" for line in c.to_yaml().splitlines())
+        text += "reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}\n"
+        os.chdir(PID_CONFIG.parent)
+        assert np.array_equal(pf.ControlLoop.from_yaml(text).controller.parameters, p)
+        tau = c.compute(Q0, [0, 0, 0], Q0, [0, 0, 0])
+        assert tau.shape == (3,) and np.isfinite(tau).all()
+    assert "Pid" in repr(controllers[0])
+
+
+def test_bad_inputs_raise_value_error_naming_the_value():
+    r = robot()
+    with pytest.raises(ValueError, match=r"controller\.kp\[2\]: must be finite and >= 0, got -1"):
+        pf.Pid(r, kp=[40, 40, -1], kd=1)
+    with pytest.raises(ValueError, match="kp"):
+        pf.Pid(r, kp=[40, 40], kd=1)
+    with pytest.raises(ValueError, match=r"plant\.payload"):
+        pf.Plant(r, payload=-1.0)
+    with pytest.raises(ValueError, match=r"plant\.substep: unknown key"):
+        pf.ControlLoop(r, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(r, kp=40, kd=1), plant={"substep": 2})
+    with pytest.raises(ValueError, match=r"period: must be in \(0, 1\] s, got -0.001"):
+        pf.ControlLoop(r, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(r, kp=40, kd=1), period=-0.001)
+    with pytest.raises(ValueError, match="reference.dof"):
+        pf.ControlLoop(r, pf.QuinticTrajectory([0, 0], [1, 1], 1.0), pf.Pid(r, kp=40, kd=1))
+    with pytest.raises(ValueError, match=r"controller\.type: must be one of"):
+        os.chdir(PID_CONFIG.parent)
+        pf.ControlLoop.from_yaml(PID_CONFIG.read_text().replace("type: pid", "type: lqr"))
+    with pytest.raises(ValueError, match=r"parameters\[0\] \(kp\[0\]\)"):
+        pf.Pid(r, kp=40, kd=1).set_parameters([-1.0] * 9)
+    with pytest.raises(ValueError, match="expected 9 values"):
+        pf.Pid(r, kp=40, kd=1).set_parameters([1.0])
+    with pytest.raises(ValueError, match="must be finite"):
+        pf.Pid(r, kp=40, kd=1).compute([math.nan, 0, 0], [0, 0, 0], Q0, [0, 0, 0])
+    log = pf.ControlLoop.from_yaml(str(PID_CONFIG)).run(10)
+    with pytest.raises(ValueError, match="hold_start"):
+        pf.evaluate(log, r, math.nan)
+    with pytest.raises(ValueError, match=r"log\.size"):
+        pf.evaluate(pf.ControlLoop.from_yaml(str(PID_CONFIG)).log, r, 0.0)
