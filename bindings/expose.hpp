@@ -7,4 +7,6 @@ void expose_common(pybind11::module_& m);
 void expose_robot(pybind11::module_& m);
 void expose_trajectory(pybind11::module_& m);
 void expose_control(pybind11::module_& m);
+void expose_fnn(pybind11::module_& m);
+void expose_pso(pybind11::module_& m);
 }  // namespace psofnn::python

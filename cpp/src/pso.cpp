@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -12,6 +13,8 @@ namespace psofnn {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Serial evaluation time of one iteration from which threads = 0 goes parallel.
+constexpr std::chrono::microseconds kParallelWork{50};
 
 std::string field(const std::string& name) { return "PsoOptions." + name; }
 
@@ -295,10 +298,14 @@ PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& ca
 }
 
 PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callback) {
+  // With threads = 0 the first iteration runs serially and decides: a parallel region per
+  // iteration only pays when the swarm's evaluations take longer than its synchronization.
+  int team = options_.threads > 0 ? workers_ : 1;
   return run(
       [&](int t) {
+        const auto start = std::chrono::steady_clock::now();
         const int k = options_.particles;
-#pragma omp parallel for num_threads(workers_) schedule(static) if (workers_ > 1)
+#pragma omp parallel for num_threads(team) schedule(static) if (team > 1)
         for (int i = 0; i < k; ++i) {
           if (t > 1) move_particle(i, t - 1);
           try {
@@ -309,6 +316,9 @@ PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callba
         }
         for (const auto& error : errors_) {
           if (error) std::rethrow_exception(error);
+        }
+        if (t == 1 && options_.threads == 0 && std::chrono::steady_clock::now() - start >= kParallelWork) {
+          team = workers_;
         }
       },
       callback);

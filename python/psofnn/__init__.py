@@ -8,6 +8,10 @@ from ._core import (  # noqa: F401
     Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
     FaultCode, evaluate,
 )
+from ._core import (  # noqa: F401
+    FuzzyNeuralNetwork, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
+)
+from .pso import TqdmProgress  # noqa: F401
 from . import robots  # noqa: F401
 
 __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
@@ -15,3 +19,5 @@ __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTraje
             "ShapedTrajectory", "LimitViolation", "check_limits"]
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
             "LoopStatus", "LoopLog", "FaultCode", "evaluate"]
+__all__ += ["FuzzyNeuralNetwork", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
+            "TqdmProgress"]

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "psofnn/objectives.hpp"
 #include "support.hpp"
@@ -308,6 +309,24 @@ TEST(AdaptivePso, WorkersSeeTheirOwnIndex) {
     return x.squaredNorm();
   });
   EXPECT_EQ(out_of_range.load(), 0);
+}
+
+TEST(AdaptivePso, DefaultThreadsGoParallelOnlyForCostlyObjectives) {
+  PsoOptions o = options_with(InertiaRule::Paper, 4);
+  o.threads = 0;
+  AdaptivePso pso(box(2, -1), box(2, 1), o);
+  const auto highest_worker = [&](std::chrono::microseconds cost) {
+    std::atomic<int> highest{0};
+    pso.minimize([&](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
+      if (cost.count() > 0) std::this_thread::sleep_for(cost);
+      for (int seen = highest.load(); worker > seen && !highest.compare_exchange_weak(seen, worker);) {
+      }
+      return x.squaredNorm();
+    });
+    return highest.load();
+  };
+  EXPECT_EQ(highest_worker(std::chrono::microseconds(0)), 0);
+  if (pso.max_workers() > 1) EXPECT_GT(highest_worker(std::chrono::microseconds(200)), 0);
 }
 
 TEST(AdaptivePso, InitialGuessIsParticleZero) {

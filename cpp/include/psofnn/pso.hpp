@@ -48,7 +48,9 @@ struct PsoOptions {
   double velocity_clamp = 0.2;                //!< largest |v_d| as a fraction of upper_d - lower_d, in (0, 1]
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
-  int threads = 0;                            //!< OpenMP threads for C++ objectives; 0 = OpenMP default
+  //! OpenMP threads for C++ objectives; 0 = OpenMP's default count, used only when the first
+  //! iteration's evaluations take >= 50 us (cheaper swarms run serially: no result changes)
+  int threads = 0;
   std::optional<double> target;               //!< stop once the best cost <= target (finite)
 
   //! Throws InvalidInputError naming the first invalid field.

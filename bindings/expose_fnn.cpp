@@ -1,0 +1,90 @@
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+
+#include <sstream>
+
+#include "expose.hpp"
+#include "psofnn/fnn.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace psofnn::python {
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// y(x) for one input (1-D) or a k x inputs batch (one output row per input row).
+py::array call(FuzzyNeuralNetwork& net, const Array& x) {
+  if (x.ndim() == 1) {
+    const Eigen::VectorXd y = net.forward(Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)));
+    return py::array_t<double>(y.size(), y.data());
+  }
+  if (x.ndim() != 2) {
+    throw InvalidInputError("FuzzyNeuralNetwork(x): expected a 1-D input or a k x " + std::to_string(net.inputs()) +
+                            " batch, got " + std::to_string(x.ndim()) + " dimensions");
+  }
+  const Eigen::Index k = x.shape(0);
+  require_size(x.shape(1), net.inputs(), "FuzzyNeuralNetwork(x) columns");
+  const Eigen::Map<const RowMatrix> rows(x.data(), k, x.shape(1));
+  py::array_t<double> out({k, static_cast<Eigen::Index>(net.outputs())});
+  Eigen::Map<RowMatrix> y(out.mutable_data(), k, net.outputs());
+  for (Eigen::Index s = 0; s < k; ++s) y.row(s) = net.forward(rows.row(s).transpose()).transpose();
+  return std::move(out);
+}
+
+std::string describe(const FuzzyNeuralNetwork& net) {
+  std::ostringstream out;
+  out << "FuzzyNeuralNetwork(inputs=" << net.inputs() << ", rules=" << net.rules() << ", outputs=" << net.outputs()
+      << ", parameters=" << net.parameter_count() << ", width_floor=" << format_value(net.width_floor()) << ")";
+  return out.str();
+}
+
+}  // namespace
+
+void expose_fnn(py::module_& m) {
+  py::class_<FuzzyNeuralNetwork>(m, "FuzzyNeuralNetwork", R"doc(
+The paper's five-layer fuzzy neural network: N inputs, M rules, K outputs.
+
+y_k(x) = sum_j w_jk O_j(x), O_j the normalized product of Gaussian memberships
+exp(-((x_i - a_ij) / sigma_ij)^2). Parameters are one flat array: centres (N x M, rule-major),
+widths (same layout), weights (M x K, rule-major).)doc")
+      .def(py::init<int, int, int, std::uint64_t>(), "inputs"_a, "rules"_a, "outputs"_a, "seed"_a = 0)
+      .def_property_readonly("inputs", &FuzzyNeuralNetwork::inputs)
+      .def_property_readonly("rules", &FuzzyNeuralNetwork::rules)
+      .def_property_readonly("outputs", &FuzzyNeuralNetwork::outputs)
+      .def_property_readonly("parameter_count", &FuzzyNeuralNetwork::parameter_count)
+      .def_property_readonly("seed", &FuzzyNeuralNetwork::seed)
+      .def("__call__", &call, "x"_a, "y(x) for a 1-D input, or a k x outputs array for a k x inputs batch.")
+      .def_property_readonly(
+          "parameters", [](const FuzzyNeuralNetwork& n) { return Eigen::VectorXd(n.parameters()); },
+          "Flat parameters (a copy): centres, widths, weights.")
+      .def("set_parameters", &FuzzyNeuralNetwork::set_parameters, "p"_a)
+      .def(
+          "gradient",
+          [](FuzzyNeuralNetwork& n, const Eigen::VectorXd& x, const Eigen::VectorXd& target) {
+            return Eigen::VectorXd(n.gradient(x, target));
+          },
+          "x"_a, "target"_a, "dE/dp of E = 1/2 |y(x) - target|^2, in the layout of parameters.")
+      .def("train_step", &FuzzyNeuralNetwork::train_step, "x"_a, "target"_a, "learning_rate"_a,
+           "One gradient-descent step; returns E before the step.")
+      .def("train_with_output_error", &FuzzyNeuralNetwork::train_with_output_error, "x"_a, "output_error"_a,
+           "learning_rate"_a, "A step with dE/dy given directly (feedback-error learning).")
+      .def("initialize_from_ranges", &FuzzyNeuralNetwork::initialize_from_ranges, "lower"_a, "upper"_a)
+      .def_property("width_floor", &FuzzyNeuralNetwork::width_floor, &FuzzyNeuralNetwork::set_width_floor)
+      .def_property_readonly("centres", [](const FuzzyNeuralNetwork& n) { return Eigen::MatrixXd(n.centres()); },
+                             "Centres a_ij, inputs x rules.")
+      .def_property_readonly("widths", [](const FuzzyNeuralNetwork& n) { return Eigen::MatrixXd(n.widths()); },
+                             "Widths sigma_ij, inputs x rules.")
+      .def_property_readonly("weights", [](const FuzzyNeuralNetwork& n) { return Eigen::MatrixXd(n.weights()); },
+                             "Weights w_jk, outputs x rules.")
+      .def("to_yaml", &FuzzyNeuralNetwork::to_yaml)
+      .def_static("from_yaml", &FuzzyNeuralNetwork::from_yaml, "text"_a)
+      .def("__copy__", [](const FuzzyNeuralNetwork& n) { return FuzzyNeuralNetwork(n); })
+      .def("__deepcopy__", [](const FuzzyNeuralNetwork& n, py::dict) { return FuzzyNeuralNetwork(n); }, "memo"_a)
+      .def("__repr__", &describe);
+}
+
+}  // namespace psofnn::python

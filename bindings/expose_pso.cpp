@@ -1,0 +1,211 @@
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <sstream>
+
+#include "expose.hpp"
+#include "psofnn/objectives.hpp"
+#include "psofnn/pso.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace psofnn::python {
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+py::array to_array(const std::vector<double>& values) {
+  return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
+}
+
+// f(x) for a point (a float) or for the rows of a k x d array (k costs).
+py::object evaluate(const BenchmarkFunction& f, const Array& x) {
+  const std::string where = "BenchmarkFunction(" + f.name() + ")";
+  if (x.ndim() == 1) {
+    const Eigen::Map<const Eigen::VectorXd> point(x.data(), x.shape(0));
+    f.check_dimension(point.size());
+    require_finite(point, where + " x");
+    return py::float_(f(point));
+  }
+  if (x.ndim() != 2) throw InvalidInputError(where + ": expected a 1-D point or a k x d array of points");
+  const Eigen::Map<const RowMatrix> rows(x.data(), x.shape(0), x.shape(1));
+  f.check_dimension(rows.cols());
+  require_finite(rows, where + " x");
+  std::vector<double> costs(static_cast<std::size_t>(rows.rows()));
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) costs[static_cast<std::size_t>(i)] = f(rows.row(i).transpose());
+  return to_array(costs);
+}
+
+std::string describe(const BenchmarkFunction& f) {
+  if (f.shift().size() == 0) return "BenchmarkFunction('" + f.name() + "')";
+  return "BenchmarkFunction('" + f.name() + "', shift of " + std::to_string(f.shift().size()) + " values)";
+}
+
+// The Python side of a run: the user's callback (None, or progress -> False to stop) and Ctrl-C.
+// Without a callback the GIL is taken only every 50 ms, to look for a pending signal.
+class PythonCallback {
+ public:
+  explicit PythonCallback(py::object callback) : callback_(std::move(callback)) {}
+
+  bool operator()(const PsoProgress& progress) {
+    const auto now = std::chrono::steady_clock::now();
+    if (callback_.is_none() && now < next_signal_check_) return true;
+    next_signal_check_ = now + std::chrono::milliseconds(50);
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (callback_.is_none()) return true;
+    return !callback_(progress).is(py::bool_(false));
+  }
+
+ private:
+  py::object callback_;
+  std::chrono::steady_clock::time_point next_signal_check_{};
+};
+
+// A Python batch objective: one call with the particles x d positions, k costs back.
+PsoBatchObjective batch_objective(const py::object& f) {
+  return [&f](const Eigen::Ref<const Eigen::MatrixXd>& positions, Eigen::Ref<Eigen::VectorXd> costs) {
+    py::array_t<double> x({positions.rows(), positions.cols()});
+    Eigen::Map<RowMatrix>(x.mutable_data(), positions.rows(), positions.cols()) = positions;
+    const Array result = Array::ensure(f(x));
+    if (!result) {
+      PyErr_Clear();
+      throw InvalidInputError("AdaptivePso.minimize: the batch objective must return an array of " +
+                              std::to_string(costs.size()) + " costs");
+    }
+    if (result.ndim() != 1 || result.shape(0) != costs.size()) {
+      std::ostringstream shape;
+      for (py::ssize_t a = 0; a < result.ndim(); ++a) shape << (a ? ", " : "") << result.shape(a);
+      throw InvalidInputError("AdaptivePso.minimize: the batch objective returned shape (" + shape.str() +
+                              "), expected (" + std::to_string(costs.size()) + ",)" +
+                              " (pass batch=False for a function of one point)");
+    }
+    costs = Eigen::Map<const Eigen::VectorXd>(result.data(), costs.size());
+  };
+}
+
+// A Python function of one point, called for every particle in turn.
+PsoBatchObjective scalar_objective(const py::object& f) {
+  return [&f](const Eigen::Ref<const Eigen::MatrixXd>& positions, Eigen::Ref<Eigen::VectorXd> costs) {
+    for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+      const Eigen::VectorXd point = positions.row(i).transpose();
+      costs[i] = py::float_(f(py::array_t<double>(point.size(), point.data())));
+    }
+  };
+}
+
+PsoResult minimize(AdaptivePso& pso, const py::object& f, bool batch, const py::object& callback) {
+  PythonCallback progress(callback);
+  const PsoCallback on_iteration = [&progress](const PsoProgress& p) { return progress(p); };
+  if (py::isinstance<BenchmarkFunction>(f)) {
+    const auto& function = f.cast<const BenchmarkFunction&>();
+    function.check_dimension(pso.dimension());
+    py::gil_scoped_release release;
+    return pso.minimize([&function](const Eigen::Ref<const Eigen::VectorXd>& x, int) { return function(x); },
+                        on_iteration);
+  }
+  if (!PyCallable_Check(f.ptr())) {
+    throw py::type_error("AdaptivePso.minimize: the objective must be callable or a pf.benchmarks function");
+  }
+  return pso.minimize_batch(batch ? batch_objective(f) : scalar_objective(f), on_iteration);
+}
+
+AdaptivePso make_pso(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, int particles, int iterations,
+                     const std::string& inertia, double w_max, double w_min, double c1, double c2, std::uint64_t seed,
+                     int threads, std::optional<double> target, double velocity_clamp, const std::string& bounds) {
+  PsoOptions o;
+  o.particles = particles;
+  o.iterations = iterations;
+  o.inertia = inertia_rule_from_string(inertia);
+  o.w_max = w_max;
+  o.w_min = w_min;
+  o.c1 = c1;
+  o.c2 = c2;
+  o.seed = seed;
+  o.threads = threads;
+  o.target = target;
+  o.velocity_clamp = velocity_clamp;
+  o.bounds = bound_handling_from_string(bounds);
+  return AdaptivePso(lower, upper, o);
+}
+
+void expose_benchmarks(py::module_& m) {
+  py::class_<BenchmarkFunction>(m, "BenchmarkFunction", R"doc(
+A built-in test function evaluated in C++ (in parallel, without the GIL, when given to
+AdaptivePso.minimize). Minimum 0 at the origin (Rosenbrock: at ones), or at x = shift.)doc")
+      .def(py::init([](const std::string& name, std::optional<Eigen::VectorXd> shift) {
+             return BenchmarkFunction::from_name(name, shift.value_or(Eigen::VectorXd()));
+           }),
+           "name"_a, "shift"_a = py::none())
+      .def_property_readonly("name", &BenchmarkFunction::name)
+      .def_property_readonly("shift", [](const BenchmarkFunction& f) -> py::object {
+        if (f.shift().size() == 0) return py::none();
+        return py::cast(Eigen::VectorXd(f.shift()));
+      })
+      .def_property_readonly("domain", &BenchmarkFunction::domain, "The usual (lower, upper) per coordinate.")
+      .def(
+          "shifted", [](const BenchmarkFunction& f, const Eigen::VectorXd& shift) {
+            return BenchmarkFunction(f.kind(), shift);
+          },
+          "shift"_a, "The same function with its minimum moved to shift.")
+      .def("__call__", &evaluate, "x"_a, "f(x) for a point, or the k costs of a k x d array.")
+      .def("__repr__", &describe);
+  py::module_ benchmarks = m.def_submodule("benchmarks", "Built-in PSO test functions.");
+  benchmarks.attr("BenchmarkFunction") = m.attr("BenchmarkFunction");
+  for (const char* name : {"sphere", "rosenbrock", "rastrigin", "ackley", "griewank"}) {
+    benchmarks.attr(name) = BenchmarkFunction::from_name(name);
+  }
+}
+
+}  // namespace
+
+void expose_pso(py::module_& m) {
+  expose_benchmarks(m);
+  py::class_<PsoProgress>(m, "PsoProgress", "What a minimize callback sees after each iteration.")
+      .def_readonly("iteration", &PsoProgress::iteration)
+      .def_readonly("best", &PsoProgress::best)
+      .def_readonly("mean", &PsoProgress::mean)
+      .def_readonly("evaluations", &PsoProgress::evaluations)
+      .def("__repr__", [](const PsoProgress& p) {
+        return "PsoProgress(iteration=" + std::to_string(p.iteration) + ", best=" + format_value(p.best) +
+               ", mean=" + format_value(p.mean) + ", evaluations=" + std::to_string(p.evaluations) + ")";
+      });
+  py::class_<PsoResult>(m, "PsoResult")
+      .def_readonly("x", &PsoResult::x)
+      .def_readonly("f", &PsoResult::f)
+      .def_property_readonly("history", [](const PsoResult& r) { return to_array(r.history); })
+      .def_readonly("evaluations", &PsoResult::evaluations)
+      .def_readonly("iterations", &PsoResult::iterations)
+      .def_readonly("nan_evaluations", &PsoResult::nan_evaluations)
+      .def_readonly("stopped_by_callback", &PsoResult::stopped_by_callback)
+      .def_readonly("converged_iteration", &PsoResult::converged_iteration)
+      .def("__repr__", [](const PsoResult& r) { return "PsoResult(" + r.describe() + ")"; });
+  py::class_<AdaptivePso>(m, "AdaptivePso", R"doc(
+The paper's adaptive-inertia particle swarm optimizer over the box [lower, upper].
+
+minimize(f) accepts a pf.benchmarks function (evaluated in C++ on `threads` OpenMP threads without
+the GIL), a batch callable (k x d positions -> k costs, one call per iteration; the default), or,
+with batch=False, a callable of one point. callback(progress) runs after every iteration; returning
+False stops the run with the best so far. Exceptions from f or the callback, and Ctrl-C, stop the
+run and reach the caller.)doc")
+      .def(py::init(&make_pso), "lower"_a, "upper"_a, "particles"_a = 30, "iterations"_a = 1500,
+           "inertia"_a = "paper", "w_max"_a = 0.9, "w_min"_a = 0.4, "c1"_a = 2.0, "c2"_a = 2.0, "seed"_a = 0,
+           "threads"_a = 0, "target"_a = py::none(), "velocity_clamp"_a = 0.2, "bounds"_a = "clamp")
+      .def("minimize", &minimize, "f"_a, py::kw_only(), "batch"_a = true, "callback"_a = py::none())
+      .def("set_initial_guess", &AdaptivePso::set_initial_guess, "x"_a)
+      .def("clear_initial_guess", &AdaptivePso::clear_initial_guess)
+      .def_property_readonly("dimension", &AdaptivePso::dimension)
+      .def_property_readonly("lower", &AdaptivePso::lower)
+      .def_property_readonly("upper", &AdaptivePso::upper)
+      .def_property_readonly("max_workers", &AdaptivePso::max_workers)
+      .def("__repr__", [](const AdaptivePso& p) {
+        return "AdaptivePso(dimension=" + std::to_string(p.dimension()) + ", " + p.options().describe() + ")";
+      });
+}
+
+}  // namespace psofnn::python

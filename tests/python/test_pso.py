@@ -1,0 +1,208 @@
+"""AdaptivePso from Python: built-in, batch and scalar objectives give the same runs, determinism
+across threads, callbacks and the tqdm helper, NaN costs, exceptions reaching the caller, the GIL
+released for built-in objectives, and input validation."""
+import io
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import psofnn as pf
+from psofnn.pso import TqdmProgress
+
+
+def box(d, half):
+    return -half * np.ones(d), half * np.ones(d)
+
+
+def rastrigin_numpy(x):
+    return 10 * x.shape[1] + np.sum(x ** 2 - 10 * np.cos(2 * np.pi * x), axis=1)
+
+
+def test_builtin_batch_and_scalar_objectives_give_the_same_run():
+    lower, upper = box(6, 5.12)
+    pso = pf.AdaptivePso(lower, upper, particles=12, iterations=60, inertia="adaptive", seed=3, threads=1)
+    rastrigin = pf.benchmarks.rastrigin
+    builtin = pso.minimize(rastrigin)
+    batch = pso.minimize(lambda x: rastrigin(x))
+    scalar = pso.minimize(lambda x: rastrigin(x), batch=False)
+    for other in (batch, scalar):
+        assert np.array_equal(other.history, builtin.history)
+        assert np.array_equal(other.x, builtin.x)
+    points = np.random.default_rng(0).uniform(-5.12, 5.12, (50, 6))
+    np.testing.assert_allclose(rastrigin(points), rastrigin_numpy(points), rtol=1e-12)
+    assert builtin.evaluations == 12 * 60 and builtin.iterations == 60
+    assert builtin.history.shape == (60,)
+    assert np.all(np.diff(builtin.history) <= 0)
+    assert builtin.f == builtin.history[-1] == rastrigin(builtin.x)
+    assert 1 <= builtin.converged_iteration <= 60
+    assert builtin.nan_evaluations == 0 and not builtin.stopped_by_callback
+    assert repr(builtin).startswith("PsoResult(f=")
+
+
+def test_same_seed_same_result_for_any_thread_count():
+    lower, upper = box(10, 32.768)
+    runs = [pf.AdaptivePso(lower, upper, iterations=80, inertia=rule, seed=11, threads=threads)
+            .minimize(pf.benchmarks.ackley)
+            for rule in ("paper", "adaptive", "linear") for threads in (1, 2, 8)]
+    for rule in range(3):
+        reference = runs[3 * rule]
+        for other in runs[3 * rule + 1:3 * rule + 3]:
+            assert np.array_equal(other.history, reference.history)
+            assert np.array_equal(other.x, reference.x)
+    other_seed = pf.AdaptivePso(lower, upper, iterations=80, seed=12).minimize(pf.benchmarks.ackley)
+    assert not np.array_equal(other_seed.history, runs[0].history)
+
+
+def test_the_swarm_finds_shifted_minima():
+    shift = np.linspace(-2, 2, 5)
+    lower, upper = box(5, 5.12)
+    for name in ("sphere", "rosenbrock", "rastrigin", "ackley", "griewank"):
+        f = pf.BenchmarkFunction(name, shift=shift)
+        assert f(shift) == pytest.approx(0.0, abs=1e-12)
+        assert f.name == name and np.array_equal(f.shift, shift)
+        result = pf.AdaptivePso(lower, upper, iterations=600, inertia="adaptive", seed=1, threads=1).minimize(f)
+        assert result.f < 0.5 * f(np.zeros(5)), name
+        if name == "sphere":
+            np.testing.assert_allclose(result.x, shift, atol=1e-6)
+    assert pf.benchmarks.rastrigin.domain == (-5.12, 5.12)
+    assert pf.benchmarks.sphere(np.ones((4, 3))).shape == (4,)
+    assert pf.benchmarks.griewank.shifted(np.ones(3))(np.ones(3)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_target_and_callback_stop_the_run():
+    lower, upper = box(4, 5.0)
+    early = pf.AdaptivePso(lower, upper, iterations=2000, inertia="linear", target=1e-4).minimize(
+        pf.benchmarks.sphere)
+    assert early.iterations < 2000 and early.f <= 1e-4 < early.history[-2]
+    seen = []
+
+    def stop_at_five(progress):
+        seen.append((progress.iteration, progress.best, progress.evaluations))
+        return progress.iteration < 5
+
+    stopped = pf.AdaptivePso(lower, upper, particles=8, iterations=100).minimize(
+        pf.benchmarks.sphere, callback=stop_at_five)
+    assert stopped.stopped_by_callback and stopped.iterations == 5
+    assert [s[0] for s in seen] == [1, 2, 3, 4, 5]
+    assert [s[2] for s in seen] == [8, 16, 24, 32, 40]
+    np.testing.assert_array_equal([s[1] for s in seen], stopped.history)
+    none_returned = pf.AdaptivePso(lower, upper, iterations=7).minimize(pf.benchmarks.sphere, callback=lambda p: None)
+    assert none_returned.iterations == 7 and not none_returned.stopped_by_callback
+
+
+def test_tqdm_progress_counts_every_iteration():
+    lower, upper = box(3, 5.0)
+    with TqdmProgress(50, file=io.StringIO()) as progress:
+        result = pf.AdaptivePso(lower, upper, iterations=50).minimize(pf.benchmarks.sphere, callback=progress)
+        assert progress.bar.n == 50
+        assert progress.bar.postfix == f"best={result.f:.4g}"
+
+
+def test_nan_costs_rank_worst_and_are_reported():
+    lower, upper = box(3, 1.0)
+
+    def half_nan(x):
+        cost = np.sum(x ** 2, axis=1)
+        cost[x[:, 0] > 0] = np.nan
+        return cost
+
+    result = pf.AdaptivePso(lower, upper, iterations=40, inertia="adaptive").minimize(half_nan)
+    assert result.nan_evaluations > 0
+    assert np.isfinite(result.f) and result.x[0] <= 0
+
+
+def test_objective_and_callback_exceptions_reach_the_caller():
+    lower, upper = box(2, 1.0)
+    pso = pf.AdaptivePso(lower, upper, iterations=50, threads=2)
+    pso.minimize(pf.benchmarks.sphere)  # the OpenMP pool exists from here on
+    tasks = len(os.listdir("/proc/self/task")) if os.path.isdir("/proc/self/task") else None
+    calls = []
+
+    def failing(x):
+        calls.append(1)
+        if len(calls) == 3:
+            raise ZeroDivisionError("diverged")
+        return np.sum(x ** 2, axis=1)
+
+    with pytest.raises(ZeroDivisionError, match="diverged"):
+        pso.minimize(failing)
+    assert len(calls) == 3
+    with pytest.raises(KeyError):
+        pso.minimize(lambda x: {}["missing"], batch=False)
+
+    def bad_callback(progress):
+        raise RuntimeError(f"stop at {progress.iteration}")
+
+    with pytest.raises(RuntimeError, match="stop at 1"):
+        pso.minimize(pf.benchmarks.sphere, callback=bad_callback)
+    assert pso.minimize(pf.benchmarks.sphere).iterations == 50  # still usable
+    if tasks is not None:
+        assert len(os.listdir("/proc/self/task")) == tasks  # no thread left behind
+
+
+def test_builtin_objectives_run_without_the_gil():
+    lower, upper = box(30, 5.12)
+    start = time.perf_counter()
+    pf.AdaptivePso(lower, upper, iterations=500, threads=1).minimize(pf.benchmarks.rastrigin)
+    iterations = int(500 * 0.4 / max(time.perf_counter() - start, 1e-4))  # a run of about 0.4 s
+    pso = pf.AdaptivePso(lower, upper, iterations=max(iterations, 500), threads=1)
+    stamps, stop = [], threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
+
+    ticker = threading.Thread(target=tick)
+    ticker.start()
+    try:
+        start = time.perf_counter()
+        pso.minimize(pf.benchmarks.rastrigin)
+        end = time.perf_counter()
+    finally:
+        stop.set()
+        ticker.join()
+    # Python ran in another thread while the swarm was being evaluated.
+    margin = 0.05 * (end - start)
+    assert any(start + margin < s < end - margin for s in stamps)
+
+
+def test_bad_inputs_raise_clear_errors():
+    with pytest.raises(ValueError, match=r"upper\[1\]: must exceed lower\[1\]"):
+        pf.AdaptivePso([0, 1], [1, 1])
+    with pytest.raises(ValueError, match=r"upper\[0\]: must be finite"):
+        pf.AdaptivePso([0, 0], [np.inf, 1])
+    with pytest.raises(ValueError, match="particles"):
+        pf.AdaptivePso([0], [1], particles=1)
+    with pytest.raises(ValueError, match="iterations"):
+        pf.AdaptivePso([0], [1], iterations=0)
+    with pytest.raises(ValueError, match="inertia"):
+        pf.AdaptivePso([0], [1], inertia="constant")
+    with pytest.raises(ValueError, match="bounds"):
+        pf.AdaptivePso([0], [1], bounds="wrap")
+    with pytest.raises(ValueError, match="velocity_clamp"):
+        pf.AdaptivePso([0], [1], velocity_clamp=0.0)
+    with pytest.raises(ValueError, match="target"):
+        pf.AdaptivePso([0], [1], target=np.nan)
+    pso = pf.AdaptivePso([0, 0], [1, 1], particles=5, iterations=3)
+    with pytest.raises(ValueError, match=r"returned shape \(5, 1\), expected \(5,\)"):
+        pso.minimize(lambda x: np.sum(x, axis=1, keepdims=True))
+    with pytest.raises(ValueError, match=r"returned shape \(\), expected \(5,\)"):
+        pso.minimize(lambda x: float(np.sum(x)))
+    with pytest.raises(ValueError, match="must return an array"):
+        pso.minimize(lambda x: "cost")
+    with pytest.raises(TypeError, match="callable"):
+        pso.minimize(42)
+    with pytest.raises(ValueError, match="size of the shift"):
+        pso.minimize(pf.BenchmarkFunction("sphere", shift=np.zeros(3)))
+    with pytest.raises(ValueError, match="unknown name 'booth'"):
+        pf.BenchmarkFunction("booth")
+    with pytest.raises(ValueError, match="dimension"):
+        pf.AdaptivePso([0], [1]).minimize(pf.benchmarks.rosenbrock)
+    with pytest.raises(ValueError, match=r"set_initial_guess\[1\]"):
+        pso.set_initial_guess([0.5, 2.0])
+    with pytest.raises(ValueError, match="must be finite"):
+        pf.benchmarks.sphere(np.array([0.0, np.inf]))
