@@ -94,7 +94,15 @@ void fnn_compute(benchmark::State& state, double learning_rate) {
   move.sample(0.7, ref);
   Measurement m{ref.q, ref.qd, ref.q, ref.qd};
   m.q[1] += 0.01;
-  for (auto _ : state) benchmark::DoNotOptimize(fnn.compute(ref, m, 1e-3).data());
+  int k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(fnn.compute(ref, m, 1e-3).data());
+    // The measurement never answers the learning here: restart as the loop does after a run.
+    if (++k == 3000) {
+      fnn.reset();
+      k = 0;
+    }
+  }
 }
 
 void log_kinematics(benchmark::State& state) {

@@ -289,7 +289,8 @@ const VectorJ& FnnController::compute(const TrajectorySample& reference, const M
   fnn_torque_ = network_.forward(x_);
   pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_);
   tau_ = saturate(pd_.feedforward + fnn_torque_ + pd_.feedback, tau_max_);
-  if (options_.learning_rate > 0.0) {
+  // A non-finite command is the loop's fault to handle; learning from it would only spread it.
+  if (options_.learning_rate > 0.0 && pd_.feedback.allFinite()) {
     output_error_ = -pd_.feedback;
     network_.train_with_output_error(x_, output_error_, options_.learning_rate);
   }

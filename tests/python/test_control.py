@@ -103,9 +103,9 @@ def test_evaluate_matches_the_loop_and_hand_checks():
     assert np.allclose(metrics["torque_peak"], np.abs(log.tau).max(axis=0))
 
 
-def test_sensor_fault_enters_the_safe_state():
+def test_sensor_fault_enters_the_safe_state(monkeypatch):
     text = PID_CONFIG.read_text() + "faults: [{type: sensor_nan, joint: 1, start: 0.5, stop: 0.6}]\n"
-    os.chdir(PID_CONFIG.parent)  # the config's robot path is relative
+    monkeypatch.chdir(PID_CONFIG.parent)  # the config's robot path is relative
     loop = pf.ControlLoop.from_yaml(text)
     statuses = [loop.step() for _ in range(502)]
     assert statuses[499] == pf.LoopStatus.OK
@@ -136,7 +136,8 @@ def test_plant_saturates_and_conserves_energy():
     assert abs(free.energy() - e0) < 1e-5
 
 
-def test_controllers_parameters_and_yaml_round_trip():
+def test_controllers_parameters_and_yaml_round_trip(monkeypatch):
+    monkeypatch.chdir(PID_CONFIG.parent)
     r = robot()
     controllers = [pf.Pid(r, kp=[40, 40, 10], kd=1.0, ki=5.0),
                    pf.ComputedTorque(r, kp=400, kd=40, motor_kp=[40, 40, 10], motor_kd=1.0),
@@ -152,14 +153,14 @@ def test_controllers_parameters_and_yaml_round_trip():
         text = PID_CONFIG.read_text().split("controller:")[0] + "controller:\n" + "".join(
             "  " + line + "\n" for line in c.to_yaml().splitlines())
         text += "reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}\n"
-        os.chdir(PID_CONFIG.parent)
         assert np.array_equal(pf.ControlLoop.from_yaml(text).controller.parameters, p)
         tau = c.compute(Q0, [0, 0, 0], Q0, [0, 0, 0])
         assert tau.shape == (3,) and np.isfinite(tau).all()
     assert "Pid" in repr(controllers[0])
 
 
-def test_bad_inputs_raise_value_error_naming_the_value():
+def test_bad_inputs_raise_value_error_naming_the_value(monkeypatch):
+    monkeypatch.chdir(PID_CONFIG.parent)
     r = robot()
     with pytest.raises(ValueError, match=r"controller\.kp\[2\]: must be finite and >= 0, got -1"):
         pf.Pid(r, kp=[40, 40, -1], kd=1)
@@ -174,7 +175,6 @@ def test_bad_inputs_raise_value_error_naming_the_value():
     with pytest.raises(ValueError, match="reference.dof"):
         pf.ControlLoop(r, pf.QuinticTrajectory([0, 0], [1, 1], 1.0), pf.Pid(r, kp=40, kd=1))
     with pytest.raises(ValueError, match=r"controller\.type: must be one of"):
-        os.chdir(PID_CONFIG.parent)
         pf.ControlLoop.from_yaml(PID_CONFIG.read_text().replace("type: pid", "type: lqr"))
     with pytest.raises(ValueError, match=r"parameters\[0\] \(kp\[0\]\)"):
         pf.Pid(r, kp=40, kd=1).set_parameters([-1.0] * 9)
