@@ -1,0 +1,458 @@
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "expose.hpp"
+#include "psofnn/loop_config.hpp"
+#include "psofnn/planner.hpp"
+#include "robot_binding.hpp"
+
+namespace py = pybind11;
+
+namespace psofnn::python {
+
+namespace {
+
+py::array_t<double> numpy_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  py::array_t<double> out(v.size());
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+py::dict metrics_dict(const Metrics& m) {
+  py::dict d;
+  d["rms_error"] = numpy_vector(m.rms_error);
+  d["peak_error"] = numpy_vector(m.peak_error);
+  d["link_rms_mm"] = numpy_vector(m.link_rms_mm);
+  d["link_peak_mm"] = numpy_vector(m.link_peak_mm);
+  d["tool_rms_mm"] = m.tool_rms_mm;
+  d["tool_peak_mm"] = m.tool_peak_mm;
+  d["jitter_peak_mm"] = m.jitter_peak_mm;
+  d["jitter_rms_mm"] = m.jitter_rms_mm;
+  d["static_error_mm"] = m.static_error_mm;
+  d["settled"] = m.settled;
+  d["settling_time"] = m.settling_time;
+  d["torque_rate_mean"] = numpy_vector(m.torque_rate_mean);
+  d["torque_peak"] = numpy_vector(m.torque_peak);
+  d["samples"] = m.samples;
+  d["hold_samples"] = m.hold_samples;
+  return d;
+}
+
+py::dict cost_dict(const CostBreakdown& c) {
+  py::dict d;
+  d["tracking"] = c.tracking;
+  d["end_displacement"] = c.end_displacement;
+  d["jitter_peak"] = c.jitter_peak;
+  d["jitter_rms"] = c.jitter_rms;
+  d["static_error"] = c.static_error;
+  d["torque_smoothness"] = c.torque_smoothness;
+  d["limit"] = c.limit;
+  d["saturation"] = c.saturation;
+  d["fault"] = c.fault;
+  d["total"] = c.total;
+  return d;
+}
+
+// A Python mapping in the loop config's `disturbances:` format, read by the loop config parser
+// (JSON is YAML), so both accept the same keys and give the same errors.
+DisturbanceOptions disturbances_from(const py::object& value, int dof) {
+  const std::string text = py::module_::import("json").attr("dumps")(value, py::arg("default") = py::module_::import("builtins").attr("float"))
+                               .cast<std::string>();
+  return parse_loop_options("disturbances: " + text, dof).disturbances;
+}
+
+py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
+  py::list out;
+  for (const TorqueDisturbance& t : torques) {
+    py::dict d;
+    d["type"] = t.kind == DisturbanceKind::Sine ? "sine" : t.kind == DisturbanceKind::Step ? "step" : "noise";
+    d["amplitude"] = t.amplitude;
+    d["frequency_hz"] = t.frequency_hz;
+    d["phase"] = t.phase;
+    d["joint"] = t.joint < 0 ? py::object(py::str("all")) : py::object(py::int_(t.joint));
+    d["start"] = t.start;
+    d["stop"] = t.stop;
+    d["side"] = t.side == DisturbanceSide::Motor ? "motor" : "link";
+    out.append(d);
+  }
+  return out;
+}
+
+std::optional<VectorJ> optional_gains(const VectorJ& v) {
+  if (v.size() == 0) return std::nullopt;
+  return v;
+}
+
+VectorJ gains_from(const std::optional<Eigen::VectorXd>& v, const std::string& name) {
+  if (!v) return VectorJ();
+  require(v->size() >= 1 && v->size() <= kMaxDof, name, "must have 1 to 12 entries (one per joint)",
+          static_cast<double>(v->size()));
+  return *v;
+}
+
+std::string repr_of(const ScenarioOptions& s) {
+  std::ostringstream out;
+  out << "ScenarioOptions(period=" << format_value(s.period) << ", flexible=" << (s.flexible ? "True" : "False")
+      << ", payload=" << format_value(s.payload) << ", ripple=[";
+  for (std::size_t i = 0; i < s.ripple.size(); ++i) {
+    out << (i ? ", " : "") << "(" << format_value(s.ripple[i].amplitude) << ", " << format_value(s.ripple[i].frequency_hz)
+        << ")";
+  }
+  out << "], extra_disturbances=" << s.extra_disturbances.size() << ", encoder_noise=" << format_value(s.encoder_noise)
+      << ", velocity_cutoff_hz=" << format_value(s.velocity_cutoff_hz) << ", substeps=" << s.substeps
+      << ", seed=" << s.seed << ")";
+  return out.str();
+}
+
+std::string repr_of(const CostWeights& w) {
+  std::ostringstream out;
+  out << "CostWeights(tracking=" << format_value(w.tracking) << ", end_displacement=" << format_value(w.end_displacement)
+      << ", jitter_peak=" << format_value(w.jitter_peak) << ", jitter_rms=" << format_value(w.jitter_rms)
+      << ", static_error=" << format_value(w.static_error) << ", torque_smoothness=" << format_value(w.torque_smoothness)
+      << ", limit_penalty=" << format_value(w.limit_penalty)
+      << ", saturation_penalty=" << format_value(w.saturation_penalty)
+      << ", fault_penalty=" << format_value(w.fault_penalty) << ")";
+  return out.str();
+}
+
+// Sets every keyword as an attribute, so the keywords and the attributes are the same names.
+void set_keywords(py::object self, const py::kwargs& kwargs) {
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key);
+    if (!py::hasattr(self, name.c_str()) || name.rfind("_", 0) == 0) {
+      throw InvalidInputError(std::string(py::str(py::type::of(self).attr("__name__"))) + ": unknown option '" + name + "'");
+    }
+    self.attr(name.c_str()) = value;
+  }
+}
+
+void expose_scenario(py::module_& m) {
+  py::class_<ScenarioOptions>(m, "ScenarioOptions",
+                              "The simulated world of a plan (defaults: DESIGN.md section 5, the paper3 scenario).")
+      .def(py::init([](const py::kwargs& kwargs) {
+             auto self = py::cast(ScenarioOptions());
+             set_keywords(self, kwargs);
+             return self.cast<ScenarioOptions>();
+           }))
+      .def_readwrite("period", &ScenarioOptions::period, "control period [s]")
+      .def_readwrite("flexible", &ScenarioOptions::flexible, "plant with the robot's joint flexibility")
+      .def_readwrite("payload", &ScenarioOptions::payload, "unmodelled tool payload [kg]")
+      .def_property(
+          "ripple",
+          [](const ScenarioOptions& s) {
+            std::vector<std::pair<double, double>> out;
+            for (const RippleTerm& r : s.ripple) out.emplace_back(r.amplitude, r.frequency_hz);
+            return out;
+          },
+          [](ScenarioOptions& s, const std::vector<std::pair<double, double>>& terms) {
+            s.ripple.clear();
+            for (const auto& [a, f] : terms) s.ripple.push_back({a, f});
+          },
+          "(amplitude [N m], frequency [Hz]) sines on every joint while moving")
+      .def_property(
+          "extra_disturbances", [](const ScenarioOptions& s) { return torques_list(s.extra_disturbances); },
+          [](ScenarioOptions& s, const py::list& torques) {
+            s.extra_disturbances = disturbances_from(py::dict(py::arg("torques") = torques), kMaxDof).torques;
+          },
+          "further torque disturbances: dicts with the loop config's keys (type, amplitude, ...)")
+      .def_readwrite("encoder_noise", &ScenarioOptions::encoder_noise, "sigma of every encoder [rad]")
+      .def_readwrite("velocity_cutoff_hz", &ScenarioOptions::velocity_cutoff_hz, "speed estimate low-pass [Hz]")
+      .def_readwrite("substeps", &ScenarioOptions::substeps, "RK4 steps per control period")
+      .def_readwrite("seed", &ScenarioOptions::seed, "sensor noise seed (disturbances use seed + 1)")
+      .def("__repr__", [](const ScenarioOptions& s) { return repr_of(s); });
+}
+
+void expose_weights(py::module_& m) {
+  py::class_<CostWeights> weights(m, "CostWeights", R"doc(
+Weights of the PSO cost. Each quality term is divided by the same term of the untuned baseline (the
+default PID on the quintic reference, same scenario), so 1.0 means "as good as the untuned PID".
+)doc");
+  weights.def(py::init([](const py::kwargs& kwargs) {
+    auto self = py::cast(CostWeights());
+    set_keywords(self, kwargs);
+    return self.cast<CostWeights>();
+  }));
+  const std::pair<const char*, double CostWeights::*> fields[] = {
+      {"tracking", &CostWeights::tracking},
+      {"end_displacement", &CostWeights::end_displacement},
+      {"jitter_peak", &CostWeights::jitter_peak},
+      {"jitter_rms", &CostWeights::jitter_rms},
+      {"static_error", &CostWeights::static_error},
+      {"torque_smoothness", &CostWeights::torque_smoothness},
+      {"limit_penalty", &CostWeights::limit_penalty},
+      {"saturation_penalty", &CostWeights::saturation_penalty},
+      {"fault_penalty", &CostWeights::fault_penalty}};
+  for (const auto& [name, field] : fields) weights.def_readwrite(name, field);
+  weights.def("__repr__", [](const CostWeights& w) { return repr_of(w); });
+}
+
+template <typename Get, typename Set>
+void pso_field(py::class_<PlannerOptions>& c, const char* name, Get get, Set set, const char* doc) {
+  c.def_property(name, get, set, doc);
+}
+
+void expose_options(py::module_& m) {
+  py::class_<PlannerOptions> c(m, "PlannerOptions", R"doc(
+Everything a Planner does. Keywords set the attributes of the same name, e.g.
+PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
+from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp = 100, ct_kd = 20.
+)doc");
+  c.def(py::init([](const py::kwargs& kwargs) {
+     auto self = py::cast(PlannerOptions());
+     set_keywords(self, kwargs);
+     return self.cast<PlannerOptions>();
+   }))
+      .def_property(
+          "method", [](const PlannerOptions& o) { return to_string(o.method); },
+          [](PlannerOptions& o, const std::string& s) { o.method = plan_method_from_string(s); },
+          "pso_nn, pid, computed_torque, fnn, quintic, scurve or zvd")
+      .def_readwrite("scenario", &PlannerOptions::scenario)
+      .def_readwrite("weights", &PlannerOptions::weights)
+      .def_readwrite("shape_trajectory", &PlannerOptions::shape_trajectory,
+                     "PSO moves the B-spline interior points; None: only for pso_nn")
+      .def_readwrite("interior_points", &PlannerOptions::interior_points)
+      .def_readwrite("interior_range", &PlannerOptions::interior_range,
+                     "interior search half-width, fraction of each joint's travel")
+      .def_property(
+          "fnn_search", [](const PlannerOptions& o) { return to_string(o.fnn_search); },
+          [](PlannerOptions& o, const std::string& s) { o.fnn_search = fnn_search_from_string(s); },
+          "all, membership or gains: the FNN parameters the PSO searches")
+      .def_readwrite("rules", &PlannerOptions::rules)
+      .def_readwrite("fnn_seed", &PlannerOptions::fnn_seed)
+      .def_readwrite("error_range", &PlannerOptions::error_range, "[rad]")
+      .def_readwrite("rate_range", &PlannerOptions::rate_range, "[rad/s]")
+      .def_readwrite("fnn_learning_rate", &PlannerOptions::fnn_learning_rate)
+      .def_readwrite("settle_band_mm", &PlannerOptions::settle_band_mm);
+  const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {{"kp", &PlannerOptions::kp},
+                                                                      {"ki", &PlannerOptions::ki},
+                                                                      {"kd", &PlannerOptions::kd},
+                                                                      {"ct_kp", &PlannerOptions::ct_kp},
+                                                                      {"ct_kd", &PlannerOptions::ct_kd}};
+  for (const auto& [name, field] : gains) {
+    const std::string label = name;
+    c.def_property(
+        name, [field = field](const PlannerOptions& o) { return optional_gains(o.*field); },
+        [field = field, label](PlannerOptions& o, const std::optional<Eigen::VectorXd>& v) {
+          o.*field = gains_from(v, label);
+        },
+        "per-joint gains, None = derived from the torque limits");
+  }
+  pso_field(c, "particles", [](const PlannerOptions& o) { return o.pso.particles; },
+            [](PlannerOptions& o, int v) { o.pso.particles = v; }, "PSO swarm size");
+  pso_field(c, "iterations", [](const PlannerOptions& o) { return o.pso.iterations; },
+            [](PlannerOptions& o, int v) { o.pso.iterations = v; }, "PSO iterations");
+  pso_field(c, "inertia", [](const PlannerOptions& o) { return to_string(o.pso.inertia); },
+            [](PlannerOptions& o, const std::string& s) { o.pso.inertia = inertia_rule_from_string(s); },
+            "paper, adaptive or linear");
+  const std::pair<const char*, double PsoOptions::*> reals[] = {{"w_max", &PsoOptions::w_max},
+                                                                {"w_min", &PsoOptions::w_min},
+                                                                {"c1", &PsoOptions::c1},
+                                                                {"c2", &PsoOptions::c2},
+                                                                {"velocity_clamp", &PsoOptions::velocity_clamp}};
+  for (const auto& [name, field] : reals) {
+    pso_field(c, name, [field = field](const PlannerOptions& o) { return o.pso.*field; },
+              [field = field](PlannerOptions& o, double v) { o.pso.*field = v; }, "PSO option");
+  }
+  pso_field(c, "bounds", [](const PlannerOptions& o) { return to_string(o.pso.bounds); },
+            [](PlannerOptions& o, const std::string& s) { o.pso.bounds = bound_handling_from_string(s); },
+            "clamp or reflect");
+  pso_field(c, "pso_seed", [](const PlannerOptions& o) { return o.pso.seed; },
+            [](PlannerOptions& o, std::uint64_t v) { o.pso.seed = v; }, "PSO seed");
+  pso_field(c, "threads", [](const PlannerOptions& o) { return o.pso.threads; },
+            [](PlannerOptions& o, int v) { o.pso.threads = v; }, "PSO threads, 0 = OpenMP default");
+  pso_field(c, "target", [](const PlannerOptions& o) { return o.pso.target; },
+            [](PlannerOptions& o, std::optional<double> v) { o.pso.target = v; }, "stop once the cost <= target");
+  c.def("validate", [](const PlannerOptions& o, int dof) { o.validate(dof); }, py::arg("dof"))
+      .def("__repr__", [](const PlannerOptions& o) { return "PlannerOptions(" + o.describe() + ")"; });
+}
+
+std::string repr_of(const Plan& p) {
+  std::ostringstream out;
+  out << "Plan(method='" << to_string(p.method) << "', cost=" << format_value(p.cost.total)
+      << ", rms_error=" << format_value(p.metrics.rms_error.size() ? p.metrics.rms_error.maxCoeff() : 0.0)
+      << " rad (worst joint), jitter_peak_mm=" << format_value(p.metrics.jitter_peak_mm)
+      << ", evaluations=" << p.evaluations << ", iterations=" << p.iterations
+      << ", stopped_early=" << (p.stopped_early ? "True" : "False") << ")";
+  return out.str();
+}
+
+void expose_plan(py::module_& m) {
+  py::class_<Plan>(m, "Plan", R"doc(
+A planned move: reference trajectory, tuned controller, scenario, PSO history, metrics and cost.
+simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
+)doc")
+      .def_property_readonly("method", [](const Plan& p) { return to_string(p.method); })
+      .def_property_readonly("trajectory", [](const Plan& p) { return p.trajectory->clone(); },
+                             "the reference (a copy)")
+      .def_property_readonly("controller", [](const Plan& p) { return p.controller->clone(); },
+                             "the tuned controller (a copy, before online learning)")
+      .def_property_readonly("reference_yaml", [](const Plan& p) { return p.reference_yaml; })
+      .def_property_readonly("robot", [](const Plan& p) { return PyRobot(*p.robot); })
+      .def_property_readonly("q_start", [](const Plan& p) { return numpy_vector(p.q_start); })
+      .def_property_readonly("q_goal", [](const Plan& p) { return numpy_vector(p.q_goal); })
+      .def_readonly("duration", &Plan::duration, "[s]")
+      .def_readonly("hold", &Plan::hold, "[s]")
+      .def_property_readonly("hold_start", [](const Plan& p) { return p.loop_options.hold_start; })
+      .def_property_readonly("period", [](const Plan& p) { return p.loop_options.period; })
+      .def_property_readonly("steps", [](const Plan& p) { return p.loop_options.steps; })
+      .def_property_readonly("disturbances",
+                             [](const Plan& p) {
+                               py::dict d;
+                               d["seed"] = p.loop_options.disturbances.seed;
+                               d["torques"] = torques_list(p.loop_options.disturbances.torques);
+                               py::list changes;
+                               for (const PayloadChange& c : p.loop_options.disturbances.payload_changes) {
+                                 changes.append(py::dict(py::arg("time") = c.time, py::arg("mass") = c.mass));
+                               }
+                               d["payload_changes"] = changes;
+                               return d;
+                             })
+      .def_property_readonly("decision", [](const Plan& p) { return numpy_vector(p.decision); })
+      .def_readonly("decision_names", &Plan::decision_names)
+      .def_property_readonly("history", [](const Plan& p) {
+        return numpy_vector(Eigen::Map<const Eigen::VectorXd>(p.history.data(), static_cast<Eigen::Index>(p.history.size())));
+      }, "best cost after each PSO iteration")
+      .def_readonly("evaluations", &Plan::evaluations)
+      .def_readonly("iterations", &Plan::iterations)
+      .def_readonly("converged_iteration", &Plan::converged_iteration)
+      .def_readonly("stopped_early", &Plan::stopped_early)
+      .def_readonly("seconds", &Plan::seconds, "wall time of the planning [s]")
+      .def_property_readonly("metrics", [](const Plan& p) { return metrics_dict(p.metrics); })
+      .def_property_readonly("baseline", [](const Plan& p) { return metrics_dict(p.baseline); },
+                             "the untuned PID's metrics, which normalize the cost")
+      .def_property_readonly("cost", [](const Plan& p) { return cost_dict(p.cost); })
+      .def(
+          "simulate",
+          [](const Plan& p, const py::object& disturbances) {
+            const DisturbanceOptions d = disturbances.is_none() ? p.loop_options.disturbances
+                                                                : disturbances_from(disturbances, p.robot->dof());
+            std::optional<LoopLog> log;
+            {
+              py::gil_scoped_release release;
+              log = p.simulate(d);
+            }
+            return std::move(*log);
+          },
+          py::arg("disturbances") = py::none(), R"doc(
+Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
+faults; first_fault, fault_cycle). disturbances: None for the plan's own,
+or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
+"joint": 1, "start": 2.0}]}.
+)doc")
+      .def("to_yaml", &Plan::to_yaml)
+      .def("save", &Plan::save, py::arg("path"), "writes the loop config psofnn_rt runs")
+      .def_static("load", &Plan::load, py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
+                  "reads a saved plan (no PSO history; metrics re-simulated)")
+      .def("__repr__", [](const Plan& p) { return repr_of(p); });
+}
+
+// Progress callback around an optional Python callable: checks for Ctrl-C (then stops and keeps the
+// best so far) and stops when the callable returns False or raises (re-raised after planning).
+class Progress {
+ public:
+  explicit Progress(py::object callable) : callable_(std::move(callable)) {}
+
+  bool operator()(const PsoProgress& p) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {
+      PyErr_Clear();
+      return false;
+    }
+    if (callable_.is_none()) return true;
+    try {
+      py::dict d(py::arg("iteration") = p.iteration, py::arg("best") = p.best, py::arg("mean") = p.mean,
+                 py::arg("evaluations") = p.evaluations);
+      const py::object answer = callable_(d);
+      return answer.is_none() || answer.cast<bool>();
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+      return false;
+    }
+  }
+
+  void rethrow() {
+    if (error_) throw *error_;
+  }
+
+ private:
+  py::object callable_;
+  std::unique_ptr<py::error_already_set> error_;
+};
+
+Plan run_plan(const Planner& planner, const DoubleArray& q_start, const DoubleArray& goal, double duration,
+              double hold, const py::object& progress) {
+  const int n = planner.model().dof();
+  const Eigen::VectorXd q0 = joint_vector(q_start, n, "q_start");
+  Progress callback(progress);
+  const PsoCallback c = [&callback](const PsoProgress& p) { return callback(p); };
+  Plan plan;
+  if (goal.ndim() == 2) {
+    if (goal.shape(0) != 4 || goal.shape(1) != 4) {
+      throw InvalidInputError("q_goal: a tool pose must be 4 x 4, got " + std::to_string(goal.shape(0)) + " x " +
+                              std::to_string(goal.shape(1)));
+    }
+    const Eigen::Matrix4d pose = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(goal.data());
+    py::gil_scoped_release release;
+    plan = planner.plan_to_pose(q0, pose, duration, hold, c);
+  } else {
+    const Eigen::VectorXd qf = joint_vector(goal, n, "q_goal");
+    py::gil_scoped_release release;
+    plan = planner.plan(q0, qf, duration, hold, c);
+  }
+  callback.rethrow();
+  return plan;
+}
+
+void expose_planner_class(py::module_& m) {
+  py::class_<Planner>(m, "Planner", R"doc(
+Planner(robot, options=None, **keywords): plans a move with the adaptive PSO on whole simulated moves
+(one control loop per worker thread, deterministic for a seed whatever the thread count). Keywords set
+PlannerOptions attributes, e.g. Planner(robot, method="pid", iterations=50).
+)doc")
+      .def(py::init([](const PyRobot& robot, std::optional<PlannerOptions> options, const py::kwargs& kwargs) {
+             auto o = py::cast(options.value_or(PlannerOptions()));
+             set_keywords(o, kwargs);
+             return Planner(robot.model(), o.cast<PlannerOptions>());
+           }),
+           py::arg("robot"), py::arg("options") = py::none())
+      .def_property_readonly("options", [](const Planner& p) { return PlannerOptions(p.options()); },
+                             "a copy of the options")
+      .def_property_readonly("model", [](const Planner& p) { return PyRobot(p.model()); },
+                             "the plant's robot (rigid when scenario.flexible is False)")
+      .def("plan", &run_plan, py::arg("q_start"), py::arg("q_goal"), py::arg("duration"), py::arg("hold"),
+           py::arg("progress") = py::none(), R"doc(
+Plans q_start -> q_goal in duration [s], then hold [s]. q_goal: joint values, or a 4 x 4 tool pose
+reached by IK within the joint limits (RuntimeError when unreachable). progress: optional callable
+taking {iteration, best, mean, evaluations} after each PSO iteration; returning False stops the search.
+Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_early is True).
+)doc")
+      .def("first_mode",
+           [](const Planner& p, const DoubleArray& q) {
+             const Mode mode = p.first_mode(joint_vector(q, p.model().dof(), "q"));
+             return py::dict(py::arg("frequency_hz") = mode.frequency_hz, py::arg("damping_ratio") = mode.damping_ratio);
+           },
+           py::arg("q"), "lowest elastic mode at q with the motors held (nominal model)")
+      .def("reference",
+           [](const Planner& p, const DoubleArray& q0, const DoubleArray& qf, double duration) {
+             const int n = p.model().dof();
+             return p.reference(joint_vector(q0, n, "q0"), joint_vector(qf, n, "qf"), duration);
+           },
+           py::arg("q0"), py::arg("qf"), py::arg("duration"), "the method's untuned reference")
+      .def("__repr__", [](const Planner& p) {
+        return "Planner(robot='" + p.model().name() + "', " + p.options().describe() + ")";
+      });
+}
+
+}  // namespace
+
+void expose_planner(py::module_& m) {
+  expose_scenario(m);
+  expose_weights(m);
+  expose_options(m);
+  expose_plan(m);
+  expose_planner_class(m);
+}
+
+}  // namespace psofnn::python

@@ -1,0 +1,229 @@
+#pragma once
+//! The PSO-NN planner (DESIGN.md sections 5-8): builds the scenario of a move, tunes a controller (and
+//! optionally the reference's shape) with the adaptive PSO on whole simulated moves, and returns a Plan
+//! that simulates and saves itself as the loop config psofnn_rt runs.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "psofnn/control_loop.hpp"
+#include "psofnn/kinematics.hpp"
+#include "psofnn/pso.hpp"
+
+namespace psofnn {
+
+//! What a plan tunes and tracks. Every method runs the same scenario and, where it has parameters,
+//! the same PSO budget.
+enum class PlanMethod {
+  PsoNn,           //!< FNN controller tuned by the PSO, B-spline reference shaped by default
+  Pid,             //!< PSO-tuned PID on the quintic reference
+  ComputedTorque,  //!< PSO-tuned computed torque (nominal model, no payload) on the quintic
+  Fnn,             //!< FNN controller at its default initialization, learning online; no PSO
+  Quintic,         //!< reference variant: the quintic tracked by the PSO-tuned PID (same as Pid)
+  SCurve,          //!< reference variant: jerk-limited double-S profile tracked by the PSO-tuned PID
+  Zvd,             //!< reference variant: ZVD-shaped quintic (first mode at the goal) tracked by the PSO-tuned PID
+};
+
+std::string to_string(PlanMethod method);
+//! "pso_nn", "pid", "computed_torque", "fnn", "quintic", "scurve", "zvd"; InvalidInputError otherwise.
+PlanMethod plan_method_from_string(const std::string& name);
+
+//! Which part of the FNN controller's parameter vector the PSO searches (the rest stays at its
+//! default initialization). Whatever is searched, the network keeps learning online from there.
+enum class FnnSearch {
+  All,         //!< gains, learning rate, centres, widths and output weights
+  Membership,  //!< gains, learning rate, centres and widths; the weights start at zero
+  Gains,       //!< kp, kd and the learning rate only
+};
+
+std::string to_string(FnnSearch search);
+//! "all", "membership", "gains"; InvalidInputError otherwise.
+FnnSearch fnn_search_from_string(const std::string& name);
+
+//! One sinusoidal torque ripple component, applied on every joint (motor side) while moving.
+struct RippleTerm {
+  double amplitude = 0.0;     //!< [N m]
+  double frequency_hz = 0.0;  //!< [Hz]
+};
+
+//! The simulated world of DESIGN.md section 5 (defaults: the paper3 scenario).
+struct ScenarioOptions {
+  double period = 1e-3;   //!< control period [s]
+  bool flexible = true;   //!< plant with the robot's joint flexibility; false: its rigid variant
+  double payload = 0.1;   //!< unmodelled point payload at the tool [kg]
+  //! Ripple on every joint for 0 <= t < duration [N m, Hz].
+  std::vector<RippleTerm> ripple{{0.05, 3.0}, {0.02, 7.0}};
+  std::vector<TorqueDisturbance> extra_disturbances;  //!< further torques (steps, noise, ...) as given
+  double encoder_noise = 2e-5;        //!< sigma of every motor and link encoder [rad]
+  double velocity_cutoff_hz = 200.0;  //!< low-pass of the speed estimates [Hz]
+  int substeps = 1;                   //!< RK4 steps per control period
+  std::uint64_t seed = 1;             //!< sensor noise stream; the disturbance stream uses seed + 1
+
+  //! Throws InvalidInputError naming scenario.<field>.
+  void validate(int dof) const;
+};
+
+//! Weights of the PSO cost. Every quality term is normalized by the same term of the untuned
+//! baseline (the default PID on the quintic reference in the same scenario, simulated once per
+//! plan), so 1.0 means "as good as the untuned PID" and the default weights trade comparable numbers.
+//! Per-joint and per-link terms are averaged over the joints or links after normalization.
+struct CostWeights {
+  double tracking = 1.0;           //!< RMS joint tracking error (link side), per joint [-]
+  double end_displacement = 1.0;   //!< RMS end displacement error of each link frame [-]
+  double jitter_peak = 0.5;        //!< peak tool vibration about its mean in the hold window [-]
+  double jitter_rms = 0.5;         //!< RMS of the same [-]
+  double static_error = 0.5;       //!< static tool error in the hold window [-]
+  double torque_smoothness = 0.25; //!< mean |d tau|/dt per joint [-]
+  //! Added once when the reference leaves a joint limit (q, qd, qdd, jerk) or a measured angle its
+  //! range, plus this times the fraction of cycles concerned [-].
+  double limit_penalty = 100.0;
+  //! Times the fraction of cycles with some joint's command at its torque limit [-].
+  double saturation_penalty = 10.0;
+  //! Added once when the loop faulted (sensor, controller, diverged plant), plus this times the
+  //! fraction of the run spent in the safe state [-].
+  double fault_penalty = 1000.0;
+
+  //! Throws InvalidInputError naming weights.<field> (each finite and >= 0).
+  void validate() const;
+};
+
+//! The weighted terms of one cost evaluation; total is their sum.
+struct CostBreakdown {
+  double tracking = 0.0;           //!< weighted normalized tracking term [-]
+  double end_displacement = 0.0;   //!< [-]
+  double jitter_peak = 0.0;        //!< [-]
+  double jitter_rms = 0.0;         //!< [-]
+  double static_error = 0.0;       //!< [-]
+  double torque_smoothness = 0.0;  //!< [-]
+  double limit = 0.0;              //!< joint-limit penalty [-]
+  double saturation = 0.0;         //!< torque-saturation penalty [-]
+  double fault = 0.0;              //!< fault penalty [-]
+  double total = 0.0;              //!< the PSO's cost [-]
+};
+
+//! Everything a planner does, with safe defaults. Empty gain vectors are derived per joint from the
+//! torque limit (10 N m where unlimited), so that the defaults scale with the actuators.
+struct PlannerOptions {
+  PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
+  ScenarioOptions scenario;                //!< plant, disturbances, sensors
+  PsoOptions pso;                          //!< budget and swarm (particles 30, iterations 1500)
+  CostWeights weights;                     //!< cost terms
+  //! The PSO also moves the B-spline interior control points; unset: on for pso_nn only.
+  //! Not available for scurve and zvd (their shape is the point of the comparison).
+  std::optional<bool> shape_trajectory;
+  int interior_points = 4;       //!< free B-spline control points when shaping (>= 1)
+  //! Search half-width of each interior point around the quintic's, as a fraction of the joint's
+  //! travel |qf - q0| (at least 0.01 rad) [-].
+  double interior_range = 0.1;
+  FnnSearch fnn_search = FnnSearch::All;  //!< the FNN parameters the PSO searches
+  int rules = 15;                   //!< fuzzy rules of the FNN
+  std::uint64_t fnn_seed = 0;       //!< default initialization's Latin-hypercube stream
+  double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
+  double rate_range = 0.5;          //!< and +-rate_range on the rate errors [rad/s]
+  double fnn_learning_rate = 1e-3;  //!< online learning rate of the default FNN [-]
+  VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: 8 tau_max
+  VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: 4 tau_max
+  VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 0.2 tau_max
+  VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: 100
+  VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 20
+  double settle_band_mm = 0.1;  //!< settling band of the metrics [mm]
+
+  //! Throws InvalidInputError naming the first invalid field.
+  void validate(int dof) const;
+  //! Whether this method shapes the reference (the optional resolved).
+  bool shapes_trajectory() const;
+  std::string describe() const;
+};
+
+//! A planned move: reference, tuned controller, scenario, PSO history and results.
+//! Copies share the immutable reference, controller and robot.
+struct Plan {
+  PlanMethod method = PlanMethod::PsoNn;             //!< how it was planned
+  std::shared_ptr<const RobotModel> robot;           //!< plant and nominal model (no payload)
+  std::shared_ptr<const Trajectory> trajectory;      //!< the reference to track
+  std::shared_ptr<const Controller> controller;      //!< tuned controller, before online learning
+  std::string reference_yaml;                        //!< the reference's YAML map (rebuilds it exactly)
+  LoopOptions loop_options;                          //!< scenario: period, steps, plant, sensors, disturbances
+  Eigen::VectorXd q_start;                           //!< [rad]
+  Eigen::VectorXd q_goal;                            //!< [rad]
+  double duration = 0.0;                             //!< move duration [s]
+  double hold = 0.0;                                 //!< hold after the move [s]
+  Eigen::VectorXd decision;                          //!< best PSO position (empty without PSO)
+  std::vector<std::string> decision_names;           //!< one name per decision entry
+  std::vector<double> history;                       //!< best cost after each PSO iteration
+  int evaluations = 0;                               //!< PSO objective calls
+  int iterations = 0;                                //!< PSO iterations done
+  int converged_iteration = 0;                       //!< first iteration within 1 % of the final best
+  bool stopped_early = false;                        //!< the progress callback stopped the PSO
+  Metrics metrics;                                   //!< section 6 metrics of simulate()
+  CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
+  Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
+  double seconds = 0.0;                              //!< wall time of plan() [s]
+
+  //! The nominal run (bit for bit what psofnn_rt gives for save()'s file).
+  LoopLog simulate() const;
+  //! The same run under other disturbances.
+  LoopLog simulate(const DisturbanceOptions& disturbances) const;
+  //! The loop config (YAML) psofnn_rt runs; every number with 17 significant digits.
+  std::string to_yaml() const;
+  //! Writes to_yaml() to path; throws InvalidInputError when it cannot.
+  void save(const std::string& path) const;
+  //! Reads a loop config back: robot, reference, controller and scenario; metrics re-simulated,
+  //! no PSO history. The method follows from the controller and reference types.
+  static Plan load(const std::string& path, const std::vector<std::string>& preset_dirs = {});
+};
+
+//! Natural frequency and damping ratio of a vibration mode.
+struct Mode {
+  double frequency_hz = 0.0;   //!< undamped natural frequency [Hz]
+  double damping_ratio = 0.0;  //!< [-]
+};
+
+class Planner {
+ public:
+  //! Validates the options against the robot (which is copied).
+  Planner(const RobotModel& robot, PlannerOptions options = PlannerOptions());
+
+  const PlannerOptions& options() const { return options_; }
+  //! The plant's model (the robot, or its rigid variant when scenario.flexible is false).
+  const RobotModel& model() const { return *model_; }
+
+  //! Plans the move q_start -> q_goal in `duration` [s] > 0, then `hold` [s] >= 0 at the goal.
+  //! Both ends must lie within the joint limits. callback: called after each PSO iteration;
+  //! returning false stops the search and keeps the best so far.
+  Plan plan(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
+            double duration, double hold, const PsoCallback& callback = {}) const;
+  //! The same with the goal as a tool pose (4 x 4 in the base frame), reached by IK from q_start
+  //! within the joint limits (position only for chains of fewer than 6 joints). Throws FailureError
+  //! when the pose is unreachable.
+  Plan plan_to_pose(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose,
+                    double duration, double hold, const PsoCallback& callback = {}) const;
+  //! The IK used by plan_to_pose.
+  Eigen::VectorXd solve_goal(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose) const;
+
+  //! The scenario's loop options for a move of `duration` followed by `hold`.
+  LoopOptions loop_options(double duration, double hold) const;
+  //! The method's untuned controller (the PSO's initial guess).
+  std::unique_ptr<Controller> initial_controller() const;
+  //! The method's reference from q0 to qf arriving after `duration` (quintic interior when shaped).
+  std::unique_ptr<Trajectory> reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                        const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const;
+  //! Lowest elastic mode at q with the motor sides held: K phi = w^2 M(q) phi over the flexible
+  //! joints (nominal model, no payload), damping ratio phi' D phi / (2 w phi' M phi).
+  //! Throws InvalidInputError for a rigid model.
+  Mode first_mode(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+
+ private:
+  void check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
+                  double duration, double hold) const;
+  VectorJ gain(const VectorJ& given, double per_tau_max) const;
+  std::unique_ptr<Controller> pid() const;
+
+  std::shared_ptr<const RobotModel> model_;
+  PlannerOptions options_;
+};
+
+}  // namespace psofnn

@@ -1,0 +1,724 @@
+#include "psofnn/planner.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "psofnn/loop_config.hpp"
+
+namespace psofnn {
+
+namespace {
+
+const std::vector<std::pair<std::string, PlanMethod>> kMethods = {
+    {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"computed_torque", PlanMethod::ComputedTorque},
+    {"fnn", PlanMethod::Fnn},      {"quintic", PlanMethod::Quintic}, {"scurve", PlanMethod::SCurve},
+    {"zvd", PlanMethod::Zvd}};
+
+const std::vector<std::pair<std::string, FnnSearch>> kSearches = {
+    {"all", FnnSearch::All}, {"membership", FnnSearch::Membership}, {"gains", FnnSearch::Gains}};
+
+template <typename T>
+std::string name_of(const std::vector<std::pair<std::string, T>>& table, T value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return name;
+  }
+  return "unknown";
+}
+
+template <typename T>
+T value_of(const std::vector<std::pair<std::string, T>>& table, const std::string& name, const std::string& where) {
+  std::string known;
+  for (const auto& [n, v] : table) {
+    if (n == name) return v;
+    known += (known.empty() ? "" : ", ") + n;
+  }
+  throw InvalidInputError(where + ": must be one of " + known + ", got '" + name + "'");
+}
+
+std::string number(double v) {
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+std::string list(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + number(v[i]);
+  return out + "]";
+}
+
+// Every line of text indented by two spaces (a YAML block map nested under a key).
+std::string indented(const std::string& text) {
+  std::istringstream lines(text);
+  std::string out;
+  for (std::string line; std::getline(lines, line);) out += "  " + line + "\n";
+  return out;
+}
+
+void require_nonnegative(double value, const std::string& where) {
+  require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
+}
+
+void require_gains(const VectorJ& gains, int dof, const std::string& where) {
+  if (gains.size() == 0) return;
+  require_size(gains.size(), dof, where);
+  for (int j = 0; j < dof; ++j) require_nonnegative(gains[j], where + "[" + std::to_string(j) + "]");
+}
+
+bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
+
+// ---- cost ---------------------------------------------------------------------------------------
+
+// The untuned baseline's values, each at least a small floor so that a perfect baseline term cannot
+// divide by zero.
+struct Scales {
+  VectorJ tracking, link, torque_rate;
+  double jitter_peak = 1.0, jitter_rms = 1.0, static_error = 1.0;
+
+  static double floored(double value, double floor) { return std::isfinite(value) ? std::max(value, floor) : floor; }
+
+  explicit Scales(const Metrics& m) {
+    const auto per_joint = [](const VectorJ& v, double floor) {
+      VectorJ out(v.size());
+      for (Eigen::Index j = 0; j < v.size(); ++j) out[j] = floored(v[j], floor);
+      return out;
+    };
+    tracking = per_joint(m.rms_error, 1e-5);
+    link = per_joint(m.link_rms_mm, 1e-3);
+    torque_rate = per_joint(m.torque_rate_mean, 1e-2);
+    jitter_peak = floored(m.jitter_peak_mm, 1e-3);
+    jitter_rms = floored(m.jitter_rms_mm, 1e-3);
+    static_error = floored(m.static_error_mm, 1e-3);
+  }
+};
+
+// The PSO cost of one logged run; allocation-free (the sample buffer is the caller's).
+class CostModel {
+ public:
+  CostModel(const RobotModel& model, const CostWeights& weights, const Metrics& baseline)
+      : weights_(weights), scales_(baseline), tau_max_(model.tau_max()) {
+    for (const LinkSpec& link : model.links()) limits_.push_back(link.limits);
+  }
+
+  CostBreakdown evaluate(const LoopLog& log, const Metrics& m, const Trajectory& reference,
+                         TrajectorySample& sample) const {
+    CostBreakdown c;
+    c.tracking = weights_.tracking * (m.rms_error.array() / scales_.tracking.array()).mean();
+    c.end_displacement = weights_.end_displacement * (m.link_rms_mm.array() / scales_.link.array()).mean();
+    c.jitter_peak = weights_.jitter_peak * m.jitter_peak_mm / scales_.jitter_peak;
+    c.jitter_rms = weights_.jitter_rms * m.jitter_rms_mm / scales_.jitter_rms;
+    c.static_error = weights_.static_error * m.static_error_mm / scales_.static_error;
+    c.torque_smoothness =
+        weights_.torque_smoothness * (m.torque_rate_mean.array() / scales_.torque_rate.array()).mean();
+    int limit_cycles = 0, saturated_cycles = 0;
+    for (int k = 0; k < log.size; ++k) {
+      reference.sample(log.t[k], sample);
+      const bool measured_out = (log.faults[k] & static_cast<std::int32_t>(FaultCode::JointLimit)) != 0;
+      if (measured_out || beyond_limits(sample)) ++limit_cycles;
+      if (saturated(log, k)) ++saturated_cycles;
+    }
+    const double rows = std::max(1, log.size);
+    if (limit_cycles > 0) c.limit = weights_.limit_penalty * (1.0 + limit_cycles / rows);
+    c.saturation = weights_.saturation_penalty * saturated_cycles / rows;
+    if (log.fault_cycle >= 0) c.fault = weights_.fault_penalty * (1.0 + (log.size - log.fault_cycle) / rows);
+    c.total = c.tracking + c.end_displacement + c.jitter_peak + c.jitter_rms + c.static_error + c.torque_smoothness +
+              c.limit + c.saturation + c.fault;
+    return c;
+  }
+
+ private:
+  static bool beyond(double value, double bound) { return std::abs(value) > bound * (1.0 + 1e-9); }
+
+  bool beyond_limits(const TrajectorySample& s) const {
+    for (std::size_t j = 0; j < limits_.size(); ++j) {
+      const JointLimits& l = limits_[j];
+      const auto i = static_cast<Eigen::Index>(j);
+      if (s.q[i] < l.q_min || s.q[i] > l.q_max || beyond(s.qd[i], l.qd_max) || beyond(s.qdd[i], l.qdd_max) ||
+          beyond(s.jerk[i], l.jerk_max)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  bool saturated(const LoopLog& log, int k) const {
+    for (int j = 0; j < log.dof; ++j) {
+      if (std::abs(log.tau(k, j)) >= tau_max_[j] * (1.0 - 1e-9)) return true;
+    }
+    return false;
+  }
+
+  CostWeights weights_;
+  Scales scales_;
+  VectorJ tau_max_;
+  std::vector<JointLimits> limits_;
+};
+
+// ---- references ---------------------------------------------------------------------------------
+
+// A reference together with the YAML map that rebuilds it exactly.
+struct Reference {
+  std::unique_ptr<Trajectory> trajectory;
+  std::string yaml;
+};
+
+std::string ends_yaml(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) {
+  return "q0: " + list(q0) + "\nqf: " + list(qf) + "\n";
+}
+
+Reference quintic(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration) {
+  return {std::make_unique<QuinticTrajectory>(q0, qf, duration),
+          "type: quintic\n" + ends_yaml(q0, qf) + "duration: " + number(duration) + "\n"};
+}
+
+Reference bspline(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration,
+                  const Eigen::MatrixXd& interior) {
+  std::string yaml = "type: bspline\n" + ends_yaml(q0, qf) + "duration: " + number(duration) + "\ninterior:\n";
+  for (Eigen::Index r = 0; r < interior.rows(); ++r) yaml += "  - " + list(interior.row(r).transpose()) + "\n";
+  if (interior.rows() == 0) yaml.replace(yaml.size() - 1, 1, " []\n");
+  return {std::make_unique<BSplineTrajectory>(q0, qf, duration, interior), yaml};
+}
+
+Eigen::VectorXd joint_limit(const RobotModel& model, double JointLimits::*field) {
+  Eigen::VectorXd v(model.dof());
+  for (int j = 0; j < model.dof(); ++j) v[j] = model.links()[j].limits.*field;
+  return v;
+}
+
+// The model's limits, which the YAML leaves implicit (parse_reference defaults to them).
+Reference scurve(const RobotModel& model, const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration) {
+  auto traj = std::make_unique<SCurveTrajectory>(q0, qf, joint_limit(model, &JointLimits::qd_max),
+                                                 joint_limit(model, &JointLimits::qdd_max),
+                                                 joint_limit(model, &JointLimits::jerk_max), duration);
+  return {std::move(traj), "type: scurve\n" + ends_yaml(q0, qf) + "duration: " + number(duration) + "\n"};
+}
+
+// A quintic shortened by the shaper's delay, so the shaped move still arrives after `duration`.
+Reference zvd(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration, const Mode& mode) {
+  const double delay = 1.0 / (mode.frequency_hz * std::sqrt(1.0 - mode.damping_ratio * mode.damping_ratio));
+  require(duration > delay, "duration", "must exceed the ZVD delay " + format_value(delay) + " s of the first mode",
+          duration);
+  Reference base = quintic(q0, qf, duration - delay);
+  std::string yaml = "type: shaped\nfrequency_hz: " + number(mode.frequency_hz) +
+                     "\ndamping_ratio: " + number(mode.damping_ratio) + "\nbase:\n" + indented(base.yaml);
+  return {std::make_unique<ShapedTrajectory>(*base.trajectory, mode.frequency_hz, mode.damping_ratio), yaml};
+}
+
+void require_within_limits(const Trajectory& reference, const RobotModel& model, double period) {
+  std::vector<JointLimits> limits;
+  for (const LinkSpec& link : model.links()) limits.push_back(link.limits);
+  const std::vector<LimitViolation> v = check_limits(reference, limits, period);
+  if (v.empty()) return;
+  throw InvalidInputError("reference: joint " + std::to_string(v.front().joint) + " " + v.front().quantity + " = " +
+                          format_value(v.front().value) + " at t = " + format_value(v.front().time) +
+                          " s exceeds its limit " + format_value(v.front().limit) +
+                          " (lengthen the duration or move less)");
+}
+
+// ---- the decision vector ------------------------------------------------------------------------
+
+// Which controller parameters the PSO moves, then the interior control points (row-major).
+struct Layout {
+  std::vector<int> active;  // indices into the controller's parameter vector
+  int interior_points = 0;
+  int dof = 0;
+
+  int size() const { return static_cast<int>(active.size()) + interior_points * dof; }
+};
+
+std::vector<int> active_parameters(const Controller& c, PlanMethod method, FnnSearch search, int dof) {
+  const int total = static_cast<int>(c.parameters().size());
+  int count = total;
+  if (uses_fnn(method)) {
+    const auto& fnn = dynamic_cast<const FnnController&>(c);
+    const int membership = 2 * fnn.network().inputs() * fnn.network().rules();
+    if (search == FnnSearch::Gains) count = 2 * dof + 1;
+    if (search == FnnSearch::Membership) count = 2 * dof + 1 + membership;
+  }
+  std::vector<int> active(count);
+  for (int i = 0; i < count; ++i) active[i] = i;
+  return active;
+}
+
+// One PSO worker: a whole control loop and the buffers its evaluation fills.
+struct Worker {
+  std::unique_ptr<ControlLoop> loop;
+  BSplineTrajectory* spline = nullptr;  // the loop's own reference when shaping
+  Eigen::VectorXd parameters;
+  Eigen::MatrixXd interior;
+  TrajectorySample sample;
+};
+
+// Writes decision x into the controller parameters p and the interior points, allocation-free.
+void unpack(const Layout& layout, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& p,
+            Eigen::MatrixXd& interior) {
+  const int na = static_cast<int>(layout.active.size());
+  for (int i = 0; i < na; ++i) p[layout.active[i]] = x[i];
+  for (int r = 0; r < layout.interior_points; ++r) {
+    for (int j = 0; j < layout.dof; ++j) interior(r, j) = x[na + r * layout.dof + j];
+  }
+}
+
+std::size_t method_tag(const std::string& text) {
+  const std::string key = "# psofnn plan: method ";
+  if (text.rfind(key, 0) != 0) return kMethods.size();
+  const std::string name = text.substr(key.size(), text.find('\n') - key.size());
+  for (std::size_t i = 0; i < kMethods.size(); ++i) {
+    if (kMethods[i].first == name) return i;
+  }
+  return kMethods.size();
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidInputError(path + ": cannot open the plan");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+// ---- names --------------------------------------------------------------------------------------
+
+std::string to_string(PlanMethod method) { return name_of(kMethods, method); }
+PlanMethod plan_method_from_string(const std::string& name) { return value_of(kMethods, name, "method"); }
+std::string to_string(FnnSearch search) { return name_of(kSearches, search); }
+FnnSearch fnn_search_from_string(const std::string& name) { return value_of(kSearches, name, "fnn_search"); }
+
+// ---- options ------------------------------------------------------------------------------------
+
+void ScenarioOptions::validate(int dof) const {
+  require(std::isfinite(period) && period > 0.0 && period <= 1.0, "scenario.period", "must be in (0, 1] s", period);
+  require_nonnegative(payload, "scenario.payload");
+  for (std::size_t i = 0; i < ripple.size(); ++i) {
+    const std::string where = "scenario.ripple[" + std::to_string(i) + "]";
+    require(std::isfinite(ripple[i].amplitude), where + ".amplitude", "must be finite", ripple[i].amplitude);
+    require_nonnegative(ripple[i].frequency_hz, where + ".frequency_hz");
+  }
+  for (std::size_t i = 0; i < extra_disturbances.size(); ++i) {
+    extra_disturbances[i].validate(dof, "scenario.extra_disturbances[" + std::to_string(i) + "]");
+  }
+  require_nonnegative(encoder_noise, "scenario.encoder_noise");
+  require(std::isfinite(velocity_cutoff_hz) && velocity_cutoff_hz > 0.0, "scenario.velocity_cutoff_hz",
+          "must be finite and > 0", velocity_cutoff_hz);
+  require(substeps >= 1 && substeps <= 1000, "scenario.substeps", "must be in [1, 1000]", substeps);
+}
+
+void CostWeights::validate() const {
+  const std::pair<const char*, double> fields[] = {
+      {"tracking", tracking},           {"end_displacement", end_displacement},
+      {"jitter_peak", jitter_peak},     {"jitter_rms", jitter_rms},
+      {"static_error", static_error},   {"torque_smoothness", torque_smoothness},
+      {"limit_penalty", limit_penalty}, {"saturation_penalty", saturation_penalty},
+      {"fault_penalty", fault_penalty}};
+  for (const auto& [name, value] : fields) require_nonnegative(value, std::string("weights.") + name);
+}
+
+bool PlannerOptions::shapes_trajectory() const {
+  return shape_trajectory.value_or(method == PlanMethod::PsoNn);
+}
+
+void PlannerOptions::validate(int dof) const {
+  scenario.validate(dof);
+  pso.validate();
+  weights.validate();
+  if (shapes_trajectory()) {
+    require(method != PlanMethod::SCurve && method != PlanMethod::Zvd && method != PlanMethod::Fnn,
+            "shape_trajectory", "is only available for pso_nn, pid, quintic and computed_torque", 1.0);
+  }
+  require(interior_points >= 1 && interior_points <= 64, "interior_points", "must be in [1, 64]", interior_points);
+  require(std::isfinite(interior_range) && interior_range > 0.0, "interior_range", "must be finite and > 0",
+          interior_range);
+  require(rules >= 1 && rules <= 1000, "rules", "must be in [1, 1000]", rules);
+  require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
+  require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
+  require_nonnegative(fnn_learning_rate, "fnn_learning_rate");
+  require_gains(kp, dof, "kp");
+  require_gains(ki, dof, "ki");
+  require_gains(kd, dof, "kd");
+  require_gains(ct_kp, dof, "ct_kp");
+  require_gains(ct_kd, dof, "ct_kd");
+  require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "settle_band_mm", "must be finite and > 0",
+          settle_band_mm);
+}
+
+std::string PlannerOptions::describe() const {
+  std::ostringstream out;
+  out << "method='" << to_string(method) << "', particles=" << pso.particles << ", iterations=" << pso.iterations
+      << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
+      << ", shape_trajectory=" << (shapes_trajectory() ? "True" : "False") << ", interior_points=" << interior_points
+      << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
+      << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
+      << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed;
+  return out.str();
+}
+
+// ---- Plan ---------------------------------------------------------------------------------------
+
+LoopLog Plan::simulate() const { return simulate(loop_options.disturbances); }
+
+LoopLog Plan::simulate(const DisturbanceOptions& disturbances) const {
+  if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  LoopOptions options = loop_options;
+  options.disturbances = disturbances;
+  ControlLoop loop(*robot, *trajectory, *controller, options);
+  loop.run(options.steps);
+  return loop.log();
+}
+
+std::string Plan::to_yaml() const {
+  if (!robot || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  const LoopOptions& o = loop_options;
+  std::ostringstream out;
+  out << "# psofnn plan: method " << to_string(method) << "\n";
+  out << "# Loop config for psofnn_rt (" << robot->name() << ", " << robot->dof() << " joints); "
+      << "numbers have 17 significant digits so the run is reproduced bit for bit.\n";
+  out << "robot:\n" << indented(robot->to_yaml());
+  out << "plant:\n  flexible: " << (robot->is_flexible() ? "true" : "false") << "\n  payload: " << number(o.plant.payload)
+      << "\n  coulomb_velocity: " << number(o.plant.coulomb_velocity) << "\n  substeps: " << o.plant.substeps
+      << "\n  velocity_limit: " << number(o.plant.velocity_limit) << "\n";
+  if (o.plant.viscous_friction.size()) out << "  viscous_friction: " << list(o.plant.viscous_friction) << "\n";
+  if (o.plant.coulomb_friction.size()) out << "  coulomb_friction: " << list(o.plant.coulomb_friction) << "\n";
+  out << "sensors:\n  link_noise: " << number(o.sensors.link_noise) << "\n  motor_noise: " << number(o.sensors.motor_noise)
+      << "\n  quantization: " << number(o.sensors.quantization)
+      << "\n  velocity_cutoff_hz: " << number(o.sensors.velocity_cutoff_hz) << "\n  seed: " << o.sensors.seed << "\n";
+  out << "disturbances:\n  seed: " << o.disturbances.seed << "\n  torques:" << (o.disturbances.torques.empty() ? " []" : "")
+      << "\n";
+  for (const TorqueDisturbance& d : o.disturbances.torques) {
+    const char* kind = d.kind == DisturbanceKind::Sine ? "sine" : d.kind == DisturbanceKind::Step ? "step" : "noise";
+    out << "    - {type: " << kind << ", amplitude: " << number(d.amplitude) << ", frequency_hz: " << number(d.frequency_hz)
+        << ", phase: " << number(d.phase) << ", joint: " << (d.joint < 0 ? std::string("all") : std::to_string(d.joint))
+        << ", start: " << number(d.start) << ", stop: " << number(d.stop)
+        << ", side: " << (d.side == DisturbanceSide::Motor ? "motor" : "link") << "}\n";
+  }
+  out << "  payload_changes:" << (o.disturbances.payload_changes.empty() ? " []" : "") << "\n";
+  for (const PayloadChange& p : o.disturbances.payload_changes) {
+    out << "    - {time: " << number(p.time) << ", mass: " << number(p.mass) << "}\n";
+  }
+  out << "faults:" << (o.faults.empty() ? " []" : "") << "\n";
+  for (const SensorFault& f : o.faults) {
+    out << "  - {type: " << (f.missing ? "sensor_missing" : "sensor_nan") << ", encoder: " << (f.motor_side ? "motor" : "link")
+        << ", joint: " << f.joint << ", start: " << number(f.start) << ", stop: " << number(f.stop) << "}\n";
+  }
+  out << "safety:\n  mode: " << (o.safety.mode == SafeMode::Hold ? "hold" : "zero_torque")
+      << "\n  torque_tolerance: " << number(o.safety.torque_tolerance)
+      << "\n  joint_limit_margin: " << number(o.safety.joint_limit_margin) << "\n";
+  if (o.safety.kp.size()) out << "  kp: " << list(o.safety.kp) << "\n";
+  if (o.safety.kd.size()) out << "  kd: " << list(o.safety.kd) << "\n";
+  out << "controller:\n" << indented(controller->to_yaml());
+  out << "reference:\n" << indented(reference_yaml);
+  out << "period: " << number(o.period) << "\nsteps: " << o.steps << "\nhold_start: " << number(o.hold_start) << "\n";
+  return out.str();
+}
+
+void Plan::save(const std::string& path) const {
+  const std::string text = to_yaml();
+  std::ofstream out(path);
+  if (!out) throw InvalidInputError("plan.save: cannot write '" + path + "'");
+  out << text;
+  if (!out.flush()) throw InvalidInputError("plan.save: write to '" + path + "' failed");
+}
+
+Plan Plan::load(const std::string& path, const std::vector<std::string>& preset_dirs) {
+  const std::string text = read_text(path);
+  LoopConfig config = load_loop_config(path, preset_dirs);
+  Plan plan;
+  const std::size_t tag = method_tag(text);
+  if (tag < kMethods.size()) {
+    plan.method = kMethods[tag].second;
+  } else {
+    const std::string type = config.controller->type();
+    plan.method = type == "pid" ? PlanMethod::Pid : type == "computed_torque" ? PlanMethod::ComputedTorque : PlanMethod::Fnn;
+  }
+  YAML::Emitter reference;
+  reference.SetDoublePrecision(17);
+  reference << YAML::Load(text)["reference"];
+  plan.reference_yaml = std::string(reference.c_str()) + "\n";
+  TrajectorySample s;
+  config.reference->sample(0.0, s);
+  plan.q_start = s.q;
+  config.reference->sample(config.reference->duration(), s);
+  plan.q_goal = s.q;
+  plan.duration = config.reference->duration();
+  plan.robot = std::move(config.robot);
+  plan.trajectory = std::move(config.reference);
+  plan.controller = std::move(config.controller);
+  plan.loop_options = config.options;
+  if (std::isnan(plan.loop_options.hold_start)) plan.loop_options.hold_start = plan.duration;
+  plan.hold = std::max(0.0, (plan.loop_options.steps - 1) * plan.loop_options.period - plan.duration);
+  const LoopLog log = plan.simulate();
+  plan.metrics = evaluate(log, *plan.robot, plan.loop_options.hold_start);
+  return plan;
+}
+
+// ---- Planner ------------------------------------------------------------------------------------
+
+Planner::Planner(const RobotModel& robot, PlannerOptions options)
+    : model_(std::make_shared<const RobotModel>(options.scenario.flexible ? robot : robot.rigid())),
+      options_(std::move(options)) {
+  options_.validate(model_->dof());
+}
+
+VectorJ Planner::gain(const VectorJ& given, double per_tau_max) const {
+  if (given.size()) return given;
+  VectorJ g(model_->dof());
+  for (int j = 0; j < model_->dof(); ++j) {
+    const double tau_max = model_->links()[j].limits.tau_max;
+    g[j] = per_tau_max * (std::isfinite(tau_max) ? tau_max : 10.0);
+  }
+  return g;
+}
+
+std::unique_ptr<Controller> Planner::pid() const {
+  PidOptions o;
+  o.kp = gain(options_.kp, 8.0);
+  o.ki = gain(options_.ki, 4.0);
+  o.kd = gain(options_.kd, 0.2);
+  return std::make_unique<Pid>(*model_, o);
+}
+
+std::unique_ptr<Controller> Planner::initial_controller() const {
+  const int n = model_->dof();
+  if (uses_fnn(options_.method)) {
+    // The loop config's default network, so that a saved untuned FNN reads back identically.
+    std::ostringstream yaml;
+    yaml << "type: fnn\nkp: " << list(gain(options_.kp, 8.0)) << "\nkd: " << list(gain(options_.kd, 0.2))
+         << "\nlearning_rate: " << number(options_.fnn_learning_rate) << "\nnetwork: {rules: " << options_.rules
+         << ", seed: " << options_.fnn_seed << ", error_range: " << number(options_.error_range)
+         << ", rate_range: " << number(options_.rate_range) << "}\n";
+    return parse_controller(yaml.str(), *model_);
+  }
+  if (options_.method == PlanMethod::ComputedTorque) {
+    ComputedTorqueOptions o;
+    o.kp = options_.ct_kp.size() ? options_.ct_kp : VectorJ(VectorJ::Constant(n, 100.0));
+    o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 20.0));
+    o.motor_kp = gain(options_.kp, 8.0);
+    o.motor_kd = gain(options_.kd, 0.2);
+    return std::make_unique<ComputedTorque>(*model_, o);
+  }
+  return pid();
+}
+
+std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
+                                               const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const {
+  check_move(q0, qf, duration, 0.0);
+  const Eigen::VectorXd a = q0, b = qf;
+  if (options_.shapes_trajectory()) {
+    return bspline(a, b, duration, BSplineTrajectory::quintic_interior(a, b, options_.interior_points)).trajectory;
+  }
+  switch (options_.method) {
+    case PlanMethod::SCurve: return scurve(*model_, a, b, duration).trajectory;
+    case PlanMethod::Zvd: return zvd(a, b, duration, first_mode(b)).trajectory;
+    default: return quintic(a, b, duration).trajectory;
+  }
+}
+
+Mode Planner::first_mode(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  const int n = model_->dof();
+  require_size(q.size(), n, "first_mode: q");
+  require_finite(q, "first_mode: q");
+  std::vector<int> flexible;
+  for (int j = 0; j < n; ++j) {
+    if (model_->links()[j].flexibility.is_flexible()) flexible.push_back(j);
+  }
+  if (flexible.empty()) throw InvalidInputError("first_mode: the model '" + model_->name() + "' has no flexible joint");
+  Dynamics dynamics(*model_);
+  const MatrixJ& full = dynamics.mass_matrix(VectorJ(q));
+  const auto m = static_cast<Eigen::Index>(flexible.size());
+  Eigen::MatrixXd mass(m, m), stiffness = Eigen::MatrixXd::Zero(m, m), damping = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index b = 0; b < m; ++b) mass(a, b) = full(flexible[a], flexible[b]);
+    stiffness(a, a) = model_->links()[flexible[a]].flexibility.stiffness;
+    damping(a, a) = model_->links()[flexible[a]].flexibility.damping;
+  }
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(stiffness, mass);
+  if (solver.info() != Eigen::Success) throw FailureError("first_mode: the generalized eigenproblem failed");
+  const double omega = std::sqrt(solver.eigenvalues()[0]);
+  const Eigen::VectorXd phi = solver.eigenvectors().col(0);
+  Mode mode;
+  mode.frequency_hz = omega / (2.0 * M_PI);
+  mode.damping_ratio = phi.dot(damping * phi) / (2.0 * omega * phi.dot(mass * phi));
+  return mode;
+}
+
+LoopOptions Planner::loop_options(double duration, double hold) const {
+  const ScenarioOptions& s = options_.scenario;
+  LoopOptions o;
+  o.period = s.period;
+  o.steps = static_cast<int>(std::llround((duration + hold) / s.period)) + 1;
+  o.hold_start = duration;
+  o.plant.payload = s.payload;
+  o.plant.substeps = s.substeps;
+  o.sensors.link_noise = o.sensors.motor_noise = s.encoder_noise;
+  o.sensors.velocity_cutoff_hz = s.velocity_cutoff_hz;
+  o.sensors.seed = s.seed;
+  o.disturbances.seed = s.seed + 1;
+  for (const RippleTerm& r : s.ripple) {
+    TorqueDisturbance d;
+    d.amplitude = r.amplitude;
+    d.frequency_hz = r.frequency_hz;
+    d.stop = duration;
+    o.disturbances.torques.push_back(d);
+  }
+  o.disturbances.torques.insert(o.disturbances.torques.end(), s.extra_disturbances.begin(), s.extra_disturbances.end());
+  o.validate(model_->dof());
+  return o;
+}
+
+void Planner::check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start,
+                         const Eigen::Ref<const Eigen::VectorXd>& q_goal, double duration, double hold) const {
+  const int n = model_->dof();
+  for (const auto& [q, name] : {std::pair{&q_start, "q_start"}, std::pair{&q_goal, "q_goal"}}) {
+    require_size(q->size(), n, name);
+    require_finite(*q, name);
+    for (int j = 0; j < n; ++j) {
+      const JointLimits& l = model_->links()[j].limits;
+      require((*q)[j] >= l.q_min && (*q)[j] <= l.q_max, std::string(name) + "[" + std::to_string(j) + "]",
+              "must lie within the joint limits [" + format_value(l.q_min) + ", " + format_value(l.q_max) + "] rad",
+              (*q)[j]);
+    }
+  }
+  require(std::isfinite(duration) && duration > 0.0, "duration", "must be finite and > 0 s", duration);
+  require(std::isfinite(hold) && hold >= 0.0, "hold", "must be finite and >= 0 s", hold);
+  const double cycles = (duration + hold) / options_.scenario.period;
+  require(cycles <= 1e7, "duration + hold", "must be at most 1e7 control periods", duration + hold);
+}
+
+Eigen::VectorXd Planner::solve_goal(const Eigen::Ref<const Eigen::VectorXd>& q_start,
+                                    const Eigen::Matrix4d& goal_pose) const {
+  require_size(q_start.size(), model_->dof(), "q_start");
+  require_finite(q_start, "q_start");
+  const Eigen::Isometry3d target = to_isometry(goal_pose, "goal_pose");
+  Kinematics kinematics(*model_);
+  IkOptions ik;
+  ik.position_only = model_->dof() < 6;
+  try {
+    return kinematics.inverse(target, VectorJ(q_start), ik);
+  } catch (const FailureError& e) {
+    throw FailureError("plan: goal_pose unreachable (tool point " + format_value(target.translation().x()) + ", " +
+                       format_value(target.translation().y()) + ", " + format_value(target.translation().z()) +
+                       " m): " + e.what());
+  }
+}
+
+Plan Planner::plan_to_pose(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose,
+                           double duration, double hold, const PsoCallback& callback) const {
+  return plan(q_start, solve_goal(q_start, goal_pose), duration, hold, callback);
+}
+
+Plan Planner::plan(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
+                   double duration, double hold, const PsoCallback& callback) const {
+  const auto started = std::chrono::steady_clock::now();
+  check_move(q_start, q_goal, duration, hold);
+  const int n = model_->dof();
+  const Eigen::VectorXd q0 = q_start, qf = q_goal;
+  const LoopOptions loop = loop_options(duration, hold);
+
+  // The untuned PID on the quintic: every method's cost is normalized by it.
+  const Reference base = quintic(q0, qf, duration);
+  require_within_limits(*base.trajectory, *model_, loop.period);
+  const std::unique_ptr<Controller> untuned = pid();
+  ControlLoop baseline_loop(*model_, *base.trajectory, *untuned, loop);
+  baseline_loop.run(loop.steps);
+  const Metrics baseline = baseline_loop.evaluate(options_.settle_band_mm);
+  const CostModel cost(*model_, options_.weights, baseline);
+
+  const bool shaping = options_.shapes_trajectory();
+  const Eigen::MatrixXd quintic_interior =
+      shaping ? BSplineTrajectory::quintic_interior(q0, qf, options_.interior_points) : Eigen::MatrixXd(0, n);
+  Reference ref = shaping ? bspline(q0, qf, duration, quintic_interior)
+                  : options_.method == PlanMethod::SCurve ? scurve(*model_, q0, qf, duration)
+                  : options_.method == PlanMethod::Zvd    ? zvd(q0, qf, duration, first_mode(qf))
+                                                          : quintic(q0, qf, duration);
+  if (!shaping) require_within_limits(*ref.trajectory, *model_, loop.period);
+  std::unique_ptr<Controller> controller = initial_controller();
+
+  Plan plan;
+  plan.method = options_.method;
+  plan.robot = model_;
+  plan.loop_options = loop;
+  plan.q_start = q0;
+  plan.q_goal = qf;
+  plan.duration = duration;
+  plan.hold = hold;
+  plan.baseline = baseline;
+
+  if (options_.method != PlanMethod::Fnn) {
+    Layout layout{active_parameters(*controller, options_.method, options_.fnn_search, n),
+                  shaping ? options_.interior_points : 0, n};
+    const ParameterBounds bounds = controller->parameter_bounds();
+    const std::vector<std::string> names = controller->parameter_names();
+    Eigen::VectorXd lower(layout.size()), upper(layout.size()), guess(layout.size());
+    for (std::size_t i = 0; i < layout.active.size(); ++i) {
+      const int p = layout.active[i];
+      lower[i] = bounds.lower[p];
+      upper[i] = bounds.upper[p];
+      guess[i] = controller->parameters()[p];
+      plan.decision_names.push_back(names[p]);
+    }
+    const int na = static_cast<int>(layout.active.size());
+    for (int r = 0; r < layout.interior_points; ++r) {
+      for (int j = 0; j < n; ++j) {
+        const double range = std::max(options_.interior_range * std::abs(qf[j] - q0[j]), 0.01);
+        const int i = na + r * n + j;
+        guess[i] = quintic_interior(r, j);
+        lower[i] = guess[i] - range;
+        upper[i] = guess[i] + range;
+        plan.decision_names.push_back("interior[" + std::to_string(r) + "][" + std::to_string(j) + "]");
+      }
+    }
+    AdaptivePso pso(lower, upper, options_.pso);
+    pso.set_initial_guess(guess.cwiseMax(lower).cwiseMin(upper));
+    std::vector<Worker> workers(pso.max_workers());
+    for (Worker& w : workers) {
+      w.loop = std::make_unique<ControlLoop>(*model_, *ref.trajectory, *controller, loop);
+      w.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(w.loop->mutable_reference()) : nullptr;
+      w.parameters = controller->parameters();
+      w.interior = quintic_interior;
+      w.sample.q.setZero(n);
+    }
+    const auto objective = [&](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
+      Worker& w = workers[worker];
+      unpack(layout, x, w.parameters, w.interior);
+      w.loop->controller().set_parameters(w.parameters);
+      if (w.spline) w.spline->set_interior(w.interior);
+      w.loop->reset();
+      w.loop->run(loop.steps);
+      const Metrics& m = w.loop->evaluate(options_.settle_band_mm);
+      return cost.evaluate(w.loop->log(), m, w.loop->reference(), w.sample).total;
+    };
+    const PsoResult result = pso.minimize(objective, callback);
+    Eigen::VectorXd p = controller->parameters();
+    Eigen::MatrixXd interior = quintic_interior;
+    unpack(layout, result.x, p, interior);
+    controller->set_parameters(p);
+    if (shaping) ref = bspline(q0, qf, duration, interior);
+    plan.decision = result.x;
+    plan.history = result.history;
+    plan.evaluations = result.evaluations;
+    plan.iterations = result.iterations;
+    plan.converged_iteration = result.converged_iteration;
+    plan.stopped_early = result.stopped_by_callback;
+  }
+  plan.reference_yaml = ref.yaml;
+  plan.trajectory = std::move(ref.trajectory);
+  plan.controller = std::move(controller);
+  ControlLoop final_loop(*model_, *plan.trajectory, *plan.controller, loop);
+  final_loop.run(loop.steps);
+  plan.metrics = final_loop.evaluate(options_.settle_band_mm);
+  TrajectorySample sample;
+  plan.cost = cost.evaluate(final_loop.log(), plan.metrics, *plan.trajectory, sample);
+  plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return plan;
+}
+
+}  // namespace psofnn
