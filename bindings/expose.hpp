@@ -6,6 +6,7 @@ namespace psofnn::python {
 void expose_common(pybind11::module_& m);
 void expose_robot(pybind11::module_& m);
 void expose_trajectory(pybind11::module_& m);
+void expose_planner(pybind11::module_& m);
 void expose_control(pybind11::module_& m);
 void expose_fnn(pybind11::module_& m);
 void expose_pso(pybind11::module_& m);

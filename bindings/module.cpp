@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   psofnn::python::expose_robot(m);
   psofnn::python::expose_trajectory(m);
   psofnn::python::expose_control(m);
+  psofnn::python::expose_planner(m);
 }
