@@ -4,14 +4,6 @@
 
 namespace psofnn {
 
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return s;
-}
-}  // namespace
-
 Dynamics::Dynamics(const RobotModel& model) : n_(model.dof()), gravity_vector_(model.gravity()) {
   for (int i = 0; i < n_; ++i) {
     const JointGeometry& g = model.joints()[i];
@@ -23,6 +15,7 @@ Dynamics::Dynamics(const RobotModel& model) : n_(model.dof()), gravity_vector_(m
     b.post_rotation = g.post_rotation;
     b.post_translation = g.post_translation;
     b.offset = g.offset;
+    b.pre_identity = g.pre_rotation.isIdentity(0.0) && g.pre_translation.isZero(0.0);
     // The joint's z axis through the joint frame's origin, seen from the body (post) frame.
     b.axis = g.post_rotation.transpose() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d joint_origin = -g.post_rotation.transpose() * g.post_translation;
@@ -58,12 +51,22 @@ void Dynamics::compute_placements(const Eigen::Ref<const VectorJ>& q) {
     if (b.type == JointType::Revolute) {
       const double angle = q(i) + b.offset;
       const double c = std::cos(angle), s = std::sin(angle);
-      Eigen::Matrix3d rz;
-      rz << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-      const Eigen::Matrix3d pre_rz = b.pre_rotation * rz;
-      rot_[i].noalias() = pre_rz * b.post_rotation;
-      pos_[i].noalias() = pre_rz * b.post_translation;
-      pos_[i] += b.pre_translation;
+      // Rz(angle) * post, row by row: the z row is unchanged.
+      const Eigen::Matrix3d& P = b.post_rotation;
+      const Eigen::Vector3d& t = b.post_translation;
+      Eigen::Matrix3d rz_post;
+      rz_post.row(0) = c * P.row(0) - s * P.row(1);
+      rz_post.row(1) = s * P.row(0) + c * P.row(1);
+      rz_post.row(2) = P.row(2);
+      const Eigen::Vector3d rz_t(c * t.x() - s * t.y(), s * t.x() + c * t.y(), t.z());
+      if (b.pre_identity) {
+        rot_[i] = rz_post;
+        pos_[i] = rz_t;
+      } else {
+        rot_[i].noalias() = b.pre_rotation * rz_post;
+        pos_[i].noalias() = b.pre_rotation * rz_t;
+        pos_[i] += b.pre_translation;
+      }
     } else {
       rot_[i].noalias() = b.pre_rotation * b.post_rotation;
       pos_[i].noalias() = b.pre_rotation * (b.post_translation + Eigen::Vector3d(0.0, 0.0, q(i)));
@@ -158,10 +161,16 @@ const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
       const Eigen::Vector3d& p = pos_[i + 1];
       const double m = comp_mass_[i + 1];
       const Eigen::Vector3d h = R * comp_moment_[i + 1];
-      const Eigen::Matrix3d px = skew(p), hx = skew(h);
       comp_mass_[i] += m;
       comp_moment_[i] += h + m * p;
-      comp_inertia_[i] += R * comp_inertia_[i + 1] * R.transpose() - m * px * px - px * hx - hx * px;
+      // Inertia about the parent origin: R I R' - m [p]^2 - [p][h] - [h][p], expanded.
+      const Eigen::Matrix3d mp_h = (m * p + h) * p.transpose();
+      const Eigen::Matrix3d rotated = R * comp_inertia_[i + 1];
+      Eigen::Matrix3d moved = rotated * R.transpose();
+      moved -= mp_h + mp_h.transpose();
+      moved += m * p * p.transpose();
+      moved.diagonal().array() += m * p.squaredNorm() + 2.0 * p.dot(h);
+      comp_inertia_[i] += moved;
     }
   }
   for (int i = 0; i < n_; ++i) {

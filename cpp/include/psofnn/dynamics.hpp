@@ -49,6 +49,7 @@ class Dynamics {
     Eigen::Matrix3d pre_rotation, post_rotation;
     Eigen::Vector3d pre_translation, post_translation;
     double offset;
+    bool pre_identity;         // standard DH: the joint acts at the parent frame's origin
     Eigen::Vector3d axis;      // joint axis in the body frame
     Eigen::Vector3d axis_lin;  // linear part of the motion subspace in the body frame
     double mass;
