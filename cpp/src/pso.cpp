@@ -65,7 +65,17 @@ std::string to_string(InertiaRule rule) {
   return "?";
 }
 
-std::string to_string(BoundHandling handling) { return handling == BoundHandling::Clamp ? "clamp" : "reflect"; }
+std::string to_string(BoundHandling handling) {
+  switch (handling) {
+    case BoundHandling::Clamp:
+      return "clamp";
+    case BoundHandling::Reflect:
+      return "reflect";
+    case BoundHandling::Periodic:
+      return "periodic";
+  }
+  return "?";
+}
 
 InertiaRule inertia_rule_from_string(const std::string& name) {
   for (InertiaRule rule : {InertiaRule::Paper, InertiaRule::Adaptive, InertiaRule::Linear}) {
@@ -75,10 +85,10 @@ InertiaRule inertia_rule_from_string(const std::string& name) {
 }
 
 BoundHandling bound_handling_from_string(const std::string& name) {
-  for (BoundHandling handling : {BoundHandling::Clamp, BoundHandling::Reflect}) {
+  for (BoundHandling handling : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
     if (to_string(handling) == name) return handling;
   }
-  throw InvalidInputError("PsoOptions.bounds: expected 'clamp' or 'reflect', got '" + name + "'");
+  throw InvalidInputError("PsoOptions.bounds: expected 'clamp', 'reflect' or 'periodic', got '" + name + "'");
 }
 
 void PsoOptions::validate() const {
@@ -92,8 +102,7 @@ void PsoOptions::validate() const {
   require(c1 >= 0.0, field("c1"), "must be >= 0", c1);
   require_finite_field(c2, "c2");
   require(c2 >= 0.0, field("c2"), "must be >= 0", c2);
-  require(velocity_clamp > 0.0 && velocity_clamp <= 1.0, field("velocity_clamp"), "must lie in (0, 1]",
-          velocity_clamp);
+  require(velocity_clamp > 0.0, field("velocity_clamp"), "must be > 0 (inf: no clamp)", velocity_clamp);
   require(threads >= 0, field("threads"), "must be >= 0 (0 = OpenMP default)", threads);
   if (target) require_finite_field(*target, "target");
 }
@@ -144,6 +153,7 @@ AdaptivePso::AdaptivePso(Eigen::VectorXd lower, Eigen::VectorXd upper, PsoOption
   options_.validate();
   workers_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();
   max_speed_ = options_.velocity_clamp * (upper_ - lower_);
+  initial_speed_ = std::min(options_.velocity_clamp, 1.0) * (upper_ - lower_);
   const Eigen::Index n = dimension(), k = options_.particles;
   keys_.resize(static_cast<std::size_t>(k));
   position_.resize(n, k);
@@ -183,7 +193,7 @@ void AdaptivePso::initialize_swarm() {
     for (Eigen::Index d = 0; d < dimension(); ++d) {
       const std::uint64_t bits = draw(i, 0, d);
       position_(d, i) = lower_[d] + (upper_[d] - lower_[d]) * high_unit(bits);
-      velocity_(d, i) = max_speed_[d] * (2.0 * low_unit(bits) - 1.0);
+      velocity_(d, i) = initial_speed_[d] * (2.0 * low_unit(bits) - 1.0);
     }
   }
   if (initial_guess_) position_.col(0) = *initial_guess_;
@@ -213,23 +223,38 @@ void AdaptivePso::move_particle(int i, int iteration) {
   v = (inertia_[i] * v + r1.array() * (best_position_.col(i).array() - x) + r2.array() * (global_best_.array() - x))
           .max(-max_speed_.array())
           .min(max_speed_.array());
+  if (!v.allFinite()) v = v.isFinite().select(v, 0.0);  // an unclamped diverging swarm restarts at rest
   x += v;
   if ((x < lower_.array()).any() || (x > upper_.array()).any()) {
     for (Eigen::Index d = 0; d < dimension(); ++d) confine(i, d);
   }
 }
 
-// |v| <= upper - lower, so one mirror image brings a reflected particle back into the box.
+// Modular arithmetic lands any step inside the box, however large (velocity_clamp may be inf).
 void AdaptivePso::confine(int i, Eigen::Index d) {
   double& x = position_(d, i);
-  const double bound = x < lower_[d] ? lower_[d] : (x > upper_[d] ? upper_[d] : x);
-  if (bound == x) return;
-  if (options_.bounds == BoundHandling::Clamp) {
-    x = bound;
-    velocity_(d, i) = 0.0;
-  } else {
-    x = 2.0 * bound - x;
-    velocity_(d, i) = -velocity_(d, i);
+  const double lo = lower_[d], range = upper_[d] - lower_[d];
+  if (x >= lo && x <= upper_[d]) return;
+  switch (options_.bounds) {
+    case BoundHandling::Clamp:
+      x = std::clamp(x, lo, upper_[d]);
+      velocity_(d, i) = 0.0;
+      break;
+    case BoundHandling::Reflect: {
+      // Position on a circle of length 2 range; its second half is the mirrored box.
+      double y = std::fmod(x - lo, 2.0 * range);
+      if (y < 0.0) y += 2.0 * range;
+      const bool mirrored = y > range;
+      x = lo + (mirrored ? 2.0 * range - y : y);
+      if (mirrored) velocity_(d, i) = -velocity_(d, i);
+      break;
+    }
+    case BoundHandling::Periodic: {
+      double y = std::fmod(x - lo, range);
+      if (y < 0.0) y += range;
+      x = std::min(lo + y, upper_[d]);
+      break;
+    }
   }
 }
 

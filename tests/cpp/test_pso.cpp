@@ -71,7 +71,7 @@ TEST(PsoOptions, EachInvalidFieldIsNamed) {
       {"c1", [](PsoOptions& o) { o.c1 = -1.0; }},
       {"c2", [](PsoOptions& o) { o.c2 = INFINITY; }},
       {"velocity_clamp", [](PsoOptions& o) { o.velocity_clamp = 0.0; }},
-      {"velocity_clamp", [](PsoOptions& o) { o.velocity_clamp = 1.5; }},
+      {"velocity_clamp", [](PsoOptions& o) { o.velocity_clamp = NAN; }},
       {"threads", [](PsoOptions& o) { o.threads = -2; }},
       {"target", [](PsoOptions& o) { o.target = NAN; }},
   };
@@ -85,6 +85,7 @@ TEST(PsoOptions, EachInvalidFieldIsNamed) {
   }
   EXPECT_EQ(psofnn::inertia_rule_from_string("adaptive"), InertiaRule::Adaptive);
   EXPECT_EQ(psofnn::bound_handling_from_string("reflect"), BoundHandling::Reflect);
+  EXPECT_EQ(psofnn::bound_handling_from_string("periodic"), BoundHandling::Periodic);
   EXPECT_NE(error_of([] { psofnn::inertia_rule_from_string("fast"); }).find("'fast'"), std::string::npos);
   EXPECT_NE(error_of([] { psofnn::bound_handling_from_string("wrap"); }).find("'wrap'"), std::string::npos);
 }
@@ -126,7 +127,7 @@ TEST(AdaptivePso, InertiaRulesFollowTheirFormulas) {
 TEST(AdaptivePso, EveryRuleMinimizesTheSphere) {
   const BenchmarkFunction sphere(BenchmarkKind::Sphere);
   for (InertiaRule rule : {InertiaRule::Paper, InertiaRule::Adaptive, InertiaRule::Linear}) {
-    for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect}) {
+    for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
       PsoOptions o = options_with(rule, 400);
       o.bounds = bounds;
       AdaptivePso pso(box(10, -5.12), box(10, 5.12), o);
@@ -152,7 +153,7 @@ TEST(AdaptivePso, EveryRuleMinimizesTheSphere) {
 TEST(AdaptivePso, SameSeedSameResultWhateverTheThreadCount) {
   const BenchmarkFunction rastrigin(BenchmarkKind::Rastrigin, box(8, 0.7));
   for (InertiaRule rule : {InertiaRule::Paper, InertiaRule::Adaptive, InertiaRule::Linear}) {
-    for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect}) {
+    for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
       PsoOptions o = options_with(rule, 80, 99);
       o.bounds = bounds;
       o.threads = 1;
@@ -191,15 +192,16 @@ TEST(AdaptivePso, BatchObjectivesGiveTheSameRun) {
 
 TEST(AdaptivePso, EveryEvaluatedPointLiesInTheBox) {
   const Eigen::Vector4d lower(-1.0, 0.0, 2.0, -10.0), upper(1.0, 0.5, 3.0, -9.0);
-  for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect}) {
+  for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
     PsoOptions o = options_with(InertiaRule::Linear, 200);
     o.bounds = bounds;
-    o.velocity_clamp = 1.0;  // the widest steps leave the box most often
+    o.velocity_clamp = INFINITY;  // steps of many box widths, and with eq 29's w > 1 some diverge
+    o.inertia = bounds == BoundHandling::Periodic ? InertiaRule::Paper : InertiaRule::Linear;
     o.threads = 2;
     std::atomic<int> outside{0}, on_bound{0};
     // The optimum lies outside the box, so the swarm keeps pressing on its faces.
     const auto pull = [&](const Eigen::Ref<const Eigen::VectorXd>& x, int) {
-      if ((x.array() < lower.array()).any() || (x.array() > upper.array()).any()) ++outside;
+      if (!x.allFinite() || (x.array() < lower.array()).any() || (x.array() > upper.array()).any()) ++outside;
       if ((x.array() == lower.array()).any() || (x.array() == upper.array()).any()) ++on_bound;
       return (x - Eigen::Vector4d(5.0, -5.0, 2.5, 0.0)).squaredNorm();
     };
@@ -211,7 +213,7 @@ TEST(AdaptivePso, EveryEvaluatedPointLiesInTheBox) {
       EXPECT_NEAR(r.x[1], 0.0, 1e-9);
       EXPECT_NEAR(r.x[3], -9.0, 1e-9);
     }
-    EXPECT_NEAR(r.x[2], 2.5, 1e-3);
+    if (bounds != BoundHandling::Periodic) EXPECT_NEAR(r.x[2], 2.5, 1e-3);
   }
 }
 

@@ -29,11 +29,12 @@ enum class InertiaRule {
 enum class BoundHandling {
   Clamp,    //!< put on the violated bound, that velocity component zeroed
   Reflect,  //!< mirrored back into the box, that velocity component reversed
+  Periodic,  //!< re-enters through the opposite face, velocity kept (pyswarms' default)
 };
 
 std::string to_string(InertiaRule rule);
 std::string to_string(BoundHandling handling);
-//! "paper", "adaptive", "linear" / "clamp", "reflect"; throw InvalidInputError otherwise.
+//! "paper", "adaptive", "linear" / "clamp", "reflect", "periodic"; throw InvalidInputError otherwise.
 InertiaRule inertia_rule_from_string(const std::string& name);
 BoundHandling bound_handling_from_string(const std::string& name);
 
@@ -45,7 +46,9 @@ struct PsoOptions {
   double w_min = 0.4;                         //!< smallest inertia weight [-], 0 <= w_min <= w_max
   double c1 = 2.0;                            //!< cognitive acceleration factor [-], >= 0
   double c2 = 2.0;                            //!< social acceleration factor [-], >= 0
-  double velocity_clamp = 0.2;                //!< largest |v_d| as a fraction of upper_d - lower_d, in (0, 1]
+  //! largest |v_d| as a fraction of upper_d - lower_d (> 0; inf: no clamp). Initial velocities are
+  //! uniform within +-min(velocity_clamp, 1) (upper_d - lower_d).
+  double velocity_clamp = 0.2;
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
   //! OpenMP threads for C++ objectives; 0 = OpenMP's default count, used only when the first
@@ -125,7 +128,7 @@ class AdaptivePso {
   void elect_leader();  // lowest best cost, lowest index on ties; copies it to global_best_
   double mean_finite_cost() const;
 
-  Eigen::VectorXd lower_, upper_, max_speed_;
+  Eigen::VectorXd lower_, upper_, max_speed_, initial_speed_;
   PsoOptions options_;
   int workers_;
   std::optional<Eigen::VectorXd> initial_guess_;
