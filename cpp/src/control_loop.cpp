@@ -297,8 +297,8 @@ void ControlLoop::record(double t, std::int32_t faults) {
   log_.qd.row(k) = plant_.qd().transpose();
   log_.theta.row(k) = plant_.theta().transpose();
   log_.tau.row(k) = tau_.transpose();
-  log_.tool.row(k) = kinematics_.tool_pose(plant_.q()).translation().transpose();
   const auto& links = kinematics_.compute_link_positions(plant_.q());
+  log_.tool.row(k) = kinematics_.tool.translation().transpose();
   for (int i = 0; i < n_; ++i) log_.links.block<1, 3>(k, 3 * i) = links.row(i);
   log_.faults[k] = faults;
   log_.size = k + 1;

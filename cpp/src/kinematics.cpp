@@ -97,6 +97,7 @@ const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>& Kinematics::compu
     f = f * model_.chain().getSegment(i).pose(q_kdl_(i));
     for (int c = 0; c < 3; ++c) link_positions(i, c) = f.p(c);
   }
+  tool = to_eigen(f * model_.chain().getSegment(model_.dof()).pose(0.0));
   return link_positions;
 }
 

@@ -80,7 +80,7 @@ void MetricsEvaluator::tracking(const LoopLog& log) {
       sq_link[i] += d * d;
       metrics.link_peak_mm[i] = std::max(metrics.link_peak_mm[i], d);
     }
-    const double d_tool = 1e3 * (kinematics_.tool_pose(q_ref).translation().transpose() - log.tool.row(k)).norm();
+    const double d_tool = 1e3 * (kinematics_.tool.translation().transpose() - log.tool.row(k)).norm();
     sq_tool += d_tool * d_tool;
     metrics.tool_peak_mm = std::max(metrics.tool_peak_mm, d_tool);
   }

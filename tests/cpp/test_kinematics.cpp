@@ -17,12 +17,14 @@ TEST(Kinematics, LinkPositionsAreTheLinkFrameOrigins) {
   std::mt19937_64 rng(21);
   const VectorJ q = random_vector(rng, 7, 2.0);
   const auto positions = kin.compute_link_positions(q);
+  const Eigen::Isometry3d tool_from_pass = kin.tool;  // the same pass fills the tool pose
   for (int i = 0; i < 7; ++i) {
     EXPECT_LT((positions.row(i).transpose() - kin.link_pose(q, i + 1).translation()).norm(), 1e-14);
   }
   // The tool point sits at `tool` in the last frame.
   const Eigen::Isometry3d last = kin.link_pose(q, 7);
   EXPECT_LT((kin.tool_pose(q).translation() - last * model.tool()).norm(), 1e-14);
+  EXPECT_LT((tool_from_pass.matrix() - kin.tool_pose(q).matrix()).norm(), 1e-14);
 }
 
 TEST(Kinematics, JacobianMatchesFiniteDifferences) {

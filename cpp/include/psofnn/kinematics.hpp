@@ -37,7 +37,7 @@ class Kinematics {
   const Eigen::Isometry3d& tool_pose(const Eigen::Ref<const VectorJ>& q);
   //! Pose of link frame i (1..dof) in the base frame; i = 0 is the base.
   Eigen::Isometry3d link_pose(const Eigen::Ref<const VectorJ>& q, int i);
-  //! Origins of link frames 1..dof, one row each [m]. Fills `link_positions`.
+  //! Origins of link frames 1..dof, one row each [m], in one pass that also fills `tool`.
   const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>& compute_link_positions(
       const Eigen::Ref<const VectorJ>& q);
   //! Geometric Jacobian of the tool point in the base frame, rows (v; omega). Fills `jacobian`.
