@@ -13,7 +13,7 @@ run: python
 
 test: cpp python
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
-	$(PY) -m pytest
+	PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
 	$(MAKE) examples
 
 deps: .stamps/apt $(VENV)/.deps
@@ -43,7 +43,7 @@ cpp: deps
 
 examples: cpp python
 	$(BUILD)/examples/robot_basics
-	$(PY) examples/robot_basics.py
+	for example in examples/*.py; do echo "== $$example"; MPLBACKEND=Agg $(PY) $$example || exit 1; done
 
 sanitize: deps
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
