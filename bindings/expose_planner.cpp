@@ -219,6 +219,8 @@ from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp =
           "fnn_search", [](const PlannerOptions& o) { return to_string(o.fnn_search); },
           [](PlannerOptions& o, const std::string& s) { o.fnn_search = fnn_search_from_string(s); },
           "all, membership or gains: the FNN parameters the PSO searches")
+      .def_readwrite("fnn_weight_range", &PlannerOptions::fnn_weight_range,
+                     "FNN output weights box, fraction of the controller's +-tau_max")
       .def_readwrite("rules", &PlannerOptions::rules)
       .def_readwrite("fnn_seed", &PlannerOptions::fnn_seed)
       .def_readwrite("error_range", &PlannerOptions::error_range, "[rad]")
@@ -362,10 +364,7 @@ class Progress {
     }
     if (callable_.is_none()) return true;
     try {
-      py::dict d(py::arg("iteration") = p.iteration, py::arg("best") = p.best, py::arg("mean") = p.mean,
-                 py::arg("evaluations") = p.evaluations);
-      const py::object answer = callable_(d);
-      return answer.is_none() || answer.cast<bool>();
+      return !callable_(p).is(py::bool_(false));
     } catch (py::error_already_set& e) {
       error_ = std::make_unique<py::error_already_set>(std::move(e));
       return false;
@@ -425,7 +424,8 @@ PlannerOptions attributes, e.g. Planner(robot, method="pid", iterations=50).
            py::arg("progress") = py::none(), R"doc(
 Plans q_start -> q_goal in duration [s], then hold [s]. q_goal: joint values, or a 4 x 4 tool pose
 reached by IK within the joint limits (RuntimeError when unreachable). progress: optional callable
-taking {iteration, best, mean, evaluations} after each PSO iteration; returning False stops the search.
+taking a PsoProgress after each PSO iteration (psofnn.TqdmProgress draws a bar); returning False
+stops the search.
 Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_early is True).
 )doc")
       .def("first_mode",

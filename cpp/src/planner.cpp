@@ -248,6 +248,20 @@ std::vector<int> active_parameters(const Controller& c, PlanMethod method, FnnSe
   return active;
 }
 
+// The controller's own box, with the FNN output weights narrowed to fnn_weight_range of it.
+ParameterBounds search_box(const Controller& c, const PlannerOptions& options) {
+  ParameterBounds box = c.parameter_bounds();
+  if (!uses_fnn(options.method)) return box;
+  const auto& fnn = dynamic_cast<const FnnController&>(c);
+  const Eigen::Index weights = fnn.network().rules() * fnn.network().outputs();
+  const Eigen::Index first = box.lower.size() - weights;
+  const Eigen::VectorXd centre = 0.5 * (box.lower + box.upper).segment(first, weights);
+  const Eigen::VectorXd half = 0.5 * options.fnn_weight_range * (box.upper - box.lower).segment(first, weights);
+  box.lower.segment(first, weights) = centre - half;
+  box.upper.segment(first, weights) = centre + half;
+  return box;
+}
+
 // One PSO worker: a whole control loop and the buffers its evaluation fills.
 struct Worker {
   std::unique_ptr<ControlLoop> loop;
@@ -338,6 +352,8 @@ void PlannerOptions::validate(int dof) const {
   require(interior_points >= 1 && interior_points <= 64, "interior_points", "must be in [1, 64]", interior_points);
   require(std::isfinite(interior_range) && interior_range > 0.0, "interior_range", "must be finite and > 0",
           interior_range);
+  require(std::isfinite(fnn_weight_range) && fnn_weight_range > 0.0 && fnn_weight_range <= 1.0, "fnn_weight_range",
+          "must be in (0, 1]", fnn_weight_range);
   require(rules >= 1 && rules <= 1000, "rules", "must be in [1, 1000]", rules);
   require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
   require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
@@ -615,108 +631,193 @@ Plan Planner::plan_to_pose(const Eigen::Ref<const Eigen::VectorXd>& q_start, con
   return plan(q_start, solve_goal(q_start, goal_pose), duration, hold, callback);
 }
 
+// ---- PlanProblem --------------------------------------------------------------------------------
+
+struct PlanProblem::Impl {
+  std::shared_ptr<const RobotModel> model;
+  PlannerOptions options;
+  LoopOptions loop;
+  Eigen::VectorXd q0, qf;
+  double duration = 0.0, hold = 0.0;
+  Metrics baseline;
+  std::unique_ptr<CostModel> cost;
+  Reference reference;  // the untuned reference (quintic interior when shaping)
+  Eigen::MatrixXd quintic_interior;
+  std::unique_ptr<Controller> controller;  // the untuned controller
+  Layout layout;
+  Eigen::VectorXd lower, upper, guess;
+  std::vector<std::string> names;
+  std::vector<Worker> workers;
+  std::vector<CostBreakdown> breakdowns;
+  bool tunes = false;
+};
+
+PlanProblem::PlanProblem(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PlanProblem::PlanProblem(PlanProblem&&) noexcept = default;
+PlanProblem& PlanProblem::operator=(PlanProblem&&) noexcept = default;
+PlanProblem::~PlanProblem() = default;
+
+int PlanProblem::dimension() const { return static_cast<int>(impl_->lower.size()); }
+const Eigen::VectorXd& PlanProblem::lower() const { return impl_->lower; }
+const Eigen::VectorXd& PlanProblem::upper() const { return impl_->upper; }
+const Eigen::VectorXd& PlanProblem::initial_guess() const { return impl_->guess; }
+const std::vector<std::string>& PlanProblem::names() const { return impl_->names; }
+bool PlanProblem::tunes() const { return impl_->tunes; }
+const Metrics& PlanProblem::baseline() const { return impl_->baseline; }
+int PlanProblem::workers() const { return static_cast<int>(impl_->workers.size()); }
+const CostBreakdown& PlanProblem::last_breakdown(int worker) const { return impl_->breakdowns.at(worker); }
+
+void PlanProblem::set_workers(int count) {
+  require(count >= 1 && count <= 1024, "workers", "must be in [1, 1024]", count);
+  Impl& p = *impl_;
+  p.workers.clear();
+  p.workers.resize(count);
+  p.breakdowns.assign(count, CostBreakdown());
+  const bool shaping = p.layout.interior_points > 0;
+  for (Worker& w : p.workers) {
+    w.loop = std::make_unique<ControlLoop>(*p.model, *p.reference.trajectory, *p.controller, p.loop);
+    w.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(w.loop->mutable_reference()) : nullptr;
+    w.parameters = p.controller->parameters();
+    w.interior = p.quintic_interior;
+    w.sample.q.setZero(p.model->dof());
+  }
+}
+
+double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
+  Impl& p = *impl_;
+  if (worker < 0 || worker >= workers()) require(false, "worker", "must be in [0, workers())", worker);
+  if (x.size() != dimension()) require_size(x.size(), dimension(), "decision");
+  Worker& w = p.workers[worker];
+  unpack(p.layout, x, w.parameters, w.interior);
+  w.loop->controller().set_parameters(w.parameters);
+  if (w.spline) w.spline->set_interior(w.interior);
+  w.loop->reset();
+  w.loop->run(p.loop.steps);
+  const Metrics& m = w.loop->evaluate(p.options.settle_band_mm);
+  p.breakdowns[worker] = p.cost->evaluate(w.loop->log(), m, w.loop->reference(), w.sample);
+  return p.breakdowns[worker].total;
+}
+
+Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  const Impl& p = *impl_;
+  std::unique_ptr<Controller> controller = p.controller->clone();
+  Reference reference{p.reference.trajectory->clone(), p.reference.yaml};
+  Plan plan;
+  if (x.size() > 0) {
+    require_size(x.size(), dimension(), "decision");
+    Eigen::VectorXd parameters = controller->parameters();
+    Eigen::MatrixXd interior = p.quintic_interior;
+    unpack(p.layout, x, parameters, interior);
+    controller->set_parameters(parameters);
+    if (p.layout.interior_points > 0) reference = bspline(p.q0, p.qf, p.duration, interior);
+    plan.decision = x;
+    plan.decision_names = p.names;
+  }
+  plan.method = p.options.method;
+  plan.robot = p.model;
+  plan.loop_options = p.loop;
+  plan.q_start = p.q0;
+  plan.q_goal = p.qf;
+  plan.duration = p.duration;
+  plan.hold = p.hold;
+  plan.baseline = p.baseline;
+  plan.reference_yaml = reference.yaml;
+  plan.trajectory = std::move(reference.trajectory);
+  plan.controller = std::move(controller);
+  ControlLoop loop(*p.model, *plan.trajectory, *plan.controller, p.loop);
+  loop.run(p.loop.steps);
+  plan.metrics = loop.evaluate(p.options.settle_band_mm);
+  TrajectorySample sample;
+  plan.cost = p.cost->evaluate(loop.log(), plan.metrics, *plan.trajectory, sample);
+  return plan;
+}
+
+PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
+                             const Eigen::Ref<const Eigen::VectorXd>& q_goal, double duration, double hold) const {
+  check_move(q_start, q_goal, duration, hold);
+  auto p = std::make_unique<PlanProblem::Impl>();
+  const int n = model_->dof();
+  p->model = model_;
+  p->options = options_;
+  p->q0 = q_start;
+  p->qf = q_goal;
+  p->duration = duration;
+  p->hold = hold;
+  p->loop = loop_options(duration, hold);
+
+  // The untuned PID on the quintic: every method's cost is normalized by it.
+  const Reference base = quintic(p->q0, p->qf, duration);
+  require_within_limits(*base.trajectory, *model_, p->loop.period);
+  const std::unique_ptr<Controller> untuned = pid();
+  ControlLoop baseline_loop(*model_, *base.trajectory, *untuned, p->loop);
+  baseline_loop.run(p->loop.steps);
+  p->baseline = baseline_loop.evaluate(options_.settle_band_mm);
+  p->cost = std::make_unique<CostModel>(*model_, options_.weights, p->baseline);
+
+  const bool shaping = options_.shapes_trajectory();
+  p->quintic_interior =
+      shaping ? BSplineTrajectory::quintic_interior(p->q0, p->qf, options_.interior_points) : Eigen::MatrixXd(0, n);
+  p->reference = shaping ? bspline(p->q0, p->qf, duration, p->quintic_interior)
+                 : options_.method == PlanMethod::SCurve ? scurve(*model_, p->q0, p->qf, duration)
+                 : options_.method == PlanMethod::Zvd    ? zvd(p->q0, p->qf, duration, first_mode(p->qf))
+                                                         : quintic(p->q0, p->qf, duration);
+  if (!shaping) require_within_limits(*p->reference.trajectory, *model_, p->loop.period);
+  p->controller = initial_controller();
+  p->tunes = options_.method != PlanMethod::Fnn;
+
+  if (p->tunes) p->layout = {active_parameters(*p->controller, options_.method, options_.fnn_search, n), 0, n};
+  p->layout.interior_points = shaping ? options_.interior_points : 0;
+  p->layout.dof = n;
+  const ParameterBounds bounds = search_box(*p->controller, options_);
+  const std::vector<std::string> names = p->controller->parameter_names();
+  const int size = p->layout.size();
+  p->lower.resize(size);
+  p->upper.resize(size);
+  p->guess.resize(size);
+  const int na = static_cast<int>(p->layout.active.size());
+  for (int i = 0; i < na; ++i) {
+    const int k = p->layout.active[i];
+    p->lower[i] = bounds.lower[k];
+    p->upper[i] = bounds.upper[k];
+    p->guess[i] = std::clamp(p->controller->parameters()[k], bounds.lower[k], bounds.upper[k]);
+    p->names.push_back(names[k]);
+  }
+  for (int r = 0; r < p->layout.interior_points; ++r) {
+    for (int j = 0; j < n; ++j) {
+      const double range = std::max(options_.interior_range * std::abs(p->qf[j] - p->q0[j]), 0.01);
+      const int i = na + r * n + j;
+      p->guess[i] = p->quintic_interior(r, j);
+      p->lower[i] = p->guess[i] - range;
+      p->upper[i] = p->guess[i] + range;
+      p->names.push_back("interior[" + std::to_string(r) + "][" + std::to_string(j) + "]");
+    }
+  }
+  PlanProblem problem(std::move(p));
+  problem.set_workers(1);
+  return problem;
+}
+
 Plan Planner::plan(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
                    double duration, double hold, const PsoCallback& callback) const {
   const auto started = std::chrono::steady_clock::now();
-  check_move(q_start, q_goal, duration, hold);
-  const int n = model_->dof();
-  const Eigen::VectorXd q0 = q_start, qf = q_goal;
-  const LoopOptions loop = loop_options(duration, hold);
-
-  // The untuned PID on the quintic: every method's cost is normalized by it.
-  const Reference base = quintic(q0, qf, duration);
-  require_within_limits(*base.trajectory, *model_, loop.period);
-  const std::unique_ptr<Controller> untuned = pid();
-  ControlLoop baseline_loop(*model_, *base.trajectory, *untuned, loop);
-  baseline_loop.run(loop.steps);
-  const Metrics baseline = baseline_loop.evaluate(options_.settle_band_mm);
-  const CostModel cost(*model_, options_.weights, baseline);
-
-  const bool shaping = options_.shapes_trajectory();
-  const Eigen::MatrixXd quintic_interior =
-      shaping ? BSplineTrajectory::quintic_interior(q0, qf, options_.interior_points) : Eigen::MatrixXd(0, n);
-  Reference ref = shaping ? bspline(q0, qf, duration, quintic_interior)
-                  : options_.method == PlanMethod::SCurve ? scurve(*model_, q0, qf, duration)
-                  : options_.method == PlanMethod::Zvd    ? zvd(q0, qf, duration, first_mode(qf))
-                                                          : quintic(q0, qf, duration);
-  if (!shaping) require_within_limits(*ref.trajectory, *model_, loop.period);
-  std::unique_ptr<Controller> controller = initial_controller();
-
+  PlanProblem problem = this->problem(q_start, q_goal, duration, hold);
   Plan plan;
-  plan.method = options_.method;
-  plan.robot = model_;
-  plan.loop_options = loop;
-  plan.q_start = q0;
-  plan.q_goal = qf;
-  plan.duration = duration;
-  plan.hold = hold;
-  plan.baseline = baseline;
-
-  if (options_.method != PlanMethod::Fnn) {
-    Layout layout{active_parameters(*controller, options_.method, options_.fnn_search, n),
-                  shaping ? options_.interior_points : 0, n};
-    const ParameterBounds bounds = controller->parameter_bounds();
-    const std::vector<std::string> names = controller->parameter_names();
-    Eigen::VectorXd lower(layout.size()), upper(layout.size()), guess(layout.size());
-    for (std::size_t i = 0; i < layout.active.size(); ++i) {
-      const int p = layout.active[i];
-      lower[i] = bounds.lower[p];
-      upper[i] = bounds.upper[p];
-      guess[i] = controller->parameters()[p];
-      plan.decision_names.push_back(names[p]);
-    }
-    const int na = static_cast<int>(layout.active.size());
-    for (int r = 0; r < layout.interior_points; ++r) {
-      for (int j = 0; j < n; ++j) {
-        const double range = std::max(options_.interior_range * std::abs(qf[j] - q0[j]), 0.01);
-        const int i = na + r * n + j;
-        guess[i] = quintic_interior(r, j);
-        lower[i] = guess[i] - range;
-        upper[i] = guess[i] + range;
-        plan.decision_names.push_back("interior[" + std::to_string(r) + "][" + std::to_string(j) + "]");
-      }
-    }
-    AdaptivePso pso(lower, upper, options_.pso);
-    pso.set_initial_guess(guess.cwiseMax(lower).cwiseMin(upper));
-    std::vector<Worker> workers(pso.max_workers());
-    for (Worker& w : workers) {
-      w.loop = std::make_unique<ControlLoop>(*model_, *ref.trajectory, *controller, loop);
-      w.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(w.loop->mutable_reference()) : nullptr;
-      w.parameters = controller->parameters();
-      w.interior = quintic_interior;
-      w.sample.q.setZero(n);
-    }
-    const auto objective = [&](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
-      Worker& w = workers[worker];
-      unpack(layout, x, w.parameters, w.interior);
-      w.loop->controller().set_parameters(w.parameters);
-      if (w.spline) w.spline->set_interior(w.interior);
-      w.loop->reset();
-      w.loop->run(loop.steps);
-      const Metrics& m = w.loop->evaluate(options_.settle_band_mm);
-      return cost.evaluate(w.loop->log(), m, w.loop->reference(), w.sample).total;
-    };
-    const PsoResult result = pso.minimize(objective, callback);
-    Eigen::VectorXd p = controller->parameters();
-    Eigen::MatrixXd interior = quintic_interior;
-    unpack(layout, result.x, p, interior);
-    controller->set_parameters(p);
-    if (shaping) ref = bspline(q0, qf, duration, interior);
-    plan.decision = result.x;
+  if (problem.tunes()) {
+    AdaptivePso pso(problem.lower(), problem.upper(), options_.pso);
+    pso.set_initial_guess(problem.initial_guess());
+    problem.set_workers(pso.max_workers());
+    const PsoResult result = pso.minimize(
+        [&problem](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) { return problem.cost(x, worker); },
+        callback);
+    plan = problem.make_plan(result.x);
     plan.history = result.history;
     plan.evaluations = result.evaluations;
     plan.iterations = result.iterations;
     plan.converged_iteration = result.converged_iteration;
     plan.stopped_early = result.stopped_by_callback;
+  } else {
+    plan = problem.make_plan(Eigen::VectorXd());
   }
-  plan.reference_yaml = ref.yaml;
-  plan.trajectory = std::move(ref.trajectory);
-  plan.controller = std::move(controller);
-  ControlLoop final_loop(*model_, *plan.trajectory, *plan.controller, loop);
-  final_loop.run(loop.steps);
-  plan.metrics = final_loop.evaluate(options_.settle_band_mm);
-  TrajectorySample sample;
-  plan.cost = cost.evaluate(final_loop.log(), plan.metrics, *plan.trajectory, sample);
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return plan;
 }

@@ -1,37 +1,136 @@
-"""Command line: `psofnn reproduce` runs the paper3 experiment."""
+"""Command line `psofnn`: reproduce the paper3 experiment, plan a move from a config, simulate a saved
+plan, or benchmark the planner."""
 import argparse
+import json
+import os
 import sys
 
 import numpy as np
+import yaml
 
 from . import robots
+from ._core import Plan, Planner, Robot
+from .planner import measure_planner, options_from_dict, plan_move
+
+PLAN_CONFIG_EXAMPLE = """\
+robot: paper3                  # a preset name or a robot file (relative to this file)
+move: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
+# or goal_pose: a 4 x 4 tool pose instead of q_goal
+options: {method: pso_nn, particles: 30, iterations: 100, scenario: {payload: 0.1}, weights: {jitter_peak: 1.0}}
+out: plan.yaml                 # the loop config psofnn_rt runs (relative to this file)
+"""
 
 
-def _self_check(robot) -> float:
-    """Largest |forward(inverse(qdd)) - qdd| over seeded random states."""
-    rng = np.random.default_rng(0)
-    q, qd, qdd = (rng.uniform(-1, 1, (100, robot.dof)) for _ in range(3))
-    tau = robot.inverse_dynamics(q, qd, qdd)
-    return float(np.abs(robot.forward_dynamics(q, qd, tau) - qdd).max())
+def _robot(name, base_dir):
+    """A robot file relative to the config, else a preset's name."""
+    path = os.path.join(base_dir, name)
+    return Robot.from_yaml(path if os.path.isfile(path) else robots.preset_path(name))
+
+
+def _take(move, key, source, default=None):
+    if key not in move and default is None:
+        raise ValueError(f"{source}: move.{key} is missing")
+    return move.pop(key, default)
+
+
+def _metrics_text(metrics):
+    mrad = ", ".join(f"{1e3 * v:.3g}" for v in metrics["rms_error"])
+    links = ", ".join(f"{v:.3g}" for v in metrics["link_rms_mm"])
+    settled = f"{metrics['settling_time']:.3g} s" if metrics["settled"] else "not settled"
+    return (f"RMS joint error [mrad]: {mrad}\nRMS link end error [mm]: {links}\n"
+            f"jitter peak/RMS [mm]: {metrics['jitter_peak_mm']:.3g} / {metrics['jitter_rms_mm']:.3g}; "
+            f"static tool error {metrics['static_error_mm']:.3g} mm; settling {settled}\n"
+            f"mean |dtau/dt| [N m/s]: {', '.join(f'{v:.3g}' for v in metrics['torque_rate_mean'])}")
 
 
 def reproduce(args) -> int:
-    robot = robots.paper3()
-    print(robot.describe())
-    print(f"dynamics self-check: max |FD(ID(qdd)) - qdd| = {_self_check(robot):.3e} rad/s^2")
+    from .reproduce import reproduce as run
+
+    run(out=args.out, quick=args.quick, seed=args.seed, threads=args.threads, progress=not args.no_progress,
+        particles=args.particles, iterations=args.iterations)
+    return 0
+
+
+def plan(args) -> int:
+    with open(args.config) as f:
+        config = yaml.safe_load(f) or {}
+    unknown = set(config) - {"robot", "move", "options", "out"}
+    if unknown:
+        raise ValueError(f"{args.config}: unknown keys {sorted(unknown)} (known: robot, move, options, out)")
+    base_dir = os.path.dirname(os.path.abspath(args.config))
+    robot = _robot(str(config.get("robot", "paper3")), base_dir)
+    move = dict(config.get("move") or {})
+    goal = np.asarray(_take(move, "goal_pose" if "goal_pose" in move else "q_goal", args.config), dtype=float)
+    q_start, duration = _take(move, "q_start", args.config), _take(move, "duration", args.config)
+    hold = _take(move, "hold", args.config, 0.0)
+    if move:
+        raise ValueError(f"{args.config}: move: unknown keys {sorted(move)}")
+    planner = Planner(robot, options_from_dict(config.get("options")))
+    result = plan_move(planner, q_start, goal, duration, hold, progress=not args.no_progress)
+    out = args.out or os.path.join(base_dir, config.get("out", "plan.yaml"))
+    result.save(out)
+    print(f"{result!r}\n{_metrics_text(result.metrics)}\nwrote {out} (run it with: psofnn_rt {out})")
+    return 0
+
+
+def simulate(args) -> int:
+    saved = Plan.load(args.plan)
+    log = saved.simulate()
+    print(f"{saved!r}\n{_metrics_text(saved.metrics)}\nfirst fault: {log.first_fault.name.lower()}")
+    if args.csv:
+        columns = {"t": np.asarray(log.t)[:, None]}
+        for name in ("q_ref", "q", "qd", "theta", "tau", "tool"):
+            columns[name] = np.asarray(getattr(log, name))
+        header = ",".join(f"{k}{j}" if v.shape[1] > 1 else k for k, v in columns.items() for j in range(v.shape[1]))
+        np.savetxt(args.csv, np.hstack(list(columns.values())), delimiter=",", header=header, comments="", fmt="%.17g")
+        print(f"wrote {args.csv}")
+    return 0
+
+
+def bench(args) -> int:
+    result = measure_planner(robots.paper3(), method=args.method, particles=args.particles,
+                             iterations=args.iterations, repeats=args.repeats)
+    print(json.dumps(result, indent=2))
+    timing = result["threads"]
+    if 1 in timing and 2 in timing:
+        print(f"2 threads: {timing[1]['median_s'] / timing[2]['median_s']:.2f}x the speed of 1")
     return 0
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="psofnn", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("reproduce", help="run the paper3 experiment")
-    rep.add_argument("--quick", action="store_true", help="a smaller PSO budget")
-    rep.add_argument("--out", default="results", help="output folder")
-    rep.add_argument("--seed", type=int, default=0)
+    rep = sub.add_parser("reproduce", help="run the paper3 experiment: figures, tables, plans")
+    rep.add_argument("--quick", action="store_true", help="a small PSO budget (about 15 s on 2 cores)")
+    rep.add_argument("--out", default="results", help="output folder (default: results)")
+    rep.add_argument("--seed", type=int, default=0, help="seed of the PSO and of the scenario's noise")
+    rep.add_argument("--threads", type=int, default=0, help="PSO threads (0: OpenMP default)")
+    rep.add_argument("--particles", type=int, help="override the budget's swarm size")
+    rep.add_argument("--iterations", type=int, help="override the budget's iterations")
+    rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     rep.set_defaults(func=reproduce)
+    pln = sub.add_parser("plan", help="plan a move described by a YAML config", description=PLAN_CONFIG_EXAMPLE,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    pln.add_argument("config", help="plan config (YAML)")
+    pln.add_argument("--out", help="where to write the plan (default: the config's out)")
+    pln.add_argument("--no-progress", action="store_true", help="no progress bar")
+    pln.set_defaults(func=plan)
+    sim = sub.add_parser("simulate", help="simulate a saved plan and print its metrics")
+    sim.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
+    sim.add_argument("--csv", help="write the log to this CSV file")
+    sim.set_defaults(func=simulate)
+    ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
+    ben.add_argument("--method", default="pso_nn")
+    ben.add_argument("--particles", type=int, default=8)
+    ben.add_argument("--iterations", type=int, default=4)
+    ben.add_argument("--repeats", type=int, default=3)
+    ben.set_defaults(func=bench)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except (ValueError, RuntimeError, OSError) as e:
+        print(f"psofnn {args.command}: error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

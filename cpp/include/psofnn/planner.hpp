@@ -109,7 +109,13 @@ struct CostBreakdown {
 struct PlannerOptions {
   PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
   ScenarioOptions scenario;                //!< plant, disturbances, sensors
-  PsoOptions pso;                          //!< budget and swarm (particles 30, iterations 1500)
+  //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule, which beat eq 29
+  //! as printed on the planner's costs (see the README's benchmark); the other PSO defaults.
+  PsoOptions pso = [] {
+    PsoOptions o;
+    o.inertia = InertiaRule::Adaptive;
+    return o;
+  }();
   CostWeights weights;                     //!< cost terms
   //! The PSO also moves the B-spline interior control points; unset: on for pso_nn only.
   //! Not available for scurve and zvd (their shape is the point of the comparison).
@@ -119,6 +125,9 @@ struct PlannerOptions {
   //! travel |qf - q0| (at least 0.01 rad) [-].
   double interior_range = 0.1;
   FnnSearch fnn_search = FnnSearch::All;  //!< the FNN parameters the PSO searches
+  //! Search box of the FNN output weights, as a fraction of the controller's own box (+-tau_max):
+  //! a rule's weight is a torque, and a random particle should not apply the full actuator range [-].
+  double fnn_weight_range = 0.1;
   int rules = 15;                   //!< fuzzy rules of the FNN
   std::uint64_t fnn_seed = 0;       //!< default initialization's Latin-hypercube stream
   double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
@@ -182,6 +191,43 @@ struct Mode {
   double damping_ratio = 0.0;  //!< [-]
 };
 
+//! The PSO problem of one move: the box, the initial guess (the method's untuned controller and the
+//! quintic's interior points) and the cost of a decision vector, each evaluated on its worker's own
+//! control loop, built once. Made by Planner::problem().
+class PlanProblem {
+ public:
+  struct Impl;
+  explicit PlanProblem(std::unique_ptr<Impl> impl);
+  PlanProblem(PlanProblem&&) noexcept;
+  PlanProblem& operator=(PlanProblem&&) noexcept;
+  ~PlanProblem();
+
+  //! Decision entries: the searched controller parameters, then the interior points (row-major).
+  int dimension() const;
+  const Eigen::VectorXd& lower() const;
+  const Eigen::VectorXd& upper() const;
+  const Eigen::VectorXd& initial_guess() const;
+  const std::vector<std::string>& names() const;
+  //! Whether the method has anything to tune (the untuned FNN has not).
+  bool tunes() const;
+  //! The untuned PID's metrics, which normalize every cost term.
+  const Metrics& baseline() const;
+
+  //! Builds `count` >= 1 independent workspaces (allocates).
+  void set_workers(int count);
+  int workers() const;
+  //! Cost of decision x on worker `worker`: sets the controller parameters and interior points,
+  //! resets and runs the whole move, evaluates. Allocation-free; x must lie in the box.
+  double cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker = 0);
+  //! The breakdown of the last cost() on that worker.
+  const CostBreakdown& last_breakdown(int worker = 0) const;
+  //! The plan decision x gives (the initial guess when x is empty), simulated and evaluated.
+  Plan make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 class Planner {
  public:
   //! Validates the options against the robot (which is copied).
@@ -201,6 +247,9 @@ class Planner {
   //! when the pose is unreachable.
   Plan plan_to_pose(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose,
                     double duration, double hold, const PsoCallback& callback = {}) const;
+  //! The PSO problem plan() solves (one worker built).
+  PlanProblem problem(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
+                      double duration, double hold) const;
   //! The IK used by plan_to_pose.
   Eigen::VectorXd solve_goal(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose) const;
 

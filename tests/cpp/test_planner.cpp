@@ -1,0 +1,277 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "psofnn/loop_config.hpp"
+#include "psofnn/planner.hpp"
+#include "robots.hpp"
+#include "support.hpp"
+
+namespace psofnn {
+namespace {
+
+// The paper3 move of DESIGN.md section 5.
+const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
+const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
+constexpr double kDuration = 1.5;
+constexpr double kHold = 1.5;
+
+PlannerOptions small(PlanMethod method, int particles = 4, int iterations = 3) {
+  PlannerOptions o;
+  o.method = method;
+  o.pso.particles = particles;
+  o.pso.iterations = iterations;
+  return o;
+}
+
+Plan plan(PlanMethod method, int particles = 4, int iterations = 3, int threads = 0, std::uint64_t seed = 0) {
+  PlannerOptions o = small(method, particles, iterations);
+  o.pso.threads = threads;
+  o.pso.seed = seed;
+  return Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold);
+}
+
+bool same_log(const LoopLog& a, const LoopLog& b) {
+  return a.size == b.size && a.t == b.t && a.q_ref == b.q_ref && a.qd_ref == b.qd_ref && a.q == b.q && a.qd == b.qd &&
+         a.theta == b.theta && a.tau == b.tau && a.tool == b.tool && a.links == b.links && a.faults == b.faults;
+}
+
+// A uniformly drawn point of the problem's box.
+Eigen::VectorXd random_point(const PlanProblem& problem, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd x(problem.dimension());
+  for (int i = 0; i < x.size(); ++i) x[i] = problem.lower()[i] + u(rng) * (problem.upper()[i] - problem.lower()[i]);
+  return x;
+}
+
+// The message of the InvalidInputError f throws (empty when it throws nothing or something else).
+template <typename F>
+std::string invalid_input(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInputError& e) {
+    return e.what();
+  } catch (...) {
+    return "<other exception>";
+  }
+  return "";
+}
+
+TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
+  const Plan one = plan(PlanMethod::PsoNn, 4, 3, 1, 7);
+  const Plan two = plan(PlanMethod::PsoNn, 4, 3, 2, 7);
+  ASSERT_EQ(one.history.size(), 3u);
+  EXPECT_EQ(one.history, two.history);
+  EXPECT_EQ(one.decision, two.decision);
+  EXPECT_EQ(one.cost.total, two.cost.total);
+  EXPECT_EQ(one.metrics.rms_error, two.metrics.rms_error);
+  EXPECT_EQ(one.to_yaml(), two.to_yaml());
+  // A different seed searches elsewhere.
+  EXPECT_NE(plan(PlanMethod::PsoNn, 4, 3, 2, 8).decision, one.decision);
+}
+
+TEST(Planner, CostEvaluationAllocatesNothing) {
+  std::mt19937_64 rng(3);
+  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::ComputedTorque, PlanMethod::Zvd}) {
+    PlanProblem problem = Planner(testing::paper3(), small(method)).problem(kStart, kGoal, kDuration, kHold);
+    problem.cost(problem.initial_guess());
+    std::vector<Eigen::VectorXd> points;
+    for (int k = 0; k < 3; ++k) points.push_back(random_point(problem, rng));
+    testing::AllocationCounter counter;
+    for (const Eigen::VectorXd& x : points) problem.cost(x);
+    EXPECT_EQ(counter.count(), 0u) << to_string(method);
+  }
+}
+
+TEST(Planner, CostIsTheSameOnEveryWorkerAndRepeatable) {
+  PlanProblem problem = Planner(testing::paper3(), small(PlanMethod::PsoNn)).problem(kStart, kGoal, kDuration, kHold);
+  problem.set_workers(2);
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::VectorXd x = random_point(problem, rng);
+    const double first = problem.cost(x, 0);
+    EXPECT_EQ(problem.cost(x, 1), first);
+    EXPECT_EQ(problem.cost(x, 0), first);
+    EXPECT_TRUE(std::isfinite(first));
+  }
+}
+
+TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
+  PlanProblem problem = Planner(testing::paper3(), small(PlanMethod::Pid)).problem(kStart, kGoal, kDuration, kHold);
+  problem.cost(problem.initial_guess());
+  const CostBreakdown& c = problem.last_breakdown();
+  const CostWeights w;
+  const Metrics& b = problem.baseline();
+  // Link ends whose baseline error lies below the 1e-3 mm floor contribute value / floor.
+  const double links = (b.link_rms_mm.array() / b.link_rms_mm.array().max(1e-3)).mean();
+  EXPECT_DOUBLE_EQ(c.tracking, w.tracking);
+  EXPECT_DOUBLE_EQ(c.end_displacement, w.end_displacement * links);
+  EXPECT_DOUBLE_EQ(c.jitter_peak, w.jitter_peak);
+  EXPECT_DOUBLE_EQ(c.jitter_rms, w.jitter_rms);
+  EXPECT_DOUBLE_EQ(c.static_error, w.static_error);
+  EXPECT_DOUBLE_EQ(c.torque_smoothness, w.torque_smoothness);
+  EXPECT_EQ(c.limit + c.fault, 0.0);
+  EXPECT_DOUBLE_EQ(c.total, c.tracking + c.end_displacement + c.jitter_peak + c.jitter_rms + c.static_error +
+                                c.torque_smoothness + c.saturation);
+}
+
+TEST(Planner, PsoNnBeatsTheUntunedFnnAndTheTunedPidOnASmallBudget) {
+  const Plan nn = plan(PlanMethod::PsoNn, 10, 30);
+  const Plan pid = plan(PlanMethod::Pid, 10, 30);
+  const Plan fnn = plan(PlanMethod::Fnn);
+  EXPECT_EQ(nn.evaluations, pid.evaluations);
+  EXPECT_LT(nn.cost.total, pid.cost.total);
+  EXPECT_LT(nn.cost.total, fnn.cost.total);
+  EXPECT_LT(nn.metrics.rms_error.mean(), pid.metrics.rms_error.mean());
+  EXPECT_LT(nn.metrics.link_rms_mm.mean(), pid.metrics.link_rms_mm.mean());
+  EXPECT_LT(nn.metrics.rms_error.mean(), fnn.metrics.rms_error.mean());
+  // The PSO never returns worse than its initial guess, the method's untuned controller.
+  EXPECT_LE(nn.history.back(), nn.history.front());
+}
+
+TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
+  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::ComputedTorque, PlanMethod::Fnn,
+                            PlanMethod::SCurve, PlanMethod::Zvd}) {
+    const Plan p = plan(method, 3, 2);
+    const std::string path = ::testing::TempDir() + "plan_" + to_string(method) + ".yaml";
+    p.save(path);
+    const LoopConfig config = load_loop_config(path);
+    auto loop = config.make_loop();
+    loop->run(config.options.steps);
+    const LoopLog log = p.simulate();
+    EXPECT_TRUE(same_log(loop->log(), log)) << to_string(method);
+    const Plan back = Plan::load(path);
+    EXPECT_EQ(back.method, method);
+    EXPECT_TRUE(same_log(back.simulate(), log)) << to_string(method);
+    EXPECT_EQ(back.metrics.rms_error, p.metrics.rms_error) << to_string(method);
+    std::remove(path.c_str());
+  }
+}
+
+TEST(Planner, SimulateTakesOtherDisturbances) {
+  const Plan p = plan(PlanMethod::Fnn);
+  DisturbanceOptions push = p.loop_options.disturbances;
+  TorqueDisturbance step;
+  step.kind = DisturbanceKind::Step;
+  step.amplitude = 0.3;
+  step.joint = 1;
+  step.start = 2.0;
+  push.torques.push_back(step);
+  const LoopLog nominal = p.simulate(), pushed = p.simulate(push);
+  const int k = static_cast<int>(2.0 / p.loop_options.period);
+  EXPECT_TRUE(nominal.q.topRows(k) == pushed.q.topRows(k));  // the step starts at 2 s
+  EXPECT_GT((nominal.q.bottomRows(100) - pushed.q.bottomRows(100)).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(Planner, CallbackStopsTheSearchAndKeepsTheBest) {
+  PlannerOptions o = small(PlanMethod::Pid, 4, 10);
+  const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold,
+                                                    [](const PsoProgress& progress) { return progress.iteration < 2; });
+  EXPECT_TRUE(p.stopped_early);
+  EXPECT_EQ(p.iterations, 2);
+  EXPECT_EQ(p.history.size(), 2u);
+  EXPECT_LE(p.cost.total, p.history.front());
+}
+
+TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
+  const RobotModel robot = testing::paper3();
+  std::vector<JointFlexibility> flex(3);
+  flex[2] = robot.links()[2].flexibility;
+  const Planner planner(robot.with_flexibility(flex), small(PlanMethod::Zvd));
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 5; ++trial) {
+    const VectorJ q = testing::random_vector(rng, 3, 1.5);
+    Dynamics dynamics(planner.model());
+    const double inertia = dynamics.mass_matrix(q)(2, 2);
+    const Mode mode = planner.first_mode(q);
+    const double k = flex[2].stiffness, d = flex[2].damping;
+    EXPECT_NEAR(mode.frequency_hz, std::sqrt(k / inertia) / (2.0 * M_PI), 1e-9);
+    EXPECT_NEAR(mode.damping_ratio, d / (2.0 * std::sqrt(k * inertia)), 1e-9);
+  }
+  // The paper3 arm's lowest mode at the goal lies in DESIGN.md's 6-22 Hz, lightly damped.
+  const Mode paper = Planner(robot, small(PlanMethod::Zvd)).first_mode(kGoal);
+  EXPECT_GT(paper.frequency_hz, 6.0);
+  EXPECT_LT(paper.frequency_hz, 22.0);
+  EXPECT_GT(paper.damping_ratio, 0.0);
+  EXPECT_LT(paper.damping_ratio, 0.05);
+}
+
+TEST(Planner, EveryReferenceArrivesAtTheDuration) {
+  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::SCurve, PlanMethod::Zvd}) {
+    const auto ref = Planner(testing::paper3(), small(method)).reference(kStart, kGoal, kDuration);
+    EXPECT_NEAR(ref->duration(), kDuration, 1e-12) << to_string(method);
+    TrajectorySample s;
+    ref->sample(kDuration, s);
+    EXPECT_LT((s.q - VectorJ(kGoal)).cwiseAbs().maxCoeff(), 1e-12) << to_string(method);
+  }
+}
+
+TEST(Planner, ToolPoseGoalIsReachedThroughIk) {
+  const RobotModel robot = testing::paper3();
+  Kinematics kinematics(robot);
+  const Eigen::Matrix4d pose = kinematics.tool_pose(VectorJ(kGoal)).matrix();
+  const Plan p = Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, pose, kDuration, kHold);
+  EXPECT_LT((kinematics.tool_pose(VectorJ(p.q_goal)).translation() - pose.topRightCorner<3, 1>()).norm(), 1e-6);
+  Eigen::Matrix4d far = pose;
+  far(0, 3) = 2.0;  // the arm reaches 0.24 m from the shoulder
+  EXPECT_THROW(Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, far, kDuration, kHold), FailureError);
+}
+
+TEST(Planner, RejectsBadInputNamingTheValue) {
+  const RobotModel robot = testing::paper3();
+  const Planner planner(robot, small(PlanMethod::Fnn));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto plan_with = [&](const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double t, double hold) {
+    return invalid_input([&] { planner.plan(q0, qf, t, hold); });
+  };
+  EXPECT_NE(plan_with(kStart, Eigen::Vector3d(1.0, 3.5, -1.2), kDuration, kHold).find("q_goal[1]"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, 0.0, kHold).find("duration"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, -1.0, kHold).find("duration"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, nan, kHold).find("duration"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, kDuration, -0.1).find("hold"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, kDuration, nan).find("hold"), std::string::npos);
+  EXPECT_NE(plan_with(Eigen::Vector3d(nan, 0.3, -0.6), kGoal, kDuration, kHold).find("q_start"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, Eigen::Vector2d(1.0, 0.9), kDuration, kHold).find("q_goal"), std::string::npos);
+  EXPECT_NE(plan_with(kStart, kGoal, 0.05, kHold).find("exceeds its limit"), std::string::npos);
+  Eigen::Matrix4d skew = Eigen::Matrix4d::Identity();
+  skew(0, 1) = 0.5;
+  EXPECT_NE(invalid_input([&] { planner.plan_to_pose(kStart, skew, kDuration, kHold); }).find("goal_pose"),
+            std::string::npos);
+
+  const auto options_error = [&](PlannerOptions o, const RobotModel& r) { return invalid_input([&] { Planner(r, o); }); };
+  PlannerOptions o = small(PlanMethod::Pid);
+  o.pso.particles = 1;
+  EXPECT_NE(options_error(o, robot).find("particles"), std::string::npos);
+  o = small(PlanMethod::Pid);
+  o.weights.jitter_peak = -1.0;
+  EXPECT_NE(options_error(o, robot).find("weights.jitter_peak"), std::string::npos);
+  o = small(PlanMethod::SCurve);
+  o.shape_trajectory = true;
+  EXPECT_NE(options_error(o, robot).find("shape_trajectory"), std::string::npos);
+  o = small(PlanMethod::PsoNn);
+  o.interior_points = 0;
+  EXPECT_NE(options_error(o, robot).find("interior_points"), std::string::npos);
+  o = small(PlanMethod::Pid);
+  o.kp = VectorJ::Constant(2, 10.0);
+  EXPECT_NE(options_error(o, robot).find("kp"), std::string::npos);
+  o = small(PlanMethod::Pid);
+  o.scenario.payload = nan;
+  EXPECT_NE(options_error(o, robot).find("scenario.payload"), std::string::npos);
+  o = small(PlanMethod::Zvd);
+  o.scenario.flexible = false;
+  EXPECT_NE(invalid_input([&] { Planner(robot, o).plan(kStart, kGoal, kDuration, kHold); }).find("no flexible joint"),
+            std::string::npos);
+}
+
+TEST(Planner, RigidVariantPlans) {
+  PlannerOptions o = small(PlanMethod::PsoNn, 3, 2);
+  o.scenario.flexible = false;
+  const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold);
+  EXPECT_FALSE(p.robot->is_flexible());
+  EXPECT_TRUE(std::isfinite(p.cost.total));
+  EXPECT_LT(p.metrics.rms_error.maxCoeff(), 0.05);
+}
+
+}  // namespace
+}  // namespace psofnn
