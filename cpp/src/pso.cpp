@@ -13,6 +13,7 @@ namespace psofnn {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kLargest = std::numeric_limits<double>::max();
 // Serial evaluation time of one iteration from which threads = 0 goes parallel.
 constexpr std::chrono::microseconds kParallelWork{50};
 
@@ -35,6 +36,37 @@ std::uint64_t mix64(std::uint64_t z) {
 
 std::uint64_t stream_key(std::uint64_t seed, int particle) {
   return mix64(mix64(seed) + static_cast<std::uint64_t>(particle + 1) * kGamma);
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+// AVX-512 has the 64-bit multiplies SplitMix64 needs: the update of 30 dimensions runs ~2x faster.
+#define PSOFNN_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define PSOFNN_VECTOR_CLONES
+#endif
+
+struct Coefficients {
+  double w;       // inertia weight
+  double scale1;  // c1 / 2^32
+  double scale2;  // c2 / 2^32
+};
+
+// Eqs 27-28 for one particle, the draws counter, counter + gamma, ... giving r1 (high halves) and
+// r2 (low halves) per dimension; the velocity clamped to +-max_speed (which may be inf).
+PSOFNN_VECTOR_CLONES void velocity_and_position_update(std::uint64_t counter, Eigen::Index n, const Coefficients& k,
+                                                       const double* personal, const double* global,
+                                                       const double* max_speed, double* x, double* v) {
+  for (Eigen::Index d = 0; d < n; ++d) {
+    const std::uint64_t bits = mix64(counter + static_cast<std::uint64_t>(d) * kGamma);
+    const double r1 = k.scale1 * static_cast<double>(static_cast<std::uint32_t>(bits >> 32));
+    const double r2 = k.scale2 * static_cast<double>(static_cast<std::uint32_t>(bits));
+    double speed = k.w * v[d] + r1 * (personal[d] - x[d]) + r2 * (global[d] - x[d]);
+    speed = speed < -max_speed[d] ? -max_speed[d] : speed;
+    speed = speed > max_speed[d] ? max_speed[d] : speed;
+    speed = std::abs(speed) <= kLargest ? speed : 0.0;  // an unclamped diverging swarm restarts at rest
+    v[d] = speed;
+    x[d] += speed;
+  }
 }
 
 // Two uniforms in [0, 1) from the halves of one draw: 32 bits are the resolution PSO needs.
@@ -157,8 +189,6 @@ AdaptivePso::AdaptivePso(Eigen::VectorXd lower, Eigen::VectorXd upper, PsoOption
   const Eigen::Index n = dimension(), k = options_.particles;
   keys_.resize(static_cast<std::size_t>(k));
   position_.resize(n, k);
-  random1_.resize(n, k);
-  random2_.resize(n, k);
   velocity_.resize(n, k);
   best_position_.resize(n, k);
   global_best_.resize(n);
@@ -206,26 +236,16 @@ void AdaptivePso::initialize_swarm() {
   std::fill(errors_.begin(), errors_.end(), nullptr);
 }
 
-// Eqs 27-28 with per-dimension random coefficients, the velocity clamp and the bound rule; the
-// particle's draws of this iteration give r1 (high halves) and r2 (low halves).
+// Eqs 27-28 with per-dimension random coefficients (the particle's draws of this iteration), the
+// velocity clamp and the bound rule.
 void AdaptivePso::move_particle(int i, int iteration) {
-  auto r1 = random1_.col(i), r2 = random2_.col(i);
-  const double scale1 = options_.c1 * 0x1p-32, scale2 = options_.c2 * 0x1p-32;
-  std::uint64_t counter = keys_[static_cast<std::size_t>(i)] +
-                          static_cast<std::uint64_t>(iteration) * static_cast<std::uint64_t>(dimension()) * kGamma;
-  for (Eigen::Index d = 0; d < dimension(); ++d, counter += kGamma) {  // draw(i, iteration, d)
-    const std::uint64_t bits = mix64(counter);
-    r1[d] = scale1 * static_cast<double>(static_cast<std::uint32_t>(bits >> 32));
-    r2[d] = scale2 * static_cast<double>(static_cast<std::uint32_t>(bits));
-  }
-  auto x = position_.col(i).array();
-  auto v = velocity_.col(i).array();
-  v = (inertia_[i] * v + r1.array() * (best_position_.col(i).array() - x) + r2.array() * (global_best_.array() - x))
-          .max(-max_speed_.array())
-          .min(max_speed_.array());
-  if (!v.allFinite()) v = v.isFinite().select(v, 0.0);  // an unclamped diverging swarm restarts at rest
-  x += v;
-  if ((x < lower_.array()).any() || (x > upper_.array()).any()) {
+  const std::uint64_t counter = keys_[static_cast<std::size_t>(i)] + static_cast<std::uint64_t>(iteration) *
+                                                                         static_cast<std::uint64_t>(dimension()) * kGamma;
+  const Coefficients k{inertia_[i], options_.c1 * 0x1p-32, options_.c2 * 0x1p-32};
+  velocity_and_position_update(counter, dimension(), k, best_position_.col(i).data(), global_best_.data(),
+                               max_speed_.data(), position_.col(i).data(), velocity_.col(i).data());
+  const auto position = position_.col(i).array();
+  if ((position < lower_.array()).any() || (position > upper_.array()).any()) {
     for (Eigen::Index d = 0; d < dimension(); ++d) confine(i, d);
   }
 }

@@ -72,6 +72,22 @@ def test_the_swarm_finds_shifted_minima():
     assert pf.benchmarks.griewank.shifted(np.ones(3))(np.ones(3)) == pytest.approx(0.0, abs=1e-12)
 
 
+def test_every_bound_rule_keeps_evaluated_points_in_the_box():
+    lower, upper = np.array([-1.0, 0.0, 2.0]), np.array([1.0, 0.5, 3.0])
+    for bounds in ("clamp", "reflect", "periodic"):
+        for clamp in (0.2, 1.0, np.inf):
+            outside = []
+
+            def pulled_out(x):
+                outside.append(np.sum(~np.isfinite(x)) + np.sum(x < lower) + np.sum(x > upper))
+                return np.sum((x - [5.0, -5.0, 2.5]) ** 2, axis=1)
+
+            result = pf.AdaptivePso(lower, upper, iterations=100, bounds=bounds, velocity_clamp=clamp).minimize(
+                pulled_out)
+            assert sum(outside) == 0, (bounds, clamp)
+            assert np.all(result.x >= lower) and np.all(result.x <= upper)
+
+
 def test_target_and_callback_stop_the_run():
     lower, upper = box(4, 5.0)
     early = pf.AdaptivePso(lower, upper, iterations=2000, inertia="linear", target=1e-4).minimize(

@@ -134,7 +134,6 @@ class AdaptivePso {
   std::optional<Eigen::VectorXd> initial_guess_;
   std::vector<std::uint64_t> keys_;  // one random stream per particle: no shared RNG state
   Eigen::MatrixXd position_, velocity_, best_position_;  // dimension x particles
-  Eigen::MatrixXd random1_, random2_;  // c1 r1 and c2 r2 of the current move, dimension x particles
   Eigen::VectorXd cost_, best_cost_, inertia_;
   Eigen::VectorXi invalid_;  // 1 where the last cost was NaN or -inf
   int leader_ = 0;           // particle holding the swarm's best
