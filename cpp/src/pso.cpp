@@ -255,6 +255,11 @@ void AdaptivePso::confine(int i, Eigen::Index d) {
   double& x = position_(d, i);
   const double lo = lower_[d], range = upper_[d] - lower_[d];
   if (x >= lo && x <= upper_[d]) return;
+  if (std::isinf(x)) {  // a finite step overflowed: back to rest on the bound it ran past
+    x = x > 0.0 ? upper_[d] : lo;
+    velocity_(d, i) = 0.0;
+    return;
+  }
   switch (options_.bounds) {
     case BoundHandling::Clamp:
       x = std::clamp(x, lo, upper_[d]);

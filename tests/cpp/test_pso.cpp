@@ -217,6 +217,22 @@ TEST(AdaptivePso, EveryEvaluatedPointLiesInTheBox) {
   }
 }
 
+TEST(AdaptivePso, DivergingUnclampedSwarmsStayInTheBox) {
+  for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
+    PsoOptions o = options_with(InertiaRule::Linear, 400);
+    o.w_max = o.w_min = 50.0;  // |v| grows 50x per iteration until it overflows
+    o.velocity_clamp = INFINITY;
+    o.bounds = bounds;
+    int outside = 0;
+    const PsoResult r = AdaptivePso(box(3, -1), box(3, 1), o).minimize([&](const Eigen::Ref<const Eigen::VectorXd>& x, int) {
+      if (!x.allFinite() || x.cwiseAbs().maxCoeff() > 1.0) ++outside;
+      return x.squaredNorm();
+    });
+    EXPECT_EQ(outside, 0) << to_string(bounds);
+    EXPECT_TRUE(std::isfinite(r.f));
+  }
+}
+
 TEST(AdaptivePso, TargetStopsTheRunEarly) {
   PsoOptions o = options_with(InertiaRule::Linear, 1000);
   o.target = 1e-3;
