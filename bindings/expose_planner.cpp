@@ -325,6 +325,8 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_property_readonly("baseline", [](const Plan& p) { return metrics_dict(p.baseline); },
                              "the untuned PID's metrics, which normalize the cost")
       .def_property_readonly("cost", [](const Plan& p) { return cost_dict(p.cost); })
+      .def_property_readonly("baseline_cost", [](const Plan& p) { return cost_dict(p.baseline_cost); },
+                             "the untuned PID's cost: each quality term equals its weight")
       .def(
           "simulate",
           [](const Plan& p, const py::object& disturbances) {
@@ -366,7 +368,8 @@ class Progress {
     try {
       return !callable_(p).is(py::bool_(false));
     } catch (py::error_already_set& e) {
-      error_ = std::make_unique<py::error_already_set>(std::move(e));
+      // Ctrl-C inside the callable stops like Ctrl-C between iterations; other errors are re-raised.
+      if (!e.matches(PyExc_KeyboardInterrupt)) error_ = std::make_unique<py::error_already_set>(std::move(e));
       return false;
     }
   }

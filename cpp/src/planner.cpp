@@ -640,6 +640,7 @@ struct PlanProblem::Impl {
   Eigen::VectorXd q0, qf;
   double duration = 0.0, hold = 0.0;
   Metrics baseline;
+  CostBreakdown baseline_cost;
   std::unique_ptr<CostModel> cost;
   Reference reference;  // the untuned reference (quintic interior when shaping)
   Eigen::MatrixXd quintic_interior;
@@ -664,6 +665,7 @@ const Eigen::VectorXd& PlanProblem::initial_guess() const { return impl_->guess;
 const std::vector<std::string>& PlanProblem::names() const { return impl_->names; }
 bool PlanProblem::tunes() const { return impl_->tunes; }
 const Metrics& PlanProblem::baseline() const { return impl_->baseline; }
+const CostBreakdown& PlanProblem::baseline_cost() const { return impl_->baseline_cost; }
 int PlanProblem::workers() const { return static_cast<int>(impl_->workers.size()); }
 const CostBreakdown& PlanProblem::last_breakdown(int worker) const { return impl_->breakdowns.at(worker); }
 
@@ -721,6 +723,7 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.duration = p.duration;
   plan.hold = p.hold;
   plan.baseline = p.baseline;
+  plan.baseline_cost = p.baseline_cost;
   plan.reference_yaml = reference.yaml;
   plan.trajectory = std::move(reference.trajectory);
   plan.controller = std::move(controller);
@@ -753,6 +756,8 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   baseline_loop.run(p->loop.steps);
   p->baseline = baseline_loop.evaluate(options_.settle_band_mm);
   p->cost = std::make_unique<CostModel>(*model_, options_.weights, p->baseline);
+  TrajectorySample sample;
+  p->baseline_cost = p->cost->evaluate(baseline_loop.log(), p->baseline, *base.trajectory, sample);
 
   const bool shaping = options_.shapes_trajectory();
   p->quintic_interior =

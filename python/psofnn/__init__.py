@@ -12,6 +12,8 @@ from ._core import (  # noqa: F401
     FuzzyNeuralNetwork, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
 )
 from .pso import TqdmProgress  # noqa: F401
+from ._core import Planner, PlannerOptions, Plan, ScenarioOptions, CostWeights  # noqa: F401
+from .planner import PAPER3_MOVE, METHODS, plan_move  # noqa: F401
 from . import robots  # noqa: F401
 
 __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
@@ -21,3 +23,4 @@ __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnC
             "LoopStatus", "LoopLog", "FaultCode", "evaluate"]
 __all__ += ["FuzzyNeuralNetwork", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
+__all__ += ["Planner", "PlannerOptions", "Plan", "ScenarioOptions", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]

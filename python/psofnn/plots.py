@@ -44,7 +44,7 @@ def convergence(runs, path):
         if history.size:
             ax.plot(np.arange(1, history.size + 1), history, label=label)
     ax.set_xlabel("iteration")
-    ax.set_ylabel("best cost (1 = untuned PID)")
+    ax.set_ylabel("best cost (each term 1 for the untuned PID)")
     ax.set_yscale("log")
     ax.set_title("PSO best cost per iteration")
     ax.grid(True, which="both", alpha=0.3)
@@ -52,44 +52,34 @@ def convergence(runs, path):
     return _save(fig, path)
 
 
-def angular_error(runs, path, joints=(0, 1)):
-    """Fig 5: angular tracking error q_ref - q [mrad] of the given joints."""
-    fig, axes = _panels(len(joints), "Angular tracking error")
-    for ax, j in zip(axes, joints):
+def _series(runs, path, title, indices, ylabel, value):
+    """One panel per index, one line per run: value(run, index) against time."""
+    fig, axes = _panels(len(indices), title)
+    for ax, i in zip(axes, indices):
         for label, run in runs.items():
-            ax.plot(run["t"], 1e3 * (run["q_ref"][:, j] - run["q"][:, j]), label=label, lw=0.9)
-        ax.set_ylabel(f"joint {j + 1} [mrad]")
+            ax.plot(run["t"], value(run, i), label=label, lw=0.9)
+        ax.set_ylabel(ylabel.format(i + 1))
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right")
     axes[-1].set_xlabel("t [s]")
     return _save(fig, path)
+
+
+def angular_error(runs, path, joints=(0, 1)):
+    """Fig 5: angular tracking error q_ref - q [mrad] of the given joints."""
+    return _series(runs, path, "Angular tracking error", joints, "joint {} [mrad]",
+                   lambda run, j: 1e3 * (run["q_ref"][:, j] - run["q"][:, j]))
 
 
 def end_displacement_error(runs, path, links=(1, 2)):
     """Fig 6: end displacement error |p_ref - p| [mm] of the given links (0-based frame indices)."""
-    fig, axes = _panels(len(links), "End displacement tracking error")
-    for ax, i in zip(axes, links):
-        for label, run in runs.items():
-            error = 1e3 * np.linalg.norm(run["links_ref"][:, i, :] - run["links"][:, i, :], axis=1)
-            ax.plot(run["t"], error, label=label, lw=0.9)
-        ax.set_ylabel(f"link {i + 1} end [mm]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right")
-    axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return _series(runs, path, "End displacement tracking error", links, "link {} end [mm]",
+                   lambda run, i: 1e3 * np.linalg.norm(run["links_ref"][:, i, :] - run["links"][:, i, :], axis=1))
 
 
 def torques(runs, path, joints=(0, 1)):
     """Fig 7: commanded joint torques [N m]."""
-    fig, axes = _panels(len(joints), "Output torques")
-    for ax, j in zip(axes, joints):
-        for label, run in runs.items():
-            ax.plot(run["t"], run["tau"][:, j], label=label, lw=0.8)
-        ax.set_ylabel(f"joint {j + 1} [N m]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right")
-    axes[-1].set_xlabel("t [s]")
-    return _save(fig, path)
+    return _series(runs, path, "Output torques", joints, "joint {} [N m]", lambda run, j: run["tau"][:, j])
 
 
 def velocities(run, path, label):

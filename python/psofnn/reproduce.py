@@ -130,10 +130,11 @@ def _joined(row, name, count):
     return " / ".join(_fmt(row[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(rows, comparison, dof, budget, seed):
+def _markdown(rows, comparison, dof, budget, seed, baseline):
     lines = [f"# paper3 reproduction (seed {seed}, PSO {budget['particles']} particles x {budget['iterations']} "
              "iterations per tuned method)", "",
-             "Per-joint and per-link values are listed joint 1 / joint 2 / joint 3. Cost: 1 = the untuned PID.", "",
+             "Per-joint and per-link values are listed joint 1 / joint 2 / joint 3. Cost: the PSO's objective, in which",
+             f"every quality term is 1 for the untuned PID (its total cost: {baseline:.3g}).", "",
              "| method | cost | RMS joint error [mrad] | peak joint error [mrad] | RMS link end error [mm] | "
              "peak link end error [mm] | tool RMS [mm] | tool peak [mm] | jitter peak [mm] | jitter RMS [mm] | "
              "static tool error [mm] | settling [s] | mean abs dtau/dt [N m/s] | peak abs tau [N m] | evaluations |",
@@ -199,8 +200,9 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
     comparison = _comparison(plans)
     files = {"figures": _figures(out, runs)}
     files["table_md"] = os.path.join(out, "results.md")
+    table = _markdown(rows, comparison, robot.dof, budget, seed, plans["pid"].baseline_cost["total"])
     with open(files["table_md"], "w") as f:
-        f.write(_markdown(rows, comparison, robot.dof, budget, seed))
+        f.write(table)
     files["table_csv"] = os.path.join(out, "results.csv")
     _write_csv(files["table_csv"], rows)
     files["plans"] = {}
@@ -219,6 +221,6 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
     files["summary"] = os.path.join(out, "summary.json")
     with open(files["summary"], "w") as f:
         json.dump(summary, f, indent=2)
-    echo(_markdown(rows, comparison, robot.dof, budget, seed))
+    echo(table)
     echo(f"wrote {out}/ in {summary['seconds']:.1f} s")
     return summary

@@ -112,6 +112,7 @@ TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
   EXPECT_DOUBLE_EQ(c.static_error, w.static_error);
   EXPECT_DOUBLE_EQ(c.torque_smoothness, w.torque_smoothness);
   EXPECT_EQ(c.limit + c.fault, 0.0);
+  EXPECT_EQ(c.total, problem.baseline_cost().total);
   EXPECT_DOUBLE_EQ(c.total, c.tracking + c.end_displacement + c.jitter_peak + c.jitter_rms + c.static_error +
                                 c.torque_smoothness + c.saturation);
 }

@@ -170,6 +170,7 @@ struct Plan {
   Metrics metrics;                                   //!< section 6 metrics of simulate()
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
+  CostBreakdown baseline_cost;                       //!< the untuned PID's cost (each quality term = its weight)
   double seconds = 0.0;                              //!< wall time of plan() [s]
 
   //! The nominal run (bit for bit what psofnn_rt gives for save()'s file).
@@ -212,6 +213,8 @@ class PlanProblem {
   bool tunes() const;
   //! The untuned PID's metrics, which normalize every cost term.
   const Metrics& baseline() const;
+  //! The untuned PID's cost.
+  const CostBreakdown& baseline_cost() const;
 
   //! Builds `count` >= 1 independent workspaces (allocates).
   void set_workers(int count);

@@ -1,0 +1,192 @@
+import os
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+
+import psofnn as pf
+
+MOVE = pf.PAPER3_MOVE
+NAN = float("nan")
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return pf.robots.paper3()
+
+
+def small(robot, method="pid", **keywords):
+    keywords.setdefault("particles", 4)
+    keywords.setdefault("iterations", 3)
+    return pf.Planner(robot, method=method, **keywords)
+
+
+def plan(robot, method="pid", **keywords):
+    return small(robot, method, **keywords).plan(MOVE["q_start"], MOVE["q_goal"], MOVE["duration"], MOVE["hold"])
+
+
+def test_plan_gives_history_metrics_cost_and_a_numpy_log(robot):
+    p = plan(robot, "pso_nn")
+    assert p.method == "pso_nn" and p.evaluations == 12 and p.iterations == 3
+    assert p.history.shape == (3,) and np.all(np.diff(p.history) <= 0)
+    assert p.cost["total"] == pytest.approx(sum(v for k, v in p.cost.items() if k != "total"))
+    assert p.decision.size == len(p.decision_names) and "interior[0][0]" in p.decision_names
+    log = p.simulate()
+    assert log.q.shape == (p.steps, 3) and log.links.shape == (p.steps, 3, 3)
+    again = pf.evaluate(log, p.robot, p.hold_start)
+    np.testing.assert_array_equal(again["rms_error"], p.metrics["rms_error"])
+    assert isinstance(p.controller, pf.FnnController) and isinstance(p.trajectory, pf.BSplineTrajectory)
+    assert "method='pso_nn'" in repr(p)
+
+
+def test_same_seed_same_plan_with_one_or_two_threads(robot):
+    one, two = (plan(robot, "pso_nn", threads=t, pso_seed=5) for t in (1, 2))
+    np.testing.assert_array_equal(one.history, two.history)
+    np.testing.assert_array_equal(one.decision, two.decision)
+    assert one.to_yaml() == two.to_yaml()
+
+
+def test_options_keywords_nested_settings_and_repr(robot):
+    options = pf.PlannerOptions(method="zvd", particles=5, iterations=7, inertia="paper", kp=[30.0, 30.0, 8.0])
+    options.scenario.payload = 0.2
+    options.weights.jitter_peak = 2.0
+    assert "method='zvd'" in repr(options) and "particles=5" in repr(options) and "payload=0.2" in repr(options)
+    assert "jitter_peak=2" in repr(options.weights)
+    np.testing.assert_array_equal(options.kp, [30.0, 30.0, 8.0])
+    assert pf.Planner(robot, options).options.scenario.payload == 0.2
+    assert options.shape_trajectory is None and options.ki is None
+    with pytest.raises(ValueError, match="unknown option 'particle'"):
+        pf.PlannerOptions(particle=3)
+    with pytest.raises(ValueError, match="method"):
+        pf.PlannerOptions(method="lqr")
+    with pytest.raises(ValueError, match="fnn_search"):
+        pf.PlannerOptions(fnn_search="weights")
+    with pytest.raises(ValueError, match="particles"):
+        pf.Planner(robot, particles=1)
+    with pytest.raises(ValueError, match="weights.tracking"):
+        pf.Planner(robot, pf.PlannerOptions(weights=pf.CostWeights(tracking=-1.0)))
+    with pytest.raises(ValueError, match="shape_trajectory"):
+        pf.Planner(robot, method="scurve", shape_trajectory=True)
+
+
+@pytest.mark.parametrize("q_start, q_goal, duration, hold, match", [
+    (MOVE["q_start"], (1.0, 3.5, -1.2), 1.5, 1.5, r"q_goal\[1\]: must lie within the joint limits"),
+    (MOVE["q_start"], MOVE["q_goal"], 0.0, 1.5, "duration"),
+    (MOVE["q_start"], MOVE["q_goal"], -1.0, 1.5, "duration"),
+    (MOVE["q_start"], MOVE["q_goal"], NAN, 1.5, "duration"),
+    (MOVE["q_start"], MOVE["q_goal"], 1.5, -0.5, "hold"),
+    (MOVE["q_start"], MOVE["q_goal"], 1.5, NAN, "hold"),
+    ((NAN, 0.3, -0.6), MOVE["q_goal"], 1.5, 1.5, "q_start"),
+    (MOVE["q_start"], (1.0, 0.9), 1.5, 1.5, "q_goal"),
+    ((0.0, 0.3), MOVE["q_goal"], 1.5, 1.5, "q_start"),
+    (MOVE["q_start"], np.eye(3), 1.5, 1.5, "4 x 4"),
+    (MOVE["q_start"], MOVE["q_goal"], 0.05, 1.5, "exceeds its limit"),
+])
+def test_bad_moves_raise_value_errors_naming_the_value(robot, q_start, q_goal, duration, hold, match):
+    with pytest.raises(ValueError, match=match):
+        small(robot, "fnn").plan(q_start, q_goal, duration, hold)
+
+
+def test_tool_pose_goal_through_ik_and_unreachable_pose(robot):
+    pose = robot.fk(np.asarray(MOVE["q_goal"]))
+    p = small(robot, "fnn").plan(MOVE["q_start"], pose, 1.5, 0.5)
+    np.testing.assert_allclose(robot.fk(p.q_goal)[:3, 3], pose[:3, 3], atol=1e-6)
+    far = pose.copy()
+    far[0, 3] = 2.0
+    with pytest.raises(RuntimeError, match="unreachable"):
+        small(robot, "fnn").plan(MOVE["q_start"], far, 1.5, 0.5)
+
+
+def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
+    p = plan(robot, "zvd")
+    path = tmp_path / "plan.yaml"
+    p.save(str(path))
+    back = pf.Plan.load(str(path))
+    assert back.method == "zvd" and back.steps == p.steps
+    a, b = p.simulate(), back.simulate()
+    for name in ("q_ref", "q", "theta", "tau", "tool"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    with pytest.raises(ValueError, match="cannot write"):
+        p.save(str(tmp_path / "missing" / "plan.yaml"))
+
+
+def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path):
+    rt = os.environ.get("PSOFNN_RT")
+    if not rt:
+        pytest.skip("PSOFNN_RT is not set (the Makefile sets it to the built psofnn_rt executable)")
+    p = plan(robot, "pso_nn")
+    path, csv = tmp_path / "plan.yaml", tmp_path / "log.csv"
+    p.save(str(path))
+    done = subprocess.run([rt, str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    log = p.simulate()
+    n = 3
+    columns = [np.asarray(log.t)[:, None]] + [np.asarray(getattr(log, k)) for k in
+                                              ("q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool")]
+    columns += [np.asarray(log.links).reshape(len(log.t), 3 * n), np.asarray(log.faults)[:, None]]
+    np.testing.assert_array_equal(data, np.hstack(columns))
+
+
+def test_simulate_under_other_disturbances(robot):
+    p = plan(robot, "fnn")
+    nominal = p.simulate()
+    torques = p.disturbances["torques"] + [{"type": "step", "amplitude": 0.3, "joint": 1, "start": 2.0}]
+    pushed = p.simulate({"seed": p.disturbances["seed"], "torques": torques})
+    k = int(round(2.0 / p.period))
+    np.testing.assert_array_equal(nominal.q[:k], pushed.q[:k])
+    assert np.abs(nominal.q[-100:] - pushed.q[-100:]).max() > 1e-5
+    with pytest.raises(ValueError, match=r"disturbances.torques\[0\].type"):
+        p.simulate({"torques": [{"type": "bump", "amplitude": 1.0}]})
+
+
+def test_progress_sees_every_iteration_and_can_stop(robot):
+    seen = []
+    p = small(robot, iterations=6).plan(MOVE["q_start"], MOVE["q_goal"], 1.5, 1.5,
+                                        progress=lambda s: seen.append(s.iteration) or s.iteration < 3)
+    assert seen == [1, 2, 3] and p.stopped_early and p.iterations == 3
+
+
+@pytest.mark.parametrize("how", ["raise", "signal"])
+def test_ctrl_c_stops_cleanly_with_the_best_plan_so_far(robot, how):
+    def progress(state):
+        if state.iteration == 2:
+            if how == "raise":
+                raise KeyboardInterrupt
+            signal.raise_signal(signal.SIGINT)
+        return True
+
+    p = small(robot, iterations=8).plan(MOVE["q_start"], MOVE["q_goal"], 1.5, 1.5, progress=progress)
+    assert p.stopped_early and p.iterations in (2, 3) and p.cost["total"] <= p.history[0]
+
+
+def test_progress_errors_are_raised_after_planning(robot):
+    def progress(state):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        small(robot).plan(MOVE["q_start"], MOVE["q_goal"], 1.5, 1.5, progress=progress)
+
+
+def test_plan_move_with_a_progress_bar(robot, capsys):
+    p = pf.plan_move(small(robot), **MOVE, progress=True)
+    assert p.iterations == 3 and "pid" in capsys.readouterr().err
+
+
+def test_first_mode_and_reference_variants(robot):
+    mode = small(robot, "zvd").first_mode(MOVE["q_goal"])
+    assert 6.0 < mode["frequency_hz"] < 22.0 and 0.0 < mode["damping_ratio"] < 0.05
+    reference = small(robot, "zvd").reference(MOVE["q_start"], MOVE["q_goal"], 1.5)
+    assert isinstance(reference, pf.ShapedTrajectory) and reference.duration == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="no flexible joint"):
+        pf.Planner(robot, method="zvd", scenario=pf.ScenarioOptions(flexible=False)).first_mode(MOVE["q_goal"])
+
+
+def test_scenario_options_extra_disturbances_round_trip():
+    scenario = pf.ScenarioOptions(payload=0.3, ripple=[(0.1, 5.0)])
+    scenario.extra_disturbances = [{"type": "noise", "amplitude": 0.01, "joint": "all"}]
+    assert scenario.extra_disturbances[0]["type"] == "noise" and scenario.ripple == [(0.1, 5.0)]
+    assert "payload=0.3" in repr(scenario)
+    with pytest.raises(ValueError, match="amplitude"):
+        scenario.extra_disturbances = [{"type": "noise", "amplitude": -1.0}]
