@@ -55,6 +55,7 @@ FuzzyNeuralNetwork::FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::
       firing_(Eigen::VectorXd::Zero(rules)),
       rule_error_(Eigen::VectorXd::Zero(rules)),
       output_(Eigen::VectorXd::Zero(outputs)),
+      last_input_(Eigen::VectorXd::Zero(inputs)),
       output_error_(Eigen::VectorXd::Zero(outputs)) {
   initialize_from_ranges(Eigen::VectorXd::Constant(inputs, -1.0), Eigen::VectorXd::Constant(inputs, 1.0));
 }
@@ -77,6 +78,7 @@ Eigen::Map<Eigen::MatrixXd> FuzzyNeuralNetwork::mutable_block(Eigen::Index offse
 
 const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen::VectorXd>& x) {
   check_vector(x, inputs_, "FuzzyNeuralNetwork.forward x");
+  if (cached_ && x == last_input_) return output_;
   log_firing(x);
   const double peak = log_firing_.maxCoeff();
   if (std::isfinite(peak)) {
@@ -87,6 +89,8 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen:
   }
   saturated_ = !std::isfinite(peak);
   output_.noalias() = weights() * firing_;
+  last_input_ = x;
+  cached_ = true;
   return output_;
 }
 
@@ -147,6 +151,7 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen
 
 void FuzzyNeuralNetwork::descend(double learning_rate) {
   parameters_ -= learning_rate * gradient_;
+  cached_ = false;
   auto widths = mutable_block(inputs_ * rules_, inputs_);
   widths = widths.cwiseMax(width_floor_);
 }
@@ -181,6 +186,7 @@ void FuzzyNeuralNetwork::set_parameters(const Eigen::Ref<const Eigen::VectorXd>&
             "must be > 0", p[nm + index]);
   }
   parameters_ = p;
+  cached_ = false;
 }
 
 void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::VectorXd>& lower,
@@ -207,6 +213,7 @@ void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::Ve
   const double per_axis = std::pow(static_cast<double>(rules_), 1.0 / inputs_);
   mutable_block(inputs_ * rules_, inputs_) = ((upper - lower) / per_axis).replicate(1, rules_);
   mutable_block(2 * inputs_ * rules_, outputs_).setZero();
+  cached_ = false;
 }
 
 void FuzzyNeuralNetwork::set_width_floor(double floor) {

@@ -354,15 +354,20 @@ PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callba
   return run(
       [&](int t) {
         const auto start = std::chrono::steady_clock::now();
-        const int k = options_.particles;
-#pragma omp parallel for num_threads(team) schedule(static) if (team > 1)
-        for (int i = 0; i < k; ++i) {
+        const auto step = [&](int i, int worker) {
           if (t > 1) move_particle(i, t - 1);
           try {
-            record_cost(i, f(position_.col(i), omp_get_thread_num()));
+            record_cost(i, f(position_.col(i), worker));
           } catch (...) {
             errors_[static_cast<std::size_t>(i)] = std::current_exception();
           }
+        };
+        const int k = options_.particles;
+        if (team > 1) {
+#pragma omp parallel for num_threads(team) schedule(static)
+          for (int i = 0; i < k; ++i) step(i, omp_get_thread_num());
+        } else {
+          for (int i = 0; i < k; ++i) step(i, 0);
         }
         for (const auto& error : errors_) {
           if (error) std::rethrow_exception(error);

@@ -28,7 +28,8 @@ class FuzzyNeuralNetwork {
   int parameter_count() const { return static_cast<int>(parameters_.size()); }
   std::uint64_t seed() const { return seed_; }
 
-  //! y(x), size outputs(). Throws InvalidInputError for a wrong size or a non-finite entry.
+  //! y(x), size outputs(). Throws InvalidInputError for a wrong size or a non-finite entry. The same
+  //! input with unchanged parameters returns the stored pass (a control cycle's forward, then update).
   const Eigen::VectorXd& forward(const Eigen::Ref<const Eigen::VectorXd>& x);
   //! dE/dp of E = 1/2 ||y(x) - target||^2 in the layout of parameters(); also refreshes forward().
   const Eigen::VectorXd& gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -83,6 +84,7 @@ class FuzzyNeuralNetwork {
   std::uint64_t seed_;
   double width_floor_ = 1e-6;
   bool saturated_ = false;  // the last forward pass took the far-input path
+  bool cached_ = false;     // the buffers hold the pass for last_input_ and the current parameters
   Eigen::VectorXd parameters_;
   Eigen::VectorXd gradient_;
   Eigen::MatrixXd scaled_;  // (x_i - a_ij) / sigma_ij, N x M
@@ -90,6 +92,7 @@ class FuzzyNeuralNetwork {
   Eigen::VectorXd firing_;      // O_j, M
   Eigen::VectorXd rule_error_;  // dE/dO_j, then dE/ds_j, M
   Eigen::VectorXd output_;      // y, K
+  Eigen::VectorXd last_input_;  // x of the stored pass, N
   Eigen::VectorXd output_error_;  // y - target, K
 };
 
