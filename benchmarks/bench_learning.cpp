@@ -31,11 +31,13 @@ FuzzyNeuralNetwork control_network() {
   return net;
 }
 
+// Two inputs in turn: a repeated input would only return the stored pass.
 void BM_FnnForward(benchmark::State& state) {
   FuzzyNeuralNetwork net = control_network();
   std::mt19937_64 rng(3);
-  const Eigen::VectorXd x = random_vector(rng, 6);
-  for (auto _ : state) benchmark::DoNotOptimize(net.forward(x).data());
+  const Eigen::VectorXd inputs[2] = {random_vector(rng, 6), random_vector(rng, 6)};
+  int k = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(net.forward(inputs[k ^= 1]).data());
 }
 BENCHMARK(BM_FnnForward);
 

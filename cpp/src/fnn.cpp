@@ -96,8 +96,11 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen:
 
 // s_j = log of the product of memberships (eqs 11-12), kept in log space.
 void FuzzyNeuralNetwork::log_firing(const Eigen::Ref<const Eigen::VectorXd>& x) {
-  scaled_ = (x.replicate(1, rules_) - centres()).cwiseQuotient(widths());
-  log_firing_ = -scaled_.colwise().squaredNorm().transpose();
+  const Eigen::Map<const Eigen::MatrixXd> a = centres(), sigma = widths();
+  for (int j = 0; j < rules_; ++j) {
+    scaled_.col(j) = (x - a.col(j)).cwiseQuotient(sigma.col(j));
+    log_firing_[j] = -scaled_.col(j).squaredNorm();
+  }
 }
 
 // Every s_j overflowed to -inf: compare the rules on squared distances rescaled in log space
