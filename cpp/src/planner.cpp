@@ -225,27 +225,23 @@ void require_within_limits(const Trajectory& reference, const RobotModel& model,
 
 // ---- the decision vector ------------------------------------------------------------------------
 
-// Which controller parameters the PSO moves, then the interior control points (row-major).
+// The PSO moves the first `parameters` entries of the controller's parameter vector (the FNN's
+// layout puts the gains and learning rate first, then centres, widths and weights), then the
+// interior control points (row-major).
 struct Layout {
-  std::vector<int> active;  // indices into the controller's parameter vector
+  int parameters = 0;
   int interior_points = 0;
   int dof = 0;
 
-  int size() const { return static_cast<int>(active.size()) + interior_points * dof; }
+  int size() const { return parameters + interior_points * dof; }
 };
 
-std::vector<int> active_parameters(const Controller& c, PlanMethod method, FnnSearch search, int dof) {
+int searched_parameters(const Controller& c, PlanMethod method, FnnSearch search, int dof) {
   const int total = static_cast<int>(c.parameters().size());
-  int count = total;
-  if (uses_fnn(method)) {
-    const auto& fnn = dynamic_cast<const FnnController&>(c);
-    const int membership = 2 * fnn.network().inputs() * fnn.network().rules();
-    if (search == FnnSearch::Gains) count = 2 * dof + 1;
-    if (search == FnnSearch::Membership) count = 2 * dof + 1 + membership;
-  }
-  std::vector<int> active(count);
-  for (int i = 0; i < count; ++i) active[i] = i;
-  return active;
+  if (!uses_fnn(method) || search == FnnSearch::All) return total;
+  const auto& fnn = dynamic_cast<const FnnController&>(c);
+  const int gains = 2 * dof + 1;
+  return search == FnnSearch::Gains ? gains : gains + 2 * fnn.network().inputs() * fnn.network().rules();
 }
 
 // The controller's own box, with the FNN output weights narrowed to fnn_weight_range of it.
@@ -274,10 +270,9 @@ struct Worker {
 // Writes decision x into the controller parameters p and the interior points, allocation-free.
 void unpack(const Layout& layout, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& p,
             Eigen::MatrixXd& interior) {
-  const int na = static_cast<int>(layout.active.size());
-  for (int i = 0; i < na; ++i) p[layout.active[i]] = x[i];
+  p.head(layout.parameters) = x.head(layout.parameters);
   for (int r = 0; r < layout.interior_points; ++r) {
-    for (int j = 0; j < layout.dof; ++j) interior(r, j) = x[na + r * layout.dof + j];
+    for (int j = 0; j < layout.dof; ++j) interior(r, j) = x[layout.parameters + r * layout.dof + j];
   }
 }
 
@@ -770,7 +765,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->controller = initial_controller();
   p->tunes = options_.method != PlanMethod::Fnn;
 
-  if (p->tunes) p->layout = {active_parameters(*p->controller, options_.method, options_.fnn_search, n), 0, n};
+  p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.method, options_.fnn_search, n) : 0;
   p->layout.interior_points = shaping ? options_.interior_points : 0;
   p->layout.dof = n;
   const ParameterBounds bounds = search_box(*p->controller, options_);
@@ -779,14 +774,11 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->lower.resize(size);
   p->upper.resize(size);
   p->guess.resize(size);
-  const int na = static_cast<int>(p->layout.active.size());
-  for (int i = 0; i < na; ++i) {
-    const int k = p->layout.active[i];
-    p->lower[i] = bounds.lower[k];
-    p->upper[i] = bounds.upper[k];
-    p->guess[i] = std::clamp(p->controller->parameters()[k], bounds.lower[k], bounds.upper[k]);
-    p->names.push_back(names[k]);
-  }
+  const int na = p->layout.parameters;
+  p->lower.head(na) = bounds.lower.head(na);
+  p->upper.head(na) = bounds.upper.head(na);
+  p->guess.head(na) = p->controller->parameters().head(na).cwiseMax(bounds.lower.head(na)).cwiseMin(bounds.upper.head(na));
+  p->names.assign(names.begin(), names.begin() + na);
   for (int r = 0; r < p->layout.interior_points; ++r) {
     for (int j = 0; j < n; ++j) {
       const double range = std::max(options_.interior_range * std::abs(p->qf[j] - p->q0[j]), 0.01);

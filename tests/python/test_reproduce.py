@@ -87,3 +87,9 @@ def test_cli_plan_reports_bad_configs(tmp_path, capsys, config, message):
     path.write_text(yaml.safe_dump(config))
     assert cli.main(["plan", str(path), "--no-progress"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_cli_bench_times_one_and_two_threads(capsys):
+    assert cli.main(["bench", "--particles", "2", "--iterations", "1", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    assert '"evaluations_per_s"' in out and "the speed of 1" in out

@@ -231,6 +231,22 @@ class PlanProblem {
   std::unique_ptr<Impl> impl_;
 };
 
+//! Plans a move the way DESIGN.md sections 5-7 describe; the choices a robotics engineer makes here:
+//! - Scenario: the plant runs the robot's flexible model with an unmodelled tool payload, motor-side
+//!   torque ripple while moving and noisy dual encoders; every controller's nominal model is the robot
+//!   without the payload (the computed torque's model too).
+//! - Cost: see CostWeights; normalized by the untuned PID on the quintic in the same scenario, so the
+//!   costs of different methods planned for the same move compare directly.
+//! - Decision vector: the controller's parameters() entries the method searches (all of them for PID
+//!   and computed torque; for the FNN controller per FnnSearch: gains, learning rate and the network,
+//!   which then keeps learning online from the PSO's values), then the B-spline interior points when
+//!   shaping. The box is the controller's parameter_bounds(), with the FNN output weights narrowed to
+//!   fnn_weight_range of it, and interior points within interior_range of the quintic's. Particle 0
+//!   starts at the untuned controller and the quintic, so the result is never worse than them.
+//! - References: the quintic (pid, computed_torque, fnn; the B-spline starts as it), the double-S
+//!   profile at the model's limits stretched to the duration, and a ZVD-shaped quintic for the first
+//!   mode at the goal whose base is shortened by the shaper's delay so that it too arrives at the
+//!   duration. Every fixed reference must respect the joint limits (else InvalidInputError).
 class Planner {
  public:
   //! Validates the options against the robot (which is copied).
