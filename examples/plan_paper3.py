@@ -1,6 +1,8 @@
 """Plan the paper3 move with PSO-NN on a small budget, compare it with the untuned PID baseline,
 and save the plan for psofnn_rt."""
+import os
 import sys
+import tempfile
 
 import psofnn as pf
 
@@ -16,6 +18,6 @@ for name, metrics in (("PSO-NN", plan.metrics), ("untuned PID", plan.baseline)):
           f"jitter peak {metrics['jitter_peak_mm']:.3f} mm, static tool error {metrics['static_error_mm']:.3f} mm")
 log = plan.simulate()
 print(f"simulated {log.size} cycles; first fault: {log.first_fault.name.lower()}")
-path = sys.argv[1] if len(sys.argv) > 1 else "plan_paper3.yaml"
+path = sys.argv[1] if len(sys.argv) > 1 else os.path.join(tempfile.gettempdir(), "plan_paper3.yaml")
 plan.save(path)
 print(f"saved {path}; run it with: psofnn_rt {path}")
