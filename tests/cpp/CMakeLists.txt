@@ -1,11 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# One binary per concept keeps incremental rebuilds small; the data folder is passed by macro.
+# Shared support (allocation counter, test robots) compiled once, linked into every binary.
+add_library(psofnn_test_support OBJECT support.cpp robots.cpp)
+target_link_libraries(psofnn_test_support PUBLIC psofnn::core GTest::gtest yaml-cpp)
+target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+# One binary per concept keeps incremental rebuilds small.
 file(GLOB PSOFNN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${PSOFNN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} support.cpp robots.cpp)
-  target_link_libraries(${name} PRIVATE psofnn::core GTest::gtest_main yaml-cpp)
-  target_compile_definitions(${name} PRIVATE PSOFNN_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE psofnn_test_support GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
