@@ -21,6 +21,9 @@ endif()
 if(PSOFNN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan Eigen switches to its own aligned malloc, which the uninstrumented KDL library
+  # would then free with plain free(); keep glibc's (already aligned) malloc on both sides.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
