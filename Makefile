@@ -52,7 +52,7 @@ sanitize: deps
 	ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j$(JOBS)
 
 bench: cpp python
-	$(PY) benchmarks/run_all.py
+	$(PY) benchmarks/run_all.py $(BUILD)
 
 stubs: python
 	$(VENV)/bin/pybind11-stubgen psofnn._core -o python --numpy-array-use-type-var
