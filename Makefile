@@ -27,10 +27,12 @@ deps: .stamps/apt $(VENV)/.deps
 	fi
 	@mkdir -p .stamps && touch $@
 
-$(VENV)/.deps: .stamps/apt pyproject.toml
+# Build tools pinned so the committed .pyi stubs (make stubs) stay reproducible.
+$(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q scikit-build-core pybind11 cmake ninja numpy pyyaml matplotlib tqdm pytest pybind11-stubgen
+	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
+	  cmake ninja pyyaml matplotlib tqdm pytest
 	touch $@
 
 python: deps

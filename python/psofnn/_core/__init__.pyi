@@ -1,0 +1,1376 @@
+"""
+psofnn core: robot model, dynamics, fuzzy neural network, adaptive PSO, control loop
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+from . import benchmarks
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate']
+class FuzzyNeuralNetwork:
+    """
+    The paper's five-layer fuzzy neural network: N inputs, M rules, K outputs.
+    
+    y_k(x) = sum_j w_jk O_j(x), O_j the normalized product of Gaussian memberships
+    exp(-((x_i - a_ij) / sigma_ij)^2). Parameters are one flat array: centres (N x M, rule-major),
+    widths (same layout), weights (M x K, rule-major).
+    """
+    @staticmethod
+    def from_yaml(text: str) -> FuzzyNeuralNetwork:
+        ...
+    def __call__(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        y(x) for a 1-D input, or a k x outputs array for a k x inputs batch.
+        """
+    def __copy__(self) -> FuzzyNeuralNetwork:
+        ...
+    def __deepcopy__(self, memo: dict) -> FuzzyNeuralNetwork:
+        ...
+    def __init__(self, inputs: typing.SupportsInt | typing.SupportsIndex, rules: typing.SupportsInt | typing.SupportsIndex, outputs: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def gradient(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        dE/dp of E = 1/2 |y(x) - target|^2, in the layout of parameters.
+        """
+    def initialize_from_ranges(self, lower: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], upper: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        ...
+    def set_parameters(self, p: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        ...
+    def to_yaml(self) -> str:
+        ...
+    def train_step(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], target: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], learning_rate: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        One gradient-descent step; returns E before the step.
+        """
+    def train_with_output_error(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], output_error: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], learning_rate: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        A step with dE/dy given directly (feedback-error learning).
+        """
+    @property
+    def centres(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Centres a_ij, inputs x rules.
+        """
+    @property
+    def inputs(self) -> int:
+        ...
+    @property
+    def outputs(self) -> int:
+        ...
+    @property
+    def parameter_count(self) -> int:
+        ...
+    @property
+    def parameters(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Flat parameters (a copy): centres, widths, weights.
+        """
+    @property
+    def rules(self) -> int:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @property
+    def weights(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Weights w_jk, outputs x rules.
+        """
+    @property
+    def width_floor(self) -> float:
+        ...
+    @width_floor.setter
+    def width_floor(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def widths(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Widths sigma_ij, inputs x rules.
+        """
+class BenchmarkFunction:
+    """
+    A built-in test function evaluated in C++ (in parallel, without the GIL, when given to
+    AdaptivePso.minimize). Minimum 0 at the origin (Rosenbrock: at ones), or at x = shift.
+    """
+    def __call__(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
+        """
+        f(x) for a point, or the k costs of a k x d array.
+        """
+    def __init__(self, name: str, shift: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def shifted(self, shift: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> BenchmarkFunction:
+        """
+        The same function with its minimum moved to shift.
+        """
+    @property
+    def domain(self) -> tuple[float, float]:
+        """
+        The usual (lower, upper) per coordinate.
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def shift(self) -> typing.Any:
+        ...
+class PsoProgress:
+    """
+    What a minimize callback sees after each iteration.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def best(self) -> float:
+        ...
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def iteration(self) -> int:
+        ...
+    @property
+    def mean(self) -> float:
+        ...
+class PsoResult:
+    def __repr__(self) -> str:
+        ...
+    @property
+    def converged_iteration(self) -> int:
+        ...
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def f(self) -> float:
+        ...
+    @property
+    def history(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def nan_evaluations(self) -> int:
+        ...
+    @property
+    def stopped_by_callback(self) -> bool:
+        ...
+    @property
+    def x(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class AdaptivePso:
+    """
+    The paper's adaptive-inertia particle swarm optimizer over the box [lower, upper].
+    
+    minimize(f) accepts a pf.benchmarks function (evaluated in C++ on `threads` OpenMP threads without
+    the GIL), a batch callable (k x d positions -> k costs, one call per iteration; the default), or,
+    with batch=False, a callable of one point. callback(progress) runs after every iteration; returning
+    False stops the run with the best so far. Exceptions from f or the callback, and Ctrl-C, stop the
+    run and reach the caller.
+    """
+    def __init__(self, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], particles: typing.SupportsInt | typing.SupportsIndex = 30, iterations: typing.SupportsInt | typing.SupportsIndex = 1500, inertia: str = 'paper', w_max: typing.SupportsFloat | typing.SupportsIndex = 0.9, w_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, c1: typing.SupportsFloat | typing.SupportsIndex = 2.0, c2: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, target: typing.SupportsFloat | typing.SupportsIndex | None = None, velocity_clamp: typing.SupportsFloat | typing.SupportsIndex = 0.2, bounds: str = 'clamp') -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def clear_initial_guess(self) -> None:
+        ...
+    def minimize(self, f: typing.Any, *, batch: bool = True, callback: typing.Any = None) -> PsoResult:
+        ...
+    def set_initial_guess(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        ...
+    @property
+    def dimension(self) -> int:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def max_workers(self) -> int:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class Robot:
+    """
+    A serial manipulator: geometry (a KDL chain), link inertias, joint limits and optional joint
+    flexibility, with kinematics (KDL) and dynamics (RNEA/CRBA) queries. Immutable; build it with
+    Robot.from_yaml, Robot.from_dict, Robot.from_urdf or a preset from psofnn.robots. Every query takes
+    one state (1-D arrays) or a batch (k x dof arrays, one state per row) and returns numpy arrays.
+    """
+    @staticmethod
+    def from_dict(d: dict) -> Robot:
+        """
+        Robot from a dict with the robot file's keys (lists or numpy arrays).
+        """
+    @staticmethod
+    def from_urdf(path: str, base: str, tip: str) -> Robot:
+        """
+        Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.
+        """
+    @staticmethod
+    def from_urdf_string(xml: str, base: str, tip: str) -> Robot:
+        ...
+    @staticmethod
+    def from_yaml(path: str) -> Robot:
+        """
+        Robot file (YAML, DESIGN.md section 4 keys).
+        """
+    @staticmethod
+    def from_yaml_string(text: str) -> Robot:
+        """
+        Robot file content as a YAML string.
+        """
+    def __repr__(self) -> str:
+        ...
+    def describe(self) -> str:
+        ...
+    def fk(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Tool pose in the base frame: 4x4 (or k x 4 x 4).
+        """
+    def forward_dynamics(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        qdd = M^-1 (tau - C qd - g) [rad/s^2].
+        """
+    def gravity_torques(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        g(q) [N m].
+        """
+    def ik(self, pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], q_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], position_only: typing.Any = None, max_attempts: typing.SupportsInt | typing.SupportsIndex = 20, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Joint values (within the limits) placing the tool at `pose` (4x4). position_only defaults to dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts.
+        """
+    def inverse_dynamics(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        tau = M(q) qdd + C(q, qd) qd + g(q) (RNEA) [N m].
+        """
+    def jacobian(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Geometric Jacobian of the tool point in the base frame, rows (v; omega): 6 x dof.
+        """
+    def kinetic_energy(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        1/2 qd' M(q) qd [J].
+        """
+    def link_pose(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], i: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        Pose of link frame i (0 = base, dof = last link) in the base frame.
+        """
+    def link_positions(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Origins of link frames 1..dof (the distal link ends) in the base frame: dof x 3 [m].
+        """
+    def mass_matrix(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Joint-space mass matrix M(q) (CRBA): dof x dof [kg m^2].
+        """
+    def nonlinear_effects(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        C(q, qd) qd + g(q) [N m].
+        """
+    def potential_energy(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> float:
+        """
+        Gravitational potential energy, zero at the base [J].
+        """
+    def rigid(self) -> Robot:
+        """
+        A copy without joint flexibility.
+        """
+    def to_yaml(self) -> str:
+        """
+        Robot file text (DH robots).
+        """
+    def with_payload(self, mass: typing.SupportsFloat | typing.SupportsIndex) -> Robot:
+        """
+        A copy with a point mass [kg] at the tool point.
+        """
+    @property
+    def dof(self) -> int:
+        """
+        Number of joints.
+        """
+    @property
+    def flexibility(self) -> dict:
+        """
+        Per-joint stiffness [N m/rad], damping [N m s/rad], rotor_inertia [kg m^2].
+        """
+    @property
+    def gravity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Gravity in the base frame [m/s^2].
+        """
+    @property
+    def is_flexible(self) -> bool:
+        ...
+    @property
+    def limits(self) -> dict:
+        """
+        Per-joint limits: dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.
+        """
+    @property
+    def link_names(self) -> list[str]:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def tool(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Tool point in the last link frame [m].
+        """
+class Trajectory:
+    """
+    Joint-space reference; holds the start before t = 0 and the goal after its duration.
+    """
+    def clone(self) -> Trajectory:
+        """
+        Independent copy.
+        """
+    def sample(self, t: typing.SupportsFloat | typing.SupportsIndex) -> dict:
+        """
+        Sample at time t [s]: dict of q, qd, qdd, jerk arrays (length dof).
+        """
+    def sample_many(self, times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
+        """
+        Sample at each of k times [s]: dict of q, qd, qdd, jerk arrays (k x dof).
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        Move duration [s].
+        """
+class QuinticTrajectory(Trajectory):
+    """
+    Quintic rest-to-rest move per joint.
+    """
+    def __init__(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+class BSplineTrajectory(Trajectory):
+    """
+    Clamped quintic B-spline per joint: fixed ends at rest, k x dof free interior control points.
+    """
+    @staticmethod
+    def quintic_interior(q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], count: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        The count x dof interior control points that reproduce the quintic move.
+        """
+    def __init__(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex, interior: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def set_interior(self, points: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Replaces the interior control points (same k x dof shape).
+        """
+    @property
+    def interior(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Interior control points, k x dof [rad or m].
+        """
+    @property
+    def interior_count(self) -> int:
+        ...
+class SCurveTrajectory(Trajectory):
+    """
+    Jerk-limited (double-S) rest-to-rest move, joints synchronized; minimum time unless a longer duration is given.
+    """
+    def __init__(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qdd_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], jerk_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def minimum_duration(self) -> float:
+        """
+        Shortest duration the limits allow [s].
+        """
+class ShapedTrajectory(Trajectory):
+    """
+    ZVD input shaping of a base trajectory for one mode (frequency, damping).
+    """
+    def __init__(self, base: Trajectory, frequency_hz: typing.SupportsFloat | typing.SupportsIndex, damping_ratio: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def amplitudes(self) -> typing.Annotated[list[float], "FixedSize(3)"]:
+        """
+        Impulse amplitudes (sum 1).
+        """
+    @property
+    def impulse_times(self) -> typing.Annotated[list[float], "FixedSize(3)"]:
+        """
+        Impulse times [s].
+        """
+class LimitViolation:
+    """
+    A joint limit a trajectory exceeds.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def joint(self) -> int:
+        """
+        Joint index (0-based).
+        """
+    @property
+    def limit(self) -> float:
+        """
+        The bound it crosses (signed).
+        """
+    @property
+    def quantity(self) -> str:
+        """
+        'q', 'qd', 'qdd' or 'jerk'.
+        """
+    @property
+    def time(self) -> float:
+        """
+        First sample time beyond the limit [s].
+        """
+    @property
+    def value(self) -> float:
+        """
+        Sampled value there.
+        """
+class PlantStatus:
+    """
+    Outcome of Plant.advance.
+    
+    Members:
+    
+      OK
+    
+      DIVERGED
+    
+      INVALID_INPUT
+    """
+    DIVERGED: typing.ClassVar[PlantStatus]
+    INVALID_INPUT: typing.ClassVar[PlantStatus]
+    OK: typing.ClassVar[PlantStatus]
+    __members__: typing.ClassVar[dict[str, PlantStatus]]
+    @typing.overload
+    def __eq__(self, other: PlantStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PlantStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Plant:
+    """
+    Rigid or flexible-joint (Spong) arm with friction, saturation and payload; RK4.
+    """
+    def __init__(self, robot: Robot, payload: typing.SupportsFloat | typing.SupportsIndex = 0.0, viscous_friction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, coulomb_friction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, coulomb_velocity: typing.SupportsFloat | typing.SupportsIndex = 0.001, substeps: typing.SupportsInt | typing.SupportsIndex = 1, velocity_limit: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def advance(self, tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], dt: typing.SupportsFloat | typing.SupportsIndex, tau_motor: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, tau_link: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> PlantStatus:
+        """
+        Integrate over dt [s] with actuator torque tau [N m] (saturated), plus motor/link disturbances.
+        """
+    def energy(self) -> float:
+        """
+        Total mechanical energy [J].
+        """
+    def reset(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Rest at link angles q0 [rad], springs deflected to carry gravity.
+        """
+    def set_state(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], thetad: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    @property
+    def applied_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Last actuator torque after saturation [N m].
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def is_flexible(self) -> bool:
+        ...
+    @property
+    def q(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Link angles [rad] (a copy).
+        """
+    @property
+    def qd(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def theta(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def thetad(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+class Controller:
+    """
+    Torque controller; its tunable numbers form one flat vector.
+    """
+    def __repr__(self) -> str:
+        ...
+    def compute(self, q_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, thetad: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, qdd_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, dt: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One torque command [N m] (theta defaults to q: a rigid arm).
+        """
+    def parameter_bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        (lower, upper): a search box around the current parameters.
+        """
+    def reset(self) -> None:
+        ...
+    def set_parameters(self, p: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    def to_yaml(self) -> str:
+        """
+        The `controller:` map of a loop config.
+        """
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def parameter_names(self) -> list[str]:
+        ...
+    @property
+    def parameters(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The decision vector (a copy).
+        """
+    @property
+    def type(self) -> str:
+        ...
+class Pid(Controller):
+    """
+    Per-joint PID: motor-side P and D, link-side I, anti-windup.
+    """
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, ki: typing.Any = 0.0, derivative_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 100.0, gravity_feedforward: bool = True) -> None:
+        ...
+class ComputedTorque(Controller):
+    """
+    Computed torque on the nominal model, through the motor when flexible.
+    """
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, motor_kp: typing.Any = None, motor_kd: typing.Any = None) -> None:
+        ...
+class FnnController(Controller):
+    """
+    Collocated PD plus the FNN's torque, learning by feedback-error learning.
+    """
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True) -> None:
+        ...
+    @property
+    def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The network's last output [N m].
+        """
+    @property
+    def network_parameters(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The live (learned) network parameters.
+        """
+class FaultCode:
+    """
+    Faults the loop detects (bits of LoopLog.faults).
+    
+    Members:
+    
+      NONE
+    
+      SENSOR_NAN
+    
+      SENSOR_MISSING
+    
+      CONTROLLER_NAN
+    
+      CONTROLLER_LIMIT
+    
+      PLANT_DIVERGED
+    
+      JOINT_LIMIT
+    """
+    CONTROLLER_LIMIT: typing.ClassVar[FaultCode]
+    CONTROLLER_NAN: typing.ClassVar[FaultCode]
+    JOINT_LIMIT: typing.ClassVar[FaultCode]
+    NONE: typing.ClassVar[FaultCode]
+    PLANT_DIVERGED: typing.ClassVar[FaultCode]
+    SENSOR_MISSING: typing.ClassVar[FaultCode]
+    SENSOR_NAN: typing.ClassVar[FaultCode]
+    __members__: typing.ClassVar[dict[str, FaultCode]]
+    @typing.overload
+    def __eq__(self, other: FaultCode) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FaultCode) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LoopLog:
+    """
+    The loop's record, one row per cycle, as numpy views.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def capacity(self) -> int:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def fault_cycle(self) -> int:
+        ...
+    @property
+    def faults(self) -> numpy.typing.NDArray[numpy.int32]:
+        ...
+    @property
+    def first_fault(self) -> FaultCode:
+        ...
+    @property
+    def links(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Origins of link frames 1..dof [m], shape (size, dof, 3).
+        """
+    @property
+    def period(self) -> float:
+        ...
+    @property
+    def q(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def q_ref(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def qd(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def qd_ref(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def size(self) -> int:
+        ...
+    @property
+    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def tau(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def theta(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    @property
+    def tool(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+class LoopStatus:
+    """
+    Outcome of ControlLoop.step().
+    
+    Members:
+    
+      OK
+    
+      FAULT
+    
+      SAFE
+    
+      HALTED
+    
+      LOG_FULL
+    """
+    FAULT: typing.ClassVar[LoopStatus]
+    HALTED: typing.ClassVar[LoopStatus]
+    LOG_FULL: typing.ClassVar[LoopStatus]
+    OK: typing.ClassVar[LoopStatus]
+    SAFE: typing.ClassVar[LoopStatus]
+    __members__: typing.ClassVar[dict[str, LoopStatus]]
+    @typing.overload
+    def __eq__(self, other: LoopStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: LoopStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ControlLoop:
+    """
+    Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
+    
+    ControlLoop(robot, reference, controller, **options): options are the loop keys of a config file
+    (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain dicts/lists.
+    """
+    @staticmethod
+    def from_yaml(source: str) -> ControlLoop:
+        """
+        A loop from a config file path or YAML text (relative robot paths from its folder).
+        """
+    def __init__(self, robot: Robot, reference: Trajectory, controller: Controller, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def evaluate(self, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+        """
+        Metrics of the log so far (hold window from hold_start).
+        """
+    def reset(self) -> None:
+        ...
+    def run(self, steps: typing.SupportsInt | typing.SupportsIndex | None = None) -> LoopLog:
+        """
+        Runs up to `steps` cycles (default: until the log is full) and returns the log.
+        """
+    def step(self) -> LoopStatus:
+        ...
+    @property
+    def controller(self) -> Controller:
+        ...
+    @property
+    def cycle(self) -> int:
+        ...
+    @property
+    def dof(self) -> int:
+        ...
+    @property
+    def hold_start(self) -> float:
+        ...
+    @property
+    def in_safe_state(self) -> bool:
+        ...
+    @property
+    def log(self) -> LoopLog:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @property
+    def reference(self) -> Trajectory:
+        ...
+class ScenarioOptions:
+    """
+    The simulated world of a plan (defaults: DESIGN.md section 5, the paper3 scenario).
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def encoder_noise(self) -> float:
+        """
+        sigma of every encoder [rad]
+        """
+    @encoder_noise.setter
+    def encoder_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def extra_disturbances(self) -> list:
+        """
+        further torque disturbances: dicts with the loop config's keys (type, amplitude, ...)
+        """
+    @extra_disturbances.setter
+    def extra_disturbances(self, arg1: list) -> None:
+        ...
+    @property
+    def flexible(self) -> bool:
+        """
+        plant with the robot's joint flexibility
+        """
+    @flexible.setter
+    def flexible(self, arg0: bool) -> None:
+        ...
+    @property
+    def payload(self) -> float:
+        """
+        unmodelled tool payload [kg]
+        """
+    @payload.setter
+    def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        control period [s]
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ripple(self) -> list[tuple[float, float]]:
+        """
+        (amplitude [N m], frequency [Hz]) sines on every joint while moving
+        """
+    @ripple.setter
+    def ripple(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        sensor noise seed (disturbances use seed + 1)
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        RK4 steps per control period
+        """
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_cutoff_hz(self) -> float:
+        """
+        speed estimate low-pass [Hz]
+        """
+    @velocity_cutoff_hz.setter
+    def velocity_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class CostWeights:
+    """
+    Weights of the PSO cost. Each quality term is divided by the same term of the untuned baseline (the
+    default PID on the quintic reference, same scenario), so 1.0 means "as good as the untuned PID".
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def end_displacement(self) -> float:
+        ...
+    @end_displacement.setter
+    def end_displacement(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fault_penalty(self) -> float:
+        ...
+    @fault_penalty.setter
+    def fault_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def jitter_peak(self) -> float:
+        ...
+    @jitter_peak.setter
+    def jitter_peak(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def jitter_rms(self) -> float:
+        ...
+    @jitter_rms.setter
+    def jitter_rms(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def limit_penalty(self) -> float:
+        ...
+    @limit_penalty.setter
+    def limit_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def saturation_penalty(self) -> float:
+        ...
+    @saturation_penalty.setter
+    def saturation_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def static_error(self) -> float:
+        ...
+    @static_error.setter
+    def static_error(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_smoothness(self) -> float:
+        ...
+    @torque_smoothness.setter
+    def torque_smoothness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tracking(self) -> float:
+        ...
+    @tracking.setter
+    def tracking(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PlannerOptions:
+    """
+    Everything a Planner does. Keywords set the attributes of the same name, e.g.
+    PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
+    from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp = 100, ct_kd = 20.
+    """
+    scenario: ScenarioOptions
+    weights: CostWeights
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def bounds(self) -> str:
+        """
+        clamp or reflect
+        """
+    @bounds.setter
+    def bounds(self, arg1: str) -> None:
+        ...
+    @property
+    def c1(self) -> float:
+        """
+        PSO option
+        """
+    @c1.setter
+    def c1(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def c2(self) -> float:
+        """
+        PSO option
+        """
+    @c2.setter
+    def c2(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ct_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        per-joint gains, None = derived from the torque limits
+        """
+    @ct_kd.setter
+    def ct_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def ct_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        per-joint gains, None = derived from the torque limits
+        """
+    @ct_kp.setter
+    def ct_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def error_range(self) -> float:
+        """
+        [rad]
+        """
+    @error_range.setter
+    def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fnn_learning_rate(self) -> float:
+        ...
+    @fnn_learning_rate.setter
+    def fnn_learning_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fnn_search(self) -> str:
+        """
+        all, membership or gains: the FNN parameters the PSO searches
+        """
+    @fnn_search.setter
+    def fnn_search(self, arg1: str) -> None:
+        ...
+    @property
+    def fnn_seed(self) -> int:
+        ...
+    @fnn_seed.setter
+    def fnn_seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fnn_weight_range(self) -> float:
+        """
+        FNN output weights box, fraction of the controller's +-tau_max
+        """
+    @fnn_weight_range.setter
+    def fnn_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inertia(self) -> str:
+        """
+        paper, adaptive or linear
+        """
+    @inertia.setter
+    def inertia(self, arg1: str) -> None:
+        ...
+    @property
+    def interior_points(self) -> int:
+        ...
+    @interior_points.setter
+    def interior_points(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def interior_range(self) -> float:
+        """
+        interior search half-width, fraction of each joint's travel
+        """
+    @interior_range.setter
+    def interior_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def iterations(self) -> int:
+        """
+        PSO iterations
+        """
+    @iterations.setter
+    def iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        per-joint gains, None = derived from the torque limits
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def ki(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        per-joint gains, None = derived from the torque limits
+        """
+    @ki.setter
+    def ki(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        per-joint gains, None = derived from the torque limits
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def method(self) -> str:
+        """
+        pso_nn, pid, computed_torque, fnn, quintic, scurve or zvd
+        """
+    @method.setter
+    def method(self, arg1: str) -> None:
+        ...
+    @property
+    def particles(self) -> int:
+        """
+        PSO swarm size
+        """
+    @particles.setter
+    def particles(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pso_seed(self) -> int:
+        """
+        PSO seed
+        """
+    @pso_seed.setter
+    def pso_seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_range(self) -> float:
+        """
+        [rad/s]
+        """
+    @rate_range.setter
+    def rate_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rules(self) -> int:
+        ...
+    @rules.setter
+    def rules(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def settle_band_mm(self) -> float:
+        ...
+    @settle_band_mm.setter
+    def settle_band_mm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shape_trajectory(self) -> bool | None:
+        """
+        PSO moves the B-spline interior points; None: only for pso_nn
+        """
+    @shape_trajectory.setter
+    def shape_trajectory(self, arg0: bool | None) -> None:
+        ...
+    @property
+    def target(self) -> float | None:
+        """
+        stop once the cost <= target
+        """
+    @target.setter
+    def target(self, arg1: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        """
+        PSO threads, 0 = OpenMP default
+        """
+    @threads.setter
+    def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_clamp(self) -> float:
+        """
+        PSO option
+        """
+    @velocity_clamp.setter
+    def velocity_clamp(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_max(self) -> float:
+        """
+        PSO option
+        """
+    @w_max.setter
+    def w_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_min(self) -> float:
+        """
+        PSO option
+        """
+    @w_min.setter
+    def w_min(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Plan:
+    """
+    A planned move: reference trajectory, tuned controller, scenario, PSO history, metrics and cost.
+    simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
+    """
+    @staticmethod
+    def load(path: str, preset_dirs: collections.abc.Sequence[str] = []) -> Plan:
+        """
+        reads a saved plan (no PSO history; metrics re-simulated)
+        """
+    def __repr__(self) -> str:
+        ...
+    def save(self, path: str) -> None:
+        """
+        writes the loop config psofnn_rt runs
+        """
+    def simulate(self, disturbances: typing.Any = None) -> LoopLog:
+        """
+        Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
+        faults; first_fault, fault_cycle). disturbances: None for the plan's own,
+        or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
+        "joint": 1, "start": 2.0}]}.
+        """
+    def to_yaml(self) -> str:
+        ...
+    @property
+    def baseline(self) -> dict:
+        """
+        the untuned PID's metrics, which normalize the cost
+        """
+    @property
+    def baseline_cost(self) -> dict:
+        """
+        the untuned PID's cost: each quality term equals its weight
+        """
+    @property
+    def controller(self) -> Controller:
+        """
+        the tuned controller (a copy, before online learning)
+        """
+    @property
+    def converged_iteration(self) -> int:
+        ...
+    @property
+    def cost(self) -> dict:
+        ...
+    @property
+    def decision(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def decision_names(self) -> list[str]:
+        ...
+    @property
+    def disturbances(self) -> dict:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def evaluations(self) -> int:
+        ...
+    @property
+    def history(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        best cost after each PSO iteration
+        """
+    @property
+    def hold(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def hold_start(self) -> float:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def method(self) -> str:
+        ...
+    @property
+    def metrics(self) -> dict:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @property
+    def q_goal(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def q_start(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def reference_yaml(self) -> str:
+        ...
+    @property
+    def robot(self) -> Robot:
+        ...
+    @property
+    def seconds(self) -> float:
+        """
+        wall time of the planning [s]
+        """
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def stopped_early(self) -> bool:
+        ...
+    @property
+    def trajectory(self) -> Trajectory:
+        """
+        the reference (a copy)
+        """
+class Planner:
+    """
+    Planner(robot, options=None, **keywords): plans a move with the adaptive PSO on whole simulated moves
+    (one control loop per worker thread, deterministic for a seed whatever the thread count). Keywords set
+    PlannerOptions attributes, e.g. Planner(robot, method="pid", iterations=50).
+    """
+    def __init__(self, robot: Robot, options: PlannerOptions | None = None, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def first_mode(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
+        """
+        lowest elastic mode at q with the motors held (nominal model)
+        """
+    def plan(self, q_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q_goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex, hold: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any = None) -> Plan:
+        """
+        Plans q_start -> q_goal in duration [s], then hold [s]. q_goal: joint values, or a 4 x 4 tool pose
+        reached by IK within the joint limits (RuntimeError when unreachable). progress: optional callable
+        taking a PsoProgress after each PSO iteration (psofnn.TqdmProgress draws a bar); returning False
+        stops the search.
+        Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_early is True).
+        """
+    def reference(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex) -> Trajectory:
+        """
+        the method's untuned reference
+        """
+    @property
+    def model(self) -> Robot:
+        """
+        the plant's robot (rigid when scenario.flexible is False)
+        """
+    @property
+    def options(self) -> PlannerOptions:
+        """
+        a copy of the options
+        """
+@typing.overload
+def check_limits(trajectory: Trajectory, limits: Robot, dt: typing.SupportsFloat | typing.SupportsIndex) -> list[LimitViolation]:
+    ...
+@typing.overload
+def check_limits(trajectory: Trajectory, limits: dict, dt: typing.SupportsFloat | typing.SupportsIndex) -> list[LimitViolation]:
+    """
+    First violation per joint and quantity (q, qd, qdd, jerk) sampling every dt [s]; limits is a Robot or a dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max (missing = unlimited; tau_max is accepted, as in Robot.limits, and not checked: a trajectory has no torque).
+    """
+def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+    """
+    Every DESIGN.md section 6 metric of a log as a dict (lengths in mm, times in s).
+    """
+MAX_DOF: int = 12
+__version__: str = '0.1.0'
