@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "expose.hpp"
+#include "metrics_binding.hpp"
 #include "psofnn/loop_config.hpp"
 #include "robot_binding.hpp"
 
@@ -37,25 +38,6 @@ py::array view(const LoopLog::Rows& m, int rows, const py::handle& owner) {
                              m.data(), owner);
 }
 
-py::dict metrics_dict(const Metrics& m) {
-  py::dict d;
-  d["rms_error"] = to_array(m.rms_error);
-  d["peak_error"] = to_array(m.peak_error);
-  d["link_rms_mm"] = to_array(m.link_rms_mm);
-  d["link_peak_mm"] = to_array(m.link_peak_mm);
-  d["tool_rms_mm"] = m.tool_rms_mm;
-  d["tool_peak_mm"] = m.tool_peak_mm;
-  d["jitter_peak_mm"] = m.jitter_peak_mm;
-  d["jitter_rms_mm"] = m.jitter_rms_mm;
-  d["static_error_mm"] = m.static_error_mm;
-  d["settled"] = m.settled;
-  d["settling_time"] = m.settling_time;
-  d["torque_rate_mean"] = to_array(m.torque_rate_mean);
-  d["torque_peak"] = to_array(m.torque_peak);
-  d["samples"] = m.samples;
-  d["hold_samples"] = m.hold_samples;
-  return d;
-}
 
 std::vector<std::string> preset_dirs() {
   const std::string init = py::module_::import("psofnn").attr("__file__").cast<std::string>();
@@ -345,6 +327,26 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
 }
 
 }  // namespace
+
+py::dict metrics_dict(const Metrics& m) {
+  py::dict d;
+  d["rms_error"] = to_array(m.rms_error);
+  d["peak_error"] = to_array(m.peak_error);
+  d["link_rms_mm"] = to_array(m.link_rms_mm);
+  d["link_peak_mm"] = to_array(m.link_peak_mm);
+  d["tool_rms_mm"] = m.tool_rms_mm;
+  d["tool_peak_mm"] = m.tool_peak_mm;
+  d["jitter_peak_mm"] = m.jitter_peak_mm;
+  d["jitter_rms_mm"] = m.jitter_rms_mm;
+  d["static_error_mm"] = m.static_error_mm;
+  d["settled"] = m.settled;
+  d["settling_time"] = m.settling_time;
+  d["torque_rate_mean"] = to_array(m.torque_rate_mean);
+  d["torque_peak"] = to_array(m.torque_peak);
+  d["samples"] = m.samples;
+  d["hold_samples"] = m.hold_samples;
+  return d;
+}
 
 void expose_control(py::module_& m) {
   expose_plant(m);

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "expose.hpp"
+#include "metrics_binding.hpp"
 #include "psofnn/loop_config.hpp"
 #include "psofnn/planner.hpp"
 #include "robot_binding.hpp"
@@ -18,26 +19,6 @@ py::array_t<double> numpy_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
   py::array_t<double> out(v.size());
   std::copy(v.data(), v.data() + v.size(), out.mutable_data());
   return out;
-}
-
-py::dict metrics_dict(const Metrics& m) {
-  py::dict d;
-  d["rms_error"] = numpy_vector(m.rms_error);
-  d["peak_error"] = numpy_vector(m.peak_error);
-  d["link_rms_mm"] = numpy_vector(m.link_rms_mm);
-  d["link_peak_mm"] = numpy_vector(m.link_peak_mm);
-  d["tool_rms_mm"] = m.tool_rms_mm;
-  d["tool_peak_mm"] = m.tool_peak_mm;
-  d["jitter_peak_mm"] = m.jitter_peak_mm;
-  d["jitter_rms_mm"] = m.jitter_rms_mm;
-  d["static_error_mm"] = m.static_error_mm;
-  d["settled"] = m.settled;
-  d["settling_time"] = m.settling_time;
-  d["torque_rate_mean"] = numpy_vector(m.torque_rate_mean);
-  d["torque_peak"] = numpy_vector(m.torque_peak);
-  d["samples"] = m.samples;
-  d["hold_samples"] = m.hold_samples;
-  return d;
 }
 
 py::dict cost_dict(const CostBreakdown& c) {
