@@ -9,6 +9,13 @@ namespace psofnn::testing {
 RobotModel paper3() { return RobotModel::from_yaml_file(data_path("paper3.yaml")); }
 RobotModel arm7() { return RobotModel::from_yaml_file(data_path("arm7.yaml")); }
 
+VectorJ vec(std::initializer_list<double> values) {
+  VectorJ v(static_cast<Eigen::Index>(values.size()));
+  Eigen::Index i = 0;
+  for (double x : values) v[i++] = x;
+  return v;
+}
+
 VectorJ random_vector(std::mt19937_64& rng, int n, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
   VectorJ v(n);

@@ -1,5 +1,6 @@
 #pragma once
 // Robots shared by the tests: the presets and seeded random chains.
+#include <initializer_list>
 #include <random>
 #include <string>
 
@@ -12,6 +13,8 @@ RobotModel arm7();
 //! A random chain of `dof` joints (some prismatic when allow_prismatic), random DH rows and
 //! random physically valid inertias.
 RobotModel random_chain(std::mt19937_64& rng, int dof, DhConvention convention, bool allow_prismatic = true);
+//! A joint vector from a list, e.g. vec({0.0, 0.3, -0.6}).
+VectorJ vec(std::initializer_list<double> values);
 //! A random vector with entries in [-scale, scale].
 VectorJ random_vector(std::mt19937_64& rng, int n, double scale);
 

@@ -4,19 +4,15 @@
 
 #include "psofnn/controller.hpp"
 #include "psofnn/loop_config.hpp"
+#include "robots.hpp"
 #include "support.hpp"
 
 namespace psofnn {
 namespace {
 
-RobotModel paper3() { return RobotModel::from_yaml_file(testing::data_path("paper3.yaml")); }
+using testing::paper3;
 
-VectorJ vec(std::initializer_list<double> values) {
-  VectorJ v(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double x : values) v[i++] = x;
-  return v;
-}
+using testing::vec;
 
 TrajectorySample sample(const VectorJ& q, const VectorJ& qd, const VectorJ& qdd) {
   TrajectorySample s;

@@ -1,12 +1,13 @@
 #include <gtest/gtest.h>
 
 #include "psofnn/metrics.hpp"
+#include "robots.hpp"
 #include "support.hpp"
 
 namespace psofnn {
 namespace {
 
-RobotModel paper3() { return RobotModel::from_yaml_file(testing::data_path("paper3.yaml")); }
+using testing::paper3;
 
 // A log of `rows` cycles at 1 kHz whose arm sits exactly on a fixed reference q_ref.
 LoopLog resting_log(const RobotModel& model, int rows, const VectorJ& q_ref) {

@@ -4,19 +4,15 @@
 
 #include "psofnn/plant.hpp"
 #include "psofnn/trajectory.hpp"
+#include "robots.hpp"
 #include "support.hpp"
 
 namespace psofnn {
 namespace {
 
-RobotModel paper3() { return RobotModel::from_yaml_file(testing::data_path("paper3.yaml")); }
+using testing::paper3;
 
-VectorJ vec(std::initializer_list<double> values) {
-  VectorJ v(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double x : values) v[i++] = x;
-  return v;
-}
+using testing::vec;
 
 RobotModel undamped(const RobotModel& model) {
   std::vector<JointFlexibility> flex;
