@@ -240,7 +240,7 @@ from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp =
   }
   pso_field(c, "bounds", [](const PlannerOptions& o) { return to_string(o.pso.bounds); },
             [](PlannerOptions& o, const std::string& s) { o.pso.bounds = bound_handling_from_string(s); },
-            "clamp or reflect");
+            "clamp, reflect or periodic");
   pso_field(c, "pso_seed", [](const PlannerOptions& o) { return o.pso.seed; },
             [](PlannerOptions& o, std::uint64_t v) { o.pso.seed = v; }, "PSO seed");
   pso_field(c, "threads", [](const PlannerOptions& o) { return o.pso.threads; },

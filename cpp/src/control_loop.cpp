@@ -159,7 +159,8 @@ void ControlLoop::reset() {
   log_.clear();
   sensor_rng_.seed(options_.sensors.seed);
   disturbance_rng_.seed(options_.disturbances.seed);
-  normal_.reset();
+  sensor_normal_.reset();
+  disturbance_normal_.reset();
   next_payload_ = 0;
   first_reading_ = true;
   cycle_ = 0;
@@ -178,8 +179,8 @@ void ControlLoop::read_sensors(double t) {
   const double a = 1.0 - std::exp(-2.0 * M_PI * s.velocity_cutoff_hz * options_.period);
   valid_.setConstant(true);
   for (int j = 0; j < n_; ++j) {
-    const double link = quantize(plant_.q()[j] + s.link_noise * normal_(sensor_rng_));
-    const double motor_noise = s.motor_noise * normal_(sensor_rng_);
+    const double link = quantize(plant_.q()[j] + s.link_noise * sensor_normal_(sensor_rng_));
+    const double motor_noise = s.motor_noise * sensor_normal_(sensor_rng_);
     measured_.q[j] = link;
     measured_.theta[j] = plant_.is_flexible() && model_.links()[j].flexibility.is_flexible()
                              ? quantize(plant_.theta()[j] + motor_noise)
@@ -282,7 +283,7 @@ void ControlLoop::disturbances(double t) {
       switch (d.kind) {
         case DisturbanceKind::Sine: target[j] += d.amplitude * std::sin(2.0 * M_PI * d.frequency_hz * t + d.phase); break;
         case DisturbanceKind::Step: target[j] += d.amplitude; break;
-        case DisturbanceKind::Noise: target[j] += d.amplitude * normal_(disturbance_rng_); break;
+        case DisturbanceKind::Noise: target[j] += d.amplitude * disturbance_normal_(disturbance_rng_); break;
       }
     }
   }

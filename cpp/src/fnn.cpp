@@ -107,8 +107,10 @@ void FuzzyNeuralNetwork::log_firing(const Eigen::Ref<const Eigen::VectorXd>& x) 
 // (log |z_ij| = log |x_i/2 - a_ij/2| + log 2 - log sigma_ij cannot overflow). The softmax of
 // values this far apart is exactly one-hot on the nearest rule (ties share equally).
 void FuzzyNeuralNetwork::normalize_far_input(const Eigen::Ref<const Eigen::VectorXd>& x) {
-  scaled_ = ((0.5 * x).replicate(1, rules_) - 0.5 * centres()).cwiseAbs().array().log() + std::log(2.0) -
-            widths().array().log();
+  const Eigen::Map<const Eigen::MatrixXd> a = centres(), sigma = widths();
+  for (int j = 0; j < rules_; ++j) {
+    scaled_.col(j) = (0.5 * x - 0.5 * a.col(j)).cwiseAbs().array().log() + std::log(2.0) - sigma.col(j).array().log();
+  }
   const double log_top = scaled_.maxCoeff();
   log_firing_ = -(2.0 * (scaled_.array() - log_top)).exp().colwise().sum().transpose();
   const double peak = log_firing_.maxCoeff();

@@ -12,3 +12,14 @@ TEST(AllocationCounter, CountsHeapAllocations) {
   EXPECT_GE(counter.count(), 2u);
   EXPECT_DOUBLE_EQ(values->at(99), 1.0);
 }
+
+#if !defined(__SANITIZE_ADDRESS__)
+#include <Eigen/Core>
+
+TEST(AllocationCounter, CountsEigenHeapStorage) {
+  psofnn::testing::AllocationCounter counter;
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(100);  // Eigen allocates with malloc, not operator new
+  EXPECT_GE(counter.count(), 1u);
+  EXPECT_DOUBLE_EQ(v.sum(), 100.0);
+}
+#endif

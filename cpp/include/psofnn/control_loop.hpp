@@ -165,7 +165,8 @@ class ControlLoop {
   std::size_t next_payload_ = 0;
 
   std::mt19937_64 sensor_rng_, disturbance_rng_;
-  std::normal_distribution<double> normal_;
+  // One distribution per stream: libstdc++ caches a spare normal value between calls.
+  std::normal_distribution<double> sensor_normal_, disturbance_normal_;
   TrajectorySample ref_;
   Measurement measured_, last_valid_;
   Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1> valid_;

@@ -42,7 +42,7 @@ class Controller {
   virtual const Eigen::VectorXd& parameters() const = 0;
   //! Validates (size, finiteness, sign) and takes the values; allocation-free when valid.
   virtual void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) = 0;
-  //! One name per parameter, e.g. "kp[0]", "fnn.centre[2][5]".
+  //! One name per parameter, e.g. "kp[0]", "network.centre[2][5]".
   virtual std::vector<std::string> parameter_names() const = 0;
   //! A sensible search box around the current values for the PSO.
   virtual ParameterBounds parameter_bounds() const = 0;
@@ -188,7 +188,6 @@ class FnnController final : public Controller {
   const VectorJ& fnn_torque() const { return fnn_torque_; }
 
  private:
-  void unpack();
 
   int n_;
   FnnControllerOptions options_;

@@ -125,7 +125,7 @@ class AdaptivePso {
   // Stores cost as the particle's current cost (NaN and -inf become +inf) and updates its best.
   void record_cost(int particle, double cost);
   void update_inertia(int iteration);
-  void elect_leader();  // lowest best cost, lowest index on ties; copies it to global_best_
+  void elect_leader();  // replaces the leader only on a strictly lower best cost (ties keep it)
   double mean_finite_cost() const;
 
   Eigen::VectorXd lower_, upper_, max_speed_, initial_speed_;

@@ -989,7 +989,7 @@ class PlannerOptions:
     @property
     def bounds(self) -> str:
         """
-        clamp or reflect
+        clamp, reflect or periodic
         """
     @bounds.setter
     def bounds(self, arg1: str) -> None:
