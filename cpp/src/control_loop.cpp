@@ -95,6 +95,8 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
 void LoopOptions::validate(int dof) const {
   require(std::isfinite(period) && period > 0.0 && period <= 1.0, "period", "must be in (0, 1] s", period);
   require(steps >= 1, "steps", "must be >= 1", steps);
+  require(steps <= kMaxLoopSteps, "steps", "must be <= " + std::to_string(kMaxLoopSteps) + " (the log is preallocated)",
+          steps);
   require(std::isnan(hold_start) || std::isfinite(hold_start), "hold_start", "must be finite", hold_start);
   plant.validate(dof);
   sensors.validate();
@@ -105,10 +107,18 @@ void LoopOptions::validate(int dof) const {
 
 // ---- ControlLoop --------------------------------------------------------------------------------
 
+namespace {
+// Validates before any member (the log above all) is sized from the options.
+const LoopOptions& validated(const LoopOptions& options, int dof) {
+  options.validate(dof);
+  return options;
+}
+}  // namespace
+
 ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                          const LoopOptions& options)
     : n_(model.dof()),
-      options_(options),
+      options_(validated(options, model.dof())),
       model_(model),
       reference_(reference.clone()),
       controller_(controller.clone()),
@@ -117,7 +127,6 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
       kinematics_(model_),
       evaluator_(model_),
       log_(model.dof(), options.steps, options.period) {
-  options_.validate(n_);
   require(reference.dof() == n_, "reference.dof", "must match the robot's dof " + std::to_string(n_), reference.dof());
   require(controller.dof() == n_, "controller.dof", "must match the robot's dof " + std::to_string(n_),
           controller.dof());

@@ -73,6 +73,13 @@ class Key {
     if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9.0e15) fail("must be an integer, got " + text());
     return static_cast<long long>(v);
   }
+  int small_integer() const {
+    const long long v = integer();
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      fail("must fit a 32-bit integer, got " + text());
+    }
+    return static_cast<int>(v);
+  }
   bool boolean() const {
     try {
       return node_.as<bool>();
@@ -182,7 +189,7 @@ PlantOptions read_plant(const Key& key, int dof) {
   p.viscous_friction = key.joints_or("viscous_friction", dof, p.viscous_friction);
   p.coulomb_friction = key.joints_or("coulomb_friction", dof, p.coulomb_friction);
   p.coulomb_velocity = key.number_or("coulomb_velocity", p.coulomb_velocity);
-  if (key.has("substeps")) p.substeps = static_cast<int>(key["substeps"].integer());
+  if (key.has("substeps")) p.substeps = key["substeps"].small_integer();
   p.velocity_limit = key.number_or("velocity_limit", p.velocity_limit);
   return p;
 }
@@ -202,7 +209,7 @@ SensorOptions read_sensors(const Key& key) {
 
 int read_joint(const Key& key, bool allow_all) {
   if (allow_all && key.text() == "all") return -1;
-  return static_cast<int>(key.integer());
+  return key.small_integer();
 }
 
 TorqueDisturbance read_torque(const Key& key) {
@@ -283,7 +290,7 @@ const std::vector<std::string> kOptionKeys = {"period", "steps", "hold_start", "
 LoopOptions read_options(const Key& root, int dof) {
   LoopOptions o;
   o.period = root.number_or("period", o.period);
-  if (root.has("steps")) o.steps = static_cast<int>(std::min<long long>(root["steps"].integer(), 1LL << 30));
+  if (root.has("steps")) o.steps = root["steps"].small_integer();
   o.hold_start = root.number_or("hold_start", o.hold_start);
   o.plant = read_plant(root["plant"], dof);
   o.sensors = read_sensors(root["sensors"]);

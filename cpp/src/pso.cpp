@@ -181,6 +181,8 @@ AdaptivePso::AdaptivePso(Eigen::VectorXd lower, Eigen::VectorXd upper, PsoOption
   for (Eigen::Index d = 0; d < lower_.size(); ++d) {
     require(lower_[d] < upper_[d], "AdaptivePso upper[" + std::to_string(d) + "]",
             "must exceed lower[" + std::to_string(d) + "] = " + format_value(lower_[d]), upper_[d]);
+    require(std::isfinite(upper_[d] - lower_[d]), "AdaptivePso upper[" + std::to_string(d) + "] - lower[" +
+            std::to_string(d) + "]", "the range must be finite", upper_[d] - lower_[d]);
   }
   options_.validate();
   workers_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();

@@ -276,6 +276,8 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("controller:", "controller: [1, 2]\nunused:").rfind("unused: unknown key", 0), 0u);
   EXPECT_NE(replaced("reference: {", "reference: {{").find("invalid YAML"), std::string::npos);
   EXPECT_EQ(replaced("steps: 3000", "steps: 3000\nsteps: 10"), "steps: duplicate key");
+  EXPECT_EQ(replaced("steps: 3000", "steps: 2000000000"),
+            "steps: must be <= 10000000 (the log is preallocated), got 2000000000");
   EXPECT_THROW(parse_loop_config("robot: paper3\n", ".", {testing::data_path("")}), InvalidInputError);
 }
 

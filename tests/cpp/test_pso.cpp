@@ -99,6 +99,9 @@ TEST(AdaptivePso, BadBoxesAreRejected) {
   EXPECT_NE(error_of([&] { AdaptivePso(Eigen::Vector3d(0.0, NAN, 0.0), box(3, 1)); }).find("lower[1]"),
             std::string::npos);
   EXPECT_NE(error_of([&] { AdaptivePso(lower, box(2, 1)); }), "no exception");
+  EXPECT_NE(error_of([] { AdaptivePso(Eigen::VectorXd::Constant(1, -1e308), Eigen::VectorXd::Constant(1, 1e308)); })
+                .find("the range must be finite"),
+            std::string::npos);
   EXPECT_NE(error_of([] { AdaptivePso(Eigen::VectorXd(), Eigen::VectorXd()); }), "no exception");
   AdaptivePso pso(lower, box(3, 1));
   EXPECT_NE(error_of([&] { pso.set_initial_guess(Eigen::Vector3d(0.5, 1.5, 0.5)); }).find("[1]"), std::string::npos);

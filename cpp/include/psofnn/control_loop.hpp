@@ -82,6 +82,9 @@ struct SafetyOptions {
   void validate(int dof, const std::string& where = "safety") const;
 };
 
+//! Largest log a loop preallocates (about 2.8 h at 1 ms).
+constexpr int kMaxLoopSteps = 10'000'000;
+
 struct LoopOptions {
   double period = 1e-3;  //!< control period [s]
   int steps = 3000;      //!< log capacity (cycles)
