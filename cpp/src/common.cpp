@@ -34,6 +34,16 @@ void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, const std::
   }
 }
 
+void require_nonnegative(double value, const std::string& where) {
+  require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
+}
+
+void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+  if (allow_empty && values.size() == 0) return;
+  require_size(values.size(), dof, where);
+  for (int j = 0; j < dof; ++j) require_nonnegative(values[j], where + "[" + std::to_string(j) + "]");
+}
+
 void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where) {
   if (size != expected) {
     throw InvalidInputError(where + ": expected " + std::to_string(expected) + " values, got " +

@@ -78,18 +78,10 @@ void SensorFault::validate(int dof, const std::string& where) const {
 }
 
 void SafetyOptions::validate(int dof, const std::string& where) const {
-  for (const auto& [gains, name] : {std::pair{&kp, ".kp"}, std::pair{&kd, ".kd"}}) {
-    if (gains->size() == 0) continue;
-    require_size(gains->size(), dof, where + name);
-    for (int j = 0; j < dof; ++j) {
-      require(std::isfinite((*gains)[j]) && (*gains)[j] >= 0.0, indexed(where + name, j), "must be finite and >= 0",
-              (*gains)[j]);
-    }
-  }
-  require(std::isfinite(torque_tolerance) && torque_tolerance >= 0.0, where + ".torque_tolerance",
-          "must be finite and >= 0", torque_tolerance);
-  require(std::isfinite(joint_limit_margin) && joint_limit_margin >= 0.0, where + ".joint_limit_margin",
-          "must be finite and >= 0", joint_limit_margin);
+  require_nonnegative_joints(kp, dof, where + ".kp", true);
+  require_nonnegative_joints(kd, dof, where + ".kd", true);
+  require_nonnegative(torque_tolerance, where + ".torque_tolerance");
+  require_nonnegative(joint_limit_margin, where + ".joint_limit_margin");
 }
 
 void LoopOptions::validate(int dof) const {

@@ -19,11 +19,7 @@ std::vector<std::string> joint_names(const std::vector<std::string>& blocks, int
 }
 
 void require_gains(const VectorJ& gains, int n, const std::string& where) {
-  require_size(gains.size(), n, where);
-  for (int j = 0; j < n; ++j) {
-    require(std::isfinite(gains[j]) && gains[j] >= 0.0, where + "[" + std::to_string(j) + "]",
-            "must be finite and >= 0", gains[j]);
-  }
+  require_nonnegative_joints(gains, n, where, false);
 }
 
 // Checks a whole decision vector (allocation-free unless it throws): size, and entries [0, nonnegative) finite and >= 0, the rest finite.

@@ -63,14 +63,8 @@ std::string indented(const std::string& text) {
   return out;
 }
 
-void require_nonnegative(double value, const std::string& where) {
-  require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
-}
-
 void require_gains(const VectorJ& gains, int dof, const std::string& where) {
-  if (gains.size() == 0) return;
-  require_size(gains.size(), dof, where);
-  for (int j = 0; j < dof; ++j) require_nonnegative(gains[j], where + "[" + std::to_string(j) + "]");
+  require_nonnegative_joints(gains, dof, where, true);
 }
 
 bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }

@@ -7,12 +7,7 @@ namespace psofnn {
 namespace {
 
 void validate_per_joint(const VectorJ& values, int dof, const std::string& where) {
-  if (values.size() == 0) return;
-  require_size(values.size(), dof, where);
-  for (int j = 0; j < dof; ++j) {
-    require(std::isfinite(values[j]) && values[j] >= 0.0, where + "[" + std::to_string(j) + "]",
-            "must be finite and >= 0", values[j]);
-  }
+  require_nonnegative_joints(values, dof, where, true);
 }
 
 // Allocation-free unless it throws (reset() runs between PSO evaluations).

@@ -43,6 +43,13 @@ void require(bool ok, const std::string& where, const std::string& what, double 
 //! Throws InvalidInputError naming where the first non-finite entry sits.
 void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, const std::string& where);
 
+//! Throws InvalidInputError("<where>: must be finite and >= 0, got <value>") unless it is.
+void require_nonnegative(double value, const std::string& where);
+
+//! One finite, non-negative value per joint (`where[j]` names a bad one); an empty vector passes
+//! when allow_empty (meaning "use the default").
+void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty);
+
 //! Throws InvalidInputError unless values has the expected length.
 void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where);
 
