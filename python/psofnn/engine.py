@@ -1,0 +1,180 @@
+"""Run independent cells of a study on a local process pool or on Ray, results in cell order.
+
+``run_cells(fn, cells)`` calls ``fn(cell)`` once for every cell; ``fn`` must be a top-level (picklable)
+function whose result depends only on its cell, so the engine and the number of workers never change a
+result. A worker process that dies mid-cell (killed, out of memory) is replaced and its cell run again,
+up to ``MAX_RETRIES`` times; an exception raised by ``fn`` itself is not retried: it stops the run.
+
+Engines:
+  ``local``: a process pool on this machine's cores. Workers are started with ``spawn`` (never
+  ``fork``: a forked child of a process whose OpenMP pool is running can deadlock) and run one OpenMP
+  thread each (``OMP_NUM_THREADS=1``), so ``workers`` processes use ``workers`` cores.
+  ``ray``: Ray tasks (``pip install psofnn[ray]``), one CPU each. Without ``address`` Ray starts
+  in-process on this machine and stays on the loopback interface
+  (``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0`` is set before it starts); with ``address`` it joins a
+  running cluster (``ray start --head`` on the head node, ``ray start --address=HEAD:PORT`` on the others).
+"""
+import concurrent.futures as cf
+import contextlib
+import multiprocessing
+import os
+
+from tqdm import tqdm
+
+__all__ = ["ENGINES", "MAX_RETRIES", "run_cells", "iter_cells", "default_workers"]
+
+ENGINES = ("local", "ray")
+#: How often a cell whose worker died is run again before the run fails.
+MAX_RETRIES = 3
+#: The environment of every local worker process: one OpenMP thread, the cores go to the workers.
+WORKER_ENV = {"OMP_NUM_THREADS": "1"}
+
+
+def default_workers():
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _check(engine, address, workers):
+    if engine not in ENGINES:
+        raise ValueError(f"engine: unknown engine '{engine}' (known: {', '.join(ENGINES)})")
+    if address is not None and engine != "ray":
+        raise ValueError(f"address: '{address}' needs engine 'ray' (engine is '{engine}')")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ValueError(f"workers: must be a positive integer, got {workers!r}")
+
+
+def run_cells(fn, cells, *, engine="local", address=None, workers=None, progress=True, desc=None):
+    """``[fn(cell) for cell in cells]``, computed in parallel on ``engine``; see the module's docstring.
+
+    workers: processes (local; default: the usable cores) or the most cells in flight at once (ray;
+    default: as many as the cluster schedules). progress: a tqdm bar counting finished cells.
+    """
+    cells = list(cells)
+    results = [None] * len(cells)
+    for i, result in iter_cells(fn, cells, engine=engine, address=address, workers=workers, progress=progress,
+                                desc=desc):
+        results[i] = result
+    return results
+
+
+def iter_cells(fn, cells, *, engine="local", address=None, workers=None, progress=True, desc=None):
+    """Like run_cells, but yields ``(index, fn(cells[index]))`` as each cell finishes, so a caller can
+    keep every result the moment it exists (a resumable study)."""
+    _check(engine, address, workers)
+    cells = list(cells)
+    if not cells:
+        return
+    runner = _run_local(fn, cells, workers or default_workers()) if engine == "local" else \
+        _run_ray(fn, cells, address, workers)
+    with tqdm(total=len(cells), desc=desc or "cells", unit="cell", disable=not progress) as bar, \
+            contextlib.closing(runner):
+        for i, result in runner:
+            bar.update(1)
+            yield i, result
+
+
+@contextlib.contextmanager
+def _environment(values):
+    """``values`` set in os.environ (and so inherited by spawned children) inside the block only."""
+    saved = {key: os.environ.get(key) for key in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def _run_local(fn, cells, workers):
+    pending = list(range(len(cells)))
+    deaths = [0] * len(cells)
+    context = multiprocessing.get_context("spawn")
+    while pending:
+        broken = []
+        yield from _local_round(fn, cells, pending, min(workers, len(pending)), context, deaths, broken)
+        pending = sorted(broken)
+
+
+def _local_round(fn, cells, pending, workers, context, deaths, broken):
+    """Runs ``pending`` on one pool, yielding results; appends to ``broken`` the cells to run again
+    because a worker died."""
+    executor = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
+        with _environment(WORKER_ENV):  # workers are spawned on submit
+            futures = {executor.submit(fn, cells[i]): i for i in pending}
+        for future in cf.as_completed(futures):
+            i = futures[future]
+            try:
+                result = future.result()
+            except cf.process.BrokenProcessPool as e:
+                deaths[i] += 1  # every cell still pending when a worker dies: which one it ran is unknown
+                if deaths[i] > MAX_RETRIES:
+                    raise RuntimeError(f"cell {i}: a worker died (killed, out of memory or crashed) {deaths[i]} "
+                                       f"times while it was pending; giving up") from e
+                broken.append(i)
+                continue
+            yield i, result
+    except BaseException:  # GeneratorExit too: a caller that stops early stops the workers
+        _stop(executor)
+        raise
+    executor.shutdown(wait=True)
+
+
+def _stop(executor):
+    """Ends the pool's workers now (an error or Ctrl-C in the caller: nothing more is wanted)."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _ray():
+    try:
+        import ray
+    except ImportError as e:
+        raise RuntimeError("engine 'ray' needs Ray: pip install 'psofnn[ray]'") from e
+    return ray
+
+
+def _start_ray(ray, address, workers):
+    """Connects to ``address``, or starts Ray in-process bound to loopback; returns whether we started it."""
+    if ray.is_initialized():
+        return False
+    if address is None:
+        # Ray otherwise registers a one-machine run under the machine's network address (open ports).
+        os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+        ray.init(num_cpus=workers or default_workers(), include_dashboard=False, log_to_driver=False,
+                 configure_logging=False)
+    else:
+        ray.init(address=address, log_to_driver=False, configure_logging=False)
+    return True
+
+
+def _run_ray(fn, cells, address, workers):
+    ray = _ray()
+    started = _start_ray(ray, address, workers)
+    try:
+        task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(fn)
+        limit = workers or len(cells)
+        queue = list(range(len(cells)))
+        running = {}
+        while queue or running:
+            while queue and len(running) < limit:
+                i = queue.pop(0)
+                running[task.remote(cells[i])] = i
+            done, _ = ray.wait(list(running), num_returns=1)
+            for ref in done:
+                yield running.pop(ref), ray.get(ref)
+    finally:
+        if started:
+            ray.shutdown()
