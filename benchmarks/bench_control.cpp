@@ -19,7 +19,7 @@ std::string controller_yaml(const std::string& type) {
   return "{type: fnn, kp: 40, kd: 1.0, learning_rate: 0.001, network: {rules: 15, seed: 3}}";
 }
 
-// The paper3 scenario of DESIGN.md section 5 (payload, ripple, encoder noise) or an arm7 move.
+// The paper3 scenario of docs/design.md §5 (payload, ripple, encoder noise) or an arm7 move.
 LoopConfig scenario(const std::string& robot, bool flexible, const std::string& controller) {
   const bool arm7 = robot == "arm7";
   const std::string reference =

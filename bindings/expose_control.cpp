@@ -274,7 +274,7 @@ void expose_log(py::module_& m) {
           return metrics_dict(evaluate(log, robot.model(), hold_start, band));
         },
         py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = 0.1,
-        "Every DESIGN.md section 6 metric of a log as a dict (lengths in mm, times in s).");
+        "Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).");
 }
 
 void expose_loop(py::module_& m) {

@@ -111,7 +111,7 @@ void set_keywords(py::object self, const py::kwargs& kwargs) {
 
 void expose_scenario(py::module_& m) {
   py::class_<ScenarioOptions>(m, "ScenarioOptions",
-                              "The simulated world of a plan (defaults: DESIGN.md section 5, the paper3 scenario).")
+                              "The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).")
       .def(py::init([](const py::kwargs& kwargs) {
              auto self = py::cast(ScenarioOptions());
              set_keywords(self, kwargs);

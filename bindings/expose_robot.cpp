@@ -140,7 +140,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
 )doc");
   robot
       .def_static("from_yaml", [](const std::string& path) { return PyRobot(RobotModel::from_yaml_file(path)); },
-                  py::arg("path"), "Robot file (YAML, DESIGN.md section 4 keys).")
+                  py::arg("path"), "Robot file (YAML, docs/design.md §4 keys).")
       .def_static("from_yaml_string",
                   [](const std::string& text) { return PyRobot(RobotModel::from_yaml_string(text)); },
                   py::arg("text"), "Robot file content as a YAML string.")

@@ -1,5 +1,5 @@
 #pragma once
-// Metrics of DESIGN.md section 6 as the Python dict that pf.evaluate, ControlLoop.evaluate and Plan share.
+// Metrics of docs/design.md §6 as the Python dict that pf.evaluate, ControlLoop.evaluate and Plan share.
 #include <pybind11/pybind11.h>
 
 #include "psofnn/metrics.hpp"

@@ -1,4 +1,4 @@
-// Robot file (DESIGN.md section 4) reading and writing.
+// Robot file (docs/design.md §4) reading and writing.
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>

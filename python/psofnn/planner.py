@@ -12,7 +12,7 @@ from .pso import TqdmProgress
 
 __all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_planner"]
 
-#: The move of DESIGN.md section 5: q0 -> qf [rad] in 1.5 s, then a 1.5 s hold.
+#: The move of docs/design.md §5: q0 -> qf [rad] in 1.5 s, then a 1.5 s hold.
 PAPER3_MOVE = {"q_start": (0.0, 0.3, -0.6), "q_goal": (1.0, 0.9, -1.2), "duration": 1.5, "hold": 1.5}
 
 #: Every planning method, the proposed one first.

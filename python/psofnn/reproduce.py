@@ -1,8 +1,8 @@
-"""The paper's section 5 experiment (DESIGN.md section 5), seeded, in one call.
+"""The paper's section 5 experiment (docs/design.md §5), seeded, in one call.
 
 Every method plans the same move in the same scenario through ``psofnn.Planner``; the tuned ones
 share one PSO budget. Writes the figures (``plots.FIGURES``), ``results.md`` and ``results.csv``
-(one row per method, every DESIGN.md section 6 metric), one loop config per method for psofnn_rt
+(one row per method, every docs/design.md §6 metric), one loop config per method for psofnn_rt
 (``plan_<method>.yaml``) and ``summary.json`` (times, budgets, seeds).
 
 Reference frames: in the paper3 model link 1 is the vertical column of the yaw joint, so the origin of
@@ -23,7 +23,7 @@ from .planner import METHODS, PAPER3_MOVE, plan_move
 
 __all__ = ["QUICK_BUDGET", "FULL_BUDGET", "PAPER", "LABELS", "reproduce"]
 
-#: The paper's PSO budget (1,500 iterations; DESIGN.md's 30 particles).
+#: The paper's PSO budget (1,500 iterations) with 30 particles (docs/design.md §5).
 FULL_BUDGET = {"particles": 30, "iterations": 1500}
 #: What `--quick` runs: small enough for 15 s on two cores.
 QUICK_BUDGET = {"particles": 8, "iterations": 20}

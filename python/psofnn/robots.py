@@ -15,7 +15,7 @@ def preset_path(name: str) -> str:
 
 
 def paper3() -> Robot:
-    """The paper's 3R arm (L1 = L2 = 0.14 m, L3 = 0.10 m) with DESIGN.md section 5 limits and flexibility."""
+    """The paper's 3R arm (L1 = L2 = 0.14 m, L3 = 0.10 m) with docs/design.md §5 limits and flexibility."""
     return Robot.from_yaml(preset_path("paper3"))
 
 

@@ -100,7 +100,7 @@ TEST(ControlLoop, ControllersTrackThePaperMove) {
     EXPECT_EQ(loop->run(3000), 3000);
     const Metrics& m = loop->evaluate();
     EXPECT_EQ(loop->log().first_fault, FaultCode::None);
-    // DESIGN.md section 5: collocated feedback keeps RMS errors in the tens of mrad at most.
+    // docs/design.md §5: collocated feedback keeps RMS errors in the tens of mrad at most.
     EXPECT_LT(m.rms_error.maxCoeff(), 0.03);
     EXPECT_LT(m.static_error_mm, 6.0);
     EXPECT_GT(m.rms_error.maxCoeff(), 1e-4);  // the unmodelled payload and ripple do show

@@ -11,7 +11,7 @@
 namespace psofnn {
 namespace {
 
-// The paper3 move of DESIGN.md section 5.
+// The paper3 move of docs/design.md §5.
 const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
 const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
 constexpr double kDuration = 1.5;
@@ -190,7 +190,7 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
     EXPECT_NEAR(mode.frequency_hz, std::sqrt(k / inertia) / (2.0 * M_PI), 1e-9);
     EXPECT_NEAR(mode.damping_ratio, d / (2.0 * std::sqrt(k * inertia)), 1e-9);
   }
-  // The paper3 arm's lowest mode at the goal lies in DESIGN.md's 6-22 Hz, lightly damped.
+  // The paper3 arm's lowest mode at the goal lies in docs/design.md §5's 6-22 Hz, lightly damped.
   const Mode paper = Planner(robot, small(PlanMethod::Zvd)).first_mode(kGoal);
   EXPECT_GT(paper.frequency_hz, 6.0);
   EXPECT_LT(paper.frequency_hz, 22.0);

@@ -1,4 +1,4 @@
-# The paper's 3-DOF arm (DESIGN.md section 5): uniform rods, harmonic-drive-like joint flexibility, torque limits (5, 5, 2) N m.
+# The paper's 3-DOF arm (docs/design.md §5): uniform rods, harmonic-drive-like joint flexibility, torque limits (5, 5, 2) N m.
 name: paper3
 convention: standard
 gravity: [0.0, 0.0, -9.81]

@@ -1,5 +1,5 @@
 #pragma once
-//! The control loop's log and the metrics of DESIGN.md section 6 computed from it.
+//! The control loop's log and the metrics of docs/design.md §6 computed from it.
 #include <cstdint>
 #include <limits>
 
@@ -49,7 +49,7 @@ struct LoopLog {
   void clear();
 };
 
-//! Every metric of DESIGN.md section 6 for one log.
+//! Every metric of docs/design.md §6 for one log.
 struct Metrics {
   VectorJ rms_error;          //!< RMS of q_ref - q per joint over the run [rad]
   VectorJ peak_error;         //!< peak |q_ref - q| per joint [rad]

@@ -1,5 +1,5 @@
 #pragma once
-//! The PSO-NN planner (DESIGN.md sections 5-8): builds the scenario of a move, tunes a controller (and
+//! The PSO-NN planner (docs/design.md §5–7): builds the scenario of a move, tunes a controller (and
 //! optionally the reference's shape) with the adaptive PSO on whole simulated moves, and returns a Plan
 //! that simulates and saves itself as the loop config psofnn_rt runs.
 #include <Eigen/Geometry>
@@ -49,7 +49,7 @@ struct RippleTerm {
   double frequency_hz = 0.0;  //!< [Hz]
 };
 
-//! The simulated world of DESIGN.md section 5 (defaults: the paper3 scenario).
+//! The simulated world of docs/design.md §5 (defaults: the paper3 scenario).
 struct ScenarioOptions {
   double period = 1e-3;   //!< control period [s]
   bool flexible = true;   //!< plant with the robot's joint flexibility; false: its rigid variant
@@ -167,7 +167,7 @@ struct Plan {
   int iterations = 0;                                //!< PSO iterations done
   int converged_iteration = 0;                       //!< first iteration within 1 % of the final best
   bool stopped_early = false;                        //!< the progress callback stopped the PSO
-  Metrics metrics;                                   //!< section 6 metrics of simulate()
+  Metrics metrics;                                   //!< docs/design.md §6 metrics of simulate()
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
   CostBreakdown baseline_cost;                       //!< the untuned PID's cost (each quality term = its weight)
@@ -231,7 +231,7 @@ class PlanProblem {
   std::unique_ptr<Impl> impl_;
 };
 
-//! Plans a move the way DESIGN.md sections 5-7 describe; the choices a robotics engineer makes here:
+//! Plans a move the way docs/design.md §5–7 describe; the choices a robotics engineer makes here:
 //! - Scenario: the plant runs the robot's flexible model with an unmodelled tool payload, motor-side
 //!   torque ripple while moving and noisy dual encoders; every controller's nominal model is the robot
 //!   without the payload (the computed torque's model too).

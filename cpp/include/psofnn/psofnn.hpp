@@ -1,7 +1,16 @@
 #pragma once
-//! Umbrella header: everything psofnn offers.
+//! Umbrella header: every public header of psofnn.
 #include "psofnn/common.hpp"
+#include "psofnn/control_loop.hpp"
+#include "psofnn/controller.hpp"
 #include "psofnn/dynamics.hpp"
+#include "psofnn/fnn.hpp"
 #include "psofnn/kinematics.hpp"
+#include "psofnn/loop_config.hpp"
+#include "psofnn/metrics.hpp"
+#include "psofnn/objectives.hpp"
+#include "psofnn/planner.hpp"
+#include "psofnn/plant.hpp"
+#include "psofnn/pso.hpp"
 #include "psofnn/robot_model.hpp"
 #include "psofnn/trajectory.hpp"

@@ -85,7 +85,7 @@ class RobotModel {
                             const std::vector<LinkSpec>& links,
                             const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
                             const Eigen::Vector3d& tool = Eigen::Vector3d::Zero());
-  //! Robot file of DESIGN.md section 4 (YAML text / file path).
+  //! Robot file of docs/design.md §4 (YAML text / file path).
   static RobotModel from_yaml_string(const std::string& text, const std::string& source = "<string>");
   static RobotModel from_yaml_file(const std::string& path);
   //! URDF chain from `base` to `tip`; fixed joints merged into their parent link.

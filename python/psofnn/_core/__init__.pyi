@@ -218,7 +218,7 @@ class Robot:
     @staticmethod
     def from_yaml(path: str) -> Robot:
         """
-        Robot file (YAML, DESIGN.md section 4 keys).
+        Robot file (YAML, docs/design.md §4 keys).
         """
     @staticmethod
     def from_yaml_string(text: str) -> Robot:
@@ -831,7 +831,7 @@ class ControlLoop:
         ...
 class ScenarioOptions:
     """
-    The simulated world of a plan (defaults: DESIGN.md section 5, the paper3 scenario).
+    The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).
     """
     def __init__(self, **kwargs) -> None:
         ...
@@ -1370,7 +1370,7 @@ def check_limits(trajectory: Trajectory, limits: dict, dt: typing.SupportsFloat 
     """
 def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
     """
-    Every DESIGN.md section 6 metric of a log as a dict (lengths in mm, times in s).
+    Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).
     """
 MAX_DOF: int = 12
 __version__: str = '0.1.0'
