@@ -1,96 +1,110 @@
-"""AdaptivePso against pyswarms' GlobalBestPSO and CMA-ES at equal budgets: 30-D sphere,
-Rosenbrock, Rastrigin and Ackley, 30 particles, 30 x 1,500 evaluations, several seeds.
+"""AdaptivePso on a suite of shifted and rotated functions against pyswarms' GlobalBestPSO and CMA-ES,
+and the PSO's thread scaling on a quiet and on a loaded machine.
 
-Reports the median best value and the evaluations per second of whole runs (optimizer overhead
-included): ours with the built-in C++ objectives on 1 and 2 OpenMP threads, pyswarms and CMA-ES
-with numpy objectives (pyswarms' own). Ours runs with the library defaults (c1 = c2 = 2,
-w 0.9 -> 0.4, velocity clamp 0.2, clamped bounds), with pyswarms' boundary treatment (periodic, no
-velocity clamp), and with pyswarms' exact settings (the same algorithm: a check on both speed and
-quality). pyswarms and cma are optional (`pip install pyswarms cma`); missing ones are left out.
-Prints a markdown table and writes the numbers as JSON.
+suite (the default): sphere, ellipsoid, Rosenbrock, Rastrigin, Ackley, Griewank, Schwefel and Levy,
+each as `BenchmarkFunction.shifted_rotated(name, d, INSTANCE)` (a fixed shift and rotation per
+function and dimension) at d = 10 and 30; 30 particles and 100 d iterations (3,000 d evaluations)
+for every optimizer; PSO seeds 0-9. Every optimizer evaluates the same C++ functions (pyswarms and
+CMA-ES through the k x d batch call). Ours runs with the library defaults and with the paper's
+settings (eq 29 as printed, w 0.9 / 0.4, c1 = c2 = 2); pyswarms with its standard settings
+(w = 0.729, c1 = c2 = 1.49445, periodic bounds, no velocity clamp); CMA-ES (pycma, default
+population, sigma0 = 0.3 of the box, no early stop) for context. The win count compares medians:
+ours-default's at most pyswarms' is a win; the target is >= 75 % wins and never worse than 2x.
+
+candidates: the inertia rules and coefficients from the literature that the defaults were chosen
+from, on the same suite, scored against pyswarms' medians (run `suite` first: they are read from
+its JSON).
+
+threads: evaluations per second of whole runs on 1 and 2 threads, quiet and beside a busy Python
+process, for a cheap objective and a costly one.
+
+pyswarms and cma are optional (`pip install .[bench]`); missing ones are left out.
 """
 import argparse
 import json
 import logging
 import os
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
 
 import psofnn as pf
 
-DIMENSION = 30
 PARTICLES = 30
-# Ackley's box is pyswarms' [-32, 32] (its ackley rejects points outside).
+DIMENSIONS = (10, 30)
+ITERATIONS_PER_DIMENSION = 100
+INSTANCE = 1
+SUITE = ("sphere", "ellipsoid", "rosenbrock", "rastrigin", "ackley", "griewank", "schwefel", "levy")
+PYSWARMS = {"w": 0.729, "c1": 1.49445, "c2": 1.49445}
+PAPER = {"inertia": "paper", "w_max": 0.9, "w_min": 0.4, "c1": 2.0, "c2": 2.0, "velocity_clamp": 0.2,
+         "bounds": "clamp"}
 INF = float("inf")
-PYSWARMS_SETTINGS = {"w_max": 0.729, "w_min": 0.729, "c1": 1.49445, "c2": 1.49445}
-OURS = [(f"psofnn {rule}", {"inertia": rule}) for rule in ("paper", "adaptive", "linear")]
-OURS += [(f"psofnn {rule}, periodic, no clamp", {"inertia": rule, "bounds": "periodic", "velocity_clamp": INF})
-         for rule in ("paper", "adaptive", "linear")]
-OURS += [("psofnn, pyswarms' settings", dict(inertia="linear", bounds="periodic", velocity_clamp=INF,
-                                             **PYSWARMS_SETTINGS))]
-DOMAINS = {"sphere": (-5.12, 5.12), "rosenbrock": (-5.0, 10.0), "rastrigin": (-5.12, 5.12), "ackley": (-32.0, 32.0)}
+# Well-known rules, each with the coefficients its authors give: the defaults are the best of these.
+CANDIDATES = {
+    "eq 29 as printed, w 0.9/0.4, c 2 (paper; old default)": PAPER,
+    "adaptive, w 0.9/0.4, c 2 (old planner default)": dict(PAPER, inertia="adaptive"),
+    "linear 0.9 -> 0.4, c 2 (Shi & Eberhart 1998)": dict(PAPER, inertia="linear"),
+    "constant 0.7298, c 1.49618, no clamp (Clerc & Kennedy 2002)":
+        dict(inertia="linear", w_max=0.7298, w_min=0.7298, c1=1.49618, c2=1.49618, velocity_clamp=INF),
+    "constant 0.7298, c 1.49618, clamp 0.2":
+        dict(inertia="linear", w_max=0.7298, w_min=0.7298, c1=1.49618, c2=1.49618, velocity_clamp=0.2),
+    "linear 0.9 -> 0.4, c 1.49618, clamp 0.2":
+        dict(inertia="linear", w_max=0.9, w_min=0.4, c1=1.49618, c2=1.49618, velocity_clamp=0.2),
+    "linear 0.7298 -> 0.4, c 1.49618, clamp 0.2":
+        dict(inertia="linear", w_max=0.7298, w_min=0.4, c1=1.49618, c2=1.49618, velocity_clamp=0.2),
+    "adaptive 0.7298 / 0.4, c 1.49618, clamp 0.2":
+        dict(inertia="adaptive", w_max=0.7298, w_min=0.4, c1=1.49618, c2=1.49618, velocity_clamp=0.2),
+    "adaptive 0.9 / 0.4, c 1.49618, clamp 0.2":
+        dict(inertia="adaptive", w_max=0.9, w_min=0.4, c1=1.49618, c2=1.49618, velocity_clamp=0.2),
+}
 
 
-def numpy_objectives():
-    """The same four functions as batch numpy callables (k x d -> k)."""
-    def sphere(x):
-        return np.sum(x ** 2, axis=1)
-
-    def rosenbrock(x):
-        return np.sum(100.0 * (x[:, 1:] - x[:, :-1] ** 2) ** 2 + (1.0 - x[:, :-1]) ** 2, axis=1)
-
-    def rastrigin(x):
-        return 10.0 * x.shape[1] + np.sum(x ** 2 - 10.0 * np.cos(2.0 * np.pi * x), axis=1)
-
-    def ackley(x):
-        d = x.shape[1]
-        return (-20.0 * np.exp(-0.2 * np.sqrt(np.sum(x ** 2, axis=1) / d))
-                - np.exp(np.sum(np.cos(2.0 * np.pi * x), axis=1) / d) + 20.0 + np.e)
-
-    return {"sphere": sphere, "rosenbrock": rosenbrock, "rastrigin": rastrigin, "ackley": ackley}
+def problem(name, dimension):
+    f = pf.BenchmarkFunction.shifted_rotated(name, dimension, INSTANCE)
+    lower, upper = (np.full(dimension, v) for v in f.domain)
+    return f, lower, upper
 
 
-def run_ours(name, options, seed, iterations, threads):
-    lower, upper = (np.full(DIMENSION, v) for v in DOMAINS[name])
-    pso = pf.AdaptivePso(lower, upper, particles=PARTICLES, iterations=iterations, seed=seed, threads=threads,
-                         **options)
-    start = time.perf_counter()
-    result = pso.minimize(getattr(pf.benchmarks, name))
-    return result.f, result.evaluations / (time.perf_counter() - start)
+def iterations_for(dimension):
+    return ITERATIONS_PER_DIMENSION * dimension
 
 
-def run_pyswarms(name, seed, iterations):
+def run_ours(name, dimension, seed, options, threads=1):
+    f, lower, upper = problem(name, dimension)
+    pso = pf.AdaptivePso(lower, upper, particles=PARTICLES, iterations=iterations_for(dimension), seed=seed,
+                         threads=threads, **options)
+    return pso.minimize(f).f
+
+
+def run_pyswarms(name, dimension, seed):
     import pyswarms as ps
-    from pyswarms.utils.functions import single_obj as fx
 
-    lower, upper = (np.full(DIMENSION, v) for v in DOMAINS[name])
+    f, lower, upper = problem(name, dimension)
     np.random.seed(seed)  # pyswarms draws from numpy's global generator
-    optimizer = ps.single.GlobalBestPSO(n_particles=PARTICLES, dimensions=DIMENSION, bounds=(lower, upper),
-                                        options={"w": 0.729, "c1": 1.49445, "c2": 1.49445})
-    start = time.perf_counter()
-    best, _ = optimizer.optimize(getattr(fx, name), iters=iterations, verbose=False)
-    return float(best), PARTICLES * iterations / (time.perf_counter() - start)
+    optimizer = ps.single.GlobalBestPSO(n_particles=PARTICLES, dimensions=dimension, bounds=(lower, upper),
+                                        options=dict(PYSWARMS))
+    best, _ = optimizer.optimize(f, iters=iterations_for(dimension), verbose=False)
+    return float(best)
 
 
-def run_cma(name, seed, iterations, objective):
+def run_cma(name, dimension, seed):
     import cma
 
-    low, high = DOMAINS[name]
+    f, lower, upper = problem(name, dimension)
+    low, high = f.domain
     rng = np.random.default_rng(seed)
-    es = cma.CMAEvolutionStrategy(rng.uniform(low, high, DIMENSION), 0.3 * (high - low),
-                                  {"popsize": PARTICLES, "maxfevals": PARTICLES * iterations, "bounds": [low, high],
+    es = cma.CMAEvolutionStrategy(rng.uniform(low, high, dimension), 0.3 * (high - low),
+                                  {"maxfevals": PARTICLES * iterations_for(dimension), "bounds": [low, high],
                                    "seed": seed + 1, "verbose": -9, "verb_log": 0, "verb_disp": 0, "tolfun": 0,
-                                   "tolfunhist": 0, "tolx": 0, "tolstagnation": 10 ** 9})
-    evaluations = 0
-    start = time.perf_counter()
+                                   "tolfunhist": 0, "tolflatfitness": 10 ** 9, "tolx": 0, "tolstagnation": 10 ** 9,
+                                   "tolconditioncov": INF})
     while not es.stop():
         points = es.ask()
-        costs = objective(np.asarray(points))
-        evaluations += len(points)
-        es.tell(points, costs.tolist())
-    return float(es.result.fbest), evaluations / (time.perf_counter() - start)
+        es.tell(points, f(np.asarray(points)).tolist())
+    return float(es.result.fbest)
 
 
 def available(module):
@@ -101,92 +115,163 @@ def available(module):
         return False
 
 
-def check_definitions():
-    """Our built-in functions and the numpy ones agree, so best values are comparable."""
-    rng = np.random.default_rng(0)
-    for name, f in numpy_objectives().items():
-        low, high = DOMAINS[name]
-        points = rng.uniform(low, high, (64, DIMENSION))
-        np.testing.assert_allclose(getattr(pf.benchmarks, name)(points), f(points), rtol=1e-12)
+def median(values):
+    return float(statistics.median(values))
 
 
-def summarize(values):
-    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+def ours_medians(options, seeds):
+    return {f"{name}/{d}": median([run_ours(name, d, s, options) for s in range(seeds)])
+            for d in DIMENSIONS for name in SUITE}
 
 
-def measure(args):
-    objectives = numpy_objectives()
-    rows = []
-    for name in DOMAINS:
-        for label, options in OURS:
-            serial = [run_ours(name, options, seed, args.iterations, 1) for seed in range(args.seeds)]
-            parallel = [run_ours(name, options, seed, args.iterations, 2) for seed in range(args.seeds)]
-            assert [b for b, _ in serial] == [b for b, _ in parallel], "thread count changed a result"
-            rows.append({"function": name, "optimizer": label,
-                         "best": summarize([b for b, _ in serial]),
-                         "evals_per_s_1_thread": statistics.median(r for _, r in serial),
-                         "evals_per_s_2_threads": statistics.median(r for _, r in parallel)})
-        if available("pyswarms"):
-            runs = [run_pyswarms(name, seed, args.iterations) for seed in range(args.seeds)]
-            rows.append({"function": name, "optimizer": "pyswarms GlobalBestPSO",
-                         "best": summarize([b for b, _ in runs]),
-                         "evals_per_s_1_thread": statistics.median(r for _, r in runs)})
-        if available("cma") and args.cma_seeds > 0:
-            runs = [run_cma(name, seed, args.iterations, objectives[name]) for seed in range(args.cma_seeds)]
-            rows.append({"function": name, "optimizer": "CMA-ES (pycma)", "best": summarize([b for b, _ in runs]),
-                         "evals_per_s_1_thread": statistics.median(r for _, r in runs)})
-    return rows
+def score(ours, reference):
+    """(wins, worst ratio) of our medians against the reference's: a win is a median at most theirs."""
+    wins = sum(ours[k] <= reference[k] for k in reference)
+    worst = max(ratio(ours[k], reference[k]) for k in reference)
+    return wins, worst
 
 
-def add_ratios(rows):
-    """Speed against pyswarms on the same function, measured in this run."""
-    reference = {r["function"]: r for r in rows if r["optimizer"].startswith("pyswarms")}
-    for row in rows:
-        base = reference.get(row["function"])
-        if base is None or not row["optimizer"].startswith("psofnn"):
-            continue
-        rate = base["evals_per_s_1_thread"]
-        row["speedup_vs_pyswarms_1_thread"] = row["evals_per_s_1_thread"] / rate
-        row["speedup_vs_pyswarms_2_threads"] = row["evals_per_s_2_threads"] / rate
-        row["median_at_least_as_good_as_pyswarms"] = row["best"]["median"] <= base["best"]["median"]
+def ratio(ours, theirs):
+    if ours <= theirs:
+        return ours / theirs if theirs > 0 else 0.0
+    return ours / theirs if theirs > 0 else INF
 
 
-def markdown(rows, args):
-    lines = [f"30-D, {PARTICLES} particles, {PARTICLES} x {args.iterations} evaluations, {args.seeds} seeds "
-             f"({args.cma_seeds} for CMA-ES); median best; evaluations/s of whole runs, median.", "",
-             "| function | optimizer | median best (min - max) | evals/s 1 thread | evals/s 2 threads "
-             "| vs pyswarms (1 / 2 threads) |",
-             "|---|---|---|---|---|---|"]
-    for r in rows:
-        best = r["best"]
-        two = r.get("evals_per_s_2_threads")
-        ratio = ""
-        if "speedup_vs_pyswarms_1_thread" in r:
-            mark = "" if r["median_at_least_as_good_as_pyswarms"] else " (worse best)"
-            ratio = f"{r['speedup_vs_pyswarms_1_thread']:.0f}x / {r['speedup_vs_pyswarms_2_threads']:.0f}x{mark}"
-        lines.append(f"| {r['function']} | {r['optimizer']} | {best['median']:.3g} ({best['min']:.3g} - "
-                     f"{best['max']:.3g}) | {r['evals_per_s_1_thread'] / 1e6:.3g} M | "
-                     f"{'' if two is None else f'{two / 1e6:.3g} M'} | {ratio} |")
+def suite(args):
+    rows = {}
+    timings = {}
+    for label, options in (("default", {}), ("paper", PAPER)):
+        start = time.perf_counter()
+        rows[label] = ours_medians(options, args.seeds)
+        timings[label] = time.perf_counter() - start
+    if available("pyswarms"):
+        logging.getLogger("pyswarms").setLevel(logging.WARNING)
+        start = time.perf_counter()
+        rows["pyswarms"] = {f"{n}/{d}": median([run_pyswarms(n, d, s) for s in range(args.seeds)])
+                            for d in DIMENSIONS for n in SUITE}
+        timings["pyswarms"] = time.perf_counter() - start
+    if available("cma") and args.cma_seeds > 0:
+        start = time.perf_counter()
+        rows["cma"] = {f"{n}/{d}": median([run_cma(n, d, s) for s in range(args.cma_seeds)])
+                       for d in DIMENSIONS for n in SUITE}
+        timings["cma"] = time.perf_counter() - start
+    result = {"particles": PARTICLES, "iterations_per_dimension": ITERATIONS_PER_DIMENSION, "instance": INSTANCE,
+              "seeds": args.seeds, "cma_seeds": args.cma_seeds, "defaults": repr(pf.AdaptivePso([0], [1])),
+              "medians": rows, "seconds": timings}
+    if "pyswarms" in rows:
+        for label in ("default", "paper"):
+            wins, worst = score(rows[label], rows["pyswarms"])
+            result[f"{label}_wins"], result[f"{label}_worst_ratio"] = wins, worst
+    print(suite_markdown(result))
+    write_json(args.json, result)
+
+
+def suite_markdown(result):
+    rows = result["medians"]
+    has = {k: k in rows for k in ("pyswarms", "cma")}
+    lines = [f"{result['particles']} particles x 100 d iterations, shifted and rotated instance "
+             f"{result['instance']}; median best of {result['seeds']} seeds (CMA-ES {result['cma_seeds']}).", "",
+             "| function | d | ours, defaults | ours, paper (eq 29) | pyswarms | CMA-ES | defaults / pyswarms |",
+             "|---|---|---|---|---|---|---|"]
+    for key in rows["default"]:
+        name, d = key.split("/")
+        cells = [name, d, f"{rows['default'][key]:.3g}", f"{rows['paper'][key]:.3g}",
+                 f"{rows['pyswarms'][key]:.3g}" if has["pyswarms"] else "-",
+                 f"{rows['cma'][key]:.3g}" if has["cma"] else "-"]
+        if has["pyswarms"]:
+            r = ratio(rows["default"][key], rows["pyswarms"][key])
+            cells.append(f"{r:.3g}" + (" (win)" if rows["default"][key] <= rows["pyswarms"][key] else ""))
+        else:
+            cells.append("-")
+        lines.append("| " + " | ".join(cells) + " |")
+    if has["pyswarms"]:
+        n = len(rows["pyswarms"])
+        lines += ["", f"Defaults at least as good as pyswarms: {result['default_wins']} of {n}; worst ratio "
+                      f"{result['default_worst_ratio']:.3g}. Paper's settings: {result['paper_wins']} of {n}; "
+                      f"worst ratio {result['paper_worst_ratio']:.3g}."]
     return "\n".join(lines)
+
+
+def candidates(args):
+    with open(args.json) as f:
+        reference = json.load(f)["medians"]["pyswarms"]
+    lines = ["| rule | wins of 16 | worst ratio | geometric mean ratio |", "|---|---|---|---|"]
+    for label, options in CANDIDATES.items():
+        ours = ours_medians(options, args.seeds)
+        wins, worst = score(ours, reference)
+        logs = [np.log(max(ratio(ours[k], reference[k]), 1e-300)) for k in reference]
+        lines.append(f"| {label} | {wins} | {worst:.3g} | {float(np.exp(np.mean(logs))):.3g} |")
+        print(lines[-1], flush=True)
+    print("\n".join(lines))
+
+
+def busy_process():
+    """A Python process spinning on one core (the `loaded` condition); the caller terminates it."""
+    return subprocess.Popen([sys.executable, "-c", "while True: pass"])
+
+
+def rate(f, dimension, threads, iterations):
+    """Evaluations per second of one whole run, and the share of its iterations run on the team."""
+    lower, upper = (np.full(dimension, v) for v in f.domain)
+    pso = pf.AdaptivePso(lower, upper, particles=PARTICLES, iterations=iterations, threads=threads, seed=0)
+    start = time.perf_counter()
+    result = pso.minimize(f)
+    return result.evaluations / (time.perf_counter() - start), result.parallel_iterations / result.iterations
+
+
+def iterations_lasting(f, dimension, seconds):
+    """Iterations of a serial run lasting about `seconds` on the quiet machine."""
+    evals_per_s, _ = rate(f, dimension, 1, 20)
+    return max(20, int(seconds * evals_per_s / PARTICLES))
+
+
+def threads(args):
+    # One run's evaluation cost: ~0.1 us (10-D Rastrigin) and ~0.3 ms (rotated 1,000-D ellipsoid).
+    objectives = {"cheap: Rastrigin 10-D": (pf.benchmarks.rastrigin, 10),
+                  "costly: rotated ellipsoid 1,000-D": (pf.BenchmarkFunction.shifted_rotated("ellipsoid", 1000, 1),
+                                                        1000)}
+    iterations = {label: iterations_lasting(f, d, args.seconds) for label, (f, d) in objectives.items()}
+    rows = []
+    for load in ("quiet", "loaded"):
+        busy = busy_process() if load == "loaded" else None
+        try:
+            time.sleep(0.2)
+            for label, (f, d) in objectives.items():
+                r1, _ = rate(f, d, 1, iterations[label])
+                r2, share = rate(f, d, 2, iterations[label])
+                rows.append({"load": load, "objective": label, "evals_per_s_1": r1, "evals_per_s_2": r2,
+                             "parallel_share_2": share})
+                print(f"| {load} | {label} | {r1:.4g} | {r2:.4g} | {r2 / r1:.2f} | {100 * share:.0f} % |", flush=True)
+        finally:
+            if busy is not None:
+                busy.terminate()
+                busy.wait()
+    lines = ["| machine | objective | evals/s, 1 thread | evals/s, 2 threads | 2 / 1 | iterations on 2 threads |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| {r['load']} | {r['objective']} | {r['evals_per_s_1']:.4g} | {r['evals_per_s_2']:.4g} | "
+              f"{r['evals_per_s_2'] / r['evals_per_s_1']:.2f} | {100 * r['parallel_share_2']:.0f} % |" for r in rows]
+    print("\n".join(lines))
+    write_json(args.json, {"seconds_per_run": args.seconds, "rows": rows})
+
+
+def write_json(path, data):
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as out:
+        json.dump(data, out, indent=1)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("part", nargs="?", default="suite", choices=("suite", "candidates", "threads"))
     parser.add_argument("--seeds", type=int, default=10)
-    parser.add_argument("--iterations", type=int, default=1500)
-    parser.add_argument("--cma-seeds", type=int, default=3,
+    parser.add_argument("--cma-seeds", type=int, default=5,
                         help="seeds for CMA-ES, whose Python overhead makes each run take seconds (0: leave out)")
-    parser.add_argument("--json", default="results/bench_pso.json", help="where to write the numbers")
+    parser.add_argument("--seconds", type=float, default=2.0, help="threads: length of each timed run")
+    parser.add_argument("--json", help="where to write the numbers (default results/bench_pso_PART.json; "
+                                       "candidates reads the suite's)")
     args = parser.parse_args()
-    logging.getLogger("pyswarms").setLevel(logging.WARNING)
-    check_definitions()
-    rows = measure(args)
-    add_ratios(rows)
-    print(markdown(rows, args))
-    os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-    with open(args.json, "w") as out:
-        json.dump({"dimension": DIMENSION, "particles": PARTICLES, "iterations": args.iterations,
-                   "seeds": args.seeds, "rows": rows}, out, indent=1)
+    args.json = args.json or f"results/bench_pso_{'suite' if args.part == 'candidates' else args.part}.json"
+    {"suite": suite, "candidates": candidates, "threads": threads}[args.part](args)
 
 
 if __name__ == "__main__":

@@ -247,6 +247,12 @@ from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp =
             [](PlannerOptions& o, int v) { o.pso.threads = v; }, "PSO threads, 0 = OpenMP default");
   pso_field(c, "target", [](const PlannerOptions& o) { return o.pso.target; },
             [](PlannerOptions& o, std::optional<double> v) { o.pso.target = v; }, "stop once the cost <= target");
+  pso_field(c, "stall_iterations", [](const PlannerOptions& o) { return o.pso.stall_iterations; },
+            [](PlannerOptions& o, int v) { o.pso.stall_iterations = v; },
+            "stop the PSO once the best cost improved by at most stall_tolerance (relative) over this many "
+            "iterations; 0: never");
+  pso_field(c, "stall_tolerance", [](const PlannerOptions& o) { return o.pso.stall_tolerance; },
+            [](PlannerOptions& o, double v) { o.pso.stall_tolerance = v; }, "relative improvement that counts as a stall");
   c.def("validate", [](const PlannerOptions& o, int dof) { o.validate(dof); }, py::arg("dof"))
       .def("__repr__", [](const PlannerOptions& o) { return "PlannerOptions(" + o.describe() + ")"; });
 }
@@ -257,7 +263,8 @@ std::string repr_of(const Plan& p) {
       << ", rms_error=" << format_value(p.metrics.rms_error.size() ? p.metrics.rms_error.maxCoeff() : 0.0)
       << " rad (worst joint), jitter_peak_mm=" << format_value(p.metrics.jitter_peak_mm)
       << ", evaluations=" << p.evaluations << ", iterations=" << p.iterations
-      << ", stopped_early=" << (p.stopped_early ? "True" : "False") << ")";
+      << ", stopped_early=" << (p.stopped_early ? "True" : "False") << ", pso_stop='" << to_string(p.pso_stop)
+      << "')";
   return out.str();
 }
 
@@ -301,6 +308,8 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_readonly("iterations", &Plan::iterations)
       .def_readonly("converged_iteration", &Plan::converged_iteration)
       .def_readonly("stopped_early", &Plan::stopped_early)
+      .def_property_readonly("pso_stop", [](const Plan& p) { return to_string(p.pso_stop); },
+                             "why the PSO ended: iterations, target, stall or callback")
       .def_readonly("seconds", &Plan::seconds, "wall time of the planning [s]")
       .def_property_readonly("metrics", [](const Plan& p) { return metrics_dict(p.metrics); })
       .def_property_readonly("baseline", [](const Plan& p) { return metrics_dict(p.baseline); },

@@ -42,9 +42,13 @@ py::object evaluate(const BenchmarkFunction& f, const Array& x) {
 }
 
 std::string describe(const BenchmarkFunction& f) {
-  if (f.shift().size() == 0) return "BenchmarkFunction('" + f.name() + "')";
-  return "BenchmarkFunction('" + f.name() + "', shift of " + std::to_string(f.shift().size()) + " values)";
+  std::string out = "BenchmarkFunction('" + f.name() + "'";
+  if (f.shift().size() != 0) out += ", shift of " + std::to_string(f.shift().size()) + " values";
+  if (f.rotation().size() != 0) out += ", rotated";
+  return out + ")";
 }
+
+BenchmarkKind kind_named(const std::string& name) { return BenchmarkFunction::from_name(name).kind(); }
 
 // The Python side of a run: the user's callback (None, or progress -> False to stop) and Ctrl-C.
 // Without a callback the GIL is taken only every 50 ms, to look for a pending signal.
@@ -117,7 +121,8 @@ PsoResult minimize(AdaptivePso& pso, const py::object& f, bool batch, const py::
 
 AdaptivePso make_pso(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, int particles, int iterations,
                      const std::string& inertia, double w_max, double w_min, double c1, double c2, std::uint64_t seed,
-                     int threads, std::optional<double> target, double velocity_clamp, const std::string& bounds) {
+                     int threads, std::optional<double> target, double velocity_clamp, const std::string& bounds,
+                     int stall_iterations, double stall_tolerance) {
   PsoOptions o;
   o.particles = particles;
   o.iterations = iterations;
@@ -131,41 +136,59 @@ AdaptivePso make_pso(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
   o.target = target;
   o.velocity_clamp = velocity_clamp;
   o.bounds = bound_handling_from_string(bounds);
+  o.stall_iterations = stall_iterations;
+  o.stall_tolerance = stall_tolerance;
   return AdaptivePso(lower, upper, o);
 }
 
 void expose_benchmarks(py::module_& m) {
   py::class_<BenchmarkFunction>(m, "BenchmarkFunction", R"doc(
 A built-in test function evaluated in C++ (in parallel, without the GIL, when given to
-AdaptivePso.minimize). Minimum 0 at the origin (Rosenbrock: at ones), or at x = shift.)doc")
-      .def(py::init([](const std::string& name, std::optional<Eigen::VectorXd> shift) {
-             return BenchmarkFunction::from_name(name, shift.value_or(Eigen::VectorXd()));
+AdaptivePso.minimize). Minimum 0 at its textbook minimum (the origin; Rosenbrock and Levy: ones;
+Schwefel: 420.97...), or, with a shift and/or an orthogonal rotation, at x = shift (the textbook
+function at rotation @ (x - shift) + its minimum). BenchmarkFunction.shifted_rotated(name,
+dimension, seed) draws both from a seed, identically on every machine.)doc")
+      .def(py::init([](const std::string& name, std::optional<Eigen::VectorXd> shift,
+                       std::optional<Eigen::MatrixXd> rotation) {
+             return BenchmarkFunction::from_name(name, shift.value_or(Eigen::VectorXd()),
+                                                 rotation.value_or(Eigen::MatrixXd()));
            }),
-           "name"_a, "shift"_a = py::none())
+           "name"_a, "shift"_a = py::none(), "rotation"_a = py::none())
+      .def_static(
+          "shifted_rotated", [](const std::string& name, Eigen::Index dimension, std::uint64_t seed) {
+            return BenchmarkFunction::shifted_rotated(kind_named(name), dimension, seed);
+          },
+          "name"_a, "dimension"_a, "seed"_a,
+          "Instance `seed`: shift uniform in the central 80 % of the domain, rotation uniform over the orthogonal "
+          "matrices.")
+      .def_property_readonly_static("names", [](const py::object&) { return BenchmarkFunction::names(); })
       .def_property_readonly("name", &BenchmarkFunction::name)
       .def_property_readonly("shift", [](const BenchmarkFunction& f) -> py::object {
         if (f.shift().size() == 0) return py::none();
         return py::cast(Eigen::VectorXd(f.shift()));
       })
+      .def_property_readonly("rotation", [](const BenchmarkFunction& f) -> py::object {
+        if (f.rotation().size() == 0) return py::none();
+        return py::cast(Eigen::MatrixXd(f.rotation()));
+      })
       .def_property_readonly("domain", &BenchmarkFunction::domain, "The usual (lower, upper) per coordinate.")
       .def(
           "shifted", [](const BenchmarkFunction& f, const Eigen::VectorXd& shift) {
-            return BenchmarkFunction(f.kind(), shift);
+            return BenchmarkFunction(f.kind(), shift, f.rotation());
           },
           "shift"_a, "The same function with its minimum moved to shift.")
       .def("__call__", &evaluate, "x"_a, "f(x) for a point, or the k costs of a k x d array.")
       .def("__repr__", &describe);
   py::module_ benchmarks = m.def_submodule("benchmarks", "Built-in PSO test functions.");
   benchmarks.attr("BenchmarkFunction") = m.attr("BenchmarkFunction");
-  for (const char* name : {"sphere", "rosenbrock", "rastrigin", "ackley", "griewank"}) {
-    benchmarks.attr(name) = BenchmarkFunction::from_name(name);
-  }
+  for (const std::string& name : BenchmarkFunction::names()) benchmarks.attr(name.c_str()) = BenchmarkFunction::from_name(name);
 }
 
 }  // namespace
 
 void expose_pso(py::module_& m) {
   expose_benchmarks(m);
+  const PsoOptions d;  // the keyword defaults are the C++ ones
   py::class_<PsoProgress>(m, "PsoProgress", "What a minimize callback sees after each iteration.")
       .def_readonly("iteration", &PsoProgress::iteration)
       .def_readonly("best", &PsoProgress::best)
@@ -183,6 +206,10 @@ void expose_pso(py::module_& m) {
       .def_readonly("iterations", &PsoResult::iterations)
       .def_readonly("nan_evaluations", &PsoResult::nan_evaluations)
       .def_readonly("stopped_by_callback", &PsoResult::stopped_by_callback)
+      .def_property_readonly("stop", [](const PsoResult& r) { return to_string(r.stop); },
+                             "why the run ended: iterations, target, stall or callback")
+      .def_readonly("parallel_iterations", &PsoResult::parallel_iterations,
+                    "iterations whose evaluations ran on more than one thread")
       .def_readonly("converged_iteration", &PsoResult::converged_iteration)
       .def("__repr__", [](const PsoResult& r) { return "PsoResult(" + r.describe() + ")"; });
   py::class_<AdaptivePso>(m, "AdaptivePso", R"doc(
@@ -193,9 +220,11 @@ the GIL), a batch callable (k x d positions -> k costs, one call per iteration; 
 with batch=False, a callable of one point. callback(progress) runs after every iteration; returning
 False stops the run with the best so far. Exceptions from f or the callback, and Ctrl-C, stop the
 run and reach the caller.)doc")
-      .def(py::init(&make_pso), "lower"_a, "upper"_a, "particles"_a = 30, "iterations"_a = 1500,
-           "inertia"_a = "paper", "w_max"_a = 0.9, "w_min"_a = 0.4, "c1"_a = 2.0, "c2"_a = 2.0, "seed"_a = 0,
-           "threads"_a = 0, "target"_a = py::none(), "velocity_clamp"_a = 0.2, "bounds"_a = "clamp")
+      .def(py::init(&make_pso), "lower"_a, "upper"_a, "particles"_a = d.particles, "iterations"_a = d.iterations,
+           "inertia"_a = to_string(d.inertia), "w_max"_a = d.w_max, "w_min"_a = d.w_min, "c1"_a = d.c1,
+           "c2"_a = d.c2, "seed"_a = d.seed, "threads"_a = d.threads, "target"_a = py::none(),
+           "velocity_clamp"_a = d.velocity_clamp, "bounds"_a = to_string(d.bounds),
+           "stall_iterations"_a = d.stall_iterations, "stall_tolerance"_a = d.stall_tolerance)
       .def("minimize", &minimize, "f"_a, py::kw_only(), "batch"_a = true, "callback"_a = py::none())
       .def("set_initial_guess", &AdaptivePso::set_initial_guess, "x"_a)
       .def("clear_initial_guess", &AdaptivePso::clear_initial_guess)

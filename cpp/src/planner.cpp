@@ -806,6 +806,7 @@ Plan Planner::plan(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen
     plan.iterations = result.iterations;
     plan.converged_iteration = result.converged_iteration;
     plan.stopped_early = result.stopped_by_callback;
+    plan.pso_stop = result.stop;
   } else {
     plan = problem.make_plan(Eigen::VectorXd());
   }

@@ -1,5 +1,7 @@
 #include "psofnn/pso.hpp"
 
+#include "counter_rng.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -14,8 +16,9 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kLargest = std::numeric_limits<double>::max();
-// Serial evaluation time of one iteration from which threads = 0 goes parallel.
-constexpr std::chrono::microseconds kParallelWork{50};
+// Serial evaluation time of one iteration below which the team is never tried: a fork/join costs
+// microseconds on a quiet machine and up to a scheduler time slice on a busy one.
+constexpr double kParallelWork = 50e-6;  // [s]
 
 std::string field(const std::string& name) { return "PsoOptions." + name; }
 
@@ -23,19 +26,13 @@ void require_finite_field(double value, const std::string& name) {
   require(std::isfinite(value), field(name), "must be finite", value);
 }
 
-// Counter-based random streams: draw n of a stream with key k is SplitMix64's output mix(k + n gamma)
-// (Steele, Lea & Flood 2014, the generator of java.util.SplittableRandom). Any draw can be computed
-// independently, so particles need no shared state and the results cannot depend on threads.
-constexpr std::uint64_t kGamma = 0x9e3779b97f4a7c15ULL;
-
-std::uint64_t mix64(std::uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+using detail::high_unit;
+using detail::kGamma;
+using detail::low_unit;
+using detail::mix64;
 
 std::uint64_t stream_key(std::uint64_t seed, int particle) {
-  return mix64(mix64(seed) + static_cast<std::uint64_t>(particle + 1) * kGamma);
+  return detail::stream_key(seed, static_cast<std::uint64_t>(particle));
 }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
@@ -69,10 +66,6 @@ PSOFNN_VECTOR_CLONES void velocity_and_position_update(std::uint64_t counter, Ei
   }
 }
 
-// Two uniforms in [0, 1) from the halves of one draw: 32 bits are the resolution PSO needs.
-double high_unit(std::uint64_t bits) { return static_cast<double>(static_cast<std::uint32_t>(bits >> 32)) * 0x1p-32; }
-double low_unit(std::uint64_t bits) { return static_cast<double>(static_cast<std::uint32_t>(bits)) * 0x1p-32; }
-
 std::string format_vector(const Eigen::VectorXd& x) {
   constexpr Eigen::Index kShown = 6;
   std::ostringstream out;
@@ -82,6 +75,39 @@ std::string format_vector(const Eigen::VectorXd& x) {
   out << "]";
   return out.str();
 }
+
+// Chooses, iteration by iteration, between evaluating the swarm serially and on the team, from the
+// measured time of each. The mode that is not in use is timed again now and then (every 64
+// iterations after it won, with a doubling back-off after each loss), so a run follows the load of
+// the machine and the cost of its objective. Which mode runs never changes a result.
+class TeamSchedule {
+ public:
+  explicit TeamSchedule(int team) : team_(team) {}
+
+  bool parallel(int iteration) const {
+    if (team_ <= 1 || iteration == 1) return false;
+    const bool probe = iteration >= next_probe_;
+    const bool favoured = parallel_favoured();
+    if (!probe) return favoured;
+    return favoured ? false : serial_ >= kParallelWork;
+  }
+
+  void record(int iteration, bool parallel, double seconds) {
+    (parallel ? parallel_ : serial_) = seconds;
+    const bool probe = iteration >= next_probe_;
+    if (iteration == 1 || !probe) return;
+    const bool won = parallel == parallel_favoured();
+    losses_ = won ? 0 : std::min(losses_ + 1, 10);
+    next_probe_ = iteration + (won ? 64 : 8 << losses_);
+  }
+
+ private:
+  bool parallel_favoured() const { return parallel_ < serial_ && serial_ >= kParallelWork; }
+
+  int team_;
+  double serial_ = kInfinity, parallel_ = kInfinity;  // last measured seconds per iteration
+  int next_probe_ = 2, losses_ = 0;
+};
 
 }  // namespace
 
@@ -105,6 +131,20 @@ std::string to_string(BoundHandling handling) {
       return "reflect";
     case BoundHandling::Periodic:
       return "periodic";
+  }
+  return "?";
+}
+
+std::string to_string(PsoStop stop) {
+  switch (stop) {
+    case PsoStop::Iterations:
+      return "iterations";
+    case PsoStop::Target:
+      return "target";
+    case PsoStop::Stall:
+      return "stall";
+    case PsoStop::Callback:
+      return "callback";
   }
   return "?";
 }
@@ -137,6 +177,10 @@ void PsoOptions::validate() const {
   require(velocity_clamp > 0.0, field("velocity_clamp"), "must be > 0 (inf: no clamp)", velocity_clamp);
   require(threads >= 0, field("threads"), "must be >= 0 (0 = OpenMP default)", threads);
   if (target) require_finite_field(*target, "target");
+  require(stall_iterations >= 0, field("stall_iterations"), "must be >= 0 (0: no stall termination)",
+          stall_iterations);
+  require_finite_field(stall_tolerance, "stall_tolerance");
+  require(stall_tolerance >= 0.0, field("stall_tolerance"), "must be >= 0", stall_tolerance);
 }
 
 std::string PsoOptions::describe() const {
@@ -145,7 +189,8 @@ std::string PsoOptions::describe() const {
       << "', w_max=" << format_value(w_max) << ", w_min=" << format_value(w_min) << ", c1=" << format_value(c1)
       << ", c2=" << format_value(c2) << ", velocity_clamp=" << format_value(velocity_clamp) << ", bounds='"
       << to_string(bounds) << "', seed=" << seed << ", threads=" << threads
-      << ", target=" << (target ? format_value(*target) : std::string("None"));
+      << ", target=" << (target ? format_value(*target) : std::string("None"))
+      << ", stall_iterations=" << stall_iterations << ", stall_tolerance=" << format_value(stall_tolerance);
   return out.str();
 }
 
@@ -153,7 +198,8 @@ std::string PsoResult::describe() const {
   std::ostringstream out;
   out << "f=" << format_value(f) << ", evaluations=" << evaluations << ", iterations=" << iterations
       << ", converged_iteration=" << converged_iteration << ", nan_evaluations=" << nan_evaluations
-      << ", stopped_by_callback=" << (stopped_by_callback ? "True" : "False") << ", x=" << format_vector(x);
+      << ", stop='" << to_string(stop) << "', parallel_iterations=" << parallel_iterations
+      << ", x=" << format_vector(x);
   return out.str();
 }
 
@@ -320,6 +366,13 @@ void AdaptivePso::elect_leader() {
   global_best_ = best_position_.col(leader_);
 }
 
+bool AdaptivePso::stalled(const std::vector<double>& history) const {
+  const auto window = static_cast<std::size_t>(options_.stall_iterations);
+  if (window == 0 || history.size() <= window) return false;
+  const double old = history[history.size() - 1 - window];
+  return old - history.back() <= options_.stall_tolerance * std::abs(old);  // false while old is +inf
+}
+
 template <class EvaluateSwarm>
 PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& callback) {
   initialize_swarm();
@@ -335,9 +388,17 @@ PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& ca
     result.nan_evaluations += invalid_.sum();
     if (callback && !callback(PsoProgress{t, best, mean_finite_cost(), result.evaluations})) {
       result.stopped_by_callback = true;
+      result.stop = PsoStop::Callback;
       break;
     }
-    if (options_.target && best <= *options_.target) break;
+    if (options_.target && best <= *options_.target) {
+      result.stop = PsoStop::Target;
+      break;
+    }
+    if (stalled(result.history)) {
+      result.stop = PsoStop::Stall;
+      break;
+    }
     update_inertia(t);
   }
   result.x = global_best_;
@@ -350,11 +411,11 @@ PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& ca
 }
 
 PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callback) {
-  // With threads = 0 the first iteration runs serially and decides: a parallel region per
-  // iteration only pays when the swarm's evaluations take longer than its synchronization.
-  int team = options_.threads > 0 ? workers_ : 1;
-  return run(
+  TeamSchedule schedule(workers_);
+  int parallel_iterations = 0;
+  PsoResult result = run(
       [&](int t) {
+        const bool parallel = schedule.parallel(t);
         const auto start = std::chrono::steady_clock::now();
         const auto step = [&](int i, int worker) {
           if (t > 1) move_particle(i, t - 1);
@@ -365,20 +426,22 @@ PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callba
           }
         };
         const int k = options_.particles;
-        if (team > 1) {
-#pragma omp parallel for num_threads(team) schedule(static)
+        if (parallel) {
+          // Dynamic: a thread the machine deschedules holds up one particle, not a fixed share.
+#pragma omp parallel for num_threads(workers_) schedule(dynamic)
           for (int i = 0; i < k; ++i) step(i, omp_get_thread_num());
+          ++parallel_iterations;
         } else {
           for (int i = 0; i < k; ++i) step(i, 0);
         }
+        schedule.record(t, parallel, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         for (const auto& error : errors_) {
           if (error) std::rethrow_exception(error);
         }
-        if (t == 1 && options_.threads == 0 && std::chrono::steady_clock::now() - start >= kParallelWork) {
-          team = workers_;
-        }
       },
       callback);
+  result.parallel_iterations = parallel_iterations;
+  return result;
 }
 
 PsoResult AdaptivePso::minimize_batch(const PsoBatchObjective& f, const PsoCallback& callback) {

@@ -47,7 +47,8 @@ def reproduce(args) -> int:
     from .reproduce import reproduce as run
 
     run(out=args.out, quick=args.quick, seed=args.seed, threads=args.threads, progress=not args.no_progress,
-        particles=args.particles, iterations=args.iterations)
+        particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
+        stall_tolerance=args.stall_tolerance)
     return 0
 
 
@@ -107,6 +108,10 @@ def main(argv=None) -> int:
     rep.add_argument("--threads", type=int, default=0, help="PSO threads (0: OpenMP default)")
     rep.add_argument("--particles", type=int, help="override the budget's swarm size")
     rep.add_argument("--iterations", type=int, help="override the budget's iterations")
+    rep.add_argument("--stall-iterations", type=int, default=0,
+                     help="stop a method's PSO once its best cost improved by at most --stall-tolerance (relative) "
+                          "over this many iterations (default 0: never)")
+    rep.add_argument("--stall-tolerance", type=float, default=0.0, help="relative improvement that counts as a stall")
     rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     rep.set_defaults(func=reproduce)
     pln = sub.add_parser("plan", help="plan a move described by a YAML config", description=PLAN_CONFIG_EXAMPLE,

@@ -45,14 +45,14 @@ LABELS = {
 FIRST_END, SECOND_END = 1, 2
 
 
-def _plan_all(robot, budget, seed, threads, progress):
+def _plan_all(robot, budget, seed, threads, progress, stall):
     plans = {}
     for method in METHODS:
         if method == "quintic":
             plans[method] = plans["pid"]  # the quintic variant is exactly the tuned PID on the quintic
             continue
         options = PlannerOptions(method=method, particles=budget["particles"], iterations=budget["iterations"],
-                                 pso_seed=seed, threads=threads)
+                                 pso_seed=seed, threads=threads, **stall)
         options.scenario.seed = seed
         plans[method] = plan_move(Planner(robot, options), **PAPER3_MOVE, progress=progress, desc=LABELS[method])
     return plans
@@ -86,7 +86,7 @@ def _row(method, plan):
     row["settled"] = bool(m["settled"])
     row["settling_time_s"] = float(m["settling_time"])
     row.update(evaluations=plan.evaluations, iterations=plan.iterations, converged_iteration=plan.converged_iteration,
-               seconds=plan.seconds)
+               pso_stop=plan.pso_stop if plan.iterations else "no PSO", seconds=plan.seconds)
     return row
 
 
@@ -130,6 +130,11 @@ def _joined(row, name, count):
     return " / ".join(_fmt(row[f"{name}_{j + 1}"]) for j in range(count))
 
 
+def _stop(row):
+    """Why and when a method's PSO ended: 'iterations at 40', 'stall at 23' or 'no PSO'."""
+    return row["pso_stop"] if row["pso_stop"] == "no PSO" else f"{row['pso_stop']} at {row['iterations']}"
+
+
 def _markdown(rows, comparison, dof, budget, seed, baseline):
     lines = [f"# paper3 reproduction (seed {seed}, PSO {budget['particles']} particles x {budget['iterations']} "
              "iterations per tuned method)", "",
@@ -137,15 +142,17 @@ def _markdown(rows, comparison, dof, budget, seed, baseline):
              f"every quality term is 1 for the untuned PID (its total cost: {baseline:.3g}).", "",
              "| method | cost | RMS joint error [mrad] | peak joint error [mrad] | RMS link end error [mm] | "
              "peak link end error [mm] | tool RMS [mm] | tool peak [mm] | jitter peak [mm] | jitter RMS [mm] | "
-             "static tool error [mm] | settling [s] | mean abs dtau/dt [N m/s] | peak abs tau [N m] | evaluations |",
-             "|" + "---|" * 15]
+             "static tool error [mm] | settling [s] | mean abs dtau/dt [N m/s] | peak abs tau [N m] | evaluations | "
+             "PSO stop |",
+             "|" + "---|" * 16]
     for r in rows:
         settling = _fmt(r["settling_time_s"]) if r["settled"] else "not settled"
         lines.append("| " + " | ".join([
             r["label"], _fmt(r["cost"]), _joined(r, "rms_error_mrad", dof), _joined(r, "peak_error_mrad", dof),
             _joined(r, "link_rms_mm", dof), _joined(r, "link_peak_mm", dof), _fmt(r["tool_rms_mm"]),
             _fmt(r["tool_peak_mm"]), _fmt(r["jitter_peak_mm"]), _fmt(r["jitter_rms_mm"]), _fmt(r["static_error_mm"]),
-            settling, _joined(r, "torque_rate_mean", dof), _joined(r, "torque_peak", dof), str(r["evaluations"])]) + " |")
+            settling, _joined(r, "torque_rate_mean", dof), _joined(r, "torque_peak", dof), str(r["evaluations"]),
+            _stop(r)]) + " |")
     lines += ["", "## PSO-NN against the PSO-tuned PID, beside the paper", "",
               "| quantity | paper | ours | goal | met |", "|---|---|---|---|---|"]
     for c in comparison:
@@ -180,10 +187,12 @@ def _figures(out, runs):
 
 
 def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, particles=None, iterations=None,
-              echo=print):
+              stall_iterations=0, stall_tolerance=0.0, echo=print):
     """Runs the experiment and writes every file into ``out``; returns the summary (also in summary.json).
 
-    quick: QUICK_BUDGET instead of FULL_BUDGET; particles/iterations override either.
+    quick: QUICK_BUDGET instead of FULL_BUDGET; particles/iterations override either. stall_iterations
+    and stall_tolerance: the PSO's optional stall termination (off by default); the table and the
+    summary report per method why and after how many iterations its PSO ended.
     """
     started = time.perf_counter()
     budget = dict(QUICK_BUDGET if quick else FULL_BUDGET)
@@ -194,7 +203,8 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
     echo(f"psofnn reproduce: paper3, seed {seed}, PSO budget {budget['particles']} particles x "
          f"{budget['iterations']} iterations = {budget['particles'] * budget['iterations']} simulated moves for each "
          f"of {len(tuned)} tuned methods ({', '.join(tuned)}), threads {threads or 'default'}")
-    plans = _plan_all(robot, budget, seed, threads, progress)
+    stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
+    plans = _plan_all(robot, budget, seed, threads, progress, stall)
     runs = {m: _run(plans[m], robot) for m in METHODS}
     rows = [_row(m, plans[m]) for m in METHODS]
     comparison = _comparison(plans)
@@ -214,7 +224,9 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
         "move": {k: list(v) if isinstance(v, tuple) else v for k, v in PAPER3_MOVE.items()},
         "methods": {m: {"seconds": plans[m].seconds, "evaluations": plans[m].evaluations,
                         "iterations": plans[m].iterations, "converged_iteration": plans[m].converged_iteration,
-                        "stopped_early": plans[m].stopped_early, "cost": plans[m].cost["total"]} for m in METHODS},
+                        "stopped_early": plans[m].stopped_early, "pso_stop": rows[i]["pso_stop"],
+                        "cost": plans[m].cost["total"]} for i, m in enumerate(METHODS)},
+        "stall": stall,
         "comparison": comparison, "files": files, "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
     summary["seconds"] = time.perf_counter() - started

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <random>
@@ -74,6 +75,9 @@ TEST(PsoOptions, EachInvalidFieldIsNamed) {
       {"velocity_clamp", [](PsoOptions& o) { o.velocity_clamp = NAN; }},
       {"threads", [](PsoOptions& o) { o.threads = -2; }},
       {"target", [](PsoOptions& o) { o.target = NAN; }},
+      {"stall_iterations", [](PsoOptions& o) { o.stall_iterations = -1; }},
+      {"stall_tolerance", [](PsoOptions& o) { o.stall_tolerance = -1e-3; }},
+      {"stall_tolerance", [](PsoOptions& o) { o.stall_tolerance = NAN; }},
   };
   EXPECT_NO_THROW(PsoOptions().validate());
   for (const auto& [name, spoil] : cases) {
@@ -402,6 +406,19 @@ double literal(BenchmarkKind kind, const Eigen::VectorXd& z) {
         sum += z[i] * z[i] / 4000.0;
         product *= std::cos(z[i] / std::sqrt(static_cast<double>(i + 1)));
         break;
+      case BenchmarkKind::Ellipsoid:
+        sum += std::pow(10.0, 6.0 * static_cast<double>(i) / std::max(d - 1.0, 1.0)) * z[i] * z[i];
+        break;
+      case BenchmarkKind::Schwefel:  // inside the box: the textbook form
+        sum += 418.9828872724338 - z[i] * std::sin(std::sqrt(std::abs(z[i])));
+        break;
+      case BenchmarkKind::Levy: {
+        const double w = 1.0 + (z[i] - 1.0) / 4.0;
+        if (i == 0) sum += std::pow(std::sin(kPi * w), 2);
+        if (i + 1 < z.size()) sum += (w - 1.0) * (w - 1.0) * (1.0 + 10.0 * std::pow(std::sin(kPi * w + 1.0), 2));
+        if (i + 1 == z.size()) sum += (w - 1.0) * (w - 1.0) * (1.0 + std::pow(std::sin(2.0 * kPi * w), 2));
+        break;
+      }
     }
   }
   if (kind == BenchmarkKind::Ackley) {
@@ -410,17 +427,29 @@ double literal(BenchmarkKind kind, const Eigen::VectorXd& z) {
   return kind == BenchmarkKind::Griewank ? 1.0 + sum - product : sum;
 }
 
+double textbook_minimum(BenchmarkKind kind) {
+  switch (kind) {
+    case BenchmarkKind::Rosenbrock:
+    case BenchmarkKind::Levy:
+      return 1.0;
+    case BenchmarkKind::Schwefel:
+      return 420.9687462275036;
+    default:
+      return 0.0;
+  }
+}
+
 TEST(BenchmarkFunction, MatchesTheTextbookFormulas) {
   std::mt19937_64 rng(17);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
-  for (const char* name : {"sphere", "rosenbrock", "rastrigin", "ackley", "griewank"}) {
+  for (const std::string& name : BenchmarkFunction::names()) {
     for (int d : {2, 5, 30}) {
       Eigen::VectorXd shift(d), x(d);
       for (int i = 0; i < d; ++i) shift[i] = u(rng);
       const BenchmarkFunction plain = BenchmarkFunction::from_name(name);
       const BenchmarkFunction shifted = BenchmarkFunction::from_name(name, shift);
       EXPECT_EQ(plain.name(), name);
-      const Eigen::VectorXd offset = Eigen::VectorXd::Constant(d, plain.kind() == BenchmarkKind::Rosenbrock ? 1.0 : 0.0);
+      const Eigen::VectorXd offset = Eigen::VectorXd::Constant(d, textbook_minimum(plain.kind()));
       EXPECT_NEAR(plain(offset), 0.0, 1e-12) << name;
       EXPECT_NEAR(shifted(shift), 0.0, 1e-12) << name;
       for (int trial = 0; trial < 20; ++trial) {
@@ -450,15 +479,125 @@ TEST(BenchmarkFunction, BadUsesAreRejected) {
 TEST(BenchmarkFunction, EvaluationDoesNotAllocate) {
   const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(30, -2.0, 2.0);
   std::vector<BenchmarkFunction> functions;
-  for (const char* name : {"sphere", "rosenbrock", "rastrigin", "ackley", "griewank"}) {
+  for (const std::string& name : BenchmarkFunction::names()) {
     functions.push_back(BenchmarkFunction::from_name(name));
     functions.push_back(BenchmarkFunction::from_name(name, Eigen::VectorXd::Constant(30, 0.5)));
+    functions.push_back(BenchmarkFunction::shifted_rotated(BenchmarkFunction::from_name(name).kind(), 30, 4));
   }
   psofnn::testing::AllocationCounter counter;
   double sum = 0.0;
   for (const BenchmarkFunction& f : functions) sum += f(x);
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(std::isfinite(sum));
+}
+
+TEST(BenchmarkFunction, KnownValuesByHand) {
+  using K = BenchmarkKind;
+  EXPECT_DOUBLE_EQ(BenchmarkFunction(K::Ellipsoid)(Eigen::Vector3d(1, 1, 1)), 1.0 + 1e3 + 1e6);
+  EXPECT_DOUBLE_EQ(BenchmarkFunction(K::Ellipsoid)(Eigen::Vector3d(0, 0, 2)), 4e6);
+  EXPECT_DOUBLE_EQ(BenchmarkFunction(K::Ellipsoid)(Eigen::VectorXd::Constant(1, 3.0)), 9.0);
+  EXPECT_DOUBLE_EQ(BenchmarkFunction(K::Schwefel)(Eigen::Vector2d(0, 0)), 2 * 418.9828872724338);
+  EXPECT_EQ(BenchmarkFunction(K::Schwefel)(Eigen::Vector2d::Constant(420.9687462275036)), 0.0);
+  // Beyond 500: mirrored to 400 and penalized by (600 - 500)^2 / (10^4 d).
+  EXPECT_NEAR(BenchmarkFunction(K::Schwefel)(Eigen::VectorXd::Constant(1, 600.0)),
+              418.9828872724338 - (400.0 * std::sin(20.0) - 1.0), 1e-12);
+  EXPECT_NEAR(BenchmarkFunction(K::Schwefel)(Eigen::VectorXd::Constant(1, -600.0)),
+              418.9828872724338 - (-400.0 * std::sin(20.0) - 1.0), 1e-12);
+  // Levy at 0 in 1-D: w = 3/4, sin^2(3 pi / 4) + (1/4)^2 (1 + sin^2(3 pi / 2)) = 1/2 + 1/8.
+  EXPECT_NEAR(BenchmarkFunction(K::Levy)(Eigen::VectorXd::Zero(1)), 0.625, 1e-15);
+  EXPECT_NEAR(BenchmarkFunction(K::Levy)(Eigen::VectorXd::Ones(7)), 0.0, 1e-30);
+  EXPECT_NEAR(BenchmarkFunction(K::Rosenbrock)(Eigen::Vector2d(0, 0)), 1.0, 0.0);
+}
+
+TEST(BenchmarkFunction, ShiftedRotatedInstancesAreSeededAndCorrect) {
+  std::mt19937_64 rng(3);
+  for (const std::string& name : BenchmarkFunction::names()) {
+    const BenchmarkKind kind = BenchmarkFunction::from_name(name).kind();
+    for (int d : {2, 10, 30}) {
+      const BenchmarkFunction f = BenchmarkFunction::shifted_rotated(kind, d, 7);
+      const BenchmarkFunction again = BenchmarkFunction::shifted_rotated(kind, d, 7);
+      const BenchmarkFunction other = BenchmarkFunction::shifted_rotated(kind, d, 8);
+      EXPECT_EQ(f.shift(), again.shift());
+      EXPECT_EQ(f.rotation(), again.rotation());
+      EXPECT_NE(f.shift(), other.shift());
+      const Eigen::MatrixXd& R = f.rotation();
+      EXPECT_LT((R.transpose() * R - Eigen::MatrixXd::Identity(d, d)).cwiseAbs().maxCoeff(), 1e-12) << name;
+      const auto [lo, hi] = f.domain();
+      const double centre = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+      EXPECT_LE((f.shift().array() - centre).abs().maxCoeff(), 0.8 * half) << name;
+      EXPECT_NEAR(f(f.shift()), 0.0, 1e-9) << name << " d=" << d;
+      // Against the literal formula at z = R (x - o) + x*, at points near the optimum (Schwefel's
+      // literal form holds inside its box).
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      for (int trial = 0; trial < 10; ++trial) {
+        Eigen::VectorXd x = f.shift();
+        for (int i = 0; i < d; ++i) x[i] += u(rng);
+        const Eigen::VectorXd z = R * (x - f.shift()) + Eigen::VectorXd::Constant(d, textbook_minimum(kind));
+        const double expected = literal(kind, z);
+        EXPECT_NEAR(f(x), expected, 1e-9 * (1.0 + std::abs(expected))) << name << " d=" << d;
+        EXPECT_GT(f(x), 0.0) << name;
+      }
+    }
+  }
+  // The sphere is rotation invariant: |x - o|^2.
+  const BenchmarkFunction sphere = BenchmarkFunction::shifted_rotated(BenchmarkKind::Sphere, 5, 1);
+  const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(5, -1.0, 2.0);
+  EXPECT_NEAR(sphere(x), (x - sphere.shift()).squaredNorm(), 1e-12);
+}
+
+TEST(BenchmarkFunction, BadRotationsAreRejected) {
+  const Eigen::Matrix2d scaled = 2.0 * Eigen::Matrix2d::Identity();
+  EXPECT_NE(error_of([&] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), scaled); }).find("orthogonal"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), Eigen::MatrixXd::Zero(2, 3)); })
+                .find("rotation"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              BenchmarkFunction(BenchmarkKind::Sphere, Eigen::Vector3d::Zero(), Eigen::Matrix2d::Identity());
+            }).find("rotation rows"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { BenchmarkFunction::shifted_rotated(BenchmarkKind::Levy, 0, 1); }).find("dimension"),
+            std::string::npos);
+  const BenchmarkFunction rotated(BenchmarkKind::Sphere, Eigen::VectorXd(), Eigen::Matrix2d::Identity());
+  EXPECT_NE(error_of([&] { rotated.check_dimension(3); }), "no exception");
+}
+
+TEST(AdaptivePso, StallTerminationStopsAndReports) {
+  // The sphere lifted to a minimum of 1: relative improvements fade below 1e-6 within the budget.
+  const auto lifted = [](const Eigen::Ref<const Eigen::VectorXd>& x, int) { return 1.0 + x.squaredNorm(); };
+  PsoOptions o = options_with(InertiaRule::Adaptive, 400);
+  const PsoResult full = AdaptivePso(box(2, -1), box(2, 1), o).minimize(lifted);
+  EXPECT_EQ(full.stop, psofnn::PsoStop::Iterations);
+  EXPECT_EQ(full.iterations, 400);
+  // A constant objective never improves: the run stops right after the window.
+  o.stall_iterations = 10;
+  const PsoResult flat = AdaptivePso(box(2, -1), box(2, 1), o).minimize(
+      [](const Eigen::Ref<const Eigen::VectorXd>&, int) { return 3.0; });
+  EXPECT_EQ(flat.stop, psofnn::PsoStop::Stall);
+  EXPECT_EQ(flat.iterations, 11);
+  EXPECT_EQ(flat.evaluations, 11 * o.particles);
+  o.stall_tolerance = 1e-6;
+  const PsoResult r = AdaptivePso(box(2, -1), box(2, 1), o).minimize(lifted);
+  EXPECT_EQ(r.stop, psofnn::PsoStop::Stall);
+  EXPECT_LT(r.iterations, 400);
+  EXPECT_EQ(r.evaluations, r.iterations * o.particles);
+  const std::size_t t = r.history.size();
+  EXPECT_LE(r.history[t - 11] - r.history[t - 1], 1e-6 * std::abs(r.history[t - 11]));
+  EXPECT_GT(r.history[t - 12] - r.history[t - 2], 1e-6 * std::abs(r.history[t - 12]));
+  // The stopped run is the full run's prefix.
+  for (std::size_t i = 0; i < t; ++i) EXPECT_EQ(r.history[i], full.history[i]);
+  o.target = 1.5;
+  EXPECT_EQ(AdaptivePso(box(2, -1), box(2, 1), o).minimize(lifted).stop, psofnn::PsoStop::Target);
+}
+
+TEST(AdaptivePso, CheapObjectivesStaySerialWhateverTheThreadCount) {
+  // A microsecond swarm never pays for a fork/join: with threads = 2 or 8 it runs serially.
+  const BenchmarkFunction sphere(BenchmarkKind::Sphere);
+  for (int threads : {2, 8}) {
+    PsoOptions o = options_with(InertiaRule::Adaptive, 300);
+    o.threads = threads;
+    EXPECT_EQ(AdaptivePso(box(4, -1), box(4, 1), o).minimize(objective(sphere)).parallel_iterations, 0);
+  }
 }
 
 }  // namespace

@@ -141,6 +141,17 @@ def test_simulate_under_other_disturbances(robot):
         p.simulate({"torques": [{"type": "bump", "amplitude": 1.0}]})
 
 
+def test_stall_termination_is_reported_in_the_plan(robot):
+    full = plan(robot, iterations=4)
+    assert full.pso_stop == "iterations" and full.iterations == 4
+    # A relative tolerance of 1 counts every improvement as a stall: the PSO ends after 1 + 2 iterations.
+    stalled = plan(robot, iterations=6, stall_iterations=2, stall_tolerance=1.0)
+    assert stalled.pso_stop == "stall" and stalled.iterations == 3 and stalled.evaluations == 12
+    assert "pso_stop='stall'" in repr(stalled)
+    with pytest.raises(ValueError, match="stall_iterations"):
+        plan(robot, stall_iterations=-1)
+
+
 def test_progress_sees_every_iteration_and_can_stop(robot):
     seen = []
     p = small(robot, iterations=6).plan(MOVE["q_start"], MOVE["q_goal"], 1.5, 1.5,

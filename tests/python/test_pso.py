@@ -203,6 +203,14 @@ def test_bad_inputs_raise_clear_errors():
         pf.AdaptivePso([0], [1], velocity_clamp=0.0)
     with pytest.raises(ValueError, match="target"):
         pf.AdaptivePso([0], [1], target=np.nan)
+    with pytest.raises(ValueError, match=r"PsoOptions.stall_iterations: must be >= 0.*-3"):
+        pf.AdaptivePso([0], [1], stall_iterations=-3)
+    with pytest.raises(ValueError, match=r"PsoOptions.stall_tolerance: must be >= 0"):
+        pf.AdaptivePso([0], [1], stall_tolerance=-0.5)
+    with pytest.raises(ValueError, match="orthogonal"):
+        pf.BenchmarkFunction("levy", rotation=2 * np.eye(3))
+    with pytest.raises(ValueError, match="dimension"):
+        pf.BenchmarkFunction.shifted_rotated("schwefel", 0, 1)
     pso = pf.AdaptivePso([0, 0], [1, 1], particles=5, iterations=3)
     with pytest.raises(ValueError, match=r"returned shape \(5, 1\), expected \(5,\)"):
         pso.minimize(lambda x: np.sum(x, axis=1, keepdims=True))
@@ -222,3 +230,47 @@ def test_bad_inputs_raise_clear_errors():
         pso.set_initial_guess([0.5, 2.0])
     with pytest.raises(ValueError, match="must be finite"):
         pf.benchmarks.sphere(np.array([0.0, np.inf]))
+
+
+def test_stall_termination_and_the_stop_reason():
+    lower, upper = box(3, 1.0)
+    full = pf.AdaptivePso(lower, upper, iterations=200, seed=4).minimize(lambda x: 1.0 + np.sum(x ** 2, axis=1))
+    assert full.stop == "iterations" and full.iterations == 200
+    pso = pf.AdaptivePso(lower, upper, iterations=200, seed=4, stall_iterations=15, stall_tolerance=1e-9)
+    stalled = pso.minimize(lambda x: 1.0 + np.sum(x ** 2, axis=1))
+    assert stalled.stop == "stall" and stalled.iterations < 200
+    assert stalled.evaluations == 30 * stalled.iterations
+    np.testing.assert_array_equal(stalled.history, full.history[:stalled.iterations])
+    assert "stop='stall'" in repr(stalled) and "stall_iterations=15" in repr(pso)
+    target = pf.AdaptivePso(lower, upper, iterations=200, target=1.5).minimize(lambda x: 1.0 + np.sum(x ** 2, axis=1))
+    assert target.stop == "target"
+    called = pf.AdaptivePso(lower, upper, iterations=200).minimize(pf.benchmarks.sphere, callback=lambda p: False)
+    assert called.stop == "callback" and called.iterations == 1
+
+
+def test_shifted_rotated_suite_functions():
+    assert pf.BenchmarkFunction.names == ["sphere", "rosenbrock", "rastrigin", "ackley", "griewank", "ellipsoid",
+                                          "schwefel", "levy"]
+    for name in pf.BenchmarkFunction.names:
+        f = pf.BenchmarkFunction.shifted_rotated(name, 10, 3)
+        assert f.name == name and f.shift.shape == (10,) and f.rotation.shape == (10, 10)
+        np.testing.assert_allclose(f.rotation.T @ f.rotation, np.eye(10), atol=1e-12)
+        assert abs(f(f.shift)) < 1e-9
+        same = pf.BenchmarkFunction(name, shift=f.shift, rotation=f.rotation)
+        points = np.random.default_rng(1).uniform(*f.domain, (20, 10))
+        np.testing.assert_array_equal(same(points), f(points))
+        assert np.all(f(points) > 0) and "rotated" in repr(f)
+    # A rotated sphere is still |x - o|^2; the ellipsoid is not rotation invariant.
+    sphere = pf.BenchmarkFunction.shifted_rotated("sphere", 4, 0)
+    x = np.array([0.5, -1.0, 2.0, 0.0])
+    assert sphere(x) == pytest.approx(np.sum((x - sphere.shift) ** 2), rel=1e-12)
+    ellipsoid = pf.BenchmarkFunction.shifted_rotated("ellipsoid", 4, 0)
+    plain = pf.BenchmarkFunction("ellipsoid", shift=ellipsoid.shift)
+    assert ellipsoid(x) != pytest.approx(plain(x), rel=1e-3)
+
+
+def test_cheap_objectives_stay_serial_with_any_thread_count():
+    lower, upper = box(5, 5.12)
+    for threads in (2, 8):
+        result = pf.AdaptivePso(lower, upper, iterations=200, threads=threads).minimize(pf.benchmarks.rastrigin)
+        assert result.parallel_iterations == 0

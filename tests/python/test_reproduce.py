@@ -45,6 +45,8 @@ def test_reproduce_quick_writes_runnable_plans_and_a_summary(quick):
     tuned = summary["methods"]["pso_nn"]
     assert tuned["evaluations"] == reproduce.QUICK_BUDGET["particles"] * reproduce.QUICK_BUDGET["iterations"]
     assert len(summary["comparison"]) == 6
+    assert tuned["pso_stop"] == "iterations" and summary["methods"]["fnn"]["pso_stop"] == "no PSO"
+    assert f"| iterations at {reproduce.QUICK_BUDGET['iterations']} |" in (quick / "results.md").read_text()
     plan = pf.Plan.load(str(quick / "plan_pso_nn.yaml"))
     assert plan.method == "pso_nn"
     assert plan.metrics["rms_error"] == pytest.approx(summary_metric(quick, "pso_nn"), rel=1e-12)

@@ -167,6 +167,7 @@ struct Plan {
   int iterations = 0;                                //!< PSO iterations done
   int converged_iteration = 0;                       //!< first iteration within 1 % of the final best
   bool stopped_early = false;                        //!< the progress callback stopped the PSO
+  PsoStop pso_stop = PsoStop::Iterations;            //!< why the PSO ended (after `iterations`)
   Metrics metrics;                                   //!< docs/design.md §6 metrics of simulate()
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)

@@ -51,10 +51,16 @@ struct PsoOptions {
   double velocity_clamp = 0.2;
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
-  //! OpenMP threads for C++ objectives; 0 = OpenMP's default count, used only when the first
-  //! iteration's evaluations take >= 50 us (cheaper swarms run serially: no result changes)
+  //! Most OpenMP threads for C++ objectives (0 = OpenMP's default count). The swarm is evaluated on
+  //! them only while that measures faster than serially (never when an iteration's evaluations
+  //! take < 50 us); serial iterations are re-timed against parallel ones as the run goes, so a
+  //! loaded machine falls back to one thread. No result depends on it.
   int threads = 0;
   std::optional<double> target;               //!< stop once the best cost <= target (finite)
+  //! Stall termination: stop once the best cost improved by at most stall_tolerance |old best|
+  //! over the last stall_iterations iterations (>= 0; 0: never).
+  int stall_iterations = 0;
+  double stall_tolerance = 0.0;  //!< relative improvement that counts as a stall [-], finite, >= 0
 
   //! Throws InvalidInputError naming the first invalid field.
   void validate() const;
@@ -73,6 +79,16 @@ struct PsoProgress {
   int evaluations;  //!< objective calls so far
 };
 
+//! Why a run ended.
+enum class PsoStop {
+  Iterations,  //!< the iteration budget was used up
+  Target,      //!< the best cost reached PsoOptions.target
+  Stall,       //!< the stall criterion of PsoOptions.stall_iterations / stall_tolerance
+  Callback,    //!< the callback returned false
+};
+//! "iterations", "target", "stall", "callback".
+std::string to_string(PsoStop stop);
+
 struct PsoResult {
   Eigen::VectorXd x;            //!< best position found
   double f;                     //!< its cost
@@ -81,6 +97,8 @@ struct PsoResult {
   int iterations;               //!< iterations done
   int nan_evaluations;          //!< calls that returned NaN or -inf (ranked as +inf, the worst)
   bool stopped_by_callback;     //!< the callback returned false
+  PsoStop stop = PsoStop::Iterations;  //!< why the run ended (after `iterations` iterations)
+  int parallel_iterations = 0;  //!< iterations whose evaluations ran on more than one thread
   int converged_iteration;      //!< first iteration (1-based) whose best is within 1 % of f
   std::string describe() const;
 };
@@ -127,6 +145,7 @@ class AdaptivePso {
   void update_inertia(int iteration);
   void elect_leader();  // replaces the leader only on a strictly lower best cost (ties keep it)
   double mean_finite_cost() const;
+  bool stalled(const std::vector<double>& history) const;  // the stall criterion after the last entry
 
   Eigen::VectorXd lower_, upper_, max_speed_, initial_speed_;
   PsoOptions options_;

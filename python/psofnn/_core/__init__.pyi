@@ -93,13 +93,22 @@ class FuzzyNeuralNetwork:
 class BenchmarkFunction:
     """
     A built-in test function evaluated in C++ (in parallel, without the GIL, when given to
-    AdaptivePso.minimize). Minimum 0 at the origin (Rosenbrock: at ones), or at x = shift.
+    AdaptivePso.minimize). Minimum 0 at its textbook minimum (the origin; Rosenbrock and Levy: ones;
+    Schwefel: 420.97...), or, with a shift and/or an orthogonal rotation, at x = shift (the textbook
+    function at rotation @ (x - shift) + its minimum). BenchmarkFunction.shifted_rotated(name,
+    dimension, seed) draws both from a seed, identically on every machine.
     """
+    names: typing.ClassVar[list] = ['sphere', 'rosenbrock', 'rastrigin', 'ackley', 'griewank', 'ellipsoid', 'schwefel', 'levy']
+    @staticmethod
+    def shifted_rotated(name: str, dimension: typing.SupportsInt | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> BenchmarkFunction:
+        """
+        Instance `seed`: shift uniform in the central 80 % of the domain, rotation uniform over the orthogonal matrices.
+        """
     def __call__(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> typing.Any:
         """
         f(x) for a point, or the k costs of a k x d array.
         """
-    def __init__(self, name: str, shift: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None = None) -> None:
+    def __init__(self, name: str, shift: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None = None, rotation: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -114,6 +123,9 @@ class BenchmarkFunction:
         """
     @property
     def name(self) -> str:
+        ...
+    @property
+    def rotation(self) -> typing.Any:
         ...
     @property
     def shift(self) -> typing.Any:
@@ -158,6 +170,16 @@ class PsoResult:
     def nan_evaluations(self) -> int:
         ...
     @property
+    def parallel_iterations(self) -> int:
+        """
+        iterations whose evaluations ran on more than one thread
+        """
+    @property
+    def stop(self) -> str:
+        """
+        why the run ended: iterations, target, stall or callback
+        """
+    @property
     def stopped_by_callback(self) -> bool:
         ...
     @property
@@ -173,7 +195,7 @@ class AdaptivePso:
     False stops the run with the best so far. Exceptions from f or the callback, and Ctrl-C, stop the
     run and reach the caller.
     """
-    def __init__(self, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], particles: typing.SupportsInt | typing.SupportsIndex = 30, iterations: typing.SupportsInt | typing.SupportsIndex = 1500, inertia: str = 'paper', w_max: typing.SupportsFloat | typing.SupportsIndex = 0.9, w_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, c1: typing.SupportsFloat | typing.SupportsIndex = 2.0, c2: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, target: typing.SupportsFloat | typing.SupportsIndex | None = None, velocity_clamp: typing.SupportsFloat | typing.SupportsIndex = 0.2, bounds: str = 'clamp') -> None:
+    def __init__(self, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], particles: typing.SupportsInt | typing.SupportsIndex = 30, iterations: typing.SupportsInt | typing.SupportsIndex = 1500, inertia: str = 'paper', w_max: typing.SupportsFloat | typing.SupportsIndex = 0.9, w_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, c1: typing.SupportsFloat | typing.SupportsIndex = 2.0, c2: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, target: typing.SupportsFloat | typing.SupportsIndex | None = None, velocity_clamp: typing.SupportsFloat | typing.SupportsIndex = 0.2, bounds: str = 'clamp', stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, stall_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1169,6 +1191,22 @@ class PlannerOptions:
     def shape_trajectory(self, arg0: bool | None) -> None:
         ...
     @property
+    def stall_iterations(self) -> int:
+        """
+        stop the PSO once the best cost improved by at most stall_tolerance (relative) over this many iterations; 0: never
+        """
+    @stall_iterations.setter
+    def stall_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stall_tolerance(self) -> float:
+        """
+        relative improvement that counts as a stall
+        """
+    @stall_tolerance.setter
+    def stall_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def target(self) -> float | None:
         """
         stop once the cost <= target
@@ -1296,6 +1334,11 @@ class Plan:
     @property
     def period(self) -> float:
         ...
+    @property
+    def pso_stop(self) -> str:
+        """
+        why the PSO ended: iterations, target, stall or callback
+        """
     @property
     def q_goal(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
