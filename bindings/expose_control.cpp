@@ -167,15 +167,25 @@ void expose_controllers(py::module_& m) {
            "One torque command [N m] (theta defaults to q: a rigid arm).")
       .def("__repr__", &repr_controller);
 
-  py::class_<Pid, Controller>(m, "Pid", "Per-joint PID: motor-side P and D, link-side I, anti-windup.")
+  py::class_<Pid, Controller>(m, "Pid",
+                              "Per-joint PID: motor-side P and D, link-side I, optional link-side PD, anti-windup.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, const py::object& ki,
-                       double cutoff, bool gravity) {
+                       double cutoff, bool gravity, const py::object& link_kp, const py::object& link_kd) {
              const int n = robot.model().dof();
-             PidOptions o{gains(kp, n, "kp"), gains(ki, n, "ki"), gains(kd, n, "kd"), cutoff, gravity};
+             PidOptions o;
+             o.kp = gains(kp, n, "kp");
+             o.ki = gains(ki, n, "ki");
+             o.kd = gains(kd, n, "kd");
+             o.derivative_cutoff_hz = cutoff;
+             o.gravity_feedforward = gravity;
+             if (!link_kp.is_none() || !link_kd.is_none()) {
+               o.link_kp = link_kp.is_none() ? VectorJ(VectorJ::Zero(n)) : gains(link_kp, n, "link_kp");
+               o.link_kd = link_kd.is_none() ? VectorJ(VectorJ::Zero(n)) : gains(link_kd, n, "link_kd");
+             }
              return std::make_unique<Pid>(robot.model(), o);
            }),
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("ki") = 0.0, py::arg("derivative_cutoff_hz") = 100.0,
-           py::arg("gravity_feedforward") = true);
+           py::arg("gravity_feedforward") = true, py::arg("link_kp") = py::none(), py::arg("link_kd") = py::none());
 
   py::class_<ComputedTorque, Controller>(m, "ComputedTorque",
                                          "Computed torque on the nominal model, through the motor when flexible.")
@@ -270,10 +280,11 @@ void expose_log(py::module_& m) {
   });
 
   m.def("evaluate",
-        [](const LoopLog& log, const PyRobot& robot, double hold_start, double band) {
-          return metrics_dict(evaluate(log, robot.model(), hold_start, band));
+        [](const LoopLog& log, const PyRobot& robot, double hold_start, double band, double cutoff) {
+          return metrics_dict(evaluate(log, robot.model(), hold_start, band, cutoff));
         },
         py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = 0.1,
+        py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
         "Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).");
 }
 
@@ -309,8 +320,10 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
            "Runs up to `steps` cycles (default: until the log is full) and returns the log.")
       .def("reset", &ControlLoop::reset)
       .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
-      .def("evaluate", [](ControlLoop& loop, double band) { return metrics_dict(loop.evaluate(band)); },
-           py::arg("settle_band_mm") = 0.1, "Metrics of the log so far (hold window from hold_start).")
+      .def("evaluate",
+           [](ControlLoop& loop, double band, double cutoff) { return metrics_dict(loop.evaluate(band, cutoff)); },
+           py::arg("settle_band_mm") = 0.1, py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
+           "Metrics of the log so far (hold window from hold_start).")
       .def_property_readonly("controller", py::overload_cast<>(&ControlLoop::controller),
                              py::return_value_policy::reference_internal)
       .def_property_readonly("reference", &ControlLoop::reference, py::return_value_policy::reference_internal)
@@ -338,6 +351,8 @@ py::dict metrics_dict(const Metrics& m) {
   d["tool_peak_mm"] = m.tool_peak_mm;
   d["jitter_peak_mm"] = m.jitter_peak_mm;
   d["jitter_rms_mm"] = m.jitter_rms_mm;
+  d["oscillation_pp_mm"] = m.oscillation_pp_mm;
+  d["drift_mm"] = m.drift_mm;
   d["static_error_mm"] = m.static_error_mm;
   d["settled"] = m.settled;
   d["settling_time"] = m.settling_time;

@@ -178,7 +178,8 @@ void expose_options(py::module_& m) {
   py::class_<PlannerOptions> c(m, "PlannerOptions", R"doc(
 Everything a Planner does. Keywords set the attributes of the same name, e.g.
 PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
-from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp = 100, ct_kd = 20.
+from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
+kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
 )doc");
   c.def(py::init([](const py::kwargs& kwargs) {
      auto self = py::cast(PlannerOptions());
@@ -188,7 +189,7 @@ from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp =
       .def_property(
           "method", [](const PlannerOptions& o) { return to_string(o.method); },
           [](PlannerOptions& o, const std::string& s) { o.method = plan_method_from_string(s); },
-          "pso_nn, pid, computed_torque, fnn, quintic, scurve or zvd")
+          "pso_nn, pid, pid_link, computed_torque, fnn, quintic, scurve or zvd")
       .def_readwrite("scenario", &PlannerOptions::scenario)
       .def_readwrite("weights", &PlannerOptions::weights)
       .def_readwrite("shape_trajectory", &PlannerOptions::shape_trajectory,
@@ -207,7 +208,13 @@ from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp =
       .def_readwrite("error_range", &PlannerOptions::error_range, "[rad]")
       .def_readwrite("rate_range", &PlannerOptions::rate_range, "[rad/s]")
       .def_readwrite("fnn_learning_rate", &PlannerOptions::fnn_learning_rate)
-      .def_readwrite("settle_band_mm", &PlannerOptions::settle_band_mm);
+      .def_readwrite("settle_band_mm", &PlannerOptions::settle_band_mm)
+      .def_readwrite("bandwidth_hz", &PlannerOptions::bandwidth_hz, "closed-loop bandwidth of the default gains [Hz]")
+      .def_readwrite("damping_ratio", &PlannerOptions::damping_ratio, "damping ratio of the default gains")
+      .def_readwrite("integral_time", &PlannerOptions::integral_time, "integral time of the default PID [s]")
+      .def_readwrite("gain_range", &PlannerOptions::gain_range, "gain search box: [0, gain_range x default]")
+      .def_readwrite("vibration_cutoff_hz", &PlannerOptions::vibration_cutoff_hz,
+                     "drift/vibration cut-off of the hold metrics [Hz]; 0: linear detrend");
   const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {{"kp", &PlannerOptions::kp},
                                                                       {"ki", &PlannerOptions::ki},
                                                                       {"kd", &PlannerOptions::kd},
@@ -427,6 +434,13 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
              return py::dict(py::arg("frequency_hz") = mode.frequency_hz, py::arg("damping_ratio") = mode.damping_ratio);
            },
            py::arg("q"), "lowest elastic mode at q with the motors held (nominal model)")
+      .def("default_gains",
+           [](const Planner& p, const DoubleArray& q_start) {
+             const PidOptions o = p.default_gains(joint_vector(q_start, p.model().dof(), "q_start"));
+             return py::dict(py::arg("kp") = numpy_vector(o.kp), py::arg("ki") = numpy_vector(o.ki),
+                             py::arg("kd") = numpy_vector(o.kd));
+           },
+           py::arg("q_start"), "the untuned motor-side PID gains for a move from q_start (see PlannerOptions)")
       .def("reference",
            [](const Planner& p, const DoubleArray& q0, const DoubleArray& qf, double duration) {
              const int n = p.model().dof();

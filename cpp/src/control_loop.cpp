@@ -364,8 +364,8 @@ int ControlLoop::run(int steps) {
   return done;
 }
 
-const Metrics& ControlLoop::evaluate(double settle_band_mm) {
-  return evaluator_.evaluate(log_, hold_start_, settle_band_mm);
+const Metrics& ControlLoop::evaluate(double settle_band_mm, double vibration_cutoff_hz) {
+  return evaluator_.evaluate(log_, hold_start_, settle_band_mm, vibration_cutoff_hz);
 }
 
 }  // namespace psofnn

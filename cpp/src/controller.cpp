@@ -95,6 +95,12 @@ void PidOptions::validate(int dof, const std::string& where) const {
   require_gains(kp, dof, where + ".kp");
   require_gains(ki, dof, where + ".ki");
   require_gains(kd, dof, where + ".kd");
+  require(link_kp.size() == link_kd.size(), where + ".link_kd", "must be given together with link_kp",
+          static_cast<double>(link_kd.size()));
+  if (link_feedback()) {
+    require_gains(link_kp, dof, where + ".link_kp");
+    require_gains(link_kd, dof, where + ".link_kd");
+  }
   require(std::isfinite(derivative_cutoff_hz) && derivative_cutoff_hz > 0.0, where + ".derivative_cutoff_hz",
           "must be finite and > 0", derivative_cutoff_hz);
 }
@@ -102,8 +108,9 @@ void PidOptions::validate(int dof, const std::string& where) const {
 Pid::Pid(const RobotModel& nominal, const PidOptions& options)
     : n_(nominal.dof()), options_(options), pd_(nominal, options.gravity_feedforward) {
   options_.validate(n_);
-  parameters_.resize(3 * n_);
-  parameters_ << options_.kp, options_.ki, options_.kd;
+  parameters_.resize((options_.link_feedback() ? 5 : 3) * n_);
+  parameters_.head(3 * n_) << options_.kp, options_.ki, options_.kd;
+  if (options_.link_feedback()) parameters_.tail(2 * n_) << options_.link_kp, options_.link_kd;
   tau_max_ = nominal.tau_max();
   zero_.setZero(n_);
   integral_.setZero(n_);
@@ -130,7 +137,10 @@ const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement
   previous_error_ = pd_.motor_error;
   for (int j = 0; j < n_; ++j) {
     const double link_error = reference.q[j] - measured.q[j];
-    const double fixed = pd_.feedforward[j] + pd_.feedback[j] + options_.kd[j] * derivative_[j];
+    double fixed = pd_.feedforward[j] + pd_.feedback[j] + options_.kd[j] * derivative_[j];
+    if (options_.link_feedback()) {
+      fixed += options_.link_kp[j] * link_error + options_.link_kd[j] * (reference.qd[j] - measured.qd[j]);
+    }
     const double trial = fixed + options_.ki[j] * (integral_[j] + link_error * dt);
     // Conditional integration: integrate unless saturated and the error pushes further out.
     const bool winding = std::abs(trial) > tau_max_[j] && link_error * trial > 0.0;
@@ -142,26 +152,38 @@ const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement
 }
 
 void Pid::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
-  require_decision(p, 3 * n_, 3 * n_, *this);
+  require_decision(p, parameters_.size(), parameters_.size(), *this);
   parameters_ = p;
   options_.kp = block(p, 0, n_);
   options_.ki = block(p, 1, n_);
   options_.kd = block(p, 2, n_);
+  if (options_.link_feedback()) {
+    options_.link_kp = block(p, 3, n_);
+    options_.link_kd = block(p, 4, n_);
+  }
 }
 
-std::vector<std::string> Pid::parameter_names() const { return joint_names({"kp", "ki", "kd"}, n_); }
+std::vector<std::string> Pid::parameter_names() const {
+  if (options_.link_feedback()) return joint_names({"kp", "ki", "kd", "link_kp", "link_kd"}, n_);
+  return joint_names({"kp", "ki", "kd"}, n_);
+}
 
 ParameterBounds Pid::parameter_bounds() const {
-  Eigen::VectorXd floor(3 * n_);
-  floor << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 200.0),
+  Eigen::VectorXd floor(parameters_.size());
+  floor.head(3 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 200.0),
       Eigen::VectorXd::Constant(n_, 5.0);
+  if (options_.link_feedback()) floor.tail(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
   return gain_bounds(parameters_, floor);
 }
 
 std::string Pid::to_yaml() const {
   std::ostringstream out;
   out << "type: pid\nkp: " << yaml_list(options_.kp) << "\nki: " << yaml_list(options_.ki)
-      << "\nkd: " << yaml_list(options_.kd) << "\nderivative_cutoff_hz: " << yaml_number(options_.derivative_cutoff_hz)
+      << "\nkd: " << yaml_list(options_.kd);
+  if (options_.link_feedback()) {
+    out << "\nlink_kp: " << yaml_list(options_.link_kp) << "\nlink_kd: " << yaml_list(options_.link_kd);
+  }
+  out << "\nderivative_cutoff_hz: " << yaml_number(options_.derivative_cutoff_hz)
       << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false") << "\n";
   return out.str();
 }

@@ -326,11 +326,15 @@ std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& no
   const int n = nominal.dof();
   const std::string type = key.required("type").text();
   if (type == "pid") {
-    key.map({"type", "kp", "ki", "kd", "derivative_cutoff_hz", "gravity_feedforward"});
+    key.map({"type", "kp", "ki", "kd", "link_kp", "link_kd", "derivative_cutoff_hz", "gravity_feedforward"});
     PidOptions o;
     o.kp = key.required("kp").joints(n);
     o.ki = key.joints_or("ki", n, VectorJ::Zero(n));
     o.kd = key.required("kd").joints(n);
+    if (key.has("link_kp") || key.has("link_kd")) {
+      o.link_kp = key.joints_or("link_kp", n, VectorJ::Zero(n));
+      o.link_kd = key.joints_or("link_kd", n, VectorJ::Zero(n));
+    }
     o.derivative_cutoff_hz = key.number_or("derivative_cutoff_hz", o.derivative_cutoff_hz);
     if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
     o.validate(n, key.path());

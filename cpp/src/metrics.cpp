@@ -1,5 +1,6 @@
 #include "psofnn/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace psofnn {
@@ -41,7 +42,8 @@ MetricsEvaluator::MetricsEvaluator(const RobotModel& model) : model_(model), kin
   }
 }
 
-void MetricsEvaluator::check(const LoopLog& log, double hold_start, double settle_band_mm) const {
+void MetricsEvaluator::check(const LoopLog& log, double hold_start, double settle_band_mm,
+                             double vibration_cutoff_hz) const {
   // Messages are built only on failure: evaluate() must not allocate.
   if (log.dof != model_.dof()) {
     require(false, "log.dof", "must match the robot's dof " + std::to_string(model_.dof()), log.dof);
@@ -51,13 +53,17 @@ void MetricsEvaluator::check(const LoopLog& log, double hold_start, double settl
   if (!(std::isfinite(settle_band_mm) && settle_band_mm > 0.0)) {
     require(false, "settle_band_mm", "must be finite and > 0", settle_band_mm);
   }
+  if (!(std::isfinite(vibration_cutoff_hz) && vibration_cutoff_hz >= 0.0)) {
+    require(false, "vibration_cutoff_hz", "must be finite and >= 0", vibration_cutoff_hz);
+  }
 }
 
-const Metrics& MetricsEvaluator::evaluate(const LoopLog& log, double hold_start, double settle_band_mm) {
-  check(log, hold_start, settle_band_mm);
+const Metrics& MetricsEvaluator::evaluate(const LoopLog& log, double hold_start, double settle_band_mm,
+                                          double vibration_cutoff_hz) {
+  check(log, hold_start, settle_band_mm, vibration_cutoff_hz);
   metrics.samples = log.size;
   tracking(log);
-  jitter(log, hold_start, settle_band_mm);
+  jitter(log, hold_start, settle_band_mm, vibration_cutoff_hz);
   torque(log);
   return metrics;
 }
@@ -89,7 +95,35 @@ void MetricsEvaluator::tracking(const LoopLog& log) {
   metrics.tool_rms_mm = std::sqrt(sq_tool / log.size);
 }
 
-void MetricsEvaluator::jitter(const LoopLog& log, double hold_start, double settle_band_mm) {
+namespace {
+
+// Running sums of a least-squares line fit p(t) = a + b t over a window of rows, with t and p taken
+// relative to the hold window's first row (keeps the sums well conditioned).
+struct LineFit {
+  double n = 0.0, u = 0.0, uu = 0.0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero(), up = Eigen::Vector3d::Zero();
+
+  void add(double ui, const Eigen::Vector3d& pi, double sign) {
+    n += sign;
+    u += sign * ui;
+    uu += sign * ui * ui;
+    p += sign * pi;
+    up += sign * ui * pi;
+  }
+  // The fitted line at u_k (the window mean when the window's times do not spread).
+  Eigen::Vector3d at(double uk) const {
+    const double ubar = u / n;
+    const Eigen::Vector3d pbar = p / n;
+    const double suu = uu - n * ubar * ubar;
+    const Eigen::Vector3d slope = suu > 0.0 ? Eigen::Vector3d((up - n * ubar * pbar) / suu) : Eigen::Vector3d::Zero();
+    return pbar + slope * (uk - ubar);
+  }
+};
+
+}  // namespace
+
+void MetricsEvaluator::jitter(const LoopLog& log, double hold_start, double settle_band_mm,
+                              double vibration_cutoff_hz) {
   int first = 0;
   while (first < log.size && log.t[first] < hold_start) ++first;
   metrics.hold_samples = log.size - first;
@@ -98,31 +132,61 @@ void MetricsEvaluator::jitter(const LoopLog& log, double hold_start, double sett
   metrics.settling_time = inf;
   if (metrics.hold_samples == 0) {
     metrics.jitter_peak_mm = metrics.jitter_rms_mm = metrics.static_error_mm = inf;
+    metrics.oscillation_pp_mm = metrics.drift_mm = inf;
     return;
   }
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int k = first; k < log.size; ++k) mean += log.tool.row(k).transpose();
-  mean /= metrics.hold_samples;
-  double sq = 0.0, peak = 0.0;
+  const int last = log.size - 1;
+  const double t0 = log.t[first];
+  const Eigen::Vector3d p0 = log.tool.row(first).transpose();
+  const auto u = [&](int k) { return log.t[k] - t0; };
+  const auto p = [&](int k) { return Eigen::Vector3d(log.tool.row(k).transpose() - p0); };
+  // Trend window: T_c long (in rows), at most the hold window.
+  int width = metrics.hold_samples;
+  if (vibration_cutoff_hz > 0.0) {
+    const double rows = 1.0 / (vibration_cutoff_hz * log.period);
+    if (rows < width) width = std::max(1, static_cast<int>(std::llround(rows)));
+  }
+  LineFit fit;
+  for (int k = log.size - width; k < log.size; ++k) fit.add(u(k), p(k), 1.0);
+  const Eigen::Vector3d trend_end = fit.at(u(last));
+  fit = LineFit();
+  for (int k = first; k < first + width; ++k) fit.add(u(k), p(k), 1.0);
+  int start = first;
+  double sq = 0.0, peak = 0.0, drift = 0.0;
+  Eigen::Vector3d low = Eigen::Vector3d::Constant(inf), high = -low;
   for (int k = first; k < log.size; ++k) {
-    const double d = 1e3 * (log.tool.row(k).transpose() - mean).norm();
+    const int wanted = std::clamp(k - width / 2, first, log.size - width);
+    for (; start < wanted; ++start) {
+      fit.add(u(start), p(start), -1.0);
+      fit.add(u(start + width), p(start + width), 1.0);
+    }
+    const Eigen::Vector3d trend = fit.at(u(k));
+    const Eigen::Vector3d v = p(k) - trend;
+    const double d = 1e3 * v.norm();
     sq += d * d;
     peak = std::max(peak, d);
+    drift = std::max(drift, 1e3 * (trend - trend_end).norm());
+    if (u(k) < kOscillationWindow) {
+      low = low.cwiseMin(v);
+      high = high.cwiseMax(v);
+    }
   }
   metrics.jitter_peak_mm = peak;
   metrics.jitter_rms_mm = std::sqrt(sq / metrics.hold_samples);
-  const VectorJ q_goal = log.q_ref.row(log.size - 1).transpose();
+  metrics.oscillation_pp_mm = 1e3 * (high - low).norm();
+  metrics.drift_mm = drift;
+  const VectorJ q_goal = log.q_ref.row(last).transpose();
   const Eigen::Vector3d goal = kinematics_.tool_pose(q_goal).translation();
-  metrics.static_error_mm = 1e3 * (mean - goal).norm();
+  metrics.static_error_mm = 1e3 * (p0 + trend_end - goal).norm();
   // Settled from the row after the last one outside the band, if that row exists.
   int last_out = first - 1;
-  for (int k = log.size - 1; k >= first; --k) {
+  for (int k = last; k >= first; --k) {
     if (1e3 * (log.tool.row(k).transpose() - goal).norm() > settle_band_mm) {
       last_out = k;
       break;
     }
   }
-  if (last_out < log.size - 1) {
+  if (last_out < last) {
     metrics.settled = true;
     metrics.settling_time = std::max(0.0, log.t[last_out + 1] - hold_start);
   }
@@ -141,9 +205,10 @@ void MetricsEvaluator::torque(const LoopLog& log) {
   if (log.size > 1) metrics.torque_rate_mean /= (log.size - 1) * log.period;
 }
 
-Metrics evaluate(const LoopLog& log, const RobotModel& model, double hold_start, double settle_band_mm) {
+Metrics evaluate(const LoopLog& log, const RobotModel& model, double hold_start, double settle_band_mm,
+                 double vibration_cutoff_hz) {
   MetricsEvaluator evaluator(model);
-  return evaluator.evaluate(log, hold_start, settle_band_mm);
+  return evaluator.evaluate(log, hold_start, settle_band_mm, vibration_cutoff_hz);
 }
 
 }  // namespace psofnn

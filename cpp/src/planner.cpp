@@ -16,7 +16,8 @@ namespace psofnn {
 namespace {
 
 const std::vector<std::pair<std::string, PlanMethod>> kMethods = {
-    {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"computed_torque", PlanMethod::ComputedTorque},
+    {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"pid_link", PlanMethod::PidLink},
+    {"computed_torque", PlanMethod::ComputedTorque},
     {"fnn", PlanMethod::Fnn},      {"quintic", PlanMethod::Quintic}, {"scurve", PlanMethod::SCurve},
     {"zvd", PlanMethod::Zvd}};
 
@@ -69,6 +70,22 @@ void require_gains(const VectorJ& gains, int dof, const std::string& where) {
 
 bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
 
+// Link frames whose origin moves along the quintic from q0 to qf (by more than 1 um at any of 33
+// samples): a frame on a base axis never does, and its zero error would dilute the end term.
+std::vector<bool> moving_links(const RobotModel& model, const Trajectory& reference) {
+  Kinematics kinematics(model);
+  TrajectorySample s;
+  reference.sample(0.0, s);
+  const Eigen::MatrixXd start = kinematics.compute_link_positions(s.q);
+  std::vector<bool> moving(model.dof(), false);
+  for (int k = 1; k <= 32; ++k) {
+    reference.sample(reference.duration() * k / 32.0, s);
+    const auto& links = kinematics.compute_link_positions(s.q);
+    for (int i = 0; i < model.dof(); ++i) moving[i] = moving[i] || (links.row(i) - start.row(i)).norm() > 1e-6;
+  }
+  return moving;
+}
+
 // ---- cost ---------------------------------------------------------------------------------------
 
 // The untuned baseline's values, each at least a small floor so that a perfect baseline term cannot
@@ -97,8 +114,10 @@ struct Scales {
 // The PSO cost of one logged run; allocation-free (the sample buffer is the caller's).
 class CostModel {
  public:
-  CostModel(const RobotModel& model, const CostWeights& weights, const Metrics& baseline)
-      : weights_(weights), scales_(baseline), tau_max_(model.tau_max()) {
+  // steps: the planned cycles of a run; moving: the link frames the end term averages over.
+  CostModel(const RobotModel& model, const CostWeights& weights, const Metrics& baseline, int steps,
+            std::vector<bool> moving)
+      : weights_(weights), scales_(baseline), tau_max_(model.tau_max()), steps_(steps), moving_(std::move(moving)) {
     for (const LinkSpec& link : model.links()) limits_.push_back(link.limits);
   }
 
@@ -106,7 +125,14 @@ class CostModel {
                          TrajectorySample& sample) const {
     CostBreakdown c;
     c.tracking = weights_.tracking * (m.rms_error.array() / scales_.tracking.array()).mean();
-    c.end_displacement = weights_.end_displacement * (m.link_rms_mm.array() / scales_.link.array()).mean();
+    double end = 0.0;
+    int moving = 0;
+    for (std::size_t i = 0; i < moving_.size(); ++i) {
+      if (!moving_[i]) continue;
+      end += m.link_rms_mm[i] / scales_.link[i];
+      ++moving;
+    }
+    c.end_displacement = moving > 0 ? weights_.end_displacement * end / moving : 0.0;
     c.jitter_peak = weights_.jitter_peak * m.jitter_peak_mm / scales_.jitter_peak;
     c.jitter_rms = weights_.jitter_rms * m.jitter_rms_mm / scales_.jitter_rms;
     c.static_error = weights_.static_error * m.static_error_mm / scales_.static_error;
@@ -119,10 +145,12 @@ class CostModel {
       if (measured_out || beyond_limits(sample)) ++limit_cycles;
       if (saturated(log, k)) ++saturated_cycles;
     }
-    const double rows = std::max(1, log.size);
+    // Fractions of the planned run: a run that halted early did not get better by stopping.
+    const double rows = std::max({1, log.size, steps_});
     if (limit_cycles > 0) c.limit = weights_.limit_penalty * (1.0 + limit_cycles / rows);
     c.saturation = weights_.saturation_penalty * saturated_cycles / rows;
-    if (log.fault_cycle >= 0) c.fault = weights_.fault_penalty * (1.0 + (log.size - log.fault_cycle) / rows);
+    const int faulted_from = log.fault_cycle >= 0 ? log.fault_cycle : log.size < steps_ ? log.size : -1;
+    if (faulted_from >= 0) c.fault = weights_.fault_penalty * (1.0 + (rows - faulted_from) / rows);
     c.total = c.tracking + c.end_displacement + c.jitter_peak + c.jitter_rms + c.static_error + c.torque_smoothness +
               c.limit + c.saturation + c.fault;
     return c;
@@ -153,6 +181,8 @@ class CostModel {
   CostWeights weights_;
   Scales scales_;
   VectorJ tau_max_;
+  int steps_;
+  std::vector<bool> moving_;
   std::vector<JointLimits> limits_;
 };
 
@@ -238,9 +268,14 @@ int searched_parameters(const Controller& c, PlanMethod method, FnnSearch search
   return search == FnnSearch::Gains ? gains : gains + 2 * fnn.network().inputs() * fnn.network().rules();
 }
 
-// The controller's own box, with the FNN output weights narrowed to fnn_weight_range of it.
-ParameterBounds search_box(const Controller& c, const PlannerOptions& options) {
+// The controller's own box, with every gain in [0, gain_range x its default] and the FNN output
+// weights narrowed to fnn_weight_range of the controller's box. `scale`: the defaults of the gains
+// (for the link-side PD, which starts at zero, the motor-side ones), in the parameters' layout.
+ParameterBounds search_box(const Controller& c, const PlannerOptions& options, const Eigen::VectorXd& scale) {
   ParameterBounds box = c.parameter_bounds();
+  const Eigen::Index gains = scale.size();
+  box.lower.head(gains).setZero();
+  box.upper.head(gains) = options.gain_range * scale;
   if (!uses_fnn(options.method)) return box;
   const auto& fnn = dynamic_cast<const FnnController&>(c);
   const Eigen::Index weights = fnn.network().rules() * fnn.network().outputs();
@@ -336,7 +371,7 @@ void PlannerOptions::validate(int dof) const {
   weights.validate();
   if (shapes_trajectory()) {
     require(method != PlanMethod::SCurve && method != PlanMethod::Zvd && method != PlanMethod::Fnn,
-            "shape_trajectory", "is only available for pso_nn, pid, quintic and computed_torque", 1.0);
+            "shape_trajectory", "is only available for pso_nn, pid, pid_link, quintic and computed_torque", 1.0);
   }
   require(interior_points >= 1 && interior_points <= 64, "interior_points", "must be in [1, 64]", interior_points);
   require(std::isfinite(interior_range) && interior_range > 0.0, "interior_range", "must be finite and > 0",
@@ -352,6 +387,12 @@ void PlannerOptions::validate(int dof) const {
   require_gains(kd, dof, "kd");
   require_gains(ct_kp, dof, "ct_kp");
   require_gains(ct_kd, dof, "ct_kd");
+  for (const auto& [value, name] : {std::pair{bandwidth_hz, "bandwidth_hz"}, std::pair{damping_ratio, "damping_ratio"},
+                                    std::pair{integral_time, "integral_time"}, std::pair{gain_range, "gain_range"}}) {
+    require(std::isfinite(value) && value > 0.0, name, "must be finite and > 0", value);
+  }
+  require(std::isfinite(vibration_cutoff_hz) && vibration_cutoff_hz >= 0.0, "vibration_cutoff_hz",
+          "must be finite and >= 0", vibration_cutoff_hz);
   require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "settle_band_mm", "must be finite and > 0",
           settle_band_mm);
 }
@@ -363,7 +404,9 @@ std::string PlannerOptions::describe() const {
       << ", shape_trajectory=" << (shapes_trajectory() ? "True" : "False") << ", interior_points=" << interior_points
       << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
       << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
-      << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed;
+      << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed
+      << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
+      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz);
   return out.str();
 }
 
@@ -442,7 +485,10 @@ Plan Plan::load(const std::string& path, const std::vector<std::string>& preset_
     plan.method = kMethods[tag].second;
   } else {
     const std::string type = config.controller->type();
-    plan.method = type == "pid" ? PlanMethod::Pid : type == "computed_torque" ? PlanMethod::ComputedTorque : PlanMethod::Fnn;
+    const auto* pid = dynamic_cast<const Pid*>(config.controller.get());
+    plan.method = pid ? (pid->options().link_feedback() ? PlanMethod::PidLink : PlanMethod::Pid)
+                  : type == "computed_torque" ? PlanMethod::ComputedTorque
+                                              : PlanMethod::Fnn;
   }
   YAML::Emitter reference;
   reference.SetDoublePrecision(17);
@@ -473,30 +519,44 @@ Planner::Planner(const RobotModel& robot, PlannerOptions options)
   options_.validate(model_->dof());
 }
 
-VectorJ Planner::gain(const VectorJ& given, double per_tau_max) const {
-  if (given.size()) return given;
-  VectorJ g(model_->dof());
-  for (int j = 0; j < model_->dof(); ++j) {
-    const double tau_max = model_->links()[j].limits.tau_max;
-    g[j] = per_tau_max * (std::isfinite(tau_max) ? tau_max : 10.0);
+PidOptions Planner::default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
+  const int n = model_->dof();
+  require_size(q_start.size(), n, "q_start");
+  require_finite(q_start, "q_start");
+  Dynamics dynamics(*model_);
+  const MatrixJ& mass = dynamics.mass_matrix(VectorJ(q_start));
+  const double w = 2.0 * M_PI * options_.bandwidth_hz;
+  PidOptions o;
+  o.kp.resize(n);
+  o.kd.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const double inertia = mass(j, j) + model_->links()[j].flexibility.rotor_inertia;
+    o.kp[j] = inertia * w * w;
+    o.kd[j] = 2.0 * options_.damping_ratio * inertia * w;
   }
-  return g;
+  o.ki = o.kp / options_.integral_time;
+  if (options_.kp.size()) o.kp = options_.kp;
+  if (options_.ki.size()) o.ki = options_.ki;
+  if (options_.kd.size()) o.kd = options_.kd;
+  return o;
 }
 
-std::unique_ptr<Controller> Planner::pid() const {
-  PidOptions o;
-  o.kp = gain(options_.kp, 8.0);
-  o.ki = gain(options_.ki, 4.0);
-  o.kd = gain(options_.kd, 0.2);
+std::unique_ptr<Controller> Planner::pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const {
+  PidOptions o = default_gains(q_start);
+  if (link_feedback) {
+    o.link_kp.setZero(model_->dof());
+    o.link_kd.setZero(model_->dof());
+  }
   return std::make_unique<Pid>(*model_, o);
 }
 
-std::unique_ptr<Controller> Planner::initial_controller() const {
+std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
   const int n = model_->dof();
+  const PidOptions gains = default_gains(q_start);
   if (uses_fnn(options_.method)) {
     // The loop config's default network, so that a saved untuned FNN reads back identically.
     std::ostringstream yaml;
-    yaml << "type: fnn\nkp: " << list(gain(options_.kp, 8.0)) << "\nkd: " << list(gain(options_.kd, 0.2))
+    yaml << "type: fnn\nkp: " << list(gains.kp) << "\nkd: " << list(gains.kd)
          << "\nlearning_rate: " << number(options_.fnn_learning_rate) << "\nnetwork: {rules: " << options_.rules
          << ", seed: " << options_.fnn_seed << ", error_range: " << number(options_.error_range)
          << ", rate_range: " << number(options_.rate_range) << "}\n";
@@ -506,11 +566,11 @@ std::unique_ptr<Controller> Planner::initial_controller() const {
     ComputedTorqueOptions o;
     o.kp = options_.ct_kp.size() ? options_.ct_kp : VectorJ(VectorJ::Constant(n, 100.0));
     o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 20.0));
-    o.motor_kp = gain(options_.kp, 8.0);
-    o.motor_kd = gain(options_.kd, 0.2);
+    o.motor_kp = gains.kp;
+    o.motor_kd = gains.kd;
     return std::make_unique<ComputedTorque>(*model_, o);
   }
-  return pid();
+  return pid(q_start, options_.method == PlanMethod::PidLink);
 }
 
 std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
@@ -684,7 +744,7 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
   if (w.spline) w.spline->set_interior(w.interior);
   w.loop->reset();
   w.loop->run(p.loop.steps);
-  const Metrics& m = w.loop->evaluate(p.options.settle_band_mm);
+  const Metrics& m = w.loop->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
   p.breakdowns[worker] = p.cost->evaluate(w.loop->log(), m, w.loop->reference(), w.sample);
   return p.breakdowns[worker].total;
 }
@@ -718,7 +778,7 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.controller = std::move(controller);
   ControlLoop loop(*p.model, *plan.trajectory, *plan.controller, p.loop);
   loop.run(p.loop.steps);
-  plan.metrics = loop.evaluate(p.options.settle_band_mm);
+  plan.metrics = loop.evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
   TrajectorySample sample;
   plan.cost = p.cost->evaluate(loop.log(), plan.metrics, *plan.trajectory, sample);
   return plan;
@@ -740,11 +800,12 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   // The untuned PID on the quintic: every method's cost is normalized by it.
   const Reference base = quintic(p->q0, p->qf, duration);
   require_within_limits(*base.trajectory, *model_, p->loop.period);
-  const std::unique_ptr<Controller> untuned = pid();
+  const std::unique_ptr<Controller> untuned = pid(p->q0, false);
   ControlLoop baseline_loop(*model_, *base.trajectory, *untuned, p->loop);
   baseline_loop.run(p->loop.steps);
-  p->baseline = baseline_loop.evaluate(options_.settle_band_mm);
-  p->cost = std::make_unique<CostModel>(*model_, options_.weights, p->baseline);
+  p->baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
+  p->cost = std::make_unique<CostModel>(*model_, options_.weights, p->baseline, p->loop.steps,
+                                        moving_links(*model_, *base.trajectory));
   TrajectorySample sample;
   p->baseline_cost = p->cost->evaluate(baseline_loop.log(), p->baseline, *base.trajectory, sample);
 
@@ -756,13 +817,16 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                  : options_.method == PlanMethod::Zvd    ? zvd(p->q0, p->qf, duration, first_mode(p->qf))
                                                          : quintic(p->q0, p->qf, duration);
   if (!shaping) require_within_limits(*p->reference.trajectory, *model_, p->loop.period);
-  p->controller = initial_controller();
+  p->controller = initial_controller(p->q0);
   p->tunes = options_.method != PlanMethod::Fnn;
 
   p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.method, options_.fnn_search, n) : 0;
   p->layout.interior_points = shaping ? options_.interior_points : 0;
   p->layout.dof = n;
-  const ParameterBounds bounds = search_box(*p->controller, options_);
+  const Eigen::VectorXd& initial = p->controller->parameters();
+  Eigen::VectorXd scale = uses_fnn(options_.method) ? Eigen::VectorXd(initial.head(2 * n)) : initial;
+  if (options_.method == PlanMethod::PidLink) scale.tail(2 * n) << initial.head(n), initial.segment(2 * n, n);
+  const ParameterBounds bounds = search_box(*p->controller, options_, scale);
   const std::vector<std::string> names = p->controller->parameter_names();
   const int size = p->layout.size();
   p->lower.resize(size);

@@ -73,6 +73,31 @@ TEST(Pid, HandComputedProportionalIntegralDerivative) {
   EXPECT_NEAR(pid.compute(ref, m, dt)[1], 40.0 * 0.01 + 20.0 * 0.01 * dt, 1e-12);
 }
 
+TEST(Pid, LinkSidePdAddsTheFnnControllersMeasurements) {
+  const RobotModel model = paper3();
+  PidOptions o = pid_options();
+  Pid plain(model, o);
+  o.link_kp = vec({30, 20, 10});
+  o.link_kd = vec({0.5, 0.4, 0.3});
+  Pid linked(model, o);
+  EXPECT_EQ(linked.parameters().size(), 15);
+  EXPECT_EQ(linked.parameter_names()[9], "link_kp[0]");
+  EXPECT_EQ(linked.parameter_names()[14], "link_kd[2]");
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
+  Measurement m = on_reference(model, ref, Dynamics(model).gravity_torques(ref.q));
+  // Link side off the reference, motor side on it: only the link-side PD (and the integral) see it.
+  m.q += vec({0.01, -0.02, 0.03});
+  m.qd += vec({0.1, 0.0, -0.2});
+  const VectorJ extra = linked.compute(ref, m, 1e-3) - plain.compute(ref, m, 1e-3);
+  const VectorJ expected = o.link_kp.cwiseProduct(ref.q - m.q) + o.link_kd.cwiseProduct(ref.qd - m.qd);
+  EXPECT_LT((extra - expected).cwiseAbs().maxCoeff(), 1e-12);
+  // The YAML reads back to the same controller; a lone link_kd is refused.
+  const std::unique_ptr<Controller> back = parse_controller(linked.to_yaml(), model);
+  EXPECT_EQ(back->parameters(), linked.parameters());
+  o.link_kp.resize(0);
+  EXPECT_THROW(Pid(model, o), InvalidInputError);
+}
+
 TEST(Pid, AntiWindupStopsIntegratingWhileSaturated) {
   const RobotModel model = paper3().rigid();
   PidOptions o = pid_options();

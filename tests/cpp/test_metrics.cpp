@@ -71,33 +71,60 @@ TEST(Metrics, HandComputedJointAndDisplacementErrors) {
   EXPECT_FALSE(m.settled);
 }
 
-TEST(Metrics, HandComputedJitterStaticErrorAndSettling) {
+// The hold window of the vibration tests: rows 500.. of a 1 kHz log, hold_start 0.5 s.
+constexpr int kHoldRow = 500;
+constexpr double kHoldStart = 0.5;
+
+TEST(Metrics, PureDriftIsNoVibration) {
   const RobotModel model = paper3();
-  LoopLog log = resting_log(model, 200, q_goal());
-  // Hold window from t = 0.1 s: the tool oscillates +-0.3 mm in y about a point 2 mm off in z,
-  // then from row 160 on rests at the goal (within 0.05 mm).
-  for (int k = 100; k < 160; ++k) {
-    log.tool(k, 1) += (k % 2 ? 0.3e-3 : -0.3e-3);
+  LoopLog log = resting_log(model, 2000, q_goal());
+  // From the hold start the tool creeps along x at 0.2 mm/s and sits 2 mm off in z.
+  for (int k = kHoldRow; k < 2000; ++k) {
+    log.tool(k, 0) += 0.2e-3 * (log.t[k] - kHoldStart);
     log.tool(k, 2) += 2e-3;
   }
+  for (double cutoff : {1.0, 3.0, 0.0}) {
+    const Metrics m = evaluate(log, model, kHoldStart, 0.1, cutoff);
+    EXPECT_LT(m.jitter_peak_mm, 1e-9) << cutoff;
+    EXPECT_LT(m.jitter_rms_mm, 1e-9) << cutoff;
+    EXPECT_LT(m.oscillation_pp_mm, 1e-9) << cutoff;
+    // The trend ends 0.2 mm/s x 1.499 s along x from where it started, 2 mm off in z.
+    EXPECT_NEAR(m.drift_mm, 0.2 * 1.499, 1e-9) << cutoff;
+    EXPECT_NEAR(m.static_error_mm, std::hypot(0.2 * 1.499, 2.0), 1e-9) << cutoff;
+    EXPECT_FALSE(m.settled);
+  }
+}
+
+TEST(Metrics, PureSineKeepsItsAmplitude) {
+  const RobotModel model = paper3();
+  LoopLog log = resting_log(model, 2500, q_goal());
+  // A 10 Hz, 0.1 mm tool vibration along y over the 2 s hold.
+  const double amplitude = 0.1;
+  for (int k = kHoldRow; k < 2500; ++k) log.tool(k, 1) += 1e-3 * amplitude * std::sin(2.0 * M_PI * 10.0 * log.t[k]);
+  const Metrics m = evaluate(log, model, kHoldStart);
+  EXPECT_NEAR(m.jitter_rms_mm, amplitude / std::sqrt(2.0), 0.005 * amplitude);
+  // Within T_c / 2 of either end the trend window is shifted: at most 6 f_c / (2 pi f) of the
+  // amplitude leaks in (here 9.5 %).
+  EXPECT_GE(m.jitter_peak_mm, amplitude * (1.0 - 1e-6));
+  EXPECT_LE(m.jitter_peak_mm, amplitude * (1.0 + 6.0 / (2.0 * M_PI * 10.0)));
+  EXPECT_NEAR(m.oscillation_pp_mm, 2.0 * amplitude, 0.1 * amplitude);
+  // The same leak, from both ends, bounds the trend's wander.
+  EXPECT_LT(m.drift_mm, 2.0 * 6.0 / (2.0 * M_PI * 10.0) * amplitude);
+  EXPECT_LT(m.static_error_mm, 6.0 / (2.0 * M_PI * 10.0) * amplitude);
+}
+
+TEST(Metrics, SettlingTimeIsTheLastExitFromTheBand) {
+  const RobotModel model = paper3();
+  LoopLog log = resting_log(model, 200, q_goal());
+  // Hold window from t = 0.1 s: 0.3 mm off in y until row 160, then within 0.05 mm of the goal.
+  for (int k = 100; k < 160; ++k) log.tool(k, 1) += 0.3e-3;
   for (int k = 160; k < 200; ++k) log.tool(k, 0) += 0.05e-3;
   const Metrics m = evaluate(log, model, 0.1);
-  // Mean: z offset 2 mm * 60/100, x offset 0.05 mm * 40/100.
-  const Eigen::Vector3d mean_offset(0.05 * 0.4, 0.0, 2.0 * 0.6);
-  EXPECT_NEAR(m.static_error_mm, mean_offset.norm(), 1e-9);
-  double sq = 0.0, peak = 0.0;
-  for (int k = 100; k < 200; ++k) {
-    const Eigen::Vector3d d = k < 160 ? Eigen::Vector3d(-mean_offset.x(), k % 2 ? 0.3 : -0.3, 2.0 - mean_offset.z())
-                                      : Eigen::Vector3d(0.05 - mean_offset.x(), 0.0, -mean_offset.z());
-    sq += d.squaredNorm();
-    peak = std::max(peak, d.norm());
-  }
-  EXPECT_NEAR(m.jitter_peak_mm, peak, 1e-9);
-  EXPECT_NEAR(m.jitter_rms_mm, std::sqrt(sq / 100.0), 1e-9);
   EXPECT_TRUE(m.settled);
   EXPECT_NEAR(m.settling_time, 0.06, 1e-12);
   // A band narrower than the final 0.05 mm offset is never reached.
   EXPECT_FALSE(evaluate(log, model, 0.1, 0.01).settled);
+  EXPECT_THROW(evaluate(log, model, 0.1, 0.1, -1.0), InvalidInputError);
 }
 
 TEST(Metrics, HandComputedTorqueSmoothness) {

@@ -103,10 +103,10 @@ TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
   const CostBreakdown& c = problem.last_breakdown();
   const CostWeights w;
   const Metrics& b = problem.baseline();
-  // Link ends whose baseline error lies below the 1e-3 mm floor contribute value / floor.
-  const double links = (b.link_rms_mm.array() / b.link_rms_mm.array().max(1e-3)).mean();
+  // Frame 1 sits on the yaw axis: it never moves, has no error and is left out of the end term.
+  EXPECT_LT(b.link_rms_mm[0], 1e-9);
   EXPECT_DOUBLE_EQ(c.tracking, w.tracking);
-  EXPECT_DOUBLE_EQ(c.end_displacement, w.end_displacement * links);
+  EXPECT_DOUBLE_EQ(c.end_displacement, w.end_displacement);
   EXPECT_DOUBLE_EQ(c.jitter_peak, w.jitter_peak);
   EXPECT_DOUBLE_EQ(c.jitter_rms, w.jitter_rms);
   EXPECT_DOUBLE_EQ(c.static_error, w.static_error);
@@ -117,18 +117,22 @@ TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
                                 c.torque_smoothness + c.saturation);
 }
 
-TEST(Planner, PsoNnBeatsTheUntunedFnnAndTheTunedPidOnASmallBudget) {
-  const Plan nn = plan(PlanMethod::PsoNn, 10, 30);
-  const Plan pid = plan(PlanMethod::Pid, 10, 30);
+TEST(Planner, TunedMethodsShareTheBudgetAndNeverLoseToTheirInitialGuess) {
+  // Which tuned method wins is a measurement over seeds (psofnn reproduce), not a unit test; what
+  // holds by construction: the same budget, and never worse than the untuned controller.
+  const Plan nn = plan(PlanMethod::PsoNn, 6, 10);
+  const Plan pid = plan(PlanMethod::Pid, 6, 10);
+  const Plan link = plan(PlanMethod::PidLink, 6, 10);
   const Plan fnn = plan(PlanMethod::Fnn);
   EXPECT_EQ(nn.evaluations, pid.evaluations);
-  EXPECT_LT(nn.cost.total, pid.cost.total);
+  EXPECT_EQ(link.evaluations, pid.evaluations);
   EXPECT_LT(nn.cost.total, fnn.cost.total);
-  EXPECT_LT(nn.metrics.rms_error.mean(), pid.metrics.rms_error.mean());
-  EXPECT_LT(nn.metrics.link_rms_mm.mean(), pid.metrics.link_rms_mm.mean());
-  EXPECT_LT(nn.metrics.rms_error.mean(), fnn.metrics.rms_error.mean());
-  // The PSO never returns worse than its initial guess, the method's untuned controller.
-  EXPECT_LE(nn.history.back(), nn.history.front());
+  for (const Plan* p : {&nn, &pid, &link}) EXPECT_LE(p->history.back(), p->history.front()) << to_string(p->method);
+  // pid_link starts as the plain PID: link-side gains 0, the same cost.
+  PlanProblem plain = Planner(testing::paper3(), small(PlanMethod::Pid)).problem(kStart, kGoal, kDuration, kHold);
+  PlanProblem linked = Planner(testing::paper3(), small(PlanMethod::PidLink)).problem(kStart, kGoal, kDuration, kHold);
+  EXPECT_EQ(linked.dimension(), plain.dimension() + 6);
+  EXPECT_EQ(linked.cost(linked.initial_guess()), plain.cost(plain.initial_guess()));
 }
 
 TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
@@ -272,6 +276,56 @@ TEST(Planner, RigidVariantPlans) {
   EXPECT_FALSE(p.robot->is_flexible());
   EXPECT_TRUE(std::isfinite(p.cost.total));
   EXPECT_LT(p.metrics.rms_error.maxCoeff(), 0.05);
+}
+
+TEST(Planner, DefaultGainsFollowTheInertiaAndKeepTheUntunedPidStableOnEveryRobot) {
+  std::mt19937_64 rng(5);
+  const RobotModel chain = testing::random_chain(rng, 5, DhConvention::Standard, false);  // no torque limits
+  for (const RobotModel& robot : {testing::paper3(), testing::arm7(), chain}) {
+    PlannerOptions o = small(PlanMethod::Pid);
+    const Planner planner(robot, o);
+    const int n = robot.dof();
+    const VectorJ q0 = VectorJ::Constant(n, 0.1), qf = VectorJ::Constant(n, 0.4);
+    // kp = J w^2 with J = M_jj(q0) + rotor inertia.
+    const PidOptions gains = planner.default_gains(q0);
+    Dynamics dynamics(planner.model());
+    const MatrixJ& mass = dynamics.mass_matrix(q0);
+    const double w = 2.0 * M_PI * o.bandwidth_hz;
+    for (int j = 0; j < n; ++j) {
+      const double inertia = mass(j, j) + planner.model().links()[j].flexibility.rotor_inertia;
+      EXPECT_NEAR(gains.kp[j], inertia * w * w, 1e-9 * gains.kp[j]) << robot.name() << " joint " << j;
+      EXPECT_NEAR(gains.kd[j], 2.0 * o.damping_ratio * inertia * w, 1e-9 * gains.kd[j]);
+      EXPECT_NEAR(gains.ki[j], gains.kp[j] / o.integral_time, 1e-9 * gains.ki[j]);
+    }
+    // The untuned baseline runs the move without a fault and (almost) without saturating.
+    const PlanProblem problem = planner.problem(q0, qf, 1.0, 0.5);
+    EXPECT_EQ(problem.baseline_cost().fault, 0.0) << robot.name();
+    EXPECT_LT(problem.baseline_cost().saturation, 0.01 * o.weights.saturation_penalty) << robot.name();
+    EXPECT_LT(problem.baseline().rms_error.maxCoeff(), 0.5 * 0.3) << robot.name();  // half the travel
+  }
+}
+
+TEST(Planner, ARunThatHaltsEarlyIsCostedOverThePlannedLength) {
+  // A huge link-side step from t = 2 s makes the plant diverge late in the 3 s run.
+  PlannerOptions o = small(PlanMethod::Pid);
+  TorqueDisturbance kick;
+  kick.kind = DisturbanceKind::Step;
+  kick.amplitude = 1e7;
+  kick.joint = 2;
+  kick.start = 2.0;
+  kick.side = DisturbanceSide::Link;
+  o.scenario.extra_disturbances.push_back(kick);
+  PlanProblem problem = Planner(testing::paper3(), o).problem(kStart, kGoal, kDuration, kHold);
+  problem.cost(problem.initial_guess());
+  const Plan p = problem.make_plan(problem.initial_guess());
+  const LoopLog log = p.simulate();
+  ASSERT_EQ(log.first_fault, FaultCode::PlantDiverged);
+  ASSERT_LT(log.size, p.loop_options.steps);
+  ASSERT_GE(log.fault_cycle, 2000);
+  // Every cycle from the fault to the planned end counts as faulted.
+  const double steps = p.loop_options.steps;
+  EXPECT_NEAR(problem.last_breakdown().fault, o.weights.fault_penalty * (1.0 + (steps - log.fault_cycle) / steps),
+              1e-9);
 }
 
 }  // namespace

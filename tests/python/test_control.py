@@ -96,9 +96,24 @@ def test_evaluate_matches_the_loop_and_hand_checks():
     error = log.q_ref - log.q
     assert np.allclose(metrics["rms_error"], np.sqrt(np.mean(error ** 2, axis=0)), rtol=1e-12)
     assert np.allclose(metrics["peak_error"], np.abs(error).max(axis=0), rtol=1e-12)
-    hold = log.tool[log.t >= 1.5]
-    jitter = 1e3 * np.linalg.norm(hold - hold.mean(axis=0), axis=1)
-    assert math.isclose(metrics["jitter_peak_mm"], jitter.max(), rel_tol=1e-9)
+    hold_t, hold = log.t[log.t >= 1.5], log.tool[log.t >= 1.5]
+    # The vibration: minus the least-squares line over the 1 s window centred on each row (shifted
+    # inside the hold window at its ends), here fitted by numpy window by window.
+    width = 1000
+    trend = np.empty_like(hold)
+    for k in range(len(hold)):
+        s = min(max(k - width // 2, 0), len(hold) - width)
+        for axis in range(3):
+            line = np.polyfit(hold_t[s:s + width] - hold_t[0], hold[s:s + width, axis], 1)
+            trend[k, axis] = np.polyval(line, hold_t[k] - hold_t[0])
+    vibration = 1e3 * (hold - trend)
+    norm = np.linalg.norm(vibration, axis=1)
+    assert math.isclose(metrics["jitter_peak_mm"], norm.max(), rel_tol=1e-6)
+    assert math.isclose(metrics["jitter_rms_mm"], np.sqrt(np.mean(norm ** 2)), rel_tol=1e-6)
+    first = vibration[hold_t - hold_t[0] < 0.5]
+    assert math.isclose(metrics["oscillation_pp_mm"], np.linalg.norm(first.max(axis=0) - first.min(axis=0)),
+                        rel_tol=1e-6)
+    assert math.isclose(metrics["drift_mm"], 1e3 * np.linalg.norm(trend - trend[-1], axis=1).max(), rel_tol=1e-6)
     assert metrics["hold_samples"] == len(hold)
     assert np.allclose(metrics["torque_peak"], np.abs(log.tau).max(axis=0))
 

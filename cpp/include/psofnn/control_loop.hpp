@@ -128,7 +128,7 @@ class ControlLoop {
   //! number of cycles run.
   int run(int steps);
   //! Metrics of the log so far with the hold window at options().hold_start. Allocation-free.
-  const Metrics& evaluate(double settle_band_mm = 0.1);
+  const Metrics& evaluate(double settle_band_mm = 0.1, double vibration_cutoff_hz = kVibrationCutoffHz);
   //! Hold window start used by evaluate() [s].
   double hold_start() const { return hold_start_; }
 

@@ -76,18 +76,25 @@ struct PidOptions {
   VectorJ kp;  //!< motor-side proportional gain [N m/rad]
   VectorJ ki;  //!< integral gain on the link-side error [N m/(rad s)]
   VectorJ kd;  //!< motor-side derivative gain [N m s/rad]
+  //! Link-side proportional gain on q_ref - q [N m/rad]; empty (with link_kd): no link-side PD.
+  VectorJ link_kp;
+  VectorJ link_kd;  //!< link-side derivative gain on qd_ref - qd [N m s/rad]; empty with link_kp
   double derivative_cutoff_hz = 100.0;  //!< first-order filter on the error derivative [Hz]
   bool gravity_feedforward = true;      //!< add g_nom(q_ref) and its spring deflection
 
   void validate(int dof, const std::string& where = "controller") const;
+  //! Whether the link-side PD is configured (then it is part of the parameters).
+  bool link_feedback() const { return link_kp.size() > 0; }
 };
 
-//! Per joint: tau = g_nom(q_ref) + kp e_m + kd D[e_m] + ki integral(q_ref - q) dt, where
+//! Per joint: tau = g_nom(q_ref) + kp e_m + kd D[e_m] + ki integral(q_ref - q) dt
+//!                  [+ link_kp (q_ref - q) + link_kd (qd_ref - qd)], where
 //! e_m = theta_ref - theta is the motor-side error (theta_ref = q_ref + g_nom(q_ref)/K on a
 //! flexible joint, q_ref and theta = q on a rigid one) and D[.] the backward difference of e_m
 //! through a first-order low-pass. Anti-windup by conditional integration: the integrator stops
 //! while the output is saturated at tau_max and the error would drive it further out.
-//! parameters(): kp[0..n), ki[0..n), kd[0..n).
+//! The optional link-side PD sees what the FNN controller sees (link-side error and rate).
+//! parameters(): kp[0..n), ki[0..n), kd[0..n), then link_kp, link_kd when configured.
 class Pid final : public Controller {
  public:
   Pid(const RobotModel& nominal, const PidOptions& options);

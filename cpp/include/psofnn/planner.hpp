@@ -20,6 +20,7 @@ namespace psofnn {
 enum class PlanMethod {
   PsoNn,           //!< FNN controller tuned by the PSO, B-spline reference shaped by default
   Pid,             //!< PSO-tuned PID on the quintic reference
+  PidLink,         //!< PSO-tuned PID plus a link-side PD (the FNN controller's measurements), quintic
   ComputedTorque,  //!< PSO-tuned computed torque (nominal model, no payload) on the quintic
   Fnn,             //!< FNN controller at its default initialization, learning online; no PSO
   Quintic,         //!< reference variant: the quintic tracked by the PSO-tuned PID (same as Pid)
@@ -28,7 +29,8 @@ enum class PlanMethod {
 };
 
 std::string to_string(PlanMethod method);
-//! "pso_nn", "pid", "computed_torque", "fnn", "quintic", "scurve", "zvd"; InvalidInputError otherwise.
+//! "pso_nn", "pid", "pid_link", "computed_torque", "fnn", "quintic", "scurve", "zvd"; InvalidInputError
+//! otherwise.
 PlanMethod plan_method_from_string(const std::string& name);
 
 //! Which part of the FNN controller's parameter vector the PSO searches (the rest stays at its
@@ -72,10 +74,12 @@ struct ScenarioOptions {
 //! Per-joint and per-link terms are averaged over the joints or links after normalization.
 struct CostWeights {
   double tracking = 1.0;           //!< RMS joint tracking error (link side), per joint [-]
-  double end_displacement = 1.0;   //!< RMS end displacement error of each link frame [-]
-  double jitter_peak = 0.5;        //!< peak tool vibration about its mean in the hold window [-]
+  //! RMS end displacement error of each link frame that moves in the reference (a frame on a base
+  //! axis never does and is left out) [-]
+  double end_displacement = 1.0;
+  double jitter_peak = 0.5;        //!< peak tool vibration (above the cut-off) in the hold window [-]
   double jitter_rms = 0.5;         //!< RMS of the same [-]
-  double static_error = 0.5;       //!< static tool error in the hold window [-]
+  double static_error = 0.5;       //!< static tool error (the slow trend's final offset) [-]
   double torque_smoothness = 0.25; //!< mean |d tau|/dt per joint [-]
   //! Added once when the reference leaves a joint limit (q, qd, qdd, jerk) or a measured angle its
   //! range, plus this times the fraction of cycles concerned [-].
@@ -83,7 +87,8 @@ struct CostWeights {
   //! Times the fraction of cycles with some joint's command at its torque limit [-].
   double saturation_penalty = 10.0;
   //! Added once when the loop faulted (sensor, controller, diverged plant), plus this times the
-  //! fraction of the run spent in the safe state [-].
+  //! fraction of the planned run spent in the safe state; cycles a halted run did not reach count as
+  //! faulted, and every fraction is over the planned cycles [-].
   double fault_penalty = 1000.0;
 
   //! Throws InvalidInputError naming weights.<field> (each finite and >= 0).
@@ -105,7 +110,10 @@ struct CostBreakdown {
 };
 
 //! Everything a planner does, with safe defaults. Empty gain vectors are derived per joint from the
-//! torque limit (10 N m where unlimited), so that the defaults scale with the actuators.
+//! inertia the joint's motor drives at the start pose, J_j = M_jj(q_start) + B_j (link-side mass
+//! matrix of the nominal model plus the rotor inertia), and one closed-loop bandwidth w = 2 pi
+//! bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. So the untuned
+//! baseline has the same dynamics on every joint of every robot, whatever its torque limits.
 struct PlannerOptions {
   PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
   ScenarioOptions scenario;                //!< plant, disturbances, sensors
@@ -133,12 +141,20 @@ struct PlannerOptions {
   double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
   double rate_range = 0.5;          //!< and +-rate_range on the rate errors [rad/s]
   double fnn_learning_rate = 1e-3;  //!< online learning rate of the default FNN [-]
-  VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: 8 tau_max
-  VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: 4 tau_max
-  VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 0.2 tau_max
+  VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
+  VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
+  VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w
   VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: 100
   VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 20
+  double bandwidth_hz = 6.0;    //!< closed-loop bandwidth of the default gains [Hz]
+  double damping_ratio = 0.6;   //!< damping ratio of the default gains [-]
+  double integral_time = 2.0;   //!< integral time of the default PID [s]
+  //! Search box of every controller gain: [0, gain_range x its default] (for the link-side gains of
+  //! pid_link, which start at 0: x the motor-side default) [-].
+  double gain_range = 16.0;
   double settle_band_mm = 0.1;  //!< settling band of the metrics [mm]
+  //! Cut-off between slow drift and vibration of the hold-window metrics (0: linear detrend) [Hz].
+  double vibration_cutoff_hz = kVibrationCutoffHz;
 
   //! Throws InvalidInputError naming the first invalid field.
   void validate(int dof) const;
@@ -275,8 +291,10 @@ class Planner {
 
   //! The scenario's loop options for a move of `duration` followed by `hold`.
   LoopOptions loop_options(double duration, double hold) const;
-  //! The method's untuned controller (the PSO's initial guess).
-  std::unique_ptr<Controller> initial_controller() const;
+  //! The method's untuned controller for a move from q_start (the PSO's initial guess).
+  std::unique_ptr<Controller> initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;
+  //! The motor-side PID gains at q_start (the options' gains where given, else derived).
+  PidOptions default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;
   //! The method's reference from q0 to qf arriving after `duration` (quintic interior when shaped).
   std::unique_ptr<Trajectory> reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                         const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const;
@@ -288,8 +306,7 @@ class Planner {
  private:
   void check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
                   double duration, double hold) const;
-  VectorJ gain(const VectorJ& given, double per_tau_max) const;
-  std::unique_ptr<Controller> pid() const;
+  std::unique_ptr<Controller> pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const;
 
   std::shared_ptr<const RobotModel> model_;
   PlannerOptions options_;

@@ -599,9 +599,9 @@ class Controller:
         ...
 class Pid(Controller):
     """
-    Per-joint PID: motor-side P and D, link-side I, anti-windup.
+    Per-joint PID: motor-side P and D, link-side I, optional link-side PD, anti-windup.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, ki: typing.Any = 0.0, derivative_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 100.0, gravity_feedforward: bool = True) -> None:
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, ki: typing.Any = 0.0, derivative_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 100.0, gravity_feedforward: bool = True, link_kp: typing.Any = None, link_kd: typing.Any = None) -> None:
         ...
 class ComputedTorque(Controller):
     """
@@ -815,7 +815,7 @@ class ControlLoop:
         ...
     def __repr__(self) -> str:
         ...
-    def evaluate(self, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+    def evaluate(self, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
         """
         Metrics of the log so far (hold window from hold_start).
         """
@@ -998,7 +998,8 @@ class PlannerOptions:
     """
     Everything a Planner does. Keywords set the attributes of the same name, e.g.
     PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
-    from the torque limit: kp = 8 tau_max, ki = 4 tau_max, kd = 0.2 tau_max; ct_kp = 100, ct_kd = 20.
+    from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
+    kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
     """
     scenario: ScenarioOptions
     weights: CostWeights
@@ -1007,6 +1008,14 @@ class PlannerOptions:
     def __repr__(self) -> str:
         ...
     def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def bandwidth_hz(self) -> float:
+        """
+        closed-loop bandwidth of the default gains [Hz]
+        """
+    @bandwidth_hz.setter
+    def bandwidth_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def bounds(self) -> str:
@@ -1049,6 +1058,14 @@ class PlannerOptions:
     def ct_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
     @property
+    def damping_ratio(self) -> float:
+        """
+        damping ratio of the default gains
+        """
+    @damping_ratio.setter
+    def damping_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def error_range(self) -> float:
         """
         [rad]
@@ -1085,12 +1102,28 @@ class PlannerOptions:
     def fnn_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def gain_range(self) -> float:
+        """
+        gain search box: [0, gain_range x default]
+        """
+    @gain_range.setter
+    def gain_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def inertia(self) -> str:
         """
         paper, adaptive or linear
         """
     @inertia.setter
     def inertia(self, arg1: str) -> None:
+        ...
+    @property
+    def integral_time(self) -> float:
+        """
+        integral time of the default PID [s]
+        """
+    @integral_time.setter
+    def integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def interior_points(self) -> int:
@@ -1141,7 +1174,7 @@ class PlannerOptions:
     @property
     def method(self) -> str:
         """
-        pso_nn, pid, computed_torque, fnn, quintic, scurve or zvd
+        pso_nn, pid, pid_link, computed_torque, fnn, quintic, scurve or zvd
         """
     @method.setter
     def method(self, arg1: str) -> None:
@@ -1229,6 +1262,14 @@ class PlannerOptions:
         """
     @velocity_clamp.setter
     def velocity_clamp(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def vibration_cutoff_hz(self) -> float:
+        """
+        drift/vibration cut-off of the hold metrics [Hz]; 0: linear detrend
+        """
+    @vibration_cutoff_hz.setter
+    def vibration_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def w_max(self) -> float:
@@ -1377,6 +1418,10 @@ class Planner:
         ...
     def __repr__(self) -> str:
         ...
+    def default_gains(self, q_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
+        """
+        the untuned motor-side PID gains for a move from q_start (see PlannerOptions)
+        """
     def first_mode(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
         """
         lowest elastic mode at q with the motors held (nominal model)
@@ -1411,7 +1456,7 @@ def check_limits(trajectory: Trajectory, limits: dict, dt: typing.SupportsFloat 
     """
     First violation per joint and quantity (q, qd, qdd, jerk) sampling every dt [s]; limits is a Robot or a dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max (missing = unlimited; tau_max is accepted, as in Robot.limits, and not checked: a trajectory has no torque).
     """
-def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
     """
     Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).
     """
