@@ -73,6 +73,8 @@ VectorJ gains_from(const std::optional<Eigen::VectorXd>& v, const std::string& n
   return *v;
 }
 
+std::string repr_of(const ScenarioFamily& f);
+
 std::string repr_of(const ScenarioOptions& s) {
   std::ostringstream out;
   out << "ScenarioOptions(period=" << format_value(s.period) << ", flexible=" << (s.flexible ? "True" : "False")
@@ -83,7 +85,7 @@ std::string repr_of(const ScenarioOptions& s) {
   }
   out << "], extra_disturbances=" << s.extra_disturbances.size() << ", encoder_noise=" << format_value(s.encoder_noise)
       << ", velocity_cutoff_hz=" << format_value(s.velocity_cutoff_hz) << ", substeps=" << s.substeps
-      << ", seed=" << s.seed << ")";
+      << ", seed=" << s.seed << ", family=" << repr_of(s.family) << ")";
   return out.str();
 }
 
@@ -107,6 +109,131 @@ void set_keywords(py::object self, const py::kwargs& kwargs) {
     }
     self.attr(name.c_str()) = value;
   }
+}
+
+std::string repr_of(const ScenarioFamily& f) {
+  std::ostringstream out;
+  const auto interval = [&out](const char* name, const Interval& i) {
+    out << ", " << name << "=(" << format_value(i.min) << ", " << format_value(i.max) << ")";
+  };
+  out << "ScenarioFamily(count=" << f.count << ", seed=" << f.seed << ", worst_weight=" << format_value(f.worst_weight);
+  interval("payload", f.payload);
+  interval("stiffness_scale", f.stiffness_scale);
+  interval("damping_scale", f.damping_scale);
+  interval("viscous_friction", f.viscous_friction);
+  interval("ripple_scale", f.ripple_scale);
+  interval("ripple_phase", f.ripple_phase);
+  interval("ripple_frequency_scale", f.ripple_frequency_scale);
+  out << ", extra_hold=" << format_value(f.extra_hold) << ")";
+  return out.str();
+}
+
+void expose_family(py::module_& m) {
+  py::class_<ScenarioFamily> c(m, "ScenarioFamily", R"doc(
+The randomized scenario set a plan is tuned on: count scenarios, the nominal first, the others drawn
+once per plan from seed. Ranges are (min, max) tuples drawn uniformly; stiffness, damping and friction
+per joint. Each quality term of the PSO cost is (mean + worst_weight * worst) / (1 + worst_weight)
+over the set, each penalty (limits, saturation, faults) its worst scenario.
+)doc");
+  c.def(py::init([](const py::kwargs& kwargs) {
+     auto self = py::cast(ScenarioFamily());
+     set_keywords(self, kwargs);
+     return self.cast<ScenarioFamily>();
+   }))
+      .def_readwrite("count", &ScenarioFamily::count, "scenarios K, the nominal one included")
+      .def_readwrite("seed", &ScenarioFamily::seed, "stream of the draws")
+      .def_readwrite("worst_weight", &ScenarioFamily::worst_weight, "weight of the worst scenario in the aggregate")
+      .def_readwrite("extra_hold", &ScenarioFamily::extra_hold, "longer hold of every drawn scenario [s]");
+  const std::pair<const char*, Interval ScenarioFamily::*> ranges[] = {
+      {"payload", &ScenarioFamily::payload},
+      {"stiffness_scale", &ScenarioFamily::stiffness_scale},
+      {"damping_scale", &ScenarioFamily::damping_scale},
+      {"viscous_friction", &ScenarioFamily::viscous_friction},
+      {"ripple_scale", &ScenarioFamily::ripple_scale},
+      {"ripple_phase", &ScenarioFamily::ripple_phase},
+      {"ripple_frequency_scale", &ScenarioFamily::ripple_frequency_scale}};
+  for (const auto& [name, field] : ranges) {
+    c.def_property(
+        name, [field = field](const ScenarioFamily& f) { return std::make_pair((f.*field).min, (f.*field).max); },
+        [field = field](ScenarioFamily& f, const std::pair<double, double>& v) { f.*field = {v.first, v.second}; },
+        "(min, max)");
+  }
+  c.def("validate", &ScenarioFamily::validate, py::arg("dof"))
+      .def("draw", &ScenarioFamily::draw, py::arg("dof"), "the scenario set (nominal first)")
+      .def("__repr__", [](const ScenarioFamily& f) { return repr_of(f); });
+}
+
+void expose_perturbation(py::module_& m) {
+  py::class_<ScenarioPerturbation> c(m, "ScenarioPerturbation", R"doc(
+One change of a plan's scenario; unset (None) fields keep the scenario's value. Keywords set the
+attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale=[0.8, 0.8, 0.8]).
+)doc");
+  const std::tuple<const char*, VectorJ ScenarioPerturbation::*, const char*> vectors[] = {
+      {"stiffness_scale", &ScenarioPerturbation::stiffness_scale, "factor on each joint's stiffness"},
+      {"damping_scale", &ScenarioPerturbation::damping_scale, "factor on each joint's spring damping"},
+      {"viscous_friction", &ScenarioPerturbation::viscous_friction, "motor-side viscous friction [N m s/rad]"},
+      {"coulomb_friction", &ScenarioPerturbation::coulomb_friction, "motor-side Coulomb friction [N m]"}};
+  for (const auto& [name, field, doc] : vectors) {
+    const std::string label = name;
+    c.def_property(
+        name, [field = field](const ScenarioPerturbation& p) { return optional_gains(p.*field); },
+        [field = field, label](ScenarioPerturbation& p, const std::optional<Eigen::VectorXd>& v) {
+          p.*field = gains_from(v, label);
+        },
+        doc);
+  }
+  c.def(py::init([](const py::kwargs& kwargs) {
+     auto self = py::cast(ScenarioPerturbation());
+     set_keywords(self, kwargs);
+     return self.cast<ScenarioPerturbation>();
+   }))
+      .def_readwrite("name", &ScenarioPerturbation::name)
+      .def_readwrite("payload", &ScenarioPerturbation::payload, "tool payload [kg]")
+      .def_readwrite("ripple_scale", &ScenarioPerturbation::ripple_scale, "factor on the ripple amplitude")
+      .def_readwrite("ripple_phase", &ScenarioPerturbation::ripple_phase, "added to the ripple phase [rad]")
+      .def_readwrite("ripple_frequency_scale", &ScenarioPerturbation::ripple_frequency_scale,
+                     "factor on the ripple frequency")
+      .def_readwrite("sensor_seed", &ScenarioPerturbation::sensor_seed, "sensor noise stream (disturbances: + 1)")
+      .def_readwrite("extra_hold", &ScenarioPerturbation::extra_hold, "added to the hold [s]")
+      .def("validate", &ScenarioPerturbation::validate, py::arg("dof"), py::arg("where") = "perturbation")
+      .def("__repr__", [](const ScenarioPerturbation& p) { return "<ScenarioPerturbation " + p.describe() + ">"; });
+  m.def("held_out_cases", &held_out_cases, py::arg("dof"),
+        "the documented held-out perturbation set (disjoint from the default ScenarioFamily)");
+  m.def("parse_perturbations", &parse_perturbations, py::arg("text"), py::arg("dof"), py::arg("source") = "cases",
+        "perturbations from the YAML list of a cases file");
+  m.def("load_perturbations", &load_perturbations, py::arg("path"), py::arg("dof"), "reads a cases file");
+  m.def("perturbations_to_yaml", &perturbations_to_yaml, py::arg("cases"), "the cases file text");
+}
+
+py::dict summary_dict(const RobustnessSummary& s) {
+  py::dict d;
+  d["tool_rms_mm"] = s.tool_rms_mm;
+  d["tool_peak_mm"] = s.tool_peak_mm;
+  d["jitter_peak_mm"] = s.jitter_peak_mm;
+  d["jitter_rms_mm"] = s.jitter_rms_mm;
+  d["static_error_mm"] = s.static_error_mm;
+  d["max_rms_error"] = s.max_rms_error;
+  return d;
+}
+
+py::dict report_dict(const RobustnessReport& r) {
+  py::list cases;
+  for (const CaseResult& c : r.cases) {
+    py::dict d;
+    d["name"] = c.perturbation.name;
+    d["description"] = c.perturbation.describe();
+    d["faulted"] = c.faulted;
+    d["first_fault"] = fault_name(c.first_fault);
+    d["fault_time"] = c.fault_time;
+    d["metrics"] = metrics_dict(c.metrics);
+    cases.append(d);
+  }
+  py::dict d;
+  d["cases"] = cases;
+  d["faults"] = r.faults;
+  d["mean"] = summary_dict(r.mean);
+  d["worst"] = summary_dict(r.worst);
+  return d;
 }
 
 void expose_scenario(py::module_& m) {
@@ -142,6 +269,7 @@ void expose_scenario(py::module_& m) {
       .def_readwrite("velocity_cutoff_hz", &ScenarioOptions::velocity_cutoff_hz, "speed estimate low-pass [Hz]")
       .def_readwrite("substeps", &ScenarioOptions::substeps, "RK4 steps per control period")
       .def_readwrite("seed", &ScenarioOptions::seed, "sensor noise seed (disturbances use seed + 1)")
+      .def_readwrite("family", &ScenarioOptions::family, "the randomized set the PSO tunes on (count 1: this only)")
       .def("__repr__", [](const ScenarioOptions& s) { return repr_of(s); });
 }
 
@@ -324,6 +452,32 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_property_readonly("cost", [](const Plan& p) { return cost_dict(p.cost); })
       .def_property_readonly("baseline_cost", [](const Plan& p) { return cost_dict(p.baseline_cost); },
                              "the untuned PID's cost: each quality term equals its weight")
+      .def_readonly("scenarios", &Plan::scenarios, "the tuning scenarios, nominal first (empty after load)")
+      .def_property_readonly("scenario_costs",
+                             [](const Plan& p) {
+                               py::list out;
+                               for (const CostBreakdown& c : p.scenario_costs) out.append(cost_dict(c));
+                               return out;
+                             }, "the plan's cost in each tuning scenario")
+      .def(
+          "robustness",
+          [](const Plan& p, const std::optional<std::vector<ScenarioPerturbation>>& cases, double settle_band_mm,
+             double vibration_cutoff_hz) {
+            std::optional<RobustnessReport> report;
+            {
+              py::gil_scoped_release release;
+              report = p.robustness(cases.value_or(std::vector<ScenarioPerturbation>{}), settle_band_mm,
+                                    vibration_cutoff_hz);
+            }
+            return report_dict(*report);
+          },
+          py::arg("cases") = py::none(), py::arg("settle_band_mm") = 0.1,
+          py::arg("vibration_cutoff_hz") = kVibrationCutoffHz, R"doc(
+Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns
+{"cases": [{"name", "description", "faulted", "first_fault", "fault_time", "metrics"}], "faults",
+"mean", "worst"}; mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
+jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad].
+)doc")
       .def(
           "simulate",
           [](const Plan& p, const py::object& disturbances) {
@@ -455,6 +609,8 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 }  // namespace
 
 void expose_planner(py::module_& m) {
+  expose_perturbation(m);
+  expose_family(m);
   expose_scenario(m);
   expose_weights(m);
   expose_options(m);

@@ -1,4 +1,5 @@
 #include "psofnn/loop_config.hpp"
+#include "psofnn/scenarios.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -432,7 +433,75 @@ std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& mod
   key["type"].fail("must be one of quintic, bspline, scurve, shaped, got '" + type + "'");
 }
 
+ScenarioPerturbation read_perturbation(const Key& key, int dof) {
+  key.map({"name", "payload", "stiffness_scale", "damping_scale", "viscous_friction", "coulomb_friction",
+           "ripple_scale", "ripple_phase", "ripple_frequency_scale", "sensor_seed", "extra_hold"});
+  ScenarioPerturbation p;
+  p.name = key.required("name").text();
+  if (key.has("payload")) p.payload = key["payload"].number();
+  p.stiffness_scale = key.joints_or("stiffness_scale", dof, p.stiffness_scale);
+  p.damping_scale = key.joints_or("damping_scale", dof, p.damping_scale);
+  p.viscous_friction = key.joints_or("viscous_friction", dof, p.viscous_friction);
+  p.coulomb_friction = key.joints_or("coulomb_friction", dof, p.coulomb_friction);
+  p.ripple_scale = key.number_or("ripple_scale", p.ripple_scale);
+  p.ripple_phase = key.number_or("ripple_phase", p.ripple_phase);
+  p.ripple_frequency_scale = key.number_or("ripple_frequency_scale", p.ripple_frequency_scale);
+  if (key.has("sensor_seed")) p.sensor_seed = key["sensor_seed"].seed();
+  p.extra_hold = key.number_or("extra_hold", p.extra_hold);
+  p.validate(dof, key.path());
+  return p;
+}
+
+std::string flow_list(const VectorJ& v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "[";
+  for (Eigen::Index j = 0; j < v.size(); ++j) out << (j ? ", " : "") << v[j];
+  out << "]";
+  return out.str();
+}
+
 }  // namespace
+
+std::vector<ScenarioPerturbation> parse_perturbations(const std::string& text, int dof, const std::string& source) {
+  const Key root(load_yaml(text, source), source);
+  root.sequence();
+  std::vector<ScenarioPerturbation> cases;
+  for (std::size_t i = 0; i < root.size(); ++i) cases.push_back(read_perturbation(root.at(i), dof));
+  if (cases.empty()) root.fail("must list at least one case");
+  return cases;
+}
+
+std::vector<ScenarioPerturbation> load_perturbations(const std::string& path, int dof) {
+  std::ifstream in(path);
+  if (!in) throw InvalidInputError(path + ": cannot open the cases file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_perturbations(text.str(), dof, path);
+}
+
+std::string perturbations_to_yaml(const std::vector<ScenarioPerturbation>& cases) {
+  std::ostringstream out;
+  out.precision(17);
+  for (const ScenarioPerturbation& p : cases) {
+    YAML::Emitter name;
+    name << YAML::DoubleQuoted << p.name;
+    out << "- {name: " << name.c_str();
+    if (p.payload) out << ", payload: " << *p.payload;
+    const std::pair<const char*, const VectorJ*> vectors[] = {{"stiffness_scale", &p.stiffness_scale},
+                                                              {"damping_scale", &p.damping_scale},
+                                                              {"viscous_friction", &p.viscous_friction},
+                                                              {"coulomb_friction", &p.coulomb_friction}};
+    for (const auto& [key, v] : vectors) {
+      if (v->size()) out << ", " << key << ": " << flow_list(*v);
+    }
+    out << ", ripple_scale: " << p.ripple_scale << ", ripple_phase: " << p.ripple_phase
+        << ", ripple_frequency_scale: " << p.ripple_frequency_scale;
+    if (p.sensor_seed) out << ", sensor_seed: " << *p.sensor_seed;
+    out << ", extra_hold: " << p.extra_hold << "}\n";
+  }
+  return out.str();
+}
 
 std::unique_ptr<ControlLoop> LoopConfig::make_loop() const {
   if (!robot || !reference || !controller) throw InvalidInputError("loop config: incomplete (robot, reference, controller)");

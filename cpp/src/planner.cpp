@@ -186,6 +186,33 @@ class CostModel {
   std::vector<JointLimits> limits_;
 };
 
+// The cost over a scenario set: each quality term (mean + w worst) / (1 + w), each penalty its worst.
+// A single scenario is its own aggregate (bit for bit).
+void aggregate(const std::vector<CostBreakdown>& per, double w, CostBreakdown& out) {
+  if (per.size() == 1) {
+    out = per.front();
+    return;
+  }
+  double CostBreakdown::*const quality[] = {&CostBreakdown::tracking,     &CostBreakdown::end_displacement,
+                                            &CostBreakdown::jitter_peak,  &CostBreakdown::jitter_rms,
+                                            &CostBreakdown::static_error, &CostBreakdown::torque_smoothness};
+  double CostBreakdown::*const penalties[] = {&CostBreakdown::limit, &CostBreakdown::saturation, &CostBreakdown::fault};
+  out = CostBreakdown();
+  for (double CostBreakdown::*field : quality) {
+    double sum = 0.0, worst = 0.0;
+    for (const CostBreakdown& c : per) {
+      sum += c.*field;
+      worst = std::max(worst, c.*field);
+    }
+    out.*field = (sum / static_cast<double>(per.size()) + w * worst) / (1.0 + w);
+    out.total += out.*field;
+  }
+  for (double CostBreakdown::*field : penalties) {
+    for (const CostBreakdown& c : per) out.*field = std::max(out.*field, c.*field);
+    out.total += out.*field;
+  }
+}
+
 // ---- references ---------------------------------------------------------------------------------
 
 // A reference together with the YAML map that rebuilds it exactly.
@@ -287,13 +314,29 @@ ParameterBounds search_box(const Controller& c, const PlannerOptions& options, c
   return box;
 }
 
-// One PSO worker: a whole control loop and the buffers its evaluation fills.
-struct Worker {
+// One tuning scenario: its plant, loop options and cost normalized by the untuned PID in it.
+struct Scenario {
+  std::shared_ptr<const RobotModel> model;
+  LoopOptions loop;
+  std::unique_ptr<CostModel> cost;
+  Metrics baseline;
+  CostBreakdown baseline_cost;
+};
+
+// A control loop of one scenario on one worker.
+struct Slot {
   std::unique_ptr<ControlLoop> loop;
   BSplineTrajectory* spline = nullptr;  // the loop's own reference when shaping
+};
+
+// One PSO worker: a whole control loop per scenario and the buffers its evaluation fills.
+struct Worker {
+  std::vector<Slot> slots;
   Eigen::VectorXd parameters;
   Eigen::MatrixXd interior;
   TrajectorySample sample;
+  std::vector<CostBreakdown> costs;  // per scenario
+  CostBreakdown total;
 };
 
 // Writes decision x into the controller parameters p and the interior points, allocation-free.
@@ -336,6 +379,7 @@ FnnSearch fnn_search_from_string(const std::string& name) { return value_of(kSea
 
 void ScenarioOptions::validate(int dof) const {
   require(std::isfinite(period) && period > 0.0 && period <= 1.0, "scenario.period", "must be in (0, 1] s", period);
+  family.validate(dof);
   require_nonnegative(payload, "scenario.payload");
   for (std::size_t i = 0; i < ripple.size(); ++i) {
     const std::string where = "scenario.ripple[" + std::to_string(i) + "]";
@@ -406,7 +450,7 @@ std::string PlannerOptions::describe() const {
       << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
       << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed
       << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
-      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz);
+      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz) << ", scenarios=" << scenario.family.count;
   return out.str();
 }
 
@@ -421,6 +465,13 @@ LoopLog Plan::simulate(const DisturbanceOptions& disturbances) const {
   ControlLoop loop(*robot, *trajectory, *controller, options);
   loop.run(options.steps);
   return loop.log();
+}
+
+RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases, double settle_band_mm,
+                                  double vibration_cutoff_hz) const {
+  if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  return evaluate_robustness(*robot, *trajectory, *controller, loop_options,
+                             cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz);
 }
 
 std::string Plan::to_yaml() const {
@@ -690,7 +741,8 @@ struct PlanProblem::Impl {
   double duration = 0.0, hold = 0.0;
   Metrics baseline;
   CostBreakdown baseline_cost;
-  std::unique_ptr<CostModel> cost;
+  std::vector<ScenarioPerturbation> perturbations;  // nominal first
+  std::vector<Scenario> scenarios;                  // one per perturbation
   Reference reference;  // the untuned reference (quintic interior when shaping)
   Eigen::MatrixXd quintic_interior;
   std::unique_ptr<Controller> controller;  // the untuned controller
@@ -698,8 +750,35 @@ struct PlanProblem::Impl {
   Eigen::VectorXd lower, upper, guess;
   std::vector<std::string> names;
   std::vector<Worker> workers;
-  std::vector<CostBreakdown> breakdowns;
   bool tunes = false;
+
+  // Runs every scenario on worker w with its controller parameters and interior set; aggregates.
+  void evaluate(Worker& w) const {
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      ControlLoop& loop = *w.slots[k].loop;
+      loop.reset();
+      loop.run(scenarios[k].loop.steps);
+      const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
+      w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, loop.reference(), w.sample);
+    }
+    aggregate(w.costs, options.scenario.family.worst_weight, w.total);
+  }
+  // A worker with a loop per scenario over these reference and controller (allocates).
+  Worker make_worker(const Trajectory& trajectory, const Controller& c) const {
+    Worker w;
+    const bool shaping = layout.interior_points > 0;
+    for (const Scenario& s : scenarios) {
+      Slot slot;
+      slot.loop = std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop);
+      slot.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(slot.loop->mutable_reference()) : nullptr;
+      w.slots.push_back(std::move(slot));
+    }
+    w.parameters = c.parameters();
+    w.interior = quintic_interior;
+    w.sample.q.setZero(model->dof());
+    w.costs.assign(scenarios.size(), CostBreakdown());
+    return w;
+  }
 };
 
 PlanProblem::PlanProblem(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -715,23 +794,18 @@ const std::vector<std::string>& PlanProblem::names() const { return impl_->names
 bool PlanProblem::tunes() const { return impl_->tunes; }
 const Metrics& PlanProblem::baseline() const { return impl_->baseline; }
 const CostBreakdown& PlanProblem::baseline_cost() const { return impl_->baseline_cost; }
+const std::vector<ScenarioPerturbation>& PlanProblem::scenarios() const { return impl_->perturbations; }
 int PlanProblem::workers() const { return static_cast<int>(impl_->workers.size()); }
-const CostBreakdown& PlanProblem::last_breakdown(int worker) const { return impl_->breakdowns.at(worker); }
+const CostBreakdown& PlanProblem::last_breakdown(int worker) const { return impl_->workers.at(worker).total; }
+const std::vector<CostBreakdown>& PlanProblem::last_scenario_breakdowns(int worker) const {
+  return impl_->workers.at(worker).costs;
+}
 
 void PlanProblem::set_workers(int count) {
   require(count >= 1 && count <= 1024, "workers", "must be in [1, 1024]", count);
   Impl& p = *impl_;
   p.workers.clear();
-  p.workers.resize(count);
-  p.breakdowns.assign(count, CostBreakdown());
-  const bool shaping = p.layout.interior_points > 0;
-  for (Worker& w : p.workers) {
-    w.loop = std::make_unique<ControlLoop>(*p.model, *p.reference.trajectory, *p.controller, p.loop);
-    w.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(w.loop->mutable_reference()) : nullptr;
-    w.parameters = p.controller->parameters();
-    w.interior = p.quintic_interior;
-    w.sample.q.setZero(p.model->dof());
-  }
+  for (int i = 0; i < count; ++i) p.workers.push_back(p.make_worker(*p.reference.trajectory, *p.controller));
 }
 
 double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
@@ -740,13 +814,12 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
   if (x.size() != dimension()) require_size(x.size(), dimension(), "decision");
   Worker& w = p.workers[worker];
   unpack(p.layout, x, w.parameters, w.interior);
-  w.loop->controller().set_parameters(w.parameters);
-  if (w.spline) w.spline->set_interior(w.interior);
-  w.loop->reset();
-  w.loop->run(p.loop.steps);
-  const Metrics& m = w.loop->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
-  p.breakdowns[worker] = p.cost->evaluate(w.loop->log(), m, w.loop->reference(), w.sample);
-  return p.breakdowns[worker].total;
+  for (Slot& slot : w.slots) {
+    slot.loop->controller().set_parameters(w.parameters);
+    if (slot.spline) slot.spline->set_interior(w.interior);
+  }
+  p.evaluate(w);
+  return w.total.total;
 }
 
 Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -776,11 +849,12 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.reference_yaml = reference.yaml;
   plan.trajectory = std::move(reference.trajectory);
   plan.controller = std::move(controller);
-  ControlLoop loop(*p.model, *plan.trajectory, *plan.controller, p.loop);
-  loop.run(p.loop.steps);
-  plan.metrics = loop.evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
-  TrajectorySample sample;
-  plan.cost = p.cost->evaluate(loop.log(), plan.metrics, *plan.trajectory, sample);
+  Worker w = p.make_worker(*plan.trajectory, *plan.controller);
+  p.evaluate(w);
+  plan.metrics = w.slots.front().loop->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
+  plan.cost = w.total;
+  plan.scenarios = p.perturbations;
+  plan.scenario_costs = w.costs;
   return plan;
 }
 
@@ -797,17 +871,29 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->hold = hold;
   p->loop = loop_options(duration, hold);
 
-  // The untuned PID on the quintic: every method's cost is normalized by it.
+  // The untuned PID on the quintic: every method's cost is normalized by it, scenario by scenario.
   const Reference base = quintic(p->q0, p->qf, duration);
   require_within_limits(*base.trajectory, *model_, p->loop.period);
   const std::unique_ptr<Controller> untuned = pid(p->q0, false);
-  ControlLoop baseline_loop(*model_, *base.trajectory, *untuned, p->loop);
-  baseline_loop.run(p->loop.steps);
-  p->baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
-  p->cost = std::make_unique<CostModel>(*model_, options_.weights, p->baseline, p->loop.steps,
-                                        moving_links(*model_, *base.trajectory));
-  TrajectorySample sample;
-  p->baseline_cost = p->cost->evaluate(baseline_loop.log(), p->baseline, *base.trajectory, sample);
+  const std::vector<bool> moving = moving_links(*model_, *base.trajectory);
+  p->perturbations = options_.scenario.family.draw(n);
+  std::vector<CostBreakdown> baseline_costs;
+  for (const ScenarioPerturbation& perturbation : p->perturbations) {
+    PerturbedScenario world = perturb(*model_, p->loop, perturbation);
+    Scenario s;
+    s.model = p->scenarios.empty() ? model_ : std::make_shared<const RobotModel>(std::move(world.model));
+    s.loop = std::move(world.options);
+    ControlLoop baseline_loop(*s.model, *base.trajectory, *untuned, s.loop);
+    baseline_loop.run(s.loop.steps);
+    s.baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
+    s.cost = std::make_unique<CostModel>(*s.model, options_.weights, s.baseline, s.loop.steps, moving);
+    TrajectorySample sample;
+    s.baseline_cost = s.cost->evaluate(baseline_loop.log(), s.baseline, *base.trajectory, sample);
+    baseline_costs.push_back(s.baseline_cost);
+    p->scenarios.push_back(std::move(s));
+  }
+  p->baseline = p->scenarios.front().baseline;
+  aggregate(baseline_costs, options_.scenario.family.worst_weight, p->baseline_cost);
 
   const bool shaping = options_.shapes_trajectory();
   p->quintic_interior =

@@ -13,6 +13,10 @@ from ._core import (  # noqa: F401
 )
 from .pso import TqdmProgress  # noqa: F401
 from ._core import Planner, PlannerOptions, Plan, ScenarioOptions, CostWeights  # noqa: F401
+from ._core import (  # noqa: F401
+    ScenarioFamily, ScenarioPerturbation, held_out_cases, load_perturbations, parse_perturbations,
+    perturbations_to_yaml,
+)
 from .planner import PAPER3_MOVE, METHODS, plan_move  # noqa: F401
 from . import robots  # noqa: F401
 
@@ -24,3 +28,5 @@ __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnC
 __all__ += ["FuzzyNeuralNetwork", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
 __all__ += ["Planner", "PlannerOptions", "Plan", "ScenarioOptions", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
+__all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",
+            "perturbations_to_yaml"]

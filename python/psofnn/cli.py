@@ -1,5 +1,5 @@
 """Command line `psofnn`: reproduce the paper3 experiment, plan a move from a config, simulate a saved
-plan, or benchmark the planner."""
+plan, evaluate its robustness on held-out perturbations, or benchmark the planner."""
 import argparse
 import json
 import os
@@ -9,7 +9,7 @@ import numpy as np
 import yaml
 
 from . import robots
-from ._core import Plan, Planner, Robot
+from ._core import Plan, Planner, Robot, load_perturbations
 from .planner import measure_planner, options_from_dict, plan_move
 
 PLAN_CONFIG_EXAMPLE = """\
@@ -88,6 +88,20 @@ def simulate(args) -> int:
     return 0
 
 
+def robustness(args) -> int:
+    from .robustness import case_rows, case_table, write_csv
+
+    saved = Plan.load(args.plan)
+    cases = load_perturbations(args.cases, saved.robot.dof) if args.cases else None
+    report = saved.robustness(cases)
+    title = f"{args.plan}: {len(report['cases'])} perturbed cases"
+    print(f"{saved!r}\n{case_table(report, title)}")
+    if args.csv:
+        write_csv(args.csv, case_rows(report))
+        print(f"wrote {args.csv}")
+    return 1 if report["faults"] else 0
+
+
 def bench(args) -> int:
     result = measure_planner(robots.paper3(), method=args.method, particles=args.particles,
                              iterations=args.iterations, repeats=args.repeats)
@@ -124,6 +138,14 @@ def main(argv=None) -> int:
     sim.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
     sim.add_argument("--csv", help="write the log to this CSV file")
     sim.set_defaults(func=simulate)
+    rob = sub.add_parser("robustness", help="run a saved plan, unchanged, on perturbed scenarios",
+                         description="Re-simulates a plan on each case (default: the held-out set of "
+                                     "psofnn.held_out_cases) and prints fault or not and the metrics per case, "
+                                     "then the mean and the worst. Exit status 1 when any case faults.")
+    rob.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
+    rob.add_argument("--cases", help="YAML list of perturbations, e.g. - {name: heavy, payload: 0.3}")
+    rob.add_argument("--csv", help="write one row per case to this CSV file")
+    rob.set_defaults(func=robustness)
     ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
     ben.add_argument("--method", default="pso_nn")
     ben.add_argument("--particles", type=int, default=8)

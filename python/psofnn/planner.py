@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from ._core import Planner, PlannerOptions
+from ._core import Planner, PlannerOptions, ScenarioFamily
 from .pso import TqdmProgress
 
 __all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_planner"]
@@ -34,11 +34,18 @@ def plan_move(planner, q_start, q_goal, duration, hold, progress=True, desc=None
 
 def options_from_dict(values):
     """PlannerOptions from a plain mapping (a config file's ``options:``); nested ``scenario`` and
-    ``weights`` mappings set those attributes. Unknown keys raise ValueError naming them."""
+    ``weights`` mappings set those attributes, ``scenario.family`` a ScenarioFamily's. Unknown keys
+    raise ValueError naming them."""
     values = dict(values or {})
-    scenario = values.pop("scenario", None) or {}
+    scenario = dict(values.pop("scenario", None) or {})
     weights = values.pop("weights", None) or {}
     options = PlannerOptions(**values)
+    if "family" in scenario:
+        family = scenario.pop("family") or {}
+        try:
+            options.scenario.family = ScenarioFamily(**family)
+        except ValueError as e:
+            raise ValueError(f"options.scenario.family: {e}") from e
     for target, nested, name in ((options.scenario, scenario, "scenario"), (options.weights, weights, "weights")):
         for key, value in nested.items():
             if key.startswith("_") or not hasattr(target, key):

@@ -3,7 +3,9 @@
 Every method plans the same move in the same scenario through ``psofnn.Planner``; the tuned ones
 share one PSO budget. Writes the figures (``plots.FIGURES``), ``results.md`` and ``results.csv``
 (one row per method, every docs/design.md §6 metric), one loop config per method for psofnn_rt
-(``plan_<method>.yaml``) and ``summary.json`` (times, budgets, seeds).
+(``plan_<method>.yaml``), the held-out robustness of every plan (``robustness.md``, ``robustness.csv``:
+each plan re-simulated unchanged on ``psofnn.held_out_cases``) and ``summary.json`` (times, budgets,
+seeds). A plan that faults on a held-out case says so in its label, in every table.
 
 Reference frames: in the paper3 model link 1 is the vertical column of the yaw joint, so the origin of
 frame 1 never moves and its end displacement error is zero by construction. The paper's "end of the
@@ -17,7 +19,7 @@ import time
 
 import numpy as np
 
-from . import plots, robots
+from . import plots, robots, robustness
 from ._core import Planner, PlannerOptions, __version__
 from .planner import METHODS, PAPER3_MOVE, plan_move
 
@@ -116,6 +118,55 @@ def _comparison(plans):
     return rows
 
 
+#: The PID-tracked variants PSO-NN is compared with on the held-out set (those that were planned).
+PID_VARIANTS = ("pid", "scurve", "zvd")
+
+
+def _held_out(plans):
+    """Each plan re-simulated on the held-out set (quintic is the PID's own plan: not run twice)."""
+    reports = {m: plans[m].robustness() for m in METHODS if m != "quintic"}
+    reports["quintic"] = reports["pid"]
+    return reports
+
+
+def _robust_comparison(reports):
+    """The held-out goals: no fault for PSO-NN and the PID variants; PSO-NN's mean tool RMS at most 0.8 x
+    the best PID variant's and its mean peak jitter at most that variant's."""
+    variants = {m: reports[m] for m in PID_VARIANTS if m in reports}
+    best = min(variants, key=lambda m: variants[m]["mean"]["tool_rms_mm"])
+    nn, pid = reports["pso_nn"]["mean"], variants[best]["mean"]
+    rms = 100.0 * nn["tool_rms_mm"] / pid["tool_rms_mm"]
+    jitter = 100.0 * nn["jitter_peak_mm"] / pid["jitter_peak_mm"]
+    faults = {m: r["faults"] for m, r in reports.items() if m != "quintic"}
+    judged = faults["pso_nn"] + sum(faults[m] for m in variants)
+    cases = len(reports["pso_nn"]["cases"])
+    return [
+        {"quantity": f"held-out mean tool RMS error, % of the best PID variant ({LABELS[best]})",
+         "paper_percent": None, "ours_percent": rms, "goal_percent": 80.0, "met": bool(rms <= 80.0)},
+        {"quantity": f"held-out mean peak residual jitter, % of the same ({LABELS[best]})",
+         "paper_percent": None, "ours_percent": jitter, "goal_percent": 100.0, "met": bool(jitter <= 100.0)},
+        {"quantity": "held-out runs that fault, PSO-NN and the PID variants (" +
+                     ", ".join(f"{LABELS[m]} {n}" for m, n in faults.items()) + " of " + str(cases) + ")",
+         "paper_percent": None, "ours_percent": 100.0 * judged / (cases * (1 + len(variants))),
+         "goal_percent": 0.0, "met": judged == 0},
+    ]
+
+
+def _robustness_markdown(reports, cases):
+    lines = ["## Held-out robustness", "",
+             f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
+             "(psofnn.held_out_cases; README: robustness). Mean and worst over the cases.", "",
+             "| method | held-out faults | mean tool RMS [mm] | worst tool RMS [mm] | mean jitter peak [mm] | "
+             "worst jitter peak [mm] | mean static error [mm] |", "|" + "---|" * 7]
+    for method, report in reports.items():
+        mean, worst = report["mean"], report["worst"]
+        faults = f"**{report['faults']}**" if report["faults"] else "0"
+        lines.append(f"| {LABELS[method]} | {faults} | {_fmt(mean['tool_rms_mm'])} | {_fmt(worst['tool_rms_mm'])} | "
+                     f"{_fmt(mean['jitter_peak_mm'])} | {_fmt(worst['jitter_peak_mm'])} | "
+                     f"{_fmt(mean['static_error_mm'])} |")
+    return "\n".join(lines) + "\n"
+
+
 def _fmt(value, digits=3):
     if value is None:
         return "-"
@@ -206,13 +257,27 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
     stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
     plans = _plan_all(robot, budget, seed, threads, progress, stall)
     runs = {m: _run(plans[m], robot) for m in METHODS}
+    reports = _held_out(plans)
     rows = [_row(m, plans[m]) for m in METHODS]
-    comparison = _comparison(plans)
+    for row in rows:
+        faults = row["held_out_faults"] = reports[row["method"]]["faults"]
+        if faults:
+            row["label"] += f" (FAULTS on {faults} held-out cases)"
+    comparison = _comparison(plans) + _robust_comparison(reports)
     files = {"figures": _figures(out, runs)}
     files["table_md"] = os.path.join(out, "results.md")
     table = _markdown(rows, comparison, robot.dof, budget, seed, plans["pid"].baseline_cost["total"])
+    distinct = {m: r for m, r in reports.items() if m != "quintic"}
+    table += "\n" + _robustness_markdown(distinct, len(reports["pid"]["cases"]))
     with open(files["table_md"], "w") as f:
         f.write(table)
+    files["robustness_md"] = os.path.join(out, "robustness.md")
+    with open(files["robustness_md"], "w") as f:
+        f.write("# Held-out robustness of every plan\n\n" + "\n".join(
+            robustness.case_table(r, LABELS[m]) for m, r in distinct.items()))
+    files["robustness_csv"] = os.path.join(out, "robustness.csv")
+    robustness.write_csv(files["robustness_csv"], [dict(method=m, **row) for m, r in distinct.items()
+                                                   for row in robustness.case_rows(r)])
     files["table_csv"] = os.path.join(out, "results.csv")
     _write_csv(files["table_csv"], rows)
     files["plans"] = {}
@@ -225,8 +290,10 @@ def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, part
         "methods": {m: {"seconds": plans[m].seconds, "evaluations": plans[m].evaluations,
                         "iterations": plans[m].iterations, "converged_iteration": plans[m].converged_iteration,
                         "stopped_early": plans[m].stopped_early, "pso_stop": rows[i]["pso_stop"],
-                        "cost": plans[m].cost["total"]} for i, m in enumerate(METHODS)},
+                        "cost": plans[m].cost["total"], "scenarios": len(plans[m].scenarios)}
+                    for i, m in enumerate(METHODS)},
         "stall": stall,
+        "held_out": {m: robustness.summary_row(m, r) for m, r in distinct.items()},
         "comparison": comparison, "files": files, "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
     summary["seconds"] = time.perf_counter() - started

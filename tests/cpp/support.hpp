@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <string>
 
+#include "psofnn/common.hpp"
+
 namespace psofnn::testing {
 
 //! Number of operator new calls made by any thread since the program started.
@@ -21,5 +23,19 @@ class AllocationCounter {
 
 //! Absolute path of a file in tests/data.
 std::string data_path(const std::string& name);
+
+//! The message of the InvalidInputError f throws (empty when it throws nothing, "<other exception>"
+//! for anything else).
+template <typename F>
+std::string invalid_input(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInputError& e) {
+    return e.what();
+  } catch (...) {
+    return "<other exception>";
+  }
+  return "";
+}
 
 }  // namespace psofnn::testing

@@ -45,19 +45,6 @@ Eigen::VectorXd random_point(const PlanProblem& problem, std::mt19937_64& rng) {
   return x;
 }
 
-// The message of the InvalidInputError f throws (empty when it throws nothing or something else).
-template <typename F>
-std::string invalid_input(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInputError& e) {
-    return e.what();
-  } catch (...) {
-    return "<other exception>";
-  }
-  return "";
-}
-
 TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
   const Plan one = plan(PlanMethod::PsoNn, 4, 3, 1, 7);
   const Plan two = plan(PlanMethod::PsoNn, 4, 3, 2, 7);
@@ -228,7 +215,7 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   const Planner planner(robot, small(PlanMethod::Fnn));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto plan_with = [&](const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double t, double hold) {
-    return invalid_input([&] { planner.plan(q0, qf, t, hold); });
+    return testing::invalid_input([&] { planner.plan(q0, qf, t, hold); });
   };
   EXPECT_NE(plan_with(kStart, Eigen::Vector3d(1.0, 3.5, -1.2), kDuration, kHold).find("q_goal[1]"), std::string::npos);
   EXPECT_NE(plan_with(kStart, kGoal, 0.0, kHold).find("duration"), std::string::npos);
@@ -241,10 +228,12 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   EXPECT_NE(plan_with(kStart, kGoal, 0.05, kHold).find("exceeds its limit"), std::string::npos);
   Eigen::Matrix4d skew = Eigen::Matrix4d::Identity();
   skew(0, 1) = 0.5;
-  EXPECT_NE(invalid_input([&] { planner.plan_to_pose(kStart, skew, kDuration, kHold); }).find("goal_pose"),
+  EXPECT_NE(testing::invalid_input([&] { planner.plan_to_pose(kStart, skew, kDuration, kHold); }).find("goal_pose"),
             std::string::npos);
 
-  const auto options_error = [&](PlannerOptions o, const RobotModel& r) { return invalid_input([&] { Planner(r, o); }); };
+  const auto options_error = [&](PlannerOptions o, const RobotModel& r) {
+    return testing::invalid_input([&] { Planner(r, o); });
+  };
   PlannerOptions o = small(PlanMethod::Pid);
   o.pso.particles = 1;
   EXPECT_NE(options_error(o, robot).find("particles"), std::string::npos);
@@ -265,7 +254,7 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   EXPECT_NE(options_error(o, robot).find("scenario.payload"), std::string::npos);
   o = small(PlanMethod::Zvd);
   o.scenario.flexible = false;
-  EXPECT_NE(invalid_input([&] { Planner(robot, o).plan(kStart, kGoal, kDuration, kHold); }).find("no flexible joint"),
+  EXPECT_NE(testing::invalid_input([&] { Planner(robot, o).plan(kStart, kGoal, kDuration, kHold); }).find("no flexible joint"),
             std::string::npos);
 }
 

@@ -33,7 +33,7 @@ def test_reproduce_quick_writes_the_tables_with_every_method_and_metric(quick):
     assert all(float(r["rms_error_mrad_2"]) > 0.0 for r in rows)
     table = (quick / "results.md").read_text()
     for label in reproduce.LABELS.values():
-        assert f"| {label} |" in table
+        assert f"| {label} " in table
     for paper in ("-38.79", "-30.48", "-41.34", "-35.42"):
         assert paper in table
 
@@ -44,12 +44,32 @@ def test_reproduce_quick_writes_runnable_plans_and_a_summary(quick):
     assert set(summary["methods"]) == set(pf.METHODS)
     tuned = summary["methods"]["pso_nn"]
     assert tuned["evaluations"] == reproduce.QUICK_BUDGET["particles"] * reproduce.QUICK_BUDGET["iterations"]
-    assert len(summary["comparison"]) == 6
+    assert len(summary["comparison"]) == 9
     assert tuned["pso_stop"] == "iterations" and summary["methods"]["fnn"]["pso_stop"] == "no PSO"
     assert f"| iterations at {reproduce.QUICK_BUDGET['iterations']} |" in (quick / "results.md").read_text()
     plan = pf.Plan.load(str(quick / "plan_pso_nn.yaml"))
     assert plan.method == "pso_nn"
     assert plan.metrics["rms_error"] == pytest.approx(summary_metric(quick, "pso_nn"), rel=1e-12)
+
+
+def test_reproduce_quick_reports_the_held_out_robustness_of_every_plan(quick):
+    cases = len(pf.held_out_cases(3))
+    with open(quick / "robustness.csv") as f:
+        rows = list(csv.DictReader(f))
+    planned = [m for m in pf.METHODS if m != "quintic"]
+    assert [r["method"] for r in rows] == [m for m in planned for _ in range(cases)]
+    summary = json.loads((quick / "summary.json").read_text())
+    with open(quick / "results.csv") as f:
+        results = {r["method"]: r for r in csv.DictReader(f)}
+    table = (quick / "results.md").read_text()
+    assert "## Held-out robustness" in table
+    for method in planned:
+        faults = sum(r["faulted"] == "True" for r in rows if r["method"] == method)
+        assert summary["held_out"][method]["held_out_faults"] == faults
+        assert int(results[method]["held_out_faults"]) == faults
+        # a plan that faults on a held-out case says so wherever it is listed
+        assert (f"FAULTS on {faults} held-out cases" in results[method]["label"]) == (faults > 0)
+    assert "### PSO-NN" in (quick / "robustness.md").read_text()
 
 
 def summary_metric(out, method):

@@ -12,6 +12,7 @@
 #include "psofnn/control_loop.hpp"
 #include "psofnn/kinematics.hpp"
 #include "psofnn/pso.hpp"
+#include "psofnn/scenarios.hpp"
 
 namespace psofnn {
 
@@ -63,6 +64,8 @@ struct ScenarioOptions {
   double velocity_cutoff_hz = 200.0;  //!< low-pass of the speed estimates [Hz]
   int substeps = 1;                   //!< RK4 steps per control period
   std::uint64_t seed = 1;             //!< sensor noise stream; the disturbance stream uses seed + 1
+  //! The randomized set the PSO tunes on (this scenario first); count 1: this scenario only.
+  ScenarioFamily family;
 
   //! Throws InvalidInputError naming scenario.<field>.
   void validate(int dof) const;
@@ -70,8 +73,11 @@ struct ScenarioOptions {
 
 //! Weights of the PSO cost. Every quality term is normalized by the same term of the untuned
 //! baseline (the default PID on the quintic reference in the same scenario, simulated once per
-//! plan), so 1.0 means "as good as the untuned PID" and the default weights trade comparable numbers.
-//! Per-joint and per-link terms are averaged over the joints or links after normalization.
+//! plan and scenario), so 1.0 means "as good as the untuned PID" and the default weights trade
+//! comparable numbers. Per-joint and per-link terms are averaged over the joints or links after
+//! normalization. Over a scenario set (ScenarioFamily) each quality term aggregates as
+//! (mean + w worst) / (1 + w) and each penalty as its worst scenario, so a fault in any scenario
+//! costs at least fault_penalty.
 struct CostWeights {
   double tracking = 1.0;           //!< RMS joint tracking error (link side), per joint [-]
   //! RMS end displacement error of each link frame that moves in the reference (a frame on a base
@@ -188,12 +194,17 @@ struct Plan {
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
   CostBreakdown baseline_cost;                       //!< the untuned PID's cost (each quality term = its weight)
+  std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); empty after load()
+  std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
   double seconds = 0.0;                              //!< wall time of plan() [s]
 
   //! The nominal run (bit for bit what psofnn_rt gives for save()'s file).
   LoopLog simulate() const;
   //! The same run under other disturbances.
   LoopLog simulate(const DisturbanceOptions& disturbances) const;
+  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()).
+  RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
+                              double vibration_cutoff_hz = kVibrationCutoffHz) const;
   //! The loop config (YAML) psofnn_rt runs; every number with 17 significant digits.
   std::string to_yaml() const;
   //! Writes to_yaml() to path; throws InvalidInputError when it cannot.
@@ -232,15 +243,20 @@ class PlanProblem {
   const Metrics& baseline() const;
   //! The untuned PID's cost.
   const CostBreakdown& baseline_cost() const;
+  //! The tuning scenarios (nominal first), each simulated by every cost() call.
+  const std::vector<ScenarioPerturbation>& scenarios() const;
 
   //! Builds `count` >= 1 independent workspaces (allocates).
   void set_workers(int count);
   int workers() const;
   //! Cost of decision x on worker `worker`: sets the controller parameters and interior points,
-  //! resets and runs the whole move, evaluates. Allocation-free; x must lie in the box.
+  //! resets and runs the whole move in every scenario, evaluates and aggregates. Allocation-free;
+  //! x must lie in the box.
   double cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker = 0);
-  //! The breakdown of the last cost() on that worker.
+  //! The breakdown of the last cost() on that worker (aggregated over the scenarios).
   const CostBreakdown& last_breakdown(int worker = 0) const;
+  //! The same per scenario.
+  const std::vector<CostBreakdown>& last_scenario_breakdowns(int worker = 0) const;
   //! The plan decision x gives (the initial guess when x is empty), simulated and evaluated.
   Plan make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 

@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class FuzzyNeuralNetwork:
     """
     The paper's five-layer fuzzy neural network: N inputs, M rules, K outputs.
@@ -851,6 +851,203 @@ class ControlLoop:
     @property
     def reference(self) -> Trajectory:
         ...
+class ScenarioPerturbation:
+    """
+    One change of a plan's scenario; unset (None) fields keep the scenario's value. Keywords set the
+    attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale=[0.8, 0.8, 0.8]).
+    """
+    name: str
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex, where: str = 'perturbation') -> None:
+        ...
+    @property
+    def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side Coulomb friction per joint [N m]
+        """
+    @coulomb_friction.setter
+    def coulomb_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def damping_scale(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        factor on each joint's spring damping
+        """
+    @damping_scale.setter
+    def damping_scale(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def extra_hold(self) -> float:
+        """
+        added to the hold [s]
+        """
+    @extra_hold.setter
+    def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload(self) -> float | None:
+        """
+        tool payload [kg]
+        """
+    @payload.setter
+    def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def ripple_frequency_scale(self) -> float:
+        """
+        factor on the ripple frequency
+        """
+    @ripple_frequency_scale.setter
+    def ripple_frequency_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ripple_phase(self) -> float:
+        """
+        added to the ripple phase [rad]
+        """
+    @ripple_phase.setter
+    def ripple_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ripple_scale(self) -> float:
+        """
+        factor on the ripple amplitude
+        """
+    @ripple_scale.setter
+    def ripple_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sensor_seed(self) -> int | None:
+        """
+        sensor noise stream (disturbances: + 1)
+        """
+    @sensor_seed.setter
+    def sensor_seed(self, arg0: typing.SupportsInt | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def stiffness_scale(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        factor on each joint's stiffness
+        """
+    @stiffness_scale.setter
+    def stiffness_scale(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def viscous_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side viscous friction per joint [N m s/rad]
+        """
+    @viscous_friction.setter
+    def viscous_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+class ScenarioFamily:
+    """
+    The randomized scenario set a plan is tuned on: count scenarios, the nominal first, the others drawn
+    once per plan from seed. Ranges are (min, max) tuples drawn uniformly; stiffness, damping and friction
+    per joint. Each quality term of the PSO cost is (mean + worst_weight * worst) / (1 + worst_weight)
+    over the set, each penalty (limits, saturation, faults) its worst scenario.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def draw(self, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
+        """
+        the scenario set (nominal first)
+        """
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def count(self) -> int:
+        """
+        scenarios K, the nominal one included
+        """
+    @count.setter
+    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def damping_scale(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @damping_scale.setter
+    def damping_scale(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def extra_hold(self) -> float:
+        """
+        longer hold of every drawn scenario [s]
+        """
+    @extra_hold.setter
+    def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @payload.setter
+    def payload(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def ripple_frequency_scale(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @ripple_frequency_scale.setter
+    def ripple_frequency_scale(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def ripple_phase(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @ripple_phase.setter
+    def ripple_phase(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def ripple_scale(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @ripple_scale.setter
+    def ripple_scale(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        stream of the draws
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stiffness_scale(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @stiffness_scale.setter
+    def stiffness_scale(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def viscous_friction(self) -> tuple[float, float]:
+        """
+        (min, max)
+        """
+    @viscous_friction.setter
+    def viscous_friction(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def worst_weight(self) -> float:
+        """
+        weight of the worst scenario in the aggregate
+        """
+    @worst_weight.setter
+    def worst_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ScenarioOptions:
     """
     The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).
@@ -874,6 +1071,14 @@ class ScenarioOptions:
         """
     @extra_disturbances.setter
     def extra_disturbances(self, arg1: list) -> None:
+        ...
+    @property
+    def family(self) -> ScenarioFamily:
+        """
+        the randomized set the PSO tunes on (count 1: this only)
+        """
+    @family.setter
+    def family(self, arg0: ScenarioFamily) -> None:
         ...
     @property
     def flexible(self) -> bool:
@@ -1299,6 +1504,13 @@ class Plan:
         """
     def __repr__(self) -> str:
         ...
+    def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+        """
+        Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns
+        {"cases": [{"name", "description", "faulted", "first_fault", "fault_time", "metrics"}], "faults",
+        "mean", "worst"}; mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
+        jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad].
+        """
     def save(self, path: str) -> None:
         """
         writes the loop config psofnn_rt runs
@@ -1393,6 +1605,16 @@ class Plan:
     def robot(self) -> Robot:
         ...
     @property
+    def scenario_costs(self) -> list:
+        """
+        the plan's cost in each tuning scenario
+        """
+    @property
+    def scenarios(self) -> list[ScenarioPerturbation]:
+        """
+        the tuning scenarios, nominal first (empty after load)
+        """
+    @property
     def seconds(self) -> float:
         """
         wall time of the planning [s]
@@ -1459,6 +1681,22 @@ def check_limits(trajectory: Trajectory, limits: dict, dt: typing.SupportsFloat 
 def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
     """
     Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).
+    """
+def held_out_cases(dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
+    """
+    the documented held-out perturbation set (disjoint from the default ScenarioFamily)
+    """
+def load_perturbations(path: str, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
+    """
+    reads a cases file
+    """
+def parse_perturbations(text: str, dof: typing.SupportsInt | typing.SupportsIndex, source: str = 'cases') -> list[ScenarioPerturbation]:
+    """
+    perturbations from the YAML list of a cases file
+    """
+def perturbations_to_yaml(cases: collections.abc.Sequence[ScenarioPerturbation]) -> str:
+    """
+    the cases file text
     """
 MAX_DOF: int = 12
 __version__: str = '0.1.0'

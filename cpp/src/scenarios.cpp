@@ -1,0 +1,243 @@
+#include "psofnn/scenarios.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace psofnn {
+
+namespace {
+
+void require_joint_factors(const VectorJ& v, int dof, const std::string& where) {
+  if (v.size() == 0) return;
+  require_size(v.size(), dof, where);
+  for (int j = 0; j < dof; ++j) {
+    require(std::isfinite(v[j]) && v[j] > 0.0, where + "[" + std::to_string(j) + "]", "must be finite and > 0", v[j]);
+  }
+}
+
+std::string joined(const VectorJ& v) {
+  std::ostringstream out;
+  for (Eigen::Index j = 0; j < v.size(); ++j) out << (j ? "/" : "") << format_value(v[j]);
+  return out.str();
+}
+
+// Sensor seeds of drawn scenarios: far from the small seeds a user or the held-out set picks.
+constexpr std::uint64_t kDrawnSeedBase = 1'000'000;
+
+}  // namespace
+
+void Interval::validate(const std::string& where, double lowest) const {
+  require(std::isfinite(min) && min >= lowest, where + ".min", "must be finite and >= " + format_value(lowest), min);
+  require(std::isfinite(max) && max >= min, where + ".max", "must be finite and >= min = " + format_value(min), max);
+}
+
+void ScenarioPerturbation::validate(int dof, const std::string& where) const {
+  if (payload) require_nonnegative(*payload, where + ".payload");
+  require_joint_factors(stiffness_scale, dof, where + ".stiffness_scale");
+  require_joint_factors(damping_scale, dof, where + ".damping_scale");
+  require_nonnegative_joints(viscous_friction, dof, where + ".viscous_friction", true);
+  require_nonnegative_joints(coulomb_friction, dof, where + ".coulomb_friction", true);
+  require_nonnegative(ripple_scale, where + ".ripple_scale");
+  require(std::isfinite(ripple_phase), where + ".ripple_phase", "must be finite", ripple_phase);
+  require(std::isfinite(ripple_frequency_scale) && ripple_frequency_scale > 0.0, where + ".ripple_frequency_scale",
+          "must be finite and > 0", ripple_frequency_scale);
+  require(std::isfinite(extra_hold) && extra_hold >= 0.0 && extra_hold <= 1e4, where + ".extra_hold",
+          "must be in [0, 1e4] s", extra_hold);
+}
+
+std::string ScenarioPerturbation::describe() const {
+  std::ostringstream out;
+  out << (name.empty() ? "unnamed" : name) << ":";
+  const std::size_t bare = out.str().size();
+  if (payload) out << " payload=" << format_value(*payload) << " kg";
+  if (stiffness_scale.size()) out << " stiffness x" << joined(stiffness_scale);
+  if (damping_scale.size()) out << " damping x" << joined(damping_scale);
+  if (viscous_friction.size()) out << " viscous=" << joined(viscous_friction) << " N m s/rad";
+  if (coulomb_friction.size()) out << " coulomb=" << joined(coulomb_friction) << " N m";
+  if (ripple_scale != 1.0) out << " ripple x" << format_value(ripple_scale);
+  if (ripple_phase != 0.0) out << " ripple phase +" << format_value(ripple_phase) << " rad";
+  if (ripple_frequency_scale != 1.0) out << " ripple frequency x" << format_value(ripple_frequency_scale);
+  if (sensor_seed) out << " sensor seed " << *sensor_seed;
+  if (extra_hold != 0.0) out << " hold +" << format_value(extra_hold) << " s";
+  if (out.str().size() == bare) out << " unchanged";
+  return out.str();
+}
+
+PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, const ScenarioPerturbation& p) {
+  const int n = model.dof();
+  p.validate(n, p.name.empty() ? "perturbation" : "perturbation '" + p.name + "'");
+  std::vector<JointFlexibility> flexibility;
+  for (int j = 0; j < n; ++j) {
+    JointFlexibility f = model.links()[j].flexibility;
+    if (f.is_flexible()) {
+      if (p.stiffness_scale.size()) f.stiffness *= p.stiffness_scale[j];
+      if (p.damping_scale.size()) f.damping *= p.damping_scale[j];
+    }
+    flexibility.push_back(f);
+  }
+  PerturbedScenario s{model.with_flexibility(flexibility), options};
+  LoopOptions& o = s.options;
+  if (p.payload) o.plant.payload = *p.payload;
+  if (p.viscous_friction.size()) o.plant.viscous_friction = p.viscous_friction;
+  if (p.coulomb_friction.size()) o.plant.coulomb_friction = p.coulomb_friction;
+  for (TorqueDisturbance& d : o.disturbances.torques) {
+    if (d.kind != DisturbanceKind::Sine) continue;
+    d.amplitude *= p.ripple_scale;
+    d.phase += p.ripple_phase;
+    d.frequency_hz *= p.ripple_frequency_scale;
+  }
+  if (p.sensor_seed) {
+    o.sensors.seed = *p.sensor_seed;
+    o.disturbances.seed = *p.sensor_seed + 1;
+  }
+  o.steps += static_cast<int>(std::llround(p.extra_hold / o.period));
+  o.validate(n);
+  return s;
+}
+
+void ScenarioFamily::validate(int) const {
+  const std::string w = "scenario.family.";
+  require(count >= 1 && count <= 256, w + "count", "must be in [1, 256]", count);
+  require(std::isfinite(worst_weight) && worst_weight >= 0.0, w + "worst_weight", "must be finite and >= 0",
+          worst_weight);
+  payload.validate(w + "payload", 0.0);
+  stiffness_scale.validate(w + "stiffness_scale", 1e-3);
+  damping_scale.validate(w + "damping_scale", 1e-3);
+  viscous_friction.validate(w + "viscous_friction", 0.0);
+  ripple_scale.validate(w + "ripple_scale", 0.0);
+  ripple_phase.validate(w + "ripple_phase", -1e3);
+  ripple_frequency_scale.validate(w + "ripple_frequency_scale", 1e-3);
+  require(std::isfinite(extra_hold) && extra_hold >= 0.0 && extra_hold <= 1e4, w + "extra_hold",
+          "must be in [0, 1e4] s", extra_hold);
+}
+
+std::vector<ScenarioPerturbation> ScenarioFamily::draw(int dof) const {
+  validate(dof);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const auto in = [&](const Interval& i) { return i.min + (i.max - i.min) * unit(rng); };
+  const auto per_joint = [&](const Interval& i) {
+    VectorJ v(dof);
+    for (int j = 0; j < dof; ++j) v[j] = in(i);
+    return v;
+  };
+  std::vector<ScenarioPerturbation> set(1);
+  set[0].name = "nominal";
+  for (int k = 1; k < count; ++k) {
+    ScenarioPerturbation p;
+    p.name = "tuning_" + std::to_string(k);
+    p.payload = in(payload);
+    p.stiffness_scale = per_joint(stiffness_scale);
+    p.damping_scale = per_joint(damping_scale);
+    p.viscous_friction = per_joint(viscous_friction);
+    p.ripple_scale = in(ripple_scale);
+    p.ripple_phase = in(ripple_phase);
+    p.ripple_frequency_scale = in(ripple_frequency_scale);
+    p.sensor_seed = kDrawnSeedBase + rng() % 1'000'000'000;
+    p.extra_hold = extra_hold;
+    set.push_back(std::move(p));
+  }
+  return set;
+}
+
+std::vector<ScenarioPerturbation> held_out_cases(int dof) {
+  const auto all = [dof](double v) { return VectorJ(VectorJ::Constant(dof, v)); };
+  std::vector<ScenarioPerturbation> cases;
+  const auto add = [&cases](std::string name, auto&& set) {
+    ScenarioPerturbation p;
+    p.name = std::move(name);
+    set(p);
+    cases.push_back(std::move(p));
+  };
+  add("payload_0", [](ScenarioPerturbation& p) { p.payload = 0.0; });
+  add("payload_0.3", [](ScenarioPerturbation& p) { p.payload = 0.3; });
+  add("stiffness_x0.75", [&](ScenarioPerturbation& p) { p.stiffness_scale = all(0.75); });
+  add("stiffness_x1.25", [&](ScenarioPerturbation& p) { p.stiffness_scale = all(1.25); });
+  add("damping_x0.5", [&](ScenarioPerturbation& p) { p.damping_scale = all(0.5); });
+  add("damping_x2", [&](ScenarioPerturbation& p) { p.damping_scale = all(2.0); });
+  add("ripple_phase_+pi/2", [](ScenarioPerturbation& p) { p.ripple_phase = M_PI / 2; });
+  add("ripple_phase_+pi", [](ScenarioPerturbation& p) { p.ripple_phase = M_PI; });
+  add("ripple_frequency_x0.75", [](ScenarioPerturbation& p) { p.ripple_frequency_scale = 0.75; });
+  add("ripple_frequency_x1.3", [](ScenarioPerturbation& p) { p.ripple_frequency_scale = 1.3; });
+  add("ripple_amplitude_x2", [](ScenarioPerturbation& p) { p.ripple_scale = 2.0; });
+  add("coulomb_0.01", [&](ScenarioPerturbation& p) { p.coulomb_friction = all(0.01); });
+  add("sensor_seed_101", [](ScenarioPerturbation& p) { p.sensor_seed = 101; });
+  add("hold_60s", [](ScenarioPerturbation& p) { p.extra_hold = 60.0; });
+  add("heavy_soft_phase_pi", [&](ScenarioPerturbation& p) {
+    p.payload = 0.3;
+    p.stiffness_scale = all(0.75);
+    p.ripple_phase = M_PI;
+  });
+  add("light_stiff_fast_ripple", [&](ScenarioPerturbation& p) {
+    p.payload = 0.0;
+    p.stiffness_scale = all(1.25);
+    p.damping_scale = all(0.5);
+    p.ripple_frequency_scale = 1.3;
+  });
+  return cases;
+}
+
+}  // namespace psofnn
+
+namespace psofnn {
+
+namespace {
+
+void summarize(RobustnessReport& r) {
+  const auto fields = [](RobustnessSummary& s) {
+    return std::array<double*, 6>{&s.tool_rms_mm,     &s.tool_peak_mm,    &s.jitter_peak_mm,
+                                  &s.jitter_rms_mm,   &s.static_error_mm, &s.max_rms_error};
+  };
+  const auto mean = fields(r.mean), worst = fields(r.worst);
+  for (const CaseResult& c : r.cases) {
+    const Metrics& m = c.metrics;
+    const double values[] = {m.tool_rms_mm,    m.tool_peak_mm,    m.jitter_peak_mm,
+                             m.jitter_rms_mm,  m.static_error_mm, m.rms_error.maxCoeff()};
+    for (std::size_t i = 0; i < mean.size(); ++i) {
+      *mean[i] += values[i] / static_cast<double>(r.cases.size());
+      *worst[i] = std::max(*worst[i], values[i]);
+    }
+    r.faults += c.faulted ? 1 : 0;
+  }
+}
+
+}  // namespace
+
+RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
+                                     const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
+                                     double settle_band_mm, double vibration_cutoff_hz) {
+  if (cases.empty()) throw InvalidInputError("robustness: cases: must list at least one case");
+  require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "robustness: settle_band_mm", "must be finite and > 0",
+          settle_band_mm);
+  std::vector<PerturbedScenario> worlds;
+  for (const ScenarioPerturbation& c : cases) worlds.push_back(perturb(model, options, c));
+  RobustnessReport report;
+  report.cases.resize(cases.size());
+  std::vector<std::string> errors(cases.size());
+  const int count = static_cast<int>(cases.size());
+#pragma omp parallel for schedule(dynamic)
+  for (int i = 0; i < count; ++i) {
+    try {
+      ControlLoop loop(worlds[i].model, reference, controller, worlds[i].options);
+      loop.run(worlds[i].options.steps);
+      CaseResult& r = report.cases[i];
+      r.perturbation = cases[i];
+      r.metrics = loop.evaluate(settle_band_mm, vibration_cutoff_hz);
+      r.faulted = loop.log().fault_cycle >= 0;
+      r.first_fault = loop.log().first_fault;
+      r.fault_time = r.faulted ? loop.log().fault_cycle * worlds[i].options.period : -1.0;
+    } catch (const std::exception& e) {  // exceptions must not leave an OpenMP region
+      errors[i] = e.what();
+    }
+  }
+  for (std::size_t i = 0; i < errors.size(); ++i) {
+    if (!errors[i].empty()) throw FailureError("robustness: case '" + cases[i].name + "': " + errors[i]);
+  }
+  summarize(report);
+  return report;
+}
+
+}  // namespace psofnn

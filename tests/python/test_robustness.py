@@ -1,0 +1,91 @@
+import csv
+
+import pytest
+import yaml
+
+import psofnn as pf
+from psofnn import cli
+from psofnn.planner import options_from_dict
+
+MOVE = dict(pf.PAPER3_MOVE, hold=0.5)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return pf.robots.paper3()
+
+
+@pytest.fixture(scope="module")
+def pid_plan(robot):
+    planner = pf.Planner(robot, method="pid", particles=4, iterations=2)
+    return planner.plan(MOVE["q_start"], MOVE["q_goal"], MOVE["duration"], MOVE["hold"])
+
+
+def test_family_draws_the_same_tuning_set_for_every_method(robot):
+    plans = []
+    for method in ("pid", "pso_nn"):
+        options = pf.PlannerOptions(method=method, particles=3, iterations=1)
+        options.scenario.family = pf.ScenarioFamily(count=3, payload=(0.05, 0.15))
+        plans.append(pf.Planner(robot, options).plan(**MOVE))
+    names = [[s.name for s in p.scenarios] for p in plans]
+    assert names[0] == names[1] == ["nominal", "tuning_1", "tuning_2"]
+    assert [s.payload for s in plans[0].scenarios] == [s.payload for s in plans[1].scenarios]
+    assert 0.05 <= plans[0].scenarios[1].payload <= 0.15
+    assert len(plans[0].scenario_costs) == 3
+    assert plans[0].cost["total"] == pytest.approx(sum(v for k, v in plans[0].cost.items() if k != "total"))
+    assert "count=3" in repr(options.scenario)
+
+
+def test_family_options_name_bad_values(robot):
+    with pytest.raises(ValueError, match="scenario.family.payload.max"):
+        pf.Planner(robot, scenario=pf.ScenarioOptions(family=pf.ScenarioFamily(count=2, payload=(0.2, 0.1))))
+    with pytest.raises(ValueError, match="scenario.family.count"):
+        pf.ScenarioFamily(count=0).validate(3)
+    with pytest.raises(ValueError, match="unknown option 'mass'"):
+        pf.ScenarioFamily(mass=1.0)
+    with pytest.raises(ValueError, match="options.scenario.family: .*unknown option 'k'"):
+        options_from_dict({"scenario": {"family": {"k": 3}}})
+    assert options_from_dict({"scenario": {"payload": 0.1, "family": {"count": 4}}}).scenario.family.count == 4
+
+
+def test_robustness_reports_each_case_and_the_mean_and_worst(pid_plan):
+    heavy = pf.ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale=[0.8, 0.8, 0.8])
+    report = pid_plan.robustness([pf.ScenarioPerturbation(name="same"), heavy])
+    same, changed = report["cases"]
+    assert same["name"] == "same" and not same["faulted"] and same["first_fault"] == "none"
+    assert same["metrics"]["tool_rms_mm"] == pid_plan.metrics["tool_rms_mm"]
+    assert changed["metrics"]["tool_rms_mm"] > same["metrics"]["tool_rms_mm"]
+    assert report["worst"]["tool_rms_mm"] == changed["metrics"]["tool_rms_mm"]
+    assert report["mean"]["tool_rms_mm"] == pytest.approx(
+        0.5 * (same["metrics"]["tool_rms_mm"] + changed["metrics"]["tool_rms_mm"]))
+    assert report["faults"] == 0
+    assert len(pid_plan.robustness()["cases"]) == len(pf.held_out_cases(3))
+    with pytest.raises(ValueError, match="stiffness_scale"):
+        pid_plan.robustness([pf.ScenarioPerturbation(name="bad", stiffness_scale=[1.0, -1.0, 1.0])])
+
+
+def test_cli_robustness_reads_a_cases_file_and_fails_on_a_fault(pid_plan, tmp_path, capsys):
+    path = tmp_path / "plan.yaml"
+    pid_plan.save(str(path))
+    cases = tmp_path / "cases.yaml"
+    cases.write_text(yaml.safe_dump([{"name": "light", "payload": 0.0}, {"name": "long", "extra_hold": 2.0}]))
+    table = tmp_path / "cases.csv"
+    assert cli.main(["robustness", str(path), "--cases", str(cases), "--csv", str(table)]) == 0
+    out = capsys.readouterr().out
+    assert "| light | no |" in out and "| **mean** | 0 faulted |" in out
+    with open(table) as f:
+        assert [r["case"] for r in csv.DictReader(f)] == ["light", "long"]
+    cases.write_text(yaml.safe_dump([{"name": "absurd", "payload": 20.0}]))
+    assert cli.main(["robustness", str(path), "--cases", str(cases)]) == 1
+    assert "| absurd | **" in capsys.readouterr().out
+    cases.write_text("- {name: x, payload: [1, 2]}\n")
+    assert cli.main(["robustness", str(path), "--cases", str(cases)]) == 2
+    assert "cases.yaml[0].payload" in capsys.readouterr().err
+
+
+def test_cases_file_round_trips():
+    cases = pf.held_out_cases(3)
+    back = pf.parse_perturbations(pf.perturbations_to_yaml(cases), 3)
+    assert [repr(c) for c in back] == [repr(c) for c in cases]
+    with pytest.raises(ValueError, match=r"cases\[0\].name: missing"):
+        pf.parse_perturbations("- {payload: 0.1}", 3)
