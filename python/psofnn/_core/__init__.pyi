@@ -866,7 +866,7 @@ class ScenarioPerturbation:
     @property
     def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        motor-side Coulomb friction per joint [N m]
+        motor-side Coulomb friction [N m]
         """
     @coulomb_friction.setter
     def coulomb_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -938,7 +938,7 @@ class ScenarioPerturbation:
     @property
     def viscous_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        motor-side viscous friction per joint [N m s/rad]
+        motor-side viscous friction [N m s/rad]
         """
     @viscous_friction.setter
     def viscous_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
