@@ -1504,7 +1504,7 @@ class Plan:
         """
     def __repr__(self) -> str:
         ...
-    def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> dict:
+    def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
         """
         Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns
         {"cases": [{"name", "description", "faulted", "first_fault", "fault_time", "metrics"}], "faults",
