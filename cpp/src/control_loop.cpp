@@ -116,13 +116,13 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
       controller_(controller.clone()),
       plant_(model, options.plant),
       nominal_(model),
-      kinematics_(model_),
       evaluator_(model_),
       log_(model.dof(), options.steps, options.period) {
   require(reference.dof() == n_, "reference.dof", "must match the robot's dof " + std::to_string(n_), reference.dof());
   require(controller.dof() == n_, "controller.dof", "must match the robot's dof " + std::to_string(n_),
           controller.dof());
   hold_start_ = std::isnan(options_.hold_start) ? reference.duration() : options_.hold_start;
+  velocity_filter_ = 1.0 - std::exp(-2.0 * M_PI * options_.sensors.velocity_cutoff_hz * options_.period);
   std::stable_sort(options_.disturbances.payload_changes.begin(), options_.disturbances.payload_changes.end(),
                    [](const PayloadChange& a, const PayloadChange& b) { return a.time < b.time; });
   for (const PayloadChange& change : options_.disturbances.payload_changes) {
@@ -177,7 +177,7 @@ double ControlLoop::quantize(double value) const {
 
 void ControlLoop::read_sensors(double t) {
   const SensorOptions& s = options_.sensors;
-  const double a = 1.0 - std::exp(-2.0 * M_PI * s.velocity_cutoff_hz * options_.period);
+  const double a = velocity_filter_;
   valid_.setConstant(true);
   for (int j = 0; j < n_; ++j) {
     const double link = quantize(plant_.q()[j] + s.link_noise * sensor_normal_(sensor_rng_));
@@ -299,8 +299,10 @@ void ControlLoop::record(double t, std::int32_t faults) {
   log_.qd.row(k) = plant_.qd().transpose();
   log_.theta.row(k) = plant_.theta().transpose();
   log_.tau.row(k) = tau_.transpose();
-  const auto& links = kinematics_.compute_link_positions(plant_.q());
-  log_.tool.row(k) = kinematics_.tool.translation().transpose();
+  // The plant's own placements at q: its next dynamics call reuses them.
+  Dynamics& dynamics = plant_.dynamics();
+  const FrameOrigins& links = dynamics.frame_origins(plant_.q());
+  log_.tool.row(k) = dynamics.tool_position.transpose();
   for (int i = 0; i < n_; ++i) log_.links.block<1, 3>(k, 3 * i) = links.row(i);
   log_.faults[k] = faults;
   log_.size = k + 1;

@@ -130,7 +130,11 @@ void Pid::reset() {
 const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
   pd_.compute(reference, measured, options_.kp, zero_, zero_);
   // The derivative of the motor-side error, filtered: y += a (raw - y), a = 1 - exp(-2 pi fc dt).
-  const double a = 1.0 - std::exp(-2.0 * M_PI * options_.derivative_cutoff_hz * dt);
+  if (dt != filter_dt_) {  // the period is fixed in a loop: no exp() per cycle
+    filter_dt_ = dt;
+    filter_a_ = 1.0 - std::exp(-2.0 * M_PI * options_.derivative_cutoff_hz * dt);
+  }
+  const double a = filter_a_;
   if (first_) previous_error_ = pd_.motor_error;
   first_ = false;
   derivative_ += a * ((pd_.motor_error - previous_error_) / dt - derivative_);

@@ -1,21 +1,17 @@
 #include "psofnn/dynamics.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace psofnn {
 
-Dynamics::Dynamics(const RobotModel& model) : n_(model.dof()), gravity_vector_(model.gravity()) {
+Dynamics::Dynamics(const RobotModel& model)
+    : n_(model.dof()), gravity_vector_(model.gravity()), tool_(model.tool()) {
   for (int i = 0; i < n_; ++i) {
     const JointGeometry& g = model.joints()[i];
     const LinkInertia& in = model.links()[i].inertia;
     Body& b = bodies_[i];
-    b.type = g.type;
-    b.pre_rotation = g.pre_rotation;
-    b.pre_translation = g.pre_translation;
-    b.post_rotation = g.post_rotation;
-    b.post_translation = g.post_translation;
-    b.offset = g.offset;
-    b.pre_identity = g.pre_rotation.isIdentity(0.0) && g.pre_translation.isZero(0.0);
+    b.geometry = g;
     // The joint's z axis through the joint frame's origin, seen from the body (post) frame.
     b.axis = g.post_rotation.transpose() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d joint_origin = -g.post_rotation.transpose() * g.post_translation;
@@ -30,8 +26,9 @@ Dynamics::Dynamics(const RobotModel& model) : n_(model.dof()), gravity_vector_(m
   gravity.setZero(n_);
   nonlinear.setZero(n_);
   qdd.setZero(n_);
-  zero_.setZero(n_);
-  cholesky.compute(MatrixJ::Identity(n_, n_));
+  factor_.setZero(n_, n_);
+  origins.setZero(n_, 3);
+  tool_position.setZero();
 }
 
 void Dynamics::check(const Eigen::Ref<const VectorJ>& v, const char* what) const {
@@ -42,55 +39,69 @@ void Dynamics::check(const Eigen::Ref<const VectorJ>& v, const char* what) const
 }
 
 void Dynamics::compute_placements(const Eigen::Ref<const VectorJ>& q) {
-  // Callers often query several quantities at one q (the plant asks for M and C qd + g).
+  // Callers often query several quantities at one q (the loop logs the frames the plant then uses).
   if (placed_ && (q.array() == placed_q_.array()).all()) return;
   placed_q_ = q;
   placed_ = true;
-  for (int i = 0; i < n_; ++i) {
-    const Body& b = bodies_[i];
-    if (b.type == JointType::Revolute) {
-      const double angle = q(i) + b.offset;
-      const double c = std::cos(angle), s = std::sin(angle);
-      // Rz(angle) * post, row by row: the z row is unchanged.
-      const Eigen::Matrix3d& P = b.post_rotation;
-      const Eigen::Vector3d& t = b.post_translation;
-      Eigen::Matrix3d rz_post;
-      rz_post.row(0) = c * P.row(0) - s * P.row(1);
-      rz_post.row(1) = s * P.row(0) + c * P.row(1);
-      rz_post.row(2) = P.row(2);
-      const Eigen::Vector3d rz_t(c * t.x() - s * t.y(), s * t.x() + c * t.y(), t.z());
-      if (b.pre_identity) {
-        rot_[i] = rz_post;
-        pos_[i] = rz_t;
-      } else {
-        rot_[i].noalias() = b.pre_rotation * rz_post;
-        pos_[i].noalias() = b.pre_rotation * rz_t;
-        pos_[i] += b.pre_translation;
-      }
-    } else {
-      rot_[i].noalias() = b.pre_rotation * b.post_rotation;
-      pos_[i].noalias() = b.pre_rotation * (b.post_translation + Eigen::Vector3d(0.0, 0.0, q(i)));
-      pos_[i] += b.pre_translation;
-    }
+  for (int i = 0; i < n_; ++i) bodies_[i].geometry.place(q(i), rot_[i], pos_[i]);
+}
+
+const FrameOrigins& Dynamics::frame_origins(const Eigen::Ref<const VectorJ>& q) {
+  check(q, "q");
+  compute_placements(q);
+  Eigen::Matrix3d last_rotation;
+  Eigen::Vector3d last_origin;
+  chain_placements(n_, rot_.data(), pos_.data(), origins, last_rotation, last_origin);
+  tool_position = last_origin + last_rotation * tool_;
+  return origins;
+}
+
+namespace {
+
+// Calls f with the chain length as a compile-time constant for the common sizes (the kernels'
+// loops then unroll), or 0 meaning "use the run-time size".
+template <class F>
+void with_size(int n, F&& f) {
+  switch (n) {
+    case 3: f(std::integral_constant<int, 3>()); break;
+    case 6: f(std::integral_constant<int, 6>()); break;
+    case 7: f(std::integral_constant<int, 7>()); break;
+    default: f(std::integral_constant<int, 0>()); break;
   }
 }
 
-void Dynamics::rnea(const Eigen::Ref<const VectorJ>& qd, const Eigen::Ref<const VectorJ>& qdd_in, bool with_velocity,
-                    const Eigen::Vector3d& base_linear_acceleration, VectorJ& out) {
+}  // namespace
+
+// The kernels are built from many tiny Eigen 3-vector expressions that GCC's inliner stops
+// inlining part-way; inlining them all makes each kernel about twice as fast.
+#if defined(__GNUC__)
+#define PSOFNN_FLATTEN __attribute__((flatten))
+#else
+#define PSOFNN_FLATTEN
+#endif
+
+template <int N, bool Velocity, bool Acceleration>
+PSOFNN_FLATTEN void Dynamics::rnea(const double* qd, const double* qdd_in, const Eigen::Vector3d& base_linear_acceleration,
+                    double* out) {
+  const int n = N > 0 ? N : n_;
   Eigen::Vector3d w = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
   Eigen::Vector3d dw = Eigen::Vector3d::Zero(), dv = base_linear_acceleration;
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     const Body& b = bodies_[i];
     const Eigen::Matrix3d& R = rot_[i];
     const Eigen::Vector3d& p = pos_[i];
     // Spatial motion transform parent -> body, in (angular, linear-at-origin) form.
-    Eigen::Vector3d dw_new = R.transpose() * dw + b.axis * qdd_in(i);
-    Eigen::Vector3d dv_new = R.transpose() * (dv + dw.cross(p)) + b.axis_lin * qdd_in(i);
-    if (with_velocity) {
-      const Eigen::Vector3d w_new = R.transpose() * w + b.axis * qd(i);
-      const Eigen::Vector3d v_new = R.transpose() * (v + w.cross(p)) + b.axis_lin * qd(i);
+    Eigen::Vector3d dw_new = R.transpose() * dw;
+    Eigen::Vector3d dv_new = R.transpose() * (dv + dw.cross(p));
+    if (Acceleration) {
+      dw_new += b.axis * qdd_in[i];
+      dv_new += b.axis_lin * qdd_in[i];
+    }
+    if (Velocity) {
+      const Eigen::Vector3d w_new = R.transpose() * w + b.axis * qd[i];
+      const Eigen::Vector3d v_new = R.transpose() * (v + w.cross(p)) + b.axis_lin * qd[i];
       // Velocity-product term v x (S qd).
-      const Eigen::Vector3d sw = b.axis * qd(i), sv = b.axis_lin * qd(i);
+      const Eigen::Vector3d sw = b.axis * qd[i], sv = b.axis_lin * qd[i];
       dw_new += w_new.cross(sw);
       dv_new += w_new.cross(sv) + v_new.cross(sw);
       w = w_new;
@@ -100,20 +111,20 @@ void Dynamics::rnea(const Eigen::Ref<const VectorJ>& qd, const Eigen::Ref<const 
     dv = dv_new;
     // Body force f = I a + v x* I v, with I about the body origin.
     const Eigen::Vector3d mc = b.mass * b.com;
-    Eigen::Vector3d n = b.inertia_origin * dw + mc.cross(dv);
+    Eigen::Vector3d nt = b.inertia_origin * dw + mc.cross(dv);
     Eigen::Vector3d f = b.mass * dv - mc.cross(dw);
-    if (with_velocity) {
+    if (Velocity) {
       const Eigen::Vector3d h_ang = b.inertia_origin * w + mc.cross(v);
       const Eigen::Vector3d h_lin = b.mass * v - mc.cross(w);
-      n += w.cross(h_ang) + v.cross(h_lin);
+      nt += w.cross(h_ang) + v.cross(h_lin);
       f += w.cross(h_lin);
     }
-    n_torque_[i] = n;
+    n_torque_[i] = nt;
     f_[i] = f;
   }
-  for (int i = n_ - 1; i >= 0; --i) {
+  for (int i = n - 1; i >= 0; --i) {
     const Body& b = bodies_[i];
-    out(i) = b.axis.dot(n_torque_[i]) + b.axis_lin.dot(f_[i]);
+    out[i] = b.axis.dot(n_torque_[i]) + b.axis_lin.dot(f_[i]);
     if (i > 0) {
       const Eigen::Vector3d rf = rot_[i] * f_[i];
       n_torque_[i - 1] += rot_[i] * n_torque_[i] + pos_[i].cross(rf);
@@ -122,41 +133,16 @@ void Dynamics::rnea(const Eigen::Ref<const VectorJ>& qd, const Eigen::Ref<const 
   }
 }
 
-const VectorJ& Dynamics::inverse_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
-                                          const Eigen::Ref<const VectorJ>& qdd_in) {
-  check(q, "q");
-  check(qd, "qd");
-  check(qdd_in, "qdd");
-  compute_placements(q);
-  rnea(qd, qdd_in, true, -gravity_vector_, tau);
-  return tau;
-}
-
-const VectorJ& Dynamics::gravity_torques(const Eigen::Ref<const VectorJ>& q) {
-  check(q, "q");
-  compute_placements(q);
-  rnea(zero_, zero_, false, -gravity_vector_, gravity);
-  return gravity;
-}
-
-const VectorJ& Dynamics::nonlinear_effects(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd) {
-  check(q, "q");
-  check(qd, "qd");
-  compute_placements(q);
-  rnea(qd, zero_, true, -gravity_vector_, nonlinear);
-  return nonlinear;
-}
-
-const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
-  check(q, "q");
-  compute_placements(q);
+template <int N>
+PSOFNN_FLATTEN void Dynamics::crba() {
+  const int n = N > 0 ? N : n_;
   // Composite rigid bodies in 3-vector form: mass, first moment h = m c, inertia about the origin.
-  for (int i = n_ - 1; i >= 0; --i) {
+  for (int i = n - 1; i >= 0; --i) {
     const Body& b = bodies_[i];
     comp_mass_[i] = b.mass;
     comp_moment_[i] = b.mass * b.com;
     comp_inertia_[i] = b.inertia_origin;
-    if (i + 1 < n_) {
+    if (i + 1 < n) {
       const Eigen::Matrix3d& R = rot_[i + 1];
       const Eigen::Vector3d& p = pos_[i + 1];
       const double m = comp_mass_[i + 1];
@@ -173,37 +159,108 @@ const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
       comp_inertia_[i] += moved;
     }
   }
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     const Body& b = bodies_[i];
     const Eigen::Vector3d& h = comp_moment_[i];
-    Eigen::Vector3d n = comp_inertia_[i] * b.axis + h.cross(b.axis_lin);
+    Eigen::Vector3d nt = comp_inertia_[i] * b.axis + h.cross(b.axis_lin);
     Eigen::Vector3d f = comp_mass_[i] * b.axis_lin - h.cross(b.axis);
-    mass(i, i) = b.axis.dot(n) + b.axis_lin.dot(f);
+    mass(i, i) = b.axis.dot(nt) + b.axis_lin.dot(f);
     for (int j = i - 1; j >= 0; --j) {
       const Eigen::Vector3d rf = rot_[j + 1] * f;
-      n = rot_[j + 1] * n + pos_[j + 1].cross(rf);
+      nt = rot_[j + 1] * nt + pos_[j + 1].cross(rf);
       f = rf;
-      const double value = bodies_[j].axis.dot(n) + bodies_[j].axis_lin.dot(f);
+      const double value = bodies_[j].axis.dot(nt) + bodies_[j].axis_lin.dot(f);
       mass(i, j) = value;
       mass(j, i) = value;
     }
   }
-  return mass;
 }
 
-void Dynamics::factorize(const Eigen::Ref<const VectorJ>& q) {
-  mass_matrix(q);
-  cholesky.compute(mass);
+// (M + diag(armature)) x = b by LDL^T of the lower triangle, into factor_; x overwrites b.
+template <int N>
+void Dynamics::solve(const double* armature, double* x) {
+  const int n = N > 0 ? N : n_;
+  double* L = factor_.data();  // column-major, leading dimension n
+  const double* M = mass.data();
+  for (int j = 0; j < n; ++j) {
+    double d = M[j + j * n] + (armature ? armature[j] : 0.0);
+    for (int k = 0; k < j; ++k) d -= L[j + k * n] * L[j + k * n] * diag_[k];
+    diag_[j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double s = M[i + j * n];
+      for (int k = 0; k < j; ++k) s -= L[i + k * n] * L[j + k * n] * diag_[k];
+      L[i + j * n] = s / d;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < i; ++k) x[i] -= L[i + k * n] * x[k];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    x[i] /= diag_[i];
+    for (int k = i + 1; k < n; ++k) x[i] -= L[k + i * n] * x[k];
+  }
+}
+
+template <int N>
+PSOFNN_FLATTEN void Dynamics::forward(const double* qd, const double* tau_in, const double* armature) {
+  rnea<N, true, false>(qd, nullptr, -gravity_vector_, nonlinear.data());
+  crba<N>();
+  const int n = N > 0 ? N : n_;
+  for (int i = 0; i < n; ++i) qdd[i] = tau_in[i] - nonlinear[i];
+  solve<N>(armature, qdd.data());
+}
+
+const VectorJ& Dynamics::inverse_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
+                                          const Eigen::Ref<const VectorJ>& qdd_in) {
+  check(q, "q");
+  check(qd, "qd");
+  check(qdd_in, "qdd");
+  compute_placements(q);
+  with_size(n_, [&](auto N) { rnea<N(), true, true>(qd.data(), qdd_in.data(), -gravity_vector_, tau.data()); });
+  return tau;
+}
+
+const VectorJ& Dynamics::gravity_torques(const Eigen::Ref<const VectorJ>& q) {
+  check(q, "q");
+  compute_placements(q);
+  with_size(n_, [&](auto N) { rnea<N(), false, false>(nullptr, nullptr, -gravity_vector_, gravity.data()); });
+  return gravity;
+}
+
+const VectorJ& Dynamics::nonlinear_effects(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd) {
+  check(q, "q");
+  check(qd, "qd");
+  compute_placements(q);
+  with_size(n_, [&](auto N) { rnea<N(), true, false>(qd.data(), nullptr, -gravity_vector_, nonlinear.data()); });
+  return nonlinear;
+}
+
+const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
+  check(q, "q");
+  compute_placements(q);
+  with_size(n_, [&](auto N) { crba<N()>(); });
+  return mass;
 }
 
 const VectorJ& Dynamics::forward_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
                                           const Eigen::Ref<const VectorJ>& tau_in) {
+  check(q, "q");
+  check(qd, "qd");
   check(tau_in, "tau");
-  nonlinear_effects(q, qd);
-  mass_matrix(q);
-  cholesky.compute(mass);
-  qdd = tau_in - nonlinear;
-  cholesky.solveInPlace(qdd);
+  compute_placements(q);
+  with_size(n_, [&](auto N) { forward<N()>(qd.data(), tau_in.data(), nullptr); });
+  return qdd;
+}
+
+const VectorJ& Dynamics::forward_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
+                                          const Eigen::Ref<const VectorJ>& tau_in,
+                                          const Eigen::Ref<const VectorJ>& armature) {
+  check(armature, "armature");
+  check(q, "q");
+  check(qd, "qd");
+  check(tau_in, "tau");
+  compute_placements(q);
+  with_size(n_, [&](auto N) { forward<N()>(qd.data(), tau_in.data(), armature.data()); });
   return qdd;
 }
 

@@ -88,16 +88,16 @@ Eigen::Isometry3d Kinematics::link_pose(const Eigen::Ref<const VectorJ>& q, int 
   return to_eigen(f);
 }
 
-const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>& Kinematics::compute_link_positions(
-    const Eigen::Ref<const VectorJ>& q) {
+const FrameOrigins& Kinematics::compute_link_positions(const Eigen::Ref<const VectorJ>& q) {
   load(q);
-  // One recursive pass: KDL's solver would recompute the chain from the base for every link.
-  KDL::Frame f = KDL::Frame::Identity();
-  for (int i = 0; i < model_.dof(); ++i) {
-    f = f * model_.chain().getSegment(i).pose(q_kdl_(i));
-    for (int c = 0; c < 3; ++c) link_positions(i, c) = f.p(c);
-  }
-  tool = to_eigen(f * model_.chain().getSegment(model_.dof()).pose(0.0));
+  // Our own placements (shared with the dynamics) instead of KDL's segment poses: the loop logs
+  // these positions every cycle.
+  for (int i = 0; i < model_.dof(); ++i) model_.joints()[i].place(q(i), rotation_[i], origin_[i]);
+  Eigen::Matrix3d last_rotation;
+  Eigen::Vector3d last_origin;
+  chain_placements(model_.dof(), rotation_.data(), origin_.data(), link_positions, last_rotation, last_origin);
+  tool.linear() = last_rotation;
+  tool.translation() = last_origin + last_rotation * model_.tool();
   return link_positions;
 }
 

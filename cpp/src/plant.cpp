@@ -39,6 +39,7 @@ Plant::Plant(const RobotModel& model, const PlantOptions& options)
   stiffness_.resize(n_);
   damping_.resize(n_);
   rotor_.resize(n_);
+  armature_.resize(n_);
   flexible_.resize(n_);
   for (int j = 0; j < n_; ++j) {
     const JointFlexibility& f = model.links()[j].flexibility;
@@ -46,6 +47,8 @@ Plant::Plant(const RobotModel& model, const PlantOptions& options)
     damping_[j] = f.damping;
     rotor_[j] = f.rotor_inertia;
     flexible_[j] = f.is_flexible();
+    // A rigid joint's rotor turns with its link: its inertia adds to M's diagonal.
+    armature_[j] = flexible_[j] ? 0.0 : f.rotor_inertia;
     // The motor equation divides by the rotor inertia.
     if (flexible_[j]) {
       require(f.rotor_inertia > 0.0, "robot.links[" + std::to_string(j) + "].rotor_inertia",
@@ -66,7 +69,6 @@ Plant::Plant(const RobotModel& model, const PlantOptions& options)
   tau_motor_.setZero(n_);
   tau_link_.setZero(n_);
   rhs_.setZero(n_);
-  mass_.setZero(n_, n_);
   reset(VectorJ::Zero(n_));
 }
 
@@ -110,36 +112,31 @@ void Plant::set_state(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const
   tau_sat_.setZero();
 }
 
-VectorJ Plant::friction(const VectorJ& speed) const {
-  VectorJ f(n_);
-  for (int j = 0; j < n_; ++j) {
-    f[j] = options_.viscous_friction[j] * speed[j] +
-           options_.coulomb_friction[j] * std::tanh(speed[j] / options_.coulomb_velocity);
+double Plant::friction(int joint, double speed) const {
+  double f = options_.viscous_friction[joint] * speed;
+  // tanh is the costliest call of a plant step; most joints have no Coulomb term.
+  if (options_.coulomb_friction[joint] != 0.0) {
+    f += options_.coulomb_friction[joint] * std::tanh(speed / options_.coulomb_velocity);
   }
   return f;
 }
 
 void Plant::derivative(const State& x, State& dx) {
-  Dynamics& dyn = variants_[variant_];
-  mass_ = dyn.mass_matrix(x.q);
-  const VectorJ& nle = dyn.nonlinear_effects(x.q, x.qd);
-  const VectorJ drive = tau_sat_ + tau_motor_;
-  const VectorJ f_motor = friction(x.thetad);
   for (int j = 0; j < n_; ++j) {
+    const double drive = tau_sat_[j] + tau_motor_[j];
+    const double f_motor = friction(j, x.thetad[j]);
     double joint_torque;
     if (flexible_[j]) {
       const double spring = stiffness_[j] * (x.theta[j] - x.q[j]) + damping_[j] * (x.thetad[j] - x.qd[j]);
       joint_torque = spring;
-      dx.thetad[j] = (drive[j] - f_motor[j] - spring) / rotor_[j];
+      dx.thetad[j] = (drive - f_motor - spring) / rotor_[j];
     } else {
-      joint_torque = drive[j] - f_motor[j];
-      mass_(j, j) += rotor_[j];
+      joint_torque = drive - f_motor;
     }
-    rhs_[j] = joint_torque + tau_link_[j] - nle[j];
+    rhs_[j] = joint_torque + tau_link_[j];
   }
-  llt_.compute(mass_);
   dx.q = x.qd;
-  dx.qd = llt_.solve(rhs_);
+  dx.qd = variants_[variant_].forward_dynamics(x.q, x.qd, rhs_, armature_);
   for (int j = 0; j < n_; ++j) {
     if (flexible_[j]) {
       dx.theta[j] = x.thetad[j];

@@ -87,6 +87,45 @@ KDL::Segment make_segment(const JointGeometry& g, const LinkSpec& link) {
 
 }  // namespace
 
+void JointGeometry::place(double q, Eigen::Matrix3d& rotation, Eigen::Vector3d& origin) const {
+  const bool at_origin = pre_rotation.isIdentity(0.0) && pre_translation.isZero(0.0);
+  if (type == JointType::Revolute) {
+    const double angle = q + offset;
+    const double c = std::cos(angle), s = std::sin(angle);
+    // Rz(angle) * post, row by row: the z row is unchanged.
+    const Eigen::Matrix3d& P = post_rotation;
+    const Eigen::Vector3d& t = post_translation;
+    Eigen::Matrix3d rz_post;
+    rz_post.row(0) = c * P.row(0) - s * P.row(1);
+    rz_post.row(1) = s * P.row(0) + c * P.row(1);
+    rz_post.row(2) = P.row(2);
+    const Eigen::Vector3d rz_t(c * t.x() - s * t.y(), s * t.x() + c * t.y(), t.z());
+    if (at_origin) {
+      rotation = rz_post;
+      origin = rz_t;
+    } else {
+      rotation.noalias() = pre_rotation * rz_post;
+      origin.noalias() = pre_rotation * rz_t;
+      origin += pre_translation;
+    }
+  } else {
+    rotation.noalias() = pre_rotation * post_rotation;
+    origin.noalias() = pre_rotation * (post_translation + Eigen::Vector3d(0.0, 0.0, q));
+    origin += pre_translation;
+  }
+}
+
+void chain_placements(int n, const Eigen::Matrix3d* rotation, const Eigen::Vector3d* origin, FrameOrigins& origins,
+                      Eigen::Matrix3d& last_rotation, Eigen::Vector3d& last_origin) {
+  last_rotation.setIdentity();
+  last_origin.setZero();
+  for (int i = 0; i < n; ++i) {
+    last_origin += last_rotation * origin[i];
+    last_rotation = last_rotation * rotation[i];
+    origins.row(i) = last_origin.transpose();
+  }
+}
+
 void JointLimits::validate(const std::string& where) const {
   if (std::isnan(q_min)) throw InvalidInputError(where + ".q_min: must be a number, got nan");
   if (std::isnan(q_max)) throw InvalidInputError(where + ".q_max: must be a number, got nan");

@@ -2,6 +2,7 @@
 // physical identities, and no heap use.
 #include <gtest/gtest.h>
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -172,6 +173,60 @@ TEST(Dynamics, MassMatrixSymmetricPositiveDefiniteAndForwardInvertsInverse) {
   }
 }
 
+namespace {
+
+// The fused forward dynamics (RNEA + CRBA on shared placements, LDL^T) against KDL's
+// ChainFdSolver_RNE, and its armature against an explicit solve with M + diag(armature).
+void expect_forward_matches(const RobotModel& model, std::mt19937_64& rng, int states) {
+  Dynamics dyn(model);
+  const int n = model.dof();
+  const KDL::Vector grav(model.gravity().x(), model.gravity().y(), model.gravity().z());
+  KDL::ChainFdSolver_RNE fd(model.chain(), grav);
+  KDL::JntArray q(n), qd(n), tau(n), qdd(n);
+  const KDL::Wrenches wrenches(model.chain().getNrOfSegments(), KDL::Wrench::Zero());
+  for (int s = 0; s < states; ++s) {
+    q.data = random_vector(rng, n, M_PI);
+    qd.data = random_vector(rng, n, 2.0);
+    tau.data = random_vector(rng, n, 3.0);
+    ASSERT_GE(fd.CartToJnt(q, qd, tau, wrenches, qdd), 0);
+    EXPECT_LT(relative_error(dyn.forward_dynamics(q.data, qd.data, tau.data), qdd.data), 1e-9) << model.name();
+    const VectorJ armature = random_vector(rng, n, 0.05).cwiseAbs();
+    MatrixJ m = dyn.mass_matrix(q.data);
+    m.diagonal() += armature;
+    const VectorJ expected = m.llt().solve(tau.data - dyn.nonlinear_effects(q.data, qd.data));
+    EXPECT_LT(relative_error(dyn.forward_dynamics(q.data, qd.data, tau.data, armature), expected), 1e-12)
+        << model.name();
+    EXPECT_LT(relative_error(dyn.mass_matrix(q.data), m - MatrixJ(armature.asDiagonal())), 1e-15)
+        << "mass stays M(q)";
+  }
+}
+
+}  // namespace
+
+TEST(Dynamics, ForwardDynamicsMatchesKdlAndArmatureAddsToTheDiagonal) {
+  std::mt19937_64 rng(9);
+  expect_forward_matches(psofnn::testing::paper3(), rng, 30);
+  expect_forward_matches(psofnn::testing::arm7(), rng, 30);
+  for (int trial = 0; trial < 40; ++trial) {
+    const DhConvention convention = trial % 2 ? DhConvention::Modified : DhConvention::Standard;
+    expect_forward_matches(psofnn::testing::random_chain(rng, 1 + trial % 12, convention), rng, 5);
+  }
+}
+
+TEST(Dynamics, FrameOriginsAreTheKinematicsLinkPositionsBitForBit) {
+  std::mt19937_64 rng(10);
+  for (int trial = 0; trial < 20; ++trial) {
+    const RobotModel model = psofnn::testing::random_chain(rng, 2 + trial % 8,
+                                                           trial % 2 ? DhConvention::Modified : DhConvention::Standard);
+    Dynamics dyn(model);
+    Kinematics kin(model);
+    const VectorJ q = random_vector(rng, model.dof(), M_PI);
+    EXPECT_EQ(dyn.frame_origins(q), kin.compute_link_positions(q));
+    EXPECT_EQ(dyn.tool_position, kin.tool.translation());
+    EXPECT_LT((dyn.tool_position - kin.tool_pose(q).translation()).norm(), 1e-12) << "KDL's tool point";
+  }
+}
+
 // Power balance: along any motion d(T + V)/dt = qd . tau; free motion conserves energy.
 TEST(Dynamics, PowerBalanceAndEnergyConservation) {
   std::mt19937_64 rng(5);
@@ -220,6 +275,8 @@ TEST(Dynamics, QueriesAllocateNothing) {
     dyn.gravity_torques(q);
     dyn.nonlinear_effects(q, qd);
     dyn.forward_dynamics(q, qd, dyn.tau);
+    dyn.forward_dynamics(q, qd, dyn.tau, qdd);
+    dyn.frame_origins(q);
     dyn.kinetic_energy(q, qd);
     dyn.potential_energy(q);
   }

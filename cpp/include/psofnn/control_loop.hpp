@@ -160,10 +160,10 @@ class ControlLoop {
   std::unique_ptr<Controller> controller_;
   Plant plant_;
   Dynamics nominal_;
-  Kinematics kinematics_;
   MetricsEvaluator evaluator_;
   LoopLog log_;
   double hold_start_;
+  double velocity_filter_;  // low-pass coefficient of the encoder speeds, 1 - exp(-2 pi fc period)
   std::vector<int> payload_variants_;  // Plant variant of each payload change
   std::size_t next_payload_ = 0;
 

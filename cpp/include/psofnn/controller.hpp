@@ -117,6 +117,7 @@ class Pid final : public Controller {
   CollocatedPd pd_;
   VectorJ tau_max_, zero_, integral_, derivative_, previous_error_, tau_;
   bool first_ = true;
+  double filter_dt_ = 0.0, filter_a_ = 0.0;  // derivative filter coefficient for the period filter_dt_
 };
 
 //! Computed-torque gains; vectors hold one value per joint.

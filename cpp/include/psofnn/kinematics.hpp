@@ -5,6 +5,7 @@
 #include <kdl/jntarray.hpp>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -37,9 +38,9 @@ class Kinematics {
   const Eigen::Isometry3d& tool_pose(const Eigen::Ref<const VectorJ>& q);
   //! Pose of link frame i (1..dof) in the base frame; i = 0 is the base.
   Eigen::Isometry3d link_pose(const Eigen::Ref<const VectorJ>& q, int i);
-  //! Origins of link frames 1..dof, one row each [m], in one pass that also fills `tool`.
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>& compute_link_positions(
-      const Eigen::Ref<const VectorJ>& q);
+  //! Origins of link frames 1..dof, one row each [m], in one pass that also fills `tool`; computed
+  //! by the dynamics' own joint placements (bit-identical to Dynamics::frame_origins).
+  const FrameOrigins& compute_link_positions(const Eigen::Ref<const VectorJ>& q);
   //! Geometric Jacobian of the tool point in the base frame, rows (v; omega). Fills `jacobian`.
   const Matrix6J& compute_jacobian(const Eigen::Ref<const VectorJ>& q);
   //! Joint values placing the tool at `target` (a pose in the base frame). Throws FailureError
@@ -48,7 +49,7 @@ class Kinematics {
                   const IkOptions& options = IkOptions());
 
   Eigen::Isometry3d tool;  //!< last tool_pose result
-  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3> link_positions;  //!< [m]
+  FrameOrigins link_positions;  //!< [m]
   Matrix6J jacobian;  //!< last compute_jacobian result
 
  private:
@@ -59,6 +60,8 @@ class Kinematics {
   KDL::ChainJntToJacSolver jac_;
   KDL::JntArray q_kdl_;
   KDL::Jacobian jac_kdl_;
+  std::array<Eigen::Matrix3d, kMaxDof> rotation_;
+  std::array<Eigen::Vector3d, kMaxDof> origin_;
 };
 
 //! Pose conversion helpers shared by the bindings and the planner.

@@ -57,6 +57,10 @@ class Plant {
   //! Switches to a prepared payload (index 0 is options().payload). Allocation-free.
   void select_payload(int index);
 
+  //! The link dynamics of the selected payload (e.g. for frame origins at the current q, which
+  //! the next advance() then reuses).
+  Dynamics& dynamics() { return variants_[variant_]; }
+
   //! Total energy: link kinetic + potential + rotor kinetic + spring [J].
   double energy();
 
@@ -73,21 +77,19 @@ class Plant {
   void derivative(const State& x, State& dx);
   void axpy(const State& x, double h, const State& dx, State& out) const;
   bool acceptable(const State& x) const;
-  VectorJ friction(const VectorJ& speed) const;
+  double friction(int joint, double speed) const;
 
   int n_;
   PlantOptions options_;
   RobotModel model_;
   std::vector<Dynamics> variants_;
   int variant_ = 0;
-  VectorJ stiffness_, damping_, rotor_, tau_max_;
+  VectorJ stiffness_, damping_, rotor_, armature_, tau_max_;
   Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1> flexible_;
   bool any_flexible_ = false;
   VectorJ q_, qd_, theta_, thetad_;
   VectorJ tau_sat_, tau_motor_, tau_link_;
   State x_, k1_, k2_, k3_, k4_, tmp_;
-  MatrixJ mass_;
-  Eigen::LLT<MatrixJ> llt_;
   VectorJ rhs_;
 };
 

@@ -76,7 +76,20 @@ struct JointGeometry {
   Eigen::Matrix3d post_rotation = Eigen::Matrix3d::Identity();  //!< fixed part after the joint
   Eigen::Vector3d post_translation = Eigen::Vector3d::Zero();   //!< [m]
   double offset = 0.0;  //!< added to q inside J(q) [rad or m]
+
+  //! The link frame in its parent frame at joint value q: `rotation` (child axes in the parent) and
+  //! `origin` [m]. The one placement routine of the dynamics and the kinematics.
+  void place(double q, Eigen::Matrix3d& rotation, Eigen::Vector3d& origin) const;
 };
+
+//! Rows of frame origins (x, y, z) [m], one per link.
+using FrameOrigins = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxDof, 3>;
+
+//! Chains n placements (rotation[i], origin[i] of frame i+1 in frame i) from the base: fills the
+//! base-frame origins of frames 1..n (rows of `origins`, sized n x 3 by the caller) and the last
+//! frame's base-frame rotation and origin.
+void chain_placements(int n, const Eigen::Matrix3d* rotation, const Eigen::Vector3d* origin, FrameOrigins& origins,
+                      Eigen::Matrix3d& last_rotation, Eigen::Vector3d& last_origin);
 
 class RobotModel {
  public:
