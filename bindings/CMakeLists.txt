@@ -4,3 +4,5 @@ file(GLOB PSOFNN_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 pybind11_add_module(_core ${PSOFNN_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE psofnn::core)
 install(TARGETS _core DESTINATION psofnn)
+# The robot presets (data/*.yaml) ship inside the package, where psofnn.robots and the loop configs find them.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION psofnn/data FILES_MATCHING PATTERN "*.yaml")

@@ -3,7 +3,7 @@ find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 add_executable(psofnn_rt psofnn_rt.cpp)
 target_include_directories(psofnn_rt PRIVATE ${CLI11_INCLUDE_DIR})
 target_link_libraries(psofnn_rt PRIVATE psofnn::core yaml-cpp)
-target_compile_definitions(psofnn_rt PRIVATE PSOFNN_DATA="${CMAKE_SOURCE_DIR}/python/psofnn/data")
+target_compile_definitions(psofnn_rt PRIVATE PSOFNN_DATA="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(psofnn_rt PRIVATE -Wall -Wextra)
 install(TARGETS psofnn_rt RUNTIME DESTINATION bin)
 

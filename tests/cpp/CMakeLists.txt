@@ -3,7 +3,8 @@ include(GoogleTest)
 # Shared support (allocation counter, test robots) compiled once, linked into every binary.
 add_library(psofnn_test_support OBJECT support.cpp robots.cpp)
 target_link_libraries(psofnn_test_support PUBLIC psofnn::core GTest::gtest yaml-cpp)
-target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
+                                                  PSOFNN_PRESETS="${PROJECT_SOURCE_DIR}/data")
 # One binary per concept keeps incremental rebuilds small.
 file(GLOB PSOFNN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${PSOFNN_TEST_SOURCES})

@@ -6,8 +6,8 @@
 
 namespace psofnn::testing {
 
-RobotModel paper3() { return RobotModel::from_yaml_file(data_path("paper3.yaml")); }
-RobotModel arm7() { return RobotModel::from_yaml_file(data_path("arm7.yaml")); }
+RobotModel paper3() { return RobotModel::from_yaml_file(preset_path("paper3")); }
+RobotModel arm7() { return RobotModel::from_yaml_file(preset_path("arm7")); }
 
 VectorJ vec(std::initializer_list<double> values) {
   VectorJ v(static_cast<Eigen::Index>(values.size()));
@@ -20,6 +20,13 @@ VectorJ random_vector(std::mt19937_64& rng, int n, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
   VectorJ v(n);
   for (int i = 0; i < n; ++i) v(i) = u(rng);
+  return v;
+}
+
+Eigen::VectorXd uniform_vector(std::mt19937_64& rng, Eigen::Index n, double lo, double hi) {
+  std::uniform_real_distribution<double> u(lo, hi);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = u(rng);
   return v;
 }
 

@@ -17,5 +17,7 @@ RobotModel random_chain(std::mt19937_64& rng, int dof, DhConvention convention, 
 VectorJ vec(std::initializer_list<double> values);
 //! A random vector with entries in [-scale, scale].
 VectorJ random_vector(std::mt19937_64& rng, int n, double scale);
+//! A random vector with entries drawn uniformly from [lo, hi).
+Eigen::VectorXd uniform_vector(std::mt19937_64& rng, Eigen::Index n, double lo, double hi);
 
 }  // namespace psofnn::testing

@@ -1,5 +1,7 @@
 #include "support.hpp"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -88,5 +90,24 @@ namespace psofnn::testing {
 std::size_t allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
 
 std::string data_path(const std::string& name) { return std::string(PSOFNN_TEST_DATA) + "/" + name; }
+
+std::string preset_dir() { return PSOFNN_PRESETS; }
+
+std::string preset_path(const std::string& name) { return preset_dir() + "/" + name + ".yaml"; }
+
+void expect_invalid(const std::function<void()>& call, const std::string& fragment) {
+  try {
+    call();
+    ADD_FAILURE() << "expected InvalidInputError mentioning '" << fragment << "'";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
+        << "message '" << e.what() << "' lacks '" << fragment << "'";
+  }
+}
+
+bool same_log(const LoopLog& a, const LoopLog& b) {
+  return a.size == b.size && a.t == b.t && a.q_ref == b.q_ref && a.qd_ref == b.qd_ref && a.q == b.q && a.qd == b.qd &&
+         a.theta == b.theta && a.tau == b.tau && a.tool == b.tool && a.links == b.links && a.faults == b.faults;
+}
 
 }  // namespace psofnn::testing

@@ -1,10 +1,11 @@
 #pragma once
-// Test support: a heap-allocation counter (global operator new is replaced in support.cpp)
-// and access to tests/data.
+// Test support: a heap-allocation counter (global operator new is replaced in support.cpp), access
+// to tests/data and to the robot presets in data/, error and log comparisons shared by the tests.
 #include <cstddef>
+#include <functional>
 #include <string>
 
-#include "psofnn/common.hpp"
+#include "psofnn/metrics.hpp"
 
 namespace psofnn::testing {
 
@@ -23,19 +24,25 @@ class AllocationCounter {
 
 //! Absolute path of a file in tests/data.
 std::string data_path(const std::string& name);
+//! The folder of the robot presets (data/ at the top of the repository).
+std::string preset_dir();
+//! Absolute path of the robot file of preset `name` ("paper3", "arm7").
+std::string preset_path(const std::string& name);
 
-//! The message of the InvalidInputError f throws (empty when it throws nothing, "<other exception>"
-//! for anything else).
+//! Expects `call` to throw an InvalidInputError whose message contains `fragment`.
+void expect_invalid(const std::function<void()>& call, const std::string& fragment);
+//! Whether two logs hold the same rows, bit for bit.
+bool same_log(const LoopLog& a, const LoopLog& b);
+
+//! The message of the InvalidInputError that f throws, or "no exception" (other exceptions propagate).
 template <typename F>
 std::string invalid_input(F&& f) {
   try {
     f();
   } catch (const InvalidInputError& e) {
     return e.what();
-  } catch (...) {
-    return "<other exception>";
   }
-  return "";
+  return "no exception";
 }
 
 }  // namespace psofnn::testing

@@ -11,6 +11,8 @@
 namespace psofnn {
 namespace {
 
+using testing::same_log;
+
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -30,11 +32,6 @@ std::string config_text(const std::string& name, const std::string& extra = "") 
 
 LoopConfig config(const std::string& name, const std::string& extra = "") {
   return parse_loop_config(config_text(name, extra), testing::data_path("control"));
-}
-
-bool same_log(const LoopLog& a, const LoopLog& b) {
-  return a.size == b.size && a.t == b.t && a.q == b.q && a.qd == b.qd && a.theta == b.theta && a.tau == b.tau &&
-         a.tool == b.tool && a.links == b.links && a.faults == b.faults && a.q_ref == b.q_ref;
 }
 
 TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
@@ -263,7 +260,7 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("substeps: 1", "substep: 1"),
             "plant.substep: unknown key (known: flexible, payload, viscous_friction, coulomb_friction, "
             "coulomb_velocity, substeps, velocity_limit)");
-  EXPECT_EQ(replaced("robot: ../paper3.yaml", "robot: nowhere.yaml"), "robot: no robot file or preset named 'nowhere.yaml'");
+  EXPECT_EQ(replaced("robot: ../../../data/paper3.yaml", "robot: nowhere.yaml"), "robot: no robot file or preset named 'nowhere.yaml'");
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1"), replaced("duration: 1.5", "duration: -1"));
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1").rfind("reference: ", 0), 0u);
   EXPECT_EQ(replaced("frequency_hz: 7, joint: all", "frequency_hz: 7, joint: 3"),
@@ -278,7 +275,7 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("steps: 3000", "steps: 3000\nsteps: 10"), "steps: duplicate key");
   EXPECT_EQ(replaced("steps: 3000", "steps: 2000000000"),
             "steps: must be <= 10000000 (the log is preallocated), got 2000000000");
-  EXPECT_THROW(parse_loop_config("robot: paper3\n", ".", {testing::data_path("")}), InvalidInputError);
+  EXPECT_THROW(parse_loop_config("robot: paper3\n", ".", {testing::preset_dir()}), InvalidInputError);
 }
 
 TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
@@ -293,7 +290,7 @@ TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
         "reference: {type: shaped, frequency_hz: 8, damping_ratio: 0.02, base: {type: quintic, q0: [0, 0.3, -0.6], "
         "qf: [1.0, 0.9, -1.2], duration: 1.5}}"}) {
     SCOPED_TRACE(reference);
-    const LoopConfig c = parse_loop_config("robot: paper3\n" + reference + "\n" + tail, ".", {testing::data_path("")});
+    const LoopConfig c = parse_loop_config("robot: paper3\n" + reference + "\n" + tail, ".", {testing::preset_dir()});
     EXPECT_FALSE(c.robot->is_flexible());
     EXPECT_EQ(c.reference->dof(), 3);
     EXPECT_GT(c.reference->duration(), 0.3);

@@ -107,7 +107,7 @@ class PinocchioReference : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PinocchioReference, MatchesEveryQuantity) {
   const std::string name = GetParam();
-  const RobotModel model = RobotModel::from_yaml_file(psofnn::testing::data_path(name + ".yaml"));
+  const RobotModel model = RobotModel::from_yaml_file(psofnn::testing::preset_path(name));
   const YAML::Node ref = YAML::LoadFile(psofnn::testing::data_path("ref_" + name + ".json"));
   Dynamics dyn(model);
   Kinematics kin(model);

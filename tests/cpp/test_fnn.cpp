@@ -17,19 +17,13 @@ namespace {
 
 using psofnn::FuzzyNeuralNetwork;
 using psofnn::InvalidInputError;
-
-Eigen::VectorXd random_vector(std::mt19937_64& rng, Eigen::Index n, double lo, double hi) {
-  std::uniform_real_distribution<double> u(lo, hi);
-  Eigen::VectorXd v(n);
-  for (Eigen::Index i = 0; i < n; ++i) v[i] = u(rng);
-  return v;
-}
+using psofnn::testing::uniform_vector;
 
 // A network with random centres in [-1, 1], widths in [0.4, 1.5] and weights in [-2, 2].
 FuzzyNeuralNetwork random_network(std::mt19937_64& rng, int n, int m, int k) {
   FuzzyNeuralNetwork net(n, m, k);
   Eigen::VectorXd p(net.parameter_count());
-  p << random_vector(rng, n * m, -1.0, 1.0), random_vector(rng, n * m, 0.4, 1.5), random_vector(rng, m * k, -2.0, 2.0);
+  p << uniform_vector(rng, n * m, -1.0, 1.0), uniform_vector(rng, n * m, 0.4, 1.5), uniform_vector(rng, m * k, -2.0, 2.0);
   net.set_parameters(p);
   return net;
 }
@@ -75,7 +69,7 @@ TEST(FuzzyNeuralNetwork, ForwardMatchesTheLiteralEquations) {
     const int n = 1 + trial % 6, m = 1 + (trial * 7) % 15, k = 1 + trial % 3;
     FuzzyNeuralNetwork net = random_network(rng, n, m, k);
     EXPECT_EQ(net.parameter_count(), 2 * n * m + m * k);
-    const Eigen::VectorXd x = random_vector(rng, n, -1.5, 1.5);
+    const Eigen::VectorXd x = uniform_vector(rng, n, -1.5, 1.5);
     const Eigen::VectorXd expected = literal_forward(net.parameters(), n, m, k, x);
     const Eigen::VectorXd y = net.forward(x);
     ASSERT_EQ(y.size(), k);
@@ -89,8 +83,8 @@ TEST(FuzzyNeuralNetwork, GradientMatchesCentralDifferences) {
   for (int trial = 0; trial < 25; ++trial) {
     const int n = 1 + trial % 5, m = 2 + (trial * 3) % 14, k = 1 + trial % 3;
     FuzzyNeuralNetwork net = random_network(rng, n, m, k);
-    const Eigen::VectorXd x = random_vector(rng, n, -1.5, 1.5);
-    const Eigen::VectorXd target = random_vector(rng, k, -1.0, 1.0);
+    const Eigen::VectorXd x = uniform_vector(rng, n, -1.5, 1.5);
+    const Eigen::VectorXd target = uniform_vector(rng, k, -1.0, 1.0);
     const Eigen::VectorXd analytic = net.gradient(x, target);
     const Eigen::VectorXd p = net.parameters();
     Eigen::VectorXd numeric(p.size());
@@ -116,7 +110,7 @@ TEST(FuzzyNeuralNetwork, GradientMatchesCentralDifferences) {
 TEST(FuzzyNeuralNetwork, TrainingStepsFollowTheGradient) {
   std::mt19937_64 rng(5);
   FuzzyNeuralNetwork net = random_network(rng, 3, 6, 2);
-  const Eigen::VectorXd x = random_vector(rng, 3, -1.0, 1.0), target = random_vector(rng, 2, -1.0, 1.0);
+  const Eigen::VectorXd x = uniform_vector(rng, 3, -1.0, 1.0), target = uniform_vector(rng, 2, -1.0, 1.0);
   const double lr = 1e-3;
   FuzzyNeuralNetwork by_error = net;
   const double before = loss(net, x, target);
@@ -136,7 +130,7 @@ TEST(FuzzyNeuralNetwork, TrainingKeepsWidthsAboveTheFloor) {
   net.set_width_floor(0.05);
   const int nm = 2 * 5;
   for (int step = 0; step < 50; ++step) {
-    net.train_step(random_vector(rng, 2, -1.0, 1.0), random_vector(rng, 1, -30.0, 30.0), 5.0);
+    net.train_step(uniform_vector(rng, 2, -1.0, 1.0), uniform_vector(rng, 1, -30.0, 30.0), 5.0);
   }
   EXPECT_GE(net.parameters().segment(nm, nm).minCoeff(), 0.05);
   EXPECT_TRUE(net.parameters().allFinite());
@@ -179,7 +173,7 @@ TEST(FuzzyNeuralNetwork, SaturatedInputPicksTheNearestRule) {
 TEST(FuzzyNeuralNetwork, HotCallsDoNotAllocate) {
   std::mt19937_64 rng(1);
   FuzzyNeuralNetwork net = random_network(rng, 6, 15, 3);
-  const Eigen::VectorXd x = random_vector(rng, 6, -1.0, 1.0), target = random_vector(rng, 3, -1.0, 1.0);
+  const Eigen::VectorXd x = uniform_vector(rng, 6, -1.0, 1.0), target = uniform_vector(rng, 3, -1.0, 1.0);
   const Eigen::VectorXd far = Eigen::VectorXd::Constant(6, 1e300);
   const psofnn::VectorJ bounded = x;  // inline storage binds to the Ref without a copy too
   psofnn::testing::AllocationCounter counter;
@@ -200,7 +194,7 @@ TEST(FuzzyNeuralNetwork, CopiesAreIndependent) {
   FuzzyNeuralNetwork net = random_network(rng, 2, 4, 2);
   const Eigen::VectorXd before = net.parameters();
   FuzzyNeuralNetwork copy = net;
-  const Eigen::VectorXd x = random_vector(rng, 2, -1.0, 1.0), target = random_vector(rng, 2, -1.0, 1.0);
+  const Eigen::VectorXd x = uniform_vector(rng, 2, -1.0, 1.0), target = uniform_vector(rng, 2, -1.0, 1.0);
   const Eigen::VectorXd y = net.forward(x);
   for (int step = 0; step < 10; ++step) copy.train_step(x, target, 0.1);
   EXPECT_EQ(net.parameters(), before);
@@ -335,11 +329,11 @@ TEST(FuzzyNeuralNetworkLearning, FitsASmooth2DFunction) {
   };
   std::vector<Eigen::VectorXd> train_x, train_y, test_x, test_y;
   for (int s = 0; s < 400; ++s) {
-    train_x.push_back(random_vector(rng, 2, -2.0, 2.0));
+    train_x.push_back(uniform_vector(rng, 2, -2.0, 2.0));
     train_y.push_back(f(train_x.back()));
   }
   for (int s = 0; s < 200; ++s) {
-    test_x.push_back(random_vector(rng, 2, -2.0, 2.0));
+    test_x.push_back(uniform_vector(rng, 2, -2.0, 2.0));
     test_y.push_back(f(test_x.back()));
   }
   FuzzyNeuralNetwork net(2, 25, 1, 1);

@@ -11,6 +11,8 @@
 namespace psofnn {
 namespace {
 
+using testing::same_log;
+
 // The paper3 move of docs/design.md §5.
 const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
 const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
@@ -30,11 +32,6 @@ Plan plan(PlanMethod method, int particles = 4, int iterations = 3, int threads 
   o.pso.threads = threads;
   o.pso.seed = seed;
   return Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold);
-}
-
-bool same_log(const LoopLog& a, const LoopLog& b) {
-  return a.size == b.size && a.t == b.t && a.q_ref == b.q_ref && a.qd_ref == b.qd_ref && a.q == b.q && a.qd == b.qd &&
-         a.theta == b.theta && a.tau == b.tau && a.tool == b.tool && a.links == b.links && a.faults == b.faults;
 }
 
 // A uniformly drawn point of the problem's box.

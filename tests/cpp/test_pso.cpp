@@ -23,6 +23,7 @@ using psofnn::InertiaRule;
 using psofnn::InvalidInputError;
 using psofnn::PsoOptions;
 using psofnn::PsoResult;
+using psofnn::testing::invalid_input;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -41,17 +42,6 @@ PsoOptions options_with(InertiaRule rule, int iterations, std::uint64_t seed = 1
   o.iterations = iterations;
   o.seed = seed;
   return o;
-}
-
-// The message of the InvalidInputError that f throws, or "no exception".
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInputError& e) {
-    return e.what();
-  }
-  return "no exception";
 }
 
 void expect_identical(const PsoResult& a, const PsoResult& b) {
@@ -83,33 +73,33 @@ TEST(PsoOptions, EachInvalidFieldIsNamed) {
   for (const auto& [name, spoil] : cases) {
     PsoOptions o;
     spoil(o);
-    const std::string message = error_of([&] { o.validate(); });
+    const std::string message = invalid_input([&] { o.validate(); });
     EXPECT_NE(message.find("PsoOptions." + name), std::string::npos) << message;
-    EXPECT_NE(error_of([&] { AdaptivePso(box(2, -1), box(2, 1), o); }), "no exception") << name;
+    EXPECT_NE(invalid_input([&] { AdaptivePso(box(2, -1), box(2, 1), o); }), "no exception") << name;
   }
   EXPECT_EQ(psofnn::inertia_rule_from_string("adaptive"), InertiaRule::Adaptive);
   EXPECT_EQ(psofnn::bound_handling_from_string("reflect"), BoundHandling::Reflect);
   EXPECT_EQ(psofnn::bound_handling_from_string("periodic"), BoundHandling::Periodic);
-  EXPECT_NE(error_of([] { psofnn::inertia_rule_from_string("fast"); }).find("'fast'"), std::string::npos);
-  EXPECT_NE(error_of([] { psofnn::bound_handling_from_string("wrap"); }).find("'wrap'"), std::string::npos);
+  EXPECT_NE(invalid_input([] { psofnn::inertia_rule_from_string("fast"); }).find("'fast'"), std::string::npos);
+  EXPECT_NE(invalid_input([] { psofnn::bound_handling_from_string("wrap"); }).find("'wrap'"), std::string::npos);
 }
 
 TEST(AdaptivePso, BadBoxesAreRejected) {
   const Eigen::Vector3d lower(0.0, 0.0, 0.0);
-  EXPECT_NE(error_of([&] { AdaptivePso(lower, Eigen::Vector3d(1.0, 0.0, 1.0)); }).find("upper[1]"), std::string::npos);
-  EXPECT_NE(error_of([&] { AdaptivePso(lower, Eigen::Vector3d(1.0, 1.0, -1.0)); }).find("upper[2]"), std::string::npos);
-  EXPECT_NE(error_of([&] { AdaptivePso(lower, Eigen::Vector3d(INFINITY, 1.0, 1.0)); }).find("upper[0]"),
+  EXPECT_NE(invalid_input([&] { AdaptivePso(lower, Eigen::Vector3d(1.0, 0.0, 1.0)); }).find("upper[1]"), std::string::npos);
+  EXPECT_NE(invalid_input([&] { AdaptivePso(lower, Eigen::Vector3d(1.0, 1.0, -1.0)); }).find("upper[2]"), std::string::npos);
+  EXPECT_NE(invalid_input([&] { AdaptivePso(lower, Eigen::Vector3d(INFINITY, 1.0, 1.0)); }).find("upper[0]"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { AdaptivePso(Eigen::Vector3d(0.0, NAN, 0.0), box(3, 1)); }).find("lower[1]"),
+  EXPECT_NE(invalid_input([&] { AdaptivePso(Eigen::Vector3d(0.0, NAN, 0.0), box(3, 1)); }).find("lower[1]"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { AdaptivePso(lower, box(2, 1)); }), "no exception");
-  EXPECT_NE(error_of([] { AdaptivePso(Eigen::VectorXd::Constant(1, -1e308), Eigen::VectorXd::Constant(1, 1e308)); })
+  EXPECT_NE(invalid_input([&] { AdaptivePso(lower, box(2, 1)); }), "no exception");
+  EXPECT_NE(invalid_input([] { AdaptivePso(Eigen::VectorXd::Constant(1, -1e308), Eigen::VectorXd::Constant(1, 1e308)); })
                 .find("the range must be finite"),
             std::string::npos);
-  EXPECT_NE(error_of([] { AdaptivePso(Eigen::VectorXd(), Eigen::VectorXd()); }), "no exception");
+  EXPECT_NE(invalid_input([] { AdaptivePso(Eigen::VectorXd(), Eigen::VectorXd()); }), "no exception");
   AdaptivePso pso(lower, box(3, 1));
-  EXPECT_NE(error_of([&] { pso.set_initial_guess(Eigen::Vector3d(0.5, 1.5, 0.5)); }).find("[1]"), std::string::npos);
-  EXPECT_NE(error_of([&] { pso.set_initial_guess(box(2, 0.5)); }), "no exception");
+  EXPECT_NE(invalid_input([&] { pso.set_initial_guess(Eigen::Vector3d(0.5, 1.5, 0.5)); }).find("[1]"), std::string::npos);
+  EXPECT_NE(invalid_input([&] { pso.set_initial_guess(box(2, 0.5)); }), "no exception");
 }
 
 TEST(AdaptivePso, InertiaRulesFollowTheirFormulas) {
@@ -465,15 +455,15 @@ TEST(BenchmarkFunction, MatchesTheTextbookFormulas) {
 }
 
 TEST(BenchmarkFunction, BadUsesAreRejected) {
-  EXPECT_NE(error_of([] { BenchmarkFunction::from_name("himmelblau"); }).find("'himmelblau'"), std::string::npos);
-  EXPECT_NE(error_of([] { BenchmarkFunction(BenchmarkKind::Rosenbrock, Eigen::VectorXd::Zero(1)); }).find("dimension"),
+  EXPECT_NE(invalid_input([] { BenchmarkFunction::from_name("himmelblau"); }).find("'himmelblau'"), std::string::npos);
+  EXPECT_NE(invalid_input([] { BenchmarkFunction(BenchmarkKind::Rosenbrock, Eigen::VectorXd::Zero(1)); }).find("dimension"),
             std::string::npos);
-  EXPECT_NE(error_of([] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::Vector2d(0.0, NAN)); }).find("shift[1]"),
+  EXPECT_NE(invalid_input([] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::Vector2d(0.0, NAN)); }).find("shift[1]"),
             std::string::npos);
   const BenchmarkFunction shifted(BenchmarkKind::Ackley, Eigen::Vector3d(1, 2, 3));
   EXPECT_NO_THROW(shifted.check_dimension(3));
-  EXPECT_NE(error_of([&] { shifted.check_dimension(4); }), "no exception");
-  EXPECT_NE(error_of([] { BenchmarkFunction(BenchmarkKind::Rosenbrock).check_dimension(1); }), "no exception");
+  EXPECT_NE(invalid_input([&] { shifted.check_dimension(4); }), "no exception");
+  EXPECT_NE(invalid_input([] { BenchmarkFunction(BenchmarkKind::Rosenbrock).check_dimension(1); }), "no exception");
 }
 
 TEST(BenchmarkFunction, EvaluationDoesNotAllocate) {
@@ -547,19 +537,19 @@ TEST(BenchmarkFunction, ShiftedRotatedInstancesAreSeededAndCorrect) {
 
 TEST(BenchmarkFunction, BadRotationsAreRejected) {
   const Eigen::Matrix2d scaled = 2.0 * Eigen::Matrix2d::Identity();
-  EXPECT_NE(error_of([&] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), scaled); }).find("orthogonal"),
+  EXPECT_NE(invalid_input([&] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), scaled); }).find("orthogonal"),
             std::string::npos);
-  EXPECT_NE(error_of([] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), Eigen::MatrixXd::Zero(2, 3)); })
+  EXPECT_NE(invalid_input([] { BenchmarkFunction(BenchmarkKind::Sphere, Eigen::VectorXd(), Eigen::MatrixXd::Zero(2, 3)); })
                 .find("rotation"),
             std::string::npos);
-  EXPECT_NE(error_of([] {
+  EXPECT_NE(invalid_input([] {
               BenchmarkFunction(BenchmarkKind::Sphere, Eigen::Vector3d::Zero(), Eigen::Matrix2d::Identity());
             }).find("rotation rows"),
             std::string::npos);
-  EXPECT_NE(error_of([] { BenchmarkFunction::shifted_rotated(BenchmarkKind::Levy, 0, 1); }).find("dimension"),
+  EXPECT_NE(invalid_input([] { BenchmarkFunction::shifted_rotated(BenchmarkKind::Levy, 0, 1); }).find("dimension"),
             std::string::npos);
   const BenchmarkFunction rotated(BenchmarkKind::Sphere, Eigen::VectorXd(), Eigen::Matrix2d::Identity());
-  EXPECT_NE(error_of([&] { rotated.check_dimension(3); }), "no exception");
+  EXPECT_NE(invalid_input([&] { rotated.check_dimension(3); }), "no exception");
 }
 
 TEST(AdaptivePso, StallTerminationStopsAndReports) {

@@ -93,7 +93,7 @@ TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
 
 TEST_F(RtApp, FaultGivesStatusOneAndStepsOptionLimitsTheRun) {
   std::ofstream(dir_ / "fault.yaml")
-      << "robot: " << testing::data_path("paper3.yaml") << "\n"
+      << "robot: " << testing::preset_path("paper3") << "\n"
       << "controller: {type: pid, kp: [40, 40, 10], kd: [1, 1, 0.3]}\n"
       << "reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}\n"
       << "faults: [{type: sensor_nan, joint: 0, start: 0.2}]\n";
@@ -105,7 +105,7 @@ TEST_F(RtApp, FaultGivesStatusOneAndStepsOptionLimitsTheRun) {
 }
 
 TEST_F(RtApp, BadConfigNamesTheKeyAndExitsWithTwo) {
-  std::ofstream(dir_ / "bad.yaml") << "robot: " << testing::data_path("paper3.yaml") << "\n"
+  std::ofstream(dir_ / "bad.yaml") << "robot: " << testing::preset_path("paper3") << "\n"
                                    << "controller: {type: pid, kp: [40, 40, -1], kd: 1}\n"
                                    << "reference: {type: quintic, q0: [0, 0, 0], qf: [1, 1, 1], duration: 1}\n";
   Result r = run_rt((dir_ / "bad.yaml").string());
@@ -122,14 +122,14 @@ TEST_F(RtApp, BadConfigNamesTheKeyAndExitsWithTwo) {
 }
 
 TEST_F(RtApp, RobotPathIsRelativeToTheConfigAndPresetsResolve) {
-  // paper3_pid.yaml names ../paper3.yaml; run it from another working directory.
+  // paper3_pid.yaml names ../../../data/paper3.yaml; run it from another working directory.
   const Result r = run_rt(testing::data_path("control/paper3_pid.yaml") + " --steps 5");
   EXPECT_EQ(r.status, 0) << r.output;
   std::ofstream(dir_ / "preset.yaml") << "robot: arm7\n"
                                       << "controller: {type: pid, kp: 100, kd: 5}\n"
                                       << "reference: {type: quintic, q0: [0, 0, 0, 0, 0, 0, 0], "
                                          "qf: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], duration: 1}\n";
-  const Result p = run_rt((dir_ / "preset.yaml").string() + " --steps 5 --data-dir " + testing::data_path(""));
+  const Result p = run_rt((dir_ / "preset.yaml").string() + " --steps 5 --data-dir " + testing::preset_dir());
   EXPECT_EQ(p.status, 0) << p.output;
 }
 

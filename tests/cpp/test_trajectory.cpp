@@ -11,10 +11,14 @@
 #include <vector>
 
 #include "psofnn/trajectory.hpp"
+#include "robots.hpp"
 #include "support.hpp"
 
 namespace psofnn {
 namespace {
+
+using testing::expect_invalid;
+using testing::uniform_vector;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -25,13 +29,6 @@ struct Case {
   Eigen::VectorXd q0;
   Eigen::VectorXd qf;
 };
-
-Eigen::VectorXd uniform_vector(std::mt19937_64& rng, int n, double lo, double hi) {
-  std::uniform_real_distribution<double> dist(lo, hi);
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = dist(rng);
-  return v;
-}
 
 // One random instance of every trajectory kind (and shaping of two bases).
 std::vector<Case> random_cases(std::uint64_t seed) {
@@ -85,15 +82,6 @@ Eigen::VectorXd peak(const Trajectory& traj, int k) {
   return result;
 }
 
-void expect_invalid(const std::function<void()>& call, const std::string& fragment) {
-  try {
-    call();
-    ADD_FAILURE() << "expected InvalidInputError mentioning '" << fragment << "'";
-  } catch (const InvalidInputError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << fragment << "'";
-  }
-}
 
 // ---------------------------------------------------------------------------------------------
 TEST(Trajectory, HoldsStartBeforeZeroAndGoalAfterDurationExactly) {

@@ -1,7 +1,5 @@
 """Control layer from Python: loops, zero-copy logs, metrics, faults, psofnn_rt parity, bad input."""
 import math
-import os
-import pathlib
 import subprocess
 
 import numpy as np
@@ -9,28 +7,13 @@ import pytest
 
 import psofnn as pf
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-DATA = ROOT / "tests" / "data"
-FNN_CONFIG = DATA / "control" / "paper3_fnn.yaml"
-PID_CONFIG = DATA / "control" / "paper3_pid.yaml"
 Q0, QF = [0.0, 0.3, -0.6], [1.0, 0.9, -1.2]
 LOG_FIELDS = ["t", "q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool", "links", "faults"]
 
 
-def robot():
-    return pf.Robot.from_yaml(str(DATA / "paper3.yaml"))
-
-
-def psofnn_rt():
-    """The psofnn_rt executable: $PSOFNN_RT, else the newest build/*/cpp/apps/psofnn_rt."""
-    if os.environ.get("PSOFNN_RT"):
-        return pathlib.Path(os.environ["PSOFNN_RT"])
-    found = sorted(ROOT.glob("build/*/cpp/apps/psofnn_rt"), key=lambda p: p.stat().st_mtime)
-    return found[-1] if found else None
-
-
-def test_log_arrays_view_the_preallocated_buffers():
-    loop = pf.ControlLoop.from_yaml(str(FNN_CONFIG))
+def test_log_arrays_view_the_preallocated_buffers(control_config):
+    fnn_config = control_config("paper3_fnn")
+    loop = pf.ControlLoop.from_yaml(str(fnn_config))
     log = loop.run(1000)
     assert log.size == 1000 and log.capacity == 3000
     assert log.q.shape == (1000, 3) and log.tool.shape == (1000, 3) and log.links.shape == (1000, 3, 3)
@@ -45,10 +28,10 @@ def test_log_arrays_view_the_preallocated_buffers():
     assert np.array_equal(log.t, np.arange(1000) * 1e-3)
 
 
-def test_constructed_loop_equals_yaml_loop():
-    r = robot()
+def test_constructed_loop_equals_yaml_loop(robot, control_config):
+    fnn_config = control_config("paper3_fnn")
     reference = pf.QuinticTrajectory(Q0, QF, 1.5)
-    fnn = pf.FnnController(r, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], learning_rate=0.001, rules=15, seed=3,
+    fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], learning_rate=0.001, rules=15, seed=3,
                            error_range=0.02, rate_range=0.2)
     options = {
         "plant": {"payload": 0.1, "substeps": 1},
@@ -58,19 +41,16 @@ def test_constructed_loop_equals_yaml_loop():
             {"type": "sine", "amplitude": 0.02, "frequency_hz": 7, "joint": "all", "start": 0, "stop": 1.5}]},
         "period": 0.001, "steps": 3000,
     }
-    built = pf.ControlLoop(r, reference, fnn, **options).run()
-    loaded = pf.ControlLoop.from_yaml(str(FNN_CONFIG)).run()
+    built = pf.ControlLoop(robot, reference, fnn, **options).run()
+    loaded = pf.ControlLoop.from_yaml(str(fnn_config)).run()
     for name in LOG_FIELDS:
         assert np.array_equal(getattr(built, name), getattr(loaded, name)), name
 
 
-def test_python_and_psofnn_rt_give_identical_logs(tmp_path):
-    rt = psofnn_rt()
-    if rt is None or not rt.exists():
-        pytest.skip("psofnn_rt is not built (make cpp, or set PSOFNN_RT)")
-    for config in (FNN_CONFIG, DATA / "control" / "paper3_ct.yaml"):
+def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_config):
+    for config in (control_config("paper3_fnn"), control_config("paper3_ct")):
         csv = tmp_path / "log.csv"
-        done = subprocess.run([str(rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
+        done = subprocess.run([str(psofnn_rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
         assert done.returncode == 0, done.stderr
         table = np.genfromtxt(csv, delimiter=",", names=True)
         log = pf.ControlLoop.from_yaml(str(config)).run()
@@ -86,10 +66,11 @@ def test_python_and_psofnn_rt_give_identical_logs(tmp_path):
         assert np.array_equal(table["faults"], log.faults)
 
 
-def test_evaluate_matches_the_loop_and_hand_checks():
-    loop = pf.ControlLoop.from_yaml(str(PID_CONFIG))
+def test_evaluate_matches_the_loop_and_hand_checks(robot, control_config):
+    pid_config = control_config("paper3_pid")
+    loop = pf.ControlLoop.from_yaml(str(pid_config))
     log = loop.run()
-    metrics = pf.evaluate(log, robot(), loop.hold_start)
+    metrics = pf.evaluate(log, robot, loop.hold_start)
     assert metrics.keys() == loop.evaluate().keys()
     for key, value in loop.evaluate().items():
         assert np.array_equal(metrics[key], value), key
@@ -118,9 +99,10 @@ def test_evaluate_matches_the_loop_and_hand_checks():
     assert np.allclose(metrics["torque_peak"], np.abs(log.tau).max(axis=0))
 
 
-def test_sensor_fault_enters_the_safe_state(monkeypatch):
-    text = PID_CONFIG.read_text() + "faults: [{type: sensor_nan, joint: 1, start: 0.5, stop: 0.6}]\n"
-    monkeypatch.chdir(PID_CONFIG.parent)  # the config's robot path is relative
+def test_sensor_fault_enters_the_safe_state(monkeypatch, control_config):
+    pid_config = control_config("paper3_pid")
+    text = pid_config.read_text() + "faults: [{type: sensor_nan, joint: 1, start: 0.5, stop: 0.6}]\n"
+    monkeypatch.chdir(pid_config.parent)  # the config's robot path is relative
     loop = pf.ControlLoop.from_yaml(text)
     statuses = [loop.step() for _ in range(502)]
     assert statuses[499] == pf.LoopStatus.OK
@@ -133,9 +115,8 @@ def test_sensor_fault_enters_the_safe_state(monkeypatch):
     assert loop.in_safe_state
 
 
-def test_plant_saturates_and_conserves_energy():
-    r = robot()
-    plant = pf.Plant(r, payload=0.1, substeps=4)
+def test_plant_saturates_and_conserves_energy(robot):
+    plant = pf.Plant(robot, payload=0.1, substeps=4)
     plant.reset([0.1, 0.5, -0.4])
     assert plant.is_flexible and "flexible" in repr(plant)
     assert plant.advance([100.0, 0.0, -9.0], 1e-3) == pf.PlantStatus.OK
@@ -143,7 +124,7 @@ def test_plant_saturates_and_conserves_energy():
     with pytest.raises(ValueError, match=r"tau\[0\]: must be finite"):
         plant.advance([math.nan, 0.0, 0.0], 1e-3)
     assert plant.advance([0.0, 0.0, 0.0], 1e-3, tau_link=[1e9, 0.0, 0.0]) == pf.PlantStatus.DIVERGED
-    free = pf.Plant(r.rigid())
+    free = pf.Plant(robot.rigid())
     free.set_state([0.2, 0.5, -0.9], [0.5, -0.3, 0.8], [0.2, 0.5, -0.9], [0.5, -0.3, 0.8])
     e0 = free.energy()
     for _ in range(400):
@@ -151,12 +132,12 @@ def test_plant_saturates_and_conserves_energy():
     assert abs(free.energy() - e0) < 1e-5
 
 
-def test_controllers_parameters_and_yaml_round_trip(monkeypatch):
-    monkeypatch.chdir(PID_CONFIG.parent)
-    r = robot()
-    controllers = [pf.Pid(r, kp=[40, 40, 10], kd=1.0, ki=5.0),
-                   pf.ComputedTorque(r, kp=400, kd=40, motor_kp=[40, 40, 10], motor_kd=1.0),
-                   pf.FnnController(r, kp=40, kd=1, learning_rate=0.01)]
+def test_controllers_parameters_and_yaml_round_trip(monkeypatch, robot, control_config):
+    pid_config = control_config("paper3_pid")
+    monkeypatch.chdir(pid_config.parent)
+    controllers = [pf.Pid(robot, kp=[40, 40, 10], kd=1.0, ki=5.0),
+                   pf.ComputedTorque(robot, kp=400, kd=40, motor_kp=[40, 40, 10], motor_kd=1.0),
+                   pf.FnnController(robot, kp=40, kd=1, learning_rate=0.01)]
     for c in controllers:
         p = c.parameters
         assert len(c.parameter_names) == len(p)
@@ -165,7 +146,7 @@ def test_controllers_parameters_and_yaml_round_trip(monkeypatch):
         p[0] = 12.5
         c.set_parameters(p)
         assert np.array_equal(c.parameters, p)
-        text = PID_CONFIG.read_text().split("controller:")[0] + "controller:\n" + "".join(
+        text = pid_config.read_text().split("controller:")[0] + "controller:\n" + "".join(
             "  " + line + "\n" for line in c.to_yaml().splitlines())
         text += "reference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}\n"
         assert np.array_equal(pf.ControlLoop.from_yaml(text).controller.parameters, p)
@@ -174,31 +155,31 @@ def test_controllers_parameters_and_yaml_round_trip(monkeypatch):
     assert "Pid" in repr(controllers[0])
 
 
-def test_bad_inputs_raise_value_error_naming_the_value(monkeypatch):
-    monkeypatch.chdir(PID_CONFIG.parent)
-    r = robot()
+def test_bad_inputs_raise_value_error_naming_the_value(monkeypatch, robot, control_config):
+    pid_config = control_config("paper3_pid")
+    monkeypatch.chdir(pid_config.parent)
     with pytest.raises(ValueError, match=r"controller\.kp\[2\]: must be finite and >= 0, got -1"):
-        pf.Pid(r, kp=[40, 40, -1], kd=1)
+        pf.Pid(robot, kp=[40, 40, -1], kd=1)
     with pytest.raises(ValueError, match="kp"):
-        pf.Pid(r, kp=[40, 40], kd=1)
+        pf.Pid(robot, kp=[40, 40], kd=1)
     with pytest.raises(ValueError, match=r"plant\.payload"):
-        pf.Plant(r, payload=-1.0)
+        pf.Plant(robot, payload=-1.0)
     with pytest.raises(ValueError, match=r"plant\.substep: unknown key"):
-        pf.ControlLoop(r, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(r, kp=40, kd=1), plant={"substep": 2})
+        pf.ControlLoop(robot, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(robot, kp=40, kd=1), plant={"substep": 2})
     with pytest.raises(ValueError, match=r"period: must be in \(0, 1\] s, got -0.001"):
-        pf.ControlLoop(r, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(r, kp=40, kd=1), period=-0.001)
+        pf.ControlLoop(robot, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(robot, kp=40, kd=1), period=-0.001)
     with pytest.raises(ValueError, match="reference.dof"):
-        pf.ControlLoop(r, pf.QuinticTrajectory([0, 0], [1, 1], 1.0), pf.Pid(r, kp=40, kd=1))
+        pf.ControlLoop(robot, pf.QuinticTrajectory([0, 0], [1, 1], 1.0), pf.Pid(robot, kp=40, kd=1))
     with pytest.raises(ValueError, match=r"controller\.type: must be one of"):
-        pf.ControlLoop.from_yaml(PID_CONFIG.read_text().replace("type: pid", "type: lqr"))
+        pf.ControlLoop.from_yaml(pid_config.read_text().replace("type: pid", "type: lqr"))
     with pytest.raises(ValueError, match=r"parameters\[0\] \(kp\[0\]\)"):
-        pf.Pid(r, kp=40, kd=1).set_parameters([-1.0] * 9)
+        pf.Pid(robot, kp=40, kd=1).set_parameters([-1.0] * 9)
     with pytest.raises(ValueError, match="expected 9 values"):
-        pf.Pid(r, kp=40, kd=1).set_parameters([1.0])
+        pf.Pid(robot, kp=40, kd=1).set_parameters([1.0])
     with pytest.raises(ValueError, match="must be finite"):
-        pf.Pid(r, kp=40, kd=1).compute([math.nan, 0, 0], [0, 0, 0], Q0, [0, 0, 0])
-    log = pf.ControlLoop.from_yaml(str(PID_CONFIG)).run(10)
+        pf.Pid(robot, kp=40, kd=1).compute([math.nan, 0, 0], [0, 0, 0], Q0, [0, 0, 0])
+    log = pf.ControlLoop.from_yaml(str(pid_config)).run(10)
     with pytest.raises(ValueError, match="hold_start"):
-        pf.evaluate(log, r, math.nan)
+        pf.evaluate(log, robot, math.nan)
     with pytest.raises(ValueError, match=r"log\.size"):
-        pf.evaluate(pf.ControlLoop.from_yaml(str(PID_CONFIG)).log, r, 0.0)
+        pf.evaluate(pf.ControlLoop.from_yaml(str(pid_config)).log, robot, 0.0)

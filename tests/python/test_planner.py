@@ -1,4 +1,3 @@
-import os
 import signal
 import subprocess
 
@@ -9,11 +8,6 @@ import psofnn as pf
 
 MOVE = pf.PAPER3_MOVE
 NAN = float("nan")
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return pf.robots.paper3()
 
 
 def small(robot, method="pid", **keywords):
@@ -111,14 +105,11 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
 
 
-def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path):
-    rt = os.environ.get("PSOFNN_RT")
-    if not rt:
-        pytest.skip("PSOFNN_RT is not set (the Makefile sets it to the built psofnn_rt executable)")
+def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt):
     p = plan(robot, "pso_nn")
     path, csv = tmp_path / "plan.yaml", tmp_path / "log.csv"
     p.save(str(path))
-    done = subprocess.run([rt, str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
+    done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     log = p.simulate()

@@ -1,16 +1,9 @@
 import json
-import pathlib
 
 import numpy as np
 import pytest
 
 import psofnn as pf
-
-DATA = pathlib.Path(__file__).resolve().parents[1] / "data"
-
-
-def reference(name):
-    return {k: np.asarray(v) for k, v in json.loads((DATA / f"ref_{name}.json").read_text()).items()}
 
 
 def test_version_is_exposed():
@@ -18,9 +11,9 @@ def test_version_is_exposed():
 
 
 @pytest.mark.parametrize("name", ["paper3", "arm7"])
-def test_dynamics_match_pinocchio_reference(name):
+def test_dynamics_match_pinocchio_reference(name, test_data):
     robot = getattr(pf.robots, name)()
-    ref = reference(name)
+    ref = {k: np.asarray(v) for k, v in json.loads((test_data / f"ref_{name}.json").read_text()).items()}
     np.testing.assert_allclose(robot.inverse_dynamics(ref["q"], ref["v"], ref["a"]), ref["tau_rnea"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(robot.mass_matrix(ref["q"]), ref["M"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(robot.gravity_torques(ref["q"]), ref["g"], rtol=1e-9, atol=1e-12)

@@ -1,5 +1,5 @@
 # The paper3 scenario (docs/design.md §5) under the PID controller.
-robot: ../paper3.yaml
+robot: ../../../data/paper3.yaml
 plant: {flexible: true, payload: 0.1, substeps: 1}
 sensors: {noise: 2.0e-5, velocity_cutoff_hz: 200, seed: 1}
 disturbances:

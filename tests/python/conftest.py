@@ -1,0 +1,40 @@
+"""Fixtures shared by the Python tests: the test data, the paper3 robot and the psofnn_rt executable."""
+import os
+import pathlib
+
+import pytest
+
+import psofnn as pf
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def test_data():
+    """tests/data: the Pinocchio reference values and the loop configs of tests/data/control."""
+    return ROOT / "tests" / "data"
+
+
+@pytest.fixture(scope="session")
+def control_config(test_data):
+    """The path of a loop config in tests/data/control by its name, e.g. control_config("paper3_pid")."""
+    return lambda name: test_data / "control" / f"{name}.yaml"
+
+
+@pytest.fixture(scope="module")
+def robot():
+    """The paper3 preset (data/paper3.yaml)."""
+    return pf.robots.paper3()
+
+
+@pytest.fixture(scope="session")
+def psofnn_rt():
+    """The psofnn_rt executable: $PSOFNN_RT, else the newest build/*/cpp/apps/psofnn_rt; skips without one."""
+    if os.environ.get("PSOFNN_RT"):
+        found = pathlib.Path(os.environ["PSOFNN_RT"])
+    else:
+        built = sorted(ROOT.glob("build/*/cpp/apps/psofnn_rt"), key=lambda p: p.stat().st_mtime)
+        found = built[-1] if built else None
+    if found is None or not found.exists():
+        pytest.skip("psofnn_rt is not built (make cpp, or set PSOFNN_RT)")
+    return found
