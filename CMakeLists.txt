@@ -44,6 +44,8 @@ target_link_libraries(psofnn_core
 target_include_directories(psofnn_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(psofnn_core PUBLIC PSOFNN_VERSION="${PROJECT_VERSION}")
 target_compile_options(psofnn_core PRIVATE -Wall -Wextra)
+# The FNN's kernels are cloned for wider vector units; without contraction every clone rounds alike.
+set_source_files_properties(cpp/src/fnn.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 if(PSOFNN_BUILD_APPS)
   add_subdirectory(cpp/apps)

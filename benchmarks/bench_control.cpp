@@ -92,11 +92,13 @@ void fnn_compute(benchmark::State& state, double learning_rate) {
   TrajectorySample ref;
   QuinticTrajectory move((Eigen::VectorXd(3) << 0, 0.3, -0.6).finished(), (Eigen::VectorXd(3) << 1, 0.9, -1.2).finished(), 1.5);
   move.sample(0.7, ref);
-  Measurement m{ref.q, ref.qd, ref.q, ref.qd};
-  m.q[1] += 0.01;
+  // Two measurements alternate, as in a loop no two cycles see the same input.
+  Measurement m[2] = {{ref.q, ref.qd, ref.q, ref.qd}, {ref.q, ref.qd, ref.q, ref.qd}};
+  m[0].q[1] += 0.01;
+  m[1].q[1] += 0.0101;
   int k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(fnn.compute(ref, m, 1e-3).data());
+    benchmark::DoNotOptimize(fnn.compute(ref, m[k & 1], 1e-3).data());
     // The measurement never answers the learning here: restart as the loop does after a run.
     if (++k == 3000) {
       fnn.reset();
@@ -105,14 +107,19 @@ void fnn_compute(benchmark::State& state, double learning_rate) {
   }
 }
 
+// What the loop logs per cycle: the frame origins and tool point at the plant's q. The loop
+// computes them from the plant's own placements, which the plant's next RK4 stage then reuses;
+// here q alternates, so the joint placements are recomputed every call (the full cost).
 void log_kinematics(benchmark::State& state) {
   const RobotModel model = RobotModel::from_yaml_file(kData + "/paper3.yaml");
-  Kinematics kin(model);
-  VectorJ q(3);
-  q << 0.3, 0.6, -0.9;
+  Dynamics dyn(model);
+  VectorJ q[2] = {VectorJ(3), VectorJ(3)};
+  q[0] << 0.3, 0.6, -0.9;
+  q[1] << 0.31, 0.59, -0.91;
+  int k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(kin.tool_pose(q).translation().data());
-    benchmark::DoNotOptimize(kin.compute_link_positions(q).data());
+    benchmark::DoNotOptimize(dyn.frame_origins(q[k ^= 1]).data());
+    benchmark::DoNotOptimize(dyn.tool_position.data());
   }
 }
 

@@ -280,9 +280,12 @@ void ControlLoop::disturbances(double t) {
     VectorJ& target = d.side == DisturbanceSide::Motor ? tau_motor_ : tau_link_;
     const int first = d.joint < 0 ? 0 : d.joint;
     const int last = d.joint < 0 ? n_ : d.joint + 1;
+    // One sin() per disturbance, not per joint.
+    const double sine =
+        d.kind == DisturbanceKind::Sine ? d.amplitude * std::sin(2.0 * M_PI * d.frequency_hz * t + d.phase) : 0.0;
     for (int j = first; j < last; ++j) {
       switch (d.kind) {
-        case DisturbanceKind::Sine: target[j] += d.amplitude * std::sin(2.0 * M_PI * d.frequency_hz * t + d.phase); break;
+        case DisturbanceKind::Sine: target[j] += sine; break;
         case DisturbanceKind::Step: target[j] += d.amplitude; break;
         case DisturbanceKind::Noise: target[j] += d.amplitude * disturbance_normal_(disturbance_rng_); break;
       }

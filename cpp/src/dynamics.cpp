@@ -43,6 +43,7 @@ void Dynamics::compute_placements(const Eigen::Ref<const VectorJ>& q) {
   if (placed_ && (q.array() == placed_q_.array()).all()) return;
   placed_q_ = q;
   placed_ = true;
+  gravity_current_ = false;
   for (int i = 0; i < n_; ++i) bodies_[i].geometry.place(q(i), rot_[i], pos_[i]);
 }
 
@@ -223,7 +224,10 @@ const VectorJ& Dynamics::inverse_dynamics(const Eigen::Ref<const VectorJ>& q, co
 const VectorJ& Dynamics::gravity_torques(const Eigen::Ref<const VectorJ>& q) {
   check(q, "q");
   compute_placements(q);
+  // Controllers ask for g at the reference, which holds still for the whole hold phase.
+  if (gravity_current_) return gravity;
   with_size(n_, [&](auto N) { rnea<N(), false, false>(nullptr, nullptr, -gravity_vector_, gravity.data()); });
+  gravity_current_ = true;
   return gravity;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -30,6 +31,70 @@ void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Index expec
   if (!v.allFinite()) require_finite(v, where);
 }
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+// AVX2 for the elementwise kernels of the control cycle (4 lanes suit M = 15 rules better than
+// AVX-512's 8). This file is compiled without
+// floating-point contraction (CMakeLists.txt) and the kernels reduce nothing across lanes, so
+// every clone gives the same bits.
+#define PSOFNN_FNN_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define PSOFNN_FNN_CLONES
+#endif
+
+// z = (x_i - a_ij) / sigma_ij over the flat N x M blocks, x replicated per rule in xr.
+PSOFNN_FNN_CLONES void scale_inputs(Eigen::Index size, const double* __restrict xr, const double* __restrict a,
+                                    const double* __restrict sigma, double* __restrict z) {
+  for (Eigen::Index k = 0; k < size; ++k) z[k] = (xr[k] - a[k]) / sigma[k];
+}
+
+// exp(x - peak) for x <= peak, as exp(r) 2^n with n = round(x / ln 2), |r| <= ln 2 / 2 (Cody-Waite split of
+// ln 2) and a degree-12 Taylor polynomial (truncation below 1e-20 relative): within 2 ulp of
+// std::exp. Values below -708 (where std::exp leaves the normal range) give 0, so no subnormal
+// firing strength slows the arithmetic that follows.
+PSOFNN_FNN_CLONES void exp_below_peak(Eigen::Index size, const double* __restrict x, double peak,
+                                      double* __restrict out) {
+  constexpr double kLog2e = 1.4426950408889634, kShift = 6755399441055744.0;  // 1.5 * 2^52
+  constexpr double kLn2Hi = 0.6931471803691238, kLn2Lo = 1.9082149292705877e-10;
+  for (Eigen::Index k = 0; k < size; ++k) {
+    const double d = x[k] - peak;
+    const double v = d < -708.0 ? -708.0 : d;
+    const double shifted = v * kLog2e + kShift;  // round to nearest: n sits in the low mantissa bits
+    const double n = shifted - kShift;
+    const double r = (v - n * kLn2Hi) - n * kLn2Lo;
+    double p = 1.0 / 479001600.0;
+    p = p * r + 1.0 / 39916800.0;
+    p = p * r + 1.0 / 3628800.0;
+    p = p * r + 1.0 / 362880.0;
+    p = p * r + 1.0 / 40320.0;
+    p = p * r + 1.0 / 5040.0;
+    p = p * r + 1.0 / 720.0;
+    p = p * r + 1.0 / 120.0;
+    p = p * r + 1.0 / 24.0;
+    p = p * r + 1.0 / 6.0;
+    p = p * r + 0.5;
+    p = p * r + 1.0;
+    p = p * r + 1.0;
+    std::uint64_t bits;
+    std::memcpy(&bits, &shifted, sizeof bits);
+    bits = (bits << 52) + (std::uint64_t{1023} << 52);  // 2^n
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    out[k] = d < -708.0 ? 0.0 : p * scale;
+  }
+}
+
+// dE/da = 2 r_j z / sigma and dE/dsigma = dE/da z over the flat blocks, r_j replicated per rule in
+// rr (twice dE/ds_j); a rule with r_j = 0 does not fire and may hold an overflowed z: zero.
+PSOFNN_FNN_CLONES void membership_gradient(Eigen::Index size, const double* __restrict rr, const double* __restrict z,
+                                           const double* __restrict sigma, double* __restrict d_centres,
+                                           double* __restrict d_widths) {
+  for (Eigen::Index k = 0; k < size; ++k) {
+    const double dc = rr[k] * (z[k] / sigma[k]);
+    d_centres[k] = rr[k] == 0.0 ? 0.0 : dc;
+    d_widths[k] = rr[k] == 0.0 ? 0.0 : dc * z[k];
+  }
+}
+
 template <class T>
 T yaml_value(const YAML::Node& node, const char* key) {
   const YAML::Node value = node[key];
@@ -51,6 +116,7 @@ FuzzyNeuralNetwork::FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::
       parameters_(Eigen::VectorXd::Zero(2 * inputs * rules + rules * outputs)),
       gradient_(Eigen::VectorXd::Zero(parameters_.size())),
       scaled_(Eigen::MatrixXd::Zero(inputs, rules)),
+      replicated_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(inputs) * rules)),
       log_firing_(Eigen::VectorXd::Zero(rules)),
       firing_(Eigen::VectorXd::Zero(rules)),
       rule_error_(Eigen::VectorXd::Zero(rules)),
@@ -82,7 +148,7 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen:
   log_firing(x);
   const double peak = log_firing_.maxCoeff();
   if (std::isfinite(peak)) {
-    firing_ = (log_firing_.array() - peak).exp();
+    exp_below_peak(rules_, log_firing_.data(), peak, firing_.data());
     firing_ /= firing_.sum();
   } else {
     normalize_far_input(x);
@@ -96,10 +162,16 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::forward(const Eigen::Ref<const Eigen:
 
 // s_j = log of the product of memberships (eqs 11-12), kept in log space.
 void FuzzyNeuralNetwork::log_firing(const Eigen::Ref<const Eigen::VectorXd>& x) {
-  const Eigen::Map<const Eigen::MatrixXd> a = centres(), sigma = widths();
+  const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
+  for (int j = 0; j < rules_; ++j) {  // Eigen's replicate() would take a modulo per entry
+    for (int i = 0; i < inputs_; ++i) replicated_[static_cast<Eigen::Index>(j) * inputs_ + i] = x[i];
+  }
+  scale_inputs(nm, replicated_.data(), centres().data(), widths().data(), scaled_.data());
   for (int j = 0; j < rules_; ++j) {
-    scaled_.col(j) = (x - a.col(j)).cwiseQuotient(sigma.col(j));
-    log_firing_[j] = -scaled_.col(j).squaredNorm();
+    const double* z = scaled_.data() + static_cast<Eigen::Index>(j) * inputs_;
+    double sum = 0.0;
+    for (int i = 0; i < inputs_; ++i) sum += z[i] * z[i];
+    log_firing_[j] = -sum;
   }
 }
 
@@ -134,16 +206,8 @@ void FuzzyNeuralNetwork::backpropagate(const Eigen::Ref<const Eigen::VectorXd>& 
     return;
   }
   // ds_j/da_ij = 2 z_ij / sigma_ij and ds_j/dsigma_ij = 2 z_ij^2 / sigma_ij, z = (x - a) / sigma.
-  const Eigen::Map<const Eigen::MatrixXd> sigma = widths();
-  for (int j = 0; j < rules_; ++j) {
-    if (rule_error_[j] == 0.0) {  // a rule that does not fire may hold an overflowed z
-      d_centres.col(j).setZero();
-      d_widths.col(j).setZero();
-      continue;
-    }
-    d_centres.col(j) = (2.0 * rule_error_[j]) * scaled_.col(j).cwiseQuotient(sigma.col(j));
-    d_widths.col(j) = d_centres.col(j).cwiseProduct(scaled_.col(j));
-  }
+  for (int j = 0; j < rules_; ++j) replicated_.segment(j * inputs_, inputs_).setConstant(2.0 * rule_error_[j]);
+  membership_gradient(nm, replicated_.data(), scaled_.data(), widths().data(), d_centres.data(), d_widths.data());
 }
 
 const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -68,6 +68,7 @@ void Kinematics::load(const Eigen::Ref<const VectorJ>& q) {
     throw InvalidInputError("q: expected " + std::to_string(model_.dof()) + " values, got " + std::to_string(q.size()));
   }
   q_kdl_.data = q;
+  links_current_ = false;
 }
 
 const Eigen::Isometry3d& Kinematics::tool_pose(const Eigen::Ref<const VectorJ>& q) {
@@ -89,6 +90,8 @@ Eigen::Isometry3d Kinematics::link_pose(const Eigen::Ref<const VectorJ>& q, int 
 }
 
 const FrameOrigins& Kinematics::compute_link_positions(const Eigen::Ref<const VectorJ>& q) {
+  // The metrics ask at every logged reference, which holds still for the whole hold phase.
+  if (links_current_ && q.size() == links_q_.size() && (q.array() == links_q_.array()).all()) return link_positions;
   load(q);
   // Our own placements (shared with the dynamics) instead of KDL's segment poses: the loop logs
   // these positions every cycle.
@@ -98,6 +101,8 @@ const FrameOrigins& Kinematics::compute_link_positions(const Eigen::Ref<const Ve
   chain_placements(model_.dof(), rotation_.data(), origin_.data(), link_positions, last_rotation, last_origin);
   tool.linear() = last_rotation;
   tool.translation() = last_origin + last_rotation * model_.tool();
+  links_q_ = q;
+  links_current_ = true;
   return link_positions;
 }
 

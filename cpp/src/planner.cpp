@@ -121,8 +121,24 @@ class CostModel {
     for (const LinkSpec& link : model.links()) limits_.push_back(link.limits);
   }
 
-  CostBreakdown evaluate(const LoopLog& log, const Metrics& m, const Trajectory& reference,
-                         TrajectorySample& sample) const {
+  // Per cycle k (time k period, as the loop samples it): 1 where the reference is beyond a joint
+  // limit, for out.size() cycles. Rest-to-rest references hold the goal from duration() on, so
+  // only the move itself is sampled. Allocation-free (the buffers are the caller's).
+  void reference_limits(const Trajectory& reference, double period, TrajectorySample& sample,
+                        std::vector<std::uint8_t>& out) const {
+    const int cycles = static_cast<int>(out.size());
+    int k = 0;
+    for (; k < cycles && k * period < reference.duration(); ++k) {
+      reference.sample(k * period, sample);
+      out[k] = beyond_limits(sample);
+    }
+    if (k == cycles) return;
+    reference.sample(reference.duration(), sample);
+    std::fill(out.begin() + k, out.end(), static_cast<std::uint8_t>(beyond_limits(sample)));
+  }
+
+  // reference_out: reference_limits over at least log.size cycles.
+  CostBreakdown evaluate(const LoopLog& log, const Metrics& m, const std::vector<std::uint8_t>& reference_out) const {
     CostBreakdown c;
     c.tracking = weights_.tracking * (m.rms_error.array() / scales_.tracking.array()).mean();
     double end = 0.0;
@@ -140,9 +156,8 @@ class CostModel {
         weights_.torque_smoothness * (m.torque_rate_mean.array() / scales_.torque_rate.array()).mean();
     int limit_cycles = 0, saturated_cycles = 0;
     for (int k = 0; k < log.size; ++k) {
-      reference.sample(log.t[k], sample);
       const bool measured_out = (log.faults[k] & static_cast<std::int32_t>(FaultCode::JointLimit)) != 0;
-      if (measured_out || beyond_limits(sample)) ++limit_cycles;
+      if (measured_out || reference_out[k]) ++limit_cycles;
       if (saturated(log, k)) ++saturated_cycles;
     }
     // Fractions of the planned run: a run that halted early did not get better by stopping.
@@ -335,6 +350,8 @@ struct Worker {
   Eigen::VectorXd parameters;
   Eigen::MatrixXd interior;
   TrajectorySample sample;
+  std::vector<std::uint8_t> reference_out;  // CostModel::reference_limits of the worker's reference
+  bool reference_checked = false;           // reference_out holds the current reference's verdicts
   std::vector<CostBreakdown> costs;  // per scenario
   CostBreakdown total;
 };
@@ -754,12 +771,20 @@ struct PlanProblem::Impl {
 
   // Runs every scenario on worker w with its controller parameters and interior set; aggregates.
   void evaluate(Worker& w) const {
+    // Every scenario runs the same reference at the same period (the family perturbs the robot and
+    // the disturbances, not the move or the limits): check it once per plan, or once per
+    // evaluation when the PSO shapes it.
+    if (layout.interior_points > 0 || !w.reference_checked) {
+      scenarios.front().cost->reference_limits(w.slots.front().loop->reference(), scenarios.front().loop.period,
+                                               w.sample, w.reference_out);
+      w.reference_checked = true;
+    }
     for (std::size_t k = 0; k < scenarios.size(); ++k) {
       ControlLoop& loop = *w.slots[k].loop;
       loop.reset();
       loop.run(scenarios[k].loop.steps);
       const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
-      w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, loop.reference(), w.sample);
+      w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, w.reference_out);
     }
     aggregate(w.costs, options.scenario.family.worst_weight, w.total);
   }
@@ -776,6 +801,9 @@ struct PlanProblem::Impl {
     w.parameters = c.parameters();
     w.interior = quintic_interior;
     w.sample.q.setZero(model->dof());
+    int cycles = 0;
+    for (const Scenario& s : scenarios) cycles = std::max(cycles, s.loop.steps);
+    w.reference_out.assign(cycles, 0);
     w.costs.assign(scenarios.size(), CostBreakdown());
     return w;
   }
@@ -888,7 +916,9 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     s.baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
     s.cost = std::make_unique<CostModel>(*s.model, options_.weights, s.baseline, s.loop.steps, moving);
     TrajectorySample sample;
-    s.baseline_cost = s.cost->evaluate(baseline_loop.log(), s.baseline, *base.trajectory, sample);
+    std::vector<std::uint8_t> reference_out(s.loop.steps);
+    s.cost->reference_limits(*base.trajectory, s.loop.period, sample, reference_out);
+    s.baseline_cost = s.cost->evaluate(baseline_loop.log(), s.baseline, reference_out);
     baseline_costs.push_back(s.baseline_cost);
     p->scenarios.push_back(std::move(s));
   }

@@ -87,6 +87,7 @@ class Dynamics {
   std::array<double, kMaxDof> diag_;  // its diagonal D
   VectorJ placed_q_;     // q of the cached placements
   bool placed_ = false;
+  bool gravity_current_ = false;  // `gravity` holds g(placed_q_)
 };
 
 }  // namespace psofnn

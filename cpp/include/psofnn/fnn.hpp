@@ -88,6 +88,7 @@ class FuzzyNeuralNetwork {
   Eigen::VectorXd parameters_;
   Eigen::VectorXd gradient_;
   Eigen::MatrixXd scaled_;  // (x_i - a_ij) / sigma_ij, N x M
+  Eigen::VectorXd replicated_;  // a per-input or per-rule value laid out like scaled_, N M
   Eigen::VectorXd log_firing_;  // s_j, M
   Eigen::VectorXd firing_;      // O_j, M
   Eigen::VectorXd rule_error_;  // dE/dO_j, then dE/ds_j, M

@@ -62,6 +62,8 @@ class Kinematics {
   KDL::Jacobian jac_kdl_;
   std::array<Eigen::Matrix3d, kMaxDof> rotation_;
   std::array<Eigen::Vector3d, kMaxDof> origin_;
+  VectorJ links_q_;             // q of link_positions and tool
+  bool links_current_ = false;  // no other query has changed `tool` since
 };
 
 //! Pose conversion helpers shared by the bindings and the planner.
