@@ -88,7 +88,7 @@ KDL::Segment make_segment(const JointGeometry& g, const LinkSpec& link) {
 }  // namespace
 
 void JointGeometry::place(double q, Eigen::Matrix3d& rotation, Eigen::Vector3d& origin) const {
-  const bool at_origin = pre_rotation.isIdentity(0.0) && pre_translation.isZero(0.0);
+  const bool at_origin = pre_identity;
   if (type == JointType::Revolute) {
     const double angle = q + offset;
     const double c = std::cos(angle), s = std::sin(angle);
@@ -211,6 +211,7 @@ void RobotModel::finalize() {
     link.inertia.validate(where);
     link.limits.validate(where);
     link.flexibility.validate(where);
+    joints_[i].pre_identity = joints_[i].pre_rotation.isIdentity(0.0) && joints_[i].pre_translation.isZero(0.0);
     chain_.addSegment(make_segment(joints_[i], link));
   }
   chain_.addSegment(KDL::Segment("tool", KDL::Joint(KDL::Joint::Fixed),

@@ -76,6 +76,7 @@ struct JointGeometry {
   Eigen::Matrix3d post_rotation = Eigen::Matrix3d::Identity();  //!< fixed part after the joint
   Eigen::Vector3d post_translation = Eigen::Vector3d::Zero();   //!< [m]
   double offset = 0.0;  //!< added to q inside J(q) [rad or m]
+  bool pre_identity = false;  //!< pre is the identity (standard DH: the joint acts at the parent's origin); set by RobotModel
 
   //! The link frame in its parent frame at joint value q: `rotation` (child axes in the parent) and
   //! `origin` [m]. The one placement routine of the dynamics and the kinematics.
