@@ -77,7 +77,7 @@ def main():
     print("## Full paper budget, extrapolated\n")
     print(f"{full['particles']} x {full['iterations']} = {evaluations} evaluations per tuned method x {tuned} "
           f"methods at {per_eval * 1e3:.2f} ms per evaluation on 2 threads = {evaluations * tuned * per_eval:.0f} s "
-          f"(PSO-NN alone: {evaluations * per_eval:.0f} s); the target is 120 s. Quick budget "
+          f"(PSO-NN alone: {evaluations * per_eval:.0f} s); the target is 300 s. Quick budget "
           f"{QUICK_BUDGET['particles']} x {QUICK_BUDGET['iterations']}: "
           f"{QUICK_BUDGET['particles'] * QUICK_BUDGET['iterations'] * tuned * per_eval:.1f} s of PSO.\n")
 
