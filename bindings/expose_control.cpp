@@ -204,9 +204,11 @@ void expose_controllers(py::module_& m) {
                                         "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
                        const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
-                       bool gravity) {
+                       bool gravity, const std::optional<LearningRule>& learning, bool projection) {
              const int n = robot.model().dof();
              FnnControllerOptions o{gains(kp, n, "kp"), gains(kd, n, "kd"), learning_rate, gravity};
+             if (learning) o.learning = *learning;
+             o.projection = projection;
              if (!network.is_none()) {
                return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
              }
@@ -221,7 +223,8 @@ void expose_controllers(py::module_& m) {
            }),
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = 0.0, py::arg("network") = py::none(),
            py::arg("rules") = 15, py::arg("seed") = 0, py::arg("error_range") = 0.05, py::arg("rate_range") = 0.5,
-           py::arg("gravity_feedforward") = true)
+           py::arg("gravity_feedforward") = true, py::arg("learning") = py::none(), py::arg("projection") = true,
+           "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box")
       .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
                              "The network's last output [N m].")
       .def_property_readonly("network_parameters",

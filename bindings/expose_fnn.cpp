@@ -45,6 +45,30 @@ std::string describe(const FuzzyNeuralNetwork& net) {
 }  // namespace
 
 void expose_fnn(py::module_& m) {
+  py::class_<LearningRule>(m, "LearningRule", R"doc(
+What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
+a normalized rate (step rate / (1 + |g|^2)) and a dead zone on the output error. Keywords set the
+fields, e.g. LearningRule(leakage=0.01, normalized=True, dead_zone=0.0).
+)doc")
+      .def(py::init([](double leakage, bool normalized, double dead_zone, bool memberships) {
+             LearningRule r;
+             r.leakage = leakage;
+             r.normalized = normalized;
+             r.dead_zone = dead_zone;
+             r.memberships = memberships;
+             r.validate("LearningRule");
+             return r;
+           }),
+           "leakage"_a = 0.0, "normalized"_a = false, "dead_zone"_a = 0.0, "memberships"_a = true)
+      .def_readwrite("memberships", &LearningRule::memberships, "steps move centres and widths too")
+      .def_readwrite("leakage", &LearningRule::leakage)
+      .def_readwrite("normalized", &LearningRule::normalized)
+      .def_readwrite("dead_zone", &LearningRule::dead_zone)
+      .def("__repr__", [](const LearningRule& r) {
+        return "LearningRule(leakage=" + format_value(r.leakage) + ", normalized=" + (r.normalized ? "True" : "False") +
+               ", dead_zone=" + format_value(r.dead_zone) + ", memberships=" + (r.memberships ? "True" : "False") + ")";
+      });
+
   py::class_<FuzzyNeuralNetwork>(m, "FuzzyNeuralNetwork", R"doc(
 The paper's five-layer fuzzy neural network: N inputs, M rules, K outputs.
 
@@ -80,6 +104,11 @@ widths (same layout), weights (M x K, rule-major).)doc")
                              "Widths sigma_ij, inputs x rules.")
       .def_property_readonly("weights", [](const FuzzyNeuralNetwork& n) { return Eigen::MatrixXd(n.weights()); },
                              "Weights w_jk, outputs x rules.")
+      .def_property("learning_rule", &FuzzyNeuralNetwork::learning_rule, &FuzzyNeuralNetwork::set_learning_rule)
+      .def("set_learning_bounds", &FuzzyNeuralNetwork::set_learning_bounds, "lower"_a, "upper"_a,
+           "box every training step projects the parameters onto")
+      .def_property_readonly("learning_lower", &FuzzyNeuralNetwork::learning_lower)
+      .def_property_readonly("learning_upper", &FuzzyNeuralNetwork::learning_upper)
       .def("to_yaml", &FuzzyNeuralNetwork::to_yaml)
       .def_static("from_yaml", &FuzzyNeuralNetwork::from_yaml, "text"_a)
       .def("__copy__", [](const FuzzyNeuralNetwork& n) { return FuzzyNeuralNetwork(n); })

@@ -277,6 +277,9 @@ void FnnControllerOptions::validate(int dof, const std::string& where) const {
   require_gains(kd, dof, where + ".kd");
   require(std::isfinite(learning_rate) && learning_rate >= 0.0, where + ".learning_rate",
           "must be finite and >= 0", learning_rate);
+  learning.validate(where + ".learning");
+  require(std::isfinite(projection_weight_range) && projection_weight_range > 0.0,
+          where + ".learning.weight_range", "must be finite and > 0", projection_weight_range);
 }
 
 FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network,
@@ -297,6 +300,41 @@ FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork
   tau_max_ = nominal.tau_max();
   fnn_torque_.setZero(n_);
   tau_.setZero(n_);
+  network_.set_learning_rule(options_.learning);
+  box_lower_.resize(network.parameter_count());
+  box_upper_.resize(network.parameter_count());
+  set_projection();
+}
+
+void FnnController::network_box(const Eigen::Ref<const Eigen::VectorXd>& p, double weight_range,
+                                Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
+  const int nm = network_.inputs() * network_.rules();
+  // Centres may move by two widths, widths shrink or grow fourfold, weights span the torque range.
+  lower.head(nm) = p.head(nm) - 2.0 * p.segment(nm, nm);
+  upper.head(nm) = p.head(nm) + 2.0 * p.segment(nm, nm);
+  lower.segment(nm, nm) = (0.25 * p.segment(nm, nm)).cwiseMax(network_.width_floor());
+  upper.segment(nm, nm) = 4.0 * p.segment(nm, nm);
+  for (int r = 0; r < network_.rules(); ++r) {
+    for (int k = 0; k < n_; ++k) {
+      const double limit = std::isfinite(tau_max_[k]) ? tau_max_[k] : 10.0;
+      const int i = 2 * nm + r * n_ + k;
+      const double centre = weight_range > 0.0 ? p[i] : 0.0;
+      const double half = weight_range > 0.0 ? weight_range * limit : limit;
+      lower[i] = centre - half;
+      upper[i] = centre + half;
+    }
+  }
+}
+
+// The learning box around the configured network, or none; allocation-free.
+void FnnController::set_projection() {
+  if (options_.projection) {
+    network_box(parameters_.tail(network_.parameter_count()), options_.projection_weight_range, box_lower_, box_upper_);
+  } else {
+    box_lower_.setConstant(-std::numeric_limits<double>::infinity());
+    box_upper_.setConstant(std::numeric_limits<double>::infinity());
+  }
+  network_.set_learning_bounds(box_lower_, box_upper_);
 }
 
 void FnnController::reset() {
@@ -327,6 +365,7 @@ void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
   options_.kp = block(p, 0, n_);
   options_.kd = block(p, 1, n_);
   options_.learning_rate = p[2 * n_];
+  set_projection();
 }
 
 std::vector<std::string> FnnController::parameter_names() const {
@@ -350,26 +389,13 @@ std::vector<std::string> FnnController::parameter_names() const {
 
 ParameterBounds FnnController::parameter_bounds() const {
   const int head = 2 * n_ + 1;
-  const int nm = network_.inputs() * network_.rules();
   Eigen::VectorXd floor(head);
   floor << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0), 0.1;
   ParameterBounds b = gain_bounds(parameters_.head(head), floor);
   b.lower.conservativeResize(parameters_.size());
   b.upper.conservativeResize(parameters_.size());
-  const Eigen::VectorXd centres = parameters_.segment(head, nm);
-  const Eigen::VectorXd widths = parameters_.segment(head + nm, nm);
-  // Centres may move by two widths, widths shrink or grow fourfold, weights span the torque range.
-  b.lower.segment(head, nm) = centres - 2.0 * widths;
-  b.upper.segment(head, nm) = centres + 2.0 * widths;
-  b.lower.segment(head + nm, nm) = (0.25 * widths).cwiseMax(network_.width_floor());
-  b.upper.segment(head + nm, nm) = 4.0 * widths;
-  for (int r = 0; r < network_.rules(); ++r) {
-    for (int k = 0; k < n_; ++k) {
-      const double limit = std::isfinite(tau_max_[k]) ? tau_max_[k] : 10.0;
-      b.lower[head + 2 * nm + r * n_ + k] = -limit;
-      b.upper[head + 2 * nm + r * n_ + k] = limit;
-    }
-  }
+  const int count = network_.parameter_count();
+  network_box(parameters_.tail(count), 0.0, b.lower.tail(count), b.upper.tail(count));
   return b;
 }
 
@@ -377,7 +403,13 @@ std::string FnnController::to_yaml() const {
   std::ostringstream out;
   out << "type: fnn\nkp: " << yaml_list(options_.kp) << "\nkd: " << yaml_list(options_.kd)
       << "\nlearning_rate: " << yaml_number(options_.learning_rate)
-      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false") << "\nnetwork:\n";
+      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false")
+      << "\nlearning: {leakage: " << yaml_number(options_.learning.leakage)
+      << ", normalized: " << (options_.learning.normalized ? "true" : "false")
+      << ", dead_zone: " << yaml_number(options_.learning.dead_zone)
+      << ", memberships: " << (options_.learning.memberships ? "true" : "false")
+      << ", projection: " << (options_.projection ? "true" : "false")
+      << ", weight_range: " << yaml_number(options_.projection_weight_range) << "}\nnetwork:\n";
   // The configured network (before online learning), indented under `network:`.
   FuzzyNeuralNetwork configured = network_;
   configured.set_parameters(parameters_.tail(network_.parameter_count()));

@@ -114,6 +114,9 @@ FuzzyNeuralNetwork::FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::
       outputs_(checked_size(outputs, "outputs")),
       seed_(seed),
       parameters_(Eigen::VectorXd::Zero(2 * inputs * rules + rules * outputs)),
+      anchor_(parameters_),
+      lower_(Eigen::VectorXd::Constant(parameters_.size(), -std::numeric_limits<double>::infinity())),
+      upper_(Eigen::VectorXd::Constant(parameters_.size(), std::numeric_limits<double>::infinity())),
       gradient_(Eigen::VectorXd::Zero(parameters_.size())),
       scaled_(Eigen::MatrixXd::Zero(inputs, rules)),
       replicated_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(inputs) * rules)),
@@ -219,7 +222,11 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen
 }
 
 void FuzzyNeuralNetwork::descend(double learning_rate) {
-  parameters_ -= learning_rate * gradient_;
+  if (!rule_.memberships) gradient_.head(2 * static_cast<Eigen::Index>(inputs_) * rules_).setZero();
+  const double step = rule_.normalized ? learning_rate / (1.0 + gradient_.squaredNorm()) : learning_rate;
+  parameters_ -= step * gradient_;
+  if (rule_.leakage > 0.0) parameters_ -= std::min(1.0, learning_rate * rule_.leakage) * (parameters_ - anchor_);
+  parameters_ = parameters_.cwiseMax(lower_).cwiseMin(upper_);
   cached_ = false;
   auto widths = mutable_block(inputs_ * rules_, inputs_);
   widths = widths.cwiseMax(width_floor_);
@@ -238,6 +245,7 @@ void FuzzyNeuralNetwork::train_with_output_error(const Eigen::Ref<const Eigen::V
                                                  double learning_rate) {
   check_rate(learning_rate, "FuzzyNeuralNetwork.train_with_output_error");
   check_vector(output_error, outputs_, "FuzzyNeuralNetwork.train_with_output_error output_error");
+  if (output_error.cwiseAbs().maxCoeff() <= rule_.dead_zone) return;
   forward(x);
   backpropagate(output_error);
   descend(learning_rate);
@@ -255,7 +263,33 @@ void FuzzyNeuralNetwork::set_parameters(const Eigen::Ref<const Eigen::VectorXd>&
             "must be > 0", p[nm + index]);
   }
   parameters_ = p;
+  anchor_ = p;
   cached_ = false;
+}
+
+void LearningRule::validate(const std::string& where) const {
+  require_nonnegative(leakage, where + ".leakage");
+  require_nonnegative(dead_zone, where + ".dead_zone");
+}
+
+void FuzzyNeuralNetwork::set_learning_rule(const LearningRule& rule) {
+  rule.validate("FuzzyNeuralNetwork.learning_rule");
+  rule_ = rule;
+}
+
+void FuzzyNeuralNetwork::set_learning_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower,
+                                             const Eigen::Ref<const Eigen::VectorXd>& upper) {
+  const char* where = "FuzzyNeuralNetwork.set_learning_bounds";
+  if (lower.size() != parameters_.size()) require_size(lower.size(), parameters_.size(), std::string(where) + " lower");
+  if (upper.size() != parameters_.size()) require_size(upper.size(), parameters_.size(), std::string(where) + " upper");
+  for (Eigen::Index i = 0; i < lower.size(); ++i) {
+    if (!(lower[i] <= upper[i])) {
+      require(false, std::string(where) + " upper[" + std::to_string(i) + "]",
+              "must be >= lower = " + format_value(lower[i]), upper[i]);
+    }
+  }
+  lower_ = lower;
+  upper_ = upper;
 }
 
 void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::VectorXd>& lower,
@@ -282,6 +316,7 @@ void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::Ve
   const double per_axis = std::pow(static_cast<double>(rules_), 1.0 / inputs_);
   mutable_block(inputs_ * rules_, inputs_) = ((upper - lower) / per_axis).replicate(1, rules_);
   mutable_block(2 * inputs_ * rules_, outputs_).setZero();
+  anchor_ = parameters_;
   cached_ = false;
 }
 

@@ -354,12 +354,22 @@ std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& no
     return std::make_unique<ComputedTorque>(nominal, o);
   }
   if (type == "fnn") {
-    key.map({"type", "kp", "kd", "learning_rate", "gravity_feedforward", "network"});
+    key.map({"type", "kp", "kd", "learning_rate", "gravity_feedforward", "learning", "network"});
     FnnControllerOptions o;
     o.kp = key.required("kp").joints(n);
     o.kd = key.required("kd").joints(n);
     o.learning_rate = key.number_or("learning_rate", o.learning_rate);
     if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
+    if (key.has("learning")) {
+      const Key rule = key["learning"];
+      rule.map({"leakage", "normalized", "dead_zone", "memberships", "projection", "weight_range"});
+      o.learning.leakage = rule.number_or("leakage", o.learning.leakage);
+      if (rule.has("normalized")) o.learning.normalized = rule["normalized"].boolean();
+      o.learning.dead_zone = rule.number_or("dead_zone", o.learning.dead_zone);
+      if (rule.has("memberships")) o.learning.memberships = rule["memberships"].boolean();
+      if (rule.has("projection")) o.projection = rule["projection"].boolean();
+      o.projection_weight_range = rule.number_or("weight_range", o.projection_weight_range);
+    }
     o.validate(n, key.path());
     const YAML::Node empty(YAML::NodeType::Map);
     const Key network = key.has("network") ? key["network"] : Key(empty, key.path() + ".network");

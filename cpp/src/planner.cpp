@@ -443,6 +443,7 @@ void PlannerOptions::validate(int dof) const {
   require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
   require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
   require_nonnegative(fnn_learning_rate, "fnn_learning_rate");
+  fnn_learning.validate("fnn_learning");
   require_gains(kp, dof, "kp");
   require_gains(ki, dof, "ki");
   require_gains(kd, dof, "kd");
@@ -625,7 +626,12 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
     // The loop config's default network, so that a saved untuned FNN reads back identically.
     std::ostringstream yaml;
     yaml << "type: fnn\nkp: " << list(gains.kp) << "\nkd: " << list(gains.kd)
-         << "\nlearning_rate: " << number(options_.fnn_learning_rate) << "\nnetwork: {rules: " << options_.rules
+         << "\nlearning_rate: " << number(options_.fnn_learning_rate)
+         << "\nlearning: {leakage: " << number(options_.fnn_learning.leakage)
+         << ", normalized: " << (options_.fnn_learning.normalized ? "true" : "false")
+         << ", dead_zone: " << number(options_.fnn_learning.dead_zone)
+         << ", memberships: " << (options_.fnn_learning.memberships ? "true" : "false")
+         << ", projection: " << (options_.fnn_projection ? "true" : "false") << "}\nnetwork: {rules: " << options_.rules
          << ", seed: " << options_.fnn_seed << ", error_range: " << number(options_.error_range)
          << ", rate_range: " << number(options_.rate_range) << "}\n";
     return parse_controller(yaml.str(), *model_);

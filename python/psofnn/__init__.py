@@ -9,7 +9,7 @@ from ._core import (  # noqa: F401
     FaultCode, evaluate,
 )
 from ._core import (  # noqa: F401
-    FuzzyNeuralNetwork, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
+    FuzzyNeuralNetwork, LearningRule, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
 )
 from .pso import TqdmProgress  # noqa: F401
 from ._core import Planner, PlannerOptions, Plan, ScenarioOptions, CostWeights  # noqa: F401
@@ -25,7 +25,7 @@ __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTraje
             "ShapedTrajectory", "LimitViolation", "check_limits"]
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
             "LoopStatus", "LoopLog", "FaultCode", "evaluate"]
-__all__ += ["FuzzyNeuralNetwork", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
+__all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
 __all__ += ["Planner", "PlannerOptions", "Plan", "ScenarioOptions", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
 __all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",

@@ -166,6 +166,21 @@ struct FnnControllerOptions {
   VectorJ kd;                  //!< [N m s/rad]
   double learning_rate = 0.0;  //!< feedback-error learning rate (0: no online learning) [-]
   bool gravity_feedforward = true;  //!< add g_nom(q_ref) and its spring deflection
+  //! Leakage, normalized rate and dead zone of the online learning [-, -, N m] (README: the stable
+  //! learning rule; defaults chosen by the hold and large-rate measurements there).
+  LearningRule learning = [] {
+    LearningRule r;
+    r.leakage = 0.01;
+    r.normalized = true;
+    r.dead_zone = 0.0;
+    r.memberships = false;
+    return r;
+  }();
+  //! Project the learned network onto the box around its configured parameters: centres within two
+  //! widths, widths within 1/4 to 4 times, each rule weight within projection_weight_range x tau_max
+  //! (10 N m where unlimited) of its configured value.
+  bool projection = true;
+  double projection_weight_range = 0.2;  //!< [-]
 
   void validate(int dof, const std::string& where = "controller") const;
 };
@@ -173,7 +188,9 @@ struct FnnControllerOptions {
 //! The collocated PD of CollocatedPd plus the FNN's torque y(x), fed forward through the spring.
 //! x = (q_ref - q, qd_ref - qd): link-side errors and rates of every joint (2 dof inputs), dof outputs.
 //! Feedback-error learning: each cycle the network takes one step with dE/dy = -tau_feedback, so
-//! y moves towards y + tau_feedback and takes over the feedback's job.
+//! y moves towards y + tau_feedback and takes over the feedback's job, under options().learning and
+//! the projection (the same box the planner's PSO searches), so the network stays bounded whatever
+//! the learning rate.
 //! parameters(): kp[0..n), kd[0..n), learning_rate, then the network's parameters.
 class FnnController final : public Controller {
  public:
@@ -196,13 +213,18 @@ class FnnController final : public Controller {
   const VectorJ& fnn_torque() const { return fnn_torque_; }
 
  private:
+  // The network block of parameter_bounds() around the network parameters p.
+  // weight_range > 0: weights within that fraction of tau_max of p's; 0: within +-tau_max.
+  void network_box(const Eigen::Ref<const Eigen::VectorXd>& p, double weight_range, Eigen::Ref<Eigen::VectorXd> lower,
+                   Eigen::Ref<Eigen::VectorXd> upper) const;
+  void set_projection();
 
   int n_;
   FnnControllerOptions options_;
   FuzzyNeuralNetwork network_;
   Eigen::VectorXd parameters_;
   CollocatedPd pd_;
-  Eigen::VectorXd x_, output_error_;
+  Eigen::VectorXd x_, output_error_, box_lower_, box_upper_;
   VectorJ tau_max_, fnn_torque_, tau_;
 };
 

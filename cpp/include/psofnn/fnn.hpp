@@ -9,6 +9,26 @@
 
 namespace psofnn {
 
+//! What keeps online learning bounded, from adaptive control (see the README's stable learning rule).
+//! With every field at its default a step is the plain gradient step of eqs 24-26.
+struct LearningRule {
+  //! sigma-modification: each step also moves p by -min(1, rate leakage) (p - p_set), p_set the
+  //! parameters last given to set_parameters() [-].
+  double leakage = 0.0;
+  //! Normalized rate: the gradient step is rate / (1 + ||g||^2) g, so its length stays below rate / 2
+  //! however large the error.
+  bool normalized = false;
+  //! Dead zone of feedback-error learning: no step while every |output_error| <= dead_zone
+  //! (output units), so sensor noise at rest does not integrate into the parameters.
+  double dead_zone = 0.0;
+  //! Whether steps also move the centres and widths; false: only the rule weights learn, so the
+  //! network stays linear in what it learns (the memberships keep their set values).
+  bool memberships = true;
+
+  //! Throws InvalidInputError naming where.<field>.
+  void validate(const std::string& where) const;
+};
+
 //! y_k(x) = sum_j w_jk O_j(x), O_j = softmax_j(s_j), s_j = -sum_i ((x_i - a_ij) / sigma_ij)^2.
 //!
 //! The firing strengths exp(s_j) of eq 12 are normalized in log space (eq 13 as a softmax), so
@@ -34,12 +54,13 @@ class FuzzyNeuralNetwork {
   //! dE/dp of E = 1/2 ||y(x) - target||^2 in the layout of parameters(); also refreshes forward().
   const Eigen::VectorXd& gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                                   const Eigen::Ref<const Eigen::VectorXd>& target);
-  //! One gradient-descent step p -= learning_rate dE/dp (eqs 24-26), then widths >= width_floor().
-  //! Returns E before the step.
+  //! One gradient-descent step p -= learning_rate dE/dp (eqs 24-26) under learning_rule(), then the
+  //! projection onto learning_bounds() and widths >= width_floor(). Returns E before the step.
   double train_step(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& target,
                     double learning_rate);
   //! Feedback-error learning: p -= learning_rate (dy/dp)^T output_error, i.e. a step with dE/dy
-  //! given directly (size outputs()), then widths >= width_floor().
+  //! given directly (size outputs()), under learning_rule() (dead zone included), then the
+  //! projection and the width floor.
   void train_with_output_error(const Eigen::Ref<const Eigen::VectorXd>& x,
                                const Eigen::Ref<const Eigen::VectorXd>& output_error, double learning_rate);
 
@@ -52,6 +73,16 @@ class FuzzyNeuralNetwork {
   //! (upper_i - lower_i) / M^(1/N) of a grid of M points filling the box, weights zero.
   void initialize_from_ranges(const Eigen::Ref<const Eigen::VectorXd>& lower,
                               const Eigen::Ref<const Eigen::VectorXd>& upper);
+
+  //! Leakage, normalization and dead zone of every training step (default: none).
+  const LearningRule& learning_rule() const { return rule_; }
+  //! Validates and takes the rule; allocation-free.
+  void set_learning_rule(const LearningRule& rule);
+  //! Box every training step projects the parameters onto (default: unbounded).
+  const Eigen::VectorXd& learning_lower() const { return lower_; }
+  const Eigen::VectorXd& learning_upper() const { return upper_; }
+  //! Validates (sizes, lower <= upper, no NaN) and takes the box; allocation-free.
+  void set_learning_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower, const Eigen::Ref<const Eigen::VectorXd>& upper);
 
   //! Smallest width a training step leaves (input units); default 1e-6.
   double width_floor() const { return width_floor_; }
@@ -83,9 +114,12 @@ class FuzzyNeuralNetwork {
   int inputs_, rules_, outputs_;
   std::uint64_t seed_;
   double width_floor_ = 1e-6;
+  LearningRule rule_;
   bool saturated_ = false;  // the last forward pass took the far-input path
   bool cached_ = false;     // the buffers hold the pass for last_input_ and the current parameters
   Eigen::VectorXd parameters_;
+  Eigen::VectorXd anchor_;        // parameters last set: the leakage's target
+  Eigen::VectorXd lower_, upper_; // projection box of the training steps
   Eigen::VectorXd gradient_;
   Eigen::MatrixXd scaled_;  // (x_i - a_ij) / sigma_ij, N x M
   Eigen::VectorXd replicated_;  // a per-input or per-rule value laid out like scaled_, N M

@@ -18,6 +18,8 @@
 //!     kp: [40, 40, 10]            # a number is used for every joint
 //!     kd: [1, 1, 0.3]
 //!     learning_rate: 0.01
+//!     learning: {leakage: 0.01, normalized: true, dead_zone: 0, memberships: false, projection: true,
+//!                weight_range: 0.2}       # the defaults
 //!     network: {...}              # FuzzyNeuralNetwork::to_yaml, or rules/seed/error_range/rate_range
 //!   reference:                    # type quintic | bspline | scurve | shaped
 //!     {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}

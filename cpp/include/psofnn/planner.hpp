@@ -147,6 +147,9 @@ struct PlannerOptions {
   double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
   double rate_range = 0.5;          //!< and +-rate_range on the rate errors [rad/s]
   double fnn_learning_rate = 1e-3;  //!< online learning rate of the default FNN [-]
+  //! Leakage, normalized rate and dead zone of the FNN's online learning (FnnControllerOptions').
+  LearningRule fnn_learning = FnnControllerOptions().learning;
+  bool fnn_projection = true;  //!< project the learned network onto its box (FnnControllerOptions)
   VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
   VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
   VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w

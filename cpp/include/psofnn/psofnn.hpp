@@ -13,4 +13,5 @@
 #include "psofnn/plant.hpp"
 #include "psofnn/pso.hpp"
 #include "psofnn/robot_model.hpp"
+#include "psofnn/scenarios.hpp"
 #include "psofnn/trajectory.hpp"

@@ -1,0 +1,142 @@
+// The stable online learning rule: projection, leakage, normalized rate, dead zone; and saved
+// PSO-NN plans holding for 10^6 cycles.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "psofnn/loop_config.hpp"
+#include "robots.hpp"
+#include "support.hpp"
+
+namespace psofnn {
+namespace {
+
+FuzzyNeuralNetwork network(std::uint64_t seed = 3) {
+  FuzzyNeuralNetwork net(2, 5, 1, seed);
+  net.initialize_from_ranges(Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, 1));
+  return net;
+}
+
+TEST(LearningRule, ProjectionKeepsEveryParameterInItsBoxWhateverTheRate) {
+  FuzzyNeuralNetwork net = network();
+  const Eigen::VectorXd p0 = net.parameters();
+  const Eigen::VectorXd lower = p0.array() - 0.5, upper = p0.array() + 0.5;
+  net.set_learning_bounds(lower, upper);
+  FuzzyNeuralNetwork free = net;
+  free.set_learning_bounds(Eigen::VectorXd::Constant(p0.size(), -INFINITY), Eigen::VectorXd::Constant(p0.size(), INFINITY));
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector2d x(normal(rng), normal(rng));
+    const Eigen::VectorXd e = Eigen::VectorXd::Constant(1, -5.0);  // a feedback that never stops pushing
+    net.train_with_output_error(x, e, 100.0);
+    free.train_with_output_error(x, e, 100.0);
+  }
+  EXPECT_TRUE(((net.parameters() - lower).array() >= 0.0).all());
+  EXPECT_TRUE(((upper - net.parameters()).array() >= 0.0).all());
+  // Without the box the same steps leave it: the projection is what bounds the network.
+  EXPECT_GT((free.parameters() - p0).cwiseAbs().maxCoeff(), 100.0);
+}
+
+TEST(LearningRule, NormalizedStepIsShorterThanHalfTheRate) {
+  FuzzyNeuralNetwork net = network();
+  LearningRule rule;
+  rule.normalized = true;
+  net.set_learning_rule(rule);
+  for (double error : {1e-3, 1.0, 1e3, 1e6}) {
+    const Eigen::VectorXd before = net.parameters();
+    net.train_with_output_error(Eigen::Vector2d(0.2, -0.1), Eigen::VectorXd::Constant(1, error), 0.5);
+    EXPECT_LE((net.parameters() - before).norm(), 0.25 + 1e-12) << error;
+  }
+}
+
+TEST(LearningRule, LeakagePullsBackToTheParametersLastSetAndTheDeadZoneStopsSmallErrors) {
+  FuzzyNeuralNetwork net = network();
+  const Eigen::VectorXd p0 = net.parameters();
+  Eigen::VectorXd moved = p0;
+  moved.tail(5).setConstant(1.0);  // weights away from zero
+  net.set_parameters(moved);
+  Eigen::VectorXd anchor = moved;
+  LearningRule rule;
+  rule.leakage = 0.5;
+  rule.dead_zone = 0.1;
+  net.set_learning_rule(rule);
+  // Inside the dead zone nothing moves, leakage included.
+  net.train_with_output_error(Eigen::Vector2d(0.1, 0.1), Eigen::VectorXd::Constant(1, 0.1), 0.2);
+  EXPECT_EQ(net.parameters(), anchor);
+  // Outside it, the gradient step is followed by a pull of rate x leakage = 10 % back to the anchor.
+  FuzzyNeuralNetwork plain = net;
+  plain.set_learning_rule(LearningRule());
+  plain.train_with_output_error(Eigen::Vector2d(0.1, 0.1), Eigen::VectorXd::Constant(1, 0.5), 0.2);
+  net.train_with_output_error(Eigen::Vector2d(0.1, 0.1), Eigen::VectorXd::Constant(1, 0.5), 0.2);
+  const Eigen::VectorXd expected = plain.parameters() - 0.1 * (plain.parameters() - anchor);
+  EXPECT_LT((net.parameters() - expected).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_NE(testing::invalid_input([&] {
+              LearningRule bad;
+              bad.leakage = -1.0;
+              net.set_learning_rule(bad);
+            }).find("leakage"),
+            std::string::npos);
+  EXPECT_NE(testing::invalid_input([&] { net.set_learning_bounds(p0, p0.array() - 1.0); }).find("upper[0]"),
+            std::string::npos);
+}
+
+// A loop config whose controller learns at `rate`, holding at the paper3 goal for `seconds`.
+LoopConfig holding(const std::string& plan, int cycles, std::optional<double> rate = std::nullopt) {
+  LoopConfig config = load_loop_config(plan);
+  config.options.steps = cycles;
+  if (rate) {
+    Eigen::VectorXd p = config.controller->parameters();
+    p[2 * config.robot->dof()] = *rate;
+    config.controller->set_parameters(p);
+  }
+  return config;
+}
+
+std::vector<std::string> saved_plans() {
+  std::vector<std::string> plans;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::data_path("plans"))) {
+    if (entry.path().extension() == ".yaml") plans.push_back(entry.path().string());
+  }
+  std::sort(plans.begin(), plans.end());
+  return plans;
+}
+
+// Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s) without a fault, and its network
+// stops moving: the last half of the hold changes it by less than a tenth of its box.
+TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParameters) {
+  const std::vector<std::string> plans = saved_plans();
+  ASSERT_GE(plans.size(), 2u);
+  for (const std::string& plan : plans) {
+    SCOPED_TRACE(plan);
+    LoopConfig config = holding(plan, 1'000'000);
+    std::unique_ptr<ControlLoop> loop = config.make_loop();
+    const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
+    loop->run(500'000);
+    const Eigen::VectorXd half = fnn.network().parameters();
+    loop->run(500'000);
+    ASSERT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
+    const Eigen::VectorXd& end = fnn.network().parameters();
+    const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
+    EXPECT_LT(((end - half).cwiseAbs().array() / box.array()).maxCoeff(), 0.1);
+  }
+}
+
+// The same plans given a learning rate 100 x the PSO's largest stay bounded and fault-free.
+TEST(LearningRule, LargeLearningRateStaysBounded) {
+  for (const std::string& plan : saved_plans()) {
+    SCOPED_TRACE(plan);
+    LoopConfig config = holding(plan, 20'000, 10.0);
+    std::unique_ptr<ControlLoop> loop = config.make_loop();
+    loop->run(20'000);
+    const auto& net = dynamic_cast<const FnnController&>(loop->controller()).network();
+    EXPECT_TRUE(net.parameters().allFinite());
+    EXPECT_TRUE(((net.parameters() - net.learning_lower()).array() >= 0.0).all());
+    EXPECT_TRUE(((net.learning_upper() - net.parameters()).array() >= 0.0).all());
+    EXPECT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
+  }
+}
+
+}  // namespace
+}  // namespace psofnn
