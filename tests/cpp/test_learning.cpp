@@ -103,8 +103,9 @@ std::vector<std::string> saved_plans() {
   return plans;
 }
 
-// Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s) without a fault, and its network
-// stops moving: the last half of the hold changes it by less than a tenth of its box.
+// Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s) without a fault, its network stays
+// in its box and does not drift further from its tuned values in the second half of the hold than in
+// the first (by more than a tenth of the box), and the tool stays at the goal.
 TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParameters) {
   const std::vector<std::string> plans = saved_plans();
   ASSERT_GE(plans.size(), 2u);
@@ -113,13 +114,18 @@ TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParamet
     LoopConfig config = holding(plan, 1'000'000);
     std::unique_ptr<ControlLoop> loop = config.make_loop();
     const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
+    const Eigen::VectorXd tuned = fnn.network().parameters();
+    const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
+    const auto drift = [&] { return ((fnn.network().parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
     loop->run(500'000);
-    const Eigen::VectorXd half = fnn.network().parameters();
+    const double half = drift();
     loop->run(500'000);
     ASSERT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
-    const Eigen::VectorXd& end = fnn.network().parameters();
-    const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
-    EXPECT_LT(((end - half).cwiseAbs().array() / box.array()).maxCoeff(), 0.1);
+    EXPECT_LE(drift(), std::min(1.0, half + 0.1));
+    const LoopLog& log = loop->log();
+    double error = 0.0;
+    for (int k = log.size - 10'000; k < log.size; ++k) error = std::max(error, (log.q_ref.row(k) - log.q.row(k)).cwiseAbs().maxCoeff());
+    EXPECT_LT(error, 0.01) << "rad in the last 10 s";
   }
 }
 

@@ -7,7 +7,38 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+class LearningRule:
+    """
+    What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
+    a normalized rate (step rate / (1 + |g|^2)) and a dead zone on the output error. Keywords set the
+    fields, e.g. LearningRule(leakage=0.01, normalized=True, dead_zone=0.0).
+    """
+    normalized: bool
+    def __init__(self, leakage: typing.SupportsFloat | typing.SupportsIndex = 0.0, normalized: bool = False, dead_zone: typing.SupportsFloat | typing.SupportsIndex = 0.0, memberships: bool = True) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def dead_zone(self) -> float:
+        ...
+    @dead_zone.setter
+    def dead_zone(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def leakage(self) -> float:
+        ...
+    @leakage.setter
+    def leakage(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def memberships(self) -> bool:
+        """
+        steps move centres and widths too
+        """
+    @memberships.setter
+    def memberships(self, arg0: bool) -> None:
+        ...
 class FuzzyNeuralNetwork:
     """
     The paper's five-layer fuzzy neural network: N inputs, M rules, K outputs.
@@ -16,6 +47,7 @@ class FuzzyNeuralNetwork:
     exp(-((x_i - a_ij) / sigma_ij)^2). Parameters are one flat array: centres (N x M, rule-major),
     widths (same layout), weights (M x K, rule-major).
     """
+    learning_rule: LearningRule
     @staticmethod
     def from_yaml(text: str) -> FuzzyNeuralNetwork:
         ...
@@ -37,6 +69,10 @@ class FuzzyNeuralNetwork:
         """
     def initialize_from_ranges(self, lower: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], upper: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
         ...
+    def set_learning_bounds(self, lower: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], upper: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        """
+        box every training step projects the parameters onto
+        """
     def set_parameters(self, p: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
         ...
     def to_yaml(self) -> str:
@@ -56,6 +92,12 @@ class FuzzyNeuralNetwork:
         """
     @property
     def inputs(self) -> int:
+        ...
+    @property
+    def learning_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def learning_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
     def outputs(self) -> int:
@@ -613,8 +655,10 @@ class FnnController(Controller):
     """
     Collocated PD plus the FNN's torque, learning by feedback-error learning.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True) -> None:
-        ...
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True) -> None:
+        """
+        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box
+        """
     @property
     def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:
         """
@@ -1279,10 +1323,26 @@ class PlannerOptions:
     def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def fnn_learning(self) -> LearningRule:
+        """
+        leakage, normalized rate, dead zone
+        """
+    @fnn_learning.setter
+    def fnn_learning(self, arg0: LearningRule) -> None:
+        ...
+    @property
     def fnn_learning_rate(self) -> float:
         ...
     @fnn_learning_rate.setter
     def fnn_learning_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fnn_projection(self) -> bool:
+        """
+        project the learned network onto its box
+        """
+    @fnn_projection.setter
+    def fnn_projection(self, arg0: bool) -> None:
         ...
     @property
     def fnn_search(self) -> str:
