@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+import yaml
 
 import psofnn as pf
 
@@ -27,11 +28,12 @@ def test_controller_learning_rule_round_trips_through_the_loop_config(tmp_path):
     robot = pf.robots.paper3()
     rule = pf.LearningRule(leakage=0.05, normalized=False, dead_zone=0.01)
     c = pf.FnnController(robot, kp=40.0, kd=1.0, learning_rate=0.01, learning=rule, projection=False)
-    text = c.to_yaml()
-    assert "learning: {leakage: 0.05, normalized: false, dead_zone: 0.01, memberships: true, projection: false" in text
-    default = pf.FnnController(robot, kp=40.0, kd=1.0, learning_rate=0.01).to_yaml()
-    assert ("learning: {leakage: 0.01, normalized: true, dead_zone: 0, memberships: false, projection: true, "
-            "weight_range: 0.2}") in default
+    learning = yaml.safe_load(c.to_yaml())["learning"]
+    assert learning == {"leakage": pytest.approx(0.05), "normalized": False, "dead_zone": pytest.approx(0.01),
+                        "memberships": True, "projection": False, "weight_range": pytest.approx(0.2)}
+    default = yaml.safe_load(pf.FnnController(robot, kp=40.0, kd=1.0, learning_rate=0.01).to_yaml())["learning"]
+    assert default == {"leakage": pytest.approx(0.01), "normalized": True, "dead_zone": 0, "memberships": False,
+                       "projection": True, "weight_range": pytest.approx(0.2)}
     config = ("robot: paper3\nreference: {type: quintic, q0: [0, 0.3, -0.6], qf: [1, 0.9, -1.2], duration: 1}\n"
               "steps: 10\ncontroller:\n  type: fnn\n  kp: 40\n  kd: 1\n  learning: {leakage: -1}\n")
     with pytest.raises(ValueError, match="controller.learning.leakage"):
