@@ -9,7 +9,7 @@ APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-de
 .PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs clean
 
 run: python
-	$(VENV)/bin/psofnn reproduce --quick --out results
+	$(VENV)/bin/psofnn reproduce --out results
 
 test: cpp python
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)

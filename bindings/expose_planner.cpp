@@ -438,6 +438,10 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
                              })
       .def_property_readonly("decision", [](const Plan& p) { return numpy_vector(p.decision); })
       .def_readonly("decision_names", &Plan::decision_names)
+      .def_property_readonly("decision_lower", [](const Plan& p) { return numpy_vector(p.decision_lower); },
+                             "lower end of the PSO box of each decision entry")
+      .def_property_readonly("decision_upper", [](const Plan& p) { return numpy_vector(p.decision_upper); },
+                             "upper end of the PSO box of each decision entry")
       .def_property_readonly("history", [](const Plan& p) {
         return numpy_vector(Eigen::Map<const Eigen::VectorXd>(p.history.data(), static_cast<Eigen::Index>(p.history.size())));
       }, "best cost after each PSO iteration")

@@ -870,6 +870,8 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
     if (p.layout.interior_points > 0) reference = bspline(p.q0, p.qf, p.duration, interior);
     plan.decision = x;
     plan.decision_names = p.names;
+    plan.decision_lower = p.lower;
+    plan.decision_upper = p.upper;
   }
   plan.method = p.options.method;
   plan.robot = p.model;

@@ -46,8 +46,8 @@ def _metrics_text(metrics):
 def reproduce(args) -> int:
     from .reproduce import reproduce as run
 
-    run(out=args.out, quick=args.quick, seed=args.seed, threads=args.threads, progress=not args.no_progress,
-        particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
+    run(out=args.out, quick=args.quick, seeds=args.seeds, scenario=args.scenario, methods=args.methods,
+        workers=args.workers, progress=not args.no_progress, particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
         stall_tolerance=args.stall_tolerance)
     return 0
 
@@ -115,11 +115,14 @@ def bench(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="psofnn", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("reproduce", help="run the paper3 experiment: figures, tables, plans")
-    rep.add_argument("--quick", action="store_true", help="a small PSO budget (about 15 s on 2 cores)")
+    rep = sub.add_parser("reproduce", help="run the paper3 study over PSO seeds: tables, figures, plans")
+    rep.add_argument("--quick", action="store_true",
+                     help="smoke test: 2 seeds at a tiny budget, far too small to compare methods")
     rep.add_argument("--out", default="results", help="output folder (default: results)")
-    rep.add_argument("--seed", type=int, default=0, help="seed of the PSO and of the scenario's noise")
-    rep.add_argument("--threads", type=int, default=0, help="PSO threads (0: OpenMP default)")
+    rep.add_argument("--seeds", type=int, help="PSO seeds 0..N-1 per tuned method (default 5; --quick: 2)")
+    rep.add_argument("--scenario", default="paper3", help="robot and move (default paper3)")
+    rep.add_argument("--methods", nargs="+", help="study methods to run (default: all; pso_nn and pid always)")
+    rep.add_argument("--workers", type=int, help="parallel cells (default: the usable cores)")
     rep.add_argument("--particles", type=int, help="override the budget's swarm size")
     rep.add_argument("--iterations", type=int, help="override the budget's iterations")
     rep.add_argument("--stall-iterations", type=int, default=0,

@@ -16,7 +16,7 @@ __all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_
 PAPER3_MOVE = {"q_start": (0.0, 0.3, -0.6), "q_goal": (1.0, 0.9, -1.2), "duration": 1.5, "hold": 1.5}
 
 #: Every planning method, the proposed one first.
-METHODS = ("pso_nn", "pid", "computed_torque", "fnn", "quintic", "scurve", "zvd")
+METHODS = ("pso_nn", "pid", "pid_link", "computed_torque", "fnn", "quintic", "scurve", "zvd")
 
 
 def plan_move(planner, q_start, q_goal, duration, hold, progress=True, desc=None):

@@ -97,15 +97,16 @@ def velocities(run, path, label):
 
 
 def jitter(runs, path):
-    """Residual jitter: |p_tool - mean| [mm] in the hold window of every run (log scale)."""
+    """The hold window of every run: the tool's distance from its final position [mm] (log scale), which
+    shows the settling and the residual vibration together (the metrics separate them: docs/design.md §6)."""
     fig, ax = plt.subplots(figsize=(7.5, 4))
     for label, run in runs.items():
         hold = run["t"] >= run["hold_start"]
         tool = run["tool"][hold]
-        vibration = 1e3 * np.linalg.norm(tool - tool.mean(axis=0), axis=1)
-        ax.plot(run["t"][hold], np.maximum(vibration, 1e-6), label=label, lw=0.8)
+        distance = 1e3 * np.linalg.norm(tool - tool[-1], axis=1)
+        ax.plot(run["t"][hold], np.maximum(distance, 1e-6), label=label, lw=0.8)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("tool vibration about its mean [mm]")
+    ax.set_ylabel("tool distance from its final position [mm]")
     ax.set_yscale("log")
     ax.set_title("Residual jitter in the hold window")
     ax.grid(True, which="both", alpha=0.3)

@@ -1,217 +1,375 @@
-"""The paper's section 5 experiment (docs/design.md §5), seeded, in one call.
+"""The paper's section 5 experiment (docs/design.md §5) as a seeded study, in one call.
 
-Every method plans the same move in the same scenario through ``psofnn.Planner``; the tuned ones
-share one PSO budget. Writes the figures (``plots.FIGURES``), ``results.md`` and ``results.csv``
-(one row per method, every docs/design.md §6 metric), one loop config per method for psofnn_rt
-(``plan_<method>.yaml``), the held-out robustness of every plan (``robustness.md``, ``robustness.csv``:
-each plan re-simulated unchanged on ``psofnn.held_out_cases``) and ``summary.json`` (times, budgets,
-seeds). A plan that faults on a held-out case says so in its label, in every table.
+Every method plans the same move in the same scenario through ``psofnn.Planner``; the tuned ones share
+one PSO budget and are tuned once per PSO seed (seeds 0..N-1; the scenario's noise seed stays fixed, so
+only the search varies). The cells (method x seed) run in parallel through ``psofnn.engine``. Writes:
+  results.md    medians and interquartile ranges over the seeds of every metric, the comparison of
+                PSO-NN with every baseline paired by seed, the paper's claims side by side, and the
+                tuned gains that rest on a bound of their search box;
+  results.csv   one row per method and seed, every docs/design.md §6 metric;
+  plans/        every plan (plan_<method>_seed<k>.yaml), and plan_<method>.yaml in ``out``: the plan
+                of the seed with the median cost, whose run the figures show;
+  robustness.md, robustness.csv
+                every plan re-simulated unchanged on psofnn.held_out_cases (cases outside its tuning
+                set); a method whose plan faults on a held-out case for some seed says so in its label;
+  summary.json  times, budget, seeds, medians, the comparison.
+
+The comparison rule (COMPARISON_RULE): with N seeds, PSO-NN is "better" than a baseline on a quantity
+when its median is lower and it is lower in at least N-1 of the N seed pairs (seed k against seed k);
+"worse" when the same holds the other way round; otherwise "no clear difference". A paper claim is
+"met" when PSO-NN is better than the PSO-tuned PID and its median change reaches the paper's.
 
 Reference frames: in the paper3 model link 1 is the vertical column of the yaw joint, so the origin of
 frame 1 never moves and its end displacement error is zero by construction. The paper's "end of the
 first and second joints" are therefore compared with the ends of links 2 and 3 (the elbow and the tool).
 """
+import collections
 import csv
 import json
 import os
 import platform
+import shutil
 import time
 
 import numpy as np
 
+from . import engine as engines
 from . import plots, robots, robustness
-from ._core import Planner, PlannerOptions, __version__
-from .planner import METHODS, PAPER3_MOVE, plan_move
+from ._core import Plan, Planner, PlannerOptions, Robot, __version__
+from .planner import PAPER3_MOVE
 
-__all__ = ["QUICK_BUDGET", "FULL_BUDGET", "PAPER", "LABELS", "reproduce"]
+__all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "PAPER", "STUDY",
+           "LABELS", "SCENARIOS", "COMPARISON_RULE", "reproduce"]
 
+#: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
+#: (README, "Choosing the default budget"): the smallest budget at which the medians have settled.
+DEFAULT_BUDGET = {"particles": 20, "iterations": 60}
+DEFAULT_SEEDS = 5
+#: A smoke test of the whole pipeline: far too small to compare methods.
+QUICK_BUDGET = {"particles": 6, "iterations": 5}
+QUICK_SEEDS = 2
 #: The paper's PSO budget (1,500 iterations) with 30 particles (docs/design.md §5).
-FULL_BUDGET = {"particles": 30, "iterations": 1500}
-#: What `--quick` runs: small enough for 15 s on two cores.
-QUICK_BUDGET = {"particles": 8, "iterations": 20}
+PAPER_BUDGET = {"particles": 30, "iterations": 1500}
 
 #: The paper's reductions of PSO-NN against PID [%].
 PAPER = {"angular_joint1": -38.79, "angular_joint2": -30.48, "end_first": -41.34, "end_second": -35.42}
 
-LABELS = {
-    "pso_nn": "PSO-NN",
-    "pid": "PID (PSO-tuned)",
-    "computed_torque": "computed torque (PSO-tuned)",
-    "fnn": "FNN (no PSO)",
-    "quintic": "quintic + PID",
-    "scurve": "S-curve + PID",
-    "zvd": "ZVD quintic + PID",
+COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its median over the N seeds is lower "
+                   "and it is lower in at least N-1 of the N seed pairs (PSO seed k against PSO seed k); worse "
+                   "when the same holds the other way round; otherwise no clear difference.")
+
+Method = collections.namedtuple("Method", "key method shape label role")
+#: Every method of the study: (key, PlanMethod, shape_trajectory (None: the method's default), label, role).
+STUDY = (
+    Method("pso_nn", "pso_nn", None, "PSO-NN (FNN + B-spline shaping)", "proposed"),
+    Method("pid", "pid", False, "PID, quintic", "baseline"),
+    Method("pid_shaped", "pid", True, "PID + B-spline shaping", "baseline"),
+    Method("pid_link", "pid_link", False, "PID + link-side PD, quintic", "baseline"),
+    Method("computed_torque", "computed_torque", False, "computed torque, quintic", "baseline"),
+    Method("computed_torque_shaped", "computed_torque", True, "computed torque + B-spline shaping", "baseline"),
+    Method("scurve", "scurve", None, "S-curve + PID", "baseline"),
+    Method("zvd", "zvd", None, "ZVD-shaped quintic + PID", "baseline"),
+    Method("fnn", "fnn", None, "ablation: FNN without PSO (untuned)", "ablation"),
+)
+LABELS = {m.key: m.label for m in STUDY}
+_BY_KEY = {m.key: m for m in STUDY}
+
+#: Scenarios of `--scenario NAME`: a robot preset, its move, and the link frames compared with the
+#: paper's "first" and "second" link ends (0-based frame indices).
+SCENARIOS = {
+    "paper3": {"robot": "paper3", "move": PAPER3_MOVE, "ends": (1, 2),
+               "description": "the paper's 3-joint arm and move (docs/design.md §5)"},
+    "paper3_move2": {"robot": "paper3", "ends": (1, 2),
+                     "move": {"q_start": (0.5, 0.6, -0.9), "q_goal": (-0.4, 0.2, -0.3), "duration": 1.5, "hold": 1.5},
+                     "description": "the paper's arm on a second move, back across the yaw axis with the elbow "
+                                    "opening (no default was chosen on it)"},
+    "arm7_flex": {"robot": "arm7_flex", "ends": (2, 6),
+                  "move": {"q_start": (0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0),
+                           "q_goal": (0.6, 0.8, 0.3, -0.8, 0.3, 0.5, 0.4), "duration": 1.5, "hold": 1.5},
+                  "description": "the 7-joint arm with harmonic-drive-like elastic joints 1-5 (arm7_flex); "
+                                 "frames 1 and 2 sit on the base axes, so the elbow (frame 3) and the flange "
+                                 "(frame 7) stand for the paper's link ends"},
 }
 
-# Index of the link frames compared with the paper's "first" and "second" link ends (0-based).
-FIRST_END, SECOND_END = 1, 2
+
+def _robot(scenario):
+    return Robot.from_yaml(robots.preset_path(SCENARIOS[scenario]["robot"]))
 
 
-def _plan_all(robot, budget, seed, threads, progress, stall):
-    plans = {}
-    for method in METHODS:
-        if method == "quintic":
-            plans[method] = plans["pid"]  # the quintic variant is exactly the tuned PID on the quintic
-            continue
-        options = PlannerOptions(method=method, particles=budget["particles"], iterations=budget["iterations"],
-                                 pso_seed=seed, threads=threads, **stall)
-        options.scenario.seed = seed
-        plans[method] = plan_move(Planner(robot, options), **PAPER3_MOVE, progress=progress, desc=LABELS[method])
-    return plans
+def _options(cell):
+    m = _BY_KEY[cell["key"]]
+    options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
+                             pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
+                             stall_tolerance=cell["stall_tolerance"])
+    if m.shape is not None:
+        options.shape_trajectory = m.shape
+    return options
 
 
-def _run(plan, robot):
-    """The plan's nominal log as plain numpy arrays, with each link end's reference position."""
-    log = plan.simulate()
-    run = {name: np.array(getattr(log, name)) for name in ("t", "q_ref", "q", "qd", "tau", "tool", "links")}
-    run["links_ref"] = np.asarray(robot.link_positions(run["q_ref"]))
-    run["hold_start"] = plan.hold_start
-    run["history"] = np.asarray(plan.history)
-    return run
+def _plan_path(out, key, seed):
+    return os.path.join(out, "plans", f"plan_{key}_seed{seed}.yaml")
 
 
-def _per_joint(values, scale=1.0):
-    return [float(scale * v) for v in values]
+def _on_bounds(plan, tolerance=1e-3):
+    """Decision entries within tolerance x the box width of a bound: (name, 'lower'|'upper')."""
+    x, lo, hi = plan.decision, plan.decision_lower, plan.decision_upper
+    found = []
+    for name, v, a, b in zip(plan.decision_names, x, lo, hi):
+        width = b - a
+        if v - a <= tolerance * width:
+            found.append((name, "lower"))
+        elif b - v <= tolerance * width:
+            found.append((name, "upper"))
+    return found
 
 
-def _row(method, plan):
+def _plan_cell(cell):
+    """One (method, seed) cell: plans, saves the plan, returns its row and what the study needs."""
+    scenario = SCENARIOS[cell["scenario"]]
+    planner = Planner(_robot(cell["scenario"]), _options(cell))
+    plan = planner.plan(**scenario["move"])
+    path = _plan_path(cell["out"], cell["key"], cell["seed"])
+    plan.save(path)
+    report = plan.robustness()
+    row = _row(cell["key"], cell["seed"], plan)
+    row["held_out_faults"] = report["faults"]
+    for key in ("tool_rms_mm", "jitter_peak_mm"):
+        row[f"held_out_mean_{key}"] = float(report["mean"][key])
+    return {"row": row, "history": [float(h) for h in plan.history], "bounds": _on_bounds(plan), "path": path,
+            "baseline_cost": plan.baseline_cost["total"], "held_out": report, "scenarios": len(plan.scenarios)}
+
+
+def _row(key, seed, plan):
     m = plan.metrics
-    row = {"method": method, "label": LABELS[method], "cost": plan.cost["total"]}
+    row = {"method": key, "label": LABELS[key], "seed": seed, "cost": plan.cost["total"]}
     per_joint = {"rms_error_mrad": (m["rms_error"], 1e3), "peak_error_mrad": (m["peak_error"], 1e3),
                  "link_rms_mm": (m["link_rms_mm"], 1.0), "link_peak_mm": (m["link_peak_mm"], 1.0),
                  "torque_rate_mean": (m["torque_rate_mean"], 1.0), "torque_peak": (m["torque_peak"], 1.0)}
     for name, (values, scale) in per_joint.items():
-        for j, value in enumerate(_per_joint(values, scale)):
-            row[f"{name}_{j + 1}"] = value
-    for name in ("tool_rms_mm", "tool_peak_mm", "jitter_peak_mm", "jitter_rms_mm", "static_error_mm"):
+        for j, value in enumerate(values):
+            row[f"{name}_{j + 1}"] = float(scale * value)
+    row["torque_rate_mean"] = float(np.mean(m["torque_rate_mean"]))
+    for name in ("tool_rms_mm", "tool_peak_mm", "jitter_peak_mm", "jitter_rms_mm", "oscillation_pp_mm", "drift_mm",
+                 "static_error_mm"):
         row[name] = float(m[name])
     row["settled"] = bool(m["settled"])
     row["settling_time_s"] = float(m["settling_time"])
+    row["faulted"] = plan.cost["fault"] > 0.0
     row.update(evaluations=plan.evaluations, iterations=plan.iterations, converged_iteration=plan.converged_iteration,
                pso_stop=plan.pso_stop if plan.iterations else "no PSO", seconds=plan.seconds)
     return row
 
 
-def _change(ours, reference):
-    return 100.0 * (ours - reference) / reference
+# ---- statistics ----------------------------------------------------------------------------------
+
+def _quartiles(values):
+    """q25, median, q75 (linear interpolation; the nearest rank when a value is infinite, e.g. a
+    settling time that never came)."""
+    v = np.asarray(values, dtype=float)
+    method = "linear" if np.all(np.isfinite(v)) else "nearest"
+    return tuple(float(q) for q in np.percentile(v, (25, 50, 75), method=method))
 
 
-def _comparison(plans):
-    """Our figures beside the paper's, and the goals of the issue, with whether each is met."""
-    nn, pid, fnn = plans["pso_nn"].metrics, plans["pid"].metrics, plans["fnn"].metrics
-    rows = []
-    for key, name, ours, goal in (
-            ("angular_joint1", "RMS angular error, joint 1", _change(nn["rms_error"][0], pid["rms_error"][0]), -50.0),
-            ("angular_joint2", "RMS angular error, joint 2", _change(nn["rms_error"][1], pid["rms_error"][1]), -50.0),
-            ("end_first", "RMS end displacement error, first moving link (frame 2)",
-             _change(nn["link_rms_mm"][FIRST_END], pid["link_rms_mm"][FIRST_END]), PAPER["end_first"]),
-            ("end_second", "RMS end displacement error, second moving link (frame 3, tool)",
-             _change(nn["link_rms_mm"][SECOND_END], pid["link_rms_mm"][SECOND_END]), PAPER["end_second"])):
-        rows.append({"quantity": name, "paper_percent": PAPER[key], "ours_percent": ours, "goal_percent": goal,
-                     "met": bool(ours <= goal)})
-    jitter = 100.0 * nn["jitter_peak_mm"] / plans["quintic"].metrics["jitter_peak_mm"]
-    rows.append({"quantity": "peak residual tool jitter, % of PID on the quintic", "paper_percent": None,
-                 "ours_percent": jitter, "goal_percent": 20.0, "met": bool(jitter <= 20.0)})
-    smooth = 100.0 * float(np.mean(nn["torque_rate_mean"])) / float(np.mean(fnn["torque_rate_mean"]))
-    rows.append({"quantity": "mean torque rate, % of the FNN without PSO", "paper_percent": None,
-                 "ours_percent": smooth, "goal_percent": 100.0, "met": bool(smooth < 100.0)})
-    return rows
+def _column(rows, name):
+    return [r[name] for r in rows]
 
 
-#: The PID-tracked variants PSO-NN is compared with on the held-out set (those that were planned).
-PID_VARIANTS = ("pid", "scurve", "zvd")
+def _statistics(rows_by_key):
+    """median, q25, q75 of every numeric column per method."""
+    stats = {}
+    for key, rows in rows_by_key.items():
+        numeric = [k for k, v in rows[0].items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+                   and k != "seed"]
+        stats[key] = {name: dict(zip(("q25", "median", "q75"), _quartiles(_column(rows, name)))) for name in numeric}
+    return stats
 
 
-def _held_out(plans):
-    """Each plan re-simulated on the held-out set (quintic is the PID's own plan: not run twice)."""
-    reports = {m: plans[m].robustness() for m in METHODS if m != "quintic"}
-    reports["quintic"] = reports["pid"]
-    return reports
+def _verdict(ours, theirs):
+    """The rule of COMPARISON_RULE on two per-seed lists (paired by seed; a list of one is an untuned method)."""
+    n = max(len(ours), len(theirs))
+    a = np.resize(np.asarray(ours, dtype=float), n)
+    b = np.resize(np.asarray(theirs, dtype=float), n)
+    wins, losses = int(np.sum(a < b)), int(np.sum(a > b))
+    ma, mb = float(np.median(ours)), float(np.median(theirs))
+    change = 100.0 * (ma - mb) / mb if mb != 0.0 and np.isfinite(mb) else float("nan")
+    if ma < mb and wins >= n - 1:
+        verdict = "better"
+    elif ma > mb and losses >= n - 1:
+        verdict = "worse"
+    else:
+        verdict = "no clear difference"
+    return {"change_percent": change, "wins": wins, "losses": losses, "seeds": n, "verdict": verdict}
 
 
-def _robust_comparison(reports):
-    """The held-out goals: no fault for PSO-NN and the PID variants; PSO-NN's mean tool RMS at most 0.8 x
-    the best PID variant's and its mean peak jitter at most that variant's."""
-    variants = {m: reports[m] for m in PID_VARIANTS if m in reports}
-    best = min(variants, key=lambda m: variants[m]["mean"]["tool_rms_mm"])
-    nn, pid = reports["pso_nn"]["mean"], variants[best]["mean"]
-    rms = 100.0 * nn["tool_rms_mm"] / pid["tool_rms_mm"]
-    jitter = 100.0 * nn["jitter_peak_mm"] / pid["jitter_peak_mm"]
-    faults = {m: r["faults"] for m, r in reports.items() if m != "quintic"}
-    judged = faults["pso_nn"] + sum(faults[m] for m in variants)
-    cases = len(reports["pso_nn"]["cases"])
-    return [
-        {"quantity": f"held-out mean tool RMS error, % of the best PID variant ({LABELS[best]})",
-         "paper_percent": None, "ours_percent": rms, "goal_percent": 80.0, "met": bool(rms <= 80.0)},
-        {"quantity": f"held-out mean peak residual jitter, % of the same ({LABELS[best]})",
-         "paper_percent": None, "ours_percent": jitter, "goal_percent": 100.0, "met": bool(jitter <= 100.0)},
-        {"quantity": "held-out runs that fault, PSO-NN and the PID variants (" +
-                     ", ".join(f"{LABELS[m]} {n}" for m, n in faults.items()) + " of " + str(cases) + ")",
-         "paper_percent": None, "ours_percent": 100.0 * judged / (cases * (1 + len(variants))),
-         "goal_percent": 0.0, "met": judged == 0},
-    ]
+def _quantities(ends):
+    first, second = ends
+    return (("angular_joint1", "RMS angular error, joint 1", "rms_error_mrad_1"),
+            ("angular_joint2", "RMS angular error, joint 2", "rms_error_mrad_2"),
+            ("end_first", f"RMS end displacement error, frame {first + 1}", f"link_rms_mm_{first + 1}"),
+            ("end_second", f"RMS end displacement error, frame {second + 1}", f"link_rms_mm_{second + 1}"),
+            ("jitter_peak", "peak residual vibration (above 1 Hz)", "jitter_peak_mm"),
+            ("jitter_rms", "RMS residual vibration", "jitter_rms_mm"),
+            ("oscillation", "peak-to-peak oscillation, first 0.5 s of the hold", "oscillation_pp_mm"),
+            ("static", "static tool error", "static_error_mm"),
+            ("torque_rate", "mean torque rate (smoothness)", "torque_rate_mean"),
+            ("cost", "PSO cost", "cost"),
+            ("held_out_tool_rms", "held-out mean tool RMS error", "held_out_mean_tool_rms_mm"),
+            ("held_out_jitter", "held-out mean peak residual vibration", "held_out_mean_jitter_peak_mm"))
 
 
-def _robustness_markdown(reports, cases):
-    lines = ["## Held-out robustness", "",
-             f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
-             "(psofnn.held_out_cases; README: robustness). Mean and worst over the cases.", "",
-             "| method | held-out faults | mean tool RMS [mm] | worst tool RMS [mm] | mean jitter peak [mm] | "
-             "worst jitter peak [mm] | mean static error [mm] |", "|" + "---|" * 7]
-    for method, report in reports.items():
-        mean, worst = report["mean"], report["worst"]
-        faults = f"**{report['faults']}**" if report["faults"] else "0"
-        lines.append(f"| {LABELS[method]} | {faults} | {_fmt(mean['tool_rms_mm'])} | {_fmt(worst['tool_rms_mm'])} | "
-                     f"{_fmt(mean['jitter_peak_mm'])} | {_fmt(worst['jitter_peak_mm'])} | "
-                     f"{_fmt(mean['static_error_mm'])} |")
-    return "\n".join(lines) + "\n"
+def _comparison(rows_by_key, ends):
+    nn = rows_by_key["pso_nn"]
+    table = []
+    for qkey, name, column in _quantities(ends):
+        entry = {"quantity": name, "key": qkey, "column": column, "paper_percent": PAPER.get(qkey), "against": {}}
+        for key, rows in rows_by_key.items():
+            if key != "pso_nn":
+                entry["against"][key] = _verdict(_column(nn, column), _column(rows, column))
+        pid = entry["against"].get("pid")
+        if entry["paper_percent"] is not None and pid is not None:
+            entry["paper_met"] = bool(pid["verdict"] == "better" and pid["change_percent"] <= entry["paper_percent"])
+        table.append(entry)
+    return table
 
+
+# ---- report --------------------------------------------------------------------------------------
 
 def _fmt(value, digits=3):
     if value is None:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, float):
-        return "inf" if np.isinf(value) else f"{value:.{digits}g}"
+    if isinstance(value, (float, np.floating)):
+        return "inf" if np.isinf(value) else "nan" if np.isnan(value) else f"{value:.{digits}g}"
     return str(value)
 
 
-def _joined(row, name, count):
-    return " / ".join(_fmt(row[f"{name}_{j + 1}"]) for j in range(count))
+def _spread(stat):
+    """'median (q25-q75)'."""
+    if stat["q25"] == stat["q75"]:
+        return _fmt(stat["median"])
+    return f"{_fmt(stat['median'])} ({_fmt(stat['q25'])}–{_fmt(stat['q75'])})"
 
 
-def _stop(row):
-    """Why and when a method's PSO ended: 'iterations at 40', 'stall at 23' or 'no PSO'."""
-    return row["pso_stop"] if row["pso_stop"] == "no PSO" else f"{row['pso_stop']} at {row['iterations']}"
+def _joined(stats, name, count):
+    return " / ".join(_spread(stats[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(rows, comparison, dof, budget, seed, baseline):
-    lines = [f"# paper3 reproduction (seed {seed}, PSO {budget['particles']} particles x {budget['iterations']} "
-             "iterations per tuned method)", "",
-             "Per-joint and per-link values are listed joint 1 / joint 2 / joint 3. Cost: the PSO's objective, in which",
-             f"every quality term is 1 for the untuned PID (its total cost: {baseline:.3g}).", "",
-             "| method | cost | RMS joint error [mrad] | peak joint error [mrad] | RMS link end error [mm] | "
-             "peak link end error [mm] | tool RMS [mm] | tool peak [mm] | jitter peak [mm] | jitter RMS [mm] | "
-             "static tool error [mm] | settling [s] | mean abs dtau/dt [N m/s] | peak abs tau [N m] | evaluations | "
-             "PSO stop |",
-             "|" + "---|" * 16]
-    for r in rows:
-        settling = _fmt(r["settling_time_s"]) if r["settled"] else "not settled"
+def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, dof, budget, seeds, baseline, quick):
+    ends = SCENARIOS[scenario]["ends"]
+    lines = [f"# {scenario}: {len(seeds)} PSO seeds x PSO {budget['particles']} particles x "
+             f"{budget['iterations']} iterations per tuned method", ""]
+    if quick:
+        lines += ["**--quick: a smoke test. This budget is far too small to compare methods; nothing below says "
+                  "which method is better.**", ""]
+    lines += [f"Scenario: {SCENARIOS[scenario]['description']}. Each entry: median over the seeds (interquartile "
+              "range q25–q75); per-joint values joint 1 / joint 2 / ...; the untuned FNN has no PSO and runs once.",
+              f"Cost: the PSO's objective; every quality term is 1 for the untuned PID (its total: {baseline:.3g}). "
+              "Vibration: the tool position minus its 1 s local linear trend in the hold window (docs/design.md §6).",
+              "",
+              "| method | cost | RMS joint error [mrad] | RMS link end error [mm] | tool peak [mm] | "
+              "vibration peak [mm] | vibration RMS [mm] | osc. p-p 0.5 s [mm] | drift [mm] | static error [mm] | "
+              "mean abs dtau/dt [N m/s] | peak abs tau [N m] | faulted seeds | evaluations |",
+              "|" + "---|" * 14]
+    for key, rows in rows_by_key.items():
+        s = stats[key]
+        faulted = sum(r["faulted"] for r in rows)
         lines.append("| " + " | ".join([
-            r["label"], _fmt(r["cost"]), _joined(r, "rms_error_mrad", dof), _joined(r, "peak_error_mrad", dof),
-            _joined(r, "link_rms_mm", dof), _joined(r, "link_peak_mm", dof), _fmt(r["tool_rms_mm"]),
-            _fmt(r["tool_peak_mm"]), _fmt(r["jitter_peak_mm"]), _fmt(r["jitter_rms_mm"]), _fmt(r["static_error_mm"]),
-            settling, _joined(r, "torque_rate_mean", dof), _joined(r, "torque_peak", dof), str(r["evaluations"]),
-            _stop(r)]) + " |")
-    lines += ["", "## PSO-NN against the PSO-tuned PID, beside the paper", "",
-              "| quantity | paper | ours | goal | met |", "|---|---|---|---|---|"]
+            labels[key], _spread(s["cost"]), _joined(s, "rms_error_mrad", dof), _joined(s, "link_rms_mm", dof),
+            _spread(s["tool_peak_mm"]), _spread(s["jitter_peak_mm"]), _spread(s["jitter_rms_mm"]),
+            _spread(s["oscillation_pp_mm"]), _spread(s["drift_mm"]), _spread(s["static_error_mm"]),
+            _joined(s, "torque_rate_mean", dof), _joined(s, "torque_peak", dof), f"{faulted}/{len(rows)}",
+            _fmt(s["evaluations"]["median"])]) + " |")
+    lines += ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE,
+              "Each cell: change of the median [%], seeds where PSO-NN is lower / N, verdict.", ""]
+    others = [k for k in rows_by_key if k != "pso_nn"]
+    lines += ["| quantity | " + " | ".join(labels[k] for k in others) + " |", "|---|" + "---|" * len(others)]
     for c in comparison:
-        lines.append(f"| {c['quantity']} | {_fmt(c['paper_percent'], 4)} % | {_fmt(c['ours_percent'], 4)} % | "
-                     f"<= {_fmt(c['goal_percent'], 4)} % | {_fmt(c['met'])} |")
-    lines += ["", "Frame 1 sits on the yaw axis (link 1 is the base column), so its end never moves; the paper's",
-              "first and second link ends are compared with frames 2 and 3."]
+        cells = [f"{_fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}) {v['verdict']}"
+                 for v in (c["against"][k] for k in others)]
+        lines.append(f"| {c['quantity']} | " + " | ".join(cells) + " |")
+    lines += ["", "## The paper's claims (PSO-NN against the PSO-tuned PID)", "",
+              "| quantity | paper | ours (median change) | seeds lower | verdict | claim met |",
+              "|---|---|---|---|---|---|"]
+    for c in comparison:
+        if c["paper_percent"] is None:
+            continue
+        pid = c["against"]["pid"]
+        lines.append(f"| {c['quantity']} | {_fmt(c['paper_percent'], 4)} % | {_fmt(pid['change_percent'], 3)} % | "
+                     f"{pid['wins']}/{pid['seeds']} | {pid['verdict']} | {_fmt(c['paper_met'])} |")
+    lines += ["", "## Tuned parameters on a bound of their search box", "",
+              "Counted over the seeds (within 0.1 % of the box width). A gain at its lower bound is 0: the "
+              "search switched that term off; an upper bound means the box binds.", ""]
+    for key, found in bounds.items():
+        upper = collections.Counter(n for per_seed in found for n, side in per_seed if side == "upper")
+        lower = collections.Counter(n for per_seed in found for n, side in per_seed if side == "lower")
+        text = "; ".join([f"upper: " + ", ".join(f"{n} ({c}/{len(found)})" for n, c in sorted(upper.items()))]
+                         * bool(upper) + [f"zero/lower: " + ", ".join(f"{n} ({c}/{len(found)})"
+                                                                      for n, c in sorted(lower.items()))] * bool(lower))
+        lines.append(f"- {labels[key]}: {text or 'none'}")
+    lines += ["", "## Held-out robustness", "",
+              f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
+              "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
+              "mean over the cases; faults summed over the seeds.", "",
+              "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
+              "mean vibration peak [mm] |", "|" + "---|" * 5]
+    for key, rows in rows_by_key.items():
+        s = stats[key]
+        faulted = sum(r["held_out_faults"] > 0 for r in rows)
+        total = sum(r["held_out_faults"] for r in rows)
+        lines.append(f"| {labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
+                     f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
+    lines += ["", "## Cost against budget", "",
+              f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. A method has settled "
+              f"at the first iteration from which its median stays within {100 * SETTLED:g} % of the final one.", "",
+              "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
+              "|---|---|---|"]
+    for key, c in curves.items():
+        m, n = c["median"], len(c["median"])
+        lines.append(f"| {labels[key]} | {_fmt(m[max(0, n // 4 - 1)])} / {_fmt(m[max(0, n // 2 - 1)])} / "
+                     f"{_fmt(m[-1])} | {c['settled_iteration']} of {n} |")
+    first, second = ends
+    lines += ["", f"The paper's first and second link ends are compared with frames {first + 1} and {second + 1} "
+              "(frames that never move are left out)."]
     return "\n".join(lines) + "\n"
+
+
+#: A method's median best cost has settled at the first iteration within this fraction of its final one.
+SETTLED = 0.02
+
+
+def _cost_curves(histories_by_key, particles):
+    """Per tuned method, the median (and q25, q75) over the seeds of the best cost after each iteration
+    (a seed whose PSO stopped early keeps its last value), and the first iteration at which the median
+    is within SETTLED of its final value."""
+    curves = {}
+    for key, histories in histories_by_key.items():
+        if not histories or not histories[0]:
+            continue
+        length = max(len(h) for h in histories)
+        padded = np.array([h + [h[-1]] * (length - len(h)) for h in histories])
+        q25, median, q75 = np.percentile(padded, (25, 50, 75), axis=0)
+        within = np.abs(median - median[-1]) <= SETTLED * abs(median[-1])
+        outside = np.flatnonzero(~within)
+        settled = int(outside[-1]) + 2 if outside.size else 1  # 1-based: the iteration after the last one outside
+        curves[key] = {"evaluations": [particles * (i + 1) for i in range(length)], "median": median.tolist(),
+                       "q25": q25.tolist(), "q75": q75.tolist(), "settled_iteration": settled}
+    return curves
+
+
+def _write_curves(path, curves):
+    keys = list(curves)
+    length = max(len(c["median"]) for c in curves.values())
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["iteration", "evaluations"] + [f"{k}_{s}" for k in keys for s in ("q25", "median", "q75")])
+        for i in range(length):
+            row = [i + 1, curves[keys[0]]["evaluations"][0] * (i + 1)]
+            for k in keys:
+                c = curves[k]
+                j = min(i, len(c["median"]) - 1)
+                row += [c["q25"][j], c["median"][j], c["q75"][j]]
+            writer.writerow(row)
 
 
 def _write_csv(path, rows):
@@ -221,80 +379,134 @@ def _write_csv(path, rows):
         writer.writerows(rows)
 
 
-def _figures(out, runs):
+def _run(plan, robot, history):
+    """The plan's nominal log as plain numpy arrays, with each link end's reference position."""
+    log = plan.simulate()
+    run = {name: np.array(getattr(log, name)) for name in ("t", "q_ref", "q", "qd", "tau", "tool", "links")}
+    run["links_ref"] = np.asarray(robot.link_positions(run["q_ref"]))
+    run["hold_start"] = plan.hold_start
+    run["history"] = np.asarray(history)
+    return run
+
+
+def _median_seed(rows):
+    """The index of the row with the median cost (the lower middle one for an even count)."""
+    order = np.argsort([r["cost"] for r in rows], kind="stable")
+    return int(order[(len(rows) - 1) // 2])
+
+
+def _figures(labels, out, runs, ends):
     paths = {}
     figure = {key: os.path.join(out, name) for key, name in plots.FIGURES.items()}
-    tuned = {LABELS[m]: runs[m] for m in ("pso_nn", "pid", "computed_torque", "scurve", "zvd")}
-    pair = {LABELS["pid"]: runs["pid"], LABELS["pso_nn"]: runs["pso_nn"]}
+    tuned = {labels[k]: r for k, r in runs.items() if _BY_KEY[k].role != "ablation"}
+    pair = {labels["pid"]: runs["pid"], labels["pso_nn"]: runs["pso_nn"]}
     paths["convergence"] = plots.convergence(tuned, figure["convergence"])
     paths["angular_error"] = plots.angular_error(pair, figure["angular_error"])
-    paths["end_displacement_error"] = plots.end_displacement_error(pair, figure["end_displacement_error"],
-                                                                   links=(FIRST_END, SECOND_END))
-    paths["torques"] = plots.torques({LABELS["fnn"]: runs["fnn"], LABELS["pso_nn"]: runs["pso_nn"]}, figure["torques"])
-    paths["velocities"] = plots.velocities(runs["pso_nn"], figure["velocities"], LABELS["pso_nn"])
-    everyone = {LABELS[m]: runs[m] for m in METHODS if m != "quintic"}  # quintic: the PID's own run
-    paths["jitter"] = plots.jitter(everyone, figure["jitter"])
+    paths["end_displacement_error"] = plots.end_displacement_error(pair, figure["end_displacement_error"], links=ends)
+    paths["torques"] = plots.torques(pair, figure["torques"])
+    paths["velocities"] = plots.velocities(runs["pso_nn"], figure["velocities"], labels["pso_nn"])
+    paths["jitter"] = plots.jitter({labels[k]: r for k, r in runs.items()}, figure["jitter"])
     return paths
 
 
-def reproduce(out="results", quick=False, seed=0, threads=0, progress=True, particles=None, iterations=None,
-              stall_iterations=0, stall_tolerance=0.0, echo=print):
-    """Runs the experiment and writes every file into ``out``; returns the summary (also in summary.json).
+def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
+              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, engine="local",
+              address=None, workers=None, echo=print):
+    """Runs the study and writes every file into ``out``; returns the summary (also in summary.json).
 
-    quick: QUICK_BUDGET instead of FULL_BUDGET; particles/iterations override either. stall_iterations
-    and stall_tolerance: the PSO's optional stall termination (off by default); the table and the
-    summary report per method why and after how many iterations its PSO ended.
+    quick: QUICK_BUDGET and QUICK_SEEDS instead of DEFAULT_BUDGET and DEFAULT_SEEDS; seeds (a count
+    N: PSO seeds 0..N-1), particles and iterations override either. methods: keys of STUDY (default:
+    all; pso_nn and pid are always run). stall_iterations and stall_tolerance: the PSO's optional stall
+    termination. engine, address, workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
-    budget = dict(QUICK_BUDGET if quick else FULL_BUDGET)
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario: unknown scenario '{scenario}' (known: {', '.join(SCENARIOS)})")
+    budget = dict(QUICK_BUDGET if quick else DEFAULT_BUDGET)
     budget.update({k: v for k, v in (("particles", particles), ("iterations", iterations)) if v is not None})
-    os.makedirs(out, exist_ok=True)
-    robot = robots.paper3()
-    tuned = [m for m in METHODS if m not in ("fnn", "quintic")]
-    echo(f"psofnn reproduce: paper3, seed {seed}, PSO budget {budget['particles']} particles x "
-         f"{budget['iterations']} iterations = {budget['particles'] * budget['iterations']} simulated moves for each "
-         f"of {len(tuned)} tuned methods ({', '.join(tuned)}), threads {threads or 'default'}")
+    count = seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"seeds: must be a positive integer, got {count!r}")
+    keys = [m.key for m in STUDY]
+    if methods is not None:
+        unknown = sorted(set(methods) - set(keys))
+        if unknown:
+            raise ValueError(f"methods: unknown {unknown} (known: {', '.join(keys)})")
+        keys = [k for k in keys if k in set(methods) | {"pso_nn", "pid"}]
+    seed_list = list(range(count))
+    os.makedirs(os.path.join(out, "plans"), exist_ok=True)
     stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
-    plans = _plan_all(robot, budget, seed, threads, progress, stall)
-    runs = {m: _run(plans[m], robot) for m in METHODS}
-    reports = _held_out(plans)
-    rows = [_row(m, plans[m]) for m in METHODS]
-    for row in rows:
-        faults = row["held_out_faults"] = reports[row["method"]]["faults"]
-        if faults:
-            row["label"] += f" (FAULTS on {faults} held-out cases)"
-    comparison = _comparison(plans) + _robust_comparison(reports)
-    files = {"figures": _figures(out, runs)}
-    files["table_md"] = os.path.join(out, "results.md")
-    table = _markdown(rows, comparison, robot.dof, budget, seed, plans["pid"].baseline_cost["total"])
-    distinct = {m: r for m, r in reports.items() if m != "quintic"}
-    table += "\n" + _robustness_markdown(distinct, len(reports["pid"]["cases"]))
-    with open(files["table_md"], "w") as f:
-        f.write(table)
+    cells = [dict(scenario=scenario, key=k, seed=s, out=out, **budget, **stall)
+             for k in keys for s in (seed_list if _BY_KEY[k].role != "ablation" else seed_list[:1])]
+    tuned = [k for k in keys if _BY_KEY[k].role != "ablation"]
+    echo(f"psofnn reproduce: {scenario}, PSO seeds {seed_list[0]}..{seed_list[-1]}, budget {budget['particles']} "
+         f"particles x {budget['iterations']} iterations = {budget['particles'] * budget['iterations']} simulated "
+         f"moves per seed for each of {len(tuned)} tuned methods ({', '.join(tuned)}); {len(cells)} cells on "
+         f"engine '{engine}'")
+    if quick:
+        echo("--quick: a smoke test; its budget is far too small to compare methods.")
+    results = engines.run_cells(_plan_cell, cells, engine=engine, address=address, workers=workers,
+                                progress=progress, desc="plans")
+    by_key = collections.defaultdict(list)
+    for cell, result in zip(cells, results):
+        by_key[cell["key"]].append(result)
+    rows_by_key = {k: [r["row"] for r in by_key[k]] for k in keys}
+    labels = dict(LABELS)
+    for k, rows in rows_by_key.items():
+        faulted = sum(r["held_out_faults"] > 0 for r in rows)
+        if faulted:
+            labels[k] = f"{_BY_KEY[k].label} (FAULTS on held-out cases: {faulted} of {len(rows)} plans)"
+            for r in rows:
+                r["label"] = labels[k]
+    stats = _statistics(rows_by_key)
+    ends = SCENARIOS[scenario]["ends"]
+    comparison = _comparison(rows_by_key, ends)
+    bounds = {k: [r["bounds"] for r in by_key[k]] for k in keys if _BY_KEY[k].role != "ablation"}
+
+    robot = _robot(scenario)
+    files = {"plans": {}}
+    runs = {}
+    for k in keys:
+        chosen = by_key[k][_median_seed(rows_by_key[k])]
+        files["plans"][k] = os.path.join(out, f"plan_{k}.yaml")
+        shutil.copyfile(chosen["path"], files["plans"][k])
+        runs[k] = _run(Plan.load(chosen["path"]), robot, chosen["history"])
+    files["figures"] = _figures(labels, out, runs, ends)
+    baseline = by_key["pid"][0]["baseline_cost"]
+    curves = _cost_curves({k: [r["history"] for r in by_key[k]] for k in tuned}, budget["particles"])
+    files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
+    _write_curves(files["cost_vs_budget"], curves)
+    cases = len(by_key["pid"][0]["held_out"]["cases"])
+    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, robot.dof, budget, seed_list,
+                      baseline, quick)
     files["robustness_md"] = os.path.join(out, "robustness.md")
     with open(files["robustness_md"], "w") as f:
-        f.write("# Held-out robustness of every plan\n\n" + "\n".join(
-            robustness.case_table(r, LABELS[m]) for m, r in distinct.items()))
+        f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
+            robustness.case_table(by_key[k][_median_seed(rows_by_key[k])]["held_out"], labels[k]) for k in keys))
     files["robustness_csv"] = os.path.join(out, "robustness.csv")
-    robustness.write_csv(files["robustness_csv"], [dict(method=m, **row) for m, r in distinct.items()
-                                                   for row in robustness.case_rows(r)])
+    robustness.write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case)
+                                                   for k in keys for r in by_key[k]
+                                                   for case in robustness.case_rows(r["held_out"])])
+    files["table_md"] = os.path.join(out, "results.md")
+    with open(files["table_md"], "w") as f:
+        f.write(table)
     files["table_csv"] = os.path.join(out, "results.csv")
-    _write_csv(files["table_csv"], rows)
-    files["plans"] = {}
-    for method in METHODS:
-        files["plans"][method] = os.path.join(out, f"plan_{method}.yaml")
-        plans[method].save(files["plans"][method])
+    _write_csv(files["table_csv"], [row for k in keys for row in rows_by_key[k]])
     summary = {
-        "version": __version__, "seed": seed, "budget": budget, "threads": threads, "quick": quick,
-        "move": {k: list(v) if isinstance(v, tuple) else v for k, v in PAPER3_MOVE.items()},
-        "methods": {m: {"seconds": plans[m].seconds, "evaluations": plans[m].evaluations,
-                        "iterations": plans[m].iterations, "converged_iteration": plans[m].converged_iteration,
-                        "stopped_early": plans[m].stopped_early, "pso_stop": rows[i]["pso_stop"],
-                        "cost": plans[m].cost["total"], "scenarios": len(plans[m].scenarios)}
-                    for i, m in enumerate(METHODS)},
-        "stall": stall,
-        "held_out": {m: robustness.summary_row(m, r) for m, r in distinct.items()},
-        "comparison": comparison, "files": files, "cpu_count": os.cpu_count(), "python": platform.python_version(),
+        "version": __version__, "scenario": scenario, "seeds": seed_list, "budget": budget, "quick": quick,
+        "engine": engine, "move": {k: list(v) if isinstance(v, tuple) else v
+                                   for k, v in SCENARIOS[scenario]["move"].items()},
+        "rule": COMPARISON_RULE,
+        "methods": {k: {"label": labels[k], "role": _BY_KEY[k].role,
+                        "median_seed": rows_by_key[k][_median_seed(rows_by_key[k])]["seed"],
+                        "seconds": _column(rows_by_key[k], "seconds"),
+                        "evaluations": _column(rows_by_key[k], "evaluations"),
+                        "pso_stop": _column(rows_by_key[k], "pso_stop"),
+                        "cost": _column(rows_by_key[k], "cost"), "scenarios": by_key[k][0]["scenarios"],
+                        "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
+                        "statistics": stats[k]} for k in keys},
+        "comparison": comparison, "bounds": bounds, "cost_vs_budget": curves, "stall": stall, "files": files,
+        "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
     summary["seconds"] = time.perf_counter() - started
     files["summary"] = os.path.join(out, "summary.json")

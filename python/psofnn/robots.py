@@ -1,16 +1,17 @@
-"""Preset robots: the paper's 3-DOF arm and a 7-DOF arm (KUKA LBR iiwa 14 DH table)."""
+"""Preset robots: the paper's 3-DOF arm and a 7-DOF arm (KUKA LBR iiwa 14 DH table), rigid or with
+flexible joints."""
 from importlib import resources
 
 from ._core import Robot
 
-__all__ = ["paper3", "arm7", "preset_path"]
+__all__ = ["paper3", "arm7", "arm7_flex", "preset_path"]
 
 
 def preset_path(name: str) -> str:
     """Path of a preset's robot file (YAML) shipped with the package."""
     path = resources.files("psofnn") / "data" / f"{name}.yaml"
     if not path.is_file():
-        raise ValueError(f"preset robot '{name}': unknown (known: paper3, arm7)")
+        raise ValueError(f"preset robot '{name}': unknown (known: paper3, arm7, arm7_flex)")
     return str(path)
 
 
@@ -22,3 +23,9 @@ def paper3() -> Robot:
 def arm7() -> Robot:
     """A 7-DOF arm on the KUKA LBR iiwa 14 R820 DH table with rigid joints and the data-sheet limits."""
     return Robot.from_yaml(preset_path("arm7"))
+
+
+def arm7_flex() -> Robot:
+    """arm7 with harmonic-drive-like elastic joints 1-5 (stiffness, damping, rotor inertia per joint; the
+    robot file documents the values)."""
+    return Robot.from_yaml(preset_path("arm7_flex"))

@@ -1,6 +1,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -8,14 +9,16 @@ import psofnn as pf
 from psofnn import cli, plots, reproduce
 
 SECTION6 = ["rms_error_mrad_1", "peak_error_mrad_1", "link_rms_mm_1", "link_peak_mm_1", "tool_rms_mm", "tool_peak_mm",
-            "jitter_peak_mm", "jitter_rms_mm", "static_error_mm", "settled", "settling_time_s", "torque_rate_mean_1",
-            "torque_peak_1"]
+            "jitter_peak_mm", "jitter_rms_mm", "oscillation_pp_mm", "drift_mm", "static_error_mm", "settled",
+            "settling_time_s", "torque_rate_mean_1", "torque_peak_1"]
+# A budget far below --quick's: the tests check the pipeline, not the methods.
+TINY = ["--seeds", "2", "--particles", "3", "--iterations", "2", "--workers", "2"]
 
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("quick")
-    assert cli.main(["reproduce", "--quick", "--out", str(out), "--no-progress"]) == 0
+    assert cli.main(["reproduce", "--quick", "--out", str(out), "--no-progress", *TINY]) == 0
     return out
 
 
@@ -25,57 +28,85 @@ def test_reproduce_quick_writes_every_figure(quick):
             assert f.read(8) == b"\x89PNG\r\n\x1a\n", name
 
 
-def test_reproduce_quick_writes_the_tables_with_every_method_and_metric(quick):
+def test_reproduce_writes_one_row_per_method_and_seed(quick):
     with open(quick / "results.csv") as f:
         rows = list(csv.DictReader(f))
-    assert [r["method"] for r in rows] == list(pf.METHODS)
+    expected = [(m.key, str(s)) for m in reproduce.STUDY for s in ((0,) if m.role == "ablation" else (0, 1))]
+    assert [(r["method"], r["seed"]) for r in rows] == expected
     assert set(SECTION6) <= set(rows[0])
     assert all(float(r["rms_error_mrad_2"]) > 0.0 for r in rows)
     table = (quick / "results.md").read_text()
     for label in reproduce.LABELS.values():
-        assert f"| {label} " in table
+        assert f"| {label}" in table
     for paper in ("-38.79", "-30.48", "-41.34", "-35.42"):
         assert paper in table
+    assert reproduce.COMPARISON_RULE in table
+    assert "far too small to compare methods" in table
 
 
-def test_reproduce_quick_writes_runnable_plans_and_a_summary(quick):
+def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     summary = json.loads((quick / "summary.json").read_text())
-    assert summary["budget"] == reproduce.QUICK_BUDGET and summary["seed"] == 0
-    assert set(summary["methods"]) == set(pf.METHODS)
+    assert summary["budget"] == {"particles": 3, "iterations": 2} and summary["seeds"] == [0, 1]
+    assert set(summary["methods"]) == set(reproduce.LABELS)
     tuned = summary["methods"]["pso_nn"]
-    assert tuned["evaluations"] == reproduce.QUICK_BUDGET["particles"] * reproduce.QUICK_BUDGET["iterations"]
-    assert len(summary["comparison"]) == 9
-    assert tuned["pso_stop"] == "iterations" and summary["methods"]["fnn"]["pso_stop"] == "no PSO"
-    assert f"| iterations at {reproduce.QUICK_BUDGET['iterations']} |" in (quick / "results.md").read_text()
-    plan = pf.Plan.load(str(quick / "plan_pso_nn.yaml"))
-    assert plan.method == "pso_nn"
-    assert plan.metrics["rms_error"] == pytest.approx(summary_metric(quick, "pso_nn"), rel=1e-12)
+    assert tuned["evaluations"] == [6, 6] and tuned["pso_stop"] == ["iterations", "iterations"]
+    assert summary["methods"]["fnn"]["pso_stop"] == ["no PSO"]
+    assert len(summary["comparison"]) == 12
+    for key in reproduce.LABELS:
+        assert (quick / "plans" / f"plan_{key}_seed0.yaml").is_file()
+    plan = pf.Plan.load(str(quick / "plan_pid_link.yaml"))
+    assert plan.method == "pid_link"
+    with open(quick / "results.csv") as f:
+        row = next(r for r in csv.DictReader(f)
+                   if r["method"] == "pid_link" and int(r["seed"]) == summary["methods"]["pid_link"]["median_seed"])
+    assert plan.metrics["rms_error"] == pytest.approx([1e-3 * float(row[f"rms_error_mrad_{j}"]) for j in (1, 2, 3)],
+                                                      rel=1e-12)
 
 
-def test_reproduce_quick_reports_the_held_out_robustness_of_every_plan(quick):
+def test_reproduce_reports_the_held_out_robustness_of_every_plan(quick):
     cases = len(pf.held_out_cases(3))
     with open(quick / "robustness.csv") as f:
         rows = list(csv.DictReader(f))
-    planned = [m for m in pf.METHODS if m != "quintic"]
-    assert [r["method"] for r in rows] == [m for m in planned for _ in range(cases)]
-    summary = json.loads((quick / "summary.json").read_text())
     with open(quick / "results.csv") as f:
-        results = {r["method"]: r for r in csv.DictReader(f)}
-    table = (quick / "results.md").read_text()
-    assert "## Held-out robustness" in table
-    for method in planned:
-        faults = sum(r["faulted"] == "True" for r in rows if r["method"] == method)
-        assert summary["held_out"][method]["held_out_faults"] == faults
-        assert int(results[method]["held_out_faults"]) == faults
-        # a plan that faults on a held-out case says so wherever it is listed
-        assert (f"FAULTS on {faults} held-out cases" in results[method]["label"]) == (faults > 0)
+        results = list(csv.DictReader(f))
+    assert [(r["method"], r["seed"]) for r in rows] == [(r["method"], r["seed"]) for r in results for _ in range(cases)]
+    summary = json.loads((quick / "summary.json").read_text())
+    assert "## Held-out robustness" in (quick / "results.md").read_text()
+    for r in results:
+        faults = sum(c["faulted"] == "True" for c in rows if (c["method"], c["seed"]) == (r["method"], r["seed"]))
+        assert int(r["held_out_faults"]) == faults
+    for key, method in summary["methods"].items():
+        # a method whose plan faults on a held-out case says so wherever it is listed
+        assert ("FAULTS on held-out cases" in method["label"]) == (sum(method["held_out_faults"]) > 0)
     assert "### PSO-NN" in (quick / "robustness.md").read_text()
 
 
-def summary_metric(out, method):
-    with open(out / "results.csv") as f:
-        row = next(r for r in csv.DictReader(f) if r["method"] == method)
-    return [1e-3 * float(row[f"rms_error_mrad_{j}"]) for j in (1, 2, 3)]
+@pytest.mark.parametrize("ours, theirs, verdict, wins", [
+    ([1, 2, 3, 4, 9], [2, 3, 4, 5, 6], "better", 4),             # median lower, 4 of 5 seeds lower
+    ([1, 2, 3, 9, 9], [2, 3, 4, 5, 6], "no clear difference", 3),  # median lower, but 3 of 5 only
+    ([3, 4, 5, 6, 7], [1, 2, 3, 4, 9], "worse", 1),
+    ([1.0, 1.0], [2.0], "better", 2),                              # an untuned baseline runs once
+])
+def test_the_comparison_rule(ours, theirs, verdict, wins):
+    v = reproduce._verdict(ours, theirs)
+    assert v["verdict"] == verdict and v["wins"] == wins
+    assert v["change_percent"] == pytest.approx(100.0 * (np.median(ours) - np.median(theirs)) / np.median(theirs))
+
+
+def test_gains_on_a_bound_are_found():
+    class Fake:
+        decision, decision_lower, decision_upper = [0.0, 5.0, 9.9999], [0.0, 0.0, 0.0], [10.0, 10.0, 10.0]
+        decision_names = ["ki[0]", "kp[0]", "kd[0]"]
+    assert reproduce._on_bounds(Fake()) == [("ki[0]", "lower"), ("kd[0]", "upper")]
+
+
+def test_reproduce_rejects_bad_arguments(tmp_path):
+    with pytest.raises(ValueError, match="scenario: unknown scenario 'paper9'"):
+        reproduce.reproduce(out=str(tmp_path), scenario="paper9")
+    with pytest.raises(ValueError, match="seeds: must be a positive integer"):
+        reproduce.reproduce(out=str(tmp_path), seeds=0)
+    with pytest.raises(ValueError, match="methods: unknown"):
+        reproduce.reproduce(out=str(tmp_path), methods=["pid_tuned"])
 
 
 def test_cli_plan_then_simulate(tmp_path, capsys):

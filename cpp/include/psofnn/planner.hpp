@@ -187,6 +187,8 @@ struct Plan {
   double hold = 0.0;                                 //!< hold after the move [s]
   Eigen::VectorXd decision;                          //!< best PSO position (empty without PSO)
   std::vector<std::string> decision_names;           //!< one name per decision entry
+  Eigen::VectorXd decision_lower;                    //!< the PSO box the decision was searched in
+  Eigen::VectorXd decision_upper;                    //!< (empty without PSO)
   std::vector<double> history;                       //!< best cost after each PSO iteration
   int evaluations = 0;                               //!< PSO objective calls
   int iterations = 0;                                //!< PSO iterations done
