@@ -1609,8 +1609,18 @@ class Plan:
     def decision(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
+    def decision_lower(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        lower end of the PSO box of each decision entry
+        """
+    @property
     def decision_names(self) -> list[str]:
         ...
+    @property
+    def decision_upper(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        upper end of the PSO box of each decision entry
+        """
     @property
     def disturbances(self) -> dict:
         ...
