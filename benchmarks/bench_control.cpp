@@ -5,7 +5,8 @@
 
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/robot_file.hpp"
 
 namespace {
 
@@ -20,7 +21,7 @@ std::string controller_yaml(const std::string& type) {
 }
 
 // The paper3 scenario of docs/design.md §5 (payload, ripple, encoder noise) or an arm7 move.
-LoopConfig scenario(const std::string& robot, bool flexible, const std::string& controller) {
+io::LoopConfig scenario(const std::string& robot, bool flexible, const std::string& controller) {
   const bool arm7 = robot == "arm7";
   const std::string reference =
       arm7 ? "{type: quintic, q0: [0, 0.3, 0, -1.2, 0, 0.8, 0], qf: [0.6, 0.6, 0.3, -0.8, 0.2, 1.0, 0.3], duration: 1.5}"
@@ -32,11 +33,11 @@ LoopConfig scenario(const std::string& robot, bool flexible, const std::string& 
                            "                         {type: sine, amplitude: 0.02, frequency_hz: 7, stop: 1.5}]}\n"
                            "controller: " + controller_yaml(controller) + "\n" +
                            "reference: " + reference + "\nperiod: 0.001\nsteps: 3000\n";
-  return parse_loop_config(text);
+  return io::parse_loop_config(text);
 }
 
 void control_step(benchmark::State& state, const std::string& robot, bool flexible, const std::string& controller) {
-  const LoopConfig config = scenario(robot, flexible, controller);
+  const io::LoopConfig config = scenario(robot, flexible, controller);
   auto loop = config.make_loop();
   for (auto _ : state) {
     if (loop->step() == LoopStatus::LogFull) {
@@ -49,7 +50,7 @@ void control_step(benchmark::State& state, const std::string& robot, bool flexib
 }
 
 void kdl_rnea(benchmark::State& state, const std::string& robot) {
-  const RobotModel model = RobotModel::from_yaml_file(kData + "/" + robot + ".yaml");
+  const RobotModel model = io::load_robot(kData + "/" + robot + ".yaml");
   const KDL::Chain& chain = model.chain();
   KDL::ChainIdSolver_RNE solver(chain, KDL::Vector(0, 0, -9.81));
   const unsigned n = chain.getNrOfJoints();
@@ -68,7 +69,7 @@ void kdl_rnea(benchmark::State& state, const std::string& robot) {
 
 // Components of the paper3 flexible FNN step.
 void plant_advance(benchmark::State& state, bool flexible) {
-  RobotModel model = RobotModel::from_yaml_file(kData + "/paper3.yaml");
+  RobotModel model = io::load_robot(kData + "/paper3.yaml");
   if (!flexible) model = model.rigid();
   Plant plant(model);
   VectorJ tau(3), zero = VectorJ::Zero(3);
@@ -84,7 +85,7 @@ void plant_advance(benchmark::State& state, bool flexible) {
 }
 
 void fnn_compute(benchmark::State& state, double learning_rate) {
-  const RobotModel model = RobotModel::from_yaml_file(kData + "/paper3.yaml");
+  const RobotModel model = io::load_robot(kData + "/paper3.yaml");
   FuzzyNeuralNetwork net(6, 15, 3, 3);
   net.initialize_from_ranges(Eigen::VectorXd::Constant(6, -0.05), Eigen::VectorXd::Constant(6, 0.05));
   VectorJ kp = VectorJ::Constant(3, 40.0), kd = VectorJ::Constant(3, 1.0);
@@ -111,7 +112,7 @@ void fnn_compute(benchmark::State& state, double learning_rate) {
 // computes them from the plant's own placements, which the plant's next RK4 stage then reuses;
 // here q alternates, so the joint placements are recomputed every call (the full cost).
 void log_kinematics(benchmark::State& state) {
-  const RobotModel model = RobotModel::from_yaml_file(kData + "/paper3.yaml");
+  const RobotModel model = io::load_robot(kData + "/paper3.yaml");
   Dynamics dyn(model);
   VectorJ q[2] = {VectorJ(3), VectorJ(3)};
   q[0] << 0.3, 0.6, -0.9;

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "psofnn/dynamics.hpp"
+#include "psofnn/io/robot_file.hpp"
 #include "psofnn/kinematics.hpp"
 
 using namespace psofnn;
@@ -16,8 +17,8 @@ using namespace psofnn;
 namespace {
 
 const RobotModel& robot(int which) {
-  static const RobotModel paper3 = RobotModel::from_yaml_file(PSOFNN_DATA "/paper3.yaml");
-  static const RobotModel arm7 = RobotModel::from_yaml_file(PSOFNN_DATA "/arm7.yaml");
+  static const RobotModel paper3 = io::load_robot(PSOFNN_DATA "/paper3.yaml");
+  static const RobotModel arm7 = io::load_robot(PSOFNN_DATA "/arm7.yaml");
   return which == 0 ? paper3 : arm7;
 }
 

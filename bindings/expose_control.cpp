@@ -8,7 +8,8 @@
 
 #include "expose.hpp"
 #include "metrics_binding.hpp"
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
+#include "python_node.hpp"
 #include "robot_binding.hpp"
 
 namespace py = pybind11;
@@ -44,19 +45,18 @@ std::vector<std::string> preset_dirs() {
   return {(std::filesystem::path(init).parent_path() / "data").string()};
 }
 
-// The loop option keys (period, steps, plant, ...) of a dict, read by the same parser as configs.
+// The loop option keys (period, steps, plant, ...) of a dict, read by the same reader as configs.
 LoopOptions options_from_dict(const py::dict& options, int dof) {
-  if (options.empty()) return parse_loop_options("", dof);
-  const std::string text = py::module_::import("yaml").attr("safe_dump")(options).cast<std::string>();
-  return parse_loop_options(text, dof);
+  return io::read_loop_options(to_key(options, ""), dof);
 }
 
 std::unique_ptr<ControlLoop> loop_from_yaml(const std::string& source) {
   std::error_code error;
-  if (source.find('\n') == std::string::npos && std::filesystem::is_regular_file(source, error)) {
-    return load_loop_config(source, preset_dirs()).make_loop();
+  // A one-line source naming anything on disk is a path: the file reader says why it cannot be read.
+  if (source.find('\n') == std::string::npos && std::filesystem::exists(source, error)) {
+    return io::load_loop_config(source, preset_dirs()).make_loop();
   }
-  return parse_loop_config(source, std::filesystem::current_path().string(), preset_dirs()).make_loop();
+  return io::parse_loop_config(source, std::filesystem::current_path().string(), preset_dirs()).make_loop();
 }
 
 TrajectorySample reference_sample(const DoubleArray& q, const DoubleArray& qd, const std::optional<DoubleArray>& qdd,
@@ -147,7 +147,8 @@ void expose_controllers(py::module_& m) {
            },
            "(lower, upper): a search box around the current parameters.")
       .def("reset", &Controller::reset)
-      .def("to_yaml", &Controller::to_yaml, "The `controller:` map of a loop config.")
+      .def("to_yaml", [](const Controller& c) { return io::emit_yaml(io::write_controller(c)); },
+           "The `controller:` map of a loop config.")
       .def("compute",
            [](Controller& c, const DoubleArray& q_ref, const DoubleArray& qd_ref, const DoubleArray& q,
               const DoubleArray& qd, const std::optional<DoubleArray>& theta, const std::optional<DoubleArray>& thetad,
@@ -212,14 +213,8 @@ void expose_controllers(py::module_& m) {
              if (!network.is_none()) {
                return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
              }
-             require(rules >= 1, "rules", "must be >= 1", rules);
-             require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
-             require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
-             FuzzyNeuralNetwork net(2 * n, rules, n, seed);
-             Eigen::VectorXd upper(2 * n);
-             upper << Eigen::VectorXd::Constant(n, error_range), Eigen::VectorXd::Constant(n, rate_range);
-             net.initialize_from_ranges(-upper, upper);
-             return std::make_unique<FnnController>(robot.model(), net, o);
+             return std::make_unique<FnnController>(
+                 robot.model(), make_controller_network(n, rules, seed, error_range, rate_range), o);
            }),
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = 0.0, py::arg("network") = py::none(),
            py::arg("rules") = 15, py::arg("seed") = 0, py::arg("error_range") = 0.05, py::arg("rate_range") = 0.5,

@@ -5,6 +5,7 @@
 
 #include "expose.hpp"
 #include "psofnn/fnn.hpp"
+#include "psofnn/io/fnn_file.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -109,8 +110,8 @@ widths (same layout), weights (M x K, rule-major).)doc")
            "box every training step projects the parameters onto")
       .def_property_readonly("learning_lower", &FuzzyNeuralNetwork::learning_lower)
       .def_property_readonly("learning_upper", &FuzzyNeuralNetwork::learning_upper)
-      .def("to_yaml", &FuzzyNeuralNetwork::to_yaml)
-      .def_static("from_yaml", &FuzzyNeuralNetwork::from_yaml, "text"_a)
+      .def("to_yaml", [](const FuzzyNeuralNetwork& n) { return io::fnn_to_yaml(n); })
+      .def_static("from_yaml", [](const std::string& text) { return io::parse_fnn(text); }, "text"_a)
       .def("__copy__", [](const FuzzyNeuralNetwork& n) { return FuzzyNeuralNetwork(n); })
       .def("__deepcopy__", [](const FuzzyNeuralNetwork& n, py::dict) { return FuzzyNeuralNetwork(n); }, "memo"_a)
       .def("__repr__", &describe);

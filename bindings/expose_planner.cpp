@@ -5,8 +5,11 @@
 
 #include "expose.hpp"
 #include "metrics_binding.hpp"
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/cases_file.hpp"
+#include "psofnn/io/plan_file.hpp"
 #include "psofnn/planner.hpp"
+#include "python_node.hpp"
 #include "robot_binding.hpp"
 
 namespace py = pybind11;
@@ -36,12 +39,12 @@ py::dict cost_dict(const CostBreakdown& c) {
   return d;
 }
 
-// A Python mapping in the loop config's `disturbances:` format, read by the loop config parser
-// (JSON is YAML), so both accept the same keys and give the same errors.
+// A Python mapping in the loop config's `disturbances:` format, read and validated by the loop
+// config reader, so both accept the same keys and give the same errors.
 DisturbanceOptions disturbances_from(const py::object& value, int dof) {
-  const std::string text = py::module_::import("json").attr("dumps")(value, py::arg("default") = py::module_::import("builtins").attr("float"))
-                               .cast<std::string>();
-  return parse_loop_options("disturbances: " + text, dof).disturbances;
+  YAML::Node options(YAML::NodeType::Map);
+  options["disturbances"] = to_node(value, "disturbances");
+  return io::read_loop_options(io::Key(options, ""), dof).disturbances;
 }
 
 py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
@@ -199,10 +202,11 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
       .def("__repr__", [](const ScenarioPerturbation& p) { return "<ScenarioPerturbation " + p.describe() + ">"; });
   m.def("held_out_cases", &held_out_cases, py::arg("dof"),
         "the documented held-out perturbation set (disjoint from the default ScenarioFamily)");
-  m.def("parse_perturbations", &parse_perturbations, py::arg("text"), py::arg("dof"), py::arg("source") = "cases",
-        "perturbations from the YAML list of a cases file");
-  m.def("load_perturbations", &load_perturbations, py::arg("path"), py::arg("dof"), "reads a cases file");
-  m.def("perturbations_to_yaml", &perturbations_to_yaml, py::arg("cases"), "the cases file text");
+  m.def("parse_perturbations", [](const std::string& text, int dof, const std::string& source) {
+          return io::parse_perturbations(text, dof, source);
+        }, py::arg("text"), py::arg("dof"), py::arg("source") = "cases", "perturbations from the YAML list of a cases file");
+  m.def("load_perturbations", &io::load_perturbations, py::arg("path"), py::arg("dof"), "reads a cases file");
+  m.def("perturbations_to_yaml", &io::perturbations_to_yaml, py::arg("cases"), "the cases file text");
 }
 
 py::dict summary_dict(const RobustnessSummary& s) {
@@ -502,9 +506,9 @@ faults; first_fault, fault_cycle). disturbances: None for the plan's own,
 or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
 "joint": 1, "start": 2.0}]}.
 )doc")
-      .def("to_yaml", &Plan::to_yaml)
-      .def("save", &Plan::save, py::arg("path"), "writes the loop config psofnn_rt runs")
-      .def_static("load", &Plan::load, py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
+      .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })
+      .def("save", [](const Plan& p, const std::string& path) { io::save_plan(p, path); }, py::arg("path"), "writes the loop config psofnn_rt runs")
+      .def_static("load", &io::load_plan, py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
                   "reads a saved plan (no PSO history; metrics re-simulated)")
       .def("__repr__", [](const Plan& p) { return repr_of(p); });
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "expose.hpp"
+#include "psofnn/io/robot_file.hpp"
+#include "python_node.hpp"
 #include "robot_binding.hpp"
 
 namespace py = pybind11;
@@ -67,16 +69,9 @@ py::array stack(const JointBatch& q, F&& f) {
   return std::move(result);
 }
 
+// A dict is the robot file's content, read by the robot file reader.
 RobotModel from_dict(const py::dict& d) {
-  // A dict is the robot file's content; JSON is YAML, so one reader validates both.
-  const py::module_ json = py::module_::import("json");
-  const py::object to_list = py::cpp_function([](py::object o) -> py::object {
-    if (py::hasattr(o, "tolist")) return o.attr("tolist")();
-    throw InvalidInputError("robot dict: value of type " + std::string(py::str(py::type::of(o).attr("__name__"))) +
-                            " is not a number, string or list");
-  });
-  const std::string text = json.attr("dumps")(d, py::arg("default") = to_list, py::arg("allow_nan") = true).cast<std::string>();
-  return RobotModel::from_yaml_string(text, "robot dict");
+  return io::located("robot dict", [&] { return io::read_robot(to_key(d, "")); });
 }
 
 py::dict limits_dict(const RobotModel& m) {
@@ -139,24 +134,24 @@ Robot.from_yaml, Robot.from_dict, Robot.from_urdf or a preset from psofnn.robots
 one state (1-D arrays) or a batch (k x dof arrays, one state per row) and returns numpy arrays.
 )doc");
   robot
-      .def_static("from_yaml", [](const std::string& path) { return PyRobot(RobotModel::from_yaml_file(path)); },
+      .def_static("from_yaml", [](const std::string& path) { return PyRobot(io::load_robot(path)); },
                   py::arg("path"), "Robot file (YAML, docs/design.md §4 keys).")
       .def_static("from_yaml_string",
-                  [](const std::string& text) { return PyRobot(RobotModel::from_yaml_string(text)); },
+                  [](const std::string& text) { return PyRobot(io::parse_robot(text)); },
                   py::arg("text"), "Robot file content as a YAML string.")
       .def_static("from_dict", [](const py::dict& d) { return PyRobot(from_dict(d)); }, py::arg("d"),
                   "Robot from a dict with the robot file's keys (lists or numpy arrays).")
       .def_static(
           "from_urdf",
           [](const std::string& path, const std::string& base, const std::string& tip) {
-            return PyRobot(RobotModel::from_urdf_file(path, base, tip));
+            return PyRobot(io::load_urdf(path, base, tip));
           },
           py::arg("path"), py::arg("base"), py::arg("tip"),
           "Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.")
       .def_static(
           "from_urdf_string",
           [](const std::string& xml, const std::string& base, const std::string& tip) {
-            return PyRobot(RobotModel::from_urdf_string(xml, base, tip));
+            return PyRobot(io::parse_urdf(xml, base, tip));
           },
           py::arg("xml"), py::arg("base"), py::arg("tip"))
       .def_property_readonly("dof", [](const PyRobot& r) { return r.model().dof(); }, "Number of joints.")
@@ -175,7 +170,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
         for (const auto& l : r.model().links()) names.push_back(l.name);
         return names;
       })
-      .def("to_yaml", [](const PyRobot& r) { return r.model().to_yaml(); }, "Robot file text (DH robots).")
+      .def("to_yaml", [](const PyRobot& r) { return io::robot_to_yaml(r.model()); }, "Robot file text (DH robots).")
       .def("with_payload", [](const PyRobot& r, double mass) { return PyRobot(r.model().with_tool_payload(mass)); },
            py::arg("mass"), "A copy with a point mass [kg] at the tool point.")
       .def("rigid", [](const PyRobot& r) { return PyRobot(r.model().rigid()); }, "A copy without joint flexibility.")

@@ -4,7 +4,7 @@
 #include "psofnn/psofnn.hpp"
 
 int main() {
-  const psofnn::RobotModel robot = psofnn::RobotModel::from_yaml_file(PSOFNN_DATA "/paper3.yaml");
+  const psofnn::RobotModel robot = psofnn::io::load_robot(PSOFNN_DATA "/paper3.yaml");
   std::cout << robot.describe();
 
   psofnn::Kinematics kinematics(robot);

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
 
 namespace {
 
@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    psofnn::LoopConfig config = psofnn::load_loop_config(config_path, preset_dirs(data_dir));
+    psofnn::io::LoopConfig config = psofnn::io::load_loop_config(config_path, preset_dirs(data_dir));
     if (steps > 0) config.options.steps = steps;
     auto loop = config.make_loop();
     if (realtime) enter_realtime();

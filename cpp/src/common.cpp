@@ -1,9 +1,62 @@
 #include "psofnn/common.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace psofnn {
+
+namespace {
+
+std::string lower(std::string_view text) {
+  std::string out(text);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+}  // namespace
+
+std::optional<double> parse_number(std::string_view text) {
+  std::string_view body = text;
+  bool negative = false;
+  if (!body.empty() && (body.front() == '+' || body.front() == '-')) {
+    negative = body.front() == '-';
+    body.remove_prefix(1);
+  }
+  if (body.empty()) return std::nullopt;
+  const std::string word = lower(body);
+  if (word == ".inf" || word == "inf" || word == "infinity") {
+    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  }
+  if (word == ".nan" || word == "nan") return std::numeric_limits<double>::quiet_NaN();
+  // Digits, one optional point and an exponent only: from_chars alone would also take "inf", "nan(x)".
+  const char first = body.front();
+  if (!(std::isdigit(static_cast<unsigned char>(first)) || first == '.')) return std::nullopt;
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(body.data(), body.data() + body.size(), value, std::chars_format::general);
+  if (end != body.data() + body.size()) return std::nullopt;
+  if (error == std::errc::result_out_of_range) {
+    // Beyond the double range: a huge magnitude is infinite; a tiny one is zero.
+    const auto e = std::find_if(body.begin(), body.end(), [](char c) { return c == 'e' || c == 'E'; });
+    const bool tiny = e != body.end() && e + 1 != body.end() && *(e + 1) == '-';
+    value = tiny ? 0.0 : std::numeric_limits<double>::infinity();
+  } else if (error != std::errc()) {
+    return std::nullopt;
+  }
+  return negative ? -value : value;
+}
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return ".nan";
+  if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
 
 std::string format_value(double value) {
   std::ostringstream out;

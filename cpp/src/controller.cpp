@@ -7,7 +7,6 @@ namespace psofnn {
 
 namespace {
 
-const char* kSep = ", ";
 
 // One "name[j]" label per joint for each block name, in order.
 std::vector<std::string> joint_names(const std::vector<std::string>& blocks, int n) {
@@ -42,22 +41,6 @@ VectorJ saturate(const VectorJ& tau, const VectorJ& limit) { return tau.cwiseMin
 // Gains box: [0, 4 x the current value], at least [0, floor].
 ParameterBounds gain_bounds(const Eigen::VectorXd& p, const Eigen::VectorXd& floor) {
   return {Eigen::VectorXd::Zero(p.size()), (4.0 * p).cwiseMax(floor)};
-}
-
-std::string yaml_list(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? kSep : "") << v[i];
-  out << "]";
-  return out.str();
-}
-
-std::string yaml_number(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
 }
 
 }  // namespace
@@ -180,18 +163,6 @@ ParameterBounds Pid::parameter_bounds() const {
   return gain_bounds(parameters_, floor);
 }
 
-std::string Pid::to_yaml() const {
-  std::ostringstream out;
-  out << "type: pid\nkp: " << yaml_list(options_.kp) << "\nki: " << yaml_list(options_.ki)
-      << "\nkd: " << yaml_list(options_.kd);
-  if (options_.link_feedback()) {
-    out << "\nlink_kp: " << yaml_list(options_.link_kp) << "\nlink_kd: " << yaml_list(options_.link_kd);
-  }
-  out << "\nderivative_cutoff_hz: " << yaml_number(options_.derivative_cutoff_hz)
-      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false") << "\n";
-  return out.str();
-}
-
 // ---- ComputedTorque -----------------------------------------------------------------------------
 
 void ComputedTorqueOptions::validate(int dof, bool flexible, const std::string& where) const {
@@ -259,15 +230,6 @@ ParameterBounds ComputedTorque::parameter_bounds() const {
   floor.head(2 * n_) << Eigen::VectorXd::Constant(n_, 2500.0), Eigen::VectorXd::Constant(n_, 100.0);
   if (flexible_) floor.tail(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
   return gain_bounds(parameters_, floor);
-}
-
-std::string ComputedTorque::to_yaml() const {
-  std::ostringstream out;
-  out << "type: computed_torque\nkp: " << yaml_list(options_.kp) << "\nkd: " << yaml_list(options_.kd) << "\n";
-  if (flexible_) {
-    out << "motor_kp: " << yaml_list(options_.motor_kp) << "\nmotor_kd: " << yaml_list(options_.motor_kd) << "\n";
-  }
-  return out.str();
 }
 
 // ---- FnnController ------------------------------------------------------------------------------
@@ -399,23 +361,16 @@ ParameterBounds FnnController::parameter_bounds() const {
   return b;
 }
 
-std::string FnnController::to_yaml() const {
-  std::ostringstream out;
-  out << "type: fnn\nkp: " << yaml_list(options_.kp) << "\nkd: " << yaml_list(options_.kd)
-      << "\nlearning_rate: " << yaml_number(options_.learning_rate)
-      << "\ngravity_feedforward: " << (options_.gravity_feedforward ? "true" : "false")
-      << "\nlearning: {leakage: " << yaml_number(options_.learning.leakage)
-      << ", normalized: " << (options_.learning.normalized ? "true" : "false")
-      << ", dead_zone: " << yaml_number(options_.learning.dead_zone)
-      << ", memberships: " << (options_.learning.memberships ? "true" : "false")
-      << ", projection: " << (options_.projection ? "true" : "false")
-      << ", weight_range: " << yaml_number(options_.projection_weight_range) << "}\nnetwork:\n";
-  // The configured network (before online learning), indented under `network:`.
-  FuzzyNeuralNetwork configured = network_;
-  configured.set_parameters(parameters_.tail(network_.parameter_count()));
-  std::istringstream lines(configured.to_yaml());
-  for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
-  return out.str();
+FuzzyNeuralNetwork make_controller_network(int dof, int rules, std::uint64_t seed, double error_range,
+                                           double rate_range) {
+  require(rules >= 1 && rules <= 10000, "rules", "must be in [1, 10000]", rules);
+  require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
+  require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
+  FuzzyNeuralNetwork network(2 * dof, rules, dof, seed);
+  Eigen::VectorXd upper(2 * dof);
+  upper << Eigen::VectorXd::Constant(dof, error_range), Eigen::VectorXd::Constant(dof, rate_range);
+  network.initialize_from_ranges(-upper, upper);
+  return network;
 }
 
 }  // namespace psofnn

@@ -1,7 +1,5 @@
 #include "psofnn/fnn.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -95,16 +93,6 @@ PSOFNN_FNN_CLONES void membership_gradient(Eigen::Index size, const double* __re
   }
 }
 
-template <class T>
-T yaml_value(const YAML::Node& node, const char* key) {
-  const YAML::Node value = node[key];
-  if (!value) throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: missing key '") + key + "'");
-  try {
-    return value.as<T>();
-  } catch (const YAML::Exception& e) {
-    throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: key '") + key + "': " + e.what());
-  }
-}
 
 }  // namespace
 
@@ -324,51 +312,6 @@ void FuzzyNeuralNetwork::set_width_floor(double floor) {
   require(std::isfinite(floor) && floor > 0.0, "FuzzyNeuralNetwork.set_width_floor", "must be finite and > 0",
           floor);
   width_floor_ = floor;
-}
-
-std::string FuzzyNeuralNetwork::to_yaml() const {
-  const auto flat = [](const auto& block) {
-    return std::vector<double>(block.data(), block.data() + block.size());
-  };
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << YAML::BeginMap;
-  out << YAML::Key << "inputs" << YAML::Value << inputs_;
-  out << YAML::Key << "rules" << YAML::Value << rules_;
-  out << YAML::Key << "outputs" << YAML::Value << outputs_;
-  out << YAML::Key << "seed" << YAML::Value << seed_;
-  out << YAML::Key << "width_floor" << YAML::Value << width_floor_;
-  out << YAML::Key << "centres" << YAML::Value << YAML::Flow << flat(centres());
-  out << YAML::Key << "widths" << YAML::Value << YAML::Flow << flat(widths());
-  out << YAML::Key << "weights" << YAML::Value << YAML::Flow << flat(weights());
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
-}
-
-FuzzyNeuralNetwork FuzzyNeuralNetwork::from_yaml(const std::string& text) {
-  YAML::Node node;
-  try {
-    node = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InvalidInputError(std::string("FuzzyNeuralNetwork YAML: ") + e.what());
-  }
-  if (!node.IsMap()) throw InvalidInputError("FuzzyNeuralNetwork YAML: expected a mapping");
-  FuzzyNeuralNetwork network(yaml_value<int>(node, "inputs"), yaml_value<int>(node, "rules"),
-                             yaml_value<int>(node, "outputs"),
-                             node["seed"] ? yaml_value<std::uint64_t>(node, "seed") : 0);
-  if (node["width_floor"]) network.set_width_floor(yaml_value<double>(node, "width_floor"));
-  const Eigen::Index nm = static_cast<Eigen::Index>(network.inputs_) * network.rules_;
-  Eigen::VectorXd p(network.parameters_.size());
-  Eigen::Index offset = 0;
-  for (const auto& [key, count] : {std::pair<const char*, Eigen::Index>{"centres", nm}, {"widths", nm},
-                                   {"weights", static_cast<Eigen::Index>(network.rules_) * network.outputs_}}) {
-    const auto values = yaml_value<std::vector<double>>(node, key);
-    require_size(static_cast<Eigen::Index>(values.size()), count, std::string("FuzzyNeuralNetwork YAML: key '") + key + "'");
-    p.segment(offset, count) = Eigen::Map<const Eigen::VectorXd>(values.data(), count);
-    offset += count;
-  }
-  network.set_parameters(p);
-  return network;
 }
 
 }  // namespace psofnn

@@ -1,7 +1,5 @@
 #include "psofnn/planner.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
@@ -9,7 +7,6 @@
 #include <fstream>
 #include <sstream>
 
-#include "psofnn/loop_config.hpp"
 
 namespace psofnn {
 
@@ -42,13 +39,7 @@ T value_of(const std::vector<std::pair<std::string, T>>& table, const std::strin
   throw InvalidInputError(where + ": must be one of " + known + ", got '" + name + "'");
 }
 
-std::string number(double v) {
-  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+std::string number(double v) { return format_number(v); }
 
 std::string list(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string out = "[";
@@ -365,24 +356,6 @@ void unpack(const Layout& layout, const Eigen::Ref<const Eigen::VectorXd>& x, Ei
   }
 }
 
-std::size_t method_tag(const std::string& text) {
-  const std::string key = "# psofnn plan: method ";
-  if (text.rfind(key, 0) != 0) return kMethods.size();
-  const std::string name = text.substr(key.size(), text.find('\n') - key.size());
-  for (std::size_t i = 0; i < kMethods.size(); ++i) {
-    if (kMethods[i].first == name) return i;
-  }
-  return kMethods.size();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InvalidInputError(path + ": cannot open the plan");
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 }  // namespace
 
 // ---- names --------------------------------------------------------------------------------------
@@ -492,93 +465,6 @@ RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases
                              cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz);
 }
 
-std::string Plan::to_yaml() const {
-  if (!robot || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
-  const LoopOptions& o = loop_options;
-  std::ostringstream out;
-  out << "# psofnn plan: method " << to_string(method) << "\n";
-  out << "# Loop config for psofnn_rt (" << robot->name() << ", " << robot->dof() << " joints); "
-      << "numbers have 17 significant digits so the run is reproduced bit for bit.\n";
-  out << "robot:\n" << indented(robot->to_yaml());
-  out << "plant:\n  flexible: " << (robot->is_flexible() ? "true" : "false") << "\n  payload: " << number(o.plant.payload)
-      << "\n  coulomb_velocity: " << number(o.plant.coulomb_velocity) << "\n  substeps: " << o.plant.substeps
-      << "\n  velocity_limit: " << number(o.plant.velocity_limit) << "\n";
-  if (o.plant.viscous_friction.size()) out << "  viscous_friction: " << list(o.plant.viscous_friction) << "\n";
-  if (o.plant.coulomb_friction.size()) out << "  coulomb_friction: " << list(o.plant.coulomb_friction) << "\n";
-  out << "sensors:\n  link_noise: " << number(o.sensors.link_noise) << "\n  motor_noise: " << number(o.sensors.motor_noise)
-      << "\n  quantization: " << number(o.sensors.quantization)
-      << "\n  velocity_cutoff_hz: " << number(o.sensors.velocity_cutoff_hz) << "\n  seed: " << o.sensors.seed << "\n";
-  out << "disturbances:\n  seed: " << o.disturbances.seed << "\n  torques:" << (o.disturbances.torques.empty() ? " []" : "")
-      << "\n";
-  for (const TorqueDisturbance& d : o.disturbances.torques) {
-    const char* kind = d.kind == DisturbanceKind::Sine ? "sine" : d.kind == DisturbanceKind::Step ? "step" : "noise";
-    out << "    - {type: " << kind << ", amplitude: " << number(d.amplitude) << ", frequency_hz: " << number(d.frequency_hz)
-        << ", phase: " << number(d.phase) << ", joint: " << (d.joint < 0 ? std::string("all") : std::to_string(d.joint))
-        << ", start: " << number(d.start) << ", stop: " << number(d.stop)
-        << ", side: " << (d.side == DisturbanceSide::Motor ? "motor" : "link") << "}\n";
-  }
-  out << "  payload_changes:" << (o.disturbances.payload_changes.empty() ? " []" : "") << "\n";
-  for (const PayloadChange& p : o.disturbances.payload_changes) {
-    out << "    - {time: " << number(p.time) << ", mass: " << number(p.mass) << "}\n";
-  }
-  out << "faults:" << (o.faults.empty() ? " []" : "") << "\n";
-  for (const SensorFault& f : o.faults) {
-    out << "  - {type: " << (f.missing ? "sensor_missing" : "sensor_nan") << ", encoder: " << (f.motor_side ? "motor" : "link")
-        << ", joint: " << f.joint << ", start: " << number(f.start) << ", stop: " << number(f.stop) << "}\n";
-  }
-  out << "safety:\n  mode: " << (o.safety.mode == SafeMode::Hold ? "hold" : "zero_torque")
-      << "\n  torque_tolerance: " << number(o.safety.torque_tolerance)
-      << "\n  joint_limit_margin: " << number(o.safety.joint_limit_margin) << "\n";
-  if (o.safety.kp.size()) out << "  kp: " << list(o.safety.kp) << "\n";
-  if (o.safety.kd.size()) out << "  kd: " << list(o.safety.kd) << "\n";
-  out << "controller:\n" << indented(controller->to_yaml());
-  out << "reference:\n" << indented(reference_yaml);
-  out << "period: " << number(o.period) << "\nsteps: " << o.steps << "\nhold_start: " << number(o.hold_start) << "\n";
-  return out.str();
-}
-
-void Plan::save(const std::string& path) const {
-  const std::string text = to_yaml();
-  std::ofstream out(path);
-  if (!out) throw InvalidInputError("plan.save: cannot write '" + path + "'");
-  out << text;
-  if (!out.flush()) throw InvalidInputError("plan.save: write to '" + path + "' failed");
-}
-
-Plan Plan::load(const std::string& path, const std::vector<std::string>& preset_dirs) {
-  const std::string text = read_text(path);
-  LoopConfig config = load_loop_config(path, preset_dirs);
-  Plan plan;
-  const std::size_t tag = method_tag(text);
-  if (tag < kMethods.size()) {
-    plan.method = kMethods[tag].second;
-  } else {
-    const std::string type = config.controller->type();
-    const auto* pid = dynamic_cast<const Pid*>(config.controller.get());
-    plan.method = pid ? (pid->options().link_feedback() ? PlanMethod::PidLink : PlanMethod::Pid)
-                  : type == "computed_torque" ? PlanMethod::ComputedTorque
-                                              : PlanMethod::Fnn;
-  }
-  YAML::Emitter reference;
-  reference.SetDoublePrecision(17);
-  reference << YAML::Load(text)["reference"];
-  plan.reference_yaml = std::string(reference.c_str()) + "\n";
-  TrajectorySample s;
-  config.reference->sample(0.0, s);
-  plan.q_start = s.q;
-  config.reference->sample(config.reference->duration(), s);
-  plan.q_goal = s.q;
-  plan.duration = config.reference->duration();
-  plan.robot = std::move(config.robot);
-  plan.trajectory = std::move(config.reference);
-  plan.controller = std::move(config.controller);
-  plan.loop_options = config.options;
-  if (std::isnan(plan.loop_options.hold_start)) plan.loop_options.hold_start = plan.duration;
-  plan.hold = std::max(0.0, (plan.loop_options.steps - 1) * plan.loop_options.period - plan.duration);
-  const LoopLog log = plan.simulate();
-  plan.metrics = evaluate(log, *plan.robot, plan.loop_options.hold_start);
-  return plan;
-}
 
 // ---- Planner ------------------------------------------------------------------------------------
 
@@ -623,18 +509,19 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
   const int n = model_->dof();
   const PidOptions gains = default_gains(q_start);
   if (uses_fnn(options_.method)) {
-    // The loop config's default network, so that a saved untuned FNN reads back identically.
-    std::ostringstream yaml;
-    yaml << "type: fnn\nkp: " << list(gains.kp) << "\nkd: " << list(gains.kd)
-         << "\nlearning_rate: " << number(options_.fnn_learning_rate)
-         << "\nlearning: {leakage: " << number(options_.fnn_learning.leakage)
-         << ", normalized: " << (options_.fnn_learning.normalized ? "true" : "false")
-         << ", dead_zone: " << number(options_.fnn_learning.dead_zone)
-         << ", memberships: " << (options_.fnn_learning.memberships ? "true" : "false")
-         << ", projection: " << (options_.fnn_projection ? "true" : "false") << "}\nnetwork: {rules: " << options_.rules
-         << ", seed: " << options_.fnn_seed << ", error_range: " << number(options_.error_range)
-         << ", rate_range: " << number(options_.rate_range) << "}\n";
-    return parse_controller(yaml.str(), *model_);
+    FnnControllerOptions o;
+    o.kp = gains.kp;
+    o.kd = gains.kd;
+    o.learning_rate = options_.fnn_learning_rate;
+    o.learning.leakage = options_.fnn_learning.leakage;
+    o.learning.normalized = options_.fnn_learning.normalized;
+    o.learning.dead_zone = options_.fnn_learning.dead_zone;
+    o.learning.memberships = options_.fnn_learning.memberships;
+    o.projection = options_.fnn_projection;
+    o.validate(n, "controller");
+    return std::make_unique<FnnController>(
+        *model_, make_controller_network(n, options_.rules, options_.fnn_seed, options_.error_range, options_.rate_range),
+        o);
   }
   if (options_.method == PlanMethod::ComputedTorque) {
     ComputedTorqueOptions o;

@@ -14,8 +14,6 @@ namespace psofnn {
 
 namespace {
 
-bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
-
 void require_finite_number(double value, const std::string& where) {
   if (!std::isfinite(value)) throw InvalidInputError(where + ": must be finite, got " + format_value(value));
 }
@@ -23,6 +21,24 @@ void require_finite_number(double value, const std::string& where) {
 void require_magnitude(double value, const std::string& where) {
   if (std::isnan(value)) throw InvalidInputError(where + ": must be a number, got nan");
   require(value > 0.0, where, "must be positive", value);
+}
+
+// Finite and at most `limit` in magnitude; `unit` names the range in the message.
+void require_within(double value, double limit, const std::string& where, const char* unit) {
+  require_finite_number(value, where);
+  require(std::abs(value) <= limit, where, "magnitude must be at most " + format_value(limit) + " " + unit, value);
+}
+
+void require_within(const Eigen::Ref<const Eigen::MatrixXd>& values, double limit, const std::string& where,
+                    const char* unit) {
+  if (!values.allFinite()) require_finite(values, where);
+  for (Eigen::Index j = 0; j < values.cols(); ++j) {
+    for (Eigen::Index i = 0; i < values.rows(); ++i) {
+      const std::string at = values.cols() == 1 ? "[" + std::to_string(i) + "]"
+                                                : "[" + std::to_string(i) + "][" + std::to_string(j) + "]";
+      require_within(values(i, j), limit, where + at, unit);
+    }
+  }
 }
 
 Eigen::Matrix3d rot_x(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
@@ -129,6 +145,9 @@ void chain_placements(int n, const Eigen::Matrix3d* rotation, const Eigen::Vecto
 void JointLimits::validate(const std::string& where) const {
   if (std::isnan(q_min)) throw InvalidInputError(where + ".q_min: must be a number, got nan");
   if (std::isnan(q_max)) throw InvalidInputError(where + ".q_max: must be a number, got nan");
+  // Unlimited is -inf / +inf; a limit at the wrong infinity leaves no position at all.
+  if (!std::isinf(q_min) || q_min > 0) require_within(q_min, kMaxPosition, where + ".q_min", "(or -inf)");
+  if (!std::isinf(q_max) || q_max < 0) require_within(q_max, kMaxPosition, where + ".q_max", "(or inf)");
   if (q_min > q_max) {
     throw InvalidInputError(where + ".q_min: must not exceed q_max (" + format_value(q_max) + "), got " +
                             format_value(q_min));
@@ -146,6 +165,9 @@ void JointFlexibility::validate(const std::string& where) const {
   require(stiffness >= 0.0, where + ".stiffness", "must be >= 0", stiffness);
   require(damping >= 0.0, where + ".damping", "must be >= 0", damping);
   require(rotor_inertia >= 0.0, where + ".rotor_inertia", "must be >= 0", rotor_inertia);
+  require_within(stiffness, kMaxStiffness, where + ".stiffness", "N m/rad");
+  require_within(damping, kMaxDamping, where + ".damping", "N m s/rad");
+  require_within(rotor_inertia, kMaxInertia, where + ".rotor_inertia", "kg m^2");
   if (stiffness > 0.0) {
     require(rotor_inertia > 0.0, where + ".rotor_inertia", "must be positive for a flexible joint", rotor_inertia);
   }
@@ -154,8 +176,9 @@ void JointFlexibility::validate(const std::string& where) const {
 void LinkInertia::validate(const std::string& where) const {
   require_finite_number(mass, where + ".mass");
   require(mass > 0.0, where + ".mass", "must be positive", mass);
-  if (!finite3(com)) require_finite(com, where + ".com");
-  if (!inertia.allFinite()) require_finite(inertia, where + ".inertia");
+  require_within(mass, kMaxMass, where + ".mass", "kg");
+  require_within(com, kMaxLength, where + ".com", "m");
+  require_within(inertia, kMaxInertia, where + ".inertia", "kg m^2");
   const double scale = inertia.cwiseAbs().maxCoeff();
   const double asym = (inertia - inertia.transpose()).cwiseAbs().maxCoeff();
   if (asym > 1e-12 * std::max(scale, 1e-300)) {
@@ -175,22 +198,32 @@ void LinkInertia::validate(const std::string& where) const {
 
 RobotModel RobotModel::from_dh(const std::string& name, DhConvention convention, const std::vector<LinkSpec>& links,
                                const Eigen::Vector3d& gravity, const Eigen::Vector3d& tool) {
-  RobotModel model;
-  model.name_ = name;
-  model.links_ = links;
-  model.gravity_ = gravity;
-  model.tool_ = tool;
-  model.has_dh_ = true;
-  model.convention_ = convention;
+  std::vector<JointGeometry> joints;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const DhRow& row = links[i].dh;
     const std::string where = "links[" + std::to_string(i) + "]";
-    require_finite_number(row.a, where + ".a");
-    require_finite_number(row.alpha, where + ".alpha");
-    require_finite_number(row.d, where + ".d");
-    require_finite_number(row.theta, where + ".theta");
-    model.joints_.push_back(dh_geometry(row, convention));
+    require_within(row.a, kMaxLength, where + ".a", "m");
+    require_within(row.alpha, kMaxAngle, where + ".alpha", "rad");
+    require_within(row.d, kMaxLength, where + ".d", "m");
+    require_within(row.theta, kMaxAngle, where + ".theta", "rad");
+    joints.push_back(dh_geometry(row, convention));
   }
+  RobotModel model = from_joints(name, joints, links, tool, gravity);
+  model.has_dh_ = true;
+  model.convention_ = convention;
+  return model;
+}
+
+RobotModel RobotModel::from_joints(const std::string& name, const std::vector<JointGeometry>& joints,
+                                   const std::vector<LinkSpec>& links, const Eigen::Vector3d& tool,
+                                   const Eigen::Vector3d& gravity) {
+  require_size(static_cast<Eigen::Index>(joints.size()), static_cast<Eigen::Index>(links.size()), "joints");
+  RobotModel model;
+  model.name_ = name;
+  model.links_ = links;
+  model.joints_ = joints;
+  model.gravity_ = gravity;
+  model.tool_ = tool;
   model.finalize();
   return model;
 }
@@ -201,8 +234,13 @@ void RobotModel::finalize() {
     throw InvalidInputError("links: at most " + std::to_string(kMaxDof) + " joints are supported, got " +
                             std::to_string(dof()));
   }
-  if (!gravity_.allFinite()) require_finite(gravity_, "gravity");
-  if (!tool_.allFinite()) require_finite(tool_, "tool");
+  require_within(gravity_, kMaxGravity, "gravity", "m/s^2");
+  require_within(tool_, kMaxLength, "tool", "m");
+  for (std::size_t i = 0; i < joints_.size(); ++i) {
+    const std::string where = "links[" + std::to_string(i) + "] (" + links_[i].name + ")";
+    require_within(joints_[i].pre_translation, kMaxLength, where + ".origin", "m");
+    require_within(joints_[i].post_translation, kMaxLength, where + ".origin", "m");
+  }
   chain_ = KDL::Chain();
   for (std::size_t i = 0; i < links_.size(); ++i) {
     LinkSpec& link = links_[i];

@@ -1,4 +1,5 @@
 #include "robots.hpp"
+#include "psofnn/io/robot_file.hpp"
 
 #include <Eigen/Geometry>
 
@@ -6,8 +7,8 @@
 
 namespace psofnn::testing {
 
-RobotModel paper3() { return RobotModel::from_yaml_file(preset_path("paper3")); }
-RobotModel arm7() { return RobotModel::from_yaml_file(preset_path("arm7")); }
+RobotModel paper3() { return io::load_robot(preset_path("paper3")); }
+RobotModel arm7() { return io::load_robot(preset_path("arm7")); }
 
 VectorJ vec(std::initializer_list<double> values) {
   VectorJ v(static_cast<Eigen::Index>(values.size()));

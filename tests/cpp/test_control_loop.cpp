@@ -5,7 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
 #include "support.hpp"
 
 namespace psofnn {
@@ -30,12 +30,12 @@ std::string config_text(const std::string& name, const std::string& extra = "") 
   return out.c_str();
 }
 
-LoopConfig config(const std::string& name, const std::string& extra = "") {
-  return parse_loop_config(config_text(name, extra), testing::data_path("control"));
+io::LoopConfig config(const std::string& name, const std::string& extra = "") {
+  return io::parse_loop_config(config_text(name, extra), testing::data_path("control"));
 }
 
 TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
-  const LoopConfig c = config("paper3_fnn.yaml");
+  const io::LoopConfig c = config("paper3_fnn.yaml");
   auto a = c.make_loop(), b = c.make_loop();
   EXPECT_EQ(a->run(3000), 3000);
   EXPECT_EQ(b->run(3000), 3000);
@@ -45,7 +45,7 @@ TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
   a->run(3000);
   EXPECT_TRUE(same_log(first, a->log()));
   // Another sensor seed gives another run.
-  LoopConfig other = config("paper3_fnn.yaml");
+  io::LoopConfig other = config("paper3_fnn.yaml");
   other.options.sensors.seed = 99;
   auto c2 = other.make_loop();
   c2->run(3000);
@@ -53,7 +53,7 @@ TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
 }
 
 TEST(ControlLoop, HundredThousandStepsAllocateNothing) {
-  LoopConfig c = config("paper3_fnn.yaml");
+  io::LoopConfig c = config("paper3_fnn.yaml");
   c.options.steps = 100000;
   c.options.disturbances.torques.push_back({DisturbanceKind::Noise, 0.01, 0, 0, -1, 0, 50, DisturbanceSide::Motor});
   c.options.disturbances.payload_changes.push_back({2.0, 0.3});
@@ -164,7 +164,6 @@ class FaultyController final : public Controller {
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>&) override {}
   std::vector<std::string> parameter_names() const override { return {}; }
   ParameterBounds parameter_bounds() const override { return {}; }
-  std::string to_yaml() const override { return ""; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FaultyController>(*this); }
 
  private:
@@ -176,7 +175,7 @@ class FaultyController final : public Controller {
 };
 
 TEST(ControlLoop, ControllerNanAndOutOfLimitFaults) {
-  const LoopConfig c = config("paper3_pid.yaml");
+  const io::LoopConfig c = config("paper3_pid.yaml");
   for (const auto& [value, code] : {std::pair{std::numeric_limits<double>::quiet_NaN(), FaultCode::ControllerNan},
                                     std::pair{50.0, FaultCode::ControllerLimit}}) {
     ControlLoop loop(*c.robot, *c.reference, FaultyController(*c.controller, 1234, value), c.options);
@@ -198,7 +197,7 @@ TEST(ControlLoop, PlantDivergenceHalts) {
 }
 
 TEST(ControlLoop, JointLimitViolationFault) {
-  LoopConfig c = config("paper3_pid.yaml");
+  io::LoopConfig c = config("paper3_pid.yaml");
   std::vector<JointLimits> limits;
   for (const auto& link : c.robot->links()) limits.push_back(link.limits);
   limits[0].q_max = 0.5;  // the move takes joint 0 to 1.0 rad
@@ -245,7 +244,7 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
     std::string text = pid;
     text.replace(text.find(from), from.size(), to);
     try {
-      parse_loop_config(text, testing::data_path("control"));
+      io::parse_loop_config(text, testing::data_path("control"));
     } catch (const InvalidInputError& e) {
       return std::string(e.what());
     }
@@ -275,7 +274,7 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("steps: 3000", "steps: 3000\nsteps: 10"), "steps: duplicate key");
   EXPECT_EQ(replaced("steps: 3000", "steps: 2000000000"),
             "steps: must be <= 10000000 (the log is preallocated), got 2000000000");
-  EXPECT_THROW(parse_loop_config("robot: paper3\n", ".", {testing::preset_dir()}), InvalidInputError);
+  EXPECT_THROW(io::parse_loop_config("robot: paper3\n", ".", {testing::preset_dir()}), InvalidInputError);
 }
 
 TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
@@ -290,7 +289,7 @@ TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
         "reference: {type: shaped, frequency_hz: 8, damping_ratio: 0.02, base: {type: quintic, q0: [0, 0.3, -0.6], "
         "qf: [1.0, 0.9, -1.2], duration: 1.5}}"}) {
     SCOPED_TRACE(reference);
-    const LoopConfig c = parse_loop_config("robot: paper3\n" + reference + "\n" + tail, ".", {testing::preset_dir()});
+    const io::LoopConfig c = io::parse_loop_config("robot: paper3\n" + reference + "\n" + tail, ".", {testing::preset_dir()});
     EXPECT_FALSE(c.robot->is_flexible());
     EXPECT_EQ(c.reference->dof(), 3);
     EXPECT_GT(c.reference->duration(), 0.3);

@@ -3,7 +3,7 @@
 #include <random>
 
 #include "psofnn/controller.hpp"
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -92,7 +92,7 @@ TEST(Pid, LinkSidePdAddsTheFnnControllersMeasurements) {
   const VectorJ expected = o.link_kp.cwiseProduct(ref.q - m.q) + o.link_kd.cwiseProduct(ref.qd - m.qd);
   EXPECT_LT((extra - expected).cwiseAbs().maxCoeff(), 1e-12);
   // The YAML reads back to the same controller; a lone link_kd is refused.
-  const std::unique_ptr<Controller> back = parse_controller(linked.to_yaml(), model);
+  const std::unique_ptr<Controller> back = io::read_controller(io::Key(io::write_controller(linked), "controller"), model);
   EXPECT_EQ(back->parameters(), linked.parameters());
   o.link_kp.resize(0);
   EXPECT_THROW(Pid(model, o), InvalidInputError);
@@ -212,7 +212,7 @@ TEST(Controllers, ParametersRoundTripNamesAndBounds) {
     c->set_parameters(q);
     EXPECT_EQ(c->parameters(), q);
     // The YAML form reads back to the same parameters, bit for bit.
-    EXPECT_EQ(parse_controller(c->to_yaml(), model)->parameters(), q);
+    EXPECT_EQ(io::read_controller(io::Key(io::write_controller(*c), "controller"), model)->parameters(), q);
     q[1] = -1.0;
     try {
       c->set_parameters(q);

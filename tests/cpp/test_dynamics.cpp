@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "psofnn/dynamics.hpp"
+#include "psofnn/io/robot_file.hpp"
 #include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -107,7 +108,7 @@ class PinocchioReference : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PinocchioReference, MatchesEveryQuantity) {
   const std::string name = GetParam();
-  const RobotModel model = RobotModel::from_yaml_file(psofnn::testing::preset_path(name));
+  const RobotModel model = io::load_robot(psofnn::testing::preset_path(name));
   const YAML::Node ref = YAML::LoadFile(psofnn::testing::data_path("ref_" + name + ".json"));
   Dynamics dyn(model);
   Kinematics kin(model);

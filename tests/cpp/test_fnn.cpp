@@ -1,4 +1,5 @@
 #include "psofnn/fnn.hpp"
+#include "psofnn/io/fnn_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -264,19 +265,19 @@ TEST(FuzzyNeuralNetwork, YamlRoundTripsBitForBit) {
   std::mt19937_64 rng(4);
   FuzzyNeuralNetwork net = random_network(rng, 3, 5, 2);
   net.set_width_floor(1e-4 / 3.0);
-  const FuzzyNeuralNetwork back = FuzzyNeuralNetwork::from_yaml(net.to_yaml());
+  const FuzzyNeuralNetwork back = psofnn::io::parse_fnn(psofnn::io::fnn_to_yaml(net));
   EXPECT_EQ(back.inputs(), 3);
   EXPECT_EQ(back.rules(), 5);
   EXPECT_EQ(back.outputs(), 2);
   EXPECT_EQ(back.width_floor(), net.width_floor());
   EXPECT_EQ(back.parameters(), net.parameters());
-  EXPECT_EQ(back.to_yaml(), net.to_yaml());
+  EXPECT_EQ(psofnn::io::fnn_to_yaml(back), psofnn::io::fnn_to_yaml(net));
 }
 
 TEST(FuzzyNeuralNetwork, YamlErrorsNameTheKey) {
   const auto message = [](const std::string& text) {
     try {
-      FuzzyNeuralNetwork::from_yaml(text);
+      psofnn::io::parse_fnn(text);
     } catch (const InvalidInputError& e) {
       return std::string(e.what());
     }
@@ -284,12 +285,12 @@ TEST(FuzzyNeuralNetwork, YamlErrorsNameTheKey) {
   };
   const std::string sizes = "inputs: 1\nrules: 1\noutputs: 1\n";
   EXPECT_EQ(message(sizes + "centres: [0]\nwidths: [1]\nweights: [2]\n"), "no exception");
-  EXPECT_NE(message("inputs: 2\nrules: 2\n").find("'outputs'"), std::string::npos);
+  EXPECT_NE(message("inputs: 2\nrules: 2\n").find("network.outputs: missing required key"), std::string::npos);
   EXPECT_NE(message("[1, 2]").find("mapping"), std::string::npos);
   EXPECT_NE(message("inputs: [").find("YAML"), std::string::npos);
-  EXPECT_NE(message("inputs: two\nrules: 2\noutputs: 1").find("'inputs'"), std::string::npos);
-  EXPECT_NE(message(sizes + "centres: [0]\nwidths: [1]\n").find("'weights'"), std::string::npos);
-  EXPECT_NE(message(sizes + "centres: [0]\nwidths: [1]\nweights: [2, 3]\n").find("'weights'"), std::string::npos);
+  EXPECT_NE(message("inputs: two\nrules: 2\noutputs: 1").find("network.inputs: must be a number"), std::string::npos);
+  EXPECT_NE(message(sizes + "centres: [0]\nwidths: [1]\n").find("network.weights: missing"), std::string::npos);
+  EXPECT_NE(message(sizes + "centres: [0]\nwidths: [1]\nweights: [2, 3]\n").find("network.weights: must be a list of 1 numbers"), std::string::npos);
   EXPECT_NE(message(sizes + "centres: [0]\nwidths: [-1]\nweights: [2]\n").find("must be > 0"), std::string::npos);
   EXPECT_NE(message(sizes + "width_floor: 0\ncentres: [0]\nwidths: [1]\nweights: [2]\n").find("width_floor"),
             std::string::npos);

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <random>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -83,8 +83,8 @@ TEST(LearningRule, LeakagePullsBackToTheParametersLastSetAndTheDeadZoneStopsSmal
 }
 
 // A loop config whose controller learns at `rate`, holding at the paper3 goal for `seconds`.
-LoopConfig holding(const std::string& plan, int cycles, std::optional<double> rate = std::nullopt) {
-  LoopConfig config = load_loop_config(plan);
+io::LoopConfig holding(const std::string& plan, int cycles, std::optional<double> rate = std::nullopt) {
+  io::LoopConfig config = io::load_loop_config(plan);
   config.options.steps = cycles;
   if (rate) {
     Eigen::VectorXd p = config.controller->parameters();
@@ -111,7 +111,7 @@ TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParamet
   ASSERT_GE(plans.size(), 2u);
   for (const std::string& plan : plans) {
     SCOPED_TRACE(plan);
-    LoopConfig config = holding(plan, 1'000'000);
+    io::LoopConfig config = holding(plan, 1'000'000);
     std::unique_ptr<ControlLoop> loop = config.make_loop();
     const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
     const Eigen::VectorXd tuned = fnn.network().parameters();
@@ -133,7 +133,7 @@ TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParamet
 TEST(LearningRule, LargeLearningRateStaysBounded) {
   for (const std::string& plan : saved_plans()) {
     SCOPED_TRACE(plan);
-    LoopConfig config = holding(plan, 20'000, 10.0);
+    io::LoopConfig config = holding(plan, 20'000, 10.0);
     std::unique_ptr<ControlLoop> loop = config.make_loop();
     loop->run(20'000);
     const auto& net = dynamic_cast<const FnnController&>(loop->controller()).network();

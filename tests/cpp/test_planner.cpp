@@ -3,7 +3,8 @@
 #include <cstdio>
 #include <random>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/plan_file.hpp"
 #include "psofnn/planner.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -50,7 +51,7 @@ TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
   EXPECT_EQ(one.decision, two.decision);
   EXPECT_EQ(one.cost.total, two.cost.total);
   EXPECT_EQ(one.metrics.rms_error, two.metrics.rms_error);
-  EXPECT_EQ(one.to_yaml(), two.to_yaml());
+  EXPECT_EQ(io::plan_to_yaml(one), io::plan_to_yaml(two));
   // A different seed searches elsewhere (the PID's 9 gains: at this budget the FNN's best stays its guess).
   EXPECT_NE(plan(PlanMethod::Pid, 4, 3, 2, 8).decision, plan(PlanMethod::Pid, 4, 3, 2, 7).decision);
 }
@@ -124,13 +125,13 @@ TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
                             PlanMethod::SCurve, PlanMethod::Zvd}) {
     const Plan p = plan(method, 3, 2);
     const std::string path = ::testing::TempDir() + "plan_" + to_string(method) + ".yaml";
-    p.save(path);
-    const LoopConfig config = load_loop_config(path);
+    io::save_plan(p, path);
+    const io::LoopConfig config = io::load_loop_config(path);
     auto loop = config.make_loop();
     loop->run(config.options.steps);
     const LoopLog log = p.simulate();
     EXPECT_TRUE(same_log(loop->log(), log)) << to_string(method);
-    const Plan back = Plan::load(path);
+    const Plan back = io::load_plan(path);
     EXPECT_EQ(back.method, method);
     EXPECT_TRUE(same_log(back.simulate(), log)) << to_string(method);
     EXPECT_EQ(back.metrics.rms_error, p.metrics.rms_error) << to_string(method);

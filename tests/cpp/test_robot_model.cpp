@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "psofnn/dynamics.hpp"
+#include "psofnn/io/robot_file.hpp"
 #include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -20,7 +21,7 @@ std::string robot_with(const std::string& second_link, const std::string& extra 
 
 void expect_error(const std::string& yaml, const std::string& fragment) {
   try {
-    RobotModel::from_yaml_string(yaml, "test.yaml");
+    io::parse_robot(yaml, "test.yaml");
     FAIL() << "expected an error containing '" << fragment << "'";
   } catch (const InvalidInputError& e) {
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -53,7 +54,7 @@ TEST(RobotModel, YamlRoundTripIsExact) {
   std::mt19937_64 rng(11);
   for (const DhConvention c : {DhConvention::Standard, DhConvention::Modified}) {
     const RobotModel a = psofnn::testing::random_chain(rng, 5, c);
-    const RobotModel b = RobotModel::from_yaml_string(a.to_yaml());
+    const RobotModel b = io::parse_robot(io::robot_to_yaml(a));
     Dynamics da(a), db(b);
     const VectorJ q = psofnn::testing::random_vector(rng, 5, 1.0);
     EXPECT_EQ(da.mass_matrix(q), db.mass_matrix(q));
@@ -95,12 +96,12 @@ TEST(RobotModel, BadInputsNameTheKeyAndLink) {
   expect_error(robot_with(replace(kLink, "mass: 1.0", "mass: 1.0, colour: red")), "links[1].colour: unknown key");
   expect_error(robot_with(replace(kLink, "com: [0, 0, 0]", "com: [0, 0]")), "links[1].com: must be a list of 3 numbers");
   expect_error(robot_with(replace(kLink, "mass: 1.0", "mass: heavy")), "links[1].mass: must be a number, got 'heavy'");
-  expect_error(robot_with(replace(kLink, "a: 0.1", "a: 0.1, type: spherical")), "links[1].type: unknown joint type 'spherical'");
-  expect_error(robot_with(kLink, "convention: craig\n"), "convention: unknown DH convention 'craig'");
+  expect_error(robot_with(replace(kLink, "a: 0.1", "a: 0.1, type: spherical")), "links[1].type: must be one of revolute, prismatic, got 'spherical'");
+  expect_error(robot_with(kLink, "convention: craig\n"), "convention: must be one of standard, modified, got 'craig'");
   expect_error(robot_with(kLink, "gravity: [0, 0]\n"), "gravity: must be a list of 3 numbers");
   expect_error(robot_with(kLink, "speed: 3\n"), "speed: unknown key");
   expect_error("name: x\n", "links: missing required key");
-  expect_error("links: [", "not valid YAML");
+  expect_error("links: [", "invalid YAML");
 }
 
 TEST(RobotModel, ConstructionFromDhValidates) {
@@ -115,5 +116,5 @@ TEST(RobotModel, ConstructionFromDhValidates) {
   EXPECT_THROW(RobotModel::from_dh("x", DhConvention::Standard, links, Eigen::Vector3d(0, std::nan(""), 0)),
                InvalidInputError);
   EXPECT_THROW(psofnn::testing::paper3().with_tool_payload(-0.1), InvalidInputError);
-  EXPECT_THROW(RobotModel::from_yaml_file("/nonexistent/robot.yaml"), InvalidInputError);
+  EXPECT_THROW(io::load_robot("/nonexistent/robot.yaml"), InvalidInputError);
 }

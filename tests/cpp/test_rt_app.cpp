@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "psofnn/loop_config.hpp"
+#include "psofnn/io/loop_config.hpp"
 #include "support.hpp"
 
 namespace psofnn {
@@ -85,7 +85,7 @@ TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
     std::string header;
     const auto rows = read_csv(csv, header);
     EXPECT_EQ(header.rfind("t,q_ref0,q_ref1,q_ref2,qd_ref0", 0), 0u);
-    auto loop = load_loop_config(config).make_loop();
+    auto loop = io::load_loop_config(config).make_loop();
     loop->run(loop->options().steps);
     expect_same_log(loop->log(), rows);
   }

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "psofnn/io/cases_file.hpp"
 #include "psofnn/planner.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -125,23 +126,23 @@ TEST(ScenarioPerturbation, RejectsBadValuesNamingTheField) {
 
 TEST(ScenarioPerturbation, CasesFileRoundTripsAndNamesBadKeys) {
   const std::vector<ScenarioPerturbation> cases = held_out_cases(3);
-  const std::vector<ScenarioPerturbation> back = parse_perturbations(perturbations_to_yaml(cases), 3);
+  const std::vector<ScenarioPerturbation> back = io::parse_perturbations(io::perturbations_to_yaml(cases), 3);
   ASSERT_EQ(back.size(), cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) EXPECT_EQ(back[i].describe(), cases[i].describe());
-  EXPECT_EQ(*parse_perturbations("- {name: a, payload: 0.2, damping_scale: 2}", 3)[0].payload, 0.2);
-  EXPECT_EQ(parse_perturbations("- {name: a, damping_scale: 2}", 3)[0].damping_scale, testing::vec({2, 2, 2}));
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("- {name: a, mass: 1}", 3); }).find("cases[0].mass: unknown key"),
+  EXPECT_EQ(*io::parse_perturbations("- {name: a, payload: 0.2, damping_scale: 2}", 3)[0].payload, 0.2);
+  EXPECT_EQ(io::parse_perturbations("- {name: a, damping_scale: 2}", 3)[0].damping_scale, testing::vec({2, 2, 2}));
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("- {name: a, mass: 1}", 3); }).find("cases[0].mass: unknown key"),
             std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("- {payload: 1}", 3); }).find("cases[0].name: missing"),
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("- {payload: 1}", 3); }).find("cases[0].name: missing"),
             std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("- {name: a, payload: -1}", 3); }).find("cases[0].payload"),
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("- {name: a, payload: -1}", 3); }).find("cases[0].payload"),
             std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("- {name: a, stiffness_scale: [1, 2]}", 3); })
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("- {name: a, stiffness_scale: [1, 2]}", 3); })
                 .find("cases[0].stiffness_scale"),
             std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("[]", 3); }).find("at least one"), std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { parse_perturbations("{a: 1}", 3); }).find("must be a list"), std::string::npos);
-  EXPECT_NE(testing::invalid_input([] { load_perturbations("/nonexistent/cases.yaml", 3); }).find("cannot open"),
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("[]", 3); }).find("at least one"), std::string::npos);
+  EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("{a: 1}", 3); }).find("must be a list"), std::string::npos);
+  EXPECT_NE(testing::invalid_input([] { io::load_perturbations("/nonexistent/cases.yaml", 3); }).find("cannot be opened"),
             std::string::npos);
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "psofnn/dynamics.hpp"
+#include "psofnn/io/robot_file.hpp"
 #include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 
@@ -74,7 +75,7 @@ std::string two_links(const std::string& type) {
 
 void expect_error(const std::string& xml, const std::string& base, const std::string& tip, const std::string& fragment) {
   try {
-    RobotModel::from_urdf_string(xml, base, tip, "arm.urdf");
+    io::parse_urdf(xml, base, tip, "arm.urdf");
     FAIL() << "expected an error containing '" << fragment << "'";
   } catch (const InvalidInputError& e) {
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
@@ -92,7 +93,7 @@ TEST(Urdf, MatchesTheModifiedDhModel) {
     const RobotModel random = psofnn::testing::random_chain(rng, dof, DhConvention::Modified);
     const RobotModel dh = RobotModel::from_dh("dh", DhConvention::Modified, random.links(), Eigen::Vector3d(0, 0, -9.81), offset)
                               .with_tool_payload(0.25);
-    const RobotModel urdf = RobotModel::from_urdf_string(to_urdf(random, 0.25, offset), "base", "flange");
+    const RobotModel urdf = io::parse_urdf(to_urdf(random, 0.25, offset), "base", "flange");
     ASSERT_EQ(urdf.dof(), dof);
     EXPECT_LT((urdf.tool() - offset).norm(), 1e-15);
     EXPECT_DOUBLE_EQ(urdf.links()[0].limits.q_max, 3.0);
@@ -115,7 +116,7 @@ TEST(Urdf, ArbitraryAxesAndContinuousJoints) {
   xml.replace(xml.find("<link name=\"b\"/>"), 16,
               "<link name=\"b\"><inertial><mass value=\"0.5\"/><inertia ixx=\"1e-4\" ixy=\"0\" ixz=\"0\" "
               "iyy=\"1e-4\" iyz=\"0\" izz=\"1e-4\"/></inertial></link>");
-  const RobotModel m = RobotModel::from_urdf_string(xml, "base", "b");
+  const RobotModel m = io::parse_urdf(xml, "base", "b");
   EXPECT_EQ(m.dof(), 2);
   EXPECT_TRUE(std::isinf(m.links()[1].limits.q_max));
   // Joint a turns about base y: a quarter turn carries link b's origin from +x to -z.
@@ -133,5 +134,5 @@ TEST(Urdf, BadInputsAreNamed) {
   expect_error(two_links("floating"), "base", "b", "joint 'jb' has an unsupported type");
   expect_error(two_links("planar"), "base", "b", "joint 'jb' has an unsupported type");
   expect_error(two_links("revolute"), "base", "b", "link 'b' has no mass");
-  EXPECT_THROW(RobotModel::from_urdf_file("/nonexistent.urdf", "a", "b"), InvalidInputError);
+  EXPECT_THROW(io::load_urdf("/nonexistent.urdf", "a", "b"), InvalidInputError);
 }

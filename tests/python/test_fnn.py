@@ -139,5 +139,5 @@ def test_bad_inputs_raise_value_errors():
         net.initialize_from_ranges([0, 1], [1, 1])
     with pytest.raises(ValueError, match="width_floor"):
         net.width_floor = 0.0
-    with pytest.raises(ValueError, match="'weights'"):
+    with pytest.raises(ValueError, match="network.weights: missing"):
         pf.FuzzyNeuralNetwork.from_yaml("inputs: 1\nrules: 1\noutputs: 1\ncentres: [0]\nwidths: [1]\n")

@@ -135,7 +135,7 @@ LINK = {"a": 0.1, "alpha": 0.0, "d": 0.0, "mass": 1.0, "com": [0, 0, 0], "inerti
         ({"tau_max": -5.0}, "tau_max: must be positive"),
         ({"com": [0, 0]}, "com: must be a list of 3 numbers"),
         ({"colour": "red"}, "colour: unknown key"),
-        ({"type": "ball"}, "unknown joint type 'ball'"),
+        ({"type": "ball"}, r"links\[0\]\.type: must be one of revolute, prismatic, got 'ball'"),
     ],
 )
 def test_bad_robot_dicts_name_key_and_link(change, message):

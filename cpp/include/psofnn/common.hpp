@@ -1,8 +1,10 @@
 #pragma once
 //! Shared types, bounded storage and the error hierarchy of psofnn.
 #include <Eigen/Core>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace psofnn {
 
@@ -33,6 +35,15 @@ class FailureError : public Error {
  public:
   using Error::Error;
 };
+
+//! The number `text` spells, in the one set of spellings every file accepts: decimal or scientific
+//! notation with an optional sign (`3`, `-0.5`, `1e-3`, `+2.5E+2`), infinity as `.inf`, `inf` or
+//! `infinity` (any case, optional sign), NaN as `.nan` or `nan` (any case); nullopt otherwise.
+std::optional<double> parse_number(std::string_view text);
+
+//! The shortest text that parse_number reads back to exactly `value`; infinity is `.inf` / `-.inf`,
+//! NaN is `.nan`. Every number psofnn writes to a file goes through it.
+std::string format_number(double value);
 
 //! Formats a double the way error messages quote values.
 std::string format_value(double value);

@@ -46,8 +46,6 @@ class Controller {
   virtual std::vector<std::string> parameter_names() const = 0;
   //! A sensible search box around the current values for the PSO.
   virtual ParameterBounds parameter_bounds() const = 0;
-  //! The YAML map of `controller:` that reads back to this controller (17 significant digits).
-  virtual std::string to_yaml() const = 0;
   virtual std::unique_ptr<Controller> clone() const = 0;
 };
 
@@ -106,7 +104,6 @@ class Pid final : public Controller {
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
   std::vector<std::string> parameter_names() const override;
   ParameterBounds parameter_bounds() const override;
-  std::string to_yaml() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<Pid>(*this); }
   const PidOptions& options() const { return options_; }
 
@@ -147,7 +144,6 @@ class ComputedTorque final : public Controller {
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
   std::vector<std::string> parameter_names() const override;
   ParameterBounds parameter_bounds() const override;
-  std::string to_yaml() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<ComputedTorque>(*this); }
   const ComputedTorqueOptions& options() const { return options_; }
 
@@ -204,7 +200,6 @@ class FnnController final : public Controller {
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
   std::vector<std::string> parameter_names() const override;
   ParameterBounds parameter_bounds() const override;
-  std::string to_yaml() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FnnController>(*this); }
   const FnnControllerOptions& options() const { return options_; }
   //! The live network (parameters change while learning).
@@ -227,5 +222,10 @@ class FnnController final : public Controller {
   Eigen::VectorXd x_, output_error_, box_lower_, box_upper_;
   VectorJ tau_max_, fnn_torque_, tau_;
 };
+
+//! The FNN controller's network: 2 dof inputs (errors, rates), dof outputs, `rules` rules whose
+//! centres fill the box |error| <= error_range [rad], |rate| <= rate_range [rad/s].
+FuzzyNeuralNetwork make_controller_network(int dof, int rules, std::uint64_t seed, double error_range = 0.05,
+                                           double rate_range = 0.5);
 
 }  // namespace psofnn

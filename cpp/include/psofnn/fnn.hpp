@@ -89,10 +89,6 @@ class FuzzyNeuralNetwork {
   //! Throws InvalidInputError unless floor is finite and > 0. Takes effect at the next step.
   void set_width_floor(double floor);
 
-  //! Sizes, seed, width floor and parameters (17 significant digits: exact round trip).
-  std::string to_yaml() const;
-  //! Reads to_yaml's text; throws InvalidInputError naming the missing or invalid key.
-  static FuzzyNeuralNetwork from_yaml(const std::string& text);
 
   //! Centres as an N x M matrix (column j = rule j).
   Eigen::Map<const Eigen::MatrixXd> centres() const;

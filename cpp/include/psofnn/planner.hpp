@@ -1,7 +1,7 @@
 #pragma once
 //! The PSO-NN planner (docs/design.md §5–7): builds the scenario of a move, tunes a controller (and
 //! optionally the reference's shape) with the adaptive PSO on whole simulated moves, and returns a Plan
-//! that simulates and saves itself as the loop config psofnn_rt runs.
+//! that simulates itself (psofnn/io/plan_file.hpp saves it as the loop config psofnn_rt runs).
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
@@ -203,21 +203,14 @@ struct Plan {
   std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
   double seconds = 0.0;                              //!< wall time of plan() [s]
 
-  //! The nominal run (bit for bit what psofnn_rt gives for save()'s file).
+  //! The nominal run (bit for bit what psofnn_rt gives for the saved plan).
   LoopLog simulate() const;
   //! The same run under other disturbances.
   LoopLog simulate(const DisturbanceOptions& disturbances) const;
   //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()).
   RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
                               double vibration_cutoff_hz = kVibrationCutoffHz) const;
-  //! The loop config (YAML) psofnn_rt runs; every number with 17 significant digits.
-  std::string to_yaml() const;
-  //! Writes to_yaml() to path; throws InvalidInputError when it cannot.
-  void save(const std::string& path) const;
-  //! Reads a loop config back: robot, reference, controller and scenario; metrics re-simulated,
-  //! no PSO history. The method follows from the controller and reference types.
-  static Plan load(const std::string& path, const std::vector<std::string>& preset_dirs = {});
-};
+};  // saved and loaded by psofnn/io/plan_file.hpp
 
 //! Natural frequency and damping ratio of a vibration mode.
 struct Mode {

@@ -12,6 +12,17 @@
 namespace psofnn {
 
 enum class JointType { Revolute, Prismatic };
+
+//! Largest magnitudes a robot may use; larger values are rejected as input errors (no arm of this
+//! library's scope comes near them, and beyond them the dynamics lose their precision).
+constexpr double kMaxLength = 1e3;       //!< DH a and d, centres of mass, joint origins, tool [m]
+constexpr double kMaxAngle = 100.0;      //!< DH alpha and theta [rad]
+constexpr double kMaxPosition = 1e6;     //!< finite joint limits q_min, q_max [rad or m]
+constexpr double kMaxMass = 1e5;         //!< link mass [kg]
+constexpr double kMaxInertia = 1e5;      //!< inertia tensor entries, rotor inertia [kg m^2]
+constexpr double kMaxGravity = 1e3;      //!< each gravity component [m/s^2]
+constexpr double kMaxStiffness = 1e12;   //!< joint stiffness [N m/rad]
+constexpr double kMaxDamping = 1e9;      //!< joint damping [N m s/rad]
 enum class DhConvention { Standard, Modified };
 
 //! Per-joint limits; infinity means unlimited. Symmetric limits are magnitudes.
@@ -99,14 +110,11 @@ class RobotModel {
                             const std::vector<LinkSpec>& links,
                             const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81),
                             const Eigen::Vector3d& tool = Eigen::Vector3d::Zero());
-  //! Robot file of docs/design.md §4 (YAML text / file path).
-  static RobotModel from_yaml_string(const std::string& text, const std::string& source = "<string>");
-  static RobotModel from_yaml_file(const std::string& path);
-  //! URDF chain from `base` to `tip`; fixed joints merged into their parent link.
-  static RobotModel from_urdf_string(const std::string& xml, const std::string& base,
-                                     const std::string& tip, const std::string& source = "<string>");
-  static RobotModel from_urdf_file(const std::string& path, const std::string& base,
-                                   const std::string& tip);
+  //! Builds from one joint geometry per link (a URDF chain, for instance); throws InvalidInputError
+  //! on any invalid value. Files are read by psofnn/io/robot_file.hpp.
+  static RobotModel from_joints(const std::string& name, const std::vector<JointGeometry>& joints,
+                                const std::vector<LinkSpec>& links, const Eigen::Vector3d& tool = Eigen::Vector3d::Zero(),
+                                const Eigen::Vector3d& gravity = Eigen::Vector3d(0, 0, -9.81));
 
   const std::string& name() const { return name_; }
   int dof() const { return static_cast<int>(links_.size()); }
@@ -131,8 +139,9 @@ class RobotModel {
   //! A copy with new per-joint limits (size dof).
   RobotModel with_limits(const std::vector<JointLimits>& limits) const;
 
-  //! Robot file text (YAML) that from_yaml_string reads back to the same model (DH models only).
-  std::string to_yaml() const;
+  //! True when built from DH rows (only those can be written as a robot file).
+  bool has_dh() const { return has_dh_; }
+  DhConvention convention() const { return convention_; }
   //! Human-readable multi-line summary.
   std::string describe() const;
 

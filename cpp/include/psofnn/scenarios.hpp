@@ -118,17 +118,6 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
                                      double settle_band_mm = 0.1,
                                      double vibration_cutoff_hz = kVibrationCutoffHz);
 
-//! The cases file: a YAML list of maps with the keys of ScenarioPerturbation (name required; a
-//! per-joint vector takes one number per joint or one number for all), e.g.
-//!   - {name: heavy, payload: 0.3, stiffness_scale: [0.8, 0.8, 0.7]}
-//!   - {name: long_hold, extra_hold: 100, sensor_seed: 5}
-//! Throws InvalidInputError naming the key path ("cases[1].payload: ..."). Reader and writer live
-//! with the loop config's (loop_config.cpp).
-std::vector<ScenarioPerturbation> parse_perturbations(const std::string& text, int dof,
-                                                      const std::string& source = "cases");
-//! parse_perturbations() of a file.
-std::vector<ScenarioPerturbation> load_perturbations(const std::string& path, int dof);
-//! The list parse_perturbations() reads back (17 significant digits).
-std::string perturbations_to_yaml(const std::vector<ScenarioPerturbation>& cases);
+// The cases file is read and written by psofnn/io/cases_file.hpp.
 
 }  // namespace psofnn

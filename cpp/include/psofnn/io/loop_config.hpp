@@ -26,15 +26,19 @@
 //!   period: 0.001
 //!   steps: 3000
 //!   hold_start: 1.5               # default: the reference's duration
+//!   plan: {method: pso_nn}        # written by a saved plan; the loop ignores it
 //!
 //! Every error names the key path, e.g. "controller.kp[2]: must be finite and >= 0, got -1".
+//! The readers and the writers of every part sit side by side here.
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "psofnn/control_loop.hpp"
+#include "psofnn/io/yaml.hpp"
 
-namespace psofnn {
+namespace psofnn::io {
 
 //! Everything a loop config describes, ready to build a ControlLoop.
 struct LoopConfig {
@@ -42,27 +46,41 @@ struct LoopConfig {
   std::unique_ptr<Trajectory> reference;   //!< the reference move
   std::unique_ptr<Controller> controller;  //!< configured on `robot` (the nominal model)
   LoopOptions options;                     //!< period, steps, plant, sensors, disturbances, ...
+  std::string plan_method;                 //!< `plan.method` of a saved plan; empty otherwise
 
   //! A loop over copies of these parts.
   std::unique_ptr<ControlLoop> make_loop() const;
 };
 
-//! Parses config text. base_dir: where relative robot paths start; preset_dirs: folders searched
-//! for "<name>.yaml" when `robot` is a bare name. Throws InvalidInputError naming the key path.
-LoopConfig parse_loop_config(const std::string& text, const std::string& base_dir = ".",
+//! A config from its root map. base_dir: where relative robot paths start; preset_dirs: folders
+//! searched for "<name>.yaml" when `robot` is a bare name. Throws InvalidInputError naming the key.
+LoopConfig read_loop_config(const Key& root, const std::string& base_dir = ".",
+                            const std::vector<std::string>& preset_dirs = {});
+//! read_loop_config of config text; errors start with `source`.
+LoopConfig parse_loop_config(std::string_view text, const std::string& base_dir = ".",
                              const std::vector<std::string>& preset_dirs = {},
-                             const std::string& source = "<string>");
+                             std::string_view source = "<string>");
 //! Reads a config file; relative robot paths start at its folder.
 LoopConfig load_loop_config(const std::string& path, const std::vector<std::string>& preset_dirs = {});
 
-//! Only the loop options (the keys period, steps, hold_start, plant, sensors, disturbances, faults,
-//! safety of a config) of a YAML map; other keys are rejected. `plant.flexible` is not accepted here.
-LoopOptions parse_loop_options(const std::string& text, int dof);
+//! The loop option keys (period, steps, hold_start, plant, sensors, disturbances, faults, safety)
+//! of a map (an undefined key reads as the defaults); other keys are rejected and
+//! `plant.flexible` is not accepted here.
+LoopOptions read_loop_options(const Key& root, int dof);
+//! The `disturbances:` map alone.
+DisturbanceOptions read_disturbances(const Key& key);
+//! A controller from the map of `controller:` for the nominal model.
+std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal);
+//! A reference from the map of `reference:` (scurve limits default to the model's).
+std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model);
+//! The network of `controller.network`: a saved network or rules/seed/error_range/rate_range.
+FuzzyNeuralNetwork read_network(const Key& key, int dof);
 
-//! A controller from the YAML map of `controller:` for the nominal model.
-std::unique_ptr<Controller> parse_controller(const std::string& text, const RobotModel& nominal);
+//! The loop option keys of `options` added to `root` (plant.flexible from `flexible`).
+void write_loop_options(YAML::Node& root, const LoopOptions& options, bool flexible);
+//! The map of `disturbances:`.
+YAML::Node write_disturbances(const DisturbanceOptions& disturbances);
+//! The map of `controller:` that read_controller reads back to this controller.
+YAML::Node write_controller(const Controller& controller);
 
-//! A reference from the YAML map of `reference:` (scurve limits default to the model's).
-std::unique_ptr<Trajectory> parse_reference(const std::string& text, const RobotModel& model);
-
-}  // namespace psofnn
+}  // namespace psofnn::io

@@ -1,0 +1,19 @@
+#pragma once
+//! A saved plan is a loop config (psofnn_rt runs it) with the plan's method under `plan.method`.
+#include <string>
+#include <vector>
+
+#include "psofnn/planner.hpp"
+
+namespace psofnn::io {
+
+//! The loop config of a plan; every number reads back to the same double, so the saved run
+//! reproduces simulate() bit for bit.
+std::string plan_to_yaml(const Plan& plan);
+//! Writes plan_to_yaml(plan) to path; throws InvalidInputError when it cannot.
+void save_plan(const Plan& plan, const std::string& path);
+//! Reads a loop config back as a plan: robot, reference, controller and scenario; metrics
+//! re-simulated, no PSO history. Without `plan.method` the method follows from the controller.
+Plan load_plan(const std::string& path, const std::vector<std::string>& preset_dirs = {});
+
+}  // namespace psofnn::io

@@ -1,0 +1,37 @@
+#pragma once
+//! Robot files: the YAML robot file (read and written here) and URDF chains (read only).
+//!
+//! Robot file keys: name, convention (standard | modified), gravity [3], tool [3] and links, a list
+//! of maps with a, alpha, d, theta, type (revolute | prismatic), mass, com [3], inertia [3][3],
+//! q_min, q_max, qd_max, qdd_max, jerk_max, tau_max, stiffness, damping, rotor_inertia.
+#include <string>
+#include <string_view>
+
+#include "psofnn/io/yaml.hpp"
+#include "psofnn/robot_model.hpp"
+
+namespace psofnn::io {
+
+//! A robot from the map at `key`; errors name the key path (e.g. "robot.links[1].mass").
+RobotModel read_robot(const Key& key);
+//! A robot from robot file text; errors start with `source`.
+RobotModel parse_robot(std::string_view text, std::string_view source = "<string>");
+//! A robot from a robot file.
+RobotModel load_robot(const std::string& path);
+
+//! The robot file map that read_robot reads back to the same model (DH models only).
+YAML::Node write_robot(const RobotModel& model);
+//! write_robot as text.
+std::string robot_to_yaml(const RobotModel& model);
+
+//! Deepest element nesting a URDF may have.
+constexpr int kMaxUrdfDepth = 64;
+
+//! The URDF chain from link `base` to link `tip`, fixed joints merged into their parent link (mass,
+//! centre of mass and rotational inertia, also of massless links); fixed joints after the last
+//! movable one place the tool point.
+RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::string& tip,
+                      std::string_view source = "<string>");
+RobotModel load_urdf(const std::string& path, const std::string& base, const std::string& tip);
+
+}  // namespace psofnn::io

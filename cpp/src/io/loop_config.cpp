@@ -1,0 +1,507 @@
+#include "psofnn/io/loop_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "psofnn/io/fnn_file.hpp"
+#include "psofnn/io/robot_file.hpp"
+
+namespace psofnn::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// One name table per enum, read and written through the same table.
+const std::vector<std::pair<std::string_view, DisturbanceKind>> kDisturbanceKinds = {
+    {"sine", DisturbanceKind::Sine}, {"step", DisturbanceKind::Step}, {"noise", DisturbanceKind::Noise}};
+const std::vector<std::pair<std::string_view, DisturbanceSide>> kSides = {{"motor", DisturbanceSide::Motor},
+                                                                          {"link", DisturbanceSide::Link}};
+const std::vector<std::pair<std::string_view, bool>> kFaultTypes = {{"sensor_nan", false}, {"sensor_missing", true}};
+const std::vector<std::pair<std::string_view, bool>> kEncoders = {{"link", false}, {"motor", true}};
+const std::vector<std::pair<std::string_view, SafeMode>> kSafeModes = {{"hold", SafeMode::Hold},
+                                                                       {"zero_torque", SafeMode::ZeroTorque}};
+
+template <typename T>
+std::string name_of(const std::vector<std::pair<std::string_view, T>>& table, T value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return std::string(name);
+  }
+  throw FailureError("no name for an enum value");
+}
+
+RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
+  if (key.is_map()) return read_robot(key);
+  const std::string name = key.text();
+  if (name.find('\0') != std::string::npos) key.fail("the path contains a NUL byte");
+  std::error_code error;
+  fs::path path(name);
+  if (path.is_relative()) path = fs::path(base_dir) / path;
+  if (!fs::exists(path, error) && name.find('/') == std::string::npos) {
+    for (const auto& dir : preset_dirs) {
+      const fs::path candidate = fs::path(dir) / (name + ".yaml");
+      if (fs::exists(candidate, error)) {
+        path = candidate;
+        break;
+      }
+    }
+  }
+  if (!fs::exists(path, error)) key.fail("no robot file or preset named '" + printable(name) + "'");
+  return located(key.path(), [&] { return load_robot(path.string()); });
+}
+
+PlantOptions read_plant(const Key& key, int dof) {
+  PlantOptions p;
+  if (!key.defined()) return p;
+  key.map({"flexible", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "substeps",
+           "velocity_limit"});
+  p.payload = key.number_or("payload", p.payload);
+  p.viscous_friction = key.joints_or("viscous_friction", dof, p.viscous_friction);
+  p.coulomb_friction = key.joints_or("coulomb_friction", dof, p.coulomb_friction);
+  p.coulomb_velocity = key.number_or("coulomb_velocity", p.coulomb_velocity);
+  if (key.has("substeps")) p.substeps = key["substeps"].small_integer();
+  p.velocity_limit = key.number_or("velocity_limit", p.velocity_limit);
+  return p;
+}
+
+SensorOptions read_sensors_map(const Key& key) {
+  SensorOptions s;
+  if (!key.defined()) return s;
+  key.map({"noise", "link_noise", "motor_noise", "quantization", "velocity_cutoff_hz", "seed"});
+  s.link_noise = s.motor_noise = key.number_or("noise", 0.0);
+  s.link_noise = key.number_or("link_noise", s.link_noise);
+  s.motor_noise = key.number_or("motor_noise", s.motor_noise);
+  s.quantization = key.number_or("quantization", s.quantization);
+  s.velocity_cutoff_hz = key.number_or("velocity_cutoff_hz", s.velocity_cutoff_hz);
+  if (key.has("seed")) s.seed = key["seed"].seed();
+  return s;
+}
+
+int read_joint(const Key& key, bool allow_all) {
+  if (allow_all && key.text() == "all") return -1;
+  return key.small_integer();
+}
+
+TorqueDisturbance read_torque(const Key& key) {
+  key.map({"type", "amplitude", "frequency_hz", "phase", "joint", "start", "stop", "side"});
+  TorqueDisturbance d;
+  d.kind = key.required("type").choice(kDisturbanceKinds);
+  d.amplitude = key.required("amplitude").number();
+  if (d.kind == DisturbanceKind::Sine) d.frequency_hz = key.required("frequency_hz").number();
+  d.phase = key.number_or("phase", d.phase);
+  if (key.has("joint")) d.joint = read_joint(key["joint"], true);
+  d.start = key.number_or("start", d.start);
+  d.stop = key.number_or("stop", d.stop);
+  if (key.has("side")) {
+    d.side = key["side"].choice(kSides);
+  }
+  return d;
+}
+
+DisturbanceOptions read_disturbance_map(const Key& key) {
+  DisturbanceOptions d;
+  if (!key.defined()) return d;
+  key.map({"seed", "torques", "payload_changes"});
+  if (key.has("seed")) d.seed = key["seed"].seed();
+  if (key.has("torques")) {
+    const Key list = key["torques"];
+    list.sequence();
+    for (std::size_t i = 0; i < list.size(); ++i) d.torques.push_back(read_torque(list.at(i)));
+  }
+  if (key.has("payload_changes")) {
+    const Key list = key["payload_changes"];
+    list.sequence();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const Key item = list.at(i);
+      item.map({"time", "mass"});
+      d.payload_changes.push_back({item.required("time").number(), item.required("mass").number()});
+    }
+  }
+  return d;
+}
+
+std::vector<SensorFault> read_faults(const Key& key) {
+  std::vector<SensorFault> faults;
+  if (!key.defined()) return faults;
+  key.sequence();
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    const Key item = key.at(i);
+    item.map({"type", "encoder", "joint", "start", "stop"});
+    SensorFault f;
+    f.missing = item.required("type").choice(kFaultTypes);
+    if (item.has("encoder")) f.motor_side = item["encoder"].choice(kEncoders);
+    f.joint = read_joint(item.required("joint"), false);
+    f.start = item.number_or("start", f.start);
+    f.stop = item.number_or("stop", f.stop);
+    faults.push_back(f);
+  }
+  return faults;
+}
+
+SafetyOptions read_safety(const Key& key, int dof) {
+  SafetyOptions s;
+  if (!key.defined()) return s;
+  key.map({"mode", "kp", "kd", "torque_tolerance", "joint_limit_margin"});
+  if (key.has("mode")) {
+    s.mode = key["mode"].choice(kSafeModes);
+  }
+  s.kp = key.joints_or("kp", dof, s.kp);
+  s.kd = key.joints_or("kd", dof, s.kd);
+  s.torque_tolerance = key.number_or("torque_tolerance", s.torque_tolerance);
+  s.joint_limit_margin = key.number_or("joint_limit_margin", s.joint_limit_margin);
+  return s;
+}
+
+const std::vector<std::string_view> kOptionKeys = {"period", "steps", "hold_start", "plant", "sensors",
+                                              "disturbances", "faults", "safety"};
+
+// The loop option keys of `root` (a config or an options map).
+LoopOptions read_option_keys(const Key& root, int dof) {
+  LoopOptions o;
+  o.period = root.number_or("period", o.period);
+  if (root.has("steps")) o.steps = root["steps"].small_integer();
+  o.hold_start = root.number_or("hold_start", o.hold_start);
+  o.plant = read_plant(root["plant"], dof);
+  o.sensors = read_sensors_map(root["sensors"]);
+  o.disturbances = read_disturbance_map(root["disturbances"]);
+  o.faults = read_faults(root["faults"]);
+  o.safety = read_safety(root["safety"], dof);
+  o.validate(dof);
+  return o;
+}
+
+}  // namespace
+
+FuzzyNeuralNetwork read_network(const Key& key, int dof) {
+  if (key.has("centres") || key.has("inputs")) {
+    FuzzyNeuralNetwork network = read_fnn(key);
+    if (network.inputs() != 2 * dof || network.outputs() != dof) {
+      key.fail("a " + std::to_string(dof) + "-joint controller needs a network with " + std::to_string(2 * dof) +
+               " inputs and " + std::to_string(dof) + " outputs, got " + std::to_string(network.inputs()) + " and " +
+               std::to_string(network.outputs()));
+    }
+    return network;
+  }
+  key.map({"rules", "seed", "error_range", "rate_range"});
+  const long long rules = key.has("rules") ? key["rules"].integer() : 15;
+  if (rules < 1 || rules > 10000) key["rules"].fail("must be in [1, 10000], got " + std::to_string(rules));
+  const std::uint64_t seed = key.has("seed") ? key["seed"].seed() : 0;
+  const double error_range = key.number_or("error_range", 0.05);
+  const double rate_range = key.number_or("rate_range", 0.5);
+  require(std::isfinite(error_range) && error_range > 0.0, key["error_range"].path(), "must be finite and > 0",
+          error_range);
+  require(std::isfinite(rate_range) && rate_range > 0.0, key["rate_range"].path(), "must be finite and > 0",
+          rate_range);
+  return located(key.path(), [&] {
+    return make_controller_network(dof, static_cast<int>(rules), seed, error_range, rate_range);
+  });
+}
+
+std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal) {
+  const int n = nominal.dof();
+  const std::string type = key.required("type").text();
+  if (type == "pid") {
+    key.map({"type", "kp", "ki", "kd", "link_kp", "link_kd", "derivative_cutoff_hz", "gravity_feedforward"});
+    PidOptions o;
+    o.kp = key.required("kp").joints(n);
+    o.ki = key.joints_or("ki", n, VectorJ::Zero(n));
+    o.kd = key.required("kd").joints(n);
+    if (key.has("link_kp") || key.has("link_kd")) {
+      o.link_kp = key.joints_or("link_kp", n, VectorJ::Zero(n));
+      o.link_kd = key.joints_or("link_kd", n, VectorJ::Zero(n));
+    }
+    o.derivative_cutoff_hz = key.number_or("derivative_cutoff_hz", o.derivative_cutoff_hz);
+    if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
+    o.validate(n, key.path());
+    return std::make_unique<Pid>(nominal, o);
+  }
+  if (type == "computed_torque") {
+    key.map({"type", "kp", "kd", "motor_kp", "motor_kd"});
+    ComputedTorqueOptions o;
+    o.kp = key.required("kp").joints(n);
+    o.kd = key.required("kd").joints(n);
+    if (nominal.is_flexible()) {
+      o.motor_kp = key.required("motor_kp").joints(n);
+      o.motor_kd = key.required("motor_kd").joints(n);
+    }
+    o.validate(n, nominal.is_flexible(), key.path());
+    return std::make_unique<ComputedTorque>(nominal, o);
+  }
+  if (type == "fnn") {
+    key.map({"type", "kp", "kd", "learning_rate", "gravity_feedforward", "learning", "network"});
+    FnnControllerOptions o;
+    o.kp = key.required("kp").joints(n);
+    o.kd = key.required("kd").joints(n);
+    o.learning_rate = key.number_or("learning_rate", o.learning_rate);
+    if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
+    if (key.has("learning")) {
+      const Key rule = key["learning"];
+      rule.map({"leakage", "normalized", "dead_zone", "memberships", "projection", "weight_range"});
+      o.learning.leakage = rule.number_or("leakage", o.learning.leakage);
+      if (rule.has("normalized")) o.learning.normalized = rule["normalized"].boolean();
+      o.learning.dead_zone = rule.number_or("dead_zone", o.learning.dead_zone);
+      if (rule.has("memberships")) o.learning.memberships = rule["memberships"].boolean();
+      if (rule.has("projection")) o.projection = rule["projection"].boolean();
+      o.projection_weight_range = rule.number_or("weight_range", o.projection_weight_range);
+    }
+    o.validate(n, key.path());
+    const Key network = key.has("network") ? key["network"] : Key(YAML::Node(YAML::NodeType::Map), key.path() + ".network");
+    return std::make_unique<FnnController>(nominal, read_network(network, n), o);
+  }
+  key["type"].fail("must be one of pid, computed_torque, fnn, got '" + type + "'");
+}
+
+namespace {
+
+Eigen::VectorXd read_end(const Key& key, const std::string& name, int dof) {
+  const Eigen::VectorXd v = key.required(name).vector();
+  if (v.size() != dof) key[name].fail("must have " + std::to_string(dof) + " entries, got " + std::to_string(v.size()));
+  return v;
+}
+
+Eigen::VectorXd limit_or(const Key& key, const std::string& name, const VectorJ& fallback) {
+  return key.has(name) ? Eigen::VectorXd(key[name].joints(static_cast<int>(fallback.size()))) : Eigen::VectorXd(fallback);
+}
+
+VectorJ model_limit(const RobotModel& model, double JointLimits::*field) {
+  VectorJ v(model.dof());
+  for (int j = 0; j < model.dof(); ++j) v[j] = model.links()[j].limits.*field;
+  return v;
+}
+
+}  // namespace
+
+std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model) {
+  const int n = model.dof();
+  const std::string type = key.required("type").text();
+  if (type == "shaped") {
+    key.map({"type", "base", "frequency_hz", "damping_ratio"});
+    const auto base = read_reference(key.required("base"), model);
+    const double f = key.required("frequency_hz").number();
+    const double zeta = key.number_or("damping_ratio", 0.0);
+    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
+      return std::make_unique<ShapedTrajectory>(*base, f, zeta);
+    });
+  }
+  if (type == "quintic") {
+    key.map({"type", "q0", "qf", "duration"});
+    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
+    const double duration = key.required("duration").number();
+    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
+      return std::make_unique<QuinticTrajectory>(q0, qf, duration);
+    });
+  }
+  if (type == "bspline") {
+    key.map({"type", "q0", "qf", "duration", "interior"});
+    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
+    const double duration = key.required("duration").number();
+    Eigen::MatrixXd interior(0, n);
+    if (key.has("interior")) {
+      const Key rows = key["interior"];
+      rows.sequence();
+      interior.resize(static_cast<Eigen::Index>(rows.size()), n);
+      for (std::size_t i = 0; i < rows.size(); ++i) interior.row(i) = rows.at(i).joints(n).transpose();
+    }
+    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
+      return std::make_unique<BSplineTrajectory>(q0, qf, duration, interior);
+    });
+  }
+  if (type == "scurve") {
+    key.map({"type", "q0", "qf", "duration", "qd_max", "qdd_max", "jerk_max"});
+    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
+    const Eigen::VectorXd v = limit_or(key, "qd_max", model_limit(model, &JointLimits::qd_max));
+    const Eigen::VectorXd a = limit_or(key, "qdd_max", model_limit(model, &JointLimits::qdd_max));
+    const Eigen::VectorXd j = limit_or(key, "jerk_max", model_limit(model, &JointLimits::jerk_max));
+    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
+      if (key.has("duration")) return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j, key["duration"].number());
+      return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j);
+    });
+  }
+  key["type"].fail("must be one of quintic, bspline, scurve, shaped, got '" + type + "'");
+}
+
+std::unique_ptr<ControlLoop> LoopConfig::make_loop() const {
+  if (!robot || !reference || !controller) throw InvalidInputError("loop config: incomplete (robot, reference, controller)");
+  return std::make_unique<ControlLoop>(*robot, *reference, *controller, options);
+}
+
+LoopConfig read_loop_config(const Key& root, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
+  std::vector<std::string_view> known = kOptionKeys;
+  known.insert(known.end(), {"robot", "controller", "reference", "plan"});
+  root.map(known);
+  LoopConfig config;
+  if (root.has("plan")) {
+    const Key plan = root["plan"];
+    plan.map({"method"});
+    if (plan.has("method")) config.plan_method = plan["method"].text();
+  }
+  RobotModel robot = read_robot_entry(root.required("robot"), base_dir, preset_dirs);
+  const Key plant = root["plant"];
+  if (plant.has("flexible") && !plant["flexible"].boolean()) robot = robot.rigid();
+  config.robot = std::make_unique<RobotModel>(std::move(robot));
+  config.options = read_option_keys(root, config.robot->dof());
+  config.controller = read_controller(root.required("controller"), *config.robot);
+  config.reference = read_reference(root.required("reference"), *config.robot);
+  return config;
+}
+
+LoopConfig parse_loop_config(std::string_view text, const std::string& base_dir,
+                             const std::vector<std::string>& preset_dirs, std::string_view source) {
+  const Key root(parse_yaml(text, source), "");
+  if (!root.is_map()) throw InvalidInputError(printable(source) + ": a loop config must be a YAML mapping");
+  return read_loop_config(root, base_dir, preset_dirs);
+}
+
+LoopConfig load_loop_config(const std::string& path, const std::vector<std::string>& preset_dirs) {
+  const std::string text = read_file(path, "loop config");
+  const fs::path dir = fs::path(path).parent_path();
+  return parse_loop_config(text, dir.empty() ? "." : dir.string(), preset_dirs, path);
+}
+
+LoopOptions read_loop_options(const Key& root, int dof) {
+  if (!root.defined()) return read_option_keys(Key(YAML::Node(YAML::NodeType::Map), root.path()), dof);
+  root.map(kOptionKeys);
+  if (root["plant"].has("flexible")) root["plant"]["flexible"].fail("choose the robot's flexibility in the model");
+  return read_option_keys(root, dof);
+}
+
+DisturbanceOptions read_disturbances(const Key& key) { return read_disturbance_map(key); }
+
+// ---- writers ------------------------------------------------------------------------------------
+
+namespace {
+
+YAML::Node flow_map() {
+  YAML::Node node(YAML::NodeType::Map);
+  node.SetStyle(YAML::EmitterStyle::Flow);
+  return node;
+}
+
+YAML::Node empty_list() {
+  YAML::Node node(YAML::NodeType::Sequence);
+  node.SetStyle(YAML::EmitterStyle::Flow);
+  return node;
+}
+
+}  // namespace
+
+YAML::Node write_disturbances(const DisturbanceOptions& disturbances) {
+  YAML::Node node(YAML::NodeType::Map);
+  node["seed"] = disturbances.seed;
+  YAML::Node torques = empty_list();
+  for (const TorqueDisturbance& d : disturbances.torques) {
+    YAML::Node t = flow_map();
+    t["type"] = name_of(kDisturbanceKinds, d.kind);
+    t["amplitude"] = number_node(d.amplitude);
+    t["frequency_hz"] = number_node(d.frequency_hz);
+    t["phase"] = number_node(d.phase);
+    t["joint"] = d.joint < 0 ? YAML::Node("all") : YAML::Node(d.joint);
+    t["start"] = number_node(d.start);
+    t["stop"] = number_node(d.stop);
+    t["side"] = name_of(kSides, d.side);
+    torques.push_back(t);
+  }
+  if (!disturbances.torques.empty()) torques.SetStyle(YAML::EmitterStyle::Block);
+  node["torques"] = torques;
+  YAML::Node changes = empty_list();
+  for (const PayloadChange& p : disturbances.payload_changes) {
+    YAML::Node c = flow_map();
+    c["time"] = number_node(p.time);
+    c["mass"] = number_node(p.mass);
+    changes.push_back(c);
+  }
+  if (!disturbances.payload_changes.empty()) changes.SetStyle(YAML::EmitterStyle::Block);
+  node["payload_changes"] = changes;
+  return node;
+}
+
+void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
+  YAML::Node plant(YAML::NodeType::Map);
+  plant["flexible"] = flexible;
+  plant["payload"] = number_node(o.plant.payload);
+  plant["coulomb_velocity"] = number_node(o.plant.coulomb_velocity);
+  plant["substeps"] = o.plant.substeps;
+  plant["velocity_limit"] = number_node(o.plant.velocity_limit);
+  if (o.plant.viscous_friction.size()) plant["viscous_friction"] = list_node(o.plant.viscous_friction);
+  if (o.plant.coulomb_friction.size()) plant["coulomb_friction"] = list_node(o.plant.coulomb_friction);
+  root["plant"] = plant;
+  YAML::Node sensors(YAML::NodeType::Map);
+  sensors["link_noise"] = number_node(o.sensors.link_noise);
+  sensors["motor_noise"] = number_node(o.sensors.motor_noise);
+  sensors["quantization"] = number_node(o.sensors.quantization);
+  sensors["velocity_cutoff_hz"] = number_node(o.sensors.velocity_cutoff_hz);
+  sensors["seed"] = o.sensors.seed;
+  root["sensors"] = sensors;
+  root["disturbances"] = write_disturbances(o.disturbances);
+  YAML::Node faults = empty_list();
+  for (const SensorFault& f : o.faults) {
+    YAML::Node item = flow_map();
+    item["type"] = name_of(kFaultTypes, f.missing);
+    item["encoder"] = name_of(kEncoders, f.motor_side);
+    item["joint"] = f.joint;
+    item["start"] = number_node(f.start);
+    item["stop"] = number_node(f.stop);
+    faults.push_back(item);
+  }
+  if (!o.faults.empty()) faults.SetStyle(YAML::EmitterStyle::Block);
+  root["faults"] = faults;
+  YAML::Node safety(YAML::NodeType::Map);
+  safety["mode"] = name_of(kSafeModes, o.safety.mode);
+  safety["torque_tolerance"] = number_node(o.safety.torque_tolerance);
+  safety["joint_limit_margin"] = number_node(o.safety.joint_limit_margin);
+  if (o.safety.kp.size()) safety["kp"] = list_node(o.safety.kp);
+  if (o.safety.kd.size()) safety["kd"] = list_node(o.safety.kd);
+  root["safety"] = safety;
+  root["period"] = number_node(o.period);
+  root["steps"] = o.steps;
+  root["hold_start"] = number_node(o.hold_start);
+}
+
+YAML::Node write_controller(const Controller& controller) {
+  YAML::Node node(YAML::NodeType::Map);
+  node["type"] = controller.type();
+  if (const auto* pid = dynamic_cast<const Pid*>(&controller)) {
+    const PidOptions& o = pid->options();
+    node["kp"] = list_node(o.kp);
+    node["ki"] = list_node(o.ki);
+    node["kd"] = list_node(o.kd);
+    if (o.link_feedback()) {
+      node["link_kp"] = list_node(o.link_kp);
+      node["link_kd"] = list_node(o.link_kd);
+    }
+    node["derivative_cutoff_hz"] = number_node(o.derivative_cutoff_hz);
+    node["gravity_feedforward"] = o.gravity_feedforward;
+  } else if (const auto* ct = dynamic_cast<const ComputedTorque*>(&controller)) {
+    const ComputedTorqueOptions& o = ct->options();
+    node["kp"] = list_node(o.kp);
+    node["kd"] = list_node(o.kd);
+    if (ct->parameters().size() == 4 * ct->dof()) {
+      node["motor_kp"] = list_node(o.motor_kp);
+      node["motor_kd"] = list_node(o.motor_kd);
+    }
+  } else if (const auto* fnn = dynamic_cast<const FnnController*>(&controller)) {
+    const FnnControllerOptions& o = fnn->options();
+    node["kp"] = list_node(o.kp);
+    node["kd"] = list_node(o.kd);
+    node["learning_rate"] = number_node(o.learning_rate);
+    node["gravity_feedforward"] = o.gravity_feedforward;
+    YAML::Node rule(YAML::NodeType::Map);
+    rule.SetStyle(YAML::EmitterStyle::Flow);
+    rule["leakage"] = number_node(o.learning.leakage);
+    rule["normalized"] = o.learning.normalized;
+    rule["dead_zone"] = number_node(o.learning.dead_zone);
+    rule["memberships"] = o.learning.memberships;
+    rule["projection"] = o.projection;
+    rule["weight_range"] = number_node(o.projection_weight_range);
+    node["learning"] = rule;
+    // The configured network (before online learning).
+    FuzzyNeuralNetwork configured = fnn->network();
+    configured.set_parameters(fnn->parameters().tail(configured.parameter_count()));
+    node["network"] = write_fnn(configured);
+  } else {
+    throw FailureError("controller '" + controller.type() + "' cannot be written to a loop config");
+  }
+  return node;
+}
+
+}  // namespace psofnn::io

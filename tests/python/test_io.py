@@ -1,0 +1,108 @@
+"""The io layer seen from Python: option dicts with numpy values, saved plans, hostile files."""
+import os
+import pathlib
+
+import numpy as np
+import pytest
+import yaml
+
+import psofnn as pf
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data"
+Q0, QF = [0.0, 0.3, -0.6], [1.0, 0.9, -1.2]
+
+
+def robot():
+    return pf.Robot.from_yaml(str(ROOT / "data" / "paper3.yaml"))
+
+
+def loop(**options):
+    r = robot()
+    return pf.ControlLoop(r, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(r, kp=40, kd=1), **options)
+
+
+def test_option_dicts_accept_numpy_scalars_and_arrays():
+    plain = loop(plant={"payload": 0.1, "viscous_friction": [0.01, 0.02, 0.03]}, period=1e-3, steps=10,
+                 sensors={"seed": 4, "noise": 1e-5}).run()
+    numpy = loop(plant={"payload": np.float64(0.1), "viscous_friction": np.array([0.01, 0.02, 0.03])},
+                 period=np.float64(1e-3), steps=np.int64(10),
+                 sensors={"seed": np.uint32(4), "noise": np.float64(1e-5)}).run()
+    assert numpy.size == 10
+    assert np.array_equal(plain.q, numpy.q) and np.array_equal(plain.tau, numpy.tau)
+
+
+def test_option_dict_errors_name_the_key():
+    with pytest.raises(ValueError, match=r"plant\.payload: a value of type object is not a number"):
+        loop(plant={"payload": object()})
+    with pytest.raises(ValueError, match=r"steps: must be an integer, got 2.5"):
+        loop(steps=np.float64(2.5))
+    with pytest.raises(ValueError, match=r"plant: keys must be strings"):
+        loop(plant={1: 2})
+    with pytest.raises(ValueError, match=r"sensors\.noise: must be a scalar, got a list"):
+        loop(sensors={"noise": [1, 2]})
+
+
+def test_robot_dict_with_numpy_values_equals_the_file():
+    spec = yaml.safe_load((ROOT / "data" / "paper3.yaml").read_text())
+    for link in spec["links"]:
+        link["inertia"] = np.array(link["inertia"], dtype=float)
+        link["mass"] = np.float64(link["mass"])
+    from_dict = pf.Robot.from_dict(spec)
+    assert np.array_equal(from_dict.mass_matrix([0.1, 0.2, 0.3]), robot().mass_matrix([0.1, 0.2, 0.3]))
+
+
+def test_duplicate_keys_are_rejected_everywhere(tmp_path):
+    text = (ROOT / "data" / "paper3.yaml").read_text().replace("mass:", "mass: 1.0\n    mass:", 1)
+    with pytest.raises(ValueError, match=r"links\[0\]\.mass: duplicate key"):
+        pf.Robot.from_yaml_string(text)
+
+
+def test_saved_plan_stores_its_method_under_a_key(tmp_path):
+    planner = pf.Planner(robot(), pf.PlannerOptions(method="quintic", particles=4, iterations=2, threads=1))
+    plan = planner.plan(Q0, QF, 1.5, 0.2)
+    path = tmp_path / "plan.yaml"
+    plan.save(str(path))
+    saved = yaml.safe_load(path.read_text())
+    assert saved["plan"] == {"method": "quintic"}
+    assert pf.Plan.load(str(path)).method == plan.method
+    path.write_text(path.read_text().replace("method: quintic", "method: lqr"))
+    with pytest.raises(ValueError, match=r"plan\.method: must be one of"):
+        pf.Plan.load(str(path))
+
+
+def test_plan_with_a_newline_in_the_robot_name_reads_back(tmp_path):
+    spec = yaml.safe_load((ROOT / "data" / "paper3.yaml").read_text())
+    spec["name"] = "arm\nwith: a newline"
+    planner = pf.Planner(pf.Robot.from_dict(spec), pf.PlannerOptions(method="pid", particles=4, iterations=1, threads=1))
+    plan = planner.plan(Q0, QF, 1.5, 0.2)
+    path = tmp_path / "plan.yaml"
+    plan.save(str(path))
+    back = pf.Plan.load(str(path))
+    assert back.robot.name == "arm\nwith: a newline"
+    assert np.array_equal(back.simulate().q, plan.simulate().q)
+
+
+@pytest.mark.parametrize("make", ["fifo", "chardev", "directory", "nul"])
+def test_paths_that_are_not_regular_files_are_rejected(tmp_path, make):
+    if make == "fifo":
+        path = tmp_path / "robot.yaml"
+        os.mkfifo(path)
+        path, what = str(path), "a FIFO"
+    elif make == "chardev":
+        path, what = "/dev/zero", "a character device"
+    elif make == "directory":
+        path, what = str(tmp_path), "a directory"
+    else:
+        path, what = str(ROOT / "data" / "paper3.yaml") + "\0.txt", "NUL byte"
+    for read in (pf.Robot.from_yaml, pf.ControlLoop.from_yaml, pf.Plan.load,
+                 lambda p: pf.Robot.from_urdf(p, "base", "tip")):
+        with pytest.raises(ValueError, match=what):
+            read(path)
+
+
+def test_non_utf8_bytes_in_a_file_give_a_readable_error(tmp_path):
+    path = tmp_path / "robot.yaml"
+    path.write_bytes((ROOT / "data" / "paper3.yaml").read_bytes().replace(b"type: revolute", b"type: rev\xff\xfe", 1))
+    with pytest.raises(ValueError, match=r"links\[0\]\.type: .*rev\\xff\\xfe"):
+        pf.Robot.from_yaml(str(path))
