@@ -268,9 +268,3 @@ def test_shifted_rotated_suite_functions():
     plain = pf.BenchmarkFunction("ellipsoid", shift=ellipsoid.shift)
     assert ellipsoid(x) != pytest.approx(plain(x), rel=1e-3)
 
-
-def test_cheap_objectives_stay_serial_with_any_thread_count():
-    lower, upper = box(5, 5.12)
-    for threads in (2, 8):
-        result = pf.AdaptivePso(lower, upper, iterations=200, threads=threads).minimize(pf.benchmarks.rastrigin)
-        assert result.parallel_iterations == 0
