@@ -15,6 +15,9 @@ candidates: the inertia rules and coefficients from the literature that the defa
 from, on the same suite, scored against pyswarms' medians (run `suite` first: they are read from
 its JSON).
 
+planner: the planner's PSO settings against the library defaults and eq 29 on the planner's own cost
+(PSO-NN on the paper3 move, a small budget, a few seeds; median final cost, 1 = untuned PID).
+
 threads: evaluations per second of whole runs on 1 and 2 threads, quiet and beside a busy Python
 process, for a cheap objective and a costly one.
 
@@ -79,13 +82,13 @@ def run_ours(name, dimension, seed, options, threads=1):
     return pso.minimize(f).f
 
 
-def run_pyswarms(name, dimension, seed):
+def run_pyswarms(name, dimension, seed, bounds="periodic"):
     import pyswarms as ps
 
     f, lower, upper = problem(name, dimension)
     np.random.seed(seed)  # pyswarms draws from numpy's global generator
     optimizer = ps.single.GlobalBestPSO(n_particles=PARTICLES, dimensions=dimension, bounds=(lower, upper),
-                                        options=dict(PYSWARMS))
+                                        options=dict(PYSWARMS), bh_strategy=bounds)
     best, _ = optimizer.optimize(f, iters=iterations_for(dimension), verbose=False)
     return float(best)
 
@@ -150,6 +153,10 @@ def suite(args):
         rows["pyswarms"] = {f"{n}/{d}": median([run_pyswarms(n, d, s) for s in range(args.seeds)])
                             for d in DIMENSIONS for n in SUITE}
         timings["pyswarms"] = time.perf_counter() - start
+        start = time.perf_counter()
+        rows["pyswarms_nearest"] = {f"{n}/{d}": median([run_pyswarms(n, d, s, "nearest") for s in range(args.seeds)])
+                                    for d in DIMENSIONS for n in SUITE}
+        timings["pyswarms_nearest"] = time.perf_counter() - start
     if available("cma") and args.cma_seeds > 0:
         start = time.perf_counter()
         rows["cma"] = {f"{n}/{d}": median([run_cma(n, d, s) for s in range(args.cma_seeds)])
@@ -160,8 +167,9 @@ def suite(args):
               "medians": rows, "seconds": timings}
     if "pyswarms" in rows:
         for label in ("default", "paper"):
-            wins, worst = score(rows[label], rows["pyswarms"])
-            result[f"{label}_wins"], result[f"{label}_worst_ratio"] = wins, worst
+            for peer in ("pyswarms", "pyswarms_nearest"):
+                wins, worst = score(rows[label], rows[peer])
+                result[f"{label}_vs_{peer}_wins"], result[f"{label}_vs_{peer}_worst_ratio"] = wins, worst
     print(suite_markdown(result))
     write_json(args.json, result)
 
@@ -171,38 +179,75 @@ def suite_markdown(result):
     has = {k: k in rows for k in ("pyswarms", "cma")}
     lines = [f"{result['particles']} particles x 100 d iterations, shifted and rotated instance "
              f"{result['instance']}; median best of {result['seeds']} seeds (CMA-ES {result['cma_seeds']}).", "",
-             "| function | d | ours, defaults | ours, paper (eq 29) | pyswarms | CMA-ES | defaults / pyswarms |",
-             "|---|---|---|---|---|---|---|"]
+             "| function | d | ours, defaults | ours, paper (eq 29) | pyswarms (periodic bounds, its default) | "
+             "pyswarms (nearest bounds) | CMA-ES | defaults / pyswarms periodic / nearest |",
+             "|---|---|---|---|---|---|---|---|"]
     for key in rows["default"]:
         name, d = key.split("/")
-        cells = [name, d, f"{rows['default'][key]:.3g}", f"{rows['paper'][key]:.3g}",
-                 f"{rows['pyswarms'][key]:.3g}" if has["pyswarms"] else "-",
-                 f"{rows['cma'][key]:.3g}" if has["cma"] else "-"]
+        cells = [name, d] + [f"{rows[k][key]:.3g}" if k in rows else "-"
+                             for k in ("default", "paper", "pyswarms", "pyswarms_nearest", "cma")]
         if has["pyswarms"]:
-            r = ratio(rows["default"][key], rows["pyswarms"][key])
-            cells.append(f"{r:.3g}" + (" (win)" if rows["default"][key] <= rows["pyswarms"][key] else ""))
+            cells.append(" / ".join(f"{ratio(rows['default'][key], rows[p][key]):.3g}"
+                                    + ("" if rows["default"][key] <= rows[p][key] else " (loss)")
+                                    for p in ("pyswarms", "pyswarms_nearest")))
         else:
             cells.append("-")
         lines.append("| " + " | ".join(cells) + " |")
     if has["pyswarms"]:
         n = len(rows["pyswarms"])
-        lines += ["", f"Defaults at least as good as pyswarms: {result['default_wins']} of {n}; worst ratio "
-                      f"{result['default_worst_ratio']:.3g}. Paper's settings: {result['paper_wins']} of {n}; "
-                      f"worst ratio {result['paper_worst_ratio']:.3g}."]
+        lines.append("")
+        for label in ("default", "paper"):
+            lines.append(f"Ours ({label}) at least as good as pyswarms: " + "; ".join(
+                f"{p.replace('_', ' ')} {result[f'{label}_vs_{p}_wins']} of {n} (worst ratio "
+                f"{result[f'{label}_vs_{p}_worst_ratio']:.3g})" for p in ("pyswarms", "pyswarms_nearest")) + ".")
     return "\n".join(lines)
 
 
 def candidates(args):
     with open(args.json) as f:
-        reference = json.load(f)["medians"]["pyswarms"]
-    lines = ["| rule | wins of 16 | worst ratio | geometric mean ratio |", "|---|---|---|---|"]
+        medians = json.load(f)["medians"]
+    peers = ("pyswarms", "pyswarms_nearest")
+    lines = ["| rule | wins of 16 vs pyswarms periodic / nearest | worst ratio | geometric mean ratio |",
+             "|---|---|---|---|"]
     for label, options in CANDIDATES.items():
         ours = ours_medians(options, args.seeds)
-        wins, worst = score(ours, reference)
-        logs = [np.log(max(ratio(ours[k], reference[k]), 1e-300)) for k in reference]
-        lines.append(f"| {label} | {wins} | {worst:.3g} | {float(np.exp(np.mean(logs))):.3g} |")
+        scores = [score(ours, medians[p]) for p in peers]
+        means = [float(np.exp(np.mean([np.log(max(ratio(ours[k], medians[p][k]), 1e-300)) for k in ours])))
+                 for p in peers]
+        lines.append(f"| {label} | {scores[0][0]} / {scores[1][0]} | {scores[0][1]:.3g} / {scores[1][1]:.3g} | "
+                     f"{means[0]:.3g} / {means[1]:.3g} |")
         print(lines[-1], flush=True)
     print("\n".join(lines))
+
+
+PLANNER_VARIANTS = {
+    "planner's defaults (adaptive, w 0.9/0.4, c 1.49618, clamp 0.5)": {},
+    "library defaults (linear 0.9 -> 0.4, c 1.49618, clamp 0.5)": dict(inertia="linear"),
+    "previous planner defaults (adaptive, c 2, clamp 0.2)": dict(c1=2.0, c2=2.0, velocity_clamp=0.2),
+    "linear 0.9 -> 0.4, c 2, clamp 0.2": dict(inertia="linear", c1=2.0, c2=2.0, velocity_clamp=0.2),
+    "eq 29 as printed, c 2, clamp 0.2 (paper)": dict(PAPER),
+}
+
+
+def planner(args):
+    move = pf.PAPER3_MOVE
+    robot = pf.robots.paper3()
+    rows = []
+    for label, overrides in PLANNER_VARIANTS.items():
+        costs = []
+        for seed in range(args.seeds):
+            options = dict(method="pso_nn", particles=args.particles, iterations=args.iterations, pso_seed=seed)
+            plan = pf.Planner(robot, **options, **overrides).plan(move["q_start"], move["q_goal"], move["duration"],
+                                                                  move["hold"])
+            costs.append(plan.cost["total"])
+        rows.append({"variant": label, "costs": costs, "median": median(costs)})
+        print(f"| {label} | {median(costs):.4g} | {', '.join(f'{c:.4g}' for c in costs)} |", flush=True)
+    lines = [f"PSO-NN, paper3 move, {args.particles} particles x {args.iterations} iterations, seeds "
+             f"0-{args.seeds - 1}; final cost (1 = untuned PID per term).", "",
+             "| PSO settings | median cost | per seed |", "|---|---|---|"]
+    lines += [f"| {r['variant']} | {r['median']:.4g} | {', '.join(f'{c:.4g}' for c in r['costs'])} |" for r in rows]
+    print("\n".join(lines))
+    write_json(args.json, {"particles": args.particles, "iterations": args.iterations, "rows": rows})
 
 
 def busy_process():
@@ -226,10 +271,11 @@ def iterations_lasting(f, dimension, seconds):
 
 
 def threads(args):
-    # One run's evaluation cost: ~0.1 us (10-D Rastrigin) and ~0.3 ms (rotated 1,000-D ellipsoid).
-    objectives = {"cheap: Rastrigin 10-D": (pf.benchmarks.rastrigin, 10),
-                  "costly: rotated ellipsoid 1,000-D": (pf.BenchmarkFunction.shifted_rotated("ellipsoid", 1000, 1),
-                                                        1000)}
+    # One evaluation costs ~0.1 us (10-D Rastrigin), ~10 us (rotated 200-D ellipsoid) and ~0.3 ms
+    # (rotated 1,000-D ellipsoid).
+    objectives = {"cheap: Rastrigin 10-D": (pf.benchmarks.rastrigin, 10)}
+    for d in (200, 1000):
+        objectives[f"rotated ellipsoid {d}-D"] = (pf.BenchmarkFunction.shifted_rotated("ellipsoid", d, 1), d)
     iterations = {label: iterations_lasting(f, d, args.seconds) for label, (f, d) in objectives.items()}
     rows = []
     for load in ("quiet", "loaded"):
@@ -262,16 +308,19 @@ def write_json(path, data):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", nargs="?", default="suite", choices=("suite", "candidates", "threads"))
-    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("part", nargs="?", default="suite", choices=("suite", "candidates", "planner", "threads"))
+    parser.add_argument("--seeds", type=int, help="PSO seeds (default: 10; planner: 3)")
     parser.add_argument("--cma-seeds", type=int, default=5,
                         help="seeds for CMA-ES, whose Python overhead makes each run take seconds (0: leave out)")
     parser.add_argument("--seconds", type=float, default=2.0, help="threads: length of each timed run")
+    parser.add_argument("--particles", type=int, default=10, help="planner: swarm size")
+    parser.add_argument("--iterations", type=int, default=30, help="planner: iterations")
     parser.add_argument("--json", help="where to write the numbers (default results/bench_pso_PART.json; "
                                        "candidates reads the suite's)")
     args = parser.parse_args()
+    args.seeds = args.seeds or (3 if args.part == "planner" else 10)
     args.json = args.json or f"results/bench_pso_{'suite' if args.part == 'candidates' else args.part}.json"
-    {"suite": suite, "candidates": candidates, "threads": threads}[args.part](args)
+    {"suite": suite, "candidates": candidates, "planner": planner, "threads": threads}[args.part](args)
 
 
 if __name__ == "__main__":

@@ -147,7 +147,7 @@ A built-in test function evaluated in C++ (in parallel, without the GIL, when gi
 AdaptivePso.minimize). Minimum 0 at its textbook minimum (the origin; Rosenbrock and Levy: ones;
 Schwefel: 420.97...), or, with a shift and/or an orthogonal rotation, at x = shift (the textbook
 function at rotation @ (x - shift) + its minimum). BenchmarkFunction.shifted_rotated(name,
-dimension, seed) draws both from a seed, identically on every machine.)doc")
+dimension, seed) draws both from a seed.)doc")
       .def(py::init([](const std::string& name, std::optional<Eigen::VectorXd> shift,
                        std::optional<Eigen::MatrixXd> rotation) {
              return BenchmarkFunction::from_name(name, shift.value_or(Eigen::VectorXd()),

@@ -39,7 +39,7 @@ class BenchmarkFunction {
   //! coordinate uniform in the central 80 % of domain(), the rotation uniform over the orthogonal
   //! matrices (Householder QR of a matrix of standard normals, signs fixed by R's diagonal:
   //! Mezzadri 2007), all drawn from SplitMix64 streams of the seed (normals by Box-Muller), so an
-  //! instance is the same on every machine.
+  //! instance depends only on its seed (and on libm's log and cos to the last bit).
   static BenchmarkFunction shifted_rotated(BenchmarkKind kind, Eigen::Index dimension, std::uint64_t seed);
   //! "sphere", "rosenbrock", "rastrigin", "ackley", "griewank", "ellipsoid", "schwefel", "levy".
   static const std::vector<std::string>& names();

@@ -123,8 +123,9 @@ struct CostBreakdown {
 struct PlannerOptions {
   PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
   ScenarioOptions scenario;                //!< plant, disturbances, sensors
-  //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule, which beat eq 29
-  //! as printed on the planner's costs (see the README's benchmark); the other PSO defaults.
+  //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule with the library's
+  //! other PSO defaults: on the planner's costs it beat the library's linear rule, eq 29 as printed
+  //! and the previous c1 = c2 = 2, clamp 0.2 (README, PSO benchmarks).
   PsoOptions pso = [] {
     PsoOptions o;
     o.inertia = InertiaRule::Adaptive;

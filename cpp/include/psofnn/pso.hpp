@@ -41,14 +41,17 @@ BoundHandling bound_handling_from_string(const std::string& name);
 struct PsoOptions {
   int particles = 30;                         //!< swarm size (>= 2)
   int iterations = 1500;                      //!< swarm evaluations at most, the first included (>= 1)
-  InertiaRule inertia = InertiaRule::Paper;   //!< inertia weight rule
+  //! The defaults were chosen on the README's suite of 16 shifted, rotated problems: w falling
+  //! linearly 0.9 -> 0.4 (Shi & Eberhart 1998) with Clerc & Kennedy's c1 = c2 = 1.49618 and a
+  //! clamp of half the range. The paper's settings: inertia = Paper, c1 = c2 = 2, clamp 0.2.
+  InertiaRule inertia = InertiaRule::Linear;  //!< inertia weight rule
   double w_max = 0.9;                         //!< largest inertia weight [-]
   double w_min = 0.4;                         //!< smallest inertia weight [-], 0 <= w_min <= w_max
-  double c1 = 2.0;                            //!< cognitive acceleration factor [-], >= 0
-  double c2 = 2.0;                            //!< social acceleration factor [-], >= 0
+  double c1 = 1.49618;                        //!< cognitive acceleration factor [-], >= 0
+  double c2 = 1.49618;                        //!< social acceleration factor [-], >= 0
   //! largest |v_d| as a fraction of upper_d - lower_d (> 0; inf: no clamp). Initial velocities are
   //! uniform within +-min(velocity_clamp, 1) (upper_d - lower_d).
-  double velocity_clamp = 0.2;
+  double velocity_clamp = 0.5;
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
   //! Most OpenMP threads for C++ objectives (0 = OpenMP's default count). The swarm is evaluated on
