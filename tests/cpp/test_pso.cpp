@@ -127,6 +127,8 @@ TEST(AdaptivePso, EveryRuleMinimizesTheSphere) {
     for (BoundHandling bounds : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
       PsoOptions o = options_with(rule, 400);
       o.bounds = bounds;
+      o.c1 = o.c2 = 2.0;  // the paper's coefficients, with which every rule converges within 400 iterations
+      o.velocity_clamp = 0.2;
       AdaptivePso pso(box(10, -5.12), box(10, 5.12), o);
       const PsoResult r = pso.minimize(objective(sphere));
       // Eq 29 as printed gives the better half of the swarm w > 1 early on: it converges slowest.

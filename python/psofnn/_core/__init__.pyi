@@ -138,7 +138,7 @@ class BenchmarkFunction:
     AdaptivePso.minimize). Minimum 0 at its textbook minimum (the origin; Rosenbrock and Levy: ones;
     Schwefel: 420.97...), or, with a shift and/or an orthogonal rotation, at x = shift (the textbook
     function at rotation @ (x - shift) + its minimum). BenchmarkFunction.shifted_rotated(name,
-    dimension, seed) draws both from a seed, identically on every machine.
+    dimension, seed) draws both from a seed.
     """
     names: typing.ClassVar[list] = ['sphere', 'rosenbrock', 'rastrigin', 'ackley', 'griewank', 'ellipsoid', 'schwefel', 'levy']
     @staticmethod
@@ -237,7 +237,7 @@ class AdaptivePso:
     False stops the run with the best so far. Exceptions from f or the callback, and Ctrl-C, stop the
     run and reach the caller.
     """
-    def __init__(self, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], particles: typing.SupportsInt | typing.SupportsIndex = 30, iterations: typing.SupportsInt | typing.SupportsIndex = 1500, inertia: str = 'paper', w_max: typing.SupportsFloat | typing.SupportsIndex = 0.9, w_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, c1: typing.SupportsFloat | typing.SupportsIndex = 2.0, c2: typing.SupportsFloat | typing.SupportsIndex = 2.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, target: typing.SupportsFloat | typing.SupportsIndex | None = None, velocity_clamp: typing.SupportsFloat | typing.SupportsIndex = 0.2, bounds: str = 'clamp', stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, stall_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, lower: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], upper: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], particles: typing.SupportsInt | typing.SupportsIndex = 30, iterations: typing.SupportsInt | typing.SupportsIndex = 1500, inertia: str = 'linear', w_max: typing.SupportsFloat | typing.SupportsIndex = 0.9, w_min: typing.SupportsFloat | typing.SupportsIndex = 0.4, c1: typing.SupportsFloat | typing.SupportsIndex = 1.49618, c2: typing.SupportsFloat | typing.SupportsIndex = 1.49618, seed: typing.SupportsInt | typing.SupportsIndex = 0, threads: typing.SupportsInt | typing.SupportsIndex = 0, target: typing.SupportsFloat | typing.SupportsIndex | None = None, velocity_clamp: typing.SupportsFloat | typing.SupportsIndex = 0.5, bounds: str = 'clamp', stall_iterations: typing.SupportsInt | typing.SupportsIndex = 0, stall_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
