@@ -1,6 +1,7 @@
 """Fixtures shared by the Python tests: the test data, the paper3 robot and the psofnn_rt executable."""
 import os
 import pathlib
+import signal
 
 import pytest
 
@@ -38,3 +39,12 @@ def psofnn_rt():
     if found is None or not found.exists():
         pytest.skip("psofnn_rt is not built (make cpp, or set PSOFNN_RT)")
     return found
+
+
+@pytest.fixture
+def sigint_raises():
+    """SIGINT raises KeyboardInterrupt during the test, whatever handler the process started with
+    (a shell's background job starts with SIGINT ignored)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)

@@ -151,7 +151,7 @@ def test_progress_sees_every_iteration_and_can_stop(robot):
 
 
 @pytest.mark.parametrize("how", ["raise", "signal"])
-def test_ctrl_c_stops_cleanly_with_the_best_plan_so_far(robot, how):
+def test_ctrl_c_stops_cleanly_with_the_best_plan_so_far(robot, how, sigint_raises):
     def progress(state):
         if state.iteration == 2:
             if how == "raise":
