@@ -4,7 +4,7 @@ PY      := $(VENV)/bin/python
 BUILD   ?= build/cpp
 JOBS    ?= 2
 APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
-  libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev
+  libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev iproute2
 
 .PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs clean
 
@@ -32,7 +32,7 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
-	  cmake ninja pyyaml matplotlib tqdm pytest
+	  cmake ninja pyyaml matplotlib tqdm pytest 'ray>=2.52'
 	touch $@
 
 python: deps

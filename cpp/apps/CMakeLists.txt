@@ -5,7 +5,12 @@ target_include_directories(psofnn_rt PRIVATE ${CLI11_INCLUDE_DIR})
 target_link_libraries(psofnn_rt PRIVATE psofnn::core yaml-cpp)
 target_compile_definitions(psofnn_rt PRIVATE PSOFNN_DATA="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(psofnn_rt PRIVATE -Wall -Wextra)
-install(TARGETS psofnn_rt RUNTIME DESTINATION bin)
+if(SKBUILD)
+  # pip install: next to the `psofnn` command in the environment's scripts folder (bin/ of a venv).
+  install(TARGETS psofnn_rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+else()
+  install(TARGETS psofnn_rt RUNTIME DESTINATION bin)
+endif()
 
 # tests/cpp/test_rt_app runs this executable: build it first. The test target is defined later
 # (tests/cpp comes after this folder), hence the deferred call.

@@ -19,6 +19,8 @@ from ._core import (  # noqa: F401
 )
 from .planner import PAPER3_MOVE, METHODS, plan_move  # noqa: F401
 from . import robots  # noqa: F401
+from .engine import run_cells  # noqa: F401
+from .sweeps import sweep  # noqa: F401
 
 __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
 __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTrajectory",
@@ -30,3 +32,4 @@ __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "P
 __all__ += ["Planner", "PlannerOptions", "Plan", "ScenarioOptions", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
 __all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",
             "perturbations_to_yaml"]
+__all__ += ["run_cells", "sweep"]

@@ -102,6 +102,22 @@ def robustness(args) -> int:
     return 1 if report["faults"] else 0
 
 
+def sweep(args) -> int:
+    from .sweeps import sweep as run
+
+    run(args.spec, args.out, engine=args.engine, address=args.address, workers=args.workers,
+        progress=not args.no_progress)
+    return 0
+
+
+def _engine_arguments(parser):
+    parser.add_argument("--engine", choices=("local", "ray"), default="local",
+                        help="local: a process pool on this machine (default); ray: Ray tasks (pip install psofnn[ray])")
+    parser.add_argument("--address", help="a running Ray cluster's head, e.g. 10.0.0.5:6379 (default: Ray started "
+                        "in-process on 127.0.0.1)")
+    parser.add_argument("--workers", type=int, help="parallel cells (default: this machine's cores)")
+
+
 def bench(args) -> int:
     result = measure_planner(robots.paper3(), method=args.method, particles=args.particles,
                              iterations=args.iterations, repeats=args.repeats)
@@ -149,6 +165,13 @@ def main(argv=None) -> int:
     rob.add_argument("--cases", help="YAML list of perturbations, e.g. - {name: heavy, payload: 0.3}")
     rob.add_argument("--csv", help="write one row per case to this CSV file")
     rob.set_defaults(func=robustness)
+    swp = sub.add_parser("sweep", help="plan a grid of cells (robots x moves x methods x seeds x budgets x ...) "
+                         "on a local pool or Ray; resumable")
+    swp.add_argument("spec", help="sweep spec (YAML); see psofnn.sweeps")
+    swp.add_argument("--out", required=True, help="output folder; a re-run with the same folder skips finished cells")
+    _engine_arguments(swp)
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    swp.set_defaults(func=sweep)
     ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
     ben.add_argument("--method", default="pso_nn")
     ben.add_argument("--particles", type=int, default=8)

@@ -1,0 +1,342 @@
+"""Studies over a grid of plans: ``psofnn sweep SPEC.yaml --out DIR`` and ``psofnn.sweep(spec, out)`` (psofnn.sweeps).
+
+A spec (YAML, or the same mapping in Python) names the values of every axis; the grid is their product
+and each cell is one plan (``Planner.plan``) plus its evaluation::
+
+    robots: [paper3]                  # presets or robot files (relative to the spec)
+    moves:                            # named moves (default: paper3, the paper's move)
+      paper3: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
+    methods: [pso_nn, pid, zvd]       # planning methods (psofnn.METHODS)
+    seeds: [0, 1, 2]                  # PSO seed, also the seed of the scenario's noise
+    budgets:                          # named PSO budgets (default: quick, 8 x 20)
+      quick: {particles: 8, iterations: 20}
+    scenarios:                        # named plants to plan on: ScenarioOptions fields (default: nominal)
+      nominal: {}
+      heavy: {payload: 0.2}
+    robustness:                       # named sets of further PlannerOptions, e.g. the tuning family
+      none: {}
+    options: {weights: {jitter_peak: 1.0}}   # PlannerOptions shared by every cell
+
+Each cell's result depends only on the spec and its seed: every cell plans on one thread, so the engine
+(``local`` or ``ray``) and the worker count change no number. ``DIR`` receives:
+
+    cells/<id>.json   one record per finished cell (a re-run with the same DIR skips these cells)
+    plans/<id>.yaml   each cell's plan, a loop config for psofnn_rt
+    sweep.csv         one row per cell in grid order: the axes, every metric and cost term, the
+                      PSO's counts, then where and how long it ran (TIMING_COLUMNS)
+    summary.csv/.md   per group of cells that differ only in their seed: n, median and IQR of every metric
+    figures/*.png     each key metric across seeds, one box per group
+    sweep.json        the spec, engine, workers, cells run and skipped, wall time, cells per minute
+"""
+import csv
+import hashlib
+import json
+import os
+import socket
+import time
+
+import numpy as np
+import yaml
+
+from . import engine as engines
+from . import robots
+from ._core import Planner, Robot
+from .planner import METHODS, PAPER3_MOVE, options_from_dict
+
+__all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS"]
+
+#: The grid's axes in the order of a cell's id and of the tables.
+AXES = ("robot", "move", "method", "budget", "scenario", "robustness", "seed")
+#: Where and how long a cell ran: the only columns that differ between two runs of the same spec.
+TIMING_COLUMNS = ("plan_seconds", "cell_seconds", "host", "pid")
+#: Metrics drawn in the figures and listed in summary.md.
+KEY_METRICS = ("cost_total", "tool_rms_mm", "jitter_peak_mm", "static_error_mm", "torque_rate_mean_mean")
+
+_DEFAULT_BUDGETS = {"quick": {"particles": 8, "iterations": 20}}
+_KNOWN_KEYS = {"robots", "moves", "methods", "seeds", "budgets", "scenarios", "robustness", "options"}
+_MOVE_KEYS = {"q_start", "q_goal", "duration", "hold"}
+
+
+def load_spec(source):
+    """A spec from a YAML file path or a mapping; returns ``(spec, base_dir)`` with every axis filled in
+    and checked (ValueError naming the key and the value)."""
+    if isinstance(source, (str, os.PathLike)):
+        with open(source) as f:
+            spec, where, base_dir = yaml.safe_load(f) or {}, str(source), os.path.dirname(os.path.abspath(source))
+    else:
+        spec, where, base_dir = dict(source), "spec", os.getcwd()
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where}: a sweep spec is a mapping, got {type(spec).__name__}")
+    unknown = set(spec) - _KNOWN_KEYS
+    if unknown:
+        raise ValueError(f"{where}: unknown keys {sorted(unknown)} (known: {', '.join(sorted(_KNOWN_KEYS))})")
+    filled = {
+        "robots": _names(spec.get("robots", ["paper3"]), f"{where}: robots"),
+        "moves": _named(spec.get("moves", {"paper3": dict(PAPER3_MOVE)}), f"{where}: moves"),
+        "methods": _names(spec.get("methods"), f"{where}: methods"),
+        "seeds": _seeds(spec.get("seeds", [0]), f"{where}: seeds"),
+        "budgets": _named(spec.get("budgets", _DEFAULT_BUDGETS), f"{where}: budgets"),
+        "scenarios": _named(spec.get("scenarios", {"nominal": {}}), f"{where}: scenarios"),
+        "robustness": _named(spec.get("robustness", {"none": {}}), f"{where}: robustness"),
+        "options": _mapping(spec.get("options", {}), f"{where}: options"),
+    }
+    for method in filled["methods"]:
+        if method not in METHODS:
+            raise ValueError(f"{where}: methods: unknown method '{method}' (known: {', '.join(METHODS)})")
+    for name, move in filled["moves"].items():
+        missing, extra = _MOVE_KEYS - set(move) - {"hold"}, set(move) - _MOVE_KEYS
+        if missing or extra:
+            raise ValueError(f"{where}: moves.{name}: missing {sorted(missing)}, unknown {sorted(extra)} "
+                             f"(a move has {', '.join(sorted(_MOVE_KEYS))})")
+    for name, budget in filled["budgets"].items():
+        if set(budget) - {"particles", "iterations"}:
+            raise ValueError(f"{where}: budgets.{name}: unknown keys {sorted(set(budget) - {'particles', 'iterations'})}"
+                             " (a budget has particles, iterations)")
+    return filled, base_dir
+
+
+def _mapping(value, where):
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}: must be a mapping, got {value!r}")
+    return value
+
+
+def _named(value, where):
+    value = _mapping(value, where)
+    if not value:
+        raise ValueError(f"{where}: needs at least one entry")
+    return {str(name): _mapping(entry if entry is not None else {}, f"{where}.{name}") for name, entry in value.items()}
+
+
+def _names(value, where):
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{where}: must be a non-empty list of names, got {value!r}")
+    if len(set(value)) != len(value):
+        raise ValueError(f"{where}: repeated names in {value!r}")
+    return value
+
+
+def _seeds(value, where):
+    if not isinstance(value, list) or not value or not all(
+            isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**63 for v in value):
+        raise ValueError(f"{where}: must be a non-empty list of non-negative integers, got {value!r}")
+    if len(set(value)) != len(value):
+        raise ValueError(f"{where}: repeated seeds in {value!r}")
+    return value
+
+
+def _merge(base, extra):
+    """``base`` with ``extra`` laid over it, nested mappings merged key by key."""
+    merged = dict(base)
+    for key, value in extra.items():
+        merged[key] = _merge(merged[key], value) if isinstance(value, dict) and isinstance(merged.get(key), dict) \
+            else value
+    return merged
+
+
+def _robot_source(name, base_dir):
+    """A robot file's text (it travels with the cell to any worker), else a preset's name."""
+    path = os.path.join(base_dir, name)
+    if os.path.isfile(path):
+        with open(path) as f:
+            return {"yaml": f.read()}
+    robots.preset_path(name)  # unknown names fail here, before any cell runs
+    return {"preset": name}
+
+
+def cells_of(spec, base_dir="."):
+    """The grid's cells in order: plain, picklable dicts that ``run_cell`` takes."""
+    cells = []
+    for robot in spec["robots"]:
+        source = _robot_source(robot, base_dir)
+        for move, budget, scenario, robustness in (
+                (m, b, s, r) for m in spec["moves"] for b in spec["budgets"] for s in spec["scenarios"]
+                for r in spec["robustness"]):
+            for method in spec["methods"]:
+                for seed in spec["seeds"]:
+                    options = _merge(spec["options"], spec["robustness"][robustness])
+                    options = _merge(options, {"scenario": spec["scenarios"][scenario]})
+                    options = _merge({"threads": 1}, _merge(options, spec["budgets"][budget]))
+                    options = _merge(options, {"method": method, "pso_seed": seed, "scenario": {"seed": seed}})
+                    axes = {"robot": robot, "move": move, "method": method, "budget": budget, "scenario": scenario,
+                            "robustness": robustness, "seed": seed}
+                    cell = {"axes": axes, "robot": source, "move": dict(spec["moves"][move]), "options": options}
+                    cell["id"] = _cell_id(cell)
+                    cells.append(cell)
+    return cells
+
+
+def _cell_id(cell):
+    """Readable axes plus a hash of everything the cell computes from, so a changed spec never reuses
+    a stale result under the same names."""
+    digest = hashlib.sha256(json.dumps({k: cell[k] for k in ("robot", "move", "options")}, sort_keys=True)
+                            .encode()).hexdigest()[:10]
+    readable = "-".join(str(cell["axes"][axis]) for axis in AXES)
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in readable) + "-" + digest
+
+
+def _flat(prefix, values):
+    """Scalars as they are, vectors as name_1..name_n plus their mean (name_mean)."""
+    row = {}
+    for key, value in values.items():
+        array = np.asarray(value)
+        if array.ndim == 0:
+            row[f"{prefix}{key}"] = value.item() if hasattr(value, "item") else value
+        else:
+            for j, v in enumerate(array.tolist()):
+                row[f"{prefix}{key}_{j + 1}"] = v
+            row[f"{prefix}{key}_mean"] = float(np.mean(array))
+    return row
+
+
+def run_cell(cell):
+    """Plans one cell and evaluates the plan; returns its row (``plan_yaml``: the plan's loop config)."""
+    started = time.perf_counter()
+    source = cell["robot"]
+    robot = Robot.from_yaml_string(source["yaml"]) if "yaml" in source else Robot.from_yaml(
+        robots.preset_path(source["preset"]))
+    move = dict(cell["move"])
+    planner = Planner(robot, options_from_dict(cell["options"]))
+    plan = planner.plan(move["q_start"], move["q_goal"], move["duration"], move.get("hold", 0.0))
+    row = {"id": cell["id"], **cell["axes"]}
+    row.update(_flat("cost_", plan.cost))
+    row.update(_flat("", plan.metrics))
+    row.update(evaluations=plan.evaluations, iterations=plan.iterations,
+               converged_iteration=plan.converged_iteration, stopped_early=plan.stopped_early)
+    row.update(plan_seconds=plan.seconds, cell_seconds=time.perf_counter() - started, host=socket.gethostname(),
+               pid=os.getpid())
+    row["plan_yaml"] = plan.to_yaml()
+    return row
+
+
+def sweep(spec, out, *, engine="local", address=None, workers=None, progress=True, echo=print):
+    """Runs every cell of ``spec`` (a YAML path or a mapping) not yet finished in ``out``, then writes the
+    tables, figures and sweep.json (see the module's docstring); returns the rows in grid order."""
+    started = time.perf_counter()
+    spec, base_dir = load_spec(spec)
+    cells = cells_of(spec, base_dir)
+    for folder in ("cells", "plans", "figures"):
+        os.makedirs(os.path.join(out, folder), exist_ok=True)
+    todo = [c for c in cells if not os.path.isfile(_record_path(out, c))]
+    echo(f"psofnn sweep: {len(cells)} cells, {len(cells) - len(todo)} already in {out}, running {len(todo)} "
+         f"on engine {engine} ({workers or 'all'} workers)")
+    for i, row in engines.iter_cells(run_cell, todo, engine=engine, address=address, workers=workers,
+                                     progress=progress, desc="sweep"):
+        _keep(out, todo[i], row)
+    ran = time.perf_counter() - started
+    rows = [_load_record(out, c) for c in cells]
+    files = _write_results(out, rows)
+    info = {"spec": spec, "engine": engine, "address": address, "workers": workers or (
+        engines.default_workers() if engine == "local" else None), "cells": len(cells), "ran": len(todo),
+        "skipped": len(cells) - len(todo), "seconds": ran,
+        "cells_per_minute": 60.0 * len(todo) / ran if todo else None, "files": files}
+    with open(os.path.join(out, "sweep.json"), "w") as f:
+        json.dump(info, f, indent=2)
+    echo(f"wrote {out}/ ({len(todo)} cells in {ran:.1f} s)")
+    return rows
+
+
+def _record_path(out, cell):
+    return os.path.join(out, "cells", f"{cell['id']}.json")
+
+
+def _keep(out, cell, row):
+    """Writes the plan, then the record (atomically: a record exists only for a finished cell)."""
+    row = dict(row)
+    with open(os.path.join(out, "plans", f"{cell['id']}.yaml"), "w") as f:
+        f.write(row.pop("plan_yaml"))
+    path = _record_path(out, cell)
+    with open(path + ".tmp", "w") as f:
+        json.dump(row, f)
+    os.replace(path + ".tmp", path)
+
+
+def _load_record(out, cell):
+    with open(_record_path(out, cell)) as f:
+        return json.load(f)
+
+
+def _numeric(rows):
+    """The columns that hold a number (not bool) in every row, in the table's order."""
+    return [k for k in rows[0] if k not in AXES and k not in TIMING_COLUMNS and all(
+        isinstance(r.get(k), (int, float)) and not isinstance(r.get(k), bool) for r in rows)]
+
+
+def _groups(rows):
+    groups = {}
+    for row in rows:
+        groups.setdefault(tuple(row[a] for a in AXES if a != "seed"), []).append(row)
+    return groups
+
+
+def _write_results(out, rows):
+    files = {"table": os.path.join(out, "sweep.csv"), "summary_csv": os.path.join(out, "summary.csv"),
+             "summary_md": os.path.join(out, "summary.md")}
+    columns = list(rows[0])
+    for row in rows:  # a robot with more joints adds columns
+        columns += [k for k in row if k not in columns]
+    ordered = [c for c in columns if c not in TIMING_COLUMNS] + list(TIMING_COLUMNS)
+    with open(files["table"], "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=ordered, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+    metrics, groups = _numeric(rows), _groups(rows)
+    summary = []
+    for key, members in groups.items():
+        entry = dict(zip([a for a in AXES if a != "seed"], key))
+        entry["n"] = len(members)
+        for metric in metrics:
+            q25, median, q75 = _quartiles([r[metric] for r in members])
+            entry[f"{metric}_median"], entry[f"{metric}_iqr"] = median, 0.0 if q75 == q25 else q75 - q25
+        summary.append(entry)
+    with open(files["summary_csv"], "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(summary[0]))
+        writer.writeheader()
+        writer.writerows(summary)
+    with open(files["summary_md"], "w") as f:
+        f.write(_summary_markdown(summary, [m for m in KEY_METRICS if m in metrics]))
+    files["figures"] = _figures(out, groups, [m for m in KEY_METRICS if m in metrics])
+    return files
+
+
+def _quartiles(values):
+    """25th, 50th and 75th percentiles (linear, as numpy's default) that stay exact with infinite values
+    (a move that never settles): interpolating between equal values or at a sample takes that value."""
+    v = sorted(float(x) for x in values)
+    quartiles = []
+    for q in (0.25, 0.5, 0.75):
+        position = q * (len(v) - 1)
+        low, frac = int(position), position - int(position)
+        high = min(low + 1, len(v) - 1)
+        quartiles.append(v[low] if frac == 0.0 or v[low] == v[high] else v[low] + (v[high] - v[low]) * frac)
+    return quartiles
+
+
+def _summary_markdown(summary, metrics):
+    axes = [a for a in AXES if a != "seed"]
+    lines = ["# Sweep summary: median [IQR] over the seeds of each group", "",
+             "| " + " | ".join(axes + ["n"] + metrics) + " |", "|" + "---|" * (len(axes) + 1 + len(metrics))]
+    for entry in summary:
+        cells = [str(entry[a]) for a in axes] + [str(entry["n"])]
+        cells += [f"{entry[f'{m}_median']:.4g} [{entry[f'{m}_iqr']:.3g}]" for m in metrics]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _figures(out, groups, metrics):
+    """One figure per metric: a box per group over its seeds, labelled by the axes that vary."""
+    from . import plots  # matplotlib on the Agg backend
+
+    keys = list(groups)
+    varying = [i for i in range(len(keys[0])) if len({k[i] for k in keys}) > 1] or [2]  # else: the method
+    labels = [" / ".join(str(k[i]) for i in varying) for k in keys]
+    paths = {}
+    for metric in metrics:
+        fig, ax = plots.plt.subplots(figsize=(max(5.0, 0.9 * len(keys) + 2.0), 4.0))
+        ax.boxplot([[r[metric] for r in members] for members in groups.values()], showmeans=False)
+        ax.set_xticks(range(1, len(keys) + 1), labels, rotation=30, ha="right")
+        ax.set_ylabel(metric)
+        ax.set_title(f"{metric} over the seeds of each group")
+        ax.grid(True, axis="y", alpha=0.3)
+        paths[metric] = plots._save(fig, os.path.join(out, "figures", f"{metric}.png"))
+    return paths

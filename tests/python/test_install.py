@@ -1,0 +1,46 @@
+"""What a user gets from `pip install .` in a fresh virtual environment: the psofnn command and the
+psofnn_rt executable it points to, on the environment's PATH."""
+import os
+import pathlib
+import subprocess
+import sys
+
+import yaml
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MOVE = {"robot": "paper3", "out": "plan.yaml",
+        "move": {"q_start": [0.0, 0.3, -0.6], "q_goal": [0.5, 0.6, -0.9], "duration": 1.0, "hold": 0.5},
+        "options": {"method": "pid", "particles": 3, "iterations": 2}}
+
+
+def run(command, **options):
+    done = subprocess.run(command, capture_output=True, text=True, stdin=subprocess.DEVNULL, **options)
+    assert done.returncode == 0, f"{command}: {done.stdout[-2000:]}{done.stderr[-2000:]}"
+    return done.stdout
+
+
+def fresh_venv(path):
+    run([sys.executable, "-m", "venv", str(path)])
+    bin_dir = path / "bin"
+    # The venv's bin first, as after `source bin/activate`; nothing of the developer's venv.
+    env = {k: v for k, v in os.environ.items() if k not in ("PSOFNN_RT", "VIRTUAL_ENV", "PYTHONPATH")}
+    env["PATH"] = f"{bin_dir}{os.pathsep}/usr/bin{os.pathsep}/bin"
+    return bin_dir, env
+
+
+def plan_then_run(bin_dir, env, folder):
+    config = folder / "move.yaml"
+    config.write_text(yaml.safe_dump(MOVE))
+    out = run(["psofnn", "plan", str(config), "--no-progress"], env=env, cwd=folder)
+    assert f"psofnn_rt {folder / 'plan.yaml'}" in out
+    return run(["psofnn_rt", str(folder / "plan.yaml"), "--csv", str(folder / "log.csv")], env=env, cwd=folder)
+
+
+# A real pip install: it builds the package in build/fresh (ccache keeps the core's objects cheap).
+def test_pip_install_puts_psofnn_rt_next_to_psofnn_and_the_plan_runs(tmp_path):
+    bin_dir, env = fresh_venv(tmp_path / "venv")
+    run([str(bin_dir / "pip"), "install", "-q", str(ROOT), "-C", f"build-dir={ROOT / 'build' / 'fresh'}"], env=env)
+    assert (bin_dir / "psofnn_rt").is_file()
+    assert "psofnn_rt" in run(["psofnn_rt", "--help"], env=env)
+    plan_then_run(bin_dir, env, tmp_path)  # exit status 0: ran without a fault
+    assert len((tmp_path / "log.csv").read_text().splitlines()) == 1 + 1501
