@@ -1,7 +1,7 @@
 """Studies over a grid of plans: ``psofnn sweep SPEC.yaml --out DIR`` and ``psofnn.sweep(spec, out)`` (psofnn.sweeps).
 
 A spec (YAML, or the same mapping in Python) names the values of every axis; the grid is their product
-and each cell is one plan (``Planner.plan``) plus its evaluation::
+and each cell is one plan (``Planner.plan``) plus its held-out evaluation (``Plan.robustness``)::
 
     robots: [paper3]                  # presets or robot files (relative to the spec)
     moves:                            # named moves (default: paper3, the paper's move)
@@ -13,17 +13,21 @@ and each cell is one plan (``Planner.plan``) plus its evaluation::
     scenarios:                        # named plants to plan on: ScenarioOptions fields (default: nominal)
       nominal: {}
       heavy: {payload: 0.2}
-    robustness:                       # named sets of further PlannerOptions, e.g. the tuning family
-      none: {}
+    robustness:                       # named sets of further PlannerOptions (default: none), e.g.
+      none: {}                        # the randomized family a plan is tuned over (K scenarios)
+      k4: {scenario: {family: {count: 4}}}
     options: {weights: {jitter_peak: 1.0}}   # PlannerOptions shared by every cell
+    held_out: default                 # the plan's evaluation: default (psofnn.held_out_cases), a cases
+                                      # file (relative to the spec; see psofnn robustness) or none
 
 Each cell's result depends only on the spec and its seed: every cell plans on one thread, so the engine
 (``local`` or ``ray``) and the worker count change no number. ``DIR`` receives:
 
     cells/<id>.json   one record per finished cell (a re-run with the same DIR skips these cells)
     plans/<id>.yaml   each cell's plan, a loop config for psofnn_rt
-    sweep.csv         one row per cell in grid order: the axes, every metric and cost term, the
-                      PSO's counts, then where and how long it ran (TIMING_COLUMNS)
+    sweep.csv         one row per cell in grid order: the axes, every nominal metric and cost term,
+                      the held-out faults, mean and worst (held_out_*), the PSO's counts, then where
+                      and how long it ran (TIMING_COLUMNS)
     summary.csv/.md   per group of cells that differ only in their seed: n, median and IQR of every metric
     figures/*.png     each key metric across seeds, one box per group
     sweep.json        the spec, engine, workers, cells run and skipped, wall time, cells per minute
@@ -40,7 +44,7 @@ import yaml
 
 from . import engine as engines
 from . import robots
-from ._core import Planner, Robot
+from ._core import Planner, Robot, parse_perturbations
 from .planner import METHODS, PAPER3_MOVE, options_from_dict
 
 __all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS"]
@@ -50,10 +54,11 @@ AXES = ("robot", "move", "method", "budget", "scenario", "robustness", "seed")
 #: Where and how long a cell ran: the only columns that differ between two runs of the same spec.
 TIMING_COLUMNS = ("plan_seconds", "cell_seconds", "host", "pid")
 #: Metrics drawn in the figures and listed in summary.md.
-KEY_METRICS = ("cost_total", "tool_rms_mm", "jitter_peak_mm", "static_error_mm", "torque_rate_mean_mean")
+KEY_METRICS = ("cost_total", "tool_rms_mm", "jitter_peak_mm", "static_error_mm", "torque_rate_mean_mean",
+               "held_out_faults", "held_out_mean_tool_rms_mm", "held_out_mean_jitter_peak_mm")
 
 _DEFAULT_BUDGETS = {"quick": {"particles": 8, "iterations": 20}}
-_KNOWN_KEYS = {"robots", "moves", "methods", "seeds", "budgets", "scenarios", "robustness", "options"}
+_KNOWN_KEYS = {"robots", "moves", "methods", "seeds", "budgets", "scenarios", "robustness", "options", "held_out"}
 _MOVE_KEYS = {"q_start", "q_goal", "duration", "hold"}
 
 
@@ -79,6 +84,7 @@ def load_spec(source):
         "scenarios": _named(spec.get("scenarios", {"nominal": {}}), f"{where}: scenarios"),
         "robustness": _named(spec.get("robustness", {"none": {}}), f"{where}: robustness"),
         "options": _mapping(spec.get("options", {}), f"{where}: options"),
+        "held_out": _held_out(spec.get("held_out", "default"), base_dir, f"{where}: held_out"),
     }
     for method in filled["methods"]:
         if method not in METHODS:
@@ -93,6 +99,19 @@ def load_spec(source):
             raise ValueError(f"{where}: budgets.{name}: unknown keys {sorted(set(budget) - {'particles', 'iterations'})}"
                              " (a budget has particles, iterations)")
     return filled, base_dir
+
+
+def _held_out(value, base_dir, where):
+    """``default``, ``none`` or a cases file's text (it travels with the cells to any worker)."""
+    if value in ("default", "none"):
+        return value
+    if not isinstance(value, str):
+        raise ValueError(f"{where}: default, none or a cases file, got {value!r}")
+    path = os.path.join(base_dir, value)
+    if not os.path.isfile(path):
+        raise ValueError(f"{where}: no cases file '{value}' (looked for {path})")
+    with open(path) as f:
+        return {"cases": f.read(), "source": value}
 
 
 def _mapping(value, where):
@@ -160,7 +179,8 @@ def cells_of(spec, base_dir="."):
                     options = _merge(options, {"method": method, "pso_seed": seed, "scenario": {"seed": seed}})
                     axes = {"robot": robot, "move": move, "method": method, "budget": budget, "scenario": scenario,
                             "robustness": robustness, "seed": seed}
-                    cell = {"axes": axes, "robot": source, "move": dict(spec["moves"][move]), "options": options}
+                    cell = {"axes": axes, "robot": source, "move": dict(spec["moves"][move]), "options": options,
+                            "held_out": spec["held_out"]}
                     cell["id"] = _cell_id(cell)
                     cells.append(cell)
     return cells
@@ -169,7 +189,7 @@ def cells_of(spec, base_dir="."):
 def _cell_id(cell):
     """Readable axes plus a hash of everything the cell computes from, so a changed spec never reuses
     a stale result under the same names."""
-    digest = hashlib.sha256(json.dumps({k: cell[k] for k in ("robot", "move", "options")}, sort_keys=True)
+    digest = hashlib.sha256(json.dumps({k: cell[k] for k in ("robot", "move", "options", "held_out")}, sort_keys=True)
                             .encode()).hexdigest()[:10]
     readable = "-".join(str(cell["axes"][axis]) for axis in AXES)
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in readable) + "-" + digest
@@ -201,12 +221,25 @@ def run_cell(cell):
     row = {"id": cell["id"], **cell["axes"]}
     row.update(_flat("cost_", plan.cost))
     row.update(_flat("", plan.metrics))
+    row.update(_held_out_columns(plan, cell["held_out"]))
     row.update(evaluations=plan.evaluations, iterations=plan.iterations,
                converged_iteration=plan.converged_iteration, stopped_early=plan.stopped_early)
     row.update(plan_seconds=plan.seconds, cell_seconds=time.perf_counter() - started, host=socket.gethostname(),
                pid=os.getpid())
     row["plan_yaml"] = plan.to_yaml()
     return row
+
+
+def _held_out_columns(plan, held_out):
+    if held_out == "none":
+        return {}
+    cases = None if held_out == "default" else parse_perturbations(held_out["cases"], plan.robot.dof,
+                                                                    held_out["source"])
+    report = plan.robustness(cases)
+    columns = {"held_out_cases": len(report["cases"]), "held_out_faults": report["faults"]}
+    columns.update(_flat("held_out_mean_", report["mean"]))
+    columns.update(_flat("held_out_worst_", report["worst"]))
+    return columns
 
 
 def sweep(spec, out, *, engine="local", address=None, workers=None, progress=True, echo=print):

@@ -112,3 +112,36 @@ def test_cli_reports_a_bad_spec(tmp_path, capsys):
     spec.write_text("methods: [pid]\nseeds: zero\n")
     assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "out")]) == 2
     assert "seeds: must be a non-empty list" in capsys.readouterr().err
+
+
+def test_each_cell_is_evaluated_on_the_held_out_set(swept):
+    _, out = swept
+    rows = read_rows(out / "sweep.csv")
+    plan = pf.Plan.load(str(out / "plans" / f"{rows[0]['id']}.yaml"))
+    report = plan.robustness()
+    assert int(rows[0]["held_out_cases"]) == len(pf.held_out_cases(3)) == len(report["cases"])
+    assert int(rows[0]["held_out_faults"]) == report["faults"]
+    assert float(rows[0]["held_out_mean_tool_rms_mm"]) == report["mean"]["tool_rms_mm"]
+    assert float(rows[0]["held_out_worst_jitter_peak_mm"]) == report["worst"]["jitter_peak_mm"]
+
+
+def test_held_out_cases_from_a_file_or_none(tmp_path):
+    (tmp_path / "cases.yaml").write_text("- {name: heavy, payload: 0.3}\n- {name: light, payload: 0.0}\n")
+    spec = dict(SPEC, methods=["pid"], seeds=[0], scenarios={"nominal": {}}, held_out="cases.yaml")
+    (tmp_path / "spec.yaml").write_text(yaml.safe_dump(spec))
+    row = pf.sweep(str(tmp_path / "spec.yaml"), str(tmp_path / "file"), workers=1, progress=False,
+                   echo=lambda *_: None)[0]
+    assert row["held_out_cases"] == 2
+    row = pf.sweep(dict(spec, held_out="none"), str(tmp_path / "none"), workers=1, progress=False,
+                   echo=lambda *_: None)[0]
+    assert "held_out_cases" not in row and "tool_rms_mm" in row
+    with pytest.raises(ValueError, match="held_out: no cases file 'missing.yaml'"):
+        pf.sweep(dict(spec, held_out="missing.yaml"), str(tmp_path / "x"), progress=False, echo=lambda *_: None)
+
+
+def test_a_robustness_set_tunes_over_its_scenario_family(tmp_path):
+    spec = dict(SPEC, methods=["pid"], seeds=[0], scenarios={"nominal": {}}, held_out="none",
+                robustness={"none": {}, "k2": {"scenario": {"family": {"count": 2}}}})
+    rows = pf.sweep(spec, str(tmp_path), workers=2, progress=False, echo=lambda *_: None)
+    assert [r["robustness"] for r in rows] == ["none", "k2"]
+    assert rows[0]["cost_total"] != rows[1]["cost_total"]
