@@ -6,12 +6,12 @@ JOBS    ?= 2
 APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev iproute2
 
-.PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs clean
+.PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs wheel clean
 
 run: python
 	$(VENV)/bin/psofnn reproduce --out results
 
-test: cpp python
+test: cpp python wheel
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 	PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
 	$(MAKE) examples
@@ -32,7 +32,7 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
-	  cmake ninja pyyaml matplotlib tqdm pytest 'ray>=2.52'
+	  cmake ninja pyyaml matplotlib tqdm pytest 'ray>=2.52' auditwheel patchelf
 	touch $@
 
 python: deps
@@ -42,6 +42,14 @@ cpp: deps
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	  -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_BENCHMARKS=ON -DPSOFNN_BUILD_APPS=ON
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build $(BUILD) -j$(JOBS)
+
+# A wheel that installs without apt: auditwheel copies the libraries it links (KDL, urdfdom, yaml-cpp,
+# libgomp, ...) into psofnn.libs, points the extension's and psofnn_rt's RPATH at them and tags it manylinux.
+wheel: python
+	rm -rf dist
+	$(PY) -m pip wheel -q --no-build-isolation --no-deps -w dist/raw .
+	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/auditwheel repair -w dist dist/raw/psofnn-*.whl
+	@ls dist/*.whl
 
 examples: cpp python
 	$(BUILD)/examples/robot_basics

@@ -110,6 +110,15 @@ def sweep(args) -> int:
     return 0
 
 
+def show(args) -> int:
+    from .show import show as draw
+
+    files = draw(args.plan, args.out)
+    fault = files.pop("first_fault")
+    print("\n".join(f"wrote {path}" for path in files.values()) + f"\nfirst fault: {fault}")
+    return 0
+
+
 def _engine_arguments(parser):
     parser.add_argument("--engine", choices=("local", "ray"), default="local",
                         help="local: a process pool on this machine (default); ray: Ray tasks (pip install psofnn[ray])")
@@ -172,6 +181,10 @@ def main(argv=None) -> int:
     _engine_arguments(swp)
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     swp.set_defaults(func=sweep)
+    shw = sub.add_parser("show", help="figures and a 3-D animation of a saved plan")
+    shw.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
+    shw.add_argument("--out", default=".", help="output folder (default: the current one)")
+    shw.set_defaults(func=show)
     ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
     ben.add_argument("--method", default="pso_nn")
     ben.add_argument("--particles", type=int, default=8)

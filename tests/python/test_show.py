@@ -1,0 +1,29 @@
+import pytest
+from PIL import Image
+
+import psofnn as pf
+from psofnn import cli, show
+
+
+@pytest.fixture(scope="module")
+def saved_plan(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("show")
+    plan = pf.Planner(pf.robots.paper3(), method="pid", particles=3, iterations=2).plan(**pf.PAPER3_MOVE)
+    plan.save(str(folder / "plan.yaml"))
+    return folder / "plan.yaml"
+
+
+def test_show_writes_the_figures_and_an_animation_of_the_whole_run(saved_plan, tmp_path, capsys):
+    assert cli.main(["show", str(saved_plan), "--out", str(tmp_path)]) == 0
+    assert "first fault: none" in capsys.readouterr().out
+    for name in ("tracking", "vibration", "torques"):
+        with open(tmp_path / show.FILES[name], "rb") as f:
+            assert f.read(8) == b"\x89PNG\r\n\x1a\n", name
+    with Image.open(tmp_path / show.FILES["animation"]) as gif:
+        assert gif.format == "GIF"
+        assert gif.n_frames == 45  # every 67th of the 3,001 cycles: 15 frames per simulated second
+
+
+def test_show_names_a_missing_plan(tmp_path, capsys):
+    assert cli.main(["show", str(tmp_path / "nothing.yaml"), "--out", str(tmp_path)]) == 2
+    assert "nothing.yaml" in capsys.readouterr().err
