@@ -47,7 +47,8 @@ def reproduce(args) -> int:
     from .reproduce import reproduce as run
 
     run(out=args.out, quick=args.quick, seeds=args.seeds, scenario=args.scenario, methods=args.methods,
-        workers=args.workers, progress=not args.no_progress, particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
+        engine=args.engine, address=args.address, workers=args.workers, progress=not args.no_progress,
+        particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
         stall_tolerance=args.stall_tolerance)
     return 0
 
@@ -147,7 +148,7 @@ def main(argv=None) -> int:
     rep.add_argument("--seeds", type=int, help="PSO seeds 0..N-1 per tuned method (default 5; --quick: 2)")
     rep.add_argument("--scenario", default="paper3", help="robot and move (default paper3)")
     rep.add_argument("--methods", nargs="+", help="study methods to run (default: all; pso_nn and pid always)")
-    rep.add_argument("--workers", type=int, help="parallel cells (default: the usable cores)")
+    _engine_arguments(rep)
     rep.add_argument("--particles", type=int, help="override the budget's swarm size")
     rep.add_argument("--iterations", type=int, help="override the budget's iterations")
     rep.add_argument("--stall-iterations", type=int, default=0,

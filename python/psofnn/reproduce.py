@@ -124,19 +124,18 @@ def _on_bounds(plan, tolerance=1e-3):
 
 
 def _plan_cell(cell):
-    """One (method, seed) cell: plans, saves the plan, returns its row and what the study needs."""
+    """One (method, seed) cell: plans, returns the plan's text, its row and what the study needs (the
+    driver writes the files: on a cluster the cell runs on another machine)."""
     scenario = SCENARIOS[cell["scenario"]]
     planner = Planner(_robot(cell["scenario"]), _options(cell))
     plan = planner.plan(**scenario["move"])
-    path = _plan_path(cell["out"], cell["key"], cell["seed"])
-    plan.save(path)
     report = plan.robustness()
     row = _row(cell["key"], cell["seed"], plan)
     row["held_out_faults"] = report["faults"]
     for key in ("tool_rms_mm", "jitter_peak_mm"):
         row[f"held_out_mean_{key}"] = float(report["mean"][key])
-    return {"row": row, "history": [float(h) for h in plan.history], "bounds": _on_bounds(plan), "path": path,
-            "baseline_cost": plan.baseline_cost["total"], "held_out": report, "scenarios": len(plan.scenarios)}
+    return {"row": row, "history": [float(h) for h in plan.history], "bounds": _on_bounds(plan),
+            "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost["total"], "held_out": report, "scenarios": len(plan.scenarios)}
 
 
 def _row(key, seed, plan):
@@ -436,7 +435,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     seed_list = list(range(count))
     os.makedirs(os.path.join(out, "plans"), exist_ok=True)
     stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
-    cells = [dict(scenario=scenario, key=k, seed=s, out=out, **budget, **stall)
+    cells = [dict(scenario=scenario, key=k, seed=s, **budget, **stall)
              for k in keys for s in (seed_list if _BY_KEY[k].role != "ablation" else seed_list[:1])]
     tuned = [k for k in keys if _BY_KEY[k].role != "ablation"]
     echo(f"psofnn reproduce: {scenario}, PSO seeds {seed_list[0]}..{seed_list[-1]}, budget {budget['particles']} "
@@ -449,6 +448,9 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
                                 progress=progress, desc="plans")
     by_key = collections.defaultdict(list)
     for cell, result in zip(cells, results):
+        result["path"] = _plan_path(out, cell["key"], cell["seed"])
+        with open(result["path"], "w") as f:
+            f.write(result.pop("plan_yaml"))
         by_key[cell["key"]].append(result)
     rows_by_key = {k: [r["row"] for r in by_key[k]] for k in keys}
     labels = dict(LABELS)

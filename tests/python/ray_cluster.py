@@ -6,7 +6,8 @@ exists, and every process started here ends with the namespace.
 1. the sweep on Ray started in-process (no address), and the node address it ran on;
 2. a Ray head on 127.0.0.1 (`ray start --head`, a port of its own, 2 CPUs), the sweep through --address;
 3. the sweep again while one Ray worker running a cell is killed (SIGKILL);
-4. the head stopped.
+4. `psofnn reproduce` through --address (REPRODUCE: its arguments);
+5. the head stopped.
 """
 import json
 import os
@@ -34,9 +35,17 @@ def free_port():
         return s.getsockname()[1]
 
 
+#: A tiny `psofnn reproduce` (the pipeline, not the methods); test_ray.py runs it locally too.
+REPRODUCE = ["reproduce", "--quick", "--seeds", "2", "--particles", "3", "--iterations", "2", "--methods", "pid",
+             "--no-progress"]
+
+
+def psofnn(*args):
+    return subprocess.Popen([sys.executable, "-m", "psofnn.cli", *args], stdout=subprocess.DEVNULL)
+
+
 def sweep(spec, out, *extra):
-    return subprocess.Popen([sys.executable, "-m", "psofnn.cli", "sweep", spec, "--out", out, "--engine", "ray",
-                             "--no-progress", *extra])
+    return psofnn("sweep", spec, "--out", out, "--engine", "ray", "--no-progress", *extra)
 
 
 def cell_workers():
@@ -80,6 +89,8 @@ def main(spec, out):
         killed = sweep(spec, os.path.join(out, "killed"), "--address", address, "--workers", "2")
         report["killed_pid"] = kill_one_worker(killed)
         report["killed_rc"] = killed.wait(timeout=300)
+        report["reproduce_rc"] = psofnn(*REPRODUCE, "--out", os.path.join(out, "reproduce"), "--engine", "ray",
+                                        "--address", address).wait(timeout=300)
     finally:
         report["stop_rc"] = subprocess.run([RAY, "stop", "--force"], timeout=120).returncode
     with open(os.path.join(out, "report.json"), "w") as f:

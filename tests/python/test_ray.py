@@ -11,7 +11,8 @@ import sys
 import pytest
 import yaml
 
-from psofnn import sweeps
+import ray_cluster
+from psofnn import cli, sweeps
 
 HELPER = os.path.join(os.path.dirname(__file__), "ray_cluster.py")
 NAMESPACE = ["unshare", "--net", "--pid", "--fork", "--mount-proc"]
@@ -25,6 +26,11 @@ pytestmark = pytest.mark.skipif(importlib.util.find_spec("ray") is None,
 def rows_of(out):
     with open(out / "sweep.csv") as f:
         return [{k: v for k, v in r.items() if k not in sweeps.TIMING_COLUMNS} for r in csv.DictReader(f)]
+
+
+def results_of(out):
+    with open(out / "results.csv") as f:
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in csv.DictReader(f)]
 
 
 def plans_of(out):
@@ -51,9 +57,12 @@ def test_ray_sweeps_on_loopback_match_the_local_engine_bit_for_bit_and_survive_a
     assert report["interfaces"] == ["lo"]
     assert report["inprocess_nodes"] == ["127.0.0.1"]
     assert report["killed_pid"] is not None, "no worker was seen running a cell"
-    assert (report["inprocess_rc"], report["cluster_rc"], report["killed_rc"], report["stop_rc"]) == (0, 0, 0, 0)
+    assert [report[f"{step}_rc"] for step in ("inprocess", "cluster", "killed", "reproduce", "stop")] == [0] * 5
     local = rows_of(tmp_path / "local")
     assert len(local) == 4
     for run in ("inprocess", "cluster", "killed"):
         assert rows_of(tmp_path / run) == local, run
         assert plans_of(tmp_path / run) == plans_of(tmp_path / "local"), run
+    assert cli.main([*ray_cluster.REPRODUCE, "--out", str(tmp_path / "reproduce_local")]) == 0
+    assert results_of(tmp_path / "reproduce") == results_of(tmp_path / "reproduce_local")
+    assert plans_of(tmp_path / "reproduce") == plans_of(tmp_path / "reproduce_local")

@@ -100,6 +100,24 @@ def test_gains_on_a_bound_are_found():
     assert reproduce._on_bounds(Fake()) == [("ki[0]", "lower"), ("kd[0]", "upper")]
 
 
+def test_cli_reproduce_passes_the_engine_on(monkeypatch):
+    seen = {}
+    monkeypatch.setattr(reproduce, "reproduce", lambda **kwargs: seen.update(kwargs))
+    assert cli.main(["reproduce", "--engine", "ray", "--address", "127.0.0.1:6379", "--workers", "3"]) == 0
+    assert (seen["engine"], seen["address"], seen["workers"]) == ("ray", "127.0.0.1:6379", 3)
+    assert cli.main(["reproduce"]) == 0
+    assert (seen["engine"], seen["address"], seen["workers"]) == ("local", None, None)
+
+
+def test_cli_reproduce_rejects_a_bad_engine_choice(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["reproduce", "--engine", "dask"])
+    assert stop.value.code == 2
+    assert "--engine: invalid choice: 'dask'" in capsys.readouterr().err
+    assert cli.main(["reproduce", "--address", "10.0.0.5:6379", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "address: '10.0.0.5:6379' needs engine 'ray'" in capsys.readouterr().err
+
+
 def test_reproduce_rejects_bad_arguments(tmp_path):
     with pytest.raises(ValueError, match="scenario: unknown scenario 'paper9'"):
         reproduce.reproduce(out=str(tmp_path), scenario="paper9")
