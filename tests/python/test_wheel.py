@@ -48,7 +48,7 @@ def test_the_repaired_wheel_runs_with_the_debian_libraries_hidden(tmp_path):
                             env=env).strip())
     core = next((site / "psofnn").glob("_core*.so"))
     executable = next(p for p in site.glob("psofnn*/psofnn_rt") if p.is_file())
-    for binary, needed in ((core, CARRIED), (executable, ("liborocos-kdl", "libyaml-cpp", "libgomp"))):
+    for binary, needed in ((core, CARRIED), (executable, ("liborocos-kdl", "liburdfdom", "libyaml-cpp"))):
         libs = resolved(binary, env)
         for name in needed:
             assert any(lib.startswith(name) for lib in libs), f"{binary.name} does not link {name}"
