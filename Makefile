@@ -32,7 +32,9 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
-	  cmake ninja pyyaml matplotlib tqdm pytest 'ray>=2.52' auditwheel patchelf
+	  cmake ninja pyyaml matplotlib tqdm pytest auditwheel patchelf
+	@# Ray (the [ray] extra) has no wheel for every Python; without it only the Ray test is skipped.
+	$(PY) -m pip install -q 'ray>=2.52' || echo "warning: Ray could not be installed; tests/python/test_ray.py will be skipped"
 	touch $@
 
 python: deps
