@@ -347,6 +347,8 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
       .def_readwrite("damping_ratio", &PlannerOptions::damping_ratio, "damping ratio of the default gains")
       .def_readwrite("integral_time", &PlannerOptions::integral_time, "integral time of the default PID [s]")
       .def_readwrite("gain_range", &PlannerOptions::gain_range, "gain search box: [0, gain_range x default]")
+      .def_readwrite("integral_range", &PlannerOptions::integral_range,
+                     "search box of the PID's integral gains: [0, integral_range x default]")
       .def_readwrite("vibration_cutoff_hz", &PlannerOptions::vibration_cutoff_hz,
                      "drift/vibration cut-off of the hold metrics [Hz]; 0: linear detrend");
   const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {{"kp", &PlannerOptions::kp},

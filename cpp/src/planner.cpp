@@ -301,14 +301,16 @@ int searched_parameters(const Controller& c, PlanMethod method, FnnSearch search
   return search == FnnSearch::Gains ? gains : gains + 2 * fnn.network().inputs() * fnn.network().rules();
 }
 
-// The controller's own box, with every gain in [0, gain_range x its default] and the FNN output
-// weights narrowed to fnn_weight_range of the controller's box. `scale`: the defaults of the gains
-// (for the link-side PD, which starts at zero, the motor-side ones), in the parameters' layout.
-ParameterBounds search_box(const Controller& c, const PlannerOptions& options, const Eigen::VectorXd& scale) {
+// The controller's own box, with every gain in [0, gain_range x its default] (a PID's integral
+// gains: integral_range x) and the FNN output weights narrowed to fnn_weight_range of the
+// controller's box. `scale`: the defaults of the gains (for the link-side PD, which starts at zero,
+// the motor-side ones), in the parameters' layout.
+ParameterBounds search_box(const Controller& c, const PlannerOptions& options, const Eigen::VectorXd& scale, int dof) {
   ParameterBounds box = c.parameter_bounds();
   const Eigen::Index gains = scale.size();
   box.lower.head(gains).setZero();
   box.upper.head(gains) = options.gain_range * scale;
+  if (dynamic_cast<const Pid*>(&c) != nullptr) box.upper.segment(dof, dof) = options.integral_range * scale.segment(dof, dof);
   if (!uses_fnn(options.method)) return box;
   const auto& fnn = dynamic_cast<const FnnController&>(c);
   const Eigen::Index weights = fnn.network().rules() * fnn.network().outputs();
@@ -423,7 +425,8 @@ void PlannerOptions::validate(int dof) const {
   require_gains(ct_kp, dof, "ct_kp");
   require_gains(ct_kd, dof, "ct_kd");
   for (const auto& [value, name] : {std::pair{bandwidth_hz, "bandwidth_hz"}, std::pair{damping_ratio, "damping_ratio"},
-                                    std::pair{integral_time, "integral_time"}, std::pair{gain_range, "gain_range"}}) {
+                                    std::pair{integral_time, "integral_time"}, std::pair{gain_range, "gain_range"},
+                                    std::pair{integral_range, "integral_range"}}) {
     require(std::isfinite(value) && value > 0.0, name, "must be finite and > 0", value);
   }
   require(std::isfinite(vibration_cutoff_hz) && vibration_cutoff_hz >= 0.0, "vibration_cutoff_hz",
@@ -441,6 +444,7 @@ std::string PlannerOptions::describe() const {
       << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
       << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed
       << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
+      << ", integral_range=" << format_value(integral_range)
       << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz) << ", scenarios=" << scenario.family.count;
   return out.str();
 }
@@ -525,8 +529,10 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
   }
   if (options_.method == PlanMethod::ComputedTorque) {
     ComputedTorqueOptions o;
-    o.kp = options_.ct_kp.size() ? options_.ct_kp : VectorJ(VectorJ::Constant(n, 100.0));
-    o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 20.0));
+    // The outer loop shapes the error dynamics directly (unit inertia): the same bandwidth as the PID.
+    const double w = 2.0 * M_PI * options_.bandwidth_hz;
+    o.kp = options_.ct_kp.size() ? options_.ct_kp : VectorJ(VectorJ::Constant(n, w * w));
+    o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 2.0 * options_.damping_ratio * w));
     o.motor_kp = gains.kp;
     o.motor_kd = gains.kd;
     return std::make_unique<ComputedTorque>(*model_, o);
@@ -837,7 +843,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   const Eigen::VectorXd& initial = p->controller->parameters();
   Eigen::VectorXd scale = uses_fnn(options_.method) ? Eigen::VectorXd(initial.head(2 * n)) : initial;
   if (options_.method == PlanMethod::PidLink) scale.tail(2 * n) << initial.head(n), initial.segment(2 * n, n);
-  const ParameterBounds bounds = search_box(*p->controller, options_, scale);
+  const ParameterBounds bounds = search_box(*p->controller, options_, scale, n);
   const std::vector<std::string> names = p->controller->parameter_names();
   const int size = p->layout.size();
   p->lower.resize(size);

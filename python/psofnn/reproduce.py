@@ -39,7 +39,7 @@ from ._core import Plan, Planner, PlannerOptions, Robot, __version__
 from .planner import PAPER3_MOVE
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "PAPER", "STUDY",
-           "LABELS", "SCENARIOS", "COMPARISON_RULE", "reproduce"]
+           "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
 #: (README, "Choosing the default budget"): the smallest budget at which the medians have settled.
@@ -319,22 +319,33 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, 
         lines.append(f"| {labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
                      f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
     lines += ["", "## Cost against budget", "",
-              f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. A method has settled "
-              f"at the first iteration from which its median stays within {100 * SETTLED:g} % of the final one.", "",
+              f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. {SETTLING_RULE}", "",
               "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
               "|---|---|---|"]
     for key, c in curves.items():
         m, n = c["median"], len(c["median"])
         lines.append(f"| {labels[key]} | {_fmt(m[max(0, n // 4 - 1)])} / {_fmt(m[max(0, n // 2 - 1)])} / "
                      f"{_fmt(m[-1])} | {c['settled_iteration']} of {n} |")
+    if curves:
+        lines += ["", f"Settled budget of this run: {_settled_budget(curves)} of "
+                      f"{max(len(c['median']) for c in curves.values())} iterations."]
     first, second = ends
     lines += ["", f"The paper's first and second link ends are compared with frames {first + 1} and {second + 1} "
               "(frames that never move are left out)."]
     return "\n".join(lines) + "\n"
 
 
-#: A method's median best cost has settled at the first iteration within this fraction of its final one.
-SETTLED = 0.02
+#: A method's median best cost has settled at the first iteration from which it stays within this
+#: fraction of its value at the run's last iteration.
+SETTLED = 0.05
+SETTLING_RULE = (f"A method's median best cost has settled at the first iteration from which it stays within "
+                 f"{100 * SETTLED:g} % of its value at the run's last iteration; the run's settled budget is the "
+                 "largest of these over the tuned methods (close to the run's length: the run is too short to tell).")
+
+
+def _settled_budget(curves):
+    """The rule of SETTLING_RULE: the largest settled iteration over the methods' curves."""
+    return max(c["settled_iteration"] for c in curves.values())
 
 
 def _cost_curves(histories_by_key, particles):
@@ -507,7 +518,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
                         "cost": _column(rows_by_key[k], "cost"), "scenarios": by_key[k][0]["scenarios"],
                         "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
                         "statistics": stats[k]} for k in keys},
-        "comparison": comparison, "bounds": bounds, "cost_vs_budget": curves, "stall": stall, "files": files,
+        "comparison": comparison, "bounds": bounds, "cost_vs_budget": curves,
+        "settled_budget": _settled_budget(curves) if curves else None, "stall": stall, "files": files,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
     summary["seconds"] = time.perf_counter() - started

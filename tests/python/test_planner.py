@@ -41,6 +41,22 @@ def test_same_seed_same_plan_with_one_or_two_threads(robot):
     assert one.to_yaml() == two.to_yaml()
 
 
+def test_search_box_widens_the_integral_gains_and_scales_computed_torque_by_the_bandwidth(robot):
+    gains = small(robot).default_gains(MOVE["q_start"])
+    for method, integral_range in (("pid", 64.0), ("pid_link", 10.0)):
+        p = plan(robot, method, particles=2, iterations=1, integral_range=integral_range, gain_range=8.0)
+        upper = dict(zip(p.decision_names, p.decision_upper))
+        for j in range(robot.dof):
+            assert upper[f"ki[{j}]"] == pytest.approx(integral_range * gains["ki"][j])
+            assert upper[f"kp[{j}]"] == pytest.approx(8.0 * gains["kp"][j])
+    w = 2 * np.pi * 6.0
+    ct_plan = plan(robot, "computed_torque", particles=2, iterations=1)
+    ct = dict(zip(ct_plan.decision_names, ct_plan.decision_upper))
+    assert ct["kp[0]"] == pytest.approx(16 * w * w) and ct["kd[0]"] == pytest.approx(16 * 2 * 0.6 * w)
+    with pytest.raises(ValueError, match="integral_range"):
+        pf.Planner(robot, integral_range=0.0)
+
+
 def test_options_keywords_nested_settings_and_repr(robot):
     options = pf.PlannerOptions(method="zvd", particles=5, iterations=7, inertia="paper", kp=[30.0, 30.0, 8.0])
     options.scenario.payload = 0.2

@@ -93,6 +93,17 @@ def test_the_comparison_rule(ours, theirs, verdict, wins):
     assert v["change_percent"] == pytest.approx(100.0 * (np.median(ours) - np.median(theirs)) / np.median(theirs))
 
 
+def test_the_settling_rule_of_the_budget_curve():
+    # medians 10, 5, 2.09, 2.06, 2 (within 5 % of 2 from iteration 3) and 4, 3, 3, 3, 3 (from 2)
+    curves = reproduce._cost_curves({"a": [[10, 5, 2.09, 2.06, 2], [12, 6, 2.2, 2.1, 2.1], [9, 4, 2, 2, 1.9]],
+                                     "b": [[4, 3, 3, 3, 3]]}, particles=7)
+    assert curves["a"]["median"] == [10, 5, 2.09, 2.06, 2] and curves["a"]["evaluations"] == [7, 14, 21, 28, 35]
+    assert curves["a"]["settled_iteration"] == 3 and curves["b"]["settled_iteration"] == 2
+    assert reproduce._settled_budget(curves) == 3
+    # a seed whose PSO stopped early keeps its last value
+    assert reproduce._cost_curves({"c": [[5, 1], [5, 4, 3, 2]]}, 1)["c"]["median"] == [5, 2.5, 2, 1.5]
+
+
 def test_gains_on_a_bound_are_found():
     class Fake:
         decision, decision_lower, decision_upper = [0.0, 5.0, 9.9999], [0.0, 0.0, 0.0], [10.0, 10.0, 10.0]

@@ -154,14 +154,17 @@ struct PlannerOptions {
   VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
   VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
   VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w
-  VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: 100
-  VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 20
+  VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: w^2
+  VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 2 damping_ratio w
   double bandwidth_hz = 6.0;    //!< closed-loop bandwidth of the default gains [Hz]
   double damping_ratio = 0.6;   //!< damping ratio of the default gains [-]
   double integral_time = 2.0;   //!< integral time of the default PID [s]
   //! Search box of every controller gain: [0, gain_range x its default] (for the link-side gains of
   //! pid_link, which start at 0: x the motor-side default) [-].
   double gain_range = 16.0;
+  //! Search box of the PID's integral gains: [0, integral_range x their default]. Wider than
+  //! gain_range because the default integral time is long: at 16 x the tuned ki rested on the bound [-].
+  double integral_range = 64.0;
   double settle_band_mm = 0.1;  //!< settling band of the metrics [mm]
   //! Cut-off between slow drift and vibration of the hold-window metrics (0: linear detrend) [Hz].
   double vibration_cutoff_hz = kVibrationCutoffHz;

@@ -1383,6 +1383,14 @@ class PlannerOptions:
     def inertia(self, arg1: str) -> None:
         ...
     @property
+    def integral_range(self) -> float:
+        """
+        search box of the PID's integral gains: [0, integral_range x default]
+        """
+    @integral_range.setter
+    def integral_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def integral_time(self) -> float:
         """
         integral time of the default PID [s]
