@@ -42,8 +42,9 @@ __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "Q
            "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
-#: (README, "Choosing the default budget"): the smallest budget at which the medians have settled.
-DEFAULT_BUDGET = {"particles": 20, "iterations": 60}
+#: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 200 x 5-seed
+#: run on paper3, 159 iterations, rounded up.
+DEFAULT_BUDGET = {"particles": 20, "iterations": 160}
 DEFAULT_SEEDS = 5
 #: A smoke test of the whole pipeline: far too small to compare methods.
 QUICK_BUDGET = {"particles": 6, "iterations": 5}
