@@ -1,5 +1,8 @@
 #include <pybind11/pybind11.h>
 
+#include <cstring>
+#include <new>
+
 #include "expose.hpp"
 #include "psofnn/common.hpp"
 
@@ -7,17 +10,32 @@ namespace py = pybind11;
 
 namespace psofnn::python {
 
+namespace {
+
+// Messages may quote bytes from files (paths, keys) that are not UTF-8: those become \xNN escapes
+// instead of a UnicodeDecodeError hiding the real error.
+void set_error(PyObject* type, const char* what) {
+  PyObject* message = PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)), "backslashreplace");
+  if (!message) return;  // the decoding error is set instead (only when out of memory)
+  PyErr_SetObject(type, message);
+  Py_DECREF(message);
+}
+
+}  // namespace
+
 void expose_common(py::module_& m) {
   m.attr("MAX_DOF") = kMaxDof;
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InvalidInputError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const FailureError& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
+      set_error(PyExc_ValueError, e.what());
+    } catch (const OutOfMemoryError& e) {
+      set_error(PyExc_MemoryError, e.what());
     } catch (const Error& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
+      set_error(PyExc_RuntimeError, e.what());
+    } catch (const std::bad_alloc&) {
+      set_error(PyExc_MemoryError, "out of memory (std::bad_alloc)");
     }
   });
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "expose.hpp"
+#include "interrupt.hpp"
 #include "metrics_binding.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "python_node.hpp"
@@ -32,11 +33,17 @@ VectorJ gains(const py::object& value, int n, const std::string& name) {
 
 py::array_t<double> to_array(const VectorJ& v) { return py::array_t<double>(v.size(), v.data()); }
 
-// A view of the first `rows` rows of a row-major log matrix; `owner` keeps the buffer alive.
+// The log's buffers belong to the loop: Python sees them read-only (np.array(view) for a copy).
+py::array read_only(py::array a) {
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// A read-only view of the first `rows` rows of a row-major log matrix; `owner` keeps the buffer alive.
 py::array view(const LoopLog::Rows& m, int rows, const py::handle& owner) {
-  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(m.cols())},
-                             {static_cast<py::ssize_t>(m.cols() * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
-                             m.data(), owner);
+  return read_only(py::array_t<double>(
+      {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(m.cols())},
+      {static_cast<py::ssize_t>(m.cols() * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))}, m.data(), owner));
 }
 
 
@@ -235,10 +242,15 @@ void expose_log(py::module_& m) {
       .value("CONTROLLER_NAN", FaultCode::ControllerNan)
       .value("CONTROLLER_LIMIT", FaultCode::ControllerLimit)
       .value("PLANT_DIVERGED", FaultCode::PlantDiverged)
-      .value("JOINT_LIMIT", FaultCode::JointLimit);
+      .value("JOINT_LIMIT", FaultCode::JointLimit)
+      .value("SENSOR_STUCK", FaultCode::SensorStuck)
+      .value("SENSOR_IMPLAUSIBLE", FaultCode::SensorImplausible)
+      .value("OVER_SPEED", FaultCode::OverSpeed)
+      .value("TRACKING_ERROR", FaultCode::TrackingError)
+      .value("SATURATION", FaultCode::Saturation);
 
-  // Every array views the loop's preallocated buffer (first `size` rows); it changes when the loop
-  // is reset and run again.
+  // Every array is a read-only view of the loop's preallocated buffer (first `size` rows); it
+  // changes when the loop is reset and run again.
   py::class_<LoopLog> log(m, "LoopLog", "The loop's record, one row per cycle, as numpy views.");
   log.def_readonly("dof", &LoopLog::dof)
       .def_readonly("size", &LoopLog::size)
@@ -248,19 +260,21 @@ void expose_log(py::module_& m) {
       .def_property_readonly("capacity", &LoopLog::capacity)
       .def_property_readonly("t", [](py::object self) {
         const LoopLog& l = self.cast<const LoopLog&>();
-        return py::array_t<double>({static_cast<py::ssize_t>(l.size)}, {static_cast<py::ssize_t>(sizeof(double))},
-                                   l.t.data(), self);
+        return read_only(py::array_t<double>({static_cast<py::ssize_t>(l.size)},
+                                             {static_cast<py::ssize_t>(sizeof(double))}, l.t.data(), self));
       })
       .def_property_readonly("faults", [](py::object self) {
         const LoopLog& l = self.cast<const LoopLog&>();
-        return py::array_t<std::int32_t>({static_cast<py::ssize_t>(l.size)},
-                                         {static_cast<py::ssize_t>(sizeof(std::int32_t))}, l.faults.data(), self);
+        return read_only(py::array_t<std::int32_t>({static_cast<py::ssize_t>(l.size)},
+                                                   {static_cast<py::ssize_t>(sizeof(std::int32_t))}, l.faults.data(),
+                                                   self));
       })
       .def_property_readonly("links", [](py::object self) {
         const LoopLog& l = self.cast<const LoopLog&>();
         const auto s = static_cast<py::ssize_t>(sizeof(double));
-        return py::array_t<double>({static_cast<py::ssize_t>(l.size), static_cast<py::ssize_t>(l.dof), py::ssize_t{3}},
-                                   {3 * l.dof * s, 3 * s, s}, l.links.data(), self);
+        return read_only(py::array_t<double>(
+            {static_cast<py::ssize_t>(l.size), static_cast<py::ssize_t>(l.dof), py::ssize_t{3}}, {3 * l.dof * s, 3 * s, s},
+            l.links.data(), self));
       }, "Origins of link frames 1..dof [m], shape (size, dof, 3).");
   const std::pair<const char*, LoopLog::Rows LoopLog::*> fields[] = {
       {"q_ref", &LoopLog::q_ref}, {"qd_ref", &LoopLog::qd_ref}, {"q", &LoopLog::q},     {"qd", &LoopLog::qd},
@@ -311,11 +325,12 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def("step", &ControlLoop::step)
       .def("run",
            [](ControlLoop& loop, std::optional<int> steps) -> const LoopLog& {
-             loop.run(steps ? *steps : loop.options().steps - loop.log().size);
+             run_interruptible(loop, steps ? *steps : loop.options().steps - loop.log().size, false);
              return loop.log();
            },
            py::arg("steps") = py::none(), py::return_value_policy::reference_internal,
-           "Runs up to `steps` cycles (default: until the log is full) and returns the log.")
+           "Runs up to `steps` cycles (default: until the log is full) and returns the log. Ctrl-C stops it\n"
+           "between two cycles (KeyboardInterrupt; the log keeps the cycles run).")
       .def("reset", &ControlLoop::reset)
       .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
       .def("evaluate",
@@ -330,6 +345,7 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def_property_readonly("hold_start", &ControlLoop::hold_start)
       .def_property_readonly("period", [](const ControlLoop& l) { return l.options().period; })
       .def_property_readonly("in_safe_state", &ControlLoop::in_safe_state)
+      .def_property_readonly("halted", &ControlLoop::halted, "The plant diverged; nothing is integrated until reset().")
       .def("__repr__", [](const ControlLoop& l) {
         return "<psofnn.ControlLoop dof=" + std::to_string(l.dof()) + " period=" + format_value(l.options().period) +
                " s cycle=" + std::to_string(l.cycle()) + "/" + std::to_string(l.options().steps) +

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "expose.hpp"
+#include "interrupt.hpp"
 #include "metrics_binding.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/cases_file.hpp"
@@ -495,18 +496,15 @@ jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) 
           [](const Plan& p, const py::object& disturbances) {
             const DisturbanceOptions d = disturbances.is_none() ? p.loop_options.disturbances
                                                                 : disturbances_from(disturbances, p.robot->dof());
-            std::optional<LoopLog> log;
-            {
-              py::gil_scoped_release release;
-              log = p.simulate(d);
-            }
-            return std::move(*log);
+            const std::unique_ptr<ControlLoop> loop = p.make_loop(d);
+            run_interruptible(*loop, loop->options().steps, true);
+            return loop->log();
           },
           py::arg("disturbances") = py::none(), R"doc(
 Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
 faults; first_fault, fault_cycle). disturbances: None for the plan's own,
 or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-"joint": 1, "start": 2.0}]}.
+"joint": 1, "start": 2.0}]}. Ctrl-C stops it (KeyboardInterrupt).
 )doc")
       .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })
       .def("save", [](const Plan& p, const std::string& path) { io::save_plan(p, path); }, py::arg("path"), "writes the loop config psofnn_rt runs")

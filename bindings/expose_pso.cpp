@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "expose.hpp"
+#include "interrupt.hpp"
 #include "psofnn/objectives.hpp"
 #include "psofnn/pso.hpp"
 
@@ -71,16 +72,30 @@ class PythonCallback {
   std::chrono::steady_clock::time_point next_signal_check_{};
 };
 
+// The objective's result as a numpy array of real numbers: bool, integer or floating dtype. A
+// complex cost or a string ("1") is an error rather than silently converted.
+py::array real_result(const py::object& result, const std::string& expected) {
+  const py::array values = py::array::ensure(result);
+  if (!values) PyErr_Clear();
+  const char kind = values ? values.dtype().kind() : 'O';
+  if (kind != 'b' && kind != 'i' && kind != 'u' && kind != 'f') {
+    throw InvalidInputError("AdaptivePso.minimize: the objective must return " + expected + " (real numbers), got " +
+                            std::string(py::str(py::type::of(result).attr("__name__"))) +
+                            (values ? " of dtype " + std::string(py::str(values.dtype())) : std::string()));
+  }
+  return values;
+}
+
 // A Python batch objective: one call with the particles x d positions, k costs back.
 PsoBatchObjective batch_objective(const py::object& f) {
   return [&f](const Eigen::Ref<const Eigen::MatrixXd>& positions, Eigen::Ref<Eigen::VectorXd> costs) {
     py::array_t<double> x({positions.rows(), positions.cols()});
     Eigen::Map<RowMatrix>(x.mutable_data(), positions.rows(), positions.cols()) = positions;
-    const Array result = Array::ensure(f(x));
+    const std::string expected = "an array of " + std::to_string(costs.size()) + " costs";
+    const Array result = Array::ensure(real_result(f(x), expected));
     if (!result) {
       PyErr_Clear();
-      throw InvalidInputError("AdaptivePso.minimize: the batch objective must return an array of " +
-                              std::to_string(costs.size()) + " costs");
+      throw InvalidInputError("AdaptivePso.minimize: the batch objective must return " + expected);
     }
     if (result.ndim() != 1 || result.shape(0) != costs.size()) {
       std::ostringstream shape;
@@ -98,12 +113,18 @@ PsoBatchObjective scalar_objective(const py::object& f) {
   return [&f](const Eigen::Ref<const Eigen::MatrixXd>& positions, Eigen::Ref<Eigen::VectorXd> costs) {
     for (Eigen::Index i = 0; i < positions.rows(); ++i) {
       const Eigen::VectorXd point = positions.row(i).transpose();
-      costs[i] = py::float_(f(py::array_t<double>(point.size(), point.data())));
+      const py::array cost = real_result(f(py::array_t<double>(point.size(), point.data())), "one cost");
+      if (cost.ndim() != 0 && cost.size() != 1) {
+        throw InvalidInputError("AdaptivePso.minimize: the objective returned " + std::to_string(cost.size()) +
+                                " values, expected one cost (pass batch=True for a function of all particles)");
+      }
+      costs[i] = py::float_(cost.attr("item")()).cast<double>();
     }
   };
 }
 
 PsoResult minimize(AdaptivePso& pso, const py::object& f, bool batch, const py::object& callback) {
+  const ExclusiveUse busy(&pso, "AdaptivePso.minimize");
   PythonCallback progress(callback);
   const PsoCallback on_iteration = [&progress](const PsoProgress& p) { return progress(p); };
   if (py::isinstance<BenchmarkFunction>(f)) {
@@ -226,8 +247,17 @@ run and reach the caller.)doc")
            "velocity_clamp"_a = d.velocity_clamp, "bounds"_a = to_string(d.bounds),
            "stall_iterations"_a = d.stall_iterations, "stall_tolerance"_a = d.stall_tolerance)
       .def("minimize", &minimize, "f"_a, py::kw_only(), "batch"_a = true, "callback"_a = py::none())
-      .def("set_initial_guess", &AdaptivePso::set_initial_guess, "x"_a)
-      .def("clear_initial_guess", &AdaptivePso::clear_initial_guess)
+      .def("set_initial_guess",
+           [](AdaptivePso& pso, const Eigen::VectorXd& x) {
+             const ExclusiveUse busy(&pso, "AdaptivePso.set_initial_guess");
+             pso.set_initial_guess(x);
+           },
+           "x"_a)
+      .def("clear_initial_guess",
+           [](AdaptivePso& pso) {
+             const ExclusiveUse busy(&pso, "AdaptivePso.clear_initial_guess");
+             pso.clear_initial_guess();
+           })
       .def_property_readonly("dimension", &AdaptivePso::dimension)
       .def_property_readonly("lower", &AdaptivePso::lower)
       .def_property_readonly("upper", &AdaptivePso::upper)

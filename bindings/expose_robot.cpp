@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "expose.hpp"
+#include "interrupt.hpp"
 #include "psofnn/io/robot_file.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
@@ -50,22 +51,20 @@ void require_same_count(const JointBatch& a, const JointBatch& b, const std::str
   }
 }
 
-// Applies f to every state and writes the results straight into one array (k x result, or
-// just the result for a single state).
+// Applies f to every state and writes the results (r x c each; c = 0: a vector of r) straight
+// into one array: k x result, or just the result for a single state. k may be 0.
 template <typename F>
-py::array stack(const JointBatch& q, F&& f) {
+py::array stack(const JointBatch& q, Eigen::Index r, Eigen::Index c, F&& f) {
   const Eigen::Index k_states = q.rows.rows();
-  const auto& first = f(0);
-  const Eigen::Index r = first.rows(), c = first.cols();
   std::vector<py::ssize_t> shape;
   if (q.batched) shape.push_back(static_cast<py::ssize_t>(k_states));
-  shape.push_back(r);
-  if (c > 1) shape.push_back(c);
+  shape.push_back(static_cast<py::ssize_t>(r));
+  if (c > 0) shape.push_back(static_cast<py::ssize_t>(c));
   py::array_t<double> result(shape);
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   double* dst = result.mutable_data();
-  Eigen::Map<RowMajor>(dst, r, c) = first;
-  for (Eigen::Index k = 1; k < k_states; ++k) Eigen::Map<RowMajor>(dst + k * r * c, r, c) = f(k);
+  const Eigen::Index size = r * std::max<Eigen::Index>(c, 1);
+  for (Eigen::Index k = 0; k < k_states; ++k) Eigen::Map<RowMajor>(dst + k * size, r, std::max<Eigen::Index>(c, 1)) = f(k);
   return std::move(result);
 }
 
@@ -178,7 +177,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "fk",
           [](PyRobot& r, const DoubleArray& q) {
             const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
+            return stack(b, 4, 4, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().tool_pose(b.rows.row(k).transpose()).matrix();
             });
           },
@@ -192,8 +191,9 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def(
           "link_positions",
           [](PyRobot& r, const DoubleArray& q) {
-            const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
+            const int n = r.model().dof();
+            const JointBatch b = joint_batch(q, n, "q");
+            return stack(b, n, 3, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().compute_link_positions(b.rows.row(k).transpose());
             });
           },
@@ -201,8 +201,9 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def(
           "jacobian",
           [](PyRobot& r, const DoubleArray& q) {
-            const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
+            const int n = r.model().dof();
+            const JointBatch b = joint_batch(q, n, "q");
+            return stack(b, 6, n, [&](Eigen::Index k) -> decltype(auto) {
               return r.kinematics().compute_jacobian(b.rows.row(k).transpose());
             });
           },
@@ -215,13 +216,15 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             options.position_only = position_only.is_none() ? r.model().dof() < 6 : position_only.cast<bool>();
             options.max_attempts = max_attempts;
             options.seed = seed;
+            options.before_attempt = [](int) { check_signals(); };
             const VectorJ q0 = joint_vector(q_init, r.model().dof(), "q_init");
             return Eigen::VectorXd(r.kinematics().inverse(to_isometry(pose, "pose"), q0, options));
           },
           py::arg("pose"), py::arg("q_init"), py::arg("position_only") = py::none(), py::arg("max_attempts") = 20,
           py::arg("seed") = 0,
           "Joint values (within the limits) placing the tool at `pose` (4x4). position_only defaults to "
-          "dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts.")
+          "dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts; Ctrl-C "
+          "stops the search between two attempts (KeyboardInterrupt).")
       .def(
           "inverse_dynamics",
           [](PyRobot& r, const DoubleArray& q, const DoubleArray& qd, const DoubleArray& qdd) {
@@ -229,7 +232,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), ba = joint_batch(qdd, n, "qdd");
             require_same_count(bq, bv, "qd");
             require_same_count(bq, ba, "qdd");
-            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
+            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().inverse_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
                                                    ba.rows.row(k).transpose());
             });
@@ -238,8 +241,9 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def(
           "mass_matrix",
           [](PyRobot& r, const DoubleArray& q) {
-            const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
+            const int n = r.model().dof();
+            const JointBatch b = joint_batch(q, n, "q");
+            return stack(b, n, n, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().mass_matrix(b.rows.row(k).transpose());
             });
           },
@@ -247,8 +251,9 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def(
           "gravity_torques",
           [](PyRobot& r, const DoubleArray& q) {
-            const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, [&](Eigen::Index k) -> decltype(auto) {
+            const int n = r.model().dof();
+            const JointBatch b = joint_batch(q, n, "q");
+            return stack(b, n, 0, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().gravity_torques(b.rows.row(k).transpose());
             });
           },
@@ -259,7 +264,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const int n = r.model().dof();
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd");
             require_same_count(bq, bv, "qd");
-            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
+            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().nonlinear_effects(bq.rows.row(k).transpose(), bv.rows.row(k).transpose());
             });
           },
@@ -271,7 +276,7 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
             const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), bt = joint_batch(tau, n, "tau");
             require_same_count(bq, bv, "qd");
             require_same_count(bq, bt, "tau");
-            return stack(bq, [&](Eigen::Index k) -> decltype(auto) {
+            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
               return r.dynamics().forward_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
                                                    bt.rows.row(k).transpose());
             });

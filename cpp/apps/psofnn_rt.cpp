@@ -1,11 +1,14 @@
 // psofnn_rt: runs a loop config (YAML) with no Python, optionally paced in real time, prints
 // cycle-time statistics and writes the log as CSV.
-// Exit status: 0 ran without fault, 1 ran but the loop recorded a fault, 2 bad usage or config.
+// Exit status: 0 ran without fault, 1 ran but the loop recorded a fault, 2 bad usage or config,
+// 130 stopped by SIGINT or SIGTERM (after the current cycle; statistics and CSV cover the cycles run).
 #include <sched.h>
+#include <signal.h>
 #include <sys/mman.h>
 #include <time.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -20,6 +23,18 @@
 namespace {
 
 using psofnn::LoopLog;
+
+volatile std::sig_atomic_t stop_signal = 0;
+
+extern "C" void on_stop_signal(int signal) { stop_signal = signal; }
+
+// SIGINT and SIGTERM only raise a flag: the loop finishes its cycle and the run ends cleanly.
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  for (const int signal : {SIGINT, SIGTERM}) sigaction(signal, &action, nullptr);
+}
 
 std::int64_t now_ns() {
   timespec ts;
@@ -66,10 +81,10 @@ Timing run(psofnn::ControlLoop& loop, bool realtime) {
     timing.cycle_us.push_back(1e-3 * static_cast<double>(end - start));
     deadline += period_ns;
     if (end > (realtime ? deadline : start + period_ns)) ++timing.overruns;
-    if (status == psofnn::LoopStatus::Halted) break;
+    if (status == psofnn::LoopStatus::Halted || stop_signal != 0) break;
     if (realtime) {
       const timespec ts = to_timespec(deadline);
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && stop_signal == 0) {
       }
     }
   }
@@ -130,7 +145,8 @@ int main(int argc, char** argv) {
   int steps = 0;
   bool realtime = false;
   app.add_option("config", config_path, "loop config YAML (for instance a saved plan)")->required();
-  app.add_option("--steps", steps, "cycles to run (default: the config's steps)")->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "cycles to run (default: the config's steps)")
+      ->check(CLI::Range(1, psofnn::kMaxLoopSteps));
   app.add_flag("--realtime", realtime, "pace cycles to the period (absolute deadlines, SCHED_FIFO, locked memory)");
   app.add_option("--csv", csv_path, "write the log to this CSV file");
   app.add_option("--data-dir", data_dir, "folder of robot presets (<name>.yaml)");
@@ -144,16 +160,22 @@ int main(int argc, char** argv) {
     psofnn::io::LoopConfig config = psofnn::io::load_loop_config(config_path, preset_dirs(data_dir));
     if (steps > 0) config.options.steps = steps;
     auto loop = config.make_loop();
+    install_stop_handlers();
     if (realtime) enter_realtime();
     print_statistics(run(*loop, realtime), realtime);
     const LoopLog& log = loop->log();
     if (!csv_path.empty()) write_csv(log, csv_path);
-    if (log.first_fault != psofnn::FaultCode::None) {
-      std::printf("fault: %s at cycle %d (t = %.6f s); the loop ran on in its safe state\n",
-                  psofnn::fault_name(log.first_fault), log.fault_cycle, log.t[log.fault_cycle]);
-      return 1;
+    if (stop_signal != 0) {
+      std::printf("stopped by %s after %d cycles\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM", log.size);
     }
-    return 0;
+    if (log.first_fault != psofnn::FaultCode::None) {
+      std::printf("fault: %s at cycle %d (t = %.6f s); %s\n", psofnn::fault_name(log.first_fault), log.fault_cycle,
+                  log.t[log.fault_cycle],
+                  loop->halted() ? "the plant diverged and the loop halted (nothing integrated after it)"
+                                 : "the loop ran on in its safe state");
+    }
+    if (stop_signal != 0) return 130;
+    return log.first_fault != psofnn::FaultCode::None ? 1 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "psofnn_rt: error: %s\n", e.what());
     return 2;

@@ -65,6 +65,13 @@ std::string format_value(double value) {
   return out.str();
 }
 
+void throw_out_of_memory(const std::string& what, double bytes) {
+  std::ostringstream out;
+  out.precision(3);
+  out << what << ": cannot allocate " << bytes / 1e6 << " MB (out of memory)";
+  throw OutOfMemoryError(out.str());
+}
+
 void require(bool ok, const std::string& where, const std::string& what, double value) {
   if (!ok) throw InvalidInputError(where + ": " + what + ", got " + format_value(value));
 }

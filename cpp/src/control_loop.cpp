@@ -25,6 +25,15 @@ VectorJ per_joint_or(const VectorJ& values, int dof, double fallback) {
 
 bool active(double t, double start, double stop) { return t >= start && t < stop; }
 
+// Cycles in `time` (at least one); inf (check off) gives the largest int.
+int cycles(double time, double period) {
+  const double n = std::ceil(time / period - 1e-9);
+  return n >= static_cast<double>(std::numeric_limits<int>::max()) ? std::numeric_limits<int>::max()
+                                                                    : std::max(1, static_cast<int>(n));
+}
+
+constexpr auto bit(FaultCode code) { return static_cast<std::int32_t>(code); }
+
 }  // namespace
 
 const char* status_name(LoopStatus status) {
@@ -82,6 +91,12 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require_nonnegative_joints(kd, dof, where + ".kd", true);
   require_nonnegative(torque_tolerance, where + ".torque_tolerance");
   require_nonnegative(joint_limit_margin, where + ".joint_limit_margin");
+  require(deflection_limit > 1.0, where + ".deflection_limit", "must be > 1 (inf: off)", deflection_limit);
+  require(stuck_time > 0.0, where + ".stuck_time", "must be > 0 s (inf: off)", stuck_time);
+  require(stuck_torque > 0.0 && stuck_torque <= 1.0, where + ".stuck_torque", "must be in (0, 1]", stuck_torque);
+  require(speed_limit > 0.0, where + ".speed_limit", "must be > 0 (inf: off)", speed_limit);
+  require(tracking_limit > 0.0, where + ".tracking_limit", "must be > 0 rad (inf: off)", tracking_limit);
+  require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
 }
 
 void LoopOptions::validate(int dof) const {
@@ -105,6 +120,12 @@ const LoopOptions& validated(const LoopOptions& options, int dof) {
   options.validate(dof);
   return options;
 }
+
+LoopLog allocate_log(int dof, int steps, double period) {
+  const double values = static_cast<double>(steps) * (1.5 + 9.0 * dof + 3.0);  // t, faults, rows, tool
+  return allocating("loop log (steps = " + std::to_string(steps) + ", " + std::to_string(dof) + " joints)",
+                    8.0 * values, [&] { return LoopLog(dof, steps, period); });
+}
 }  // namespace
 
 ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
@@ -117,7 +138,7 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
       plant_(model, options.plant),
       nominal_(model),
       evaluator_(model_),
-      log_(model.dof(), options.steps, options.period) {
+      log_(allocate_log(model.dof(), options.steps, options.period)) {
   require(reference.dof() == n_, "reference.dof", "must match the robot's dof " + std::to_string(n_), reference.dof());
   require(controller.dof() == n_, "controller.dof", "must match the robot's dof " + std::to_string(n_),
           controller.dof());
@@ -131,8 +152,32 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   q_min_ = model.q_min();
   q_max_ = model.q_max();
   tau_max_ = model.tau_max();
+  qd_max_.resize(n_);
+  stiffness_.resize(n_);
+  damping_.resize(n_);
+  rotor_.resize(n_);
+  deflection_max_.resize(n_);
+  flexible_.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    const JointFlexibility& f = model.links()[j].flexibility;
+    qd_max_[j] = model.links()[j].limits.qd_max;
+    flexible_[j] = f.is_flexible();
+    stiffness_[j] = f.stiffness;
+    damping_[j] = f.damping;
+    rotor_[j] = f.rotor_inertia;
+    deflection_max_[j] = flexible_[j] ? options_.safety.deflection_limit * tau_max_[j] / f.stiffness
+                                      : std::numeric_limits<double>::infinity();
+  }
   safe_kp_ = per_joint_or(options_.safety.kp, n_, 20.0);
   safe_kd_ = per_joint_or(options_.safety.kd, n_, 1.0);
+  stuck_cycles_ = cycles(options_.safety.stuck_time, options_.period);
+  saturation_cycles_ = cycles(options_.safety.saturation_time, options_.period);
+  stuck_values_.assign(options_.faults.size(), 0.0);
+  for (Flags* f : {&link_ok_, &motor_ok_, &link_distrusted_, &motor_distrusted_, &has_previous_q_,
+                   &has_previous_theta_}) {
+    f->setConstant(n_, false);
+  }
+  for (Counts* c : {&frozen_q_, &frozen_theta_, &stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
   for (Measurement* m : {&measured_, &last_valid_}) {
     m->q.setZero(n_);
     m->qd.setZero(n_);
@@ -140,10 +185,10 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
     m->thetad.setZero(n_);
   }
   for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &previous_q_, &previous_theta_, &tau_, &tau_motor_,
-                     &tau_link_, &hold_theta_}) {
+                     &tau_link_, &hold_q_, &hold_theta_, &hold_gravity_, &observer_theta_, &observer_thetad_,
+                     &frozen_partner_q_, &frozen_partner_theta_}) {
     v->setZero(n_);
   }
-  valid_.setConstant(n_, true);
   reset();
 }
 
@@ -163,7 +208,16 @@ void ControlLoop::reset() {
   sensor_normal_.reset();
   disturbance_normal_.reset();
   next_payload_ = 0;
-  first_reading_ = true;
+  // The speed filter and every detector start afresh: a run after reset() equals the first.
+  for (Flags* f : {&link_distrusted_, &motor_distrusted_, &has_previous_q_, &has_previous_theta_}) f->setConstant(false);
+  for (Counts* c : {&frozen_q_, &frozen_theta_, &stuck_q_, &stuck_theta_, &saturated_}) c->setZero();
+  std::fill(stuck_values_.begin(), stuck_values_.end(), std::numeric_limits<double>::quiet_NaN());
+  previous_q_.setZero();
+  previous_theta_.setZero();
+  frozen_partner_q_.setZero();
+  frozen_partner_theta_.setZero();
+  observer_theta_ = plant_.theta();
+  observer_thetad_.setZero();
   cycle_ = 0;
   safe_ = false;
   halted_ = false;
@@ -175,89 +229,203 @@ double ControlLoop::quantize(double value) const {
   return quantum > 0.0 ? quantum * std::round(value / quantum) : value;
 }
 
-void ControlLoop::read_sensors(double t) {
+std::int32_t ControlLoop::read_sensors(double t) {
+  const std::int32_t faults = read_encoders(t);
+  estimate_speeds();
+  return faults;
+}
+
+// Encoder values with noise, quantization and the injected faults; flags which values arrived.
+std::int32_t ControlLoop::read_encoders(double t) {
   const SensorOptions& s = options_.sensors;
-  const double a = velocity_filter_;
-  valid_.setConstant(true);
   for (int j = 0; j < n_; ++j) {
     const double link = quantize(plant_.q()[j] + s.link_noise * sensor_normal_(sensor_rng_));
     const double motor_noise = s.motor_noise * sensor_normal_(sensor_rng_);
     measured_.q[j] = link;
-    measured_.theta[j] = plant_.is_flexible() && model_.links()[j].flexibility.is_flexible()
-                             ? quantize(plant_.theta()[j] + motor_noise)
-                             : link;
+    measured_.theta[j] = flexible_[j] ? quantize(plant_.theta()[j] + motor_noise) : link;
+    link_ok_[j] = motor_ok_[j] = true;
   }
-  for (const SensorFault& f : options_.faults) {
-    if (!active(t, f.start, f.stop)) continue;
-    double& value = f.motor_side ? measured_.theta[f.joint] : measured_.q[f.joint];
-    if (f.missing) {
-      valid_[f.joint] = false;
-      value = f.motor_side ? last_valid_.theta[f.joint] : last_valid_.q[f.joint];
-    } else {
-      value = std::numeric_limits<double>::quiet_NaN();
-    }
-  }
-  for (int j = 0; j < n_; ++j) {
-    if (!std::isfinite(measured_.q[j]) || !std::isfinite(measured_.theta[j])) continue;
-    if (!valid_[j]) continue;
-    if (first_reading_) {
-      previous_q_[j] = measured_.q[j];
-      previous_theta_[j] = measured_.theta[j];
-    }
-    const double dt = options_.period;
-    measured_.qd[j] = last_valid_.qd[j] + a * ((measured_.q[j] - previous_q_[j]) / dt - last_valid_.qd[j]);
-    measured_.thetad[j] =
-        last_valid_.thetad[j] + a * ((measured_.theta[j] - previous_theta_[j]) / dt - last_valid_.thetad[j]);
-    if (first_reading_) measured_.qd[j] = measured_.thetad[j] = 0.0;
-    previous_q_[j] = measured_.q[j];
-    previous_theta_[j] = measured_.theta[j];
-  }
-  first_reading_ = false;
-}
-
-std::int32_t ControlLoop::check_measurement() {
   std::int32_t faults = 0;
+  for (std::size_t i = 0; i < options_.faults.size(); ++i) {
+    const SensorFault& f = options_.faults[i];
+    if (!active(t, f.start, f.stop)) continue;
+    const bool motor = f.motor_side && flexible_[f.joint];  // a rigid joint's one encoder is the link's
+    double& value = motor ? measured_.theta[f.joint] : measured_.q[f.joint];
+    switch (f.kind) {
+      case SensorFaultKind::Nan: value = std::numeric_limits<double>::quiet_NaN(); break;
+      case SensorFaultKind::Missing:
+        (motor ? motor_ok_ : link_ok_)[f.joint] = false;
+        faults |= bit(FaultCode::SensorMissing);
+        break;
+      case SensorFaultKind::Stuck:
+        if (std::isnan(stuck_values_[i])) stuck_values_[i] = value;
+        value = stuck_values_[i];
+        break;
+    }
+  }
   for (int j = 0; j < n_; ++j) {
+    if (!flexible_[j]) {
+      measured_.theta[j] = measured_.q[j];
+      motor_ok_[j] = link_ok_[j];
+    }
     if (!std::isfinite(measured_.q[j]) || !std::isfinite(measured_.theta[j])) {
-      faults |= static_cast<std::int32_t>(FaultCode::SensorNan);
-      valid_[j] = false;
-    } else if (!valid_[j]) {
-      faults |= static_cast<std::int32_t>(FaultCode::SensorMissing);
+      faults |= bit(FaultCode::SensorNan);
+      if (!std::isfinite(measured_.q[j])) link_ok_[j] = false;
+      if (!std::isfinite(measured_.theta[j])) motor_ok_[j] = false;
+      if (!flexible_[j]) link_ok_[j] = motor_ok_[j] = false;
     }
-    if (!valid_[j]) {
-      // Hold the last valid reading; its speed is unknown.
-      measured_.q[j] = last_valid_.q[j];
-      measured_.theta[j] = last_valid_.theta[j];
-      measured_.qd[j] = measured_.thetad[j] = 0.0;
-      continue;
-    }
-    const double margin = options_.safety.joint_limit_margin;
-    if (measured_.q[j] < q_min_[j] - margin || measured_.q[j] > q_max_[j] + margin) {
-      faults |= static_cast<std::int32_t>(FaultCode::JointLimit);
-    }
-    last_valid_.q[j] = measured_.q[j];
-    last_valid_.qd[j] = measured_.qd[j];
-    last_valid_.theta[j] = measured_.theta[j];
-    last_valid_.thetad[j] = measured_.thetad[j];
   }
   return faults;
 }
 
-std::int32_t ControlLoop::check_command(const VectorJ& tau) const {
-  if (tau.size() != n_ || !tau.allFinite()) return static_cast<std::int32_t>(FaultCode::ControllerNan);
-  const double slack = 1.0 + options_.safety.torque_tolerance;
+// Low-passed differences of consecutive values that arrived; an encoder without a previous value
+// (first cycle, or back after a gap) reads speed 0. A value that did not arrive holds the last one.
+void ControlLoop::estimate_speeds() {
+  const double a = velocity_filter_;
+  const double dt = options_.period;
+  const auto filter = [&](bool ok, double& value, double& speed, double& previous, double last_value,
+                          double last_speed, bool& has_previous, int& frozen) {
+    if (!ok) {
+      value = last_value;
+      speed = 0.0;
+      has_previous = false;
+      frozen = 0;
+      return;
+    }
+    frozen = has_previous && value == previous ? frozen + 1 : 0;
+    speed = has_previous ? last_speed + a * ((value - previous) / dt - last_speed) : 0.0;
+    previous = value;
+    has_previous = true;
+  };
   for (int j = 0; j < n_; ++j) {
-    if (std::abs(tau[j]) > tau_max_[j] * slack) return static_cast<std::int32_t>(FaultCode::ControllerLimit);
+    bool has_q = has_previous_q_[j], has_theta = has_previous_theta_[j];
+    filter(link_ok_[j], measured_.q[j], measured_.qd[j], previous_q_[j], last_valid_.q[j], last_valid_.qd[j], has_q,
+           frozen_q_[j]);
+    filter(motor_ok_[j], measured_.theta[j], measured_.thetad[j], previous_theta_[j], last_valid_.theta[j],
+           last_valid_.thetad[j], has_theta, frozen_theta_[j]);
+    has_previous_q_[j] = has_q;
+    has_previous_theta_[j] = has_theta;
   }
-  return 0;
 }
 
+// Plausibility of the encoders that arrived, the joint limits and the speed; updates the last
+// trusted values. A distrusted encoder stays distrusted until reset().
+std::int32_t ControlLoop::check_measurement(std::int32_t faults) {
+  const SafetyOptions& o = options_.safety;
+  bool have_gravity = false;
+  // Stuck: the value repeats while the joint pushes hard (the last cycle's command), beyond what
+  // holding the arm against gravity needs (checked with the model only when it matters).
+  const auto stuck = [&](int j, int& count) {
+    const double limit = o.stuck_torque * tau_max_[j];
+    if (count < stuck_cycles_) return false;
+    if (!have_gravity) {
+      nominal_.gravity_torques(last_valid_.q);
+      have_gravity = true;
+    }
+    if (std::abs(tau_[j] - nominal_.gravity[j]) >= limit) return true;
+    count = 0;  // at rest holding a load
+    return false;
+  };
+  for (int j = 0; j < n_; ++j) {
+    const bool pushing = std::abs(tau_[j]) >= o.stuck_torque * tau_max_[j];
+    stuck_q_[j] = pushing && frozen_q_[j] > 0 ? stuck_q_[j] + 1 : 0;
+    stuck_theta_[j] = pushing && frozen_theta_[j] > 0 ? stuck_theta_[j] + 1 : 0;
+    bool link_stuck = link_ok_[j] && stuck(j, stuck_q_[j]);
+    bool motor_stuck = flexible_[j] && motor_ok_[j] && stuck(j, stuck_theta_[j]);
+    // On a flexible joint, also stuck: repeating its value while the other encoder moved by more
+    // than half the deflection the actuator can hold (tau_max / K) plus a quantum: the spring
+    // cannot absorb that. Off with the other stuck check (stuck_time = inf).
+    if (flexible_[j] && link_ok_[j] && motor_ok_[j] && stuck_cycles_ < std::numeric_limits<int>::max()) {
+      if (frozen_q_[j] == 1) frozen_partner_q_[j] = measured_.theta[j];
+      if (frozen_theta_[j] == 1) frozen_partner_theta_[j] = measured_.q[j];
+      const double motion = 0.5 * tau_max_[j] / stiffness_[j] + options_.sensors.quantization;
+      link_stuck |= frozen_q_[j] > 0 && std::abs(measured_.theta[j] - frozen_partner_q_[j]) > motion;
+      motor_stuck |= frozen_theta_[j] > 0 && std::abs(measured_.q[j] - frozen_partner_theta_[j]) > motion;
+    }
+    if (link_stuck || motor_stuck) faults |= bit(FaultCode::SensorStuck);
+    if (link_stuck) link_distrusted_[j] = true;
+    if (motor_stuck) motor_distrusted_[j] = true;
+    if (!flexible_[j]) motor_distrusted_[j] = link_distrusted_[j];
+    // Implausible: a deflection the spring cannot take. The encoder frozen longer is the culprit;
+    // without one, both are.
+    if (link_ok_[j] && motor_ok_[j] && !link_distrusted_[j] && !motor_distrusted_[j] &&
+        std::abs(measured_.theta[j] - measured_.q[j]) > deflection_max_[j]) {
+      faults |= bit(FaultCode::SensorImplausible);
+      link_distrusted_[j] = frozen_q_[j] >= frozen_theta_[j];
+      motor_distrusted_[j] = frozen_theta_[j] >= frozen_q_[j];
+    }
+    if (link_distrusted_[j]) link_ok_[j] = false;
+    if (motor_distrusted_[j]) motor_ok_[j] = false;
+    if (link_ok_[j]) {
+      const double margin = o.joint_limit_margin;
+      if (measured_.q[j] < q_min_[j] - margin || measured_.q[j] > q_max_[j] + margin) faults |= bit(FaultCode::JointLimit);
+      if (std::abs(measured_.qd[j]) > o.speed_limit * qd_max_[j]) faults |= bit(FaultCode::OverSpeed);
+      if (!safe_ && std::abs(ref_.q[j] - measured_.q[j]) > o.tracking_limit) faults |= bit(FaultCode::TrackingError);
+      last_valid_.q[j] = measured_.q[j];
+      last_valid_.qd[j] = measured_.qd[j];
+    } else {
+      measured_.q[j] = last_valid_.q[j];
+      measured_.qd[j] = 0.0;
+    }
+    if (motor_ok_[j]) {
+      last_valid_.theta[j] = measured_.theta[j];
+      last_valid_.thetad[j] = measured_.thetad[j];
+    } else {
+      measured_.theta[j] = last_valid_.theta[j];
+      measured_.thetad[j] = 0.0;
+    }
+  }
+  return faults;
+}
+
+std::int32_t ControlLoop::check_command(const VectorJ& tau) {
+  if (tau.size() != n_ || !tau.allFinite()) return bit(FaultCode::ControllerNan);
+  const double slack = 1.0 + options_.safety.torque_tolerance;
+  std::int32_t faults = 0;
+  for (int j = 0; j < n_; ++j) {
+    if (std::abs(tau[j]) > tau_max_[j] * slack) faults |= bit(FaultCode::ControllerLimit);
+    saturated_[j] = std::abs(tau[j]) >= tau_max_[j] * (1.0 - 1e-9) ? saturated_[j] + 1 : 0;
+    if (saturated_[j] >= saturation_cycles_) faults |= bit(FaultCode::Saturation);
+  }
+  return faults;
+}
+
+// The hold targets: motor angles of the last trusted values; a joint whose motor encoder is not
+// trusted holds its link angle with the spring carrying gravity.
 void ControlLoop::enter_safe_state(std::int32_t faults) {
   safe_ = true;
-  hold_theta_ = last_valid_.theta;
+  // A distrusted encoder's last values are not trusted either (a stuck one repeated them).
+  for (int j = 0; j < n_; ++j) {
+    hold_q_[j] = link_distrusted_[j] && flexible_[j] ? last_valid_.theta[j] : last_valid_.q[j];
+  }
+  hold_gravity_ = nominal_.gravity_torques(hold_q_);
+  for (int j = 0; j < n_; ++j) {
+    hold_theta_[j] = motor_distrusted_[j] && flexible_[j] ? hold_q_[j] + hold_gravity_[j] / stiffness_[j]
+                                                          : last_valid_.theta[j];
+  }
   // The lowest set bit names the fault.
   log_.first_fault = static_cast<FaultCode>(faults & -faults);
   log_.fault_cycle = cycle_;
+}
+
+// A flexible joint's motor model, B thetadd = tau - K (theta - q) - D (thetad - qd) driven by the
+// applied torque and the link encoder (friction unknown), stands in for its motor encoder. It
+// follows the encoder while that moves and runs on its own from the cycle the value froze or
+// failed, so that it is current when a stuck encoder is recognized later.
+void ControlLoop::track_motor_model() {
+  const double dt = options_.period;
+  for (int j = 0; j < n_; ++j) {
+    if (!flexible_[j]) continue;
+    if (motor_ok_[j] && frozen_theta_[j] == 0) {
+      observer_theta_[j] = measured_.theta[j];
+      observer_thetad_[j] = measured_.thetad[j];
+    } else if (link_ok_[j]) {
+      const double spring =
+          stiffness_[j] * (observer_theta_[j] - measured_.q[j]) + damping_[j] * (observer_thetad_[j] - measured_.qd[j]);
+      observer_thetad_[j] += dt * (tau_[j] - spring) / rotor_[j];
+      observer_theta_[j] += dt * observer_thetad_[j];
+    }
+  }
 }
 
 void ControlLoop::safe_torque() {
@@ -265,9 +433,17 @@ void ControlLoop::safe_torque() {
     tau_.setZero();
     return;
   }
-  const VectorJ& g = nominal_.gravity_torques(last_valid_.q);
   for (int j = 0; j < n_; ++j) {
-    tau_[j] = g[j] + safe_kp_[j] * (hold_theta_[j] - measured_.theta[j]) - safe_kd_[j] * measured_.thetad[j];
+    double theta = measured_.theta[j], thetad = measured_.thetad[j];
+    if (!motor_ok_[j]) {
+      if (!flexible_[j] || !link_ok_[j]) {
+        tau_[j] = std::clamp(hold_gravity_[j], -tau_max_[j], tau_max_[j]);  // no trusted encoder: brake-like
+        continue;
+      }
+      theta = observer_theta_[j];
+      thetad = observer_thetad_[j];
+    }
+    tau_[j] = hold_gravity_[j] + safe_kp_[j] * (hold_theta_[j] - theta) - safe_kd_[j] * thetad;
     tau_[j] = std::clamp(tau_[j], -tau_max_[j], tau_max_[j]);
   }
 }
@@ -325,8 +501,8 @@ LoopStatus ControlLoop::step() {
          t >= options_.disturbances.payload_changes[next_payload_].time) {
     plant_.select_payload(payload_variants_[next_payload_++]);
   }
-  read_sensors(t);
-  std::int32_t faults = check_measurement();
+  std::int32_t faults = check_measurement(read_sensors(t));
+  track_motor_model();
   const bool was_safe = safe_;
   if (!safe_) {
     if (faults == 0) {
@@ -335,7 +511,7 @@ LoopStatus ControlLoop::step() {
         faults |= check_command(command);
         if (faults == 0) tau_ = command;
       } catch (...) {
-        faults |= static_cast<std::int32_t>(FaultCode::ControllerNan);
+        faults |= bit(FaultCode::ControllerNan);
       }
     }
     if (faults != 0) enter_safe_state(faults);

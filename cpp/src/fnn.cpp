@@ -94,11 +94,26 @@ PSOFNN_FNN_CLONES void membership_gradient(Eigen::Index size, const double* __re
 }
 
 
+// 2 N M + M K in 64 bits, before anything is sized from it.
+int checked_rules(int inputs, int rules, int outputs) {
+  checked_size(inputs, "inputs");
+  checked_size(rules, "rules");
+  checked_size(outputs, "outputs");
+  const long long count = (2LL * inputs + outputs) * rules;
+  if (count > kMaxFnnParameters) {
+    throw InvalidInputError("FuzzyNeuralNetwork: rules: " + std::to_string(inputs) + " inputs, " +
+                            std::to_string(rules) + " rules and " + std::to_string(outputs) + " outputs make " +
+                            std::to_string(count) + " parameters, more than the limit " +
+                            std::to_string(kMaxFnnParameters));
+  }
+  return rules;
+}
+
 }  // namespace
 
 FuzzyNeuralNetwork::FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::uint64_t seed)
     : inputs_(checked_size(inputs, "inputs")),
-      rules_(checked_size(rules, "rules")),
+      rules_(checked_rules(inputs, rules, outputs)),
       outputs_(checked_size(outputs, "outputs")),
       seed_(seed),
       parameters_(Eigen::VectorXd::Zero(2 * inputs * rules + rules * outputs)),

@@ -130,6 +130,7 @@ VectorJ Kinematics::inverse(const Eigen::Isometry3d& target, const Eigen::Ref<co
   seed.data = q_init;
   double best_position = INFINITY;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+    if (options.before_attempt) options.before_attempt(attempt);
     if (attempt > 0) {
       for (int i = 0; i < n; ++i) {
         const JointLimits& lim = model_.links()[i].limits;

@@ -14,6 +14,11 @@ const char* fault_name(FaultCode code) {
     case FaultCode::ControllerLimit: return "controller_limit";
     case FaultCode::PlantDiverged: return "plant_diverged";
     case FaultCode::JointLimit: return "joint_limit";
+    case FaultCode::SensorStuck: return "sensor_stuck";
+    case FaultCode::SensorImplausible: return "sensor_implausible";
+    case FaultCode::OverSpeed: return "over_speed";
+    case FaultCode::TrackingError: return "tracking_error";
+    case FaultCode::Saturation: return "saturation";
   }
   return "unknown";
 }

@@ -454,12 +454,16 @@ std::string PlannerOptions::describe() const {
 LoopLog Plan::simulate() const { return simulate(loop_options.disturbances); }
 
 LoopLog Plan::simulate(const DisturbanceOptions& disturbances) const {
+  const std::unique_ptr<ControlLoop> loop = make_loop(disturbances);
+  loop->run(loop->options().steps);
+  return loop->log();
+}
+
+std::unique_ptr<ControlLoop> Plan::make_loop(const DisturbanceOptions& disturbances) const {
   if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
   LoopOptions options = loop_options;
   options.disturbances = disturbances;
-  ControlLoop loop(*robot, *trajectory, *controller, options);
-  loop.run(options.steps);
-  return loop.log();
+  return std::make_unique<ControlLoop>(*robot, *trajectory, *controller, options);
 }
 
 RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases, double settle_band_mm,

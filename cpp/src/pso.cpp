@@ -175,7 +175,8 @@ void PsoOptions::validate() const {
   require_finite_field(c2, "c2");
   require(c2 >= 0.0, field("c2"), "must be >= 0", c2);
   require(velocity_clamp > 0.0, field("velocity_clamp"), "must be > 0 (inf: no clamp)", velocity_clamp);
-  require(threads >= 0, field("threads"), "must be >= 0 (0 = OpenMP default)", threads);
+  require(threads >= 0 && threads <= kMaxPsoThreads, field("threads"),
+          "must be in [0, " + std::to_string(kMaxPsoThreads) + "] (0 = OpenMP default)", threads);
   if (target) require_finite_field(*target, "target");
   require(stall_iterations >= 0, field("stall_iterations"), "must be >= 0 (0: no stall termination)",
           stall_iterations);

@@ -297,5 +297,152 @@ TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
   }
 }
 
+// ---- safe state that does not trust the failed sensor ---------------------------------------------
+
+// Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end.
+double drift(const LoopLog& log, int joint, int from) {
+  return (log.q.col(joint).segment(from, log.size - from).array() - log.q(from, joint)).abs().maxCoeff();
+}
+
+// The safety rule of the README: after a sensor fault at 0.5 s the hold keeps every joint within
+// 0.05 rad of where it was at the fault until the end of the run (2.5 s later).
+constexpr double kHoldTolerance = 0.05;
+
+TEST(SafeState, MissingLinkEncoderHoldsOnTheMotorEncoder) {
+  auto loop = config("paper3_pid.yaml", "faults: [{type: sensor_missing, encoder: link, joint: 1, start: 0.5}]\n")
+                  .make_loop();
+  loop->run(3000);
+  expect_survived(*loop, FaultCode::SensorMissing, 500);
+  for (int j = 0; j < 3; ++j) EXPECT_LT(drift(loop->log(), j, 500), kHoldTolerance) << j;
+}
+
+TEST(SafeState, NanMotorEncoderHoldsOnTheLinkEncoderThroughTheSpring) {
+  for (const char* kind : {"sensor_nan", "sensor_missing"}) {
+    SCOPED_TRACE(kind);
+    auto loop = config("paper3_fnn.yaml", std::string("faults: [{type: ") + kind +
+                                              ", encoder: motor, joint: 2, start: 0.5}]\n")
+                    .make_loop();
+    loop->run(3000);
+    expect_survived(*loop, std::string(kind) == "sensor_nan" ? FaultCode::SensorNan : FaultCode::SensorMissing, 500);
+    for (int j = 0; j < 3; ++j) EXPECT_LT(drift(loop->log(), j, 500), kHoldTolerance) << j;
+  }
+}
+
+TEST(SafeState, StuckEncodersAreDetectedAndDistrusted) {
+  for (const char* side : {"link", "motor"}) {
+    for (int joint : {1, 2}) {
+      SCOPED_TRACE(std::string(side) + " " + std::to_string(joint));
+      auto loop = config("paper3_pid.yaml", std::string("faults: [{type: sensor_stuck, encoder: ") + side +
+                                                ", joint: " + std::to_string(joint) + ", start: 0.5}]\n")
+                      .make_loop();
+      loop->run(3000);
+      const LoopLog& log = loop->log();
+      ASSERT_TRUE(loop->in_safe_state());
+      EXPECT_TRUE(log.first_fault == FaultCode::SensorStuck || log.first_fault == FaultCode::SensorImplausible)
+          << fault_name(log.first_fault);
+      EXPECT_LT(log.fault_cycle, 500 + 200) << "detected within 0.2 s";
+      for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, log.fault_cycle), kHoldTolerance) << j;
+    }
+  }
+}
+
+TEST(SafeState, StuckEncoderOfARigidJointWhilePushing) {
+  LoopConfig c = config("paper3_pid.yaml", "plant: {flexible: false, payload: 0.1}\n"
+                                           "faults: [{type: sensor_stuck, joint: 1, start: 0.5}]\n");
+  auto loop = c.make_loop();
+  loop->run(3000);
+  const LoopLog& log = loop->log();
+  ASSERT_TRUE(loop->in_safe_state());
+  // Nothing to hold the joint on: gravity feed-forward only (brake-like); the move stops short.
+  EXPECT_NE(log.faults[log.fault_cycle] & (static_cast<int>(FaultCode::SensorStuck) |
+                                           static_cast<int>(FaultCode::TrackingError)),
+            0)
+      << fault_name(log.first_fault);
+  EXPECT_LT(std::abs(log.q(2999, 1)), 3.1);
+  EXPECT_LT(log.qd.col(1).tail(500).cwiseAbs().maxCoeff(), 1.0);
+}
+
+TEST(SafeState, BangBangPidIsStoppedAsDivergence) {
+  auto loop = config("paper3_pid.yaml", "controller: {type: pid, kp: 1000000, ki: 0, kd: 0}\n").make_loop();
+  loop->run(3000);
+  const LoopLog& log = loop->log();
+  ASSERT_TRUE(loop->in_safe_state());
+  const int diverging = static_cast<int>(FaultCode::OverSpeed) | static_cast<int>(FaultCode::Saturation) |
+                        static_cast<int>(FaultCode::TrackingError) | static_cast<int>(FaultCode::SensorImplausible);
+  EXPECT_NE(static_cast<int>(log.first_fault) & diverging, 0) << fault_name(log.first_fault);
+  EXPECT_LT(log.fault_cycle, 250);
+  // The hold brings the arm to rest: no speed beyond 0.1 rad/s in the last second.
+  EXPECT_LT(log.qd.bottomRows(1000).cwiseAbs().maxCoeff(), 0.1);
+}
+
+TEST(SafeState, NanAtCycleZeroHoldsGently) {
+  for (const char* side : {"link", "motor"}) {
+    SCOPED_TRACE(side);
+    auto loop = config("paper3_pid.yaml", std::string("faults: [{type: sensor_nan, encoder: ") + side +
+                                              ", joint: 1, start: 0.0, stop: 0.003}]\n")
+                    .make_loop();
+    loop->run(3000);
+    expect_survived(*loop, FaultCode::SensorNan, 0);
+    const LoopLog& log = loop->log();
+    // No speed spike from a stale previous value: the hold torque stays near gravity.
+    for (int k = 0; k < 20; ++k) EXPECT_LT(std::abs(log.tau(k, 1)), 2.0) << k;
+    for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, 0), kHoldTolerance) << j;
+  }
+}
+
+TEST(SafeState, ResetClearsEveryDetectorAndTheSpeedFilter) {
+  for (const char* faults :
+       {"faults: [{type: sensor_nan, joint: 1, start: 0.0, stop: 0.003}]\n",
+        "faults: [{type: sensor_stuck, encoder: motor, joint: 2, start: 0.5}]\n",
+        "faults: [{type: sensor_missing, encoder: motor, joint: 2, start: 0.5}]\n"}) {
+    SCOPED_TRACE(faults);
+    auto loop = config("paper3_pid.yaml", faults).make_loop();
+    loop->run(3000);
+    const LoopLog first = loop->log();
+    loop->reset();
+    loop->run(3000);
+    EXPECT_TRUE(same_log(first, loop->log()));
+    EXPECT_EQ(first.fault_cycle, loop->log().fault_cycle);
+  }
+}
+
+TEST(SafeState, SafeStateIsAllocationFree) {
+  auto loop = config("paper3_fnn.yaml", "faults: [{type: sensor_stuck, encoder: motor, joint: 2, start: 0.2},"
+                                        " {type: sensor_nan, encoder: link, joint: 0, start: 0.5}]\n")
+                  .make_loop();
+  loop->run(10);
+  testing::AllocationCounter counter;
+  loop->run(2990);
+  loop->reset();
+  loop->run(3000);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_TRUE(loop->in_safe_state());
+}
+
+TEST(SafeState, ThresholdsAreValidatedAndCanBeTurnedOff) {
+  auto message = [](const std::string& extra) {
+    try {
+      config("paper3_pid.yaml", extra);
+    } catch (const InvalidInputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("safety: {deflection_limit: 0.5}\n"), "safety.deflection_limit: must be > 1 (inf: off), got 0.5");
+  EXPECT_EQ(message("safety: {stuck_torque: 1.5}\n"), "safety.stuck_torque: must be in (0, 1], got 1.5");
+  EXPECT_EQ(message("safety: {speed_limit: .nan}\n"), "safety.speed_limit: must be > 0 (inf: off), got nan");
+  EXPECT_EQ(message("safety: {tracking_limit: 0}\n"), "safety.tracking_limit: must be > 0 rad (inf: off), got 0");
+  EXPECT_EQ(message("safety: {saturation_time: -1}\n"), "safety.saturation_time: must be > 0 s (inf: off), got -1");
+  EXPECT_EQ(message("safety: {stuck_time: 0}\n"), "safety.stuck_time: must be > 0 s (inf: off), got 0");
+  // Every check off: the bang-bang PID runs on without a fault, as it did before the checks.
+  auto loop = config("paper3_pid.yaml",
+                     "controller: {type: pid, kp: 1000000, ki: 0, kd: 0}\n"
+                     "safety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, tracking_limit: .inf,"
+                     " saturation_time: .inf}\n")
+                  .make_loop();
+  loop->run(3000);
+  EXPECT_EQ(loop->log().first_fault, FaultCode::None);
+}
+
 }  // namespace
 }  // namespace psofnn

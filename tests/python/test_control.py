@@ -1,6 +1,10 @@
 """Control layer from Python: loops, zero-copy logs, metrics, faults, psofnn_rt parity, bad input."""
 import math
+import os
+import signal
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -183,3 +187,75 @@ def test_bad_inputs_raise_value_error_naming_the_value(monkeypatch, robot, contr
         pf.evaluate(log, robot, math.nan)
     with pytest.raises(ValueError, match=r"log\.size"):
         pf.evaluate(pf.ControlLoop.from_yaml(str(pid_config)).log, robot, 0.0)
+
+
+def pid_text(config, steps=3000, disturbances=None):
+    """The loop config `config` with an absolute robot path, `steps` cycles and other disturbances."""
+    text = config.read_text()
+    relative = text.split("robot: ", 1)[1].split("\n", 1)[0]
+    text = text.replace(f"robot: {relative}", f"robot: {(config.parent / relative).resolve()}")
+    text = text.replace("steps: 3000", f"steps: {steps}")
+    if disturbances is not None:
+        head, tail = text.split("disturbances:")
+        text = head + f"disturbances: {disturbances}\ncontroller:" + tail.split("controller:")[1]
+    return text
+
+
+def test_log_arrays_are_read_only_views(control_config):
+    log = pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(10)
+    for name in LOG_FIELDS:
+        array = getattr(log, name)
+        assert not array.flags.writeable, name
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0
+    assert np.array(log.q).flags.writeable  # a copy is the user's
+
+
+def interrupt_after(seconds):
+    """SIGINT to this process after `seconds`, from a timer thread."""
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_stops_a_long_run_between_cycles(control_config, sigint_raises):
+    loop = pf.ControlLoop.from_yaml(pid_text(control_config("paper3_pid"), steps=400000))
+    timer = interrupt_after(0.2)
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(10**7)
+    timer.join()
+    assert time.monotonic() - start < 5.0
+    assert 0 < loop.cycle < 400000 and loop.log.size == loop.cycle
+    loop.run(10)  # still usable after the interrupt
+    assert loop.log.size == loop.cycle
+
+
+def test_psofnn_rt_finishes_the_cycle_on_sigint_and_sigterm(control_config, psofnn_rt, tmp_path):
+    config = tmp_path / "long.yaml"
+    config.write_text(pid_text(control_config("paper3_pid"), steps=100000))
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        csv = tmp_path / "log.csv"
+        # --realtime paces the run at 1 ms a cycle: 100 s unless stopped.
+        proc = subprocess.Popen([str(psofnn_rt), str(config), "--realtime", "--csv", str(csv)], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        time.sleep(0.5)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+        assert proc.returncode == 130, err
+        rows = np.genfromtxt(csv, delimiter=",", names=True)
+        assert 10 < len(rows) < 100000
+        assert f"stopped by {sig.name} after {len(rows)} cycles" in out and f"cycles {len(rows)} " in out
+
+
+def test_psofnn_rt_steps_bounds_and_halt_message(control_config, psofnn_rt, tmp_path):
+    pid_config = control_config("paper3_pid")
+    done = subprocess.run([str(psofnn_rt), str(pid_config), "--steps", "0"], capture_output=True, text=True,
+                          check=False)
+    assert done.returncode == 2 and "[1 - 10000000]" in done.stderr + done.stdout
+    assert len(done.stderr + done.stdout) < 300
+    config = tmp_path / "diverges.yaml"
+    config.write_text(pid_text(pid_config, disturbances="{torques: [{type: step, amplitude: 1.0e9, joint: 0, side: link, start: 0.3}]}"))
+    done = subprocess.run([str(psofnn_rt), str(config)], capture_output=True, text=True, check=False)
+    assert done.returncode == 1, done.stderr
+    assert "plant_diverged" in done.stdout and "halted" in done.stdout and "ran on" not in done.stdout

@@ -141,3 +141,13 @@ def test_bad_inputs_raise_value_errors():
         net.width_floor = 0.0
     with pytest.raises(ValueError, match="network.weights: missing"):
         pf.FuzzyNeuralNetwork.from_yaml("inputs: 1\nrules: 1\noutputs: 1\ncentres: [0]\nwidths: [1]\n")
+
+
+def test_network_size_has_a_limit_checked_before_allocating():
+    # 2 * 50000 * 50000 overflows a 32-bit int; the check counts in 64 bits.
+    with pytest.raises(ValueError, match=r"rules: 50000 inputs, 50000 rules and 3 outputs make 5000150000 "
+                                         r"parameters, more than the limit 10000000"):
+        pf.FuzzyNeuralNetwork(50000, 50000, 3)
+    with pytest.raises(ValueError, match="more than the limit"):
+        pf.FuzzyNeuralNetwork.from_yaml("inputs: 65536\nrules: 65536\noutputs: 1\ncentres: []\nwidths: []\nweights: []\n")
+    assert pf.FuzzyNeuralNetwork(6, 1000, 3).parameter_count == 15000

@@ -1,5 +1,6 @@
 import signal
 import subprocess
+import threading
 
 import numpy as np
 import pytest
@@ -208,3 +209,18 @@ def test_scenario_options_extra_disturbances_round_trip():
     assert "payload=0.3" in repr(scenario)
     with pytest.raises(ValueError, match="amplitude"):
         scenario.extra_disturbances = [{"type": "noise", "amplitude": -1.0}]
+
+
+def test_ctrl_c_stops_a_long_simulation(robot, tmp_path, sigint_raises):
+    p = plan(robot, "pid", iterations=1)
+    path = tmp_path / "plan.yaml"
+    p.save(str(path))
+    text = path.read_text()
+    path.write_text(text.replace(f"steps: {p.steps}", "steps: 200000"))
+    long = pf.Plan.load(str(path))
+    assert long.steps == 200000
+    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        long.simulate()
+    timer.join()

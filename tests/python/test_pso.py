@@ -268,3 +268,68 @@ def test_shifted_rotated_suite_functions():
     plain = pf.BenchmarkFunction("ellipsoid", shift=ellipsoid.shift)
     assert ellipsoid(x) != pytest.approx(plain(x), rel=1e-3)
 
+
+def test_threads_have_a_documented_upper_bound():
+    with pytest.raises(ValueError, match=r"PsoOptions\.threads: must be in \[0, 1024\].*got 100000"):
+        pf.AdaptivePso([0], [1], threads=100000)
+    with pytest.raises(ValueError, match=r"PsoOptions\.threads"):
+        pf.AdaptivePso([0], [1], threads=-1)
+
+
+@pytest.mark.parametrize("batch, objective", [
+    (True, lambda x: np.sum(x, axis=1) + 1j),
+    (True, lambda x: np.array(["1"] * len(x))),
+    (True, lambda x: np.array([object()] * len(x))),
+    (False, lambda x: 1 + 0j),
+    (False, lambda x: "1"),
+    (False, lambda x: b"1"),
+    (False, lambda x: None),
+])
+def test_objective_results_that_are_not_real_numbers_are_errors(batch, objective):
+    pso = pf.AdaptivePso([0, 0], [1, 1], particles=4, iterations=2)
+    with pytest.raises(ValueError, match=r"the objective must return .*\(real numbers\), got"):
+        pso.minimize(objective, batch=batch)
+
+
+def test_real_number_results_of_any_real_dtype_are_accepted():
+    pso = pf.AdaptivePso([0, 0], [1, 1], particles=4, iterations=2)
+    assert pso.minimize(lambda x: np.float32(x.sum()), batch=False).f >= 0
+    assert pso.minimize(lambda x: int(10 * x.sum()), batch=False).f >= 0
+    assert pso.minimize(lambda x: (10 * x).astype(np.int64).sum(axis=1)).f >= 0
+
+
+def test_one_swarm_used_from_two_threads_is_an_error():
+    pso = pf.AdaptivePso([0, 0], [1, 1], particles=4, iterations=400)
+    inside, release = threading.Event(), threading.Event()
+
+    def slow(x):
+        inside.set()
+        release.wait(10)
+        return np.sum(x ** 2, axis=1)
+
+    worker = threading.Thread(target=lambda: pso.minimize(slow, callback=lambda p: p.iteration < 2))
+    worker.start()
+    try:
+        assert inside.wait(10)
+        for call in (lambda: pso.minimize(pf.benchmarks.sphere), lambda: pso.set_initial_guess([0.5, 0.5]),
+                     pso.clear_initial_guess):
+            with pytest.raises(RuntimeError, match="already in use .*not thread-safe"):
+                call()
+    finally:
+        release.set()
+        worker.join()
+    with pytest.raises(RuntimeError, match="already in use"):
+        pso.minimize(lambda x: pso.minimize(pf.benchmarks.sphere))  # re-entered from its own objective
+    assert pso.minimize(pf.benchmarks.sphere).iterations == 400  # free again
+    # Separate swarms in separate threads are fine and give the serial results.
+    results = [None, None]
+    swarms = [pf.AdaptivePso([0, 0], [1, 1], iterations=50, seed=s) for s in (1, 2)]
+    threads = [threading.Thread(target=lambda i=i: results.__setitem__(i, swarms[i].minimize(rastrigin_numpy)))
+               for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for i, seed in enumerate((1, 2)):
+        alone = pf.AdaptivePso([0, 0], [1, 1], iterations=50, seed=seed).minimize(rastrigin_numpy)
+        assert np.array_equal(alone.x, results[i].x) and alone.f == results[i].f

@@ -1,4 +1,8 @@
 import json
+import os
+import signal
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -176,3 +180,55 @@ def test_urdf_import(tmp_path):
     np.testing.assert_array_equal(robot.limits["q_max"], [2.0, 0.2])
     with pytest.raises(ValueError, match="not found"):
         pf.Robot.from_urdf(str(urdf), "base", "nowhere")
+
+
+QUERIES = {"fk": ((4, 4), 1), "link_positions": ((3, 3), 1), "jacobian": ((6, 3), 1), "mass_matrix": ((3, 3), 1),
+           "gravity_torques": ((3,), 1), "inverse_dynamics": ((3,), 3), "nonlinear_effects": ((3,), 2),
+           "forward_dynamics": ((3,), 3)}
+
+
+@pytest.mark.parametrize("name", sorted(QUERIES))
+def test_batch_queries_of_zero_states_give_empty_arrays(name):
+    robot = pf.robots.paper3()
+    shape, arguments = QUERIES[name]
+    result = getattr(robot, name)(*[np.zeros((0, 3))] * arguments)
+    assert result.shape == (0,) + shape
+    assert getattr(robot, name)(*[np.zeros((2, 3))] * arguments).shape == (2,) + shape
+
+
+def one_joint_robot():
+    return pf.Robot.from_dict({"name": "pendulum", "links": [{
+        "name": "rod", "type": "revolute", "a": 0.3, "alpha": 0.0, "d": 0.0, "theta": 0.0, "mass": 1.0,
+        "com": [-0.15, 0, 0], "inertia": [[1e-4, 0, 0], [0, 7.5e-3, 0], [0, 0, 7.5e-3]], "q_min": -3, "q_max": 3,
+        "qd_max": 3, "qdd_max": 10, "jerk_max": 100, "tau_max": 10}]})
+
+
+def test_one_joint_robot_keeps_matrix_shapes():
+    robot = one_joint_robot()
+    assert robot.mass_matrix([0.2]).shape == (1, 1)
+    assert robot.jacobian([0.2]).shape == (6, 1)
+    assert robot.link_positions([0.2]).shape == (1, 3)
+    assert robot.gravity_torques([0.2]).shape == (1,)
+    assert robot.mass_matrix(np.zeros((4, 1))).shape == (4, 1, 1)
+    assert robot.jacobian(np.zeros((4, 1))).shape == (4, 6, 1)
+    np.testing.assert_allclose(robot.mass_matrix([0.2])[0, 0], 1.0 * 0.15 ** 2 + 7.5e-3, rtol=1e-12)
+
+
+def test_ctrl_c_stops_a_long_ik_search(sigint_raises):
+    robot = pf.robots.paper3()
+    far = np.eye(4)
+    far[0, 3] = 1.0  # out of reach: every attempt fails
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        robot.ik(far, np.zeros(3), max_attempts=10**6)
+    timer.join()
+    assert time.monotonic() - start < 5.0
+
+
+def test_error_messages_with_bytes_that_are_not_utf8(tmp_path):
+    path = tmp_path / "robot.yaml"
+    path.write_bytes(b"name: x\n\xff\xfe: 1\n")
+    with pytest.raises(ValueError, match=r"\\xff\\xfe: unknown key"):
+        pf.Robot.from_yaml(str(path))

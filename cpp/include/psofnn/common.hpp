@@ -45,6 +45,17 @@ std::optional<double> parse_number(std::string_view text);
 //! NaN is `.nan`. Every number psofnn writes to a file goes through it.
 std::string format_number(double value);
 
+//! Memory for a sized object could not be allocated; the message names it and its size. Python
+//! sees MemoryError.
+class OutOfMemoryError : public Error {
+ public:
+  using Error::Error;
+};
+
+//! Runs allocate() and turns std::bad_alloc into OutOfMemoryError("<what>: cannot allocate <bytes>").
+template <class F>
+decltype(auto) allocating(const std::string& what, double bytes, F&& allocate);
+
 //! Formats a double the way error messages quote values.
 std::string format_value(double value);
 
@@ -63,5 +74,16 @@ void require_nonnegative_joints(const VectorJ& values, int dof, const std::strin
 
 //! Throws InvalidInputError unless values has the expected length.
 void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where);
+
+[[noreturn]] void throw_out_of_memory(const std::string& what, double bytes);
+
+template <class F>
+decltype(auto) allocating(const std::string& what, double bytes, F&& allocate) {
+  try {
+    return allocate();
+  } catch (const std::bad_alloc&) {
+    throw_out_of_memory(what, bytes);
+  }
+}
 
 }  // namespace psofnn

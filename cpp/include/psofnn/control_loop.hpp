@@ -55,9 +55,16 @@ struct DisturbanceOptions {
   void validate(int dof, const std::string& where = "disturbances") const;
 };
 
-//! An injected encoder failure, for testing the loop's safety logic.
+enum class SensorFaultKind {
+  Nan,      //!< the encoder reads NaN
+  Missing,  //!< no value arrives (the driver reports it)
+  Stuck,    //!< the encoder repeats the value it had when the fault started, unreported
+};
+
+//! An injected encoder failure, for testing the loop's safety logic. A rigid joint has one
+//! encoder: either side's fault hits it.
 struct SensorFault {
-  bool missing = false;    //!< true: no value arrives; false: the value is NaN
+  SensorFaultKind kind = SensorFaultKind::Nan;
   bool motor_side = false; //!< the motor encoder instead of the link encoder
   int joint = 0;           //!< joint index
   double start = 0.0;      //!< [s]
@@ -67,17 +74,33 @@ struct SensorFault {
 };
 
 enum class SafeMode {
-  Hold,        //!< motor-side PD holding the last valid motor angles, with gravity feed-forward
+  //! Motor-side PD holding the motor angles of the fault cycle, with gravity feed-forward, on
+  //! encoders still trusted: the motor encoder; for a flexible joint whose motor encoder failed,
+  //! a motor model driven by the link encoder; with no trusted encoder, gravity feed-forward alone.
+  Hold,
   ZeroTorque,  //!< no actuator torque (the arm hangs passively)
 };
 
-//! What the loop does after a fault. The safe state latches until reset().
+//! What the loop watches and does after a fault. The safe state latches until reset(). Every
+//! detection threshold below may be inf (check off); the defaults never fire in nominal runs of
+//! any planner method (see the README's safety section).
 struct SafetyOptions {
   SafeMode mode = SafeMode::Hold;
   VectorJ kp;  //!< hold stiffness per joint [N m/rad]; empty = 20
   VectorJ kd;  //!< hold damping per joint [N m s/rad]; empty = 1
   double torque_tolerance = 1e-9;  //!< relative slack before a command counts as beyond tau_max [-]
   double joint_limit_margin = 0.0; //!< slack beyond q_min/q_max before JointLimit [rad]
+  //! SensorImplausible when |theta - q| of a flexible joint exceeds this many times tau_max / K
+  //! (the deflection the actuator can hold statically) [-], > 1
+  double deflection_limit = 1.5;
+  //! SensorStuck when an encoder repeats its value exactly for stuck_time while |tau| of the
+  //! joint stays >= stuck_torque tau_max beyond gravity, or (flexible joint) for any time while the
+  //! other encoder moves by more than 0.5 tau_max / K plus one quantum [s], > 0
+  double stuck_time = 0.05;
+  double stuck_torque = 0.5;    //!< [-], in (0, 1]
+  double speed_limit = 1.5;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
+  double tracking_limit = 0.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
+  double saturation_time = 0.2; //!< Saturation when a joint's command stays at +-tau_max this long [s], > 0
 
   void validate(int dof, const std::string& where = "safety") const;
 };
@@ -134,6 +157,8 @@ class ControlLoop {
 
   int cycle() const { return cycle_; }
   bool in_safe_state() const { return safe_; }
+  //! The plant diverged: nothing is integrated any more until reset().
+  bool halted() const { return halted_; }
   const LoopLog& log() const { return log_; }
   Controller& controller() { return *controller_; }
   const Trajectory& reference() const { return *reference_; }
@@ -144,10 +169,13 @@ class ControlLoop {
   const Measurement& measurement() const { return measured_; }
 
  private:
-  void read_sensors(double t);
-  std::int32_t check_measurement();
-  std::int32_t check_command(const VectorJ& tau) const;
+  std::int32_t read_sensors(double t);
+  std::int32_t read_encoders(double t);
+  void estimate_speeds();
+  std::int32_t check_measurement(std::int32_t faults);
+  std::int32_t check_command(const VectorJ& tau);
   void enter_safe_state(std::int32_t faults);
+  void track_motor_model();
   void safe_torque();
   void disturbances(double t);
   void record(double t, std::int32_t faults);
@@ -172,11 +200,18 @@ class ControlLoop {
   std::normal_distribution<double> sensor_normal_, disturbance_normal_;
   TrajectorySample ref_;
   Measurement measured_, last_valid_;
-  Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1> valid_;
+  using Flags = Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+  using Counts = Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+  // Per joint and encoder side: a value arrived this cycle (link_ok_, motor_ok_); the encoder is
+  // distrusted until reset() (stuck or implausible); the speed filter has a previous value.
+  Flags flexible_, link_ok_, motor_ok_, link_distrusted_, motor_distrusted_, has_previous_q_, has_previous_theta_;
+  Counts frozen_q_, frozen_theta_, stuck_q_, stuck_theta_, saturated_;
+  VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
+  std::vector<double> stuck_values_;  // per fault: the repeated value; NaN until the fault starts
   VectorJ previous_q_, previous_theta_;
-  bool first_reading_ = true;
-  VectorJ q_min_, q_max_, tau_max_, safe_kp_, safe_kd_;
-  VectorJ tau_, tau_motor_, tau_link_, hold_theta_;
+  VectorJ q_min_, q_max_, qd_max_, tau_max_, stiffness_, damping_, rotor_, safe_kp_, safe_kd_, deflection_max_;
+  VectorJ tau_, tau_motor_, tau_link_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_;
+  int stuck_cycles_ = 0, saturation_cycles_ = 0;
   int cycle_ = 0;
   bool safe_ = false;
   bool halted_ = false;

@@ -35,9 +35,12 @@ struct LearningRule {
 //! the output stays finite for any finite input, however far it lies from every centre.
 //! Every buffer is allocated by the constructor: forward, gradient and the training steps
 //! never touch the heap. Copies are independent networks (one per worker thread).
+//! Largest network (2 N M + M K parameters, 8 bytes each, about 0.8 GB over its buffers).
+constexpr long long kMaxFnnParameters = 10'000'000;
+
 class FuzzyNeuralNetwork {
  public:
-  //! inputs N, rules M, outputs K (each >= 1). Parameters start as
+  //! inputs N, rules M, outputs K (each >= 1, at most kMaxFnnParameters). Parameters start as
   //! initialize_from_ranges(-1, +1) with this seed.
   FuzzyNeuralNetwork(int inputs, int rules, int outputs, std::uint64_t seed = 0);
 

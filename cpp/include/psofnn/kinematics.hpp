@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct IkOptions {
   double orientation_tolerance = 1e-5;  //!< [rad]; ignored when position_only
   bool position_only = false;      //!< match the tool point only (chains with fewer than 6 DOF)
   std::uint64_t seed = 0;          //!< restarts' random stream
+  //! Called before each attempt with its index; may throw to stop the search (e.g. on Ctrl-C).
+  std::function<void(int)> before_attempt;
 
   void validate() const;
 };

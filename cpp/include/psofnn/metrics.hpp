@@ -16,6 +16,11 @@ enum class FaultCode : std::int32_t {
   ControllerLimit = 8,  //!< the controller returned a torque beyond tau_max
   PlantDiverged = 16,   //!< the plant integration diverged (non-finite or over-speed)
   JointLimit = 32,      //!< a measured link angle left [q_min, q_max]
+  SensorStuck = 64,     //!< an encoder repeated its value while the joint's torque stayed large
+  SensorImplausible = 128,  //!< motor and link encoders disagree beyond what the spring can deflect
+  OverSpeed = 256,      //!< a measured link speed exceeded safety.speed_limit qd_max
+  TrackingError = 512,  //!< a measured link angle left the reference by more than safety.tracking_limit
+  Saturation = 1024,    //!< a joint's command stayed at +-tau_max for safety.saturation_time
 };
 
 //! Human-readable name of one fault bit ("sensor_nan", ...), "none" for None.

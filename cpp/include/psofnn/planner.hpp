@@ -214,6 +214,8 @@ struct Plan {
   //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()).
   RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
                               double vibration_cutoff_hz = kVibrationCutoffHz) const;
+  //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).
+  std::unique_ptr<ControlLoop> make_loop(const DisturbanceOptions& disturbances) const;
 };  // saved and loaded by psofnn/io/plan_file.hpp
 
 //! Natural frequency and damping ratio of a vibration mode.

@@ -38,6 +38,9 @@ std::string to_string(BoundHandling handling);
 InertiaRule inertia_rule_from_string(const std::string& name);
 BoundHandling bound_handling_from_string(const std::string& name);
 
+//! Most OpenMP threads a swarm may ask for (far beyond any machine's useful count).
+constexpr int kMaxPsoThreads = 1024;
+
 struct PsoOptions {
   int particles = 30;                         //!< swarm size (>= 2)
   int iterations = 1500;                      //!< swarm evaluations at most, the first included (>= 1)
@@ -54,8 +57,8 @@ struct PsoOptions {
   double velocity_clamp = 0.5;
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
-  //! Most OpenMP threads for C++ objectives (0 = OpenMP's default count). The swarm is evaluated on
-  //! them only while that measures faster than serially (never when an iteration's evaluations
+  //! Most OpenMP threads for C++ objectives, 0..kMaxPsoThreads (0 = OpenMP's default count). The
+  //! swarm is evaluated on them only while that measures faster than serially (never when an iteration's evaluations
   //! take < 50 us); serial iterations are re-timed against parallel ones as the run goes, so a
   //! loaded machine falls back to one thread. No result depends on it.
   int threads = 0;

@@ -17,10 +17,17 @@ const std::vector<std::pair<std::string_view, DisturbanceKind>> kDisturbanceKind
     {"sine", DisturbanceKind::Sine}, {"step", DisturbanceKind::Step}, {"noise", DisturbanceKind::Noise}};
 const std::vector<std::pair<std::string_view, DisturbanceSide>> kSides = {{"motor", DisturbanceSide::Motor},
                                                                           {"link", DisturbanceSide::Link}};
-const std::vector<std::pair<std::string_view, bool>> kFaultTypes = {{"sensor_nan", false}, {"sensor_missing", true}};
+const std::vector<std::pair<std::string_view, SensorFaultKind>> kFaultTypes = {
+    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
 const std::vector<std::pair<std::string_view, bool>> kEncoders = {{"link", false}, {"motor", true}};
 const std::vector<std::pair<std::string_view, SafeMode>> kSafeModes = {{"hold", SafeMode::Hold},
                                                                        {"zero_torque", SafeMode::ZeroTorque}};
+// The safety thresholds, read and written under these keys.
+const std::vector<std::pair<std::string_view, double SafetyOptions::*>> kSafetyNumbers = {
+    {"torque_tolerance", &SafetyOptions::torque_tolerance}, {"joint_limit_margin", &SafetyOptions::joint_limit_margin},
+    {"deflection_limit", &SafetyOptions::deflection_limit}, {"stuck_time", &SafetyOptions::stuck_time},
+    {"stuck_torque", &SafetyOptions::stuck_torque},         {"speed_limit", &SafetyOptions::speed_limit},
+    {"tracking_limit", &SafetyOptions::tracking_limit},     {"saturation_time", &SafetyOptions::saturation_time}};
 
 template <typename T>
 std::string name_of(const std::vector<std::pair<std::string_view, T>>& table, T value) {
@@ -128,7 +135,7 @@ std::vector<SensorFault> read_faults(const Key& key) {
     const Key item = key.at(i);
     item.map({"type", "encoder", "joint", "start", "stop"});
     SensorFault f;
-    f.missing = item.required("type").choice(kFaultTypes);
+    f.kind = item.required("type").choice(kFaultTypes);
     if (item.has("encoder")) f.motor_side = item["encoder"].choice(kEncoders);
     f.joint = read_joint(item.required("joint"), false);
     f.start = item.number_or("start", f.start);
@@ -141,14 +148,15 @@ std::vector<SensorFault> read_faults(const Key& key) {
 SafetyOptions read_safety(const Key& key, int dof) {
   SafetyOptions s;
   if (!key.defined()) return s;
-  key.map({"mode", "kp", "kd", "torque_tolerance", "joint_limit_margin"});
+  std::vector<std::string_view> keys = {"mode", "kp", "kd"};
+  for (const auto& [name, field] : kSafetyNumbers) keys.push_back(name);
+  key.map(keys);
   if (key.has("mode")) {
     s.mode = key["mode"].choice(kSafeModes);
   }
   s.kp = key.joints_or("kp", dof, s.kp);
   s.kd = key.joints_or("kd", dof, s.kd);
-  s.torque_tolerance = key.number_or("torque_tolerance", s.torque_tolerance);
-  s.joint_limit_margin = key.number_or("joint_limit_margin", s.joint_limit_margin);
+  for (const auto& [name, field] : kSafetyNumbers) s.*field = key.number_or(name, s.*field);
   return s;
 }
 
@@ -436,7 +444,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   YAML::Node faults = empty_list();
   for (const SensorFault& f : o.faults) {
     YAML::Node item = flow_map();
-    item["type"] = name_of(kFaultTypes, f.missing);
+    item["type"] = name_of(kFaultTypes, f.kind);
     item["encoder"] = name_of(kEncoders, f.motor_side);
     item["joint"] = f.joint;
     item["start"] = number_node(f.start);
@@ -447,8 +455,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   root["faults"] = faults;
   YAML::Node safety(YAML::NodeType::Map);
   safety["mode"] = name_of(kSafeModes, o.safety.mode);
-  safety["torque_tolerance"] = number_node(o.safety.torque_tolerance);
-  safety["joint_limit_margin"] = number_node(o.safety.joint_limit_margin);
+  for (const auto& [name, field] : kSafetyNumbers) safety[std::string(name)] = number_node(o.safety.*field);
   if (o.safety.kp.size()) safety["kp"] = list_node(o.safety.kp);
   if (o.safety.kd.size()) safety["kd"] = list_node(o.safety.kd);
   root["safety"] = safety;

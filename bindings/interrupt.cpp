@@ -1,0 +1,51 @@
+#include "interrupt.hpp"
+
+#include <algorithm>
+#include <mutex>
+#include <unordered_set>
+
+namespace py = pybind11;
+
+namespace psofnn::python {
+
+int run_interruptible(ControlLoop& loop, int steps, bool release_gil) {
+  require(steps >= 0, "steps", "must be >= 0", steps);
+  int done = 0;
+  while (done < steps) {
+    const int chunk = std::min(steps - done, kCyclesPerSignalCheck);
+    int ran = 0;
+    if (release_gil) {
+      py::gil_scoped_release release;
+      ran = loop.run(chunk);
+    } else {
+      ran = loop.run(chunk);
+    }
+    done += ran;
+    check_signals();
+    if (ran < chunk) break;
+  }
+  return done;
+}
+
+namespace {
+std::mutex busy_mutex;
+std::unordered_set<const void*>& busy_objects() {
+  static std::unordered_set<const void*> objects;
+  return objects;
+}
+}  // namespace
+
+ExclusiveUse::ExclusiveUse(const void* object, const char* what) : object_(object) {
+  const std::lock_guard<std::mutex> lock(busy_mutex);
+  if (!busy_objects().insert(object).second) {
+    throw Error(std::string(what) +
+                ": already in use (by another thread, or from inside its own callback); this object is not thread-safe: use one per thread");
+  }
+}
+
+ExclusiveUse::~ExclusiveUse() {
+  const std::lock_guard<std::mutex> lock(busy_mutex);
+  busy_objects().erase(object_);
+}
+
+}  // namespace psofnn::python
