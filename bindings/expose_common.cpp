@@ -30,6 +30,8 @@ void expose_common(py::module_& m) {
       if (p) std::rethrow_exception(p);
     } catch (const InvalidInputError& e) {
       set_error(PyExc_ValueError, e.what());
+    } catch (const InterruptedError& e) {
+      set_error(PyExc_KeyboardInterrupt, e.what());
     } catch (const OutOfMemoryError& e) {
       set_error(PyExc_MemoryError, e.what());
     } catch (const Error& e) {

@@ -480,7 +480,7 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
             {
               py::gil_scoped_release release;
               report = p.robustness(cases.value_or(std::vector<ScenarioPerturbation>{}), settle_band_mm,
-                                    vibration_cutoff_hz);
+                                    vibration_cutoff_hz, python_keep_going());
             }
             return report_dict(*report);
           },

@@ -1,6 +1,8 @@
 #include "interrupt.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <memory>
 #include <mutex>
 #include <unordered_set>
 
@@ -25,6 +27,19 @@ int run_interruptible(ControlLoop& loop, int steps, bool release_gil) {
     if (ran < chunk) break;
   }
   return done;
+}
+
+std::function<bool()> python_keep_going() {
+  auto next_check = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [next_check] {
+    const auto now = std::chrono::steady_clock::now();
+    if (now < *next_check) return true;
+    *next_check = now + std::chrono::milliseconds(50);
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() == 0) return true;
+    PyErr_Clear();  // raised again as KeyboardInterrupt from the InterruptedError
+    return false;
+  };
 }
 
 namespace {

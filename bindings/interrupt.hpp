@@ -3,6 +3,7 @@
 // not thread-safe is used by two threads at once.
 #include <pybind11/pybind11.h>
 
+#include <functional>
 #include <string>
 
 #include "psofnn/control_loop.hpp"
@@ -14,6 +15,10 @@ namespace psofnn::python {
 inline void check_signals() {
   if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
 }
+
+//! A keep-going hook for C++ code running without the GIL: false once Ctrl-C (a pending Python
+//! signal) arrived; takes the GIL at most every 50 ms. Call it on the thread that released the GIL.
+std::function<bool()> python_keep_going();
 
 //! Cycles between two looks for Ctrl-C (about 10 ms of simulation).
 constexpr int kCyclesPerSignalCheck = 1000;

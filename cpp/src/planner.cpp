@@ -467,10 +467,11 @@ std::unique_ptr<ControlLoop> Plan::make_loop(const DisturbanceOptions& disturban
 }
 
 RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases, double settle_band_mm,
-                                  double vibration_cutoff_hz) const {
+                                  double vibration_cutoff_hz, const std::function<bool()>& keep_going) const {
   if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
   return evaluate_robustness(*robot, *trajectory, *controller, loop_options,
-                             cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz);
+                             cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz,
+                             keep_going);
 }
 
 

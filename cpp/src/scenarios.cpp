@@ -1,7 +1,10 @@
 #include "psofnn/scenarios.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -208,7 +211,8 @@ void summarize(RobustnessReport& r) {
 
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
-                                     double settle_band_mm, double vibration_cutoff_hz) {
+                                     double settle_band_mm, double vibration_cutoff_hz,
+                                     const std::function<bool()>& keep_going) {
   if (cases.empty()) throw InvalidInputError("robustness: cases: must list at least one case");
   require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "robustness: settle_band_mm", "must be finite and > 0",
           settle_band_mm);
@@ -218,11 +222,17 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
   report.cases.resize(cases.size());
   std::vector<std::string> errors(cases.size());
   const int count = static_cast<int>(cases.size());
+  std::atomic<bool> stopped{false};
 #pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < count; ++i) {
     try {
       ControlLoop loop(worlds[i].model, reference, controller, worlds[i].options);
-      loop.run(worlds[i].options.steps);
+      // In chunks: the calling thread (OpenMP's thread 0) asks keep_going between them.
+      for (int done = 0; done < worlds[i].options.steps && !stopped; done += 1000) {
+        loop.run(std::min(1000, worlds[i].options.steps - done));
+        if (keep_going && omp_get_thread_num() == 0 && !keep_going()) stopped = true;
+      }
+      if (stopped) continue;
       CaseResult& r = report.cases[i];
       r.perturbation = cases[i];
       r.metrics = loop.evaluate(settle_band_mm, vibration_cutoff_hz);
@@ -233,6 +243,7 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
       errors[i] = e.what();
     }
   }
+  if (stopped) throw InterruptedError("robustness: stopped");
   for (std::size_t i = 0; i < errors.size(); ++i) {
     if (!errors[i].empty()) throw FailureError("robustness: case '" + cases[i].name + "': " + errors[i]);
   }

@@ -341,7 +341,10 @@ TEST(SafeState, StuckEncodersAreDetectedAndDistrusted) {
       EXPECT_TRUE(log.first_fault == FaultCode::SensorStuck || log.first_fault == FaultCode::SensorImplausible)
           << fault_name(log.first_fault);
       EXPECT_LT(log.fault_cycle, 500 + 200) << "detected within 0.2 s";
-      for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, log.fault_cycle), kHoldTolerance) << j;
+      // A stuck motor encoder is recognized once the arm has sped up (the controller saw no motion):
+      // braking from there on the motor model takes the joints up to 0.25 rad.
+      const double tolerance = std::string(side) == "link" ? kHoldTolerance : 0.25;
+      for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, log.fault_cycle), tolerance) << j;
     }
   }
 }

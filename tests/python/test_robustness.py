@@ -1,4 +1,8 @@
 import csv
+import os
+import signal
+import threading
+import time
 
 import pytest
 import yaml
@@ -89,3 +93,14 @@ def test_cases_file_round_trips():
     assert [repr(c) for c in back] == [repr(c) for c in cases]
     with pytest.raises(ValueError, match=r"cases\[0\].name: missing"):
         pf.parse_perturbations("- {payload: 0.1}", 3)
+
+
+def test_ctrl_c_stops_a_long_robustness_evaluation(pid_plan, sigint_raises):
+    cases = [pf.ScenarioPerturbation(name=f"long{i}", extra_hold=100.0) for i in range(4)]
+    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        pid_plan.robustness(cases)
+    timer.join()
+    assert time.monotonic() - start < 10.0

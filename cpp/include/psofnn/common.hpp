@@ -36,14 +36,11 @@ class FailureError : public Error {
   using Error::Error;
 };
 
-//! The number `text` spells, in the one set of spellings every file accepts: decimal or scientific
-//! notation with an optional sign (`3`, `-0.5`, `1e-3`, `+2.5E+2`), infinity as `.inf`, `inf` or
-//! `infinity` (any case, optional sign), NaN as `.nan` or `nan` (any case); nullopt otherwise.
-std::optional<double> parse_number(std::string_view text);
-
-//! The shortest text that parse_number reads back to exactly `value`; infinity is `.inf` / `-.inf`,
-//! NaN is `.nan`. Every number psofnn writes to a file goes through it.
-std::string format_number(double value);
+//! A long call was stopped by its caller's keep-going hook (Ctrl-C); Python sees KeyboardInterrupt.
+class InterruptedError : public Error {
+ public:
+  using Error::Error;
+};
 
 //! Memory for a sized object could not be allocated; the message names it and its size. Python
 //! sees MemoryError.
@@ -55,6 +52,15 @@ class OutOfMemoryError : public Error {
 //! Runs allocate() and turns std::bad_alloc into OutOfMemoryError("<what>: cannot allocate <bytes>").
 template <class F>
 decltype(auto) allocating(const std::string& what, double bytes, F&& allocate);
+
+//! The number `text` spells, in the one set of spellings every file accepts: decimal or scientific
+//! notation with an optional sign (`3`, `-0.5`, `1e-3`, `+2.5E+2`), infinity as `.inf`, `inf` or
+//! `infinity` (any case, optional sign), NaN as `.nan` or `nan` (any case); nullopt otherwise.
+std::optional<double> parse_number(std::string_view text);
+
+//! The shortest text that parse_number reads back to exactly `value`; infinity is `.inf` / `-.inf`,
+//! NaN is `.nan`. Every number psofnn writes to a file goes through it.
+std::string format_number(double value);
 
 //! Formats a double the way error messages quote values.
 std::string format_value(double value);

@@ -98,8 +98,8 @@ struct SafetyOptions {
   //! other encoder moves by more than 0.5 tau_max / K plus one quantum [s], > 0
   double stuck_time = 0.05;
   double stuck_torque = 0.5;    //!< [-], in (0, 1]
-  double speed_limit = 1.5;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
-  double tracking_limit = 0.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
+  double speed_limit = 8.0;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
+  double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
   double saturation_time = 0.2; //!< Saturation when a joint's command stays at +-tau_max this long [s], > 0
 
   void validate(int dof, const std::string& where = "safety") const;

@@ -211,9 +211,11 @@ struct Plan {
   LoopLog simulate() const;
   //! The same run under other disturbances.
   LoopLog simulate(const DisturbanceOptions& disturbances) const;
-  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()).
+  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); keep_going as
+  //! for evaluate_robustness.
   RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
-                              double vibration_cutoff_hz = kVibrationCutoffHz) const;
+                              double vibration_cutoff_hz = kVibrationCutoffHz,
+                              const std::function<bool()>& keep_going = {}) const;
   //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).
   std::unique_ptr<ControlLoop> make_loop(const DisturbanceOptions& disturbances) const;
 };  // saved and loaded by psofnn/io/plan_file.hpp

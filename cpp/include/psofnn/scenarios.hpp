@@ -4,6 +4,7 @@
 //! and the hold. The planner tunes over a ScenarioFamily drawn from a seed; a plan is judged on
 //! held-out perturbations outside that family (held_out_cases()).
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -113,10 +114,13 @@ struct RobustnessReport {
 
 //! Runs the controller unchanged on the reference in each perturbed scenario (cases in parallel,
 //! each run deterministic). Throws InvalidInputError for an invalid or empty case list.
+//! keep_going, when set, is called on the calling thread every 1,000 cycles; once it returns
+//! false the evaluation stops and throws InterruptedError.
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
                                      double settle_band_mm = 0.1,
-                                     double vibration_cutoff_hz = kVibrationCutoffHz);
+                                     double vibration_cutoff_hz = kVibrationCutoffHz,
+                                     const std::function<bool()>& keep_going = {});
 
 // The cases file is read and written by psofnn/io/cases_file.hpp.
 

@@ -245,7 +245,7 @@ class AdaptivePso:
         ...
     def minimize(self, f: typing.Any, *, batch: bool = True, callback: typing.Any = None) -> PsoResult:
         ...
-    def set_initial_guess(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+    def set_initial_guess(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
     def dimension(self) -> int:
@@ -307,7 +307,7 @@ class Robot:
         """
     def ik(self, pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 4]"], q_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], position_only: typing.Any = None, max_attempts: typing.SupportsInt | typing.SupportsIndex = 20, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        Joint values (within the limits) placing the tool at `pose` (4x4). position_only defaults to dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts.
+        Joint values (within the limits) placing the tool at `pose` (4x4). position_only defaults to dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts; Ctrl-C stops the search between two attempts (KeyboardInterrupt).
         """
     def inverse_dynamics(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
@@ -688,14 +688,29 @@ class FaultCode:
       PLANT_DIVERGED
     
       JOINT_LIMIT
+    
+      SENSOR_STUCK
+    
+      SENSOR_IMPLAUSIBLE
+    
+      OVER_SPEED
+    
+      TRACKING_ERROR
+    
+      SATURATION
     """
     CONTROLLER_LIMIT: typing.ClassVar[FaultCode]
     CONTROLLER_NAN: typing.ClassVar[FaultCode]
     JOINT_LIMIT: typing.ClassVar[FaultCode]
     NONE: typing.ClassVar[FaultCode]
+    OVER_SPEED: typing.ClassVar[FaultCode]
     PLANT_DIVERGED: typing.ClassVar[FaultCode]
+    SATURATION: typing.ClassVar[FaultCode]
+    SENSOR_IMPLAUSIBLE: typing.ClassVar[FaultCode]
     SENSOR_MISSING: typing.ClassVar[FaultCode]
     SENSOR_NAN: typing.ClassVar[FaultCode]
+    SENSOR_STUCK: typing.ClassVar[FaultCode]
+    TRACKING_ERROR: typing.ClassVar[FaultCode]
     __members__: typing.ClassVar[dict[str, FaultCode]]
     @typing.overload
     def __eq__(self, other: FaultCode) -> bool:
@@ -747,13 +762,13 @@ class LoopLog:
     def fault_cycle(self) -> int:
         ...
     @property
-    def faults(self) -> numpy.typing.NDArray[numpy.int32]:
+    def faults(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         ...
     @property
     def first_fault(self) -> FaultCode:
         ...
     @property
-    def links(self) -> numpy.typing.NDArray[numpy.float64]:
+    def links(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
         Origins of link frames 1..dof [m], shape (size, dof, 3).
         """
@@ -776,7 +791,7 @@ class LoopLog:
     def size(self) -> int:
         ...
     @property
-    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+    def t(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         ...
     @property
     def tau(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
@@ -867,7 +882,8 @@ class ControlLoop:
         ...
     def run(self, steps: typing.SupportsInt | typing.SupportsIndex | None = None) -> LoopLog:
         """
-        Runs up to `steps` cycles (default: until the log is full) and returns the log.
+        Runs up to `steps` cycles (default: until the log is full) and returns the log. Ctrl-C stops it
+        between two cycles (KeyboardInterrupt; the log keeps the cycles run).
         """
     def step(self) -> LoopStatus:
         ...
@@ -880,6 +896,11 @@ class ControlLoop:
     @property
     def dof(self) -> int:
         ...
+    @property
+    def halted(self) -> bool:
+        """
+        The plant diverged; nothing is integrated until reset().
+        """
     @property
     def hold_start(self) -> float:
         ...
@@ -1588,7 +1609,7 @@ class Plan:
         Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
         faults; first_fault, fault_cycle). disturbances: None for the plan's own,
         or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-        "joint": 1, "start": 2.0}]}.
+        "joint": 1, "start": 2.0}]}. Ctrl-C stops it (KeyboardInterrupt).
         """
     def to_yaml(self) -> str:
         ...

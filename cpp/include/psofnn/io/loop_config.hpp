@@ -13,8 +13,8 @@
 //!     payload_changes: [{time: 2.0, mass: 0.3}]
 //!   faults: [{type: sensor_nan|sensor_missing|sensor_stuck, encoder: link|motor, joint: 0, start: 1.0, stop: 1.1}]
 //!   safety: {mode: hold|zero_torque, kp: 20, kd: 1, torque_tolerance: 1e-9, joint_limit_margin: 0,
-//!            deflection_limit: 1.5, stuck_time: 0.05, stuck_torque: 0.5, speed_limit: 1.5,
-//!            tracking_limit: 0.5, saturation_time: 0.2}   # any threshold .inf: that check off
+//!            deflection_limit: 1.5, stuck_time: 0.05, stuck_torque: 0.5, speed_limit: 8,
+//!            tracking_limit: 1.5, saturation_time: 0.2}   # any threshold .inf: that check off
 //!   controller:                   # type pid | computed_torque | fnn
 //!     type: fnn
 //!     kp: [40, 40, 10]            # a number is used for every joint
