@@ -423,20 +423,15 @@ TEST(SafeState, SafeStateIsAllocationFree) {
 }
 
 TEST(SafeState, ThresholdsAreValidatedAndCanBeTurnedOff) {
-  auto message = [](const std::string& extra) {
-    try {
-      config("paper3_pid.yaml", extra);
-    } catch (const InvalidInputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_EQ(message("safety: {deflection_limit: 0.5}\n"), "safety.deflection_limit: must be > 1 (inf: off), got 0.5");
-  EXPECT_EQ(message("safety: {stuck_torque: 1.5}\n"), "safety.stuck_torque: must be in (0, 1], got 1.5");
-  EXPECT_EQ(message("safety: {speed_limit: .nan}\n"), "safety.speed_limit: must be > 0 (inf: off), got nan");
-  EXPECT_EQ(message("safety: {tracking_limit: 0}\n"), "safety.tracking_limit: must be > 0 rad (inf: off), got 0");
-  EXPECT_EQ(message("safety: {saturation_time: -1}\n"), "safety.saturation_time: must be > 0 s (inf: off), got -1");
-  EXPECT_EQ(message("safety: {stuck_time: 0}\n"), "safety.stuck_time: must be > 0 s (inf: off), got 0");
+  for (const auto& [extra, error] : std::vector<std::pair<std::string, std::string>>{
+           {"{deflection_limit: 0.5}", "safety.deflection_limit: must be > 1 (inf: off), got 0.5"},
+           {"{stuck_torque: 1.5}", "safety.stuck_torque: must be in (0, 1], got 1.5"},
+           {"{speed_limit: .nan}", "safety.speed_limit: must be > 0 (inf: off), got nan"},
+           {"{tracking_limit: 0}", "safety.tracking_limit: must be > 0 rad (inf: off), got 0"},
+           {"{saturation_time: -1}", "safety.saturation_time: must be > 0 s (inf: off), got -1"},
+           {"{stuck_time: 0}", "safety.stuck_time: must be > 0 s (inf: off), got 0"}}) {
+    testing::expect_invalid([&, extra = extra] { config("paper3_pid.yaml", "safety: " + extra + "\n"); }, error);
+  }
   // Every check off: the bang-bang PID runs on without a fault, as it did before the checks.
   auto loop = config("paper3_pid.yaml",
                      "controller: {type: pid, kp: 1000000, ki: 0, kd: 0}\n"
