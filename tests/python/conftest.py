@@ -2,6 +2,7 @@
 import os
 import pathlib
 import signal
+import subprocess
 
 import pytest
 
@@ -48,3 +49,13 @@ def sigint_raises():
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, previous)
+
+
+@pytest.fixture
+def interrupt_after(sigint_raises):
+    """interrupt_after(seconds): SIGINT to this process after `seconds`, sent by another process (a
+    Python thread could not send it while a call holds the GIL, as a long C++ call does)."""
+    senders = []
+    yield lambda seconds: senders.append(subprocess.Popen(["sh", "-c", f"sleep {seconds}; kill -INT {os.getpid()}"]))
+    for sender in senders:
+        sender.wait()

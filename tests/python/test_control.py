@@ -1,9 +1,7 @@
 """Control layer from Python: loops, zero-copy logs, metrics, faults, psofnn_rt parity, bad input."""
 import math
-import os
 import signal
 import subprocess
-import threading
 import time
 
 import numpy as np
@@ -211,22 +209,14 @@ def test_log_arrays_are_read_only_views(control_config):
     assert np.array(log.q).flags.writeable  # a copy is the user's
 
 
-def interrupt_after(seconds):
-    """SIGINT to this process after `seconds`, from a timer thread."""
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
-
-
-def test_ctrl_c_stops_a_long_run_between_cycles(control_config, sigint_raises):
-    loop = pf.ControlLoop.from_yaml(pid_text(control_config("paper3_pid"), steps=400000))
-    timer = interrupt_after(0.2)
+def test_ctrl_c_stops_a_long_run_between_cycles(control_config, interrupt_after):
+    loop = pf.ControlLoop.from_yaml(pid_text(control_config("paper3_pid"), steps=1000000))
+    interrupt_after(0.3)
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        loop.run(10**7)
-    timer.join()
-    assert time.monotonic() - start < 5.0
-    assert 0 < loop.cycle < 400000 and loop.log.size == loop.cycle
+        loop.run(10**7)  # about 1.7 s uninterrupted
+    assert time.monotonic() - start < 1.2
+    assert 0 < loop.cycle < 1000000 and loop.log.size == loop.cycle
     loop.run(10)  # still usable after the interrupt
     assert loop.log.size == loop.cycle
 

@@ -1,6 +1,5 @@
 import signal
 import subprocess
-import threading
 
 import numpy as np
 import pytest
@@ -211,16 +210,14 @@ def test_scenario_options_extra_disturbances_round_trip():
         scenario.extra_disturbances = [{"type": "noise", "amplitude": -1.0}]
 
 
-def test_ctrl_c_stops_a_long_simulation(robot, tmp_path, sigint_raises):
+def test_ctrl_c_stops_a_long_simulation(robot, tmp_path, interrupt_after):
     p = plan(robot, "pid", iterations=1)
     path = tmp_path / "plan.yaml"
     p.save(str(path))
     text = path.read_text()
-    path.write_text(text.replace(f"steps: {p.steps}", "steps: 200000"))
+    path.write_text(text.replace(f"steps: {p.steps}", "steps: 1000000"))
     long = pf.Plan.load(str(path))
-    assert long.steps == 200000
-    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+    assert long.steps == 1000000
+    interrupt_after(0.2)
     with pytest.raises(KeyboardInterrupt):
         long.simulate()
-    timer.join()

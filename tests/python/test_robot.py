@@ -1,7 +1,4 @@
 import json
-import os
-import signal
-import threading
 import time
 
 import numpy as np
@@ -214,16 +211,14 @@ def test_one_joint_robot_keeps_matrix_shapes():
     np.testing.assert_allclose(robot.mass_matrix([0.2])[0, 0], 1.0 * 0.15 ** 2 + 7.5e-3, rtol=1e-12)
 
 
-def test_ctrl_c_stops_a_long_ik_search(sigint_raises):
+def test_ctrl_c_stops_a_long_ik_search(interrupt_after):
     robot = pf.robots.paper3()
     far = np.eye(4)
     far[0, 3] = 1.0  # out of reach: every attempt fails
-    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+    interrupt_after(0.3)
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         robot.ik(far, np.zeros(3), max_attempts=10**6)
-    timer.join()
     assert time.monotonic() - start < 5.0
 
 

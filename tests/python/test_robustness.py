@@ -1,7 +1,4 @@
 import csv
-import os
-import signal
-import threading
 import time
 
 import pytest
@@ -95,12 +92,10 @@ def test_cases_file_round_trips():
         pf.parse_perturbations("- {payload: 0.1}", 3)
 
 
-def test_ctrl_c_stops_a_long_robustness_evaluation(pid_plan, sigint_raises):
-    cases = [pf.ScenarioPerturbation(name=f"long{i}", extra_hold=100.0) for i in range(4)]
-    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+def test_ctrl_c_stops_a_long_robustness_evaluation(pid_plan, interrupt_after):
+    cases = [pf.ScenarioPerturbation(name=f"long{i}", extra_hold=400.0) for i in range(4)]
+    interrupt_after(0.3)
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        pid_plan.robustness(cases)
-    timer.join()
-    assert time.monotonic() - start < 10.0
+        pid_plan.robustness(cases)  # about 1 s a case uninterrupted, two at a time
+    assert time.monotonic() - start < 1.5
