@@ -242,7 +242,7 @@ def test_psofnn_rt_steps_bounds_and_halt_message(control_config, psofnn_rt, tmp_
     pid_config = control_config("paper3_pid")
     done = subprocess.run([str(psofnn_rt), str(pid_config), "--steps", "0"], capture_output=True, text=True,
                           check=False)
-    assert done.returncode == 2 and "[1 - 10000000]" in done.stderr + done.stdout
+    assert done.returncode == 2 and "not in range 1 to 10000000" in done.stderr + done.stdout
     assert len(done.stderr + done.stdout) < 300
     config = tmp_path / "diverges.yaml"
     config.write_text(pid_text(pid_config, disturbances="{torques: [{type: step, amplitude: 1.0e9, joint: 0, side: link, start: 0.3}]}"))
