@@ -110,4 +110,8 @@ bool same_log(const LoopLog& a, const LoopLog& b) {
          a.theta == b.theta && a.tau == b.tau && a.tool == b.tool && a.links == b.links && a.faults == b.faults;
 }
 
+double drift(const LoopLog& log, int joint, int from) {
+  return (log.q.col(joint).segment(from, log.size - from).array() - log.q(from, joint)).abs().maxCoeff();
+}
+
 }  // namespace psofnn::testing

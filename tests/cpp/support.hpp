@@ -33,6 +33,8 @@ std::string preset_path(const std::string& name);
 void expect_invalid(const std::function<void()>& call, const std::string& fragment);
 //! Whether two logs hold the same rows, bit for bit.
 bool same_log(const LoopLog& a, const LoopLog& b);
+//! Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end of the log [rad].
+double drift(const LoopLog& log, int joint, int from);
 
 //! The message of the InvalidInputError that f throws, or "no exception" (other exceptions propagate).
 template <typename F>

@@ -299,11 +299,6 @@ TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
 
 // ---- safe state that does not trust the failed sensor ---------------------------------------------
 
-// Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end.
-double drift(const LoopLog& log, int joint, int from) {
-  return (log.q.col(joint).segment(from, log.size - from).array() - log.q(from, joint)).abs().maxCoeff();
-}
-
 // The safety rule of the README: after a sensor fault at 0.5 s the hold keeps every joint within
 // 0.05 rad of where it was at the fault until the end of the run (2.5 s later).
 constexpr double kHoldTolerance = 0.05;
@@ -313,7 +308,7 @@ TEST(SafeState, MissingLinkEncoderHoldsOnTheMotorEncoder) {
                   .make_loop();
   loop->run(3000);
   expect_survived(*loop, FaultCode::SensorMissing, 500);
-  for (int j = 0; j < 3; ++j) EXPECT_LT(drift(loop->log(), j, 500), kHoldTolerance) << j;
+  for (int j = 0; j < 3; ++j) EXPECT_LT(testing::drift(loop->log(), j, 500), kHoldTolerance) << j;
 }
 
 TEST(SafeState, NanMotorEncoderHoldsOnTheLinkEncoderThroughTheSpring) {
@@ -324,7 +319,7 @@ TEST(SafeState, NanMotorEncoderHoldsOnTheLinkEncoderThroughTheSpring) {
                     .make_loop();
     loop->run(3000);
     expect_survived(*loop, std::string(kind) == "sensor_nan" ? FaultCode::SensorNan : FaultCode::SensorMissing, 500);
-    for (int j = 0; j < 3; ++j) EXPECT_LT(drift(loop->log(), j, 500), kHoldTolerance) << j;
+    for (int j = 0; j < 3; ++j) EXPECT_LT(testing::drift(loop->log(), j, 500), kHoldTolerance) << j;
   }
 }
 
@@ -344,13 +339,13 @@ TEST(SafeState, StuckEncodersAreDetectedAndDistrusted) {
       // A stuck motor encoder is recognized once the arm has sped up (the controller saw no motion):
       // braking from there on the motor model takes the joints up to 0.25 rad.
       const double tolerance = std::string(side) == "link" ? kHoldTolerance : 0.25;
-      for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, log.fault_cycle), tolerance) << j;
+      for (int j = 0; j < 3; ++j) EXPECT_LT(testing::drift(log, j, log.fault_cycle), tolerance) << j;
     }
   }
 }
 
 TEST(SafeState, StuckEncoderOfARigidJointWhilePushing) {
-  LoopConfig c = config("paper3_pid.yaml", "plant: {flexible: false, payload: 0.1}\n"
+  io::LoopConfig c = config("paper3_pid.yaml", "plant: {flexible: false, payload: 0.1}\n"
                                            "faults: [{type: sensor_stuck, joint: 1, start: 0.5}]\n");
   auto loop = c.make_loop();
   loop->run(3000);
@@ -389,7 +384,7 @@ TEST(SafeState, NanAtCycleZeroHoldsGently) {
     const LoopLog& log = loop->log();
     // No speed spike from a stale previous value: the hold torque stays near gravity.
     for (int k = 0; k < 20; ++k) EXPECT_LT(std::abs(log.tau(k, 1)), 2.0) << k;
-    for (int j = 0; j < 3; ++j) EXPECT_LT(drift(log, j, 0), kHoldTolerance) << j;
+    for (int j = 0; j < 3; ++j) EXPECT_LT(testing::drift(log, j, 0), kHoldTolerance) << j;
   }
 }
 

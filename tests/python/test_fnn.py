@@ -148,6 +148,8 @@ def test_network_size_has_a_limit_checked_before_allocating():
     with pytest.raises(ValueError, match=r"rules: 50000 inputs, 50000 rules and 3 outputs make 5000150000 "
                                          r"parameters, more than the limit 10000000"):
         pf.FuzzyNeuralNetwork(50000, 50000, 3)
-    with pytest.raises(ValueError, match="more than the limit"):
+    with pytest.raises(ValueError, match=r"inputs: must be in \[1, 1000\], got 65536"):
         pf.FuzzyNeuralNetwork.from_yaml("inputs: 65536\nrules: 65536\noutputs: 1\ncentres: []\nwidths: []\nweights: []\n")
+    with pytest.raises(ValueError, match=r"rules: the network would have 20010000 parameters, more than the limit of 10000000"):
+        pf.FuzzyNeuralNetwork.from_yaml("inputs: 1000\nrules: 10000\noutputs: 1\ncentres: []\nwidths: []\nweights: []\n")
     assert pf.FuzzyNeuralNetwork(6, 1000, 3).parameter_count == 15000
