@@ -32,21 +32,7 @@ find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-file(GLOB PSOFNN_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/io/*.cpp)
-add_library(psofnn_core STATIC ${PSOFNN_CORE_SOURCES})
-add_library(psofnn::core ALIAS psofnn_core)
-set_target_properties(psofnn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(psofnn_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(psofnn_core
-  PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp
-  PRIVATE ${urdfdom_LIBRARIES})
-target_include_directories(psofnn_core PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_compile_definitions(psofnn_core PUBLIC PSOFNN_VERSION="${PROJECT_VERSION}")
-target_compile_options(psofnn_core PRIVATE -Wall -Wextra)
-# The FNN's kernels are cloned for wider vector units; without contraction every clone rounds alike.
-set_source_files_properties(cpp/src/fnn.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+add_subdirectory(cpp)
 
 if(PSOFNN_BUILD_APPS)
   add_subdirectory(cpp/apps)

@@ -8,9 +8,9 @@
 
 #include <random>
 
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/io/robot_file.hpp"
-#include "psofnn/kinematics.hpp"
 
 using namespace psofnn;
 

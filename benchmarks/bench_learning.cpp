@@ -5,9 +5,9 @@
 #include <random>
 #include <vector>
 
-#include "psofnn/fnn.hpp"
-#include "psofnn/objectives.hpp"
-#include "psofnn/pso.hpp"
+#include "psofnn/learning/fnn.hpp"
+#include "psofnn/learning/objectives.hpp"
+#include "psofnn/learning/pso.hpp"
 
 namespace {
 

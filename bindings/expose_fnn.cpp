@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "expose.hpp"
-#include "psofnn/fnn.hpp"
 #include "psofnn/io/fnn_file.hpp"
+#include "psofnn/learning/fnn.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

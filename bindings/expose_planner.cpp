@@ -6,10 +6,10 @@
 #include "expose.hpp"
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
-#include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/cases_file.hpp"
+#include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
-#include "psofnn/planner.hpp"
+#include "psofnn/planning/planner.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
 

@@ -7,8 +7,8 @@
 
 #include "expose.hpp"
 #include "interrupt.hpp"
-#include "psofnn/objectives.hpp"
-#include "psofnn/pso.hpp"
+#include "psofnn/learning/objectives.hpp"
+#include "psofnn/learning/pso.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "expose.hpp"
-#include "psofnn/trajectory.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 #include "robot_binding.hpp"
 
 namespace py = pybind11;

@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "psofnn/control_loop.hpp"
+#include "psofnn/control/control_loop.hpp"
 
 namespace psofnn::python {
 

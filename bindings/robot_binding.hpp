@@ -6,9 +6,9 @@
 #include <memory>
 #include <string>
 
-#include "psofnn/dynamics.hpp"
-#include "psofnn/kinematics.hpp"
-#include "psofnn/robot_model.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn::python {
 

@@ -13,3 +13,8 @@ foreach(src ${PSOFNN_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE psofnn_test_support GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# The layering of cpp/CMakeLists.txt: no layer reaches a header above it; the umbrella has them all.
+add_test(NAME Layering.HeadersReachOnlyTheirLayerAndBelow
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSTAGES=${PROJECT_BINARY_DIR}/cpp/layers
+                 -DINCLUDE_ROOT=${PROJECT_SOURCE_DIR}/cpp/include "-DLAYERS=${PSOFNN_LAYERS}"
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layering -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)

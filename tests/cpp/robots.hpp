@@ -4,7 +4,7 @@
 #include <random>
 #include <string>
 
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn::testing {
 

@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-#include "psofnn/metrics.hpp"
+#include "psofnn/control/metrics.hpp"
 
 namespace psofnn::testing {
 

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "psofnn/controller.hpp"
+#include "psofnn/control/controller.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "robots.hpp"
 #include "support.hpp"

@@ -8,9 +8,9 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/io/robot_file.hpp"
-#include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

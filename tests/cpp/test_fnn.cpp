@@ -1,5 +1,5 @@
-#include "psofnn/fnn.hpp"
 #include "psofnn/io/fnn_file.hpp"
+#include "psofnn/learning/fnn.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "psofnn/dynamics.hpp"
-#include "psofnn/trajectory.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

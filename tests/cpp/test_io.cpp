@@ -11,7 +11,7 @@
 #include <functional>
 #include <random>
 
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/io/fnn_file.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/robot_file.hpp"

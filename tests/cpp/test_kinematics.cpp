@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-#include "psofnn/kinematics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

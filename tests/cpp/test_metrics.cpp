@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "psofnn/metrics.hpp"
+#include "psofnn/control/metrics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

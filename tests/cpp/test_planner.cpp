@@ -5,7 +5,7 @@
 
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
-#include "psofnn/planner.hpp"
+#include "psofnn/planning/planner.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

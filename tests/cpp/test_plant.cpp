@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "psofnn/plant.hpp"
-#include "psofnn/trajectory.hpp"
+#include "psofnn/control/plant.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

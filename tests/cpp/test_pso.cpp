@@ -1,4 +1,4 @@
-#include "psofnn/pso.hpp"
+#include "psofnn/learning/pso.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-#include "psofnn/objectives.hpp"
+#include "psofnn/learning/objectives.hpp"
 #include "support.hpp"
 
 namespace {

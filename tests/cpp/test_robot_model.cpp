@@ -1,9 +1,9 @@
 // RobotModel construction and validation: every bad input gives an error naming the key and link.
 #include <gtest/gtest.h>
 
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/io/robot_file.hpp"
-#include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

@@ -3,7 +3,7 @@
 #include <random>
 
 #include "psofnn/io/cases_file.hpp"
-#include "psofnn/planner.hpp"
+#include "psofnn/planning/planner.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/trajectory.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

@@ -5,9 +5,9 @@
 #include <Eigen/Geometry>
 #include <sstream>
 
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/io/robot_file.hpp"
-#include "psofnn/kinematics.hpp"
 #include "robots.hpp"
 
 using namespace psofnn;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "psofnn/io/yaml.hpp"
-#include "psofnn/scenarios.hpp"
+#include "psofnn/planning/scenarios.hpp"
 
 namespace psofnn::io {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <string_view>
 
-#include "psofnn/fnn.hpp"
 #include "psofnn/io/yaml.hpp"
+#include "psofnn/learning/fnn.hpp"
 
 namespace psofnn::io {
 

@@ -37,7 +37,7 @@
 #include <string_view>
 #include <vector>
 
-#include "psofnn/control_loop.hpp"
+#include "psofnn/control/control_loop.hpp"
 #include "psofnn/io/yaml.hpp"
 
 namespace psofnn::io {

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/planner.hpp"
+#include "psofnn/planning/planner.hpp"
 
 namespace psofnn::io {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 
 #include "psofnn/io/yaml.hpp"
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn::io {
 

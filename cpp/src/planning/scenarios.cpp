@@ -1,4 +1,4 @@
-#include "psofnn/scenarios.hpp"
+#include "psofnn/planning/scenarios.hpp"
 
 #include <omp.h>
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "psofnn/common.hpp"
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn {
 

@@ -1,4 +1,4 @@
-#include "psofnn/metrics.hpp"
+#include "psofnn/control/metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "psofnn/dynamics.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
 
 #include <cmath>
 #include <type_traits>

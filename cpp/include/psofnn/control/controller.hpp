@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/dynamics.hpp"
-#include "psofnn/fnn.hpp"
-#include "psofnn/trajectory.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/learning/fnn.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 
 namespace psofnn {
 

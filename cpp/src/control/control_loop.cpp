@@ -1,4 +1,4 @@
-#include "psofnn/control_loop.hpp"
+#include "psofnn/control/control_loop.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "psofnn/plant.hpp"
+#include "psofnn/control/plant.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 #include <kdl/frames.hpp>
 #include <kdl/joint.hpp>

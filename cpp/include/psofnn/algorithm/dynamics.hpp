@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn {
 

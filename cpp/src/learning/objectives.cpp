@@ -1,4 +1,4 @@
-#include "psofnn/objectives.hpp"
+#include "psofnn/learning/objectives.hpp"
 
 #include <Eigen/QR>
 #include <array>

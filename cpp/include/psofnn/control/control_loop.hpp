@@ -7,9 +7,9 @@
 #include <random>
 #include <vector>
 
-#include "psofnn/controller.hpp"
-#include "psofnn/metrics.hpp"
-#include "psofnn/plant.hpp"
+#include "psofnn/control/controller.hpp"
+#include "psofnn/control/metrics.hpp"
+#include "psofnn/control/plant.hpp"
 
 namespace psofnn {
 

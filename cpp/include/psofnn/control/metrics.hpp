@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "psofnn/kinematics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 
 namespace psofnn {
 

@@ -1,4 +1,4 @@
-#include "psofnn/controller.hpp"
+#include "psofnn/control/controller.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "psofnn/fnn.hpp"
+#include "psofnn/learning/fnn.hpp"
 
 #include <algorithm>
 #include <cmath>

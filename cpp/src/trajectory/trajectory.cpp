@@ -1,4 +1,4 @@
-#include "psofnn/trajectory.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>

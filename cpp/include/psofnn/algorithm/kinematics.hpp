@@ -11,7 +11,7 @@
 #include <memory>
 #include <vector>
 
-#include "psofnn/robot_model.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn {
 

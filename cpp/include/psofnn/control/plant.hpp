@@ -3,8 +3,8 @@
 //! an optional unmodelled tool payload, RK4 integration with substeps. Stepping allocates nothing.
 #include <vector>
 
-#include "psofnn/dynamics.hpp"
-#include "psofnn/robot_model.hpp"
+#include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/model/robot_model.hpp"
 
 namespace psofnn {
 

@@ -1,4 +1,4 @@
-#include "psofnn/kinematics.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
 
 #include <kdl/chainiksolverpos_lma.hpp>
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/control_loop.hpp"
-#include "psofnn/kinematics.hpp"
-#include "psofnn/pso.hpp"
-#include "psofnn/scenarios.hpp"
+#include "psofnn/algorithm/kinematics.hpp"
+#include "psofnn/control/control_loop.hpp"
+#include "psofnn/learning/pso.hpp"
+#include "psofnn/planning/scenarios.hpp"
 
 namespace psofnn {
 

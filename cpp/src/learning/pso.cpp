@@ -1,4 +1,4 @@
-#include "psofnn/pso.hpp"
+#include "psofnn/learning/pso.hpp"
 
 #include "counter_rng.hpp"
 

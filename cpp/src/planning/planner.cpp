@@ -1,4 +1,4 @@
-#include "psofnn/planner.hpp"
+#include "psofnn/planning/planner.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

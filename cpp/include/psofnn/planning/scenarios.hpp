@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/control_loop.hpp"
+#include "psofnn/control/control_loop.hpp"
 
 namespace psofnn {
 
