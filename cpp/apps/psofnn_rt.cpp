@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -129,11 +130,42 @@ void write_csv(const LoopLog& log, const std::string& path) {
   if (std::fclose(out) != 0) throw psofnn::InvalidInputError("--csv " + path + ": write failed");
 }
 
+// The presets of the installed Python package, found from where this executable lies: pip puts it in
+// the environment's scripts folder (<prefix>/bin, the package in <prefix>/lib*/python3.*/{site,dist}-
+// packages/psofnn), a wheel repaired by auditwheel in <site-packages>/psofnn.scripts.
+void add_installed_preset_dirs(std::vector<std::string>& dirs) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  if (error) return;
+  const fs::path prefix = exe.parent_path().parent_path();
+  std::vector<fs::path> sites{prefix};
+  for (const char* lib : {"lib", "lib64"}) {
+    std::vector<fs::path> versions;
+    for (fs::directory_iterator it(prefix / lib, error), end; !error && it != end; it.increment(error)) {
+      if (it->path().filename().string().rfind("python3", 0) == 0) versions.push_back(it->path());
+    }
+    std::sort(versions.begin(), versions.end());
+    for (const fs::path& version : versions) {
+      for (const char* site : {"site-packages", "dist-packages"}) sites.push_back(version / site);
+    }
+  }
+  for (const fs::path& site : sites) {
+    const fs::path data = site / "psofnn" / "data";
+    if (fs::is_directory(data, error)) dirs.push_back(data.string());
+  }
+}
+
+// --data-dir, $PSOFNN_DATA_DIR, the installed package's presets, the source tree's data/ (a build-tree
+// executable; an installed one must not depend on the machine it was built on).
 std::vector<std::string> preset_dirs(const std::string& data_dir) {
   std::vector<std::string> dirs;
   if (!data_dir.empty()) dirs.push_back(data_dir);
   if (const char* env = std::getenv("PSOFNN_DATA_DIR")) dirs.emplace_back(env);
+  add_installed_preset_dirs(dirs);
+#ifdef PSOFNN_DATA
   dirs.emplace_back(PSOFNN_DATA);
+#endif
   return dirs;
 }
 
@@ -149,7 +181,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, psofnn::kMaxLoopSteps));
   app.add_flag("--realtime", realtime, "pace cycles to the period (absolute deadlines, SCHED_FIFO, locked memory)");
   app.add_option("--csv", csv_path, "write the log to this CSV file");
-  app.add_option("--data-dir", data_dir, "folder of robot presets (<name>.yaml)");
+  app.add_option("--data-dir", data_dir,
+                 "folder of robot presets (<name>.yaml); searched before $PSOFNN_DATA_DIR and the installed "
+                 "package's presets");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

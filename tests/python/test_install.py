@@ -13,6 +13,11 @@ MOVE = {"robot": "paper3", "out": "plan.yaml",
         "options": {"method": "pid", "particles": 3, "iterations": 2}}
 
 
+PRESET_CONFIG = ("robot: arm7\ncontroller: {type: pid, kp: 100, kd: 5}\n"
+                 "reference: {type: quintic, q0: [0, 0, 0, 0, 0, 0, 0], qf: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1], "
+                 "duration: 1}\n")
+
+
 def run(command, **options):
     done = subprocess.run(command, capture_output=True, text=True, stdin=subprocess.DEVNULL, **options)
     assert done.returncode == 0, f"{command}: {done.stdout[-2000:]}{done.stderr[-2000:]}"
@@ -23,9 +28,15 @@ def fresh_venv(path):
     run([sys.executable, "-m", "venv", str(path)])
     bin_dir = path / "bin"
     # The venv's bin first, as after `source bin/activate`; nothing of the developer's venv.
-    env = {k: v for k, v in os.environ.items() if k not in ("PSOFNN_RT", "VIRTUAL_ENV", "PYTHONPATH")}
+    env = {k: v for k, v in os.environ.items() if k not in ("PSOFNN_RT", "PSOFNN_DATA_DIR", "VIRTUAL_ENV", "PYTHONPATH")}
     env["PATH"] = f"{bin_dir}{os.pathsep}/usr/bin{os.pathsep}/bin"
     return bin_dir, env
+
+
+def run_a_preset(env, folder):
+    """psofnn_rt on a loop config that names a robot preset, without --data-dir or $PSOFNN_DATA_DIR."""
+    (folder / "preset.yaml").write_text(PRESET_CONFIG)
+    return run(["psofnn_rt", "preset.yaml", "--steps", "5"], env=env, cwd=folder)
 
 
 def plan_then_run(bin_dir, env, folder):
@@ -44,3 +55,4 @@ def test_pip_install_puts_psofnn_rt_next_to_psofnn_and_the_plan_runs(tmp_path):
     assert "psofnn_rt" in run(["psofnn_rt", "--help"], env=env)
     plan_then_run(bin_dir, env, tmp_path)  # exit status 0: ran without a fault
     assert len((tmp_path / "log.csv").read_text().splitlines()) == 1 + 1501
+    assert run_a_preset(env, tmp_path).startswith("cycles 5")  # the installed package's presets

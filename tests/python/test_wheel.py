@@ -7,7 +7,7 @@ import re
 import subprocess
 import pytest
 
-from test_install import fresh_venv, run
+from test_install import PRESET_CONFIG, fresh_venv, run
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 # The libraries the wheel must carry (auditwheel grafts them as psofnn.libs/<name>-<hash>.so.*).
@@ -59,10 +59,13 @@ def test_the_repaired_wheel_runs_with_the_debian_libraries_hidden(tmp_path):
     script = "\n".join([*(f"mount --bind /dev/null {path}" for path in hidden),
                         f"test ! -s {hidden[0]}",  # the Debian library is really an empty file now
                         "psofnn reproduce --quick --no-progress --out results > reproduce.log",
-                        "psofnn_rt results/plan_pso_nn.yaml > rt.log"])
+                        "psofnn_rt results/plan_pso_nn.yaml > rt.log",
+                        "psofnn_rt preset.yaml --steps 5 > preset.log"])
+    (tmp_path / "preset.yaml").write_text(PRESET_CONFIG)
     done = subprocess.run(["unshare", "--mount", "sh", "-ec", script], env=env, cwd=tmp_path,
                           capture_output=True, text=True, stdin=subprocess.DEVNULL, timeout=900)
     log = tmp_path / "reproduce.log"
     assert done.returncode == 0, done.stderr[-3000:] + (log.read_text()[-2000:] if log.exists() else "")
     assert (tmp_path / "rt.log").read_text().startswith("cycles 3001")
+    assert (tmp_path / "preset.log").read_text().startswith("cycles 5")  # the wheel's presets, found from psofnn.scripts
     assert (tmp_path / "results" / "results.csv").is_file()
