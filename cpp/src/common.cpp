@@ -98,10 +98,27 @@ void require_nonnegative(double value, const std::string& where) {
   require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
 }
 
-void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+namespace {
+
+// The joint-vector checks: dof entries (or none when allow_empty), each finite and >= 0 or > 0.
+void require_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty, bool positive) {
   if (allow_empty && values.size() == 0) return;
   require_size(values.size(), dof, where);
-  for (int j = 0; j < dof; ++j) require_nonnegative(values[j], where + "[" + std::to_string(j) + "]");
+  for (int j = 0; j < dof; ++j) {
+    const double v = values[j];
+    require(std::isfinite(v) && (positive ? v > 0.0 : v >= 0.0), where + "[" + std::to_string(j) + "]",
+            positive ? "must be finite and > 0" : "must be finite and >= 0", v);
+  }
+}
+
+}  // namespace
+
+void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+  require_joints(values, dof, where, allow_empty, false);
+}
+
+void require_positive_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+  require_joints(values, dof, where, allow_empty, true);
 }
 
 void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where) {

@@ -78,6 +78,10 @@ void require_nonnegative(double value, const std::string& where);
 //! when allow_empty (meaning "use the default").
 void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty);
 
+//! One finite, strictly positive value per joint (`where[j]` names a bad one); an empty vector passes
+//! when allow_empty (meaning "use the default").
+void require_positive_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty);
+
 //! Throws InvalidInputError unless values has the expected length.
 void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where);
 

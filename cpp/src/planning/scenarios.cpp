@@ -13,14 +13,6 @@ namespace psofnn {
 
 namespace {
 
-void require_joint_factors(const VectorJ& v, int dof, const std::string& where) {
-  if (v.size() == 0) return;
-  require_size(v.size(), dof, where);
-  for (int j = 0; j < dof; ++j) {
-    require(std::isfinite(v[j]) && v[j] > 0.0, where + "[" + std::to_string(j) + "]", "must be finite and > 0", v[j]);
-  }
-}
-
 std::string joined(const VectorJ& v) {
   std::ostringstream out;
   for (Eigen::Index j = 0; j < v.size(); ++j) out << (j ? "/" : "") << format_value(v[j]);
@@ -39,8 +31,8 @@ void Interval::validate(const std::string& where, double lowest) const {
 
 void ScenarioPerturbation::validate(int dof, const std::string& where) const {
   if (payload) require_nonnegative(*payload, where + ".payload");
-  require_joint_factors(stiffness_scale, dof, where + ".stiffness_scale");
-  require_joint_factors(damping_scale, dof, where + ".damping_scale");
+  require_positive_joints(stiffness_scale, dof, where + ".stiffness_scale", true);
+  require_positive_joints(damping_scale, dof, where + ".damping_scale", true);
   require_nonnegative_joints(viscous_friction, dof, where + ".viscous_friction", true);
   require_nonnegative_joints(coulomb_friction, dof, where + ".coulomb_friction", true);
   require_nonnegative(ripple_scale, where + ".ripple_scale");
