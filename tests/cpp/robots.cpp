@@ -55,4 +55,12 @@ RobotModel random_chain(std::mt19937_64& rng, int dof, DhConvention convention, 
                              Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)));
 }
 
+void for_random_chains(std::mt19937_64& rng, int trials, int first_dof, int dof_count,
+                       const std::function<void(const RobotModel&)>& check) {
+  for (int trial = 0; trial < trials; ++trial) {
+    const DhConvention convention = trial % 2 ? DhConvention::Modified : DhConvention::Standard;
+    check(random_chain(rng, first_dof + trial % dof_count, convention));
+  }
+}
+
 }  // namespace psofnn::testing

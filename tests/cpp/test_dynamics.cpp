@@ -15,6 +15,7 @@
 #include "support.hpp"
 
 using namespace psofnn;
+using psofnn::testing::for_random_chains;
 using psofnn::testing::random_vector;
 
 namespace {
@@ -97,11 +98,7 @@ TEST(Dynamics, MatchesKdlOnPresets) {
 
 TEST(Dynamics, MatchesKdlOnRandomChainsBothConventions) {
   std::mt19937_64 rng(2);
-  for (int trial = 0; trial < 40; ++trial) {
-    const int dof = 3 + trial % 6;
-    const DhConvention convention = trial % 2 ? DhConvention::Modified : DhConvention::Standard;
-    expect_matches_kdl(psofnn::testing::random_chain(rng, dof, convention), rng, 5);
-  }
+  for_random_chains(rng, 40, 3, 6, [&rng](const RobotModel& chain) { expect_matches_kdl(chain, rng, 5); });
 }
 
 class PinocchioReference : public ::testing::TestWithParam<std::string> {};
@@ -160,9 +157,7 @@ TEST(Dynamics, PlanarTwoLinkClosedForm) {
 
 TEST(Dynamics, MassMatrixSymmetricPositiveDefiniteAndForwardInvertsInverse) {
   std::mt19937_64 rng(4);
-  for (int trial = 0; trial < 30; ++trial) {
-    const RobotModel model = psofnn::testing::random_chain(rng, 3 + trial % 6,
-                                                           trial % 2 ? DhConvention::Modified : DhConvention::Standard);
+  for_random_chains(rng, 30, 3, 6, [&rng](const RobotModel& model) {
     Dynamics dyn(model);
     const int n = model.dof();
     const VectorJ q = random_vector(rng, n, M_PI), qd = random_vector(rng, n, 2.0), qdd = random_vector(rng, n, 5.0);
@@ -171,7 +166,7 @@ TEST(Dynamics, MassMatrixSymmetricPositiveDefiniteAndForwardInvertsInverse) {
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
     const VectorJ tau = dyn.inverse_dynamics(q, qd, qdd);
     EXPECT_LT(relative_error(dyn.forward_dynamics(q, qd, tau), qdd), 1e-9);
-  }
+  });
 }
 
 namespace {
@@ -208,24 +203,19 @@ TEST(Dynamics, ForwardDynamicsMatchesKdlAndArmatureAddsToTheDiagonal) {
   std::mt19937_64 rng(9);
   expect_forward_matches(psofnn::testing::paper3(), rng, 30);
   expect_forward_matches(psofnn::testing::arm7(), rng, 30);
-  for (int trial = 0; trial < 40; ++trial) {
-    const DhConvention convention = trial % 2 ? DhConvention::Modified : DhConvention::Standard;
-    expect_forward_matches(psofnn::testing::random_chain(rng, 1 + trial % 12, convention), rng, 5);
-  }
+  for_random_chains(rng, 40, 1, 12, [&rng](const RobotModel& chain) { expect_forward_matches(chain, rng, 5); });
 }
 
 TEST(Dynamics, FrameOriginsAreTheKinematicsLinkPositionsBitForBit) {
   std::mt19937_64 rng(10);
-  for (int trial = 0; trial < 20; ++trial) {
-    const RobotModel model = psofnn::testing::random_chain(rng, 2 + trial % 8,
-                                                           trial % 2 ? DhConvention::Modified : DhConvention::Standard);
+  for_random_chains(rng, 20, 2, 8, [&rng](const RobotModel& model) {
     Dynamics dyn(model);
     Kinematics kin(model);
     const VectorJ q = random_vector(rng, model.dof(), M_PI);
     EXPECT_EQ(dyn.frame_origins(q), kin.compute_link_positions(q));
     EXPECT_EQ(dyn.tool_position, kin.tool.translation());
     EXPECT_LT((dyn.tool_position - kin.tool_pose(q).translation()).norm(), 1e-12) << "KDL's tool point";
-  }
+  });
 }
 
 // Power balance: along any motion d(T + V)/dt = qd . tau; free motion conserves energy.

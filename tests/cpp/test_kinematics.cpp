@@ -9,6 +9,7 @@
 #include "support.hpp"
 
 using namespace psofnn;
+using psofnn::testing::for_random_chains;
 using psofnn::testing::random_vector;
 
 TEST(Kinematics, LinkPositionsAreTheLinkFrameOrigins) {
@@ -29,9 +30,7 @@ TEST(Kinematics, LinkPositionsAreTheLinkFrameOrigins) {
 
 TEST(Kinematics, JacobianMatchesFiniteDifferences) {
   std::mt19937_64 rng(22);
-  for (int trial = 0; trial < 20; ++trial) {
-    const RobotModel model = psofnn::testing::random_chain(rng, 3 + trial % 6,
-                                                           trial % 2 ? DhConvention::Modified : DhConvention::Standard);
+  for_random_chains(rng, 20, 3, 6, [&rng](const RobotModel& model) {
     Kinematics kin(model);
     const int n = model.dof();
     const VectorJ q = random_vector(rng, n, M_PI);
@@ -48,7 +47,7 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
       EXPECT_LT((J.col(j).head<3>() - v).norm(), 1e-7 * (1 + v.norm()));
       EXPECT_LT((J.col(j).tail<3>() - w).norm(), 1e-7 * (1 + w.norm()));
     }
-  }
+  });
 }
 
 TEST(Kinematics, InverseRoundTripsWithinLimits) {
