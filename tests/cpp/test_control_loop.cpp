@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "psofnn/io/loop_config.hpp"
+#include "robots.hpp"
 #include "support.hpp"
 
 namespace psofnn {
@@ -228,6 +229,26 @@ TEST(ControlLoop, QuantizedEncoders) {
   loop->run(100);
   const VectorJ q = loop->measurement().q;
   for (int j = 0; j < 3; ++j) EXPECT_NEAR(q[j] / 1e-4, std::round(q[j] / 1e-4), 1e-6);
+}
+
+// The log is preallocated: steps beyond what 4 GiB holds for the robot's joint count are refused,
+// naming the key and the value, before anything is sized from them.
+TEST(LoopOptions, ALogBeyondTheMemoryLimitIsRefusedBeforeAllocating) {
+  LoopOptions o;
+  o.steps = kMaxLoopSteps;
+  EXPECT_NO_THROW(o.validate(3));  // 2.52 GB
+  testing::expect_invalid([&] { o.validate(12); },
+                          "steps: a 12-joint log of that many cycles needs 9.00 GB, more than the 4 GiB limit "
+                          "(kMaxLogBytes: at most 4772185 cycles), got 10000000");
+  o.steps = 4772185;
+  EXPECT_NO_THROW(o.validate(12));
+  EXPECT_LE(LoopLog::bytes(12, o.steps), kMaxLogBytes);
+  EXPECT_GT(LoopLog::bytes(12, o.steps + 1), kMaxLogBytes);
+  // Through the loop's constructor (an arm7 robot), before the log is sized.
+  io::LoopConfig c = config("paper3_pid.yaml");
+  c.options.steps = kMaxLoopSteps;
+  const RobotModel arm = testing::arm7();
+  testing::expect_invalid([&] { ControlLoop(arm, *c.reference, *c.controller, c.options); }, "steps: a 7-joint log");
 }
 
 TEST(LoopConfig, ErrorsNameTheKeyPath) {

@@ -3,6 +3,7 @@
 // a loop config that loads also runs a few cycles. Any other exception, a crash (the sanitizer
 // build runs this too) or a hang is a failure, reported with the seed and case that reproduce it:
 //   PSOFNN_FUZZ_SEED=<seed> PSOFNN_FUZZ_CASES=<n> PSOFNN_FUZZ_ONLY=<case> test_fuzz
+// A case running longer than PSOFNN_FUZZ_CASE_SECONDS (default 10) ends the program with exit code 1.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -94,6 +95,22 @@ void report_crash(int signal) {
   std::raise(signal);
 }
 
+// The per-case time limit: SIGALRM ends the program naming the case, so that a hang fails the
+// test at once instead of stalling CI until its global timeout.
+char g_hang[256] = "";
+
+void report_hang(int) {
+  (void)!::write(2, g_hang, std::strlen(g_hang));
+  ::_exit(1);
+}
+
+// Starts the limit for the case described in g_case (0 seconds: no limit).
+void limit_case(unsigned seconds) {
+  std::snprintf(g_hang, sizeof g_hang, "\nfuzz: ran longer than %u s on %s\n", seconds, g_case);
+  std::signal(SIGALRM, report_hang);
+  ::alarm(seconds);
+}
+
 enum class Format { Robot, Urdf, LoopConfig };
 
 struct Seed {
@@ -126,6 +143,7 @@ TEST(Fuzz, MutatedRobotFilesUrdfsAndLoopConfigsNeverCrash) {
   const std::uint64_t seed = env_or("PSOFNN_FUZZ_SEED", 20261215);
   const std::uint64_t cases = env_or("PSOFNN_FUZZ_CASES", 5000);
   const std::uint64_t only = env_or("PSOFNN_FUZZ_ONLY", ~std::uint64_t{0});
+  const auto case_seconds = static_cast<unsigned>(std::min<std::uint64_t>(env_or("PSOFNN_FUZZ_CASE_SECONDS", 10), 86400));
   const Seed seeds[] = {{"robot_paper3.yaml", Format::Robot}, {"arm.urdf", Format::Urdf},
                         {"loop_pid.yaml", Format::LoopConfig}, {"loop_fnn.yaml", Format::LoopConfig},
                         {"loop_ct.yaml", Format::LoopConfig},  {"loop_inline.yaml", Format::LoopConfig}};
@@ -142,6 +160,7 @@ TEST(Fuzz, MutatedRobotFilesUrdfsAndLoopConfigsNeverCrash) {
     for (int edits = 1 + static_cast<int>(rng() % 4); edits > 0; --edits) mutate(text, rng);
     std::snprintf(g_case, sizeof g_case, "PSOFNN_FUZZ_SEED=%llu PSOFNN_FUZZ_ONLY=%llu (mutated %s)",
                   static_cast<unsigned long long>(seed), static_cast<unsigned long long>(c), seeds[which].file);
+    limit_case(case_seconds);
     try {
       load(text, seeds[which].format, dir);
       ++accepted;
@@ -154,6 +173,7 @@ TEST(Fuzz, MutatedRobotFilesUrdfsAndLoopConfigsNeverCrash) {
       FAIL() << g_case << ": unexpected " << typeid(e).name() << ": " << e.what();
     }
   }
+  limit_case(0);
   std::signal(SIGSEGV, SIG_DFL);
   std::printf("fuzz: %llu cases, %llu loaded, %llu rejected\n", static_cast<unsigned long long>(cases),
               static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(rejected));
@@ -161,4 +181,16 @@ TEST(Fuzz, MutatedRobotFilesUrdfsAndLoopConfigsNeverCrash) {
     EXPECT_GT(accepted, cases / 100) << "the mutations should leave some inputs valid";
     EXPECT_GT(rejected, cases / 20);
   }
+}
+
+// The time limit turns a hang into a failure that names the case.
+TEST(Fuzz, ACaseThatHangsFailsNamingIt) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        std::snprintf(g_case, sizeof g_case, "PSOFNN_FUZZ_SEED=1 PSOFNN_FUZZ_ONLY=2 (mutated arm.urdf)");
+        limit_case(1);
+        for (;;) ::pause();
+      },
+      ::testing::ExitedWithCode(1), "fuzz: ran longer than 1 s on PSOFNN_FUZZ_SEED=1 PSOFNN_FUZZ_ONLY=2");
 }

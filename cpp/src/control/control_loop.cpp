@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace psofnn {
 
@@ -104,6 +105,13 @@ void LoopOptions::validate(int dof) const {
   require(steps >= 1, "steps", "must be >= 1", steps);
   require(steps <= kMaxLoopSteps, "steps", "must be <= " + std::to_string(kMaxLoopSteps) + " (the log is preallocated)",
           steps);
+  char gigabytes[32];
+  std::snprintf(gigabytes, sizeof gigabytes, "%.2f", LoopLog::bytes(dof, steps) / 1e9);
+  require(LoopLog::bytes(dof, steps) <= kMaxLogBytes, "steps",
+          "a " + std::to_string(dof) + "-joint log of that many cycles needs " + gigabytes +
+              " GB, more than the 4 GiB limit (kMaxLogBytes: at most " +
+              std::to_string(static_cast<long long>(kMaxLogBytes / LoopLog::bytes(dof, 1))) + " cycles)",
+          steps);
   require(std::isnan(hold_start) || std::isfinite(hold_start), "hold_start", "must be finite", hold_start);
   plant.validate(dof);
   sensors.validate();
@@ -122,9 +130,8 @@ const LoopOptions& validated(const LoopOptions& options, int dof) {
 }
 
 LoopLog allocate_log(int dof, int steps, double period) {
-  const double values = static_cast<double>(steps) * (1.5 + 9.0 * dof + 3.0);  // t, faults, rows, tool
   return allocating("loop log (steps = " + std::to_string(steps) + ", " + std::to_string(dof) + " joints)",
-                    8.0 * values, [&] { return LoopLog(dof, steps, period); });
+                    LoopLog::bytes(dof, steps), [&] { return LoopLog(dof, steps, period); });
 }
 }  // namespace
 

@@ -32,6 +32,11 @@ LoopLog::LoopLog(int dof_, int capacity, double period_) : dof(dof_), period(per
   faults.setZero(capacity);
 }
 
+double LoopLog::bytes(int dof, int capacity) {
+  // t, the 6 per-joint rows, links, tool; faults are 32-bit.
+  return static_cast<double>(capacity) * (8.0 * (1.0 + 9.0 * dof + 3.0) + 4.0);
+}
+
 void LoopLog::clear() {
   size = 0;
   faults.setZero();

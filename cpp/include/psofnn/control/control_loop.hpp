@@ -107,6 +107,9 @@ struct SafetyOptions {
 
 //! Largest log a loop preallocates (about 2.8 h at 1 ms).
 constexpr int kMaxLoopSteps = 10'000'000;
+//! Largest log a loop preallocates in bytes (4 GiB: 10^7 cycles of a 3-joint log, 4.8 x 10^6 of a
+//! 12-joint one); LoopOptions::validate refuses more steps before anything is allocated.
+constexpr double kMaxLogBytes = 4294967296.0;
 
 struct LoopOptions {
   double period = 1e-3;  //!< control period [s]

@@ -52,6 +52,8 @@ struct LoopLog {
 
   int capacity() const { return static_cast<int>(t.size()); }
   void clear();
+  //! Bytes a log of `capacity` rows of a `dof`-joint loop holds.
+  static double bytes(int dof, int capacity);
 };
 
 //! Every metric of docs/design.md §6 for one log.
