@@ -1,5 +1,7 @@
+import multiprocessing
 import os
 import signal
+import time
 
 import pytest
 
@@ -26,6 +28,11 @@ def die_always(cell):
 def fail_on_three(cell):
     if cell == 3:
         raise ValueError("cell three is bad")
+    return cell
+
+
+def sleep_long(cell):
+    time.sleep(60)
     return cell
 
 
@@ -65,6 +72,19 @@ def test_a_cell_that_always_kills_its_worker_fails_with_a_clear_error():
 def test_an_exception_in_a_cell_stops_the_run_with_that_exception():
     with pytest.raises(ValueError, match="cell three is bad"):
         engine.run_cells(fail_on_three, range(5), workers=2, progress=False)
+
+
+def test_ctrl_c_stops_the_run_and_ends_its_workers(interrupt_after):
+    interrupt_after(5)  # after both workers have started
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        engine.run_cells(sleep_long, range(4), workers=2, progress=False)
+    assert time.monotonic() - started < 30  # not after the cells' 60 s
+    # The pool's own thread may still be reaping a terminated worker for a moment.
+    deadline = time.monotonic() + 10
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert multiprocessing.active_children() == []
 
 
 def test_plans_are_identical_on_one_and_two_workers_and_in_process():
