@@ -594,7 +594,7 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 )doc")
       .def("first_mode",
            [](const Planner& p, const DoubleArray& q) {
-             const Mode mode = p.first_mode(joint_vector(q, p.model().dof(), "q"));
+             const Mode mode = first_mode(p.model(), joint_vector(q, p.model().dof(), "q"));
              return py::dict(py::arg("frequency_hz") = mode.frequency_hz, py::arg("damping_ratio") = mode.damping_ratio);
            },
            py::arg("q"), "lowest elastic mode at q with the motors held (nominal model)")

@@ -174,13 +174,13 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
     const VectorJ q = testing::random_vector(rng, 3, 1.5);
     Dynamics dynamics(planner.model());
     const double inertia = dynamics.mass_matrix(q)(2, 2);
-    const Mode mode = planner.first_mode(q);
+    const Mode mode = first_mode(planner.model(), q);
     const double k = flex[2].stiffness, d = flex[2].damping;
     EXPECT_NEAR(mode.frequency_hz, std::sqrt(k / inertia) / (2.0 * M_PI), 1e-9);
     EXPECT_NEAR(mode.damping_ratio, d / (2.0 * std::sqrt(k * inertia)), 1e-9);
   }
   // The paper3 arm's lowest mode at the goal lies in docs/design.md §5's 6-22 Hz, lightly damped.
-  const Mode paper = Planner(robot, small(PlanMethod::Zvd)).first_mode(kGoal);
+  const Mode paper = first_mode(Planner(robot, small(PlanMethod::Zvd)).model(), kGoal);
   EXPECT_GT(paper.frequency_hz, 6.0);
   EXPECT_LT(paper.frequency_hz, 22.0);
   EXPECT_GT(paper.damping_ratio, 0.0);

@@ -1,0 +1,63 @@
+#pragma once
+//! A planned move (docs/design.md §5–7): the reference, the tuned controller and the scenario, which
+//! simulates itself, with the PSO's history and results (psofnn/io/plan_file.hpp saves it as the
+//! loop config psofnn_rt runs).
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "psofnn/control/control_loop.hpp"
+#include "psofnn/learning/pso.hpp"
+#include "psofnn/planning/cost.hpp"
+#include "psofnn/planning/planner_options.hpp"
+#include "psofnn/planning/scenarios.hpp"
+
+namespace psofnn {
+
+//! A planned move: reference, tuned controller, scenario, PSO history and results.
+//! Copies share the immutable reference, controller and robot.
+struct Plan {
+  PlanMethod method = PlanMethod::PsoNn;             //!< how it was planned
+  std::shared_ptr<const RobotModel> robot;           //!< plant and nominal model (no payload)
+  std::shared_ptr<const Trajectory> trajectory;      //!< the reference to track
+  std::shared_ptr<const Controller> controller;      //!< tuned controller, before online learning
+  std::string reference_yaml;                        //!< the reference's YAML map (rebuilds it exactly)
+  LoopOptions loop_options;                          //!< scenario: period, steps, plant, sensors, disturbances
+  Eigen::VectorXd q_start;                           //!< [rad]
+  Eigen::VectorXd q_goal;                            //!< [rad]
+  double duration = 0.0;                             //!< move duration [s]
+  double hold = 0.0;                                 //!< hold after the move [s]
+  Eigen::VectorXd decision;                          //!< best PSO position (empty without PSO)
+  std::vector<std::string> decision_names;           //!< one name per decision entry
+  Eigen::VectorXd decision_lower;                    //!< the PSO box the decision was searched in
+  Eigen::VectorXd decision_upper;                    //!< (empty without PSO)
+  std::vector<double> history;                       //!< best cost after each PSO iteration
+  int evaluations = 0;                               //!< PSO objective calls
+  int iterations = 0;                                //!< PSO iterations done
+  int converged_iteration = 0;                       //!< first iteration within 1 % of the final best
+  bool stopped_early = false;                        //!< the progress callback stopped the PSO
+  PsoStop pso_stop = PsoStop::Iterations;            //!< why the PSO ended (after `iterations`)
+  Metrics metrics;                                   //!< docs/design.md §6 metrics of simulate()
+  CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
+  Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
+  CostBreakdown baseline_cost;                       //!< the untuned PID's cost (each quality term = its weight)
+  std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); empty after load()
+  std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
+  double seconds = 0.0;                              //!< wall time of plan() [s]
+
+  //! The nominal run (bit for bit what psofnn_rt gives for the saved plan).
+  LoopLog simulate() const;
+  //! The same run under other disturbances.
+  LoopLog simulate(const DisturbanceOptions& disturbances) const;
+  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); keep_going as
+  //! for evaluate_robustness.
+  RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
+                              double vibration_cutoff_hz = kVibrationCutoffHz,
+                              const std::function<bool()>& keep_going = {}) const;
+  //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).
+  std::unique_ptr<ControlLoop> make_loop(const DisturbanceOptions& disturbances) const;
+};  // saved and loaded by psofnn/io/plan_file.hpp
+
+}  // namespace psofnn

@@ -1,0 +1,135 @@
+#pragma once
+//! What the planner is asked to do (docs/design.md §5–7): the method, the scenario of the move, the
+//! PSO budget, the cost weights and the default controllers' set-up.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "psofnn/control/control_loop.hpp"
+#include "psofnn/learning/pso.hpp"
+#include "psofnn/planning/cost.hpp"
+#include "psofnn/planning/scenarios.hpp"
+
+namespace psofnn {
+
+//! What a plan tunes and tracks. Every method runs the same scenario and, where it has parameters,
+//! the same PSO budget.
+enum class PlanMethod {
+  PsoNn,           //!< FNN controller tuned by the PSO, B-spline reference shaped by default
+  Pid,             //!< PSO-tuned PID on the quintic reference
+  PidLink,         //!< PSO-tuned PID plus a link-side PD (the FNN controller's measurements), quintic
+  ComputedTorque,  //!< PSO-tuned computed torque (nominal model, no payload) on the quintic
+  Fnn,             //!< FNN controller at its default initialization, learning online; no PSO
+  Quintic,         //!< reference variant: the quintic tracked by the PSO-tuned PID (same as Pid)
+  SCurve,          //!< reference variant: jerk-limited double-S profile tracked by the PSO-tuned PID
+  Zvd,             //!< reference variant: ZVD-shaped quintic (first mode at the goal) tracked by the PSO-tuned PID
+};
+
+std::string to_string(PlanMethod method);
+//! "pso_nn", "pid", "pid_link", "computed_torque", "fnn", "quintic", "scurve", "zvd"; InvalidInputError
+//! otherwise.
+PlanMethod plan_method_from_string(const std::string& name);
+
+//! Whether the method's controller is the FNN controller (pso_nn, fnn).
+bool uses_fnn(PlanMethod method);
+
+//! Which part of the FNN controller's parameter vector the PSO searches (the rest stays at its
+//! default initialization). Whatever is searched, the network keeps learning online from there.
+enum class FnnSearch {
+  All,         //!< gains, learning rate, centres, widths and output weights
+  Membership,  //!< gains, learning rate, centres and widths; the weights start at zero
+  Gains,       //!< kp, kd and the learning rate only
+};
+
+std::string to_string(FnnSearch search);
+//! "all", "membership", "gains"; InvalidInputError otherwise.
+FnnSearch fnn_search_from_string(const std::string& name);
+
+//! One sinusoidal torque ripple component, applied on every joint (motor side) while moving.
+struct RippleTerm {
+  double amplitude = 0.0;     //!< [N m]
+  double frequency_hz = 0.0;  //!< [Hz]
+};
+
+//! The simulated world of docs/design.md §5 (defaults: the paper3 scenario).
+struct ScenarioOptions {
+  double period = 1e-3;   //!< control period [s]
+  bool flexible = true;   //!< plant with the robot's joint flexibility; false: its rigid variant
+  double payload = 0.1;   //!< unmodelled point payload at the tool [kg]
+  //! Ripple on every joint for 0 <= t < duration [N m, Hz].
+  std::vector<RippleTerm> ripple{{0.05, 3.0}, {0.02, 7.0}};
+  std::vector<TorqueDisturbance> extra_disturbances;  //!< further torques (steps, noise, ...) as given
+  double encoder_noise = 2e-5;        //!< sigma of every motor and link encoder [rad]
+  double velocity_cutoff_hz = 200.0;  //!< low-pass of the speed estimates [Hz]
+  int substeps = 1;                   //!< RK4 steps per control period
+  std::uint64_t seed = 1;             //!< sensor noise stream; the disturbance stream uses seed + 1
+  //! The randomized set the PSO tunes on (this scenario first); count 1: this scenario only.
+  ScenarioFamily family;
+
+  //! Throws InvalidInputError naming scenario.<field>.
+  void validate(int dof) const;
+};
+
+//! Everything a planner does, with safe defaults. Empty gain vectors are derived per joint from the
+//! inertia the joint's motor drives at the start pose, J_j = M_jj(q_start) + B_j (link-side mass
+//! matrix of the nominal model plus the rotor inertia), and one closed-loop bandwidth w = 2 pi
+//! bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. So the untuned
+//! baseline has the same dynamics on every joint of every robot, whatever its torque limits.
+struct PlannerOptions {
+  PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
+  ScenarioOptions scenario;                //!< plant, disturbances, sensors
+  //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule with the library's
+  //! other PSO defaults: on the planner's costs it beat the library's linear rule, eq 29 as printed
+  //! and the previous c1 = c2 = 2, clamp 0.2 (README, PSO benchmarks).
+  PsoOptions pso = [] {
+    PsoOptions o;
+    o.inertia = InertiaRule::Adaptive;
+    return o;
+  }();
+  CostWeights weights;                     //!< cost terms
+  //! The PSO also moves the B-spline interior control points; unset: on for pso_nn only.
+  //! Not available for scurve and zvd (their shape is the point of the comparison).
+  std::optional<bool> shape_trajectory;
+  int interior_points = 4;       //!< free B-spline control points when shaping (>= 1)
+  //! Search half-width of each interior point around the quintic's, as a fraction of the joint's
+  //! travel |qf - q0| (at least 0.01 rad) [-].
+  double interior_range = 0.1;
+  FnnSearch fnn_search = FnnSearch::All;  //!< the FNN parameters the PSO searches
+  //! Search box of the FNN output weights, as a fraction of the controller's own box (+-tau_max):
+  //! a rule's weight is a torque, and a random particle should not apply the full actuator range [-].
+  double fnn_weight_range = 0.1;
+  int rules = 15;                   //!< fuzzy rules of the FNN
+  std::uint64_t fnn_seed = 0;       //!< default initialization's Latin-hypercube stream
+  double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
+  double rate_range = 0.5;          //!< and +-rate_range on the rate errors [rad/s]
+  double fnn_learning_rate = 1e-3;  //!< online learning rate of the default FNN [-]
+  //! Leakage, normalized rate and dead zone of the FNN's online learning (FnnControllerOptions').
+  LearningRule fnn_learning = FnnControllerOptions().learning;
+  bool fnn_projection = true;  //!< project the learned network onto its box (FnnControllerOptions)
+  VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
+  VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
+  VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w
+  VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: w^2
+  VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 2 damping_ratio w
+  double bandwidth_hz = 6.0;    //!< closed-loop bandwidth of the default gains [Hz]
+  double damping_ratio = 0.6;   //!< damping ratio of the default gains [-]
+  double integral_time = 2.0;   //!< integral time of the default PID [s]
+  //! Search box of every controller gain: [0, gain_range x its default] (for the link-side gains of
+  //! pid_link, which start at 0: x the motor-side default) [-].
+  double gain_range = 16.0;
+  //! Search box of the PID's integral gains: [0, integral_range x their default]. Wider than
+  //! gain_range because the default integral time is long: at 16 x the tuned ki rested on the bound [-].
+  double integral_range = 64.0;
+  double settle_band_mm = 0.1;  //!< settling band of the metrics [mm]
+  //! Cut-off between slow drift and vibration of the hold-window metrics (0: linear detrend) [Hz].
+  double vibration_cutoff_hz = kVibrationCutoffHz;
+
+  //! Throws InvalidInputError naming the first invalid field.
+  void validate(int dof) const;
+  //! Whether this method shapes the reference (the optional resolved).
+  bool shapes_trajectory() const;
+  std::string describe() const;
+};
+
+}  // namespace psofnn

@@ -1,0 +1,130 @@
+#include "psofnn/planning/plan_problem.hpp"
+
+#include <algorithm>
+
+#include "plan_problem_impl.hpp"
+
+namespace psofnn {
+
+using planning_detail::Scenario;
+using planning_detail::Slot;
+using planning_detail::Worker;
+
+void PlanProblem::Impl::evaluate(Worker& w) const {
+  // Every scenario runs the same reference at the same period (the family perturbs the robot and
+  // the disturbances, not the move or the limits): check it once per plan, or once per
+  // evaluation when the PSO shapes it.
+  if (layout.interior_points > 0 || !w.reference_checked) {
+    scenarios.front().cost->reference_limits(w.slots.front().loop->reference(), scenarios.front().loop.period,
+                                             w.sample, w.reference_out);
+    w.reference_checked = true;
+  }
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    ControlLoop& loop = *w.slots[k].loop;
+    loop.reset();
+    loop.run(scenarios[k].loop.steps);
+    const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
+    w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, w.reference_out);
+  }
+  aggregate(w.costs, options.scenario.family.worst_weight, w.total);
+}
+
+Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Controller& c) const {
+  Worker w;
+  const bool shaping = layout.interior_points > 0;
+  for (const Scenario& s : scenarios) {
+    Slot slot;
+    slot.loop = std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop);
+    slot.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(slot.loop->mutable_reference()) : nullptr;
+    w.slots.push_back(std::move(slot));
+  }
+  w.parameters = c.parameters();
+  w.interior = quintic_interior;
+  w.sample.q.setZero(model->dof());
+  int cycles = 0;
+  for (const Scenario& s : scenarios) cycles = std::max(cycles, s.loop.steps);
+  w.reference_out.assign(cycles, 0);
+  w.costs.assign(scenarios.size(), CostBreakdown());
+  return w;
+}
+
+PlanProblem::PlanProblem(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PlanProblem::PlanProblem(PlanProblem&&) noexcept = default;
+PlanProblem& PlanProblem::operator=(PlanProblem&&) noexcept = default;
+PlanProblem::~PlanProblem() = default;
+
+int PlanProblem::dimension() const { return static_cast<int>(impl_->lower.size()); }
+const Eigen::VectorXd& PlanProblem::lower() const { return impl_->lower; }
+const Eigen::VectorXd& PlanProblem::upper() const { return impl_->upper; }
+const Eigen::VectorXd& PlanProblem::initial_guess() const { return impl_->guess; }
+const std::vector<std::string>& PlanProblem::names() const { return impl_->names; }
+bool PlanProblem::tunes() const { return impl_->tunes; }
+const Metrics& PlanProblem::baseline() const { return impl_->baseline; }
+const CostBreakdown& PlanProblem::baseline_cost() const { return impl_->baseline_cost; }
+const std::vector<ScenarioPerturbation>& PlanProblem::scenarios() const { return impl_->perturbations; }
+int PlanProblem::workers() const { return static_cast<int>(impl_->workers.size()); }
+const CostBreakdown& PlanProblem::last_breakdown(int worker) const { return impl_->workers.at(worker).total; }
+const std::vector<CostBreakdown>& PlanProblem::last_scenario_breakdowns(int worker) const {
+  return impl_->workers.at(worker).costs;
+}
+
+void PlanProblem::set_workers(int count) {
+  require(count >= 1 && count <= 1024, "workers", "must be in [1, 1024]", count);
+  Impl& p = *impl_;
+  p.workers.clear();
+  for (int i = 0; i < count; ++i) p.workers.push_back(p.make_worker(*p.reference.trajectory, *p.controller));
+}
+
+double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
+  Impl& p = *impl_;
+  if (worker < 0 || worker >= workers()) require(false, "worker", "must be in [0, workers())", worker);
+  if (x.size() != dimension()) require_size(x.size(), dimension(), "decision");
+  Worker& w = p.workers[worker];
+  unpack(p.layout, x, w.parameters, w.interior);
+  for (Slot& slot : w.slots) {
+    slot.loop->controller().set_parameters(w.parameters);
+    if (slot.spline) slot.spline->set_interior(w.interior);
+  }
+  p.evaluate(w);
+  return w.total.total;
+}
+
+Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  const Impl& p = *impl_;
+  std::unique_ptr<Controller> controller = p.controller->clone();
+  planning_detail::Reference reference{p.reference.trajectory->clone(), p.reference.yaml};
+  Plan plan;
+  if (x.size() > 0) {
+    require_size(x.size(), dimension(), "decision");
+    Eigen::VectorXd parameters = controller->parameters();
+    Eigen::MatrixXd interior = p.quintic_interior;
+    unpack(p.layout, x, parameters, interior);
+    controller->set_parameters(parameters);
+    if (p.layout.interior_points > 0) reference = planning_detail::bspline(p.q0, p.qf, p.duration, interior);
+    plan.decision = x;
+    plan.decision_names = p.names;
+    plan.decision_lower = p.lower;
+    plan.decision_upper = p.upper;
+  }
+  plan.method = p.options.method;
+  plan.robot = p.model;
+  plan.loop_options = p.loop;
+  plan.q_start = p.q0;
+  plan.q_goal = p.qf;
+  plan.duration = p.duration;
+  plan.hold = p.hold;
+  plan.baseline = p.baseline;
+  plan.baseline_cost = p.baseline_cost;
+  plan.reference_yaml = reference.yaml;
+  plan.trajectory = std::move(reference.trajectory);
+  plan.controller = std::move(controller);
+  Worker w = p.make_worker(*plan.trajectory, *plan.controller);
+  p.evaluate(w);
+  plan.metrics = w.slots.front().loop->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
+  plan.cost = w.total;
+  plan.scenarios = p.perturbations;
+  plan.scenario_costs = w.costs;
+  return plan;
+}
+
+}  // namespace psofnn

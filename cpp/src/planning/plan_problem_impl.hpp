@@ -1,0 +1,71 @@
+#pragma once
+// The state of a PlanProblem, which Planner::problem() builds (private to the planning layer).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "psofnn/planning/cost.hpp"
+#include "psofnn/planning/decision_layout.hpp"
+#include "psofnn/planning/plan_problem.hpp"
+#include "reference.hpp"
+
+namespace psofnn {
+
+namespace planning_detail {
+
+// One tuning scenario: its plant, loop options and cost normalized by the untuned PID in it.
+struct Scenario {
+  std::shared_ptr<const RobotModel> model;
+  LoopOptions loop;
+  std::unique_ptr<CostModel> cost;
+  Metrics baseline;
+  CostBreakdown baseline_cost;
+};
+
+// A control loop of one scenario on one worker.
+struct Slot {
+  std::unique_ptr<ControlLoop> loop;
+  BSplineTrajectory* spline = nullptr;  // the loop's own reference when shaping
+};
+
+// One PSO worker: a whole control loop per scenario and the buffers its evaluation fills.
+struct Worker {
+  std::vector<Slot> slots;
+  Eigen::VectorXd parameters;
+  Eigen::MatrixXd interior;
+  TrajectorySample sample;
+  std::vector<std::uint8_t> reference_out;  // CostModel::reference_limits of the worker's reference
+  bool reference_checked = false;           // reference_out holds the current reference's verdicts
+  std::vector<CostBreakdown> costs;  // per scenario
+  CostBreakdown total;
+};
+
+}  // namespace planning_detail
+
+struct PlanProblem::Impl {
+  std::shared_ptr<const RobotModel> model;
+  PlannerOptions options;
+  LoopOptions loop;
+  Eigen::VectorXd q0, qf;
+  double duration = 0.0, hold = 0.0;
+  Metrics baseline;
+  CostBreakdown baseline_cost;
+  std::vector<ScenarioPerturbation> perturbations;  // nominal first
+  std::vector<planning_detail::Scenario> scenarios;  // one per perturbation
+  planning_detail::Reference reference;  // the untuned reference (quintic interior when shaping)
+  Eigen::MatrixXd quintic_interior;
+  std::unique_ptr<Controller> controller;  // the untuned controller
+  DecisionLayout layout;
+  Eigen::VectorXd lower, upper, guess;
+  std::vector<std::string> names;
+  std::vector<planning_detail::Worker> workers;
+  bool tunes = false;
+
+  // Runs every scenario on worker w with its controller parameters and interior set; aggregates.
+  void evaluate(planning_detail::Worker& w) const;
+  // A worker with a loop per scenario over these reference and controller (allocates).
+  planning_detail::Worker make_worker(const Trajectory& trajectory, const Controller& c) const;
+};
+
+}  // namespace psofnn

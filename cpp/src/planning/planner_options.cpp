@@ -1,0 +1,120 @@
+#include "psofnn/planning/planner_options.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace psofnn {
+
+namespace {
+
+const std::vector<std::pair<std::string, PlanMethod>> kMethods = {
+    {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"pid_link", PlanMethod::PidLink},
+    {"computed_torque", PlanMethod::ComputedTorque},
+    {"fnn", PlanMethod::Fnn},      {"quintic", PlanMethod::Quintic}, {"scurve", PlanMethod::SCurve},
+    {"zvd", PlanMethod::Zvd}};
+
+const std::vector<std::pair<std::string, FnnSearch>> kSearches = {
+    {"all", FnnSearch::All}, {"membership", FnnSearch::Membership}, {"gains", FnnSearch::Gains}};
+
+template <typename T>
+std::string name_of(const std::vector<std::pair<std::string, T>>& table, T value) {
+  for (const auto& [name, v] : table) {
+    if (v == value) return name;
+  }
+  return "unknown";
+}
+
+template <typename T>
+T value_of(const std::vector<std::pair<std::string, T>>& table, const std::string& name, const std::string& where) {
+  std::string known;
+  for (const auto& [n, v] : table) {
+    if (n == name) return v;
+    known += (known.empty() ? "" : ", ") + n;
+  }
+  throw InvalidInputError(where + ": must be one of " + known + ", got '" + name + "'");
+}
+
+void require_gains(const VectorJ& gains, int dof, const std::string& where) {
+  require_nonnegative_joints(gains, dof, where, true);
+}
+
+}  // namespace
+
+bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
+
+std::string to_string(PlanMethod method) { return name_of(kMethods, method); }
+PlanMethod plan_method_from_string(const std::string& name) { return value_of(kMethods, name, "method"); }
+std::string to_string(FnnSearch search) { return name_of(kSearches, search); }
+FnnSearch fnn_search_from_string(const std::string& name) { return value_of(kSearches, name, "fnn_search"); }
+
+void ScenarioOptions::validate(int dof) const {
+  require(std::isfinite(period) && period > 0.0 && period <= 1.0, "scenario.period", "must be in (0, 1] s", period);
+  family.validate(dof);
+  require_nonnegative(payload, "scenario.payload");
+  for (std::size_t i = 0; i < ripple.size(); ++i) {
+    const std::string where = "scenario.ripple[" + std::to_string(i) + "]";
+    require(std::isfinite(ripple[i].amplitude), where + ".amplitude", "must be finite", ripple[i].amplitude);
+    require_nonnegative(ripple[i].frequency_hz, where + ".frequency_hz");
+  }
+  for (std::size_t i = 0; i < extra_disturbances.size(); ++i) {
+    extra_disturbances[i].validate(dof, "scenario.extra_disturbances[" + std::to_string(i) + "]");
+  }
+  require_nonnegative(encoder_noise, "scenario.encoder_noise");
+  require(std::isfinite(velocity_cutoff_hz) && velocity_cutoff_hz > 0.0, "scenario.velocity_cutoff_hz",
+          "must be finite and > 0", velocity_cutoff_hz);
+  require(substeps >= 1 && substeps <= 1000, "scenario.substeps", "must be in [1, 1000]", substeps);
+}
+
+bool PlannerOptions::shapes_trajectory() const {
+  return shape_trajectory.value_or(method == PlanMethod::PsoNn);
+}
+
+void PlannerOptions::validate(int dof) const {
+  scenario.validate(dof);
+  pso.validate();
+  weights.validate();
+  if (shapes_trajectory()) {
+    require(method != PlanMethod::SCurve && method != PlanMethod::Zvd && method != PlanMethod::Fnn,
+            "shape_trajectory", "is only available for pso_nn, pid, pid_link, quintic and computed_torque", 1.0);
+  }
+  require(interior_points >= 1 && interior_points <= 64, "interior_points", "must be in [1, 64]", interior_points);
+  require(std::isfinite(interior_range) && interior_range > 0.0, "interior_range", "must be finite and > 0",
+          interior_range);
+  require(std::isfinite(fnn_weight_range) && fnn_weight_range > 0.0 && fnn_weight_range <= 1.0, "fnn_weight_range",
+          "must be in (0, 1]", fnn_weight_range);
+  require(rules >= 1 && rules <= 1000, "rules", "must be in [1, 1000]", rules);
+  require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
+  require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
+  require_nonnegative(fnn_learning_rate, "fnn_learning_rate");
+  fnn_learning.validate("fnn_learning");
+  require_gains(kp, dof, "kp");
+  require_gains(ki, dof, "ki");
+  require_gains(kd, dof, "kd");
+  require_gains(ct_kp, dof, "ct_kp");
+  require_gains(ct_kd, dof, "ct_kd");
+  for (const auto& [value, name] : {std::pair{bandwidth_hz, "bandwidth_hz"}, std::pair{damping_ratio, "damping_ratio"},
+                                    std::pair{integral_time, "integral_time"}, std::pair{gain_range, "gain_range"},
+                                    std::pair{integral_range, "integral_range"}}) {
+    require(std::isfinite(value) && value > 0.0, name, "must be finite and > 0", value);
+  }
+  require(std::isfinite(vibration_cutoff_hz) && vibration_cutoff_hz >= 0.0, "vibration_cutoff_hz",
+          "must be finite and >= 0", vibration_cutoff_hz);
+  require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "settle_band_mm", "must be finite and > 0",
+          settle_band_mm);
+}
+
+std::string PlannerOptions::describe() const {
+  std::ostringstream out;
+  out << "method='" << to_string(method) << "', particles=" << pso.particles << ", iterations=" << pso.iterations
+      << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
+      << ", shape_trajectory=" << (shapes_trajectory() ? "True" : "False") << ", interior_points=" << interior_points
+      << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
+      << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
+      << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed
+      << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
+      << ", integral_range=" << format_value(integral_range)
+      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz) << ", scenarios=" << scenario.family.count;
+  return out.str();
+}
+
+}  // namespace psofnn
