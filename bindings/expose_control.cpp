@@ -1,7 +1,6 @@
 // Python face of the control layer: Plant, the controllers, ControlLoop with its zero-copy log,
 // and evaluate().
 #include <pybind11/eigen.h>
-#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include "expose.hpp"
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
+#include "numpy.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
@@ -30,8 +30,6 @@ VectorJ gains(const py::object& value, int n, const std::string& name) {
   }
   return joint_vector(value.cast<DoubleArray>(), n, name);
 }
-
-py::array_t<double> to_array(const VectorJ& v) { return py::array_t<double>(v.size(), v.data()); }
 
 // The log's buffers belong to the loop: Python sees them read-only (np.array(view) for a copy).
 py::array read_only(py::array a) {

@@ -1,9 +1,9 @@
 #include <pybind11/eigen.h>
-#include <pybind11/numpy.h>
 
 #include <sstream>
 
 #include "expose.hpp"
+#include "numpy.hpp"
 #include "psofnn/io/fnn_file.hpp"
 #include "psofnn/learning/fnn.hpp"
 
@@ -14,26 +14,17 @@ namespace psofnn::python {
 
 namespace {
 
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
 // y(x) for one input (1-D) or a k x inputs batch (one output row per input row).
-py::array call(FuzzyNeuralNetwork& net, const Array& x) {
-  if (x.ndim() == 1) {
-    const Eigen::VectorXd y = net.forward(Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0)));
-    return py::array_t<double>(y.size(), y.data());
-  }
+py::array call(FuzzyNeuralNetwork& net, const DoubleArray& x) {
+  if (x.ndim() == 1) return to_array(net.forward(Eigen::Map<const Eigen::VectorXd>(x.data(), x.shape(0))));
   if (x.ndim() != 2) {
     throw InvalidInputError("FuzzyNeuralNetwork(x): expected a 1-D input or a k x " + std::to_string(net.inputs()) +
                             " batch, got " + std::to_string(x.ndim()) + " dimensions");
   }
-  const Eigen::Index k = x.shape(0);
   require_size(x.shape(1), net.inputs(), "FuzzyNeuralNetwork(x) columns");
-  const Eigen::Map<const RowMatrix> rows(x.data(), k, x.shape(1));
-  py::array_t<double> out({k, static_cast<Eigen::Index>(net.outputs())});
-  Eigen::Map<RowMatrix> y(out.mutable_data(), k, net.outputs());
-  for (Eigen::Index s = 0; s < k; ++s) y.row(s) = net.forward(rows.row(s).transpose()).transpose();
-  return std::move(out);
+  const Eigen::Map<const RowMatrix> rows = rows_of(x);
+  return stack(rows.rows(), true, net.outputs(), 0,
+               [&](Eigen::Index s) -> decltype(auto) { return net.forward(rows.row(s).transpose()); });
 }
 
 std::string describe(const FuzzyNeuralNetwork& net) {

@@ -6,12 +6,14 @@
 #include "expose.hpp"
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
+#include "numpy.hpp"
 #include "psofnn/io/cases_file.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
 #include "psofnn/planning/planner.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
+#include "search_record.hpp"
 
 namespace py = pybind11;
 
@@ -19,25 +21,14 @@ namespace psofnn::python {
 
 namespace {
 
-py::array_t<double> numpy_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  py::array_t<double> out(v.size());
-  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
-  return out;
-}
-
 py::dict cost_dict(const CostBreakdown& c) {
-  py::dict d;
-  d["tracking"] = c.tracking;
-  d["end_displacement"] = c.end_displacement;
-  d["jitter_peak"] = c.jitter_peak;
-  d["jitter_rms"] = c.jitter_rms;
-  d["static_error"] = c.static_error;
-  d["torque_smoothness"] = c.torque_smoothness;
-  d["limit"] = c.limit;
-  d["saturation"] = c.saturation;
-  d["fault"] = c.fault;
-  d["total"] = c.total;
-  return d;
+  static const Field<CostBreakdown, double> fields[] = {
+      {"tracking", &CostBreakdown::tracking},       {"end_displacement", &CostBreakdown::end_displacement},
+      {"jitter_peak", &CostBreakdown::jitter_peak}, {"jitter_rms", &CostBreakdown::jitter_rms},
+      {"static_error", &CostBreakdown::static_error}, {"torque_smoothness", &CostBreakdown::torque_smoothness},
+      {"limit", &CostBreakdown::limit},             {"saturation", &CostBreakdown::saturation},
+      {"fault", &CostBreakdown::fault},             {"total", &CostBreakdown::total}};
+  return fields_dict(c, fields);
 }
 
 // A Python mapping in the loop config's `disturbances:` format, read and validated by the loop
@@ -115,6 +106,16 @@ void set_keywords(py::object self, const py::kwargs& kwargs) {
   }
 }
 
+// T(**keywords): T's defaults, then set_keywords.
+template <typename T>
+auto keyword_init() {
+  return py::init([](const py::kwargs& kwargs) {
+    auto self = py::cast(T());
+    set_keywords(self, kwargs);
+    return self.template cast<T>();
+  });
+}
+
 std::string repr_of(const ScenarioFamily& f) {
   std::ostringstream out;
   const auto interval = [&out](const char* name, const Interval& i) {
@@ -139,11 +140,7 @@ once per plan from seed. Ranges are (min, max) tuples drawn uniformly; stiffness
 per joint. Each quality term of the PSO cost is (mean + worst_weight * worst) / (1 + worst_weight)
 over the set, each penalty (limits, saturation, faults) its worst scenario.
 )doc");
-  c.def(py::init([](const py::kwargs& kwargs) {
-     auto self = py::cast(ScenarioFamily());
-     set_keywords(self, kwargs);
-     return self.cast<ScenarioFamily>();
-   }))
+  c.def(keyword_init<ScenarioFamily>())
       .def_readwrite("count", &ScenarioFamily::count, "scenarios K, the nominal one included")
       .def_readwrite("seed", &ScenarioFamily::seed, "stream of the draws")
       .def_readwrite("worst_weight", &ScenarioFamily::worst_weight, "weight of the worst scenario in the aggregate")
@@ -186,11 +183,7 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
         },
         doc);
   }
-  c.def(py::init([](const py::kwargs& kwargs) {
-     auto self = py::cast(ScenarioPerturbation());
-     set_keywords(self, kwargs);
-     return self.cast<ScenarioPerturbation>();
-   }))
+  c.def(keyword_init<ScenarioPerturbation>())
       .def_readwrite("name", &ScenarioPerturbation::name)
       .def_readwrite("payload", &ScenarioPerturbation::payload, "tool payload [kg]")
       .def_readwrite("ripple_scale", &ScenarioPerturbation::ripple_scale, "factor on the ripple amplitude")
@@ -211,14 +204,11 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
 }
 
 py::dict summary_dict(const RobustnessSummary& s) {
-  py::dict d;
-  d["tool_rms_mm"] = s.tool_rms_mm;
-  d["tool_peak_mm"] = s.tool_peak_mm;
-  d["jitter_peak_mm"] = s.jitter_peak_mm;
-  d["jitter_rms_mm"] = s.jitter_rms_mm;
-  d["static_error_mm"] = s.static_error_mm;
-  d["max_rms_error"] = s.max_rms_error;
-  return d;
+  static const Field<RobustnessSummary, double> fields[] = {
+      {"tool_rms_mm", &RobustnessSummary::tool_rms_mm},         {"tool_peak_mm", &RobustnessSummary::tool_peak_mm},
+      {"jitter_peak_mm", &RobustnessSummary::jitter_peak_mm},   {"jitter_rms_mm", &RobustnessSummary::jitter_rms_mm},
+      {"static_error_mm", &RobustnessSummary::static_error_mm}, {"max_rms_error", &RobustnessSummary::max_rms_error}};
+  return fields_dict(s, fields);
 }
 
 py::dict report_dict(const RobustnessReport& r) {
@@ -244,11 +234,7 @@ py::dict report_dict(const RobustnessReport& r) {
 void expose_scenario(py::module_& m) {
   py::class_<ScenarioOptions>(m, "ScenarioOptions",
                               "The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).")
-      .def(py::init([](const py::kwargs& kwargs) {
-             auto self = py::cast(ScenarioOptions());
-             set_keywords(self, kwargs);
-             return self.cast<ScenarioOptions>();
-           }))
+      .def(keyword_init<ScenarioOptions>())
       .def_readwrite("period", &ScenarioOptions::period, "control period [s]")
       .def_readwrite("flexible", &ScenarioOptions::flexible, "plant with the robot's joint flexibility")
       .def_readwrite("payload", &ScenarioOptions::payload, "unmodelled tool payload [kg]")
@@ -283,20 +269,12 @@ void expose_weights(py::module_& m) {
 Weights of the PSO cost. Each quality term is divided by the same term of the untuned baseline (the
 default PID on the quintic reference, same scenario), so 1.0 means "as good as the untuned PID".
 )doc");
-  weights.def(py::init([](const py::kwargs& kwargs) {
-    auto self = py::cast(CostWeights());
-    set_keywords(self, kwargs);
-    return self.cast<CostWeights>();
-  }));
-  const std::pair<const char*, double CostWeights::*> fields[] = {
-      {"tracking", &CostWeights::tracking},
-      {"end_displacement", &CostWeights::end_displacement},
-      {"jitter_peak", &CostWeights::jitter_peak},
-      {"jitter_rms", &CostWeights::jitter_rms},
-      {"static_error", &CostWeights::static_error},
-      {"torque_smoothness", &CostWeights::torque_smoothness},
-      {"limit_penalty", &CostWeights::limit_penalty},
-      {"saturation_penalty", &CostWeights::saturation_penalty},
+  weights.def(keyword_init<CostWeights>());
+  const Field<CostWeights, double> fields[] = {
+      {"tracking", &CostWeights::tracking},           {"end_displacement", &CostWeights::end_displacement},
+      {"jitter_peak", &CostWeights::jitter_peak},     {"jitter_rms", &CostWeights::jitter_rms},
+      {"static_error", &CostWeights::static_error},   {"torque_smoothness", &CostWeights::torque_smoothness},
+      {"limit_penalty", &CostWeights::limit_penalty}, {"saturation_penalty", &CostWeights::saturation_penalty},
       {"fault_penalty", &CostWeights::fault_penalty}};
   for (const auto& [name, field] : fields) weights.def_readwrite(name, field);
   weights.def("__repr__", [](const CostWeights& w) { return repr_of(w); });
@@ -314,11 +292,7 @@ PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) ar
 from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
 kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
 )doc");
-  c.def(py::init([](const py::kwargs& kwargs) {
-     auto self = py::cast(PlannerOptions());
-     set_keywords(self, kwargs);
-     return self.cast<PlannerOptions>();
-   }))
+  c.def(keyword_init<PlannerOptions>())
       .def_property(
           "method", [](const PlannerOptions& o) { return to_string(o.method); },
           [](PlannerOptions& o, const std::string& s) { o.method = plan_method_from_string(s); },
@@ -413,19 +387,20 @@ std::string repr_of(const Plan& p) {
 }
 
 void expose_plan(py::module_& m) {
-  py::class_<Plan>(m, "Plan", R"doc(
+  py::class_<Plan> plan(m, "Plan", R"doc(
 A planned move: reference trajectory, tuned controller, scenario, PSO history, metrics and cost.
 simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
-)doc")
-      .def_property_readonly("method", [](const Plan& p) { return to_string(p.method); })
+)doc");
+  def_search_record(plan);
+  plan.def_property_readonly("method", [](const Plan& p) { return to_string(p.method); })
       .def_property_readonly("trajectory", [](const Plan& p) { return p.trajectory->clone(); },
                              "the reference (a copy)")
       .def_property_readonly("controller", [](const Plan& p) { return p.controller->clone(); },
                              "the tuned controller (a copy, before online learning)")
       .def_property_readonly("reference_yaml", [](const Plan& p) { return p.reference_yaml; })
       .def_property_readonly("robot", [](const Plan& p) { return PyRobot(*p.robot); })
-      .def_property_readonly("q_start", [](const Plan& p) { return numpy_vector(p.q_start); })
-      .def_property_readonly("q_goal", [](const Plan& p) { return numpy_vector(p.q_goal); })
+      .def_property_readonly("q_start", [](const Plan& p) { return to_array(p.q_start); })
+      .def_property_readonly("q_goal", [](const Plan& p) { return to_array(p.q_goal); })
       .def_readonly("duration", &Plan::duration, "[s]")
       .def_readonly("hold", &Plan::hold, "[s]")
       .def_property_readonly("hold_start", [](const Plan& p) { return p.loop_options.hold_start; })
@@ -443,18 +418,12 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
                                d["payload_changes"] = changes;
                                return d;
                              })
-      .def_property_readonly("decision", [](const Plan& p) { return numpy_vector(p.decision); })
+      .def_property_readonly("decision", [](const Plan& p) { return to_array(p.decision); })
       .def_readonly("decision_names", &Plan::decision_names)
-      .def_property_readonly("decision_lower", [](const Plan& p) { return numpy_vector(p.decision_lower); },
+      .def_property_readonly("decision_lower", [](const Plan& p) { return to_array(p.decision_lower); },
                              "lower end of the PSO box of each decision entry")
-      .def_property_readonly("decision_upper", [](const Plan& p) { return numpy_vector(p.decision_upper); },
+      .def_property_readonly("decision_upper", [](const Plan& p) { return to_array(p.decision_upper); },
                              "upper end of the PSO box of each decision entry")
-      .def_property_readonly("history", [](const Plan& p) {
-        return numpy_vector(Eigen::Map<const Eigen::VectorXd>(p.history.data(), static_cast<Eigen::Index>(p.history.size())));
-      }, "best cost after each PSO iteration")
-      .def_readonly("evaluations", &Plan::evaluations)
-      .def_readonly("iterations", &Plan::iterations)
-      .def_readonly("converged_iteration", &Plan::converged_iteration)
       .def_readonly("stopped_early", &Plan::stopped_early)
       .def_property_readonly("pso_stop", [](const Plan& p) { return to_string(p.pso_stop); },
                              "why the PSO ended: iterations, target, stall or callback")
@@ -556,7 +525,7 @@ Plan run_plan(const Planner& planner, const DoubleArray& q_start, const DoubleAr
       throw InvalidInputError("q_goal: a tool pose must be 4 x 4, got " + std::to_string(goal.shape(0)) + " x " +
                               std::to_string(goal.shape(1)));
     }
-    const Eigen::Matrix4d pose = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(goal.data());
+    const Eigen::Matrix4d pose = rows_of(goal);
     py::gil_scoped_release release;
     plan = planner.plan_to_pose(q0, pose, duration, hold, c);
   } else {
@@ -601,8 +570,8 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
       .def("default_gains",
            [](const Planner& p, const DoubleArray& q_start) {
              const PidOptions o = p.default_gains(joint_vector(q_start, p.model().dof(), "q_start"));
-             return py::dict(py::arg("kp") = numpy_vector(o.kp), py::arg("ki") = numpy_vector(o.ki),
-                             py::arg("kd") = numpy_vector(o.kd));
+             return py::dict(py::arg("kp") = to_array(o.kp), py::arg("ki") = to_array(o.ki),
+                             py::arg("kd") = to_array(o.kd));
            },
            py::arg("q_start"), "the untuned motor-side PID gains for a move from q_start (see PlannerOptions)")
       .def("reference",

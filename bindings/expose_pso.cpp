@@ -1,5 +1,4 @@
 #include <pybind11/eigen.h>
-#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include <chrono>
@@ -7,6 +6,8 @@
 
 #include "expose.hpp"
 #include "interrupt.hpp"
+#include "numpy.hpp"
+#include "search_record.hpp"
 #include "psofnn/learning/objectives.hpp"
 #include "psofnn/learning/pso.hpp"
 
@@ -17,15 +18,8 @@ namespace psofnn::python {
 
 namespace {
 
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-py::array to_array(const std::vector<double>& values) {
-  return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
-}
-
 // f(x) for a point (a float) or for the rows of a k x d array (k costs).
-py::object evaluate(const BenchmarkFunction& f, const Array& x) {
+py::object evaluate(const BenchmarkFunction& f, const DoubleArray& x) {
   const std::string where = "BenchmarkFunction(" + f.name() + ")";
   if (x.ndim() == 1) {
     const Eigen::Map<const Eigen::VectorXd> point(x.data(), x.shape(0));
@@ -34,12 +28,10 @@ py::object evaluate(const BenchmarkFunction& f, const Array& x) {
     return py::float_(f(point));
   }
   if (x.ndim() != 2) throw InvalidInputError(where + ": expected a 1-D point or a k x d array of points");
-  const Eigen::Map<const RowMatrix> rows(x.data(), x.shape(0), x.shape(1));
+  const Eigen::Map<const RowMatrix> rows = rows_of(x);
   f.check_dimension(rows.cols());
   require_finite(rows, where + " x");
-  std::vector<double> costs(static_cast<std::size_t>(rows.rows()));
-  for (Eigen::Index i = 0; i < rows.rows(); ++i) costs[static_cast<std::size_t>(i)] = f(rows.row(i).transpose());
-  return to_array(costs);
+  return stack(rows.rows(), true, 0, 0, [&](Eigen::Index i) { return f(rows.row(i).transpose()); });
 }
 
 std::string describe(const BenchmarkFunction& f) {
@@ -92,7 +84,7 @@ PsoBatchObjective batch_objective(const py::object& f) {
     py::array_t<double> x({positions.rows(), positions.cols()});
     Eigen::Map<RowMatrix>(x.mutable_data(), positions.rows(), positions.cols()) = positions;
     const std::string expected = "an array of " + std::to_string(costs.size()) + " costs";
-    const Array result = Array::ensure(real_result(f(x), expected));
+    const DoubleArray result = DoubleArray::ensure(real_result(f(x), expected));
     if (!result) {
       PyErr_Clear();
       throw InvalidInputError("AdaptivePso.minimize: the batch objective must return " + expected);
@@ -113,7 +105,7 @@ PsoBatchObjective scalar_objective(const py::object& f) {
   return [&f](const Eigen::Ref<const Eigen::MatrixXd>& positions, Eigen::Ref<Eigen::VectorXd> costs) {
     for (Eigen::Index i = 0; i < positions.rows(); ++i) {
       const Eigen::VectorXd point = positions.row(i).transpose();
-      const py::array cost = real_result(f(py::array_t<double>(point.size(), point.data())), "one cost");
+      const py::array cost = real_result(f(to_array(point)), "one cost");
       if (cost.ndim() != 0 && cost.size() != 1) {
         throw InvalidInputError("AdaptivePso.minimize: the objective returned " + std::to_string(cost.size()) +
                                 " values, expected one cost (pass batch=True for a function of all particles)");
@@ -219,19 +211,16 @@ void expose_pso(py::module_& m) {
         return "PsoProgress(iteration=" + std::to_string(p.iteration) + ", best=" + format_value(p.best) +
                ", mean=" + format_value(p.mean) + ", evaluations=" + std::to_string(p.evaluations) + ")";
       });
-  py::class_<PsoResult>(m, "PsoResult")
-      .def_readonly("x", &PsoResult::x)
+  py::class_<PsoResult> result(m, "PsoResult");
+  def_search_record(result);
+  result.def_readonly("x", &PsoResult::x)
       .def_readonly("f", &PsoResult::f)
-      .def_property_readonly("history", [](const PsoResult& r) { return to_array(r.history); })
-      .def_readonly("evaluations", &PsoResult::evaluations)
-      .def_readonly("iterations", &PsoResult::iterations)
       .def_readonly("nan_evaluations", &PsoResult::nan_evaluations)
       .def_readonly("stopped_by_callback", &PsoResult::stopped_by_callback)
       .def_property_readonly("stop", [](const PsoResult& r) { return to_string(r.stop); },
                              "why the run ended: iterations, target, stall or callback")
       .def_readonly("parallel_iterations", &PsoResult::parallel_iterations,
                     "iterations whose evaluations ran on more than one thread")
-      .def_readonly("converged_iteration", &PsoResult::converged_iteration)
       .def("__repr__", [](const PsoResult& r) { return "PsoResult(" + r.describe() + ")"; });
   py::class_<AdaptivePso>(m, "AdaptivePso", R"doc(
 The paper's adaptive-inertia particle swarm optimizer over the box [lower, upper].

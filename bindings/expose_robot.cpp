@@ -1,7 +1,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "expose.hpp"
 #include "interrupt.hpp"
@@ -17,7 +19,7 @@ namespace {
 
 // A stack of k joint vectors (k x n); a 1-D input is one state.
 struct JointBatch {
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows;
+  RowMatrix rows;
   bool batched = false;
 };
 
@@ -51,21 +53,36 @@ void require_same_count(const JointBatch& a, const JointBatch& b, const std::str
   }
 }
 
-// Applies f to every state and writes the results (r x c each; c = 0: a vector of r) straight
-// into one array: k x result, or just the result for a single state. k may be 0.
-template <typename F>
-py::array stack(const JointBatch& q, Eigen::Index r, Eigen::Index c, F&& f) {
-  const Eigen::Index k_states = q.rows.rows();
-  std::vector<py::ssize_t> shape;
-  if (q.batched) shape.push_back(static_cast<py::ssize_t>(k_states));
-  shape.push_back(static_cast<py::ssize_t>(r));
-  if (c > 0) shape.push_back(static_cast<py::ssize_t>(c));
-  py::array_t<double> result(shape);
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  double* dst = result.mutable_data();
-  const Eigen::Index size = r * std::max<Eigen::Index>(c, 1);
-  for (Eigen::Index k = 0; k < k_states; ++k) Eigen::Map<RowMajor>(dst + k * size, r, std::max<Eigen::Index>(c, 1)) = f(k);
-  return std::move(result);
+//! A result extent that is the robot's number of joints.
+constexpr Eigen::Index kDof = -1;
+
+template <std::size_t>
+using ArrayArg = const DoubleArray&;
+
+// Robot.<name>(<args>): query(robot, state...) at one state (1-D arrays) or at every row of k x dof
+// arrays of one shape, each result r x c as stack() lays it out (kDof: the robot's dof).
+template <typename Query, std::size_t... I>
+void def_query(py::class_<PyRobot>& c, const char* name, const std::array<const char*, sizeof...(I)>& args,
+               std::pair<Eigen::Index, Eigen::Index> extents, Query query, const char* doc, std::index_sequence<I...>) {
+  c.def(
+      name,
+      [args, extents, query](PyRobot& robot, ArrayArg<I>... arrays) {
+        const int n = robot.model().dof();
+        const std::array<JointBatch, sizeof...(I)> b{joint_batch(arrays, n, args[I])...};
+        for (std::size_t i = 1; i < b.size(); ++i) require_same_count(b[0], b[i], args[i]);
+        const auto extent = [n](Eigen::Index e) { return e == kDof ? n : e; };
+        return stack(b[0].rows.rows(), b[0].batched, extent(extents.first), extent(extents.second),
+                     [&](Eigen::Index k) -> decltype(auto) { return query(robot, b[I].rows.row(k).transpose()...); });
+      },
+      py::arg(args[I])..., doc);
+}
+
+template <std::size_t N, typename Query>
+void def_query(py::class_<PyRobot>& c, const char* name, const char* const (&args)[N],
+               std::pair<Eigen::Index, Eigen::Index> extents, Query query, const char* doc) {
+  std::array<const char*, N> names;
+  std::copy(std::begin(args), std::end(args), names.begin());
+  def_query(c, name, names, extents, query, doc, std::make_index_sequence<N>());
 }
 
 // A dict is the robot file's content, read by the robot file reader.
@@ -73,57 +90,23 @@ RobotModel from_dict(const py::dict& d) {
   return io::located("robot dict", [&] { return io::read_robot(to_key(d, "")); });
 }
 
-py::dict limits_dict(const RobotModel& m) {
-  const int n = m.dof();
-  Eigen::VectorXd q_min(n), q_max(n), qd(n), qdd(n), jerk(n), tau(n);
-  for (int i = 0; i < n; ++i) {
-    const JointLimits& l = m.links()[i].limits;
-    q_min(i) = l.q_min;
-    q_max(i) = l.q_max;
-    qd(i) = l.qd_max;
-    qdd(i) = l.qdd_max;
-    jerk(i) = l.jerk_max;
-    tau(i) = l.tau_max;
-  }
+// {name: the per-joint array of (link.*part).*field} for every field of the table.
+template <typename Part, std::size_t N>
+py::dict per_joint_dict(const RobotModel& m, Part LinkSpec::*part, const Field<Part, double> (&fields)[N]) {
   py::dict d;
-  d["q_min"] = q_min;
-  d["q_max"] = q_max;
-  d["qd_max"] = qd;
-  d["qdd_max"] = qdd;
-  d["jerk_max"] = jerk;
-  d["tau_max"] = tau;
+  for (const auto& [name, field] : fields) {
+    Eigen::VectorXd v(m.dof());
+    for (int i = 0; i < m.dof(); ++i) v(i) = m.links()[i].*part.*field;
+    d[name] = v;
+  }
   return d;
 }
 
-py::dict flexibility_dict(const RobotModel& m) {
-  const int n = m.dof();
-  Eigen::VectorXd k(n), d(n), b(n);
-  for (int i = 0; i < n; ++i) {
-    const JointFlexibility& f = m.links()[i].flexibility;
-    k(i) = f.stiffness;
-    d(i) = f.damping;
-    b(i) = f.rotor_inertia;
-  }
-  py::dict out;
-  out["stiffness"] = k;
-  out["damping"] = d;
-  out["rotor_inertia"] = b;
-  return out;
-}
+const Field<JointFlexibility, double> kFlexibilityFields[] = {{"stiffness", &JointFlexibility::stiffness},
+                                                              {"damping", &JointFlexibility::damping},
+                                                              {"rotor_inertia", &JointFlexibility::rotor_inertia}};
 
 }  // namespace
-
-VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name) {
-  if (array.ndim() != 1) {
-    throw InvalidInputError(name + ": expected a 1-D array of " + std::to_string(n) + " values, got " +
-                            std::to_string(array.ndim()) + " dimensions");
-  }
-  require_size(array.shape(0), n, name);
-  VectorJ v(n);
-  std::copy(array.data(), array.data() + n, v.data());
-  require_finite(v, name);
-  return v;
-}
 
 void expose_robot(py::module_& m) {
   py::class_<PyRobot> robot(m, "Robot", R"doc(
@@ -160,9 +143,13 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def_property_readonly("tool", [](const PyRobot& r) { return Eigen::Vector3d(r.model().tool()); },
                              "Tool point in the last link frame [m].")
       .def_property_readonly("is_flexible", [](const PyRobot& r) { return r.model().is_flexible(); })
-      .def_property_readonly("limits", [](const PyRobot& r) { return limits_dict(r.model()); },
+      .def_property_readonly("limits",
+                             [](const PyRobot& r) { return per_joint_dict(r.model(), &LinkSpec::limits, kLimitFields); },
                              "Per-joint limits: dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.")
-      .def_property_readonly("flexibility", [](const PyRobot& r) { return flexibility_dict(r.model()); },
+      .def_property_readonly("flexibility",
+                             [](const PyRobot& r) {
+                               return per_joint_dict(r.model(), &LinkSpec::flexibility, kFlexibilityFields);
+                             },
                              "Per-joint stiffness [N m/rad], damping [N m s/rad], rotor_inertia [kg m^2].")
       .def_property_readonly("link_names", [](const PyRobot& r) {
         std::vector<std::string> names;
@@ -174,40 +161,11 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
            py::arg("mass"), "A copy with a point mass [kg] at the tool point.")
       .def("rigid", [](const PyRobot& r) { return PyRobot(r.model().rigid()); }, "A copy without joint flexibility.")
       .def(
-          "fk",
-          [](PyRobot& r, const DoubleArray& q) {
-            const JointBatch b = joint_batch(q, r.model().dof(), "q");
-            return stack(b, 4, 4, [&](Eigen::Index k) -> decltype(auto) {
-              return r.kinematics().tool_pose(b.rows.row(k).transpose()).matrix();
-            });
-          },
-          py::arg("q"), "Tool pose in the base frame: 4x4 (or k x 4 x 4).")
-      .def(
           "link_pose",
           [](PyRobot& r, const DoubleArray& q, int i) {
             return Eigen::Matrix4d(r.kinematics().link_pose(joint_vector(q, r.model().dof(), "q"), i).matrix());
           },
           py::arg("q"), py::arg("i"), "Pose of link frame i (0 = base, dof = last link) in the base frame.")
-      .def(
-          "link_positions",
-          [](PyRobot& r, const DoubleArray& q) {
-            const int n = r.model().dof();
-            const JointBatch b = joint_batch(q, n, "q");
-            return stack(b, n, 3, [&](Eigen::Index k) -> decltype(auto) {
-              return r.kinematics().compute_link_positions(b.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), "Origins of link frames 1..dof (the distal link ends) in the base frame: dof x 3 [m].")
-      .def(
-          "jacobian",
-          [](PyRobot& r, const DoubleArray& q) {
-            const int n = r.model().dof();
-            const JointBatch b = joint_batch(q, n, "q");
-            return stack(b, 6, n, [&](Eigen::Index k) -> decltype(auto) {
-              return r.kinematics().compute_jacobian(b.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), "Geometric Jacobian of the tool point in the base frame, rows (v; omega): 6 x dof.")
       .def(
           "ik",
           [](PyRobot& r, const Eigen::Matrix4d& pose, const DoubleArray& q_init, py::object position_only,
@@ -225,63 +183,6 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
           "Joint values (within the limits) placing the tool at `pose` (4x4). position_only defaults to "
           "dof < 6. Raises RuntimeError when no solution is found after max_attempts seeded restarts; Ctrl-C "
           "stops the search between two attempts (KeyboardInterrupt).")
-      .def(
-          "inverse_dynamics",
-          [](PyRobot& r, const DoubleArray& q, const DoubleArray& qd, const DoubleArray& qdd) {
-            const int n = r.model().dof();
-            const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), ba = joint_batch(qdd, n, "qdd");
-            require_same_count(bq, bv, "qd");
-            require_same_count(bq, ba, "qdd");
-            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
-              return r.dynamics().inverse_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
-                                                   ba.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), py::arg("qd"), py::arg("qdd"), "tau = M(q) qdd + C(q, qd) qd + g(q) (RNEA) [N m].")
-      .def(
-          "mass_matrix",
-          [](PyRobot& r, const DoubleArray& q) {
-            const int n = r.model().dof();
-            const JointBatch b = joint_batch(q, n, "q");
-            return stack(b, n, n, [&](Eigen::Index k) -> decltype(auto) {
-              return r.dynamics().mass_matrix(b.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), "Joint-space mass matrix M(q) (CRBA): dof x dof [kg m^2].")
-      .def(
-          "gravity_torques",
-          [](PyRobot& r, const DoubleArray& q) {
-            const int n = r.model().dof();
-            const JointBatch b = joint_batch(q, n, "q");
-            return stack(b, n, 0, [&](Eigen::Index k) -> decltype(auto) {
-              return r.dynamics().gravity_torques(b.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), "g(q) [N m].")
-      .def(
-          "nonlinear_effects",
-          [](PyRobot& r, const DoubleArray& q, const DoubleArray& qd) {
-            const int n = r.model().dof();
-            const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd");
-            require_same_count(bq, bv, "qd");
-            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
-              return r.dynamics().nonlinear_effects(bq.rows.row(k).transpose(), bv.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), py::arg("qd"), "C(q, qd) qd + g(q) [N m].")
-      .def(
-          "forward_dynamics",
-          [](PyRobot& r, const DoubleArray& q, const DoubleArray& qd, const DoubleArray& tau) {
-            const int n = r.model().dof();
-            const JointBatch bq = joint_batch(q, n, "q"), bv = joint_batch(qd, n, "qd"), bt = joint_batch(tau, n, "tau");
-            require_same_count(bq, bv, "qd");
-            require_same_count(bq, bt, "tau");
-            return stack(bq, n, 0, [&](Eigen::Index k) -> decltype(auto) {
-              return r.dynamics().forward_dynamics(bq.rows.row(k).transpose(), bv.rows.row(k).transpose(),
-                                                   bt.rows.row(k).transpose());
-            });
-          },
-          py::arg("q"), py::arg("qd"), py::arg("tau"), "qdd = M^-1 (tau - C qd - g) [rad/s^2].")
       .def(
           "kinetic_energy",
           [](PyRobot& r, const DoubleArray& q, const DoubleArray& qd) {
@@ -301,6 +202,29 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
         return "Robot(name='" + m.name() + "', dof=" + std::to_string(m.dof()) +
                (m.is_flexible() ? ", flexible" : ", rigid") + ")";
       });
+  def_query(robot, "fk", {"q"}, {4, 4},
+            [](PyRobot& r, const auto& q) -> decltype(auto) { return r.kinematics().tool_pose(q).matrix(); },
+            "Tool pose in the base frame: 4x4 (or k x 4 x 4).");
+  def_query(robot, "link_positions", {"q"}, {kDof, 3},
+            [](PyRobot& r, const auto& q) -> decltype(auto) { return r.kinematics().compute_link_positions(q); },
+            "Origins of link frames 1..dof (the distal link ends) in the base frame: dof x 3 [m].");
+  def_query(robot, "jacobian", {"q"}, {6, kDof},
+            [](PyRobot& r, const auto& q) -> decltype(auto) { return r.kinematics().compute_jacobian(q); },
+            "Geometric Jacobian of the tool point in the base frame, rows (v; omega): 6 x dof.");
+  def_query(robot, "inverse_dynamics", {"q", "qd", "qdd"}, {kDof, 0},
+            [](PyRobot& r, const auto&... s) -> decltype(auto) { return r.dynamics().inverse_dynamics(s...); },
+            "tau = M(q) qdd + C(q, qd) qd + g(q) (RNEA) [N m].");
+  def_query(robot, "mass_matrix", {"q"}, {kDof, kDof},
+            [](PyRobot& r, const auto& q) -> decltype(auto) { return r.dynamics().mass_matrix(q); },
+            "Joint-space mass matrix M(q) (CRBA): dof x dof [kg m^2].");
+  def_query(robot, "gravity_torques", {"q"}, {kDof, 0},
+            [](PyRobot& r, const auto& q) -> decltype(auto) { return r.dynamics().gravity_torques(q); }, "g(q) [N m].");
+  def_query(robot, "nonlinear_effects", {"q", "qd"}, {kDof, 0},
+            [](PyRobot& r, const auto&... s) -> decltype(auto) { return r.dynamics().nonlinear_effects(s...); },
+            "C(q, qd) qd + g(q) [N m].");
+  def_query(robot, "forward_dynamics", {"q", "qd", "tau"}, {kDof, 0},
+            [](PyRobot& r, const auto&... s) -> decltype(auto) { return r.dynamics().forward_dynamics(s...); },
+            "qdd = M^-1 (tau - C qd - g) [rad/s^2].");
 }
 
 }  // namespace psofnn::python

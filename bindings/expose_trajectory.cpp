@@ -31,14 +31,7 @@ Eigen::MatrixXd matrix_arg(const std::optional<DoubleArray>& array, Eigen::Index
     throw InvalidInputError(name + ": expected a k x " + std::to_string(cols) + " array, got " +
                             std::to_string(array->ndim()) + " dimensions");
   }
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  return Eigen::Map<const RowMajor>(array->data(), array->shape(0), array->shape(1));
-}
-
-py::array_t<double> to_numpy(const VectorJ& v) {
-  py::array_t<double> out(v.size());
-  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
-  return out;
+  return rows_of(*array);
 }
 
 py::dict named(py::array q, py::array qd, py::array qdd, py::array jerk) {
@@ -53,7 +46,7 @@ py::dict named(py::array q, py::array qd, py::array qdd, py::array jerk) {
 py::dict sample_dict(const Trajectory& traj, double t) {
   TrajectorySample s;
   traj.sample(t, s);
-  return named(to_numpy(s.q), to_numpy(s.qd), to_numpy(s.qdd), to_numpy(s.jerk));
+  return named(to_array(s.q), to_array(s.qd), to_array(s.qdd), to_array(s.jerk));
 }
 
 py::dict sample_many(const Trajectory& traj, const DoubleArray& times) {
@@ -96,18 +89,11 @@ std::string describe(const Trajectory& traj, const std::string& name, const std:
 // length dof, the layout of Robot.limits; a missing key leaves that limit unlimited).
 std::vector<JointLimits> limits_from_dict(const py::dict& d, int n) {
   std::vector<JointLimits> limits(n);
-  const std::pair<const char*, double JointLimits::*> fields[] = {
-      {"q_min", &JointLimits::q_min},
-      {"q_max", &JointLimits::q_max},
-      {"qd_max", &JointLimits::qd_max},
-      {"qdd_max", &JointLimits::qdd_max},
-      {"jerk_max", &JointLimits::jerk_max},
-      {"tau_max", &JointLimits::tau_max}};
   for (const auto& [key, value] : d) {
     const std::string name = py::str(key);
-    const auto field = std::find_if(std::begin(fields), std::end(fields),
+    const auto field = std::find_if(std::begin(kLimitFields), std::end(kLimitFields),
                                     [&](const auto& f) { return name == f.first; });
-    if (field == std::end(fields)) {
+    if (field == std::end(kLimitFields)) {
       throw InvalidInputError("check_limits: unknown limits key '" + name +
                               "' (expected q_min, q_max, qd_max, qdd_max, jerk_max, tau_max)");
     }

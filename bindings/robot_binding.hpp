@@ -1,14 +1,13 @@
 #pragma once
 // The Python Robot: an immutable RobotModel with its own kinematics and dynamics workspaces.
-#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include <memory>
-#include <string>
 
 #include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/model/robot_model.hpp"
+#include "numpy.hpp"
 
 namespace psofnn::python {
 
@@ -29,9 +28,9 @@ class PyRobot {
   std::unique_ptr<Dynamics> dynamics_;
 };
 
-using DoubleArray = pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast>;
-
-//! A 1-D joint vector of length n from Python, checked for size and finiteness.
-VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name);
+//! The per-joint limits as Robot.limits names them, in its order.
+inline const Field<JointLimits, double> kLimitFields[] = {
+    {"q_min", &JointLimits::q_min},     {"q_max", &JointLimits::q_max},       {"qd_max", &JointLimits::qd_max},
+    {"qdd_max", &JointLimits::qdd_max}, {"jerk_max", &JointLimits::jerk_max}, {"tau_max", &JointLimits::tau_max}};
 
 }  // namespace psofnn::python

@@ -195,19 +195,27 @@ class PsoResult:
         ...
     @property
     def converged_iteration(self) -> int:
-        ...
+        """
+        first iteration (1-based) whose best is within 1 % of the final best
+        """
     @property
     def evaluations(self) -> int:
-        ...
+        """
+        objective calls made
+        """
     @property
     def f(self) -> float:
         ...
     @property
-    def history(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
-        ...
+    def history(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        best cost after each iteration
+        """
     @property
     def iterations(self) -> int:
-        ...
+        """
+        iterations done
+        """
     @property
     def nan_evaluations(self) -> int:
         ...
@@ -1630,7 +1638,9 @@ class Plan:
         """
     @property
     def converged_iteration(self) -> int:
-        ...
+        """
+        first iteration (1-based) whose best is within 1 % of the final best
+        """
     @property
     def cost(self) -> dict:
         ...
@@ -1660,11 +1670,13 @@ class Plan:
         """
     @property
     def evaluations(self) -> int:
-        ...
+        """
+        objective calls made
+        """
     @property
     def history(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        best cost after each PSO iteration
+        best cost after each iteration
         """
     @property
     def hold(self) -> float:
@@ -1676,7 +1688,9 @@ class Plan:
         ...
     @property
     def iterations(self) -> int:
-        ...
+        """
+        iterations done
+        """
     @property
     def method(self) -> str:
         ...
