@@ -65,18 +65,25 @@ std::string format_value(double value) {
   return out.str();
 }
 
-void throw_out_of_memory(const std::string& what, double bytes) {
+void throw_out_of_memory(std::string_view what, double bytes) {
   std::ostringstream out;
   out.precision(3);
   out << what << ": cannot allocate " << bytes / 1e6 << " MB (out of memory)";
   throw OutOfMemoryError(out.str());
 }
 
-void require(bool ok, const std::string& where, const std::string& what, double value) {
-  if (!ok) throw InvalidInputError(where + ": " + what + ", got " + format_value(value));
+void throw_unknown_name(std::string_view where, std::string_view names, std::string_view name) {
+  throw InvalidInputError(std::string(where) + ": must be one of " + std::string(names) + ", got '" +
+                          std::string(name) + "'");
 }
 
-void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, const std::string& where) {
+void require(bool ok, std::string_view where, std::string_view what, double value) {
+  if (!ok) throw InvalidInputError(std::string(where) + ": " + std::string(what) + ", got " + format_value(value));
+}
+
+void require_finite(double value, std::string_view where) { require(std::isfinite(value), where, "must be finite", value); }
+
+void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, std::string_view where) {
   for (Eigen::Index j = 0; j < values.cols(); ++j) {
     for (Eigen::Index i = 0; i < values.rows(); ++i) {
       if (!std::isfinite(values(i, j))) {
@@ -94,36 +101,39 @@ void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& values, const std::
   }
 }
 
-void require_nonnegative(double value, const std::string& where) {
+void require_nonnegative(double value, std::string_view where) {
   require(std::isfinite(value) && value >= 0.0, where, "must be finite and >= 0", value);
+}
+
+void require_positive(double value, std::string_view where) {
+  require(std::isfinite(value) && value > 0.0, where, "must be finite and > 0", value);
 }
 
 namespace {
 
 // The joint-vector checks: dof entries (or none when allow_empty), each finite and >= 0 or > 0.
-void require_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty, bool positive) {
+void require_joints(const VectorJ& values, int dof, std::string_view where, bool allow_empty, bool positive) {
   if (allow_empty && values.size() == 0) return;
   require_size(values.size(), dof, where);
   for (int j = 0; j < dof; ++j) {
-    const double v = values[j];
-    require(std::isfinite(v) && (positive ? v > 0.0 : v >= 0.0), where + "[" + std::to_string(j) + "]",
-            positive ? "must be finite and > 0" : "must be finite and >= 0", v);
+    const std::string at = std::string(where) + "[" + std::to_string(j) + "]";
+    positive ? require_positive(values[j], at) : require_nonnegative(values[j], at);
   }
 }
 
 }  // namespace
 
-void require_nonnegative_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+void require_nonnegative_joints(const VectorJ& values, int dof, std::string_view where, bool allow_empty) {
   require_joints(values, dof, where, allow_empty, false);
 }
 
-void require_positive_joints(const VectorJ& values, int dof, const std::string& where, bool allow_empty) {
+void require_positive_joints(const VectorJ& values, int dof, std::string_view where, bool allow_empty) {
   require_joints(values, dof, where, allow_empty, true);
 }
 
-void require_size(Eigen::Index size, Eigen::Index expected, const std::string& where) {
+void require_size(Eigen::Index size, Eigen::Index expected, std::string_view where) {
   if (size != expected) {
-    throw InvalidInputError(where + ": expected " + std::to_string(expected) + " values, got " +
+    throw InvalidInputError(std::string(where) + ": expected " + std::to_string(expected) + " values, got " +
                             std::to_string(size));
   }
 }

@@ -11,7 +11,7 @@ namespace {
 std::string indexed(const std::string& where, std::size_t i) { return where + "[" + std::to_string(i) + "]"; }
 
 void require_window(double start, double stop, const std::string& where) {
-  require(std::isfinite(start), where + ".start", "must be finite", start);
+  require_finite(start, where + ".start");
   require(!std::isnan(stop) && stop > start, where + ".stop", "must be > start", stop);
 }
 
@@ -37,35 +37,21 @@ constexpr auto bit(FaultCode code) { return static_cast<std::int32_t>(code); }
 
 }  // namespace
 
-const char* status_name(LoopStatus status) {
-  switch (status) {
-    case LoopStatus::Ok: return "ok";
-    case LoopStatus::Fault: return "fault";
-    case LoopStatus::Safe: return "safe";
-    case LoopStatus::Halted: return "halted";
-    case LoopStatus::LogFull: return "log_full";
-  }
-  return "unknown";
-}
+const char* status_name(LoopStatus status) { return name_of(kLoopStatusNames, status); }
 
 // ---- option validation --------------------------------------------------------------------------
 
 void SensorOptions::validate(const std::string& where) const {
-  require(std::isfinite(link_noise) && link_noise >= 0.0, where + ".link_noise", "must be finite and >= 0",
-          link_noise);
-  require(std::isfinite(motor_noise) && motor_noise >= 0.0, where + ".motor_noise", "must be finite and >= 0",
-          motor_noise);
-  require(std::isfinite(quantization) && quantization >= 0.0, where + ".quantization", "must be finite and >= 0",
-          quantization);
-  require(std::isfinite(velocity_cutoff_hz) && velocity_cutoff_hz > 0.0, where + ".velocity_cutoff_hz",
-          "must be finite and > 0", velocity_cutoff_hz);
+  require_nonnegative(link_noise, where + ".link_noise");
+  require_nonnegative(motor_noise, where + ".motor_noise");
+  require_nonnegative(quantization, where + ".quantization");
+  require_positive(velocity_cutoff_hz, where + ".velocity_cutoff_hz");
 }
 
 void TorqueDisturbance::validate(int dof, const std::string& where) const {
-  require(std::isfinite(amplitude), where + ".amplitude", "must be finite", amplitude);
-  require(std::isfinite(frequency_hz) && frequency_hz >= 0.0, where + ".frequency_hz", "must be finite and >= 0",
-          frequency_hz);
-  require(std::isfinite(phase), where + ".phase", "must be finite", phase);
+  require_finite(amplitude, where + ".amplitude");
+  require_nonnegative(frequency_hz, where + ".frequency_hz");
+  require_finite(phase, where + ".phase");
   require(kind != DisturbanceKind::Noise || amplitude >= 0.0, where + ".amplitude",
           "must be >= 0 for noise (it is the sigma)", amplitude);
   require_joint(joint, dof, true, where);
@@ -76,9 +62,8 @@ void DisturbanceOptions::validate(int dof, const std::string& where) const {
   for (std::size_t i = 0; i < torques.size(); ++i) torques[i].validate(dof, indexed(where + ".torques", i));
   for (std::size_t i = 0; i < payload_changes.size(); ++i) {
     const std::string w = indexed(where + ".payload_changes", i);
-    require(std::isfinite(payload_changes[i].time), w + ".time", "must be finite", payload_changes[i].time);
-    require(std::isfinite(payload_changes[i].mass) && payload_changes[i].mass >= 0.0, w + ".mass",
-            "must be finite and >= 0", payload_changes[i].mass);
+    require_finite(payload_changes[i].time, w + ".time");
+    require_nonnegative(payload_changes[i].mass, w + ".mass");
   }
 }
 

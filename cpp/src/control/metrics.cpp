@@ -5,23 +5,7 @@
 
 namespace psofnn {
 
-const char* fault_name(FaultCode code) {
-  switch (code) {
-    case FaultCode::None: return "none";
-    case FaultCode::SensorNan: return "sensor_nan";
-    case FaultCode::SensorMissing: return "sensor_missing";
-    case FaultCode::ControllerNan: return "controller_nan";
-    case FaultCode::ControllerLimit: return "controller_limit";
-    case FaultCode::PlantDiverged: return "plant_diverged";
-    case FaultCode::JointLimit: return "joint_limit";
-    case FaultCode::SensorStuck: return "sensor_stuck";
-    case FaultCode::SensorImplausible: return "sensor_implausible";
-    case FaultCode::OverSpeed: return "over_speed";
-    case FaultCode::TrackingError: return "tracking_error";
-    case FaultCode::Saturation: return "saturation";
-  }
-  return "unknown";
-}
+const char* fault_name(FaultCode code) { return name_of(kFaultCodeNames, code); }
 
 LoopLog::LoopLog(int dof_, int capacity, double period_) : dof(dof_), period(period_) {
   require(capacity >= 1, "steps", "must be >= 1", capacity);
@@ -54,18 +38,14 @@ MetricsEvaluator::MetricsEvaluator(const RobotModel& model) : model_(model), kin
 
 void MetricsEvaluator::check(const LoopLog& log, double hold_start, double settle_band_mm,
                              double vibration_cutoff_hz) const {
-  // Messages are built only on failure: evaluate() must not allocate.
+  // evaluate() must not allocate: the one message that needs building is built only on failure.
   if (log.dof != model_.dof()) {
     require(false, "log.dof", "must match the robot's dof " + std::to_string(model_.dof()), log.dof);
   }
-  if (log.size < 1) require(false, "log.size", "must be >= 1 (run the loop first)", log.size);
-  if (!std::isfinite(hold_start)) require(false, "hold_start", "must be finite", hold_start);
-  if (!(std::isfinite(settle_band_mm) && settle_band_mm > 0.0)) {
-    require(false, "settle_band_mm", "must be finite and > 0", settle_band_mm);
-  }
-  if (!(std::isfinite(vibration_cutoff_hz) && vibration_cutoff_hz >= 0.0)) {
-    require(false, "vibration_cutoff_hz", "must be finite and >= 0", vibration_cutoff_hz);
-  }
+  require(log.size >= 1, "log.size", "must be >= 1 (run the loop first)", log.size);
+  require_finite(hold_start, "hold_start");
+  require_positive(settle_band_mm, "settle_band_mm");
+  require_nonnegative(vibration_cutoff_hz, "vibration_cutoff_hz");
 }
 
 const Metrics& MetricsEvaluator::evaluate(const LoopLog& log, double hold_start, double settle_band_mm,

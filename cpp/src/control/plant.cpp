@@ -6,13 +6,8 @@ namespace psofnn {
 
 namespace {
 
-void validate_per_joint(const VectorJ& values, int dof, const std::string& where) {
-  require_nonnegative_joints(values, dof, where, true);
-}
-
 // Allocation-free unless it throws (reset() runs between PSO evaluations).
 void check_vector(const Eigen::Ref<const VectorJ>& v, int dof, const char* name) {
-  if (v.size() == dof && v.allFinite()) return;
   require_size(v.size(), dof, name);
   require_finite(v, name);
 }
@@ -22,11 +17,10 @@ VectorJ or_zero(const VectorJ& values, int dof) { return values.size() == 0 ? Ve
 }  // namespace
 
 void PlantOptions::validate(int dof, const std::string& where) const {
-  require(std::isfinite(payload) && payload >= 0.0, where + ".payload", "must be finite and >= 0", payload);
-  validate_per_joint(viscous_friction, dof, where + ".viscous_friction");
-  validate_per_joint(coulomb_friction, dof, where + ".coulomb_friction");
-  require(std::isfinite(coulomb_velocity) && coulomb_velocity > 0.0, where + ".coulomb_velocity",
-          "must be finite and > 0", coulomb_velocity);
+  require_nonnegative(payload, where + ".payload");
+  require_nonnegative_joints(viscous_friction, dof, where + ".viscous_friction", true);
+  require_nonnegative_joints(coulomb_friction, dof, where + ".coulomb_friction", true);
+  require_positive(coulomb_velocity, where + ".coulomb_velocity");
   require(substeps >= 1 && substeps <= 1000, where + ".substeps", "must be in [1, 1000]", substeps);
   require(velocity_limit > 0.0, where + ".velocity_limit", "must be > 0", velocity_limit);
 }
@@ -73,7 +67,7 @@ Plant::Plant(const RobotModel& model, const PlantOptions& options)
 }
 
 int Plant::prepare_payload(double mass) {
-  require(std::isfinite(mass) && mass >= 0.0, "payload", "must be finite and >= 0", mass);
+  require_nonnegative(mass, "payload");
   variants_.emplace_back(mass > 0.0 ? model_.with_tool_payload(mass) : model_);
   return static_cast<int>(variants_.size()) - 1;
 }

@@ -12,30 +12,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One name table per enum, read and written through the same table.
-const std::vector<std::pair<std::string_view, DisturbanceKind>> kDisturbanceKinds = {
-    {"sine", DisturbanceKind::Sine}, {"step", DisturbanceKind::Step}, {"noise", DisturbanceKind::Noise}};
-const std::vector<std::pair<std::string_view, DisturbanceSide>> kSides = {{"motor", DisturbanceSide::Motor},
-                                                                          {"link", DisturbanceSide::Link}};
-const std::vector<std::pair<std::string_view, SensorFaultKind>> kFaultTypes = {
-    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
-const std::vector<std::pair<std::string_view, bool>> kEncoders = {{"link", false}, {"motor", true}};
-const std::vector<std::pair<std::string_view, SafeMode>> kSafeModes = {{"hold", SafeMode::Hold},
-                                                                       {"zero_torque", SafeMode::ZeroTorque}};
+// SensorFault::motor_side as the file spells it.
+constexpr Named<bool> kEncoders[] = {{"link", false}, {"motor", true}};
 // The safety thresholds, read and written under these keys.
 const std::vector<std::pair<std::string_view, double SafetyOptions::*>> kSafetyNumbers = {
     {"torque_tolerance", &SafetyOptions::torque_tolerance}, {"joint_limit_margin", &SafetyOptions::joint_limit_margin},
     {"deflection_limit", &SafetyOptions::deflection_limit}, {"stuck_time", &SafetyOptions::stuck_time},
     {"stuck_torque", &SafetyOptions::stuck_torque},         {"speed_limit", &SafetyOptions::speed_limit},
     {"tracking_limit", &SafetyOptions::tracking_limit},     {"saturation_time", &SafetyOptions::saturation_time}};
-
-template <typename T>
-std::string name_of(const std::vector<std::pair<std::string_view, T>>& table, T value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return std::string(name);
-  }
-  throw FailureError("no name for an enum value");
-}
 
 RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
   if (key.is_map()) return read_robot(key);
@@ -92,7 +76,7 @@ int read_joint(const Key& key, bool allow_all) {
 TorqueDisturbance read_torque(const Key& key) {
   key.map({"type", "amplitude", "frequency_hz", "phase", "joint", "start", "stop", "side"});
   TorqueDisturbance d;
-  d.kind = key.required("type").choice(kDisturbanceKinds);
+  d.kind = key.required("type").choice(kDisturbanceKindNames);
   d.amplitude = key.required("amplitude").number();
   if (d.kind == DisturbanceKind::Sine) d.frequency_hz = key.required("frequency_hz").number();
   d.phase = key.number_or("phase", d.phase);
@@ -100,7 +84,7 @@ TorqueDisturbance read_torque(const Key& key) {
   d.start = key.number_or("start", d.start);
   d.stop = key.number_or("stop", d.stop);
   if (key.has("side")) {
-    d.side = key["side"].choice(kSides);
+    d.side = key["side"].choice(kDisturbanceSideNames);
   }
   return d;
 }
@@ -135,7 +119,7 @@ std::vector<SensorFault> read_faults(const Key& key) {
     const Key item = key.at(i);
     item.map({"type", "encoder", "joint", "start", "stop"});
     SensorFault f;
-    f.kind = item.required("type").choice(kFaultTypes);
+    f.kind = item.required("type").choice(kSensorFaultKindNames);
     if (item.has("encoder")) f.motor_side = item["encoder"].choice(kEncoders);
     f.joint = read_joint(item.required("joint"), false);
     f.start = item.number_or("start", f.start);
@@ -152,7 +136,7 @@ SafetyOptions read_safety(const Key& key, int dof) {
   for (const auto& [name, field] : kSafetyNumbers) keys.push_back(name);
   key.map(keys);
   if (key.has("mode")) {
-    s.mode = key["mode"].choice(kSafeModes);
+    s.mode = key["mode"].choice(kSafeModeNames);
   }
   s.kp = key.joints_or("kp", dof, s.kp);
   s.kd = key.joints_or("kd", dof, s.kd);
@@ -399,14 +383,14 @@ YAML::Node write_disturbances(const DisturbanceOptions& disturbances) {
   YAML::Node torques = empty_list();
   for (const TorqueDisturbance& d : disturbances.torques) {
     YAML::Node t = flow_map();
-    t["type"] = name_of(kDisturbanceKinds, d.kind);
+    t["type"] = name_of(kDisturbanceKindNames, d.kind);
     t["amplitude"] = number_node(d.amplitude);
     t["frequency_hz"] = number_node(d.frequency_hz);
     t["phase"] = number_node(d.phase);
     t["joint"] = d.joint < 0 ? YAML::Node("all") : YAML::Node(d.joint);
     t["start"] = number_node(d.start);
     t["stop"] = number_node(d.stop);
-    t["side"] = name_of(kSides, d.side);
+    t["side"] = name_of(kDisturbanceSideNames, d.side);
     torques.push_back(t);
   }
   if (!disturbances.torques.empty()) torques.SetStyle(YAML::EmitterStyle::Block);
@@ -444,7 +428,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   YAML::Node faults = empty_list();
   for (const SensorFault& f : o.faults) {
     YAML::Node item = flow_map();
-    item["type"] = name_of(kFaultTypes, f.kind);
+    item["type"] = name_of(kSensorFaultKindNames, f.kind);
     item["encoder"] = name_of(kEncoders, f.motor_side);
     item["joint"] = f.joint;
     item["start"] = number_node(f.start);
@@ -454,7 +438,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   if (!o.faults.empty()) faults.SetStyle(YAML::EmitterStyle::Block);
   root["faults"] = faults;
   YAML::Node safety(YAML::NodeType::Map);
-  safety["mode"] = name_of(kSafeModes, o.safety.mode);
+  safety["mode"] = name_of(kSafeModeNames, o.safety.mode);
   for (const auto& [name, field] : kSafetyNumbers) safety[std::string(name)] = number_node(o.safety.*field);
   if (o.safety.kp.size()) safety["kp"] = list_node(o.safety.kp);
   if (o.safety.kd.size()) safety["kd"] = list_node(o.safety.kd);

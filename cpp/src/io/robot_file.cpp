@@ -13,19 +13,6 @@ namespace psofnn::io {
 
 namespace {
 
-const std::vector<std::pair<std::string_view, JointType>> kJointTypes = {{"revolute", JointType::Revolute},
-                                                                         {"prismatic", JointType::Prismatic}};
-const std::vector<std::pair<std::string_view, DhConvention>> kConventions = {{"standard", DhConvention::Standard},
-                                                                             {"modified", DhConvention::Modified}};
-
-template <typename T>
-std::string_view name_of(const std::vector<std::pair<std::string_view, T>>& table, T value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  return "unknown";
-}
-
 Eigen::Matrix3d read_matrix3(const Key& key) {
   key.sequence();
   if (key.size() != 3) key.fail("must be a 3x3 nested list, got " + std::to_string(key.size()) + " rows");
@@ -39,7 +26,7 @@ LinkSpec read_link(const Key& key) {
            "qdd_max", "jerk_max", "tau_max", "stiffness", "damping", "rotor_inertia"});
   LinkSpec link;
   if (key.has("name")) link.name = key["name"].text();
-  if (key.has("type")) link.dh.type = key["type"].choice(kJointTypes);
+  if (key.has("type")) link.dh.type = key["type"].choice(kJointTypeNames);
   link.dh.a = key.required("a").number();
   link.dh.alpha = key.required("alpha").number();
   link.dh.d = key.required("d").number();
@@ -68,7 +55,7 @@ YAML::Node vector3_node(const Eigen::Vector3d& v) { return list_node(v); }
 RobotModel read_robot(const Key& key) {
   key.map({"name", "convention", "gravity", "tool", "links"});
   const std::string name = key.has("name") ? key["name"].text() : std::string("robot");
-  const DhConvention convention = key.has("convention") ? key["convention"].choice(kConventions) : DhConvention::Standard;
+  const DhConvention convention = key.has("convention") ? key["convention"].choice(kDhConventionNames) : DhConvention::Standard;
   const Eigen::Vector3d gravity = key.has("gravity") ? Eigen::Vector3d(key["gravity"].numbers(3)) : Eigen::Vector3d(0, 0, -9.81);
   const Eigen::Vector3d tool = key.has("tool") ? Eigen::Vector3d(key["tool"].numbers(3)) : Eigen::Vector3d::Zero();
   const Key links = key.required("links");
@@ -95,14 +82,14 @@ YAML::Node write_robot(const RobotModel& model) {
   }
   YAML::Node root(YAML::NodeType::Map);
   root["name"] = model.name();
-  root["convention"] = std::string(name_of(kConventions, model.convention()));
+  root["convention"] = name_of(kDhConventionNames, model.convention());
   root["gravity"] = vector3_node(model.gravity());
   root["tool"] = vector3_node(model.tool());
   YAML::Node links(YAML::NodeType::Sequence);
   for (const LinkSpec& l : model.links()) {
     YAML::Node link(YAML::NodeType::Map);
     link["name"] = l.name;
-    link["type"] = std::string(name_of(kJointTypes, l.dh.type));
+    link["type"] = name_of(kJointTypeNames, l.dh.type);
     link["a"] = number_node(l.dh.a);
     link["alpha"] = number_node(l.dh.alpha);
     link["d"] = number_node(l.dh.d);

@@ -153,9 +153,9 @@ Key Key::at(std::size_t i) const {
   return {list[i], std::move(path)};
 }
 
-void Key::fail(std::string_view what) const {
-  throw InvalidInputError((path_.empty() ? std::string("<top level>") : printable(path_)) + ": " + std::string(what));
-}
+std::string Key::location() const { return path_.empty() ? std::string("<top level>") : printable(path_); }
+
+void Key::fail(std::string_view what) const { throw InvalidInputError(location() + ": " + std::string(what)); }
 
 Key Key::required(std::string_view key) const {
   if (!has(key)) (*this)[key].fail("missing required key");

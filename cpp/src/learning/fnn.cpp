@@ -17,15 +17,14 @@ int checked_size(int value, const char* name) {
   return value;
 }
 
-// The checks on the hot path build their message strings only when they fail.
 void check_rate(double learning_rate, const char* where) {
-  if (!(std::isfinite(learning_rate) && learning_rate > 0.0)) {
-    require(false, where, "learning_rate must be finite and > 0", learning_rate);
-  }
+  require(std::isfinite(learning_rate) && learning_rate > 0.0, where, "learning_rate must be finite and > 0",
+          learning_rate);
 }
 
+// allFinite() is the vectorized test; require_finite then names the entry.
 void check_vector(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Index expected, const char* where) {
-  if (v.size() != expected) require_size(v.size(), expected, where);
+  require_size(v.size(), expected, where);
   if (!v.allFinite()) require_finite(v, where);
 }
 
@@ -324,8 +323,7 @@ void FuzzyNeuralNetwork::initialize_from_ranges(const Eigen::Ref<const Eigen::Ve
 }
 
 void FuzzyNeuralNetwork::set_width_floor(double floor) {
-  require(std::isfinite(floor) && floor > 0.0, "FuzzyNeuralNetwork.set_width_floor", "must be finite and > 0",
-          floor);
+  require_positive(floor, "FuzzyNeuralNetwork.set_width_floor");
   width_floor_ = floor;
 }
 

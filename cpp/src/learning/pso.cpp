@@ -20,6 +20,15 @@ constexpr double kLargest = std::numeric_limits<double>::max();
 // microseconds on a quiet machine and up to a scheduler time slice on a busy one.
 constexpr double kParallelWork = 50e-6;  // [s]
 
+constexpr Named<InertiaRule> kInertiaRuleNames[] = {
+    {"paper", InertiaRule::Paper}, {"adaptive", InertiaRule::Adaptive}, {"linear", InertiaRule::Linear}};
+constexpr Named<BoundHandling> kBoundHandlingNames[] = {
+    {"clamp", BoundHandling::Clamp}, {"reflect", BoundHandling::Reflect}, {"periodic", BoundHandling::Periodic}};
+constexpr Named<PsoStop> kPsoStopNames[] = {{"iterations", PsoStop::Iterations},
+                                            {"target", PsoStop::Target},
+                                            {"stall", PsoStop::Stall},
+                                            {"callback", PsoStop::Callback}};
+
 std::string field(const std::string& name) { return "PsoOptions." + name; }
 
 void require_finite_field(double value, const std::string& name) {
@@ -111,56 +120,16 @@ class TeamSchedule {
 
 }  // namespace
 
-std::string to_string(InertiaRule rule) {
-  switch (rule) {
-    case InertiaRule::Paper:
-      return "paper";
-    case InertiaRule::Adaptive:
-      return "adaptive";
-    case InertiaRule::Linear:
-      return "linear";
-  }
-  return "?";
+std::string to_string(InertiaRule rule) { return name_of(kInertiaRuleNames, rule); }
+std::string to_string(BoundHandling handling) { return name_of(kBoundHandlingNames, handling); }
+std::string to_string(PsoStop stop) { return name_of(kPsoStopNames, stop); }
+
+InertiaRule inertia_rule_from_string(std::string_view name) {
+  return value_of(kInertiaRuleNames, name, "PsoOptions.inertia");
 }
 
-std::string to_string(BoundHandling handling) {
-  switch (handling) {
-    case BoundHandling::Clamp:
-      return "clamp";
-    case BoundHandling::Reflect:
-      return "reflect";
-    case BoundHandling::Periodic:
-      return "periodic";
-  }
-  return "?";
-}
-
-std::string to_string(PsoStop stop) {
-  switch (stop) {
-    case PsoStop::Iterations:
-      return "iterations";
-    case PsoStop::Target:
-      return "target";
-    case PsoStop::Stall:
-      return "stall";
-    case PsoStop::Callback:
-      return "callback";
-  }
-  return "?";
-}
-
-InertiaRule inertia_rule_from_string(const std::string& name) {
-  for (InertiaRule rule : {InertiaRule::Paper, InertiaRule::Adaptive, InertiaRule::Linear}) {
-    if (to_string(rule) == name) return rule;
-  }
-  throw InvalidInputError("PsoOptions.inertia: expected 'paper', 'adaptive' or 'linear', got '" + name + "'");
-}
-
-BoundHandling bound_handling_from_string(const std::string& name) {
-  for (BoundHandling handling : {BoundHandling::Clamp, BoundHandling::Reflect, BoundHandling::Periodic}) {
-    if (to_string(handling) == name) return handling;
-  }
-  throw InvalidInputError("PsoOptions.bounds: expected 'clamp', 'reflect' or 'periodic', got '" + name + "'");
+BoundHandling bound_handling_from_string(std::string_view name) {
+  return value_of(kBoundHandlingNames, name, "PsoOptions.bounds");
 }
 
 void PsoOptions::validate() const {

@@ -14,10 +14,6 @@ namespace psofnn {
 
 namespace {
 
-void require_finite_number(double value, const std::string& where) {
-  if (!std::isfinite(value)) throw InvalidInputError(where + ": must be finite, got " + format_value(value));
-}
-
 void require_magnitude(double value, const std::string& where) {
   if (std::isnan(value)) throw InvalidInputError(where + ": must be a number, got nan");
   require(value > 0.0, where, "must be positive", value);
@@ -25,7 +21,7 @@ void require_magnitude(double value, const std::string& where) {
 
 // Finite and at most `limit` in magnitude; `unit` names the range in the message.
 void require_within(double value, double limit, const std::string& where, const char* unit) {
-  require_finite_number(value, where);
+  require_finite(value, where);
   require(std::abs(value) <= limit, where, "magnitude must be at most " + format_value(limit) + " " + unit, value);
 }
 
@@ -159,9 +155,9 @@ void JointLimits::validate(const std::string& where) const {
 }
 
 void JointFlexibility::validate(const std::string& where) const {
-  require_finite_number(stiffness, where + ".stiffness");
-  require_finite_number(damping, where + ".damping");
-  require_finite_number(rotor_inertia, where + ".rotor_inertia");
+  require_finite(stiffness, where + ".stiffness");
+  require_finite(damping, where + ".damping");
+  require_finite(rotor_inertia, where + ".rotor_inertia");
   require(stiffness >= 0.0, where + ".stiffness", "must be >= 0", stiffness);
   require(damping >= 0.0, where + ".damping", "must be >= 0", damping);
   require(rotor_inertia >= 0.0, where + ".rotor_inertia", "must be >= 0", rotor_inertia);
@@ -174,7 +170,7 @@ void JointFlexibility::validate(const std::string& where) const {
 }
 
 void LinkInertia::validate(const std::string& where) const {
-  require_finite_number(mass, where + ".mass");
+  require_finite(mass, where + ".mass");
   require(mass > 0.0, where + ".mass", "must be positive", mass);
   require_within(mass, kMaxMass, where + ".mass", "kg");
   require_within(com, kMaxLength, where + ".com", "m");
@@ -282,7 +278,7 @@ VectorJ RobotModel::tau_max() const {
 }
 
 RobotModel RobotModel::with_tool_payload(double mass) const {
-  require(std::isfinite(mass) && mass >= 0.0, "payload mass", "must be finite and >= 0", mass);
+  require_nonnegative(mass, "payload mass");
   RobotModel copy = *this;
   if (mass == 0.0) return copy;
   LinkInertia& last = copy.links_.back().inertia;
@@ -323,12 +319,12 @@ std::string RobotModel::describe() const {
   std::ostringstream out;
   out.precision(6);
   out << "Robot '" << name_ << "': " << dof() << " DOF, "
-      << (has_dh_ ? (convention_ == DhConvention::Standard ? "standard DH" : "modified DH") : "URDF")
+      << (has_dh_ ? std::string(name_of(kDhConventionNames, convention_)) + " DH" : "URDF")
       << ", gravity (" << gravity_.transpose() << "), tool (" << tool_.transpose() << ")"
       << (is_flexible() ? ", flexible joints" : ", rigid joints") << "\n";
   for (int i = 0; i < dof(); ++i) {
     const LinkSpec& l = links_[i];
-    out << "  " << l.name << ": " << (joints_[i].type == JointType::Revolute ? "revolute" : "prismatic");
+    out << "  " << l.name << ": " << name_of(kJointTypeNames, joints_[i].type);
     if (has_dh_) out << " a=" << l.dh.a << " alpha=" << l.dh.alpha << " d=" << l.dh.d << " theta=" << l.dh.theta;
     out << " mass=" << l.inertia.mass << " com=(" << l.inertia.com.transpose() << ")"
         << " q=[" << l.limits.q_min << ", " << l.limits.q_max << "] tau_max=" << l.limits.tau_max;

@@ -25,7 +25,11 @@ struct SensorOptions {
 };
 
 enum class DisturbanceKind { Sine, Step, Noise };
+inline constexpr Named<DisturbanceKind> kDisturbanceKindNames[] = {
+    {"sine", DisturbanceKind::Sine}, {"step", DisturbanceKind::Step}, {"noise", DisturbanceKind::Noise}};
 enum class DisturbanceSide { Motor, Link };
+inline constexpr Named<DisturbanceSide> kDisturbanceSideNames[] = {{"motor", DisturbanceSide::Motor},
+                                                                   {"link", DisturbanceSide::Link}};
 
 //! One joint torque disturbance, active for start <= t < stop.
 struct TorqueDisturbance {
@@ -60,6 +64,8 @@ enum class SensorFaultKind {
   Missing,  //!< no value arrives (the driver reports it)
   Stuck,    //!< the encoder repeats the value it had when the fault started, unreported
 };
+inline constexpr Named<SensorFaultKind> kSensorFaultKindNames[] = {
+    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
 
 //! An injected encoder failure, for testing the loop's safety logic. A rigid joint has one
 //! encoder: either side's fault hits it.
@@ -80,6 +86,7 @@ enum class SafeMode {
   Hold,
   ZeroTorque,  //!< no actuator torque (the arm hangs passively)
 };
+inline constexpr Named<SafeMode> kSafeModeNames[] = {{"hold", SafeMode::Hold}, {"zero_torque", SafeMode::ZeroTorque}};
 
 //! What the loop watches and does after a fault. The safe state latches until reset(). Every
 //! detection threshold below may be inf (check off); the defaults never fire in nominal runs of
@@ -132,6 +139,11 @@ enum class LoopStatus {
   Halted,   //!< the plant diverged; nothing is integrated any more
   LogFull,  //!< the log holds options().steps cycles; nothing was done
 };
+inline constexpr Named<LoopStatus> kLoopStatusNames[] = {{"ok", LoopStatus::Ok},
+                                                         {"fault", LoopStatus::Fault},
+                                                         {"safe", LoopStatus::Safe},
+                                                         {"halted", LoopStatus::Halted},
+                                                         {"log_full", LoopStatus::LogFull}};
 
 const char* status_name(LoopStatus status);
 

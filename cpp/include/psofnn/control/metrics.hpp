@@ -22,6 +22,18 @@ enum class FaultCode : std::int32_t {
   TrackingError = 512,  //!< a measured link angle left the reference by more than safety.tracking_limit
   Saturation = 1024,    //!< a joint's command stayed at +-tau_max for safety.saturation_time
 };
+inline constexpr Named<FaultCode> kFaultCodeNames[] = {{"none", FaultCode::None},
+                                                       {"sensor_nan", FaultCode::SensorNan},
+                                                       {"sensor_missing", FaultCode::SensorMissing},
+                                                       {"controller_nan", FaultCode::ControllerNan},
+                                                       {"controller_limit", FaultCode::ControllerLimit},
+                                                       {"plant_diverged", FaultCode::PlantDiverged},
+                                                       {"joint_limit", FaultCode::JointLimit},
+                                                       {"sensor_stuck", FaultCode::SensorStuck},
+                                                       {"sensor_implausible", FaultCode::SensorImplausible},
+                                                       {"over_speed", FaultCode::OverSpeed},
+                                                       {"tracking_error", FaultCode::TrackingError},
+                                                       {"saturation", FaultCode::Saturation}};
 
 //! Human-readable name of one fault bit ("sensor_nan", ...), "none" for None.
 const char* fault_name(FaultCode code);

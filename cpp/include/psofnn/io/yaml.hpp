@@ -84,15 +84,9 @@ class Key {
   Eigen::VectorXd number_list(std::size_t max_size) const;
 
   //! The value of a name table entry; fails listing the names.
-  template <typename T>
-  T choice(const std::vector<std::pair<std::string_view, T>>& options) const {
-    const std::string s = text();
-    std::string list;
-    for (const auto& [name, value] : options) {
-      if (name == s) return value;
-      list += std::string(list.empty() ? "" : ", ") + std::string(name);
-    }
-    fail("must be one of " + list + ", got '" + printable(s) + "'");
+  template <typename T, std::size_t N>
+  T choice(const Named<T> (&options)[N]) const {
+    return value_of(options, printable(text()), location());
   }
 
   double number_or(std::string_view key, double fallback) const { return has(key) ? (*this)[key].number() : fallback; }
@@ -101,6 +95,8 @@ class Key {
   }
 
  private:
+  std::string location() const;  // the path as error messages quote it
+
   YAML::Node node_;
   std::string path_;
 };

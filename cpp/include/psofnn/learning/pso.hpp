@@ -35,8 +35,8 @@ enum class BoundHandling {
 std::string to_string(InertiaRule rule);
 std::string to_string(BoundHandling handling);
 //! "paper", "adaptive", "linear" / "clamp", "reflect", "periodic"; throw InvalidInputError otherwise.
-InertiaRule inertia_rule_from_string(const std::string& name);
-BoundHandling bound_handling_from_string(const std::string& name);
+InertiaRule inertia_rule_from_string(std::string_view name);
+BoundHandling bound_handling_from_string(std::string_view name);
 
 //! Most OpenMP threads a swarm may ask for (far beyond any machine's useful count).
 constexpr int kMaxPsoThreads = 1024;

@@ -12,6 +12,8 @@
 namespace psofnn {
 
 enum class JointType { Revolute, Prismatic };
+inline constexpr Named<JointType> kJointTypeNames[] = {{"revolute", JointType::Revolute},
+                                                       {"prismatic", JointType::Prismatic}};
 
 //! Largest magnitudes a robot may use; larger values are rejected as input errors (no arm of this
 //! library's scope comes near them, and beyond them the dynamics lose their precision).
@@ -24,6 +26,8 @@ constexpr double kMaxGravity = 1e3;      //!< each gravity component [m/s^2]
 constexpr double kMaxStiffness = 1e12;   //!< joint stiffness [N m/rad]
 constexpr double kMaxDamping = 1e9;      //!< joint damping [N m s/rad]
 enum class DhConvention { Standard, Modified };
+inline constexpr Named<DhConvention> kDhConventionNames[] = {{"standard", DhConvention::Standard},
+                                                             {"modified", DhConvention::Modified}};
 
 //! Per-joint limits; infinity means unlimited. Symmetric limits are magnitudes.
 struct JointLimits {
