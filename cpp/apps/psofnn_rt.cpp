@@ -15,10 +15,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 
 namespace {
@@ -102,34 +102,6 @@ void print_statistics(Timing timing, bool realtime) {
               realtime ? "paced, deadline missed" : "unpaced, step longer than the period");
 }
 
-void columns(std::FILE* out, const char* name, int n) {
-  for (int j = 0; j < n; ++j) std::fprintf(out, ",%s%d", name, j);
-}
-
-void values(std::FILE* out, const LoopLog::Rows& m, int row) {
-  for (Eigen::Index j = 0; j < m.cols(); ++j) std::fprintf(out, ",%.17g", m(row, j));
-}
-
-// One row per cycle; 17 significant digits so every value reads back bit for bit.
-void write_csv(const LoopLog& log, const std::string& path) {
-  std::FILE* out = std::fopen(path.c_str(), "w");
-  if (!out) throw psofnn::InvalidInputError("--csv " + path + ": cannot write (" + std::strerror(errno) + ")");
-  const int n = log.dof;
-  std::fprintf(out, "t");
-  for (const char* name : {"q_ref", "qd_ref", "q", "qd", "theta", "tau"}) columns(out, name, n);
-  std::fprintf(out, ",tool_x,tool_y,tool_z");
-  for (int i = 0; i < n; ++i) std::fprintf(out, ",link%d_x,link%d_y,link%d_z", i, i, i);
-  std::fprintf(out, ",faults\n");
-  for (int k = 0; k < log.size; ++k) {
-    std::fprintf(out, "%.17g", log.t[k]);
-    for (const LoopLog::Rows* m : {&log.q_ref, &log.qd_ref, &log.q, &log.qd, &log.theta, &log.tau, &log.tool, &log.links}) {
-      values(out, *m, k);
-    }
-    std::fprintf(out, ",%d\n", log.faults[k]);
-  }
-  if (std::fclose(out) != 0) throw psofnn::InvalidInputError("--csv " + path + ": write failed");
-}
-
 // The presets of the installed Python package, found from where this executable lies: pip puts it in
 // the environment's scripts folder (<prefix>/bin, the package in <prefix>/lib*/python3.*/{site,dist}-
 // packages/psofnn), a wheel repaired by auditwheel in <site-packages>/psofnn.scripts.
@@ -198,7 +170,7 @@ int main(int argc, char** argv) {
     if (realtime) enter_realtime();
     print_statistics(run(*loop, realtime), realtime);
     const LoopLog& log = loop->log();
-    if (!csv_path.empty()) write_csv(log, csv_path);
+    if (!csv_path.empty()) psofnn::io::save_log_csv(log, csv_path, "--csv");
     if (stop_signal != 0) {
       std::printf("stopped by %s after %d cycles\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM", log.size);
     }

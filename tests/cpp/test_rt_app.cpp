@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
+#include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "support.hpp"
 
@@ -35,19 +35,6 @@ Result run_rt(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
-std::vector<std::vector<double>> read_csv(const fs::path& path, std::string& header) {
-  std::ifstream in(path);
-  std::getline(in, header);
-  std::vector<std::vector<double>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<double> row;
-    std::stringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::strtod(cell.c_str(), nullptr));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 class RtApp : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -59,21 +46,6 @@ class RtApp : public ::testing::Test {
   fs::path dir_;
 };
 
-void expect_same_log(const LoopLog& log, const std::vector<std::vector<double>>& rows) {
-  ASSERT_EQ(static_cast<int>(rows.size()), log.size);
-  const int n = log.dof;
-  for (int k = 0; k < log.size; ++k) {
-    std::vector<double> expected{log.t[k]};
-    for (const LoopLog::Rows* m : {&log.q_ref, &log.qd_ref, &log.q, &log.qd, &log.theta, &log.tau, &log.tool, &log.links}) {
-      for (Eigen::Index j = 0; j < m->cols(); ++j) expected.push_back((*m)(k, j));
-    }
-    expected.push_back(log.faults[k]);
-    ASSERT_EQ(rows[k].size(), expected.size());
-    ASSERT_EQ(expected.size(), static_cast<std::size_t>(1 + 6 * n + 3 + 3 * n + 1));
-    for (std::size_t c = 0; c < expected.size(); ++c) ASSERT_EQ(rows[k][c], expected[c]) << "row " << k << " col " << c;
-  }
-}
-
 TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
   for (const std::string name : {"paper3_fnn.yaml", "paper3_ct.yaml"}) {
     SCOPED_TRACE(name);
@@ -82,12 +54,9 @@ TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
     const Result r = run_rt(config + " --csv " + csv.string());
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("median"), std::string::npos) << r.output;
-    std::string header;
-    const auto rows = read_csv(csv, header);
-    EXPECT_EQ(header.rfind("t,q_ref0,q_ref1,q_ref2,qd_ref0", 0), 0u);
     auto loop = io::load_loop_config(config).make_loop();
     loop->run(loop->options().steps);
-    expect_same_log(loop->log(), rows);
+    EXPECT_TRUE(testing::same_log(loop->log(), io::load_log_csv(csv.string())));
   }
 }
 
@@ -100,8 +69,10 @@ TEST_F(RtApp, FaultGivesStatusOneAndStepsOptionLimitsTheRun) {
   const Result r = run_rt((dir_ / "fault.yaml").string() + " --steps 400 --csv " + (dir_ / "f.csv").string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("fault: sensor_nan at cycle 200"), std::string::npos) << r.output;
-  std::string header;
-  EXPECT_EQ(read_csv(dir_ / "f.csv", header).size(), 400u);
+  const LoopLog log = io::load_log_csv((dir_ / "f.csv").string());
+  EXPECT_EQ(log.size, 400);
+  EXPECT_EQ(log.first_fault, FaultCode::SensorNan);
+  EXPECT_EQ(log.fault_cycle, 200);
 }
 
 TEST_F(RtApp, BadConfigNamesTheKeyAndExitsWithTwo) {

@@ -22,6 +22,7 @@
 #include "psofnn/planning/scenarios.hpp"
 #include "psofnn/io/cases_file.hpp"
 #include "psofnn/io/fnn_file.hpp"
+#include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
 #include "psofnn/io/robot_file.hpp"
