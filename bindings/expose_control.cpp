@@ -9,6 +9,7 @@
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
 #include "numpy.hpp"
+#include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
@@ -283,7 +284,11 @@ void expose_log(py::module_& m) {
       return view(l.*field, l.size, self);
     });
   }
-  log.def("__repr__", [](const LoopLog& l) {
+  log.def("to_csv", [](const LoopLog& l, const std::string& path) { io::save_log_csv(l, path, "LoopLog.to_csv"); },
+          py::arg("path"), "Writes the log as CSV, the columns of psofnn_rt --csv (README); numbers read back exactly.")
+      .def_static("from_csv", &io::load_log_csv, py::arg("path"),
+                  "A log read back from such a CSV file (period from t; first fault from the faults column).")
+      .def("__repr__", [](const LoopLog& l) {
     return "<psofnn.LoopLog dof=" + std::to_string(l.dof) + " size=" + std::to_string(l.size) + "/" +
            std::to_string(l.capacity()) + " period=" + format_value(l.period) + " s first_fault=" +
            fault_name(l.first_fault) + ">";

@@ -80,11 +80,7 @@ def simulate(args) -> int:
     log = saved.simulate()
     print(f"{saved!r}\n{_metrics_text(saved.metrics)}\nfirst fault: {log.first_fault.name.lower()}")
     if args.csv:
-        columns = {"t": np.asarray(log.t)[:, None]}
-        for name in ("q_ref", "q", "qd", "theta", "tau", "tool"):
-            columns[name] = np.asarray(getattr(log, name))
-        header = ",".join(f"{k}{j}" if v.shape[1] > 1 else k for k, v in columns.items() for j in range(v.shape[1]))
-        np.savetxt(args.csv, np.hstack(list(columns.values())), delimiter=",", header=header, comments="", fmt="%.17g")
+        log.to_csv(args.csv)
         print(f"wrote {args.csv}")
     return 0
 
@@ -165,7 +161,7 @@ def main(argv=None) -> int:
     pln.set_defaults(func=plan)
     sim = sub.add_parser("simulate", help="simulate a saved plan and print its metrics")
     sim.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
-    sim.add_argument("--csv", help="write the log to this CSV file")
+    sim.add_argument("--csv", help="write the log to this CSV file (the columns of psofnn_rt --csv)")
     sim.set_defaults(func=simulate)
     rob = sub.add_parser("robustness", help="run a saved plan, unchanged, on perturbed scenarios",
                          description="Re-simulates a plan on each case (default: the held-out set of "

@@ -1,9 +1,10 @@
-"""Fixtures shared by the Python tests: the test data, the paper3 robot and the psofnn_rt executable."""
+"""Fixtures shared by the Python tests: the test data, log comparison, the paper3 robot and the psofnn_rt executable."""
 import os
 import pathlib
 import signal
 import subprocess
 
+import numpy as np
 import pytest
 
 import psofnn as pf
@@ -21,6 +22,22 @@ def test_data():
 def control_config(test_data):
     """The path of a loop config in tests/data/control by its name, e.g. control_config("paper3_pid")."""
     return lambda name: test_data / "control" / f"{name}.yaml"
+
+
+@pytest.fixture(scope="session")
+def log_fields():
+    """The per-cycle arrays of a LoopLog."""
+    return ("t", "q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool", "links", "faults")
+
+
+@pytest.fixture(scope="session")
+def assert_same_log(log_fields):
+    """assert_same_log(a, b): two LoopLogs hold the same rows bit for bit and name the same first fault."""
+    def check(a, b):
+        assert (a.size, a.first_fault, a.fault_cycle) == (b.size, b.first_fault, b.fault_cycle)
+        for name in log_fields:
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    return check
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,6 @@ import pytest
 import psofnn as pf
 
 Q0, QF = [0.0, 0.3, -0.6], [1.0, 0.9, -1.2]
-LOG_FIELDS = ["t", "q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool", "links", "faults"]
 
 
 def test_log_arrays_view_the_preallocated_buffers(control_config):
@@ -30,7 +29,7 @@ def test_log_arrays_view_the_preallocated_buffers(control_config):
     assert np.array_equal(log.t, np.arange(1000) * 1e-3)
 
 
-def test_constructed_loop_equals_yaml_loop(robot, control_config):
+def test_constructed_loop_equals_yaml_loop(robot, control_config, assert_same_log):
     fnn_config = control_config("paper3_fnn")
     reference = pf.QuinticTrajectory(Q0, QF, 1.5)
     fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], learning_rate=0.001, rules=15, seed=3,
@@ -44,28 +43,28 @@ def test_constructed_loop_equals_yaml_loop(robot, control_config):
         "period": 0.001, "steps": 3000,
     }
     built = pf.ControlLoop(robot, reference, fnn, **options).run()
-    loaded = pf.ControlLoop.from_yaml(str(fnn_config)).run()
-    for name in LOG_FIELDS:
-        assert np.array_equal(getattr(built, name), getattr(loaded, name)), name
+    assert_same_log(built, pf.ControlLoop.from_yaml(str(fnn_config)).run())
 
 
-def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_config):
+def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_config, assert_same_log):
     for config in (control_config("paper3_fnn"), control_config("paper3_ct")):
         csv = tmp_path / "log.csv"
         done = subprocess.run([str(psofnn_rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
         assert done.returncode == 0, done.stderr
-        table = np.genfromtxt(csv, delimiter=",", names=True)
-        log = pf.ControlLoop.from_yaml(str(config)).run()
-        assert len(table) == log.size
-        assert np.array_equal(table["t"], log.t)
-        for name in ("q_ref", "qd_ref", "q", "qd", "theta", "tau"):
-            for j in range(3):
-                assert np.array_equal(table[f"{name}{j}"], getattr(log, name)[:, j]), (config.name, name, j)
-        for j, axis in enumerate("xyz"):
-            assert np.array_equal(table[f"tool_{axis}"], log.tool[:, j])
-            for i in range(3):
-                assert np.array_equal(table[f"link{i}_{axis}"], log.links[:, i, j])
-        assert np.array_equal(table["faults"], log.faults)
+        assert_same_log(pf.LoopLog.from_csv(str(csv)), pf.ControlLoop.from_yaml(str(config)).run())
+
+
+def test_log_csv_reads_back_bit_for_bit_and_names_a_bad_header(control_config, tmp_path, assert_same_log):
+    log = pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(50)
+    path = tmp_path / "log.csv"
+    log.to_csv(str(path))
+    assert path.read_text().startswith("t,q_ref0,q_ref1,q_ref2,qd_ref0,")
+    back = pf.LoopLog.from_csv(str(path))
+    assert_same_log(back, log)
+    assert back.period == log.period and back.capacity == 50
+    path.write_text("t,q0\n0,1\n")
+    with pytest.raises(ValueError, match="log.csv: line 1: not the header of a log"):
+        pf.LoopLog.from_csv(str(path))
 
 
 def test_evaluate_matches_the_loop_and_hand_checks(robot, control_config):
@@ -199,9 +198,9 @@ def pid_text(config, steps=3000, disturbances=None):
     return text
 
 
-def test_log_arrays_are_read_only_views(control_config):
+def test_log_arrays_are_read_only_views(control_config, log_fields):
     log = pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(10)
-    for name in LOG_FIELDS:
+    for name in log_fields:
         array = getattr(log, name)
         assert not array.flags.writeable, name
         with pytest.raises(ValueError, match="read-only"):
@@ -233,9 +232,9 @@ def test_psofnn_rt_finishes_the_cycle_on_sigint_and_sigterm(control_config, psof
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=30)
         assert proc.returncode == 130, err
-        rows = np.genfromtxt(csv, delimiter=",", names=True)
-        assert 10 < len(rows) < 100000
-        assert f"stopped by {sig.name} after {len(rows)} cycles" in out and f"cycles {len(rows)} " in out
+        rows = pf.LoopLog.from_csv(str(csv)).size
+        assert 10 < rows < 100000
+        assert f"stopped by {sig.name} after {rows} cycles" in out and f"cycles {rows} " in out
 
 
 def test_psofnn_rt_steps_bounds_and_halt_message(control_config, psofnn_rt, tmp_path):

@@ -121,19 +121,13 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
 
 
-def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt):
+def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log):
     p = plan(robot, "pso_nn")
     path, csv = tmp_path / "plan.yaml", tmp_path / "log.csv"
     p.save(str(path))
     done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
-    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
-    log = p.simulate()
-    n = 3
-    columns = [np.asarray(log.t)[:, None]] + [np.asarray(getattr(log, k)) for k in
-                                              ("q_ref", "qd_ref", "q", "qd", "theta", "tau", "tool")]
-    columns += [np.asarray(log.links).reshape(len(log.t), 3 * n), np.asarray(log.faults)[:, None]]
-    np.testing.assert_array_equal(data, np.hstack(columns))
+    assert_same_log(pf.LoopLog.from_csv(str(csv)), p.simulate())
 
 
 def test_simulate_under_other_disturbances(robot):

@@ -138,7 +138,7 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
         reproduce.reproduce(out=str(tmp_path), methods=["pid_tuned"])
 
 
-def test_cli_plan_then_simulate(tmp_path, capsys):
+def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
     config = tmp_path / "move.yaml"
     config.write_text(yaml.safe_dump({
         "robot": "paper3",
@@ -153,6 +153,7 @@ def test_cli_plan_then_simulate(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "RMS joint error" in out and "method='pid'" in out
     assert len(csv_path.read_text().splitlines()) == 1 + 1501
+    assert_same_log(pf.LoopLog.from_csv(str(csv_path)), pf.Plan.load(str(tmp_path / "planned.yaml")).simulate())
 
 
 @pytest.mark.parametrize("config, message", [

@@ -758,8 +758,17 @@ class LoopLog:
     """
     The loop's record, one row per cycle, as numpy views.
     """
+    @staticmethod
+    def from_csv(path: str) -> LoopLog:
+        """
+        A log read back from such a CSV file (period from t; first fault from the faults column).
+        """
     def __repr__(self) -> str:
         ...
+    def to_csv(self, path: str) -> None:
+        """
+        Writes the log as CSV, the columns of psofnn_rt --csv (README); numbers read back exactly.
+        """
     @property
     def capacity(self) -> int:
         ...
