@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "enum_binding.hpp"
 #include "expose.hpp"
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
@@ -234,19 +235,7 @@ void expose_controllers(py::module_& m) {
 }
 
 void expose_log(py::module_& m) {
-  py::enum_<FaultCode>(m, "FaultCode", "Faults the loop detects (bits of LoopLog.faults).")
-      .value("NONE", FaultCode::None)
-      .value("SENSOR_NAN", FaultCode::SensorNan)
-      .value("SENSOR_MISSING", FaultCode::SensorMissing)
-      .value("CONTROLLER_NAN", FaultCode::ControllerNan)
-      .value("CONTROLLER_LIMIT", FaultCode::ControllerLimit)
-      .value("PLANT_DIVERGED", FaultCode::PlantDiverged)
-      .value("JOINT_LIMIT", FaultCode::JointLimit)
-      .value("SENSOR_STUCK", FaultCode::SensorStuck)
-      .value("SENSOR_IMPLAUSIBLE", FaultCode::SensorImplausible)
-      .value("OVER_SPEED", FaultCode::OverSpeed)
-      .value("TRACKING_ERROR", FaultCode::TrackingError)
-      .value("SATURATION", FaultCode::Saturation);
+  expose_enum(m, "FaultCode", "Faults the loop detects (bits of LoopLog.faults).", kFaultCodeNames);
 
   // Every array is a read-only view of the loop's preallocated buffer (first `size` rows); it
   // changes when the loop is reset and run again.
@@ -304,12 +293,7 @@ void expose_log(py::module_& m) {
 }
 
 void expose_loop(py::module_& m) {
-  py::enum_<LoopStatus>(m, "LoopStatus", "Outcome of ControlLoop.step().")
-      .value("OK", LoopStatus::Ok)
-      .value("FAULT", LoopStatus::Fault)
-      .value("SAFE", LoopStatus::Safe)
-      .value("HALTED", LoopStatus::Halted)
-      .value("LOG_FULL", LoopStatus::LogFull);
+  expose_enum(m, "LoopStatus", "Outcome of ControlLoop.step().", kLoopStatusNames);
 
   py::class_<ControlLoop>(m, "ControlLoop", R"doc(
 Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.

@@ -144,7 +144,9 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
                              "Tool point in the last link frame [m].")
       .def_property_readonly("is_flexible", [](const PyRobot& r) { return r.model().is_flexible(); })
       .def_property_readonly("limits",
-                             [](const PyRobot& r) { return per_joint_dict(r.model(), &LinkSpec::limits, kLimitFields); },
+                             [](const PyRobot& r) {
+                               return per_joint_dict(r.model(), &LinkSpec::limits, kLimitFields);
+                             },
                              "Per-joint limits: dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.")
       .def_property_readonly("flexibility",
                              [](const PyRobot& r) {

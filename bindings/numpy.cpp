@@ -4,7 +4,9 @@ namespace py = pybind11;
 
 namespace psofnn::python {
 
-py::array_t<double> to_array(const Eigen::Ref<const Eigen::VectorXd>& v) { return py::array_t<double>(v.size(), v.data()); }
+py::array_t<double> to_array(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  return py::array_t<double>(v.size(), v.data());
+}
 
 py::array_t<double> to_array(const std::vector<double>& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
