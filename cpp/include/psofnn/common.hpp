@@ -17,6 +17,10 @@ constexpr int kMaxDof = 12;
 using VectorJ = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
 //! Joint-space matrix with inline storage.
 using MatrixJ = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, kMaxDof>;
+//! One flag per joint, inline storage.
+using JointFlags = Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
+//! One counter per joint, inline storage.
+using JointCounts = Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
 //! Geometric Jacobian with inline storage (6 x dof).
 using Matrix6J = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDof>;
 

@@ -26,30 +26,22 @@ void PlantOptions::validate(int dof, const std::string& where) const {
 }
 
 Plant::Plant(const RobotModel& model, const PlantOptions& options)
-    : n_(model.dof()), options_(options), model_(model) {
+    : n_(model.dof()), options_(options), model_(model), springs_(model.springs()) {
   options_.validate(n_);
   options_.viscous_friction = or_zero(options.viscous_friction, n_);
   options_.coulomb_friction = or_zero(options.coulomb_friction, n_);
-  stiffness_.resize(n_);
-  damping_.resize(n_);
-  rotor_.resize(n_);
   armature_.resize(n_);
-  flexible_.resize(n_);
   for (int j = 0; j < n_; ++j) {
-    const JointFlexibility& f = model.links()[j].flexibility;
-    stiffness_[j] = f.stiffness;
-    damping_[j] = f.damping;
-    rotor_[j] = f.rotor_inertia;
-    flexible_[j] = f.is_flexible();
+    const double rotor = springs_.rotor_inertia[j];
     // A rigid joint's rotor turns with its link: its inertia adds to M's diagonal.
-    armature_[j] = flexible_[j] ? 0.0 : f.rotor_inertia;
+    armature_[j] = springs_.flexible[j] ? 0.0 : rotor;
     // The motor equation divides by the rotor inertia.
-    if (flexible_[j]) {
-      require(f.rotor_inertia > 0.0, "robot.links[" + std::to_string(j) + "].rotor_inertia",
-              "must be > 0 for a flexible joint", f.rotor_inertia);
+    if (springs_.flexible[j]) {
+      require(rotor > 0.0, "robot.links[" + std::to_string(j) + "].rotor_inertia", "must be > 0 for a flexible joint",
+              rotor);
     }
   }
-  any_flexible_ = flexible_.any();
+  any_flexible_ = springs_.flexible.any();
   tau_max_ = model.tau_max();
   variants_.reserve(4);
   prepare_payload(options_.payload);
@@ -82,7 +74,7 @@ void Plant::reset(const Eigen::Ref<const VectorJ>& q0) {
   const VectorJ& g = variants_[0].gravity_torques(q0);
   VectorJ theta = q0;
   for (int j = 0; j < n_; ++j) {
-    if (flexible_[j]) theta[j] += g[j] / stiffness_[j];
+    if (springs_.flexible[j]) theta[j] += g[j] / springs_.stiffness[j];
   }
   set_state(q0, VectorJ::Zero(n_), theta, VectorJ::Zero(n_));
 }
@@ -98,7 +90,7 @@ void Plant::set_state(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const
   theta_ = theta;
   thetad_ = thetad;
   for (int j = 0; j < n_; ++j) {
-    if (!flexible_[j]) {
+    if (!springs_.flexible[j]) {
       theta_[j] = q_[j];
       thetad_[j] = qd_[j];
     }
@@ -120,10 +112,10 @@ void Plant::derivative(const State& x, State& dx) {
     const double drive = tau_sat_[j] + tau_motor_[j];
     const double f_motor = friction(j, x.thetad[j]);
     double joint_torque;
-    if (flexible_[j]) {
-      const double spring = stiffness_[j] * (x.theta[j] - x.q[j]) + damping_[j] * (x.thetad[j] - x.qd[j]);
+    if (springs_.flexible[j]) {
+      const double spring = springs_.stiffness[j] * (x.theta[j] - x.q[j]) + springs_.damping[j] * (x.thetad[j] - x.qd[j]);
       joint_torque = spring;
-      dx.thetad[j] = (drive - f_motor - spring) / rotor_[j];
+      dx.thetad[j] = (drive - f_motor - spring) / springs_.rotor_inertia[j];
     } else {
       joint_torque = drive - f_motor;
     }
@@ -132,7 +124,7 @@ void Plant::derivative(const State& x, State& dx) {
   dx.q = x.qd;
   dx.qd = variants_[variant_].forward_dynamics(x.q, x.qd, rhs_, armature_);
   for (int j = 0; j < n_; ++j) {
-    if (flexible_[j]) {
+    if (springs_.flexible[j]) {
       dx.theta[j] = x.thetad[j];
     } else {
       dx.theta[j] = x.qd[j];
@@ -193,8 +185,8 @@ double Plant::energy() {
   Dynamics& dyn = variants_[variant_];
   double e = dyn.kinetic_energy(q_, qd_) + dyn.potential_energy(q_);
   for (int j = 0; j < n_; ++j) {
-    e += 0.5 * rotor_[j] * thetad_[j] * thetad_[j];
-    if (flexible_[j]) e += 0.5 * stiffness_[j] * (theta_[j] - q_[j]) * (theta_[j] - q_[j]);
+    e += 0.5 * springs_.rotor_inertia[j] * thetad_[j] * thetad_[j];
+    if (springs_.flexible[j]) e += 0.5 * springs_.stiffness[j] * (theta_[j] - q_[j]) * (theta_[j] - q_[j]);
   }
   return e;
 }

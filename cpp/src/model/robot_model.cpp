@@ -259,22 +259,30 @@ bool RobotModel::is_flexible() const {
   return false;
 }
 
-VectorJ RobotModel::q_min() const {
+std::vector<JointLimits> RobotModel::limits() const {
+  std::vector<JointLimits> out;
+  for (const LinkSpec& link : links_) out.push_back(link.limits);
+  return out;
+}
+
+VectorJ RobotModel::limit(double JointLimits::*which) const {
   VectorJ v(dof());
-  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.q_min;
+  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.*which;
   return v;
 }
 
-VectorJ RobotModel::q_max() const {
-  VectorJ v(dof());
-  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.q_max;
-  return v;
-}
-
-VectorJ RobotModel::tau_max() const {
-  VectorJ v(dof());
-  for (int i = 0; i < dof(); ++i) v(i) = links_[i].limits.tau_max;
-  return v;
+JointSprings RobotModel::springs() const {
+  JointSprings s;
+  for (VectorJ* v : {&s.stiffness, &s.damping, &s.rotor_inertia}) v->resize(dof());
+  s.flexible.resize(dof());
+  for (int i = 0; i < dof(); ++i) {
+    const JointFlexibility& f = links_[i].flexibility;
+    s.stiffness[i] = f.stiffness;
+    s.damping[i] = f.damping;
+    s.rotor_inertia[i] = f.rotor_inertia;
+    s.flexible[i] = f.is_flexible();
+  }
+  return s;
 }
 
 RobotModel RobotModel::with_tool_payload(double mass) const {
@@ -299,20 +307,21 @@ RobotModel RobotModel::rigid() const {
   return with_flexibility(std::vector<JointFlexibility>(links_.size()));
 }
 
-RobotModel RobotModel::with_flexibility(const std::vector<JointFlexibility>& flexibility) const {
-  require_size(static_cast<Eigen::Index>(flexibility.size()), dof(), "flexibility");
+template <typename Part>
+RobotModel RobotModel::with_each(Part LinkSpec::*part, const std::vector<Part>& values, const char* what) const {
+  require_size(static_cast<Eigen::Index>(values.size()), dof(), what);
   RobotModel copy = *this;
-  for (int i = 0; i < dof(); ++i) copy.links_[i].flexibility = flexibility[i];
+  for (int i = 0; i < dof(); ++i) copy.links_[i].*part = values[i];
   copy.finalize();
   return copy;
 }
 
+RobotModel RobotModel::with_flexibility(const std::vector<JointFlexibility>& flexibility) const {
+  return with_each(&LinkSpec::flexibility, flexibility, "flexibility");
+}
+
 RobotModel RobotModel::with_limits(const std::vector<JointLimits>& limits) const {
-  require_size(static_cast<Eigen::Index>(limits.size()), dof(), "limits");
-  RobotModel copy = *this;
-  for (int i = 0; i < dof(); ++i) copy.links_[i].limits = limits[i];
-  copy.finalize();
-  return copy;
+  return with_each(&LinkSpec::limits, limits, "limits");
 }
 
 std::string RobotModel::describe() const {

@@ -84,8 +84,8 @@ class Plant {
   RobotModel model_;
   std::vector<Dynamics> variants_;
   int variant_ = 0;
-  VectorJ stiffness_, damping_, rotor_, armature_, tau_max_;
-  Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1> flexible_;
+  JointSprings springs_;
+  VectorJ armature_, tau_max_;
   bool any_flexible_ = false;
   VectorJ q_, qd_, theta_, thetad_;
   VectorJ tau_sat_, tau_motor_, tau_link_;

@@ -52,6 +52,14 @@ struct JointFlexibility {
   void validate(const std::string& where) const;
 };
 
+//! Every joint's flexibility as per-joint vectors, for the loops that visit each joint every cycle.
+struct JointSprings {
+  VectorJ stiffness;      //!< [N m/rad]
+  VectorJ damping;        //!< [N m s/rad]
+  VectorJ rotor_inertia;  //!< [kg m^2]
+  JointFlags flexible;     //!< JointFlexibility::is_flexible()
+};
+
 //! Rigid-body parameters of one link, in the link's own (distal DH) frame.
 struct LinkInertia {
   double mass = 0.0;                                   //!< [kg]
@@ -130,9 +138,14 @@ class RobotModel {
   //! KDL chain: one segment per joint (tip = link frame i), then a fixed tool segment.
   const KDL::Chain& chain() const { return chain_; }
 
-  VectorJ q_min() const;
-  VectorJ q_max() const;
-  VectorJ tau_max() const;
+  //! Each joint's limits, in joint order.
+  std::vector<JointLimits> limits() const;
+  //! One limit per joint, e.g. limit(&JointLimits::qd_max).
+  VectorJ limit(double JointLimits::*which) const;
+  VectorJ q_min() const { return limit(&JointLimits::q_min); }
+  VectorJ q_max() const { return limit(&JointLimits::q_max); }
+  VectorJ tau_max() const { return limit(&JointLimits::tau_max); }
+  JointSprings springs() const;
 
   //! A copy with a point mass added at the tool point (an unmodelled payload, for instance).
   RobotModel with_tool_payload(double mass) const;
@@ -152,6 +165,9 @@ class RobotModel {
  private:
   RobotModel() = default;
   void finalize();  // validates and builds chain_ from joints_ and links_
+  // A copy with each link's `part` replaced by values[i] (size dof, `what` names them).
+  template <typename Part>
+  RobotModel with_each(Part LinkSpec::*part, const std::vector<Part>& values, const char* what) const;
 
   std::string name_;
   std::vector<LinkSpec> links_;
