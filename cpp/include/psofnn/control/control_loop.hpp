@@ -4,80 +4,15 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
-#include <random>
 #include <vector>
 
 #include "psofnn/control/controller.hpp"
+#include "psofnn/control/disturbances.hpp"
 #include "psofnn/control/metrics.hpp"
 #include "psofnn/control/plant.hpp"
+#include "psofnn/control/sensors.hpp"
 
 namespace psofnn {
-
-//! Dual encoders (motor and link side) per joint; rigid joints have one, read as both.
-struct SensorOptions {
-  double link_noise = 0.0;            //!< Gaussian noise sigma of the link encoders [rad]
-  double motor_noise = 0.0;           //!< Gaussian noise sigma of the motor encoders [rad]
-  double quantization = 0.0;          //!< encoder resolution [rad per count]; 0 = continuous
-  double velocity_cutoff_hz = 200.0;  //!< low-pass of the position difference giving speeds [Hz]
-  std::uint64_t seed = 0;             //!< noise stream
-
-  void validate(const std::string& where = "sensors") const;
-};
-
-enum class DisturbanceKind { Sine, Step, Noise };
-inline constexpr Named<DisturbanceKind> kDisturbanceKindNames[] = {
-    {"sine", DisturbanceKind::Sine}, {"step", DisturbanceKind::Step}, {"noise", DisturbanceKind::Noise}};
-enum class DisturbanceSide { Motor, Link };
-inline constexpr Named<DisturbanceSide> kDisturbanceSideNames[] = {{"motor", DisturbanceSide::Motor},
-                                                                   {"link", DisturbanceSide::Link}};
-
-//! One joint torque disturbance, active for start <= t < stop.
-struct TorqueDisturbance {
-  DisturbanceKind kind = DisturbanceKind::Sine;
-  double amplitude = 0.0;     //!< sine amplitude, step value or noise sigma [N m]
-  double frequency_hz = 0.0;  //!< sine frequency [Hz]
-  double phase = 0.0;         //!< sine phase [rad]
-  int joint = -1;             //!< joint index; -1 = every joint
-  double start = 0.0;         //!< [s]
-  double stop = std::numeric_limits<double>::infinity();  //!< [s]
-  DisturbanceSide side = DisturbanceSide::Motor;  //!< added to the actuator torque or on the link
-
-  void validate(int dof, const std::string& where) const;
-};
-
-//! The tool payload becomes `mass` [kg] from `time` [s] on.
-struct PayloadChange {
-  double time = 0.0;  //!< [s]
-  double mass = 0.0;  //!< [kg]
-};
-
-struct DisturbanceOptions {
-  std::vector<TorqueDisturbance> torques;       //!< summed each cycle (zero-order hold)
-  std::vector<PayloadChange> payload_changes;   //!< applied in time order
-  std::uint64_t seed = 0;                       //!< noise disturbances' stream
-
-  void validate(int dof, const std::string& where = "disturbances") const;
-};
-
-enum class SensorFaultKind {
-  Nan,      //!< the encoder reads NaN
-  Missing,  //!< no value arrives (the driver reports it)
-  Stuck,    //!< the encoder repeats the value it had when the fault started, unreported
-};
-inline constexpr Named<SensorFaultKind> kSensorFaultKindNames[] = {
-    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
-
-//! An injected encoder failure, for testing the loop's safety logic. A rigid joint has one
-//! encoder: either side's fault hits it.
-struct SensorFault {
-  SensorFaultKind kind = SensorFaultKind::Nan;
-  bool motor_side = false; //!< the motor encoder instead of the link encoder
-  int joint = 0;           //!< joint index
-  double start = 0.0;      //!< [s]
-  double stop = std::numeric_limits<double>::infinity();  //!< [s]
-
-  void validate(int dof, const std::string& where) const;
-};
 
 enum class SafeMode {
   //! Motor-side PD holding the motor angles of the fault cycle, with gravity feed-forward, on
@@ -139,11 +74,9 @@ enum class LoopStatus {
   Halted,   //!< the plant diverged; nothing is integrated any more
   LogFull,  //!< the log holds options().steps cycles; nothing was done
 };
-inline constexpr Named<LoopStatus> kLoopStatusNames[] = {{"ok", LoopStatus::Ok},
-                                                         {"fault", LoopStatus::Fault},
-                                                         {"safe", LoopStatus::Safe},
-                                                         {"halted", LoopStatus::Halted},
-                                                         {"log_full", LoopStatus::LogFull}};
+inline constexpr Named<LoopStatus> kLoopStatusNames[] = {
+    {"ok", LoopStatus::Ok},         {"fault", LoopStatus::Fault},      {"safe", LoopStatus::Safe},
+    {"halted", LoopStatus::Halted}, {"log_full", LoopStatus::LogFull}};
 
 const char* status_name(LoopStatus status);
 
@@ -181,20 +114,15 @@ class ControlLoop {
   Trajectory& mutable_reference() { return *reference_; }
   Plant& plant() { return plant_; }
   const RobotModel& model() const { return model_; }
-  const Measurement& measurement() const { return measured_; }
+  const Measurement& measurement() const { return sensors_.measured; }
 
  private:
-  std::int32_t read_sensors(double t);
-  std::int32_t read_encoders(double t);
-  void estimate_speeds();
   std::int32_t check_measurement(std::int32_t faults);
   std::int32_t check_command(const VectorJ& tau);
   void enter_safe_state(std::int32_t faults);
   void track_motor_model();
   void safe_torque();
-  void disturbances(double t);
   void record(double t, std::int32_t faults);
-  double quantize(double value) const;
 
   int n_;
   LoopOptions options_;
@@ -205,27 +133,21 @@ class ControlLoop {
   Dynamics nominal_;
   MetricsEvaluator evaluator_;
   LoopLog log_;
+  JointSprings springs_;
+  Sensors sensors_;
+  DisturbanceGenerator disturbance_;
   double hold_start_;
-  double velocity_filter_;  // low-pass coefficient of the encoder speeds, 1 - exp(-2 pi fc period)
   std::vector<int> payload_variants_;  // Plant variant of each payload change
   std::size_t next_payload_ = 0;
 
-  std::mt19937_64 sensor_rng_, disturbance_rng_;
-  // One distribution per stream: libstdc++ caches a spare normal value between calls.
-  std::normal_distribution<double> sensor_normal_, disturbance_normal_;
   TrajectorySample ref_;
-  Measurement measured_, last_valid_;
-  using Flags = Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
-  using Counts = Eigen::Array<int, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
-  // Per joint and encoder side: a value arrived this cycle (link_ok_, motor_ok_); the encoder is
-  // distrusted until reset() (stuck or implausible); the speed filter has a previous value.
-  Flags flexible_, link_ok_, motor_ok_, link_distrusted_, motor_distrusted_, has_previous_q_, has_previous_theta_;
-  Counts frozen_q_, frozen_theta_, stuck_q_, stuck_theta_, saturated_;
+  Measurement last_valid_;  // the last values of the encoders still trusted
+  // Per joint and encoder side: distrusted until reset() (stuck or implausible).
+  JointFlags link_distrusted_, motor_distrusted_;
+  JointCounts stuck_q_, stuck_theta_, saturated_;
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
-  std::vector<double> stuck_values_;  // per fault: the repeated value; NaN until the fault starts
-  VectorJ previous_q_, previous_theta_;
-  VectorJ q_min_, q_max_, qd_max_, tau_max_, stiffness_, damping_, rotor_, safe_kp_, safe_kd_, deflection_max_;
-  VectorJ tau_, tau_motor_, tau_link_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_;
+  VectorJ q_min_, q_max_, qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
+  VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_;
   int stuck_cycles_ = 0, saturation_cycles_ = 0;
   int cycle_ = 0;
   bool safe_ = false;

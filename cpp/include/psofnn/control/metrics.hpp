@@ -1,72 +1,11 @@
 #pragma once
-//! The control loop's log and the metrics of docs/design.md §6 computed from it.
-#include <cstdint>
+//! The metrics of docs/design.md §6 computed from a control loop's log.
 #include <limits>
 
 #include "psofnn/algorithm/kinematics.hpp"
+#include "psofnn/control/log.hpp"
 
 namespace psofnn {
-
-//! Faults the loop detects; a cycle's entry in LoopLog::faults is the OR of these bits.
-enum class FaultCode : std::int32_t {
-  None = 0,
-  SensorNan = 1,        //!< an encoder gave NaN or infinity
-  SensorMissing = 2,    //!< an encoder gave no value
-  ControllerNan = 4,    //!< the controller returned a non-finite torque
-  ControllerLimit = 8,  //!< the controller returned a torque beyond tau_max
-  PlantDiverged = 16,   //!< the plant integration diverged (non-finite or over-speed)
-  JointLimit = 32,      //!< a measured link angle left [q_min, q_max]
-  SensorStuck = 64,     //!< an encoder repeated its value while the joint's torque stayed large
-  SensorImplausible = 128,  //!< motor and link encoders disagree beyond what the spring can deflect
-  OverSpeed = 256,      //!< a measured link speed exceeded safety.speed_limit qd_max
-  TrackingError = 512,  //!< a measured link angle left the reference by more than safety.tracking_limit
-  Saturation = 1024,    //!< a joint's command stayed at +-tau_max for safety.saturation_time
-};
-inline constexpr Named<FaultCode> kFaultCodeNames[] = {{"none", FaultCode::None},
-                                                       {"sensor_nan", FaultCode::SensorNan},
-                                                       {"sensor_missing", FaultCode::SensorMissing},
-                                                       {"controller_nan", FaultCode::ControllerNan},
-                                                       {"controller_limit", FaultCode::ControllerLimit},
-                                                       {"plant_diverged", FaultCode::PlantDiverged},
-                                                       {"joint_limit", FaultCode::JointLimit},
-                                                       {"sensor_stuck", FaultCode::SensorStuck},
-                                                       {"sensor_implausible", FaultCode::SensorImplausible},
-                                                       {"over_speed", FaultCode::OverSpeed},
-                                                       {"tracking_error", FaultCode::TrackingError},
-                                                       {"saturation", FaultCode::Saturation}};
-
-//! Human-readable name of one fault bit ("sensor_nan", ...), "none" for None.
-const char* fault_name(FaultCode code);
-
-//! Preallocated record of a run, one row per control cycle (row k at t = k period, before the
-//! cycle's plant step). Matrices are row-major so each row is one cycle.
-struct LoopLog {
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-  //! Rows sized capacity x columns, everything zero, size 0.
-  LoopLog(int dof, int capacity, double period);
-
-  int dof = 0;              //!< joints
-  int size = 0;             //!< rows filled so far
-  double period = 0.0;      //!< control period [s]
-  Eigen::VectorXd t;        //!< cycle time [s]
-  Rows q_ref;               //!< reference link angles [rad]
-  Rows qd_ref;              //!< reference speeds [rad/s]
-  Rows q;                   //!< true link angles [rad]
-  Rows qd;                  //!< true link speeds [rad/s]
-  Rows theta;               //!< true motor angles [rad]
-  Rows tau;                 //!< torque sent to the actuators [N m]
-  Rows tool;                //!< tool point in the base frame (x, y, z) [m]
-  Rows links;               //!< origins of link frames 1..dof, (x, y, z) per link [m]
-  Eigen::Matrix<std::int32_t, Eigen::Dynamic, 1> faults;  //!< FaultCode bits detected in the cycle
-  FaultCode first_fault = FaultCode::None;  //!< the fault that sent the loop to its safe state
-  int fault_cycle = -1;     //!< its cycle, -1 when none
-
-  int capacity() const { return static_cast<int>(t.size()); }
-  void clear();
-  //! Bytes a log of `capacity` rows of a `dof`-joint loop holds.
-  static double bytes(int dof, int capacity);
-};
 
 //! Every metric of docs/design.md §6 for one log.
 struct Metrics {

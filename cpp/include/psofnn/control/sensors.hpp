@@ -1,0 +1,85 @@
+#pragma once
+//! The simulated encoders: noise, quantization, injected faults and the speed estimates.
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "psofnn/control/controller.hpp"
+
+namespace psofnn {
+
+//! Dual encoders (motor and link side) per joint; rigid joints have one, read as both.
+struct SensorOptions {
+  double link_noise = 0.0;            //!< Gaussian noise sigma of the link encoders [rad]
+  double motor_noise = 0.0;           //!< Gaussian noise sigma of the motor encoders [rad]
+  double quantization = 0.0;          //!< encoder resolution [rad per count]; 0 = continuous
+  double velocity_cutoff_hz = 200.0;  //!< low-pass of the position difference giving speeds [Hz]
+  std::uint64_t seed = 0;             //!< noise stream
+
+  void validate(const std::string& where = "sensors") const;
+};
+
+enum class SensorFaultKind {
+  Nan,      //!< the encoder reads NaN
+  Missing,  //!< no value arrives (the driver reports it)
+  Stuck,    //!< the encoder repeats the value it had when the fault started, unreported
+};
+inline constexpr Named<SensorFaultKind> kSensorFaultKindNames[] = {
+    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
+
+//! An injected encoder failure, for testing the loop's safety logic. A rigid joint has one
+//! encoder: either side's fault hits it.
+struct SensorFault {
+  SensorFaultKind kind = SensorFaultKind::Nan;
+  bool motor_side = false; //!< the motor encoder instead of the link encoder
+  int joint = 0;           //!< joint index
+  double start = 0.0;      //!< [s]
+  double stop = std::numeric_limits<double>::infinity();  //!< [s]
+
+  void validate(int dof, const std::string& where) const;
+};
+
+//! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the injected
+//! faults and low-passed speed estimates. Allocation-free after construction.
+class Sensors {
+ public:
+  //! `flexible` per joint: a rigid joint has one encoder, read as both.
+  Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible,
+          double period);
+  //! Starts afresh at link angles q and motor angles theta [rad], at rest: noise stream reseeded,
+  //! speed filter and stuck values cleared.
+  void reset(const VectorJ& q, const VectorJ& theta);
+  //! Reads the encoders at t [s] of a plant at link angles q and motor angles theta [rad]. A value
+  //! that did not arrive holds `last_valid`'s, with speed 0. Returns the cycle's SensorNan and
+  //! SensorMissing bits.
+  std::int32_t read(double t, const VectorJ& q, const VectorJ& theta, const Measurement& last_valid);
+
+  // This cycle's readings; the loop's plausibility checks replace the values it distrusts.
+  Measurement measured;      //!< encoder angles [rad] and speed estimates [rad/s]
+  JointFlags link_ok;        //!< the link encoder's value arrived
+  JointFlags motor_ok;       //!< the motor encoder's value arrived
+  JointCounts frozen_q;      //!< cycles the link encoder has repeated its value [-]
+  JointCounts frozen_theta;  //!< cycles the motor encoder has repeated its value [-]
+
+ private:
+  std::int32_t read_encoders(double t, const VectorJ& q, const VectorJ& theta);
+  void estimate_speeds(const Measurement& last_valid);
+  double quantize(double value) const;
+
+  SensorOptions options_;
+  std::vector<SensorFault> faults_;
+  JointFlags flexible_;
+  int n_;
+  double period_;
+  double velocity_filter_;  // low-pass coefficient of the speeds, 1 - exp(-2 pi fc period)
+  std::mt19937_64 rng_;
+  // libstdc++ caches a spare normal value between calls: reset() clears it.
+  std::normal_distribution<double> normal_;
+  std::vector<double> stuck_values_;  // per fault: the repeated value; NaN until the fault starts
+  VectorJ previous_q_, previous_theta_;
+  JointFlags has_previous_q_, has_previous_theta_;  // the speed filter has a previous value
+};
+
+}  // namespace psofnn

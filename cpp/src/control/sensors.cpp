@@ -1,0 +1,139 @@
+#include "psofnn/control/sensors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "loop_detail.hpp"
+
+namespace psofnn {
+
+using control_detail::active;
+using control_detail::bit;
+
+void SensorOptions::validate(const std::string& where) const {
+  require_nonnegative(link_noise, where + ".link_noise");
+  require_nonnegative(motor_noise, where + ".motor_noise");
+  require_nonnegative(quantization, where + ".quantization");
+  require_positive(velocity_cutoff_hz, where + ".velocity_cutoff_hz");
+}
+
+void SensorFault::validate(int dof, const std::string& where) const {
+  control_detail::require_joint(joint, dof, false, where);
+  control_detail::require_window(start, stop, where);
+}
+
+Sensors::Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible,
+                 double period)
+    : options_(options),
+      faults_(faults),
+      flexible_(flexible),
+      n_(static_cast<int>(flexible.size())),
+      period_(period),
+      velocity_filter_(1.0 - std::exp(-2.0 * M_PI * options.velocity_cutoff_hz * period)),
+      stuck_values_(faults.size(), 0.0) {
+  for (JointFlags* f : {&link_ok, &motor_ok, &has_previous_q_, &has_previous_theta_}) f->setConstant(n_, false);
+  for (JointCounts* c : {&frozen_q, &frozen_theta}) c->setZero(n_);
+  for (VectorJ* v : {&measured.q, &measured.qd, &measured.theta, &measured.thetad, &previous_q_, &previous_theta_}) {
+    v->setZero(n_);
+  }
+}
+
+void Sensors::reset(const VectorJ& q, const VectorJ& theta) {
+  measured.q = q;
+  measured.theta = theta;
+  measured.qd.setZero();
+  measured.thetad.setZero();
+  rng_.seed(options_.seed);
+  normal_.reset();
+  for (JointFlags* f : {&has_previous_q_, &has_previous_theta_}) f->setConstant(false);
+  for (JointCounts* c : {&frozen_q, &frozen_theta}) c->setZero();
+  std::fill(stuck_values_.begin(), stuck_values_.end(), std::numeric_limits<double>::quiet_NaN());
+  previous_q_.setZero();
+  previous_theta_.setZero();
+}
+
+double Sensors::quantize(double value) const {
+  const double quantum = options_.quantization;
+  return quantum > 0.0 ? quantum * std::round(value / quantum) : value;
+}
+
+std::int32_t Sensors::read(double t, const VectorJ& q, const VectorJ& theta, const Measurement& last_valid) {
+  const std::int32_t faults = read_encoders(t, q, theta);
+  estimate_speeds(last_valid);
+  return faults;
+}
+
+// Encoder values with noise, quantization and the injected faults; flags which values arrived.
+std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& theta) {
+  const SensorOptions& s = options_;
+  for (int j = 0; j < n_; ++j) {
+    const double link = quantize(q[j] + s.link_noise * normal_(rng_));
+    const double motor_noise = s.motor_noise * normal_(rng_);
+    measured.q[j] = link;
+    measured.theta[j] = flexible_[j] ? quantize(theta[j] + motor_noise) : link;
+    link_ok[j] = motor_ok[j] = true;
+  }
+  std::int32_t faults = 0;
+  for (std::size_t i = 0; i < faults_.size(); ++i) {
+    const SensorFault& f = faults_[i];
+    if (!active(t, f.start, f.stop)) continue;
+    const bool motor = f.motor_side && flexible_[f.joint];  // a rigid joint's one encoder is the link's
+    double& value = motor ? measured.theta[f.joint] : measured.q[f.joint];
+    switch (f.kind) {
+      case SensorFaultKind::Nan: value = std::numeric_limits<double>::quiet_NaN(); break;
+      case SensorFaultKind::Missing:
+        (motor ? motor_ok : link_ok)[f.joint] = false;
+        faults |= bit(FaultCode::SensorMissing);
+        break;
+      case SensorFaultKind::Stuck:
+        if (std::isnan(stuck_values_[i])) stuck_values_[i] = value;
+        value = stuck_values_[i];
+        break;
+    }
+  }
+  for (int j = 0; j < n_; ++j) {
+    if (!flexible_[j]) {
+      measured.theta[j] = measured.q[j];
+      motor_ok[j] = link_ok[j];
+    }
+    if (!std::isfinite(measured.q[j]) || !std::isfinite(measured.theta[j])) {
+      faults |= bit(FaultCode::SensorNan);
+      if (!std::isfinite(measured.q[j])) link_ok[j] = false;
+      if (!std::isfinite(measured.theta[j])) motor_ok[j] = false;
+      if (!flexible_[j]) link_ok[j] = motor_ok[j] = false;
+    }
+  }
+  return faults;
+}
+
+// Low-passed differences of consecutive values that arrived; an encoder without a previous value
+// (first cycle, or back after a gap) reads speed 0. A value that did not arrive holds the last one.
+void Sensors::estimate_speeds(const Measurement& last_valid) {
+  const double a = velocity_filter_;
+  const double dt = period_;
+  const auto filter = [&](bool ok, double& value, double& speed, double& previous, double last_value,
+                          double last_speed, bool& has_previous, int& frozen) {
+    if (!ok) {
+      value = last_value;
+      speed = 0.0;
+      has_previous = false;
+      frozen = 0;
+      return;
+    }
+    frozen = has_previous && value == previous ? frozen + 1 : 0;
+    speed = has_previous ? last_speed + a * ((value - previous) / dt - last_speed) : 0.0;
+    previous = value;
+    has_previous = true;
+  };
+  for (int j = 0; j < n_; ++j) {
+    bool has_q = has_previous_q_[j], has_theta = has_previous_theta_[j];
+    filter(link_ok[j], measured.q[j], measured.qd[j], previous_q_[j], last_valid.q[j], last_valid.qd[j], has_q,
+           frozen_q[j]);
+    filter(motor_ok[j], measured.theta[j], measured.thetad[j], previous_theta_[j], last_valid.theta[j],
+           last_valid.thetad[j], has_theta, frozen_theta[j]);
+    has_previous_q_[j] = has_q;
+    has_previous_theta_[j] = has_theta;
+  }
+}
+
+}  // namespace psofnn
