@@ -110,6 +110,11 @@ bool same_log(const LoopLog& a, const LoopLog& b) {
          a.theta == b.theta && a.tau == b.tau && a.tool == b.tool && a.links == b.links && a.faults == b.faults;
 }
 
+std::string sensor_fault(const std::string& type, const std::string& encoder, int joint, double start, double stop) {
+  return "faults: [{type: " + type + ", encoder: " + encoder + ", joint: " + std::to_string(joint) +
+         ", start: " + format_number(start) + ", stop: " + format_number(stop) + "}]\n";
+}
+
 double drift(const LoopLog& log, int joint, int from) {
   return (log.q.col(joint).segment(from, log.size - from).array() - log.q(from, joint)).abs().maxCoeff();
 }

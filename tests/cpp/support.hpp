@@ -1,11 +1,12 @@
 #pragma once
 // Test support: a heap-allocation counter (global operator new is replaced in support.cpp), access
 // to tests/data and to the robot presets in data/, error and log comparisons shared by the tests.
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <string>
 
-#include "psofnn/control/metrics.hpp"
+#include "psofnn/control/log.hpp"
 
 namespace psofnn::testing {
 
@@ -33,6 +34,10 @@ std::string preset_path(const std::string& name);
 void expect_invalid(const std::function<void()>& call, const std::string& fragment);
 //! Whether two logs hold the same rows, bit for bit.
 bool same_log(const LoopLog& a, const LoopLog& b);
+//! The `faults:` key of a loop config (YAML) injecting one sensor fault (`type` such as "sensor_nan",
+//! `encoder` "link" or "motor") on `joint` from `start` to `stop` [s].
+std::string sensor_fault(const std::string& type, const std::string& encoder, int joint, double start,
+                         double stop = INFINITY);
 //! Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end of the log [rad].
 double drift(const LoopLog& log, int joint, int from);
 

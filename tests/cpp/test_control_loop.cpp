@@ -335,9 +335,7 @@ TEST(SafeState, MissingLinkEncoderHoldsOnTheMotorEncoder) {
 TEST(SafeState, NanMotorEncoderHoldsOnTheLinkEncoderThroughTheSpring) {
   for (const char* kind : {"sensor_nan", "sensor_missing"}) {
     SCOPED_TRACE(kind);
-    auto loop = config("paper3_fnn.yaml", std::string("faults: [{type: ") + kind +
-                                              ", encoder: motor, joint: 2, start: 0.5}]\n")
-                    .make_loop();
+    auto loop = config("paper3_fnn.yaml", testing::sensor_fault(kind, "motor", 2, 0.5)).make_loop();
     loop->run(3000);
     expect_survived(*loop, std::string(kind) == "sensor_nan" ? FaultCode::SensorNan : FaultCode::SensorMissing, 500);
     for (int j = 0; j < 3; ++j) EXPECT_LT(testing::drift(loop->log(), j, 500), kHoldTolerance) << j;
@@ -348,9 +346,7 @@ TEST(SafeState, StuckEncodersAreDetectedAndDistrusted) {
   for (const char* side : {"link", "motor"}) {
     for (int joint : {1, 2}) {
       SCOPED_TRACE(std::string(side) + " " + std::to_string(joint));
-      auto loop = config("paper3_pid.yaml", std::string("faults: [{type: sensor_stuck, encoder: ") + side +
-                                                ", joint: " + std::to_string(joint) + ", start: 0.5}]\n")
-                      .make_loop();
+      auto loop = config("paper3_pid.yaml", testing::sensor_fault("sensor_stuck", side, joint, 0.5)).make_loop();
       loop->run(3000);
       const LoopLog& log = loop->log();
       ASSERT_TRUE(loop->in_safe_state());
@@ -397,9 +393,7 @@ TEST(SafeState, BangBangPidIsStoppedAsDivergence) {
 TEST(SafeState, NanAtCycleZeroHoldsGently) {
   for (const char* side : {"link", "motor"}) {
     SCOPED_TRACE(side);
-    auto loop = config("paper3_pid.yaml", std::string("faults: [{type: sensor_nan, encoder: ") + side +
-                                              ", joint: 1, start: 0.0, stop: 0.003}]\n")
-                    .make_loop();
+    auto loop = config("paper3_pid.yaml", testing::sensor_fault("sensor_nan", side, 1, 0.0, 0.003)).make_loop();
     loop->run(3000);
     expect_survived(*loop, FaultCode::SensorNan, 0);
     const LoopLog& log = loop->log();
