@@ -199,8 +199,7 @@ TEST(ControlLoop, PlantDivergenceHalts) {
 
 TEST(ControlLoop, JointLimitViolationFault) {
   io::LoopConfig c = config("paper3_pid.yaml");
-  std::vector<JointLimits> limits;
-  for (const auto& link : c.robot->links()) limits.push_back(link.limits);
+  std::vector<JointLimits> limits = c.robot->limits();
   limits[0].q_max = 0.5;  // the move takes joint 0 to 1.0 rad
   const RobotModel limited = c.robot->with_limits(limits);
   ControlLoop loop(limited, *c.reference, *c.controller, c.options);

@@ -36,7 +36,7 @@ bool fit_into_limits(const RobotModel& model, VectorJ& q) {
       while (q(i) > lim.q_max && q(i) - 2.0 * M_PI >= lim.q_min) q(i) -= 2.0 * M_PI;
       while (q(i) < lim.q_min && q(i) + 2.0 * M_PI <= lim.q_max) q(i) += 2.0 * M_PI;
     }
-    if (q(i) < lim.q_min || q(i) > lim.q_max) return false;
+    if (lim.position_beyond(q(i))) return false;
   }
   return true;
 }

@@ -101,8 +101,7 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   for (const PayloadChange& change : options_.disturbances.payload_changes) {
     payload_variants_.push_back(plant_.prepare_payload(change.mass));
   }
-  q_min_ = model.q_min();
-  q_max_ = model.q_max();
+  limits_ = model.limits();
   qd_max_ = model.limit(&JointLimits::qd_max);
   tau_max_ = model.tau_max();
   deflection_max_.resize(n_);
@@ -194,8 +193,7 @@ std::int32_t ControlLoop::check_measurement(std::int32_t faults) {
     if (link_distrusted_[j]) sensors_.link_ok[j] = false;
     if (motor_distrusted_[j]) sensors_.motor_ok[j] = false;
     if (sensors_.link_ok[j]) {
-      const double margin = o.joint_limit_margin;
-      if (sensors_.measured.q[j] < q_min_[j] - margin || sensors_.measured.q[j] > q_max_[j] + margin) faults |= bit(FaultCode::JointLimit);
+      if (limits_[j].position_beyond(sensors_.measured.q[j], o.joint_limit_margin)) faults |= bit(FaultCode::JointLimit);
       if (std::abs(sensors_.measured.qd[j]) > o.speed_limit * qd_max_[j]) faults |= bit(FaultCode::OverSpeed);
       if (!safe_ && std::abs(ref_.q[j] - sensors_.measured.q[j]) > o.tracking_limit) faults |= bit(FaultCode::TrackingError);
       last_valid_.q[j] = sensors_.measured.q[j];

@@ -11,7 +11,6 @@ namespace {
 
 double floored(double value, double floor) { return std::isfinite(value) ? std::max(value, floor) : floor; }
 
-bool beyond(double value, double bound) { return std::abs(value) > bound * (1.0 + 1e-9); }
 
 }  // namespace
 
@@ -42,7 +41,7 @@ CostModel::Scales::Scales(const Metrics& m) {
 CostModel::CostModel(const RobotModel& model, const CostWeights& weights, const Metrics& baseline, int steps,
                      std::vector<bool> moving)
     : weights_(weights), scales_(baseline), tau_max_(model.tau_max()), steps_(steps), moving_(std::move(moving)) {
-  for (const LinkSpec& link : model.links()) limits_.push_back(link.limits);
+  limits_ = model.limits();
 }
 
 void CostModel::reference_limits(const Trajectory& reference, double period, TrajectorySample& sample,
@@ -96,8 +95,8 @@ bool CostModel::beyond_limits(const TrajectorySample& s) const {
   for (std::size_t j = 0; j < limits_.size(); ++j) {
     const JointLimits& l = limits_[j];
     const auto i = static_cast<Eigen::Index>(j);
-    if (s.q[i] < l.q_min || s.q[i] > l.q_max || beyond(s.qd[i], l.qd_max) || beyond(s.qdd[i], l.qdd_max) ||
-        beyond(s.jerk[i], l.jerk_max)) {
+    if (l.position_beyond(s.q[i]) || JointLimits::magnitude_beyond(s.qd[i], l.qd_max) ||
+        JointLimits::magnitude_beyond(s.qdd[i], l.qdd_max) || JointLimits::magnitude_beyond(s.jerk[i], l.jerk_max)) {
       return true;
     }
   }

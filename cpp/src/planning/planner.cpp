@@ -130,7 +130,7 @@ void Planner::check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     require_finite(*q, name);
     for (int j = 0; j < n; ++j) {
       const JointLimits& l = model_->links()[j].limits;
-      require((*q)[j] >= l.q_min && (*q)[j] <= l.q_max, std::string(name) + "[" + std::to_string(j) + "]",
+      require(!l.position_beyond((*q)[j]), std::string(name) + "[" + std::to_string(j) + "]",
               "must lie within the joint limits [" + format_value(l.q_min) + ", " + format_value(l.q_max) + "] rad",
               (*q)[j]);
     }

@@ -67,9 +67,7 @@ Reference zvd(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double durat
 }
 
 void require_within_limits(const Trajectory& reference, const RobotModel& model, double period) {
-  std::vector<JointLimits> limits;
-  for (const LinkSpec& link : model.links()) limits.push_back(link.limits);
-  const std::vector<LimitViolation> v = check_limits(reference, limits, period);
+  const std::vector<LimitViolation> v = check_limits(reference, model.limits(), period);
   if (v.empty()) return;
   throw InvalidInputError("reference: joint " + std::to_string(v.front().joint) + " " + v.front().quantity + " = " +
                           format_value(v.front().value) + " at t = " + format_value(v.front().time) +

@@ -16,7 +16,6 @@ std::vector<LimitViolation> check_limits(const Trajectory& traj, const std::vect
 
   static const char* const kQuantities[4] = {"q", "qd", "qdd", "jerk"};
   std::vector<std::optional<LimitViolation>> first(4 * n);
-  const auto slack = [](double bound) { return 1e-9 * std::max(1.0, std::abs(bound)); };
   const auto record = [&](int joint, int quantity, double time, double value, double bound,
                           bool exceeded) {
     auto& slot = first[4 * joint + quantity];
@@ -25,8 +24,7 @@ std::vector<LimitViolation> check_limits(const Trajectory& traj, const std::vect
   // Symmetric limits are magnitudes: the bound crossed carries the sign of the value.
   const auto record_magnitude = [&](int joint, int quantity, double time, double value,
                                     double max) {
-    record(joint, quantity, time, value, std::copysign(max, value),
-           std::abs(value) > max + slack(max));
+    record(joint, quantity, time, value, std::copysign(max, value), JointLimits::magnitude_beyond(value, max));
   };
   const double duration = traj.duration();
   const auto steps = static_cast<long long>(std::floor(duration / dt));
@@ -36,9 +34,7 @@ std::vector<LimitViolation> check_limits(const Trajectory& traj, const std::vect
     traj.sample(t, s);
     for (int i = 0; i < n; ++i) {
       const JointLimits& lim = limits[i];
-      const bool above = s.q[i] > lim.q_max + slack(lim.q_max);
-      const bool below = s.q[i] < lim.q_min - slack(lim.q_min);
-      record(i, 0, t, s.q[i], above ? lim.q_max : lim.q_min, above || below);
+      record(i, 0, t, s.q[i], s.q[i] > lim.q_max ? lim.q_max : lim.q_min, lim.position_beyond(s.q[i]));
       record_magnitude(i, 1, t, s.qd[i], lim.qd_max);
       record_magnitude(i, 2, t, s.qdd[i], lim.qdd_max);
       record_magnitude(i, 3, t, s.jerk[i], lim.jerk_max);

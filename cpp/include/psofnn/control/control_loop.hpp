@@ -31,7 +31,7 @@ struct SafetyOptions {
   VectorJ kp;  //!< hold stiffness per joint [N m/rad]; empty = 20
   VectorJ kd;  //!< hold damping per joint [N m s/rad]; empty = 1
   double torque_tolerance = 1e-9;  //!< relative slack before a command counts as beyond tau_max [-]
-  double joint_limit_margin = 0.0; //!< slack beyond q_min/q_max before JointLimit [rad]
+  double joint_limit_margin = 0.0; //!< slack beyond q_min/q_max (and kLimitTolerance) before JointLimit [rad]
   //! SensorImplausible when |theta - q| of a flexible joint exceeds this many times tau_max / K
   //! (the deflection the actuator can hold statically) [-], > 1
   double deflection_limit = 1.5;
@@ -146,7 +146,8 @@ class ControlLoop {
   JointFlags link_distrusted_, motor_distrusted_;
   JointCounts stuck_q_, stuck_theta_, saturated_;
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
-  VectorJ q_min_, q_max_, qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
+  std::vector<JointLimits> limits_;
+  VectorJ qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
   VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_;
   int stuck_cycles_ = 0, saturation_cycles_ = 0;
   int cycle_ = 0;

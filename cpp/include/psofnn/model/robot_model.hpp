@@ -3,6 +3,8 @@
 #include <kdl/chain.hpp>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -29,6 +31,10 @@ enum class DhConvention { Standard, Modified };
 inline constexpr Named<DhConvention> kDhConventionNames[] = {{"standard", DhConvention::Standard},
                                                              {"modified", DhConvention::Modified}};
 
+//! Slack of every joint-limit check, relative to the bound and at least kLimitTolerance itself: a
+//! value computed to meet a bound exactly may land a rounding error beyond it.
+inline constexpr double kLimitTolerance = 1e-9;
+
 //! Per-joint limits; infinity means unlimited. Symmetric limits are magnitudes.
 struct JointLimits {
   double q_min = -std::numeric_limits<double>::infinity();  //!< lower position limit [rad or m]
@@ -40,6 +46,16 @@ struct JointLimits {
 
   //! Throws InvalidInputError naming `where` for NaN, negative magnitudes or q_min > q_max.
   void validate(const std::string& where) const;
+  //! Whether q [rad or m] lies beyond [q_min - margin, q_max + margin] by more than the tolerance;
+  //! NaN is not beyond.
+  bool position_beyond(double q, double margin = 0.0) const {
+    return q > q_max + margin + slack(q_max) || q < q_min - margin - slack(q_min);
+  }
+  //! Whether |value| exceeds the magnitude limit `max` (qd_max, qdd_max, ...) by more than the tolerance.
+  static bool magnitude_beyond(double value, double max) { return std::abs(value) > max + slack(max); }
+
+ private:
+  static double slack(double bound) { return kLimitTolerance * std::max(1.0, std::abs(bound)); }
 };
 
 //! Series-elastic joint (Spong model). A stiffness of zero means the joint is rigid.
