@@ -328,23 +328,25 @@ TEST(AdaptivePso, WorkersSeeTheirOwnIndex) {
   EXPECT_EQ(out_of_range.load(), 0);
 }
 
-TEST(AdaptivePso, DefaultThreadsGoParallelOnlyForCostlyObjectives) {
+TEST(AdaptivePso, MoreThanOneThreadRunsEveryIterationOnTheTeam) {
+  EXPECT_EQ(AdaptivePso(box(2, -1), box(2, 1)).max_workers(), 1);  // serial unless asked
+  const auto sphere = objective(BenchmarkFunction(BenchmarkKind::Sphere));
+  for (int threads : {1, 2}) {
+    PsoOptions o = options_with(InertiaRule::Paper, 4);
+    o.threads = threads;
+    AdaptivePso pso(box(2, -1), box(2, 1), o);
+    EXPECT_EQ(pso.minimize(sphere).parallel_iterations, threads > 1 ? 4 : 0);
+  }
   PsoOptions o = options_with(InertiaRule::Paper, 4);
-  o.threads = 0;
-  AdaptivePso pso(box(2, -1), box(2, 1), o);
-  const auto highest_worker = [&](std::chrono::microseconds cost) {
-    std::atomic<int> highest{0};
-    pso.minimize([&](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
-      if (cost.count() > 0) std::this_thread::sleep_for(cost);
-      for (int seen = highest.load(); worker > seen && !highest.compare_exchange_weak(seen, worker);) {
-      }
-      return x.squaredNorm();
-    });
-    return highest.load();
-  };
-  // Only the costly side is asserted: whether a microsecond swarm stays serial is decided by a clock,
-  // which a loaded machine can fool for an iteration (the benchmark measures that policy).
-  if (pso.max_workers() > 1) EXPECT_GT(highest_worker(std::chrono::microseconds(200)), 0);
+  o.threads = 2;
+  std::atomic<int> highest{0};
+  AdaptivePso(box(2, -1), box(2, 1), o).minimize([&](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));  // long enough for the second thread to take a particle
+    for (int seen = highest.load(); worker > seen && !highest.compare_exchange_weak(seen, worker);) {
+    }
+    return x.squaredNorm();
+  });
+  EXPECT_EQ(highest.load(), 1);
 }
 
 TEST(AdaptivePso, InitialGuessIsParticleZero) {
@@ -372,14 +374,7 @@ TEST(AdaptivePso, AllocationsDoNotGrowWithIterations) {
     pso.minimize(f);
     return counter.count();
   };
-  // OpenMP's thread pool is created on first use: warm it up with an objective costly enough to run
-  // on the team, so a cheap swarm that a busy clock sends to the team once allocates nothing new.
-  PsoOptions warm = options_with(InertiaRule::Paper, 5);
-  warm.threads = 2;
-  AdaptivePso(box(2, -1), box(2, 1), warm).minimize([](const Eigen::Ref<const Eigen::VectorXd>& x, int) {
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-    return x.squaredNorm();
-  });
+  // OpenMP's thread pool is created on the first run.
   count(5);
   EXPECT_EQ(count(20), count(300));
 }

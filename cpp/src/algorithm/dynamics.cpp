@@ -248,23 +248,23 @@ const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
 
 const VectorJ& Dynamics::forward_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
                                           const Eigen::Ref<const VectorJ>& tau_in) {
-  check(q, "q");
-  check(qd, "qd");
-  check(tau_in, "tau");
-  compute_placements(q);
-  with_size(n_, [&](auto N) { forward<N()>(qd.data(), tau_in.data(), nullptr); });
-  return qdd;
+  return checked_forward(q, qd, tau_in, nullptr);
 }
 
 const VectorJ& Dynamics::forward_dynamics(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
                                           const Eigen::Ref<const VectorJ>& tau_in,
                                           const Eigen::Ref<const VectorJ>& armature) {
   check(armature, "armature");
+  return checked_forward(q, qd, tau_in, armature.data());
+}
+
+const VectorJ& Dynamics::checked_forward(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
+                                         const Eigen::Ref<const VectorJ>& tau_in, const double* armature) {
   check(q, "q");
   check(qd, "qd");
   check(tau_in, "tau");
   compute_placements(q);
-  with_size(n_, [&](auto N) { forward<N()>(qd.data(), tau_in.data(), armature.data()); });
+  with_size(n_, [&](auto N) { forward<N()>(qd.data(), tau_in.data(), armature); });
   return qdd;
 }
 

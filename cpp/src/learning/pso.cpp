@@ -5,7 +5,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -16,9 +15,6 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kLargest = std::numeric_limits<double>::max();
-// Serial evaluation time of one iteration below which the team is never tried: a fork/join costs
-// microseconds on a quiet machine and up to a scheduler time slice on a busy one.
-constexpr double kParallelWork = 50e-6;  // [s]
 
 constexpr Named<InertiaRule> kInertiaRuleNames[] = {
     {"paper", InertiaRule::Paper}, {"adaptive", InertiaRule::Adaptive}, {"linear", InertiaRule::Linear}};
@@ -84,39 +80,6 @@ std::string format_vector(const Eigen::VectorXd& x) {
   out << "]";
   return out.str();
 }
-
-// Chooses, iteration by iteration, between evaluating the swarm serially and on the team, from the
-// measured time of each. The mode that is not in use is timed again now and then (every 64
-// iterations after it won, with a doubling back-off after each loss), so a run follows the load of
-// the machine and the cost of its objective. Which mode runs never changes a result.
-class TeamSchedule {
- public:
-  explicit TeamSchedule(int team) : team_(team) {}
-
-  bool parallel(int iteration) const {
-    if (team_ <= 1 || iteration == 1) return false;
-    const bool probe = iteration >= next_probe_;
-    const bool favoured = parallel_favoured();
-    if (!probe) return favoured;
-    return favoured ? false : serial_ >= kParallelWork;
-  }
-
-  void record(int iteration, bool parallel, double seconds) {
-    (parallel ? parallel_ : serial_) = seconds;
-    const bool probe = iteration >= next_probe_;
-    if (iteration == 1 || !probe) return;
-    const bool won = parallel == parallel_favoured();
-    losses_ = won ? 0 : std::min(losses_ + 1, 10);
-    next_probe_ = iteration + (won ? 64 : 8 << losses_);
-  }
-
- private:
-  bool parallel_favoured() const { return parallel_ < serial_ && serial_ >= kParallelWork; }
-
-  int team_;
-  double serial_ = kInfinity, parallel_ = kInfinity;  // last measured seconds per iteration
-  int next_probe_ = 2, losses_ = 0;
-};
 
 }  // namespace
 
@@ -381,12 +344,9 @@ PsoResult AdaptivePso::run(EvaluateSwarm&& evaluate_swarm, const PsoCallback& ca
 }
 
 PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callback) {
-  TeamSchedule schedule(workers_);
-  int parallel_iterations = 0;
+  const bool parallel = workers_ > 1;
   PsoResult result = run(
       [&](int t) {
-        const bool parallel = schedule.parallel(t);
-        const auto start = std::chrono::steady_clock::now();
         const auto step = [&](int i, int worker) {
           if (t > 1) move_particle(i, t - 1);
           try {
@@ -400,17 +360,15 @@ PsoResult AdaptivePso::minimize(const PsoObjective& f, const PsoCallback& callba
           // Dynamic: a thread the machine deschedules holds up one particle, not a fixed share.
 #pragma omp parallel for num_threads(workers_) schedule(dynamic)
           for (int i = 0; i < k; ++i) step(i, omp_get_thread_num());
-          ++parallel_iterations;
         } else {
           for (int i = 0; i < k; ++i) step(i, 0);
         }
-        schedule.record(t, parallel, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         for (const auto& error : errors_) {
           if (error) std::rethrow_exception(error);
         }
       },
       callback);
-  result.parallel_iterations = parallel_iterations;
+  result.parallel_iterations = parallel ? result.iterations : 0;
   return result;
 }
 

@@ -70,6 +70,9 @@ class Dynamics {
   void solve(const double* armature, double* x);
   template <int N>
   void forward(const double* qd, const double* tau, const double* armature);
+  // forward_dynamics after the checks of q, qd and tau; armature null for none.
+  const VectorJ& checked_forward(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const VectorJ>& qd,
+                                 const Eigen::Ref<const VectorJ>& tau, const double* armature);
   void check(const Eigen::Ref<const VectorJ>& v, const char* what) const;
 
   int n_;

@@ -57,11 +57,12 @@ struct PsoOptions {
   double velocity_clamp = 0.5;
   BoundHandling bounds = BoundHandling::Clamp;  //!< what a particle leaving the box does
   std::uint64_t seed = 0;                     //!< seed of every random stream
-  //! Most OpenMP threads for C++ objectives, 0..kMaxPsoThreads (0 = OpenMP's default count). The
-  //! swarm is evaluated on them only while that measures faster than serially (never when an iteration's evaluations
-  //! take < 50 us); serial iterations are re-timed against parallel ones as the run goes, so a
-  //! loaded machine falls back to one thread. No result depends on it.
-  int threads = 0;
+  //! OpenMP threads evaluating the swarm for C++ objectives, 0..kMaxPsoThreads (0 = OpenMP's
+  //! default count). With more than one, every iteration runs on the team: that pays for objectives
+  //! of about 10 us a call or more (the planner's take milliseconds); for cheaper ones the fork/join
+  //! of each iteration costs more than it saves, far more on a loaded machine. No timing decides it,
+  //! and no result depends on it.
+  int threads = 1;
   std::optional<double> target;               //!< stop once the best cost <= target (finite)
   //! Stall termination: stop once the best cost improved by at most stall_tolerance |old best|
   //! over the last stall_iterations iterations (>= 0; 0: never).

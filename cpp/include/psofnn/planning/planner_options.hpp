@@ -85,6 +85,7 @@ struct PlannerOptions {
   PsoOptions pso = [] {
     PsoOptions o;
     o.inertia = InertiaRule::Adaptive;
+    o.threads = 0;  // evaluations of milliseconds: every core pays
     return o;
   }();
   CostWeights weights;                     //!< cost terms
