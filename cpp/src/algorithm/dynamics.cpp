@@ -59,8 +59,8 @@ const FrameOrigins& Dynamics::frame_origins(const Eigen::Ref<const VectorJ>& q) 
 
 namespace {
 
-// Calls f with the chain length as a compile-time constant for the common sizes (the kernels'
-// loops then unroll), or 0 meaning "use the run-time size".
+// Calls f with the chain length as a compile-time constant for the common sizes (the fused
+// pass's loops then unroll), or 0 meaning "use the run-time size".
 template <class F>
 void with_size(int n, F&& f) {
   switch (n) {
@@ -74,7 +74,8 @@ void with_size(int n, F&& f) {
 }  // namespace
 
 // The kernels are built from many tiny Eigen 3-vector expressions that GCC's inliner stops
-// inlining part-way; inlining them all makes each kernel about twice as fast.
+// inlining part-way in the fused forward pass; inlining all of it there makes it about twice as
+// fast. A kernel called alone (RNEA, CRBA) is faster left to the inliner at the run-time size.
 #if defined(__GNUC__)
 #define PSOFNN_FLATTEN __attribute__((flatten))
 #else
@@ -82,7 +83,7 @@ void with_size(int n, F&& f) {
 #endif
 
 template <int N, bool Velocity, bool Acceleration>
-PSOFNN_FLATTEN void Dynamics::rnea(const double* qd, const double* qdd_in, const Eigen::Vector3d& base_linear_acceleration,
+void Dynamics::rnea(const double* qd, const double* qdd_in, const Eigen::Vector3d& base_linear_acceleration,
                     double* out) {
   const int n = N > 0 ? N : n_;
   Eigen::Vector3d w = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
@@ -135,7 +136,7 @@ PSOFNN_FLATTEN void Dynamics::rnea(const double* qd, const double* qdd_in, const
 }
 
 template <int N>
-PSOFNN_FLATTEN void Dynamics::crba() {
+void Dynamics::crba() {
   const int n = N > 0 ? N : n_;
   // Composite rigid bodies in 3-vector form: mass, first moment h = m c, inertia about the origin.
   for (int i = n - 1; i >= 0; --i) {
@@ -217,7 +218,7 @@ const VectorJ& Dynamics::inverse_dynamics(const Eigen::Ref<const VectorJ>& q, co
   check(qd, "qd");
   check(qdd_in, "qdd");
   compute_placements(q);
-  with_size(n_, [&](auto N) { rnea<N(), true, true>(qd.data(), qdd_in.data(), -gravity_vector_, tau.data()); });
+  rnea<0, true, true>(qd.data(), qdd_in.data(), -gravity_vector_, tau.data());
   return tau;
 }
 
@@ -226,7 +227,7 @@ const VectorJ& Dynamics::gravity_torques(const Eigen::Ref<const VectorJ>& q) {
   compute_placements(q);
   // Controllers ask for g at the reference, which holds still for the whole hold phase.
   if (gravity_current_) return gravity;
-  with_size(n_, [&](auto N) { rnea<N(), false, false>(nullptr, nullptr, -gravity_vector_, gravity.data()); });
+  rnea<0, false, false>(nullptr, nullptr, -gravity_vector_, gravity.data());
   gravity_current_ = true;
   return gravity;
 }
@@ -235,14 +236,14 @@ const VectorJ& Dynamics::nonlinear_effects(const Eigen::Ref<const VectorJ>& q, c
   check(q, "q");
   check(qd, "qd");
   compute_placements(q);
-  with_size(n_, [&](auto N) { rnea<N(), true, false>(qd.data(), nullptr, -gravity_vector_, nonlinear.data()); });
+  rnea<0, true, false>(qd.data(), nullptr, -gravity_vector_, nonlinear.data());
   return nonlinear;
 }
 
 const MatrixJ& Dynamics::mass_matrix(const Eigen::Ref<const VectorJ>& q) {
   check(q, "q");
   compute_placements(q);
-  with_size(n_, [&](auto N) { crba<N()>(); });
+  crba<0>();
   return mass;
 }
 
