@@ -93,6 +93,20 @@ PSOFNN_FNN_CLONES void membership_gradient(Eigen::Index size, const double* __re
 }
 
 
+// One pass of descend over a block of parameters: the step, the leakage towards the anchor (leak
+// > 0), the learning box and a floor, rounding as Eigen's expressions did one pass each.
+PSOFNN_FNN_CLONES void update_parameters(Eigen::Index size, double step, double leak, double floor,
+                                         const double* __restrict gradient, const double* __restrict anchor,
+                                         const double* __restrict lower, const double* __restrict upper,
+                                         double* __restrict p) {
+  for (Eigen::Index k = 0; k < size; ++k) {
+    double v = p[k] - step * gradient[k];
+    if (leak > 0.0) v -= leak * (v - anchor[k]);
+    p[k] = std::max(std::min(std::max(v, lower[k]), upper[k]), floor);
+  }
+}
+
+
 // 2 N M + M K in 64 bits, before anything is sized from it.
 int checked_rules(int inputs, int rules, int outputs) {
   checked_size(inputs, "inputs");
@@ -226,12 +240,18 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen
 void FuzzyNeuralNetwork::descend(double learning_rate) {
   if (!rule_.memberships) gradient_.head(2 * static_cast<Eigen::Index>(inputs_) * rules_).setZero();
   const double step = rule_.normalized ? learning_rate / (1.0 + gradient_.squaredNorm()) : learning_rate;
-  parameters_ -= step * gradient_;
-  if (rule_.leakage > 0.0) parameters_ -= std::min(1.0, learning_rate * rule_.leakage) * (parameters_ - anchor_);
-  parameters_ = parameters_.cwiseMax(lower_).cwiseMin(upper_);
+  const double leak = rule_.leakage > 0.0 ? std::min(1.0, learning_rate * rule_.leakage) : 0.0;
+  // Centres, widths (floored) and weights.
+  const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
+  const Eigen::Index begin[] = {0, nm, 2 * nm, parameters_.size()};
+  const double floor[] = {-std::numeric_limits<double>::infinity(), width_floor_,
+                          -std::numeric_limits<double>::infinity()};
+  for (int b = 0; b < 3; ++b) {
+    const Eigen::Index k = begin[b];
+    update_parameters(begin[b + 1] - k, step, leak, floor[b], gradient_.data() + k, anchor_.data() + k,
+                      lower_.data() + k, upper_.data() + k, parameters_.data() + k);
+  }
   cached_ = false;
-  auto widths = mutable_block(inputs_ * rules_, inputs_);
-  widths = widths.cwiseMax(width_floor_);
 }
 
 double FuzzyNeuralNetwork::train_step(const Eigen::Ref<const Eigen::VectorXd>& x,
