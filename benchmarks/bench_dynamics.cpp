@@ -51,131 +51,74 @@ KDL::Vector kdl_gravity(const RobotModel& m) { return KDL::Vector(m.gravity().x(
 
 void set_label(benchmark::State& s, int which) { s.SetLabel(which == 0 ? "paper3" : "arm7"); }
 
-void BM_Ours_Rnea(benchmark::State& s) {
+// Times call(x) on alternating states of robot range(0); make(model) builds the solver and its
+// buffers once, before the timing.
+template <typename Make>
+void time_calls(benchmark::State& s, const Make& make) {
   const RobotModel& m = robot(s.range(0));
-  Dynamics dyn(m);
+  auto call = make(m);
   States xs(m.dof());
   for (auto _ : s) {
     State& x = xs.next();
-    benchmark::DoNotOptimize(dyn.inverse_dynamics(x.q, x.qd, x.qdd).data());
+    benchmark::DoNotOptimize(call(x));
   }
   set_label(s, s.range(0));
 }
 
-void BM_Kdl_Rnea(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  KDL::ChainIdSolver_RNE solver(m.chain(), kdl_gravity(m));
-  KDL::Wrenches wrenches(m.chain().getNrOfSegments(), KDL::Wrench::Zero());
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
-  }
-  set_label(s, s.range(0));
+// name/0 (paper3) and name/1 (arm7).
+template <typename Make>
+void add(const char* name, Make make) {
+  benchmark::RegisterBenchmark(name, [make](benchmark::State& s) { time_calls(s, make); })->Arg(0)->Arg(1);
 }
 
-void BM_Ours_Crba(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  Dynamics dyn(m);
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(dyn.mass_matrix(x.q).data());
-  }
-  set_label(s, s.range(0));
+// KDL's inverse or forward dynamics solver (both CartToJnt(q, qd, qdd or tau, external wrenches, out)),
+// with no external wrench.
+template <typename Solver>
+auto kdl_recursive_newton_euler(const RobotModel& m) {
+  return [solver = Solver(m.chain(), kdl_gravity(m)),
+          wrenches = KDL::Wrenches(m.chain().getNrOfSegments(), KDL::Wrench::Zero())](State& x) mutable {
+    return solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau);
+  };
 }
 
-void BM_Kdl_Crba(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  KDL::ChainDynParam param(m.chain(), kdl_gravity(m));
-  KDL::JntSpaceInertiaMatrix mass(m.dof());
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(param.JntToMass(x.kq, mass));
-  }
-  set_label(s, s.range(0));
+// Our workspace (Dynamics or Kinematics) of the model, timed on query(workspace, x).
+template <typename Workspace, typename Query>
+auto ours(Query query) {
+  return [query](const RobotModel& m) {
+    return [workspace = Workspace(m), query](State& x) mutable { return query(workspace, x); };
+  };
 }
 
-void BM_Ours_ForwardDynamics(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  Dynamics dyn(m);
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(dyn.forward_dynamics(x.q, x.qd, x.qdd).data());
-  }
-  set_label(s, s.range(0));
+// Ours, then KDL's solver of the same quantity.
+bool register_benchmarks() {
+  add("BM_Ours_Rnea",
+      ours<Dynamics>([](Dynamics& d, State& x) { return d.inverse_dynamics(x.q, x.qd, x.qdd).data(); }));
+  add("BM_Kdl_Rnea", &kdl_recursive_newton_euler<KDL::ChainIdSolver_RNE>);
+  add("BM_Ours_Crba", ours<Dynamics>([](Dynamics& d, State& x) { return d.mass_matrix(x.q).data(); }));
+  add("BM_Kdl_Crba", [](const RobotModel& m) {
+    return [param = KDL::ChainDynParam(m.chain(), kdl_gravity(m)),
+            mass = KDL::JntSpaceInertiaMatrix(m.dof())](State& x) mutable { return param.JntToMass(x.kq, mass); };
+  });
+  add("BM_Ours_ForwardDynamics",
+      ours<Dynamics>([](Dynamics& d, State& x) { return d.forward_dynamics(x.q, x.qd, x.qdd).data(); }));
+  add("BM_Kdl_ForwardDynamics", &kdl_recursive_newton_euler<KDL::ChainFdSolver_RNE>);
+  add("BM_Ours_Fk", ours<Kinematics>([](Kinematics& k, State& x) { return k.tool_pose(x.q).data(); }));
+  add("BM_Kdl_Fk", [](const RobotModel& m) {
+    return [fk = KDL::ChainFkSolverPos_recursive(m.chain()), f = KDL::Frame()](State& x) mutable {
+      return fk.JntToCart(x.kq, f);
+    };
+  });
+  add("BM_Ours_Jacobian", ours<Kinematics>([](Kinematics& k, State& x) { return k.compute_jacobian(x.q).data(); }));
+  add("BM_Kdl_Jacobian", [](const RobotModel& m) {
+    return [solver = KDL::ChainJntToJacSolver(m.chain()), jac = KDL::Jacobian(m.dof())](State& x) mutable {
+      return solver.JntToJac(x.kq, jac);
+    };
+  });
+  return true;
 }
 
-void BM_Kdl_ForwardDynamics(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  KDL::ChainFdSolver_RNE solver(m.chain(), kdl_gravity(m));
-  KDL::Wrenches wrenches(m.chain().getNrOfSegments(), KDL::Wrench::Zero());
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(solver.CartToJnt(x.kq, x.kqd, x.kqdd, wrenches, x.ktau));
-  }
-  set_label(s, s.range(0));
-}
-
-void BM_Ours_Fk(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  Kinematics kin(m);
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(kin.tool_pose(x.q).data());
-  }
-  set_label(s, s.range(0));
-}
-
-void BM_Kdl_Fk(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  KDL::ChainFkSolverPos_recursive fk(m.chain());
-  KDL::Frame f;
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(fk.JntToCart(x.kq, f));
-  }
-  set_label(s, s.range(0));
-}
-
-void BM_Ours_Jacobian(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  Kinematics kin(m);
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(kin.compute_jacobian(x.q).data());
-  }
-  set_label(s, s.range(0));
-}
-
-void BM_Kdl_Jacobian(benchmark::State& s) {
-  const RobotModel& m = robot(s.range(0));
-  KDL::ChainJntToJacSolver solver(m.chain());
-  KDL::Jacobian jac(m.dof());
-  States xs(m.dof());
-  for (auto _ : s) {
-    State& x = xs.next();
-    benchmark::DoNotOptimize(solver.JntToJac(x.kq, jac));
-  }
-  set_label(s, s.range(0));
-}
+[[maybe_unused]] const bool registered = register_benchmarks();
 
 }  // namespace
 
-BENCHMARK(BM_Ours_Rnea)->Arg(0)->Arg(1);
-BENCHMARK(BM_Kdl_Rnea)->Arg(0)->Arg(1);
-BENCHMARK(BM_Ours_Crba)->Arg(0)->Arg(1);
-BENCHMARK(BM_Kdl_Crba)->Arg(0)->Arg(1);
-BENCHMARK(BM_Ours_ForwardDynamics)->Arg(0)->Arg(1);
-BENCHMARK(BM_Kdl_ForwardDynamics)->Arg(0)->Arg(1);
-BENCHMARK(BM_Ours_Fk)->Arg(0)->Arg(1);
-BENCHMARK(BM_Kdl_Fk)->Arg(0)->Arg(1);
-BENCHMARK(BM_Ours_Jacobian)->Arg(0)->Arg(1);
-BENCHMARK(BM_Kdl_Jacobian)->Arg(0)->Arg(1);
 BENCHMARK_MAIN();
