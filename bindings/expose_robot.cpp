@@ -90,21 +90,16 @@ RobotModel from_dict(const py::dict& d) {
   return io::located("robot dict", [&] { return io::read_robot(to_key(d, "")); });
 }
 
-// {name: the per-joint array of (link.*part).*field} for every field of the table.
-template <typename Part, std::size_t N>
-py::dict per_joint_dict(const RobotModel& m, Part LinkSpec::*part, const Field<Part, double> (&fields)[N]) {
+// {name: the per-joint array of that limit} for every limit, in Robot.limits' order.
+py::dict limits_dict(const RobotModel& m) {
   py::dict d;
-  for (const auto& [name, field] : fields) {
-    Eigen::VectorXd v(m.dof());
-    for (int i = 0; i < m.dof(); ++i) v(i) = m.links()[i].*part.*field;
-    d[name] = v;
-  }
+  for (const auto& [name, field] : kLimitFields) d[name] = Eigen::VectorXd(m.limit(field));
   return d;
 }
 
-const Field<JointFlexibility, double> kFlexibilityFields[] = {{"stiffness", &JointFlexibility::stiffness},
-                                                              {"damping", &JointFlexibility::damping},
-                                                              {"rotor_inertia", &JointFlexibility::rotor_inertia}};
+const Field<JointSprings, VectorJ> kSpringFields[] = {{"stiffness", &JointSprings::stiffness},
+                                                      {"damping", &JointSprings::damping},
+                                                      {"rotor_inertia", &JointSprings::rotor_inertia}};
 
 }  // namespace
 
@@ -143,15 +138,10 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def_property_readonly("tool", [](const PyRobot& r) { return Eigen::Vector3d(r.model().tool()); },
                              "Tool point in the last link frame [m].")
       .def_property_readonly("is_flexible", [](const PyRobot& r) { return r.model().is_flexible(); })
-      .def_property_readonly("limits",
-                             [](const PyRobot& r) {
-                               return per_joint_dict(r.model(), &LinkSpec::limits, kLimitFields);
-                             },
+      .def_property_readonly("limits", [](const PyRobot& r) { return limits_dict(r.model()); },
                              "Per-joint limits: dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.")
       .def_property_readonly("flexibility",
-                             [](const PyRobot& r) {
-                               return per_joint_dict(r.model(), &LinkSpec::flexibility, kFlexibilityFields);
-                             },
+                             [](const PyRobot& r) { return fields_dict(r.model().springs(), kSpringFields); },
                              "Per-joint stiffness [N m/rad], damping [N m s/rad], rotor_inertia [kg m^2].")
       .def_property_readonly("link_names", [](const PyRobot& r) {
         std::vector<std::string> names;

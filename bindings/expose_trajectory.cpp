@@ -207,9 +207,7 @@ void expose_trajectory(py::module_& m) {
   m.def(
       "check_limits",
       [](const Trajectory& traj, const PyRobot& robot, double dt) {
-        std::vector<JointLimits> limits;
-        for (const LinkSpec& link : robot.model().links()) limits.push_back(link.limits);
-        return check_limits(traj, limits, dt);
+        return check_limits(traj, robot.model().limits(), dt);
       },
       py::arg("trajectory"), py::arg("limits"), py::arg("dt"));
   m.def(
