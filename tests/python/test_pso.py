@@ -156,7 +156,8 @@ def test_objective_and_callback_exceptions_reach_the_caller():
         pso.minimize(pf.benchmarks.sphere, callback=bad_callback)
     assert pso.minimize(pf.benchmarks.sphere).iterations == 50  # still usable
     if tasks is not None:
-        assert len(os.listdir("/proc/self/task")) == tasks  # no thread left behind
+        # No thread left behind (a larger pool of an earlier test may still be shrinking).
+        assert len(os.listdir("/proc/self/task")) <= tasks
 
 
 def test_builtin_objectives_run_without_the_gil():
