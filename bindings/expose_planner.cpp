@@ -380,8 +380,8 @@ std::string repr_of(const Plan& p) {
   out << "Plan(method='" << to_string(p.method) << "', cost=" << format_value(p.cost.total)
       << ", rms_error=" << format_value(p.metrics.rms_error.size() ? p.metrics.rms_error.maxCoeff() : 0.0)
       << " rad (worst joint), jitter_peak_mm=" << format_value(p.metrics.jitter_peak_mm)
-      << ", evaluations=" << p.evaluations << ", iterations=" << p.iterations
-      << ", stopped_early=" << (p.stopped_early ? "True" : "False") << ", pso_stop='" << to_string(p.pso_stop)
+      << ", evaluations=" << p.pso.evaluations << ", iterations=" << p.pso.iterations
+      << ", stopped_early=" << (p.pso.stopped_by_callback ? "True" : "False") << ", pso_stop='" << to_string(p.pso.stop)
       << "')";
   return out.str();
 }
@@ -391,7 +391,7 @@ void expose_plan(py::module_& m) {
 A planned move: reference trajectory, tuned controller, scenario, PSO history, metrics and cost.
 simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
 )doc");
-  def_search_record(plan);
+  def_search_record(plan, [](const Plan& p) -> const PsoResult& { return p.pso; });
   plan.def_property_readonly("method", [](const Plan& p) { return to_string(p.method); })
       .def_property_readonly("trajectory", [](const Plan& p) { return p.trajectory->clone(); },
                              "the reference (a copy)")
@@ -424,8 +424,8 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
                              "lower end of the PSO box of each decision entry")
       .def_property_readonly("decision_upper", [](const Plan& p) { return to_array(p.decision_upper); },
                              "upper end of the PSO box of each decision entry")
-      .def_readonly("stopped_early", &Plan::stopped_early)
-      .def_property_readonly("pso_stop", [](const Plan& p) { return to_string(p.pso_stop); },
+      .def_property_readonly("stopped_early", [](const Plan& p) { return p.pso.stopped_by_callback; })
+      .def_property_readonly("pso_stop", [](const Plan& p) { return to_string(p.pso.stop); },
                              "why the PSO ended: iterations, target, stall or callback")
       .def_readonly("seconds", &Plan::seconds, "wall time of the planning [s]")
       .def_property_readonly("metrics", [](const Plan& p) { return metrics_dict(p.metrics); })

@@ -212,7 +212,7 @@ void expose_pso(py::module_& m) {
                ", mean=" + format_value(p.mean) + ", evaluations=" + std::to_string(p.evaluations) + ")";
       });
   py::class_<PsoResult> result(m, "PsoResult");
-  def_search_record(result);
+  def_search_record(result, [](const PsoResult& r) -> const PsoResult& { return r; });
   result.def_readonly("x", &PsoResult::x)
       .def_readonly("f", &PsoResult::f)
       .def_readonly("nan_evaluations", &PsoResult::nan_evaluations)

@@ -6,13 +6,16 @@
 
 namespace psofnn::python {
 
-template <typename T>
-void def_search_record(pybind11::class_<T>& c) {
-  c.def_property_readonly("history", [](const T& r) { return to_array(r.history); }, "best cost after each iteration")
-      .def_readonly("evaluations", &T::evaluations, "objective calls made")
-      .def_readonly("iterations", &T::iterations, "iterations done")
-      .def_readonly("converged_iteration", &T::converged_iteration,
-                    "first iteration (1-based) whose best is within 1 % of the final best");
+// record(t): the PsoResult that t carries (t itself for a PsoResult).
+template <typename T, typename Record>
+void def_search_record(pybind11::class_<T>& c, Record record) {
+  c.def_property_readonly("history", [record](const T& t) { return to_array(record(t).history); },
+                          "best cost after each iteration")
+      .def_property_readonly("evaluations", [record](const T& t) { return record(t).evaluations; },
+                             "objective calls made")
+      .def_property_readonly("iterations", [record](const T& t) { return record(t).iterations; }, "iterations done")
+      .def_property_readonly("converged_iteration", [record](const T& t) { return record(t).converged_iteration; },
+                             "first iteration (1-based) whose best is within 1 % of the final best");
 }
 
 }  // namespace psofnn::python

@@ -163,7 +163,7 @@ class FaultyController final : public Controller {
   }
   const Eigen::VectorXd& parameters() const override { return parameters_; }
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>&) override {}
-  std::vector<std::string> parameter_names() const override { return {}; }
+  std::vector<ParameterBlock> parameter_blocks() const override { return {}; }
   ParameterBounds parameter_bounds() const override { return {}; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FaultyController>(*this); }
 

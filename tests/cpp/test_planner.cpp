@@ -46,8 +46,8 @@ Eigen::VectorXd random_point(const PlanProblem& problem, std::mt19937_64& rng) {
 TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
   const Plan one = plan(PlanMethod::PsoNn, 4, 3, 1, 7);
   const Plan two = plan(PlanMethod::PsoNn, 4, 3, 2, 7);
-  ASSERT_EQ(one.history.size(), 3u);
-  EXPECT_EQ(one.history, two.history);
+  ASSERT_EQ(one.pso.history.size(), 3u);
+  EXPECT_EQ(one.pso.history, two.pso.history);
   EXPECT_EQ(one.decision, two.decision);
   EXPECT_EQ(one.cost.total, two.cost.total);
   EXPECT_EQ(one.metrics.rms_error, two.metrics.rms_error);
@@ -109,10 +109,10 @@ TEST(Planner, TunedMethodsShareTheBudgetAndNeverLoseToTheirInitialGuess) {
   const Plan pid = plan(PlanMethod::Pid, 6, 10);
   const Plan link = plan(PlanMethod::PidLink, 6, 10);
   const Plan fnn = plan(PlanMethod::Fnn);
-  EXPECT_EQ(nn.evaluations, pid.evaluations);
-  EXPECT_EQ(link.evaluations, pid.evaluations);
+  EXPECT_EQ(nn.pso.evaluations, pid.pso.evaluations);
+  EXPECT_EQ(link.pso.evaluations, pid.pso.evaluations);
   EXPECT_LT(nn.cost.total, fnn.cost.total);
-  for (const Plan* p : {&nn, &pid, &link}) EXPECT_LE(p->history.back(), p->history.front()) << to_string(p->method);
+  for (const Plan* p : {&nn, &pid, &link}) EXPECT_LE(p->pso.history.back(), p->pso.history.front()) << to_string(p->method);
   // pid_link starts as the plain PID: link-side gains 0, the same cost.
   PlanProblem plain = Planner(testing::paper3(), small(PlanMethod::Pid)).problem(kStart, kGoal, kDuration, kHold);
   PlanProblem linked = Planner(testing::paper3(), small(PlanMethod::PidLink)).problem(kStart, kGoal, kDuration, kHold);
@@ -158,10 +158,10 @@ TEST(Planner, CallbackStopsTheSearchAndKeepsTheBest) {
   PlannerOptions o = small(PlanMethod::Pid, 4, 10);
   const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold,
                                                     [](const PsoProgress& progress) { return progress.iteration < 2; });
-  EXPECT_TRUE(p.stopped_early);
-  EXPECT_EQ(p.iterations, 2);
-  EXPECT_EQ(p.history.size(), 2u);
-  EXPECT_LE(p.cost.total, p.history.front());
+  EXPECT_TRUE(p.pso.stopped_by_callback);
+  EXPECT_EQ(p.pso.iterations, 2);
+  EXPECT_EQ(p.pso.history.size(), 2u);
+  EXPECT_LE(p.cost.total, p.pso.history.front());
 }
 
 TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {

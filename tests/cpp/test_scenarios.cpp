@@ -183,7 +183,7 @@ TEST(RobustCost, PlanReportsItsCostInEveryTuningScenario) {
   ASSERT_EQ(plan.scenarios.size(), 3u);
   ASSERT_EQ(plan.scenario_costs.size(), 3u);
   EXPECT_EQ(plan.scenarios[0].name, "nominal");
-  EXPECT_EQ(plan.history.back(), plan.cost.total);  // the PSO's best is the plan's aggregate
+  EXPECT_EQ(plan.pso.history.back(), plan.cost.total);  // the PSO's best is the plan's aggregate
 }
 
 TEST(Robustness, ReportsEveryCaseWithMeanAndWorst) {

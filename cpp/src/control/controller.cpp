@@ -7,16 +7,6 @@ namespace psofnn {
 
 namespace {
 
-
-// One "name[j]" label per joint for each block name, in order.
-std::vector<std::string> joint_names(const std::vector<std::string>& blocks, int n) {
-  std::vector<std::string> names;
-  for (const auto& block : blocks) {
-    for (int j = 0; j < n; ++j) names.push_back(block + "[" + std::to_string(j) + "]");
-  }
-  return names;
-}
-
 void require_gains(const VectorJ& gains, int n, const std::string& where) {
   require_nonnegative_joints(gains, n, where, false);
 }
@@ -43,7 +33,78 @@ ParameterBounds gain_bounds(const Eigen::VectorXd& p, const Eigen::VectorXd& flo
   return {Eigen::VectorXd::Zero(p.size()), (4.0 * p).cwiseMax(floor)};
 }
 
+// A per-joint block of n entries.
+ParameterBlock joint_block(const char* name, ParameterKind kind, int n, const VectorJ& scale) {
+  return {name, kind, n, 0, scale};
+}
+
+// The gain vectors of the PID and the computed torque in their parameters() order, with the floors
+// of their own boxes. PID: kp, ki, kd, then link_kp and link_kd (searched around the motor-side
+// gains) when configured.
+using PidField = GainController<PidOptions>::Field;
+const PidField kPidFields[] = {{"kp", &PidOptions::kp, ParameterKind::Gain, &PidOptions::kp, 200.0},
+                               {"ki", &PidOptions::ki, ParameterKind::IntegralGain, &PidOptions::ki, 200.0},
+                               {"kd", &PidOptions::kd, ParameterKind::Gain, &PidOptions::kd, 5.0},
+                               {"link_kp", &PidOptions::link_kp, ParameterKind::Gain, &PidOptions::kp, 200.0},
+                               {"link_kd", &PidOptions::link_kd, ParameterKind::Gain, &PidOptions::kd, 5.0}};
+
+// Computed torque: kp, kd, then motor_kp and motor_kd when the nominal model is flexible.
+using ComputedTorqueField = GainController<ComputedTorqueOptions>::Field;
+const ComputedTorqueField kComputedTorqueFields[] = {
+    {"kp", &ComputedTorqueOptions::kp, ParameterKind::Gain, &ComputedTorqueOptions::kp, 2500.0},
+    {"kd", &ComputedTorqueOptions::kd, ParameterKind::Gain, &ComputedTorqueOptions::kd, 100.0},
+    {"motor_kp", &ComputedTorqueOptions::motor_kp, ParameterKind::Gain, &ComputedTorqueOptions::motor_kp, 200.0},
+    {"motor_kd", &ComputedTorqueOptions::motor_kd, ParameterKind::Gain, &ComputedTorqueOptions::motor_kd, 5.0}};
+
 }  // namespace
+
+// ---- Controller ---------------------------------------------------------------------------------
+
+std::vector<std::string> Controller::parameter_names() const {
+  std::vector<std::string> names;
+  for (const ParameterBlock& b : parameter_blocks()) {
+    if (b.rows == 0) names.push_back(b.name);
+    for (int r = 0; r < b.rows; ++r) {
+      const std::string row = b.name + "[" + std::to_string(r) + "]";
+      if (b.columns == 0) names.push_back(row);
+      for (int c = 0; c < b.columns; ++c) names.push_back(row + "[" + std::to_string(c) + "]");
+    }
+  }
+  return names;
+}
+
+// ---- GainController -----------------------------------------------------------------------------
+
+template <typename Options>
+GainController<Options>::GainController(int dof, const Options& options, std::vector<Field> table)
+    : n_(dof), options_(options), fields_(std::move(table)) {
+  parameters_.resize(fields() * n_);
+  for (int i = 0; i < fields(); ++i) parameters_.segment(i * n_, n_) = options_.*fields_[i].gains;
+}
+
+template <typename Options>
+void GainController<Options>::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  require_decision(p, parameters_.size(), parameters_.size(), *this);
+  parameters_ = p;
+  for (int i = 0; i < fields(); ++i) options_.*fields_[i].gains = block(p, i, n_);
+}
+
+template <typename Options>
+std::vector<ParameterBlock> GainController<Options>::parameter_blocks() const {
+  std::vector<ParameterBlock> blocks;
+  for (const Field& f : fields_) blocks.push_back(joint_block(f.name, f.kind, n_, options_.*f.scale));
+  return blocks;
+}
+
+template <typename Options>
+ParameterBounds GainController<Options>::parameter_bounds() const {
+  Eigen::VectorXd floor(parameters_.size());
+  for (int i = 0; i < fields(); ++i) floor.segment(i * n_, n_).setConstant(fields_[i].floor);
+  return gain_bounds(parameters_, floor);
+}
+
+template class GainController<PidOptions>;
+template class GainController<ComputedTorqueOptions>;
 
 // ---- CollocatedPd -------------------------------------------------------------------------------
 
@@ -88,12 +149,19 @@ void PidOptions::validate(int dof, const std::string& where) const {
           "must be finite and > 0", derivative_cutoff_hz);
 }
 
+namespace {
+
+PidOptions validated(const PidOptions& options, int dof) {
+  options.validate(dof);
+  return options;
+}
+
+}  // namespace
+
 Pid::Pid(const RobotModel& nominal, const PidOptions& options)
-    : n_(nominal.dof()), options_(options), pd_(nominal, options.gravity_feedforward) {
-  options_.validate(n_);
-  parameters_.resize((options_.link_feedback() ? 5 : 3) * n_);
-  parameters_.head(3 * n_) << options_.kp, options_.ki, options_.kd;
-  if (options_.link_feedback()) parameters_.tail(2 * n_) << options_.link_kp, options_.link_kd;
+    : GainController(nominal.dof(), validated(options, nominal.dof()),
+                     {kPidFields, kPidFields + (options.link_feedback() ? 5 : 3)}),
+      pd_(nominal, options.gravity_feedforward) {
   tau_max_ = nominal.tau_max();
   zero_.setZero(n_);
   integral_.setZero(n_);
@@ -138,31 +206,6 @@ const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement
   return tau_;
 }
 
-void Pid::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
-  require_decision(p, parameters_.size(), parameters_.size(), *this);
-  parameters_ = p;
-  options_.kp = block(p, 0, n_);
-  options_.ki = block(p, 1, n_);
-  options_.kd = block(p, 2, n_);
-  if (options_.link_feedback()) {
-    options_.link_kp = block(p, 3, n_);
-    options_.link_kd = block(p, 4, n_);
-  }
-}
-
-std::vector<std::string> Pid::parameter_names() const {
-  if (options_.link_feedback()) return joint_names({"kp", "ki", "kd", "link_kp", "link_kd"}, n_);
-  return joint_names({"kp", "ki", "kd"}, n_);
-}
-
-ParameterBounds Pid::parameter_bounds() const {
-  Eigen::VectorXd floor(parameters_.size());
-  floor.head(3 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 200.0),
-      Eigen::VectorXd::Constant(n_, 5.0);
-  if (options_.link_feedback()) floor.tail(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
-  return gain_bounds(parameters_, floor);
-}
-
 // ---- ComputedTorque -----------------------------------------------------------------------------
 
 void ComputedTorqueOptions::validate(int dof, bool flexible, const std::string& where) const {
@@ -174,16 +217,25 @@ void ComputedTorqueOptions::validate(int dof, bool flexible, const std::string& 
   }
 }
 
-ComputedTorque::ComputedTorque(const RobotModel& nominal, const ComputedTorqueOptions& options)
-    : n_(nominal.dof()), flexible_(nominal.is_flexible()), options_(options), nominal_(nominal) {
-  options_.validate(n_, flexible_);
-  if (!flexible_) {
-    options_.motor_kp.setZero(n_);
-    options_.motor_kd.setZero(n_);
+namespace {
+
+// Rigid: the motor-side gains are ignored (zero).
+ComputedTorqueOptions validated(const ComputedTorqueOptions& options, const RobotModel& nominal) {
+  ComputedTorqueOptions o = options;
+  o.validate(nominal.dof(), nominal.is_flexible());
+  if (!nominal.is_flexible()) {
+    o.motor_kp.setZero(nominal.dof());
+    o.motor_kd.setZero(nominal.dof());
   }
-  parameters_.resize((flexible_ ? 4 : 2) * n_);
-  parameters_.head(2 * n_) << options_.kp, options_.kd;
-  if (flexible_) parameters_.tail(2 * n_) << options_.motor_kp, options_.motor_kd;
+  return o;
+}
+
+}  // namespace
+
+ComputedTorque::ComputedTorque(const RobotModel& nominal, const ComputedTorqueOptions& options)
+    : GainController(nominal.dof(), validated(options, nominal),
+                     {kComputedTorqueFields, kComputedTorqueFields + (nominal.is_flexible() ? 4 : 2)}),
+      nominal_(nominal) {
   stiffness_.resize(n_);
   rotor_.resize(n_);
   for (int j = 0; j < n_; ++j) {
@@ -207,29 +259,6 @@ const VectorJ& ComputedTorque::compute(const TrajectorySample& reference, const 
   }
   tau_ = saturate(tau_, tau_max_);
   return tau_;
-}
-
-void ComputedTorque::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
-  require_decision(p, parameters_.size(), parameters_.size(), *this);
-  parameters_ = p;
-  options_.kp = block(p, 0, n_);
-  options_.kd = block(p, 1, n_);
-  if (flexible_) {
-    options_.motor_kp = block(p, 2, n_);
-    options_.motor_kd = block(p, 3, n_);
-  }
-}
-
-std::vector<std::string> ComputedTorque::parameter_names() const {
-  if (flexible_) return joint_names({"kp", "kd", "motor_kp", "motor_kd"}, n_);
-  return joint_names({"kp", "kd"}, n_);
-}
-
-ParameterBounds ComputedTorque::parameter_bounds() const {
-  Eigen::VectorXd floor(parameters_.size());
-  floor.head(2 * n_) << Eigen::VectorXd::Constant(n_, 2500.0), Eigen::VectorXd::Constant(n_, 100.0);
-  if (flexible_) floor.tail(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
-  return gain_bounds(parameters_, floor);
 }
 
 // ---- FnnController ------------------------------------------------------------------------------
@@ -330,23 +359,14 @@ void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
   set_projection();
 }
 
-std::vector<std::string> FnnController::parameter_names() const {
-  std::vector<std::string> names = joint_names({"kp", "kd"}, n_);
-  names.push_back("learning_rate");
-  const int rules = network_.rules();
-  for (const char* kind : {"centre", "width"}) {
-    for (int r = 0; r < rules; ++r) {
-      for (int i = 0; i < network_.inputs(); ++i) {
-        names.push_back(std::string("network.") + kind + "[" + std::to_string(r) + "][" + std::to_string(i) + "]");
-      }
-    }
-  }
-  for (int r = 0; r < rules; ++r) {
-    for (int k = 0; k < network_.outputs(); ++k) {
-      names.push_back("network.weight[" + std::to_string(r) + "][" + std::to_string(k) + "]");
-    }
-  }
-  return names;
+std::vector<ParameterBlock> FnnController::parameter_blocks() const {
+  const int rules = network_.rules(), inputs = network_.inputs();
+  return {joint_block("kp", ParameterKind::Gain, n_, options_.kp),
+          joint_block("kd", ParameterKind::Gain, n_, options_.kd),
+          {"learning_rate", ParameterKind::LearningRate, 0, 0, {}},
+          {"network.centre", ParameterKind::Centre, rules, inputs, {}},
+          {"network.width", ParameterKind::Width, rules, inputs, {}},
+          {"network.weight", ParameterKind::Weight, rules, network_.outputs(), {}}};
 }
 
 ParameterBounds FnnController::parameter_bounds() const {

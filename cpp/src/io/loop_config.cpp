@@ -450,9 +450,11 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
 
 YAML::Node write_controller(const Controller& controller) {
   YAML::Node node(YAML::NodeType::Map);
-  node["type"] = controller.type();
-  if (const auto* pid = dynamic_cast<const Pid*>(&controller)) {
-    const PidOptions& o = pid->options();
+  const std::string type = controller.type();
+  node["type"] = type;
+  // The type names the class, and so the options the format writes.
+  if (type == "pid") {
+    const PidOptions& o = static_cast<const Pid&>(controller).options();
     node["kp"] = list_node(o.kp);
     node["ki"] = list_node(o.ki);
     node["kd"] = list_node(o.kd);
@@ -462,16 +464,17 @@ YAML::Node write_controller(const Controller& controller) {
     }
     node["derivative_cutoff_hz"] = number_node(o.derivative_cutoff_hz);
     node["gravity_feedforward"] = o.gravity_feedforward;
-  } else if (const auto* ct = dynamic_cast<const ComputedTorque*>(&controller)) {
-    const ComputedTorqueOptions& o = ct->options();
+  } else if (type == "computed_torque") {
+    const ComputedTorqueOptions& o = static_cast<const ComputedTorque&>(controller).options();
     node["kp"] = list_node(o.kp);
     node["kd"] = list_node(o.kd);
-    if (ct->parameters().size() == 4 * ct->dof()) {
+    if (controller.parameters().size() == 4 * controller.dof()) {
       node["motor_kp"] = list_node(o.motor_kp);
       node["motor_kd"] = list_node(o.motor_kd);
     }
-  } else if (const auto* fnn = dynamic_cast<const FnnController*>(&controller)) {
-    const FnnControllerOptions& o = fnn->options();
+  } else if (type == "fnn") {
+    const auto& fnn = static_cast<const FnnController&>(controller);
+    const FnnControllerOptions& o = fnn.options();
     node["kp"] = list_node(o.kp);
     node["kd"] = list_node(o.kd);
     node["learning_rate"] = number_node(o.learning_rate);
@@ -486,11 +489,11 @@ YAML::Node write_controller(const Controller& controller) {
     rule["weight_range"] = number_node(o.projection_weight_range);
     node["learning"] = rule;
     // The configured network (before online learning).
-    FuzzyNeuralNetwork configured = fnn->network();
-    configured.set_parameters(fnn->parameters().tail(configured.parameter_count()));
+    FuzzyNeuralNetwork configured = fnn.network();
+    configured.set_parameters(fnn.parameters().tail(configured.parameter_count()));
     node["network"] = write_fnn(configured);
   } else {
-    throw FailureError("controller '" + controller.type() + "' cannot be written to a loop config");
+    throw FailureError("controller '" + type + "' cannot be written to a loop config");
   }
   return node;
 }

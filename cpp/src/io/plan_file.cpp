@@ -42,8 +42,9 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
     }
   } else {
     const std::string type = config.controller->type();
-    const auto* pid = dynamic_cast<const Pid*>(config.controller.get());
-    plan.method = pid ? (pid->options().link_feedback() ? PlanMethod::PidLink : PlanMethod::Pid)
+    const bool link = type == "pid" && static_cast<const Pid&>(*config.controller).options().link_feedback();
+    plan.method = link                        ? PlanMethod::PidLink
+                  : type == "pid"             ? PlanMethod::Pid
                   : type == "computed_torque" ? PlanMethod::ComputedTorque
                                               : PlanMethod::Fnn;
   }

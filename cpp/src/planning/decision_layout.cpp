@@ -2,28 +2,42 @@
 
 namespace psofnn {
 
-int searched_parameters(const Controller& c, PlanMethod method, FnnSearch search, int dof) {
-  const int total = static_cast<int>(c.parameters().size());
-  if (!uses_fnn(method) || search == FnnSearch::All) return total;
-  const auto& fnn = dynamic_cast<const FnnController&>(c);
-  const int gains = 2 * dof + 1;
-  return search == FnnSearch::Gains ? gains : gains + 2 * fnn.network().inputs() * fnn.network().rules();
+namespace {
+
+bool searched(ParameterKind kind, FnnSearch search) {
+  if (search == FnnSearch::All) return true;
+  if (search == FnnSearch::Membership) return kind != ParameterKind::Weight;
+  return kind == ParameterKind::Gain || kind == ParameterKind::IntegralGain || kind == ParameterKind::LearningRate;
 }
 
-ParameterBounds search_box(const Controller& c, const PlannerOptions& options, const Eigen::VectorXd& scale, int dof) {
+}  // namespace
+
+int searched_parameters(const Controller& c, FnnSearch search) {
+  int count = 0;
+  for (const ParameterBlock& b : c.parameter_blocks()) {
+    if (!searched(b.kind, search)) break;
+    count += b.size();
+  }
+  return count;
+}
+
+ParameterBounds search_box(const Controller& c, const PlannerOptions& options) {
   ParameterBounds box = c.parameter_bounds();
-  const Eigen::Index gains = scale.size();
-  box.lower.head(gains).setZero();
-  box.upper.head(gains) = options.gain_range * scale;
-  if (dynamic_cast<const Pid*>(&c) != nullptr) box.upper.segment(dof, dof) = options.integral_range * scale.segment(dof, dof);
-  if (!uses_fnn(options.method)) return box;
-  const auto& fnn = dynamic_cast<const FnnController&>(c);
-  const Eigen::Index weights = fnn.network().rules() * fnn.network().outputs();
-  const Eigen::Index first = box.lower.size() - weights;
-  const Eigen::VectorXd centre = 0.5 * (box.lower + box.upper).segment(first, weights);
-  const Eigen::VectorXd half = 0.5 * options.fnn_weight_range * (box.upper - box.lower).segment(first, weights);
-  box.lower.segment(first, weights) = centre - half;
-  box.upper.segment(first, weights) = centre + half;
+  Eigen::Index first = 0;
+  for (const ParameterBlock& b : c.parameter_blocks()) {
+    auto lower = box.lower.segment(first, b.size());
+    auto upper = box.upper.segment(first, b.size());
+    if (b.kind == ParameterKind::Gain || b.kind == ParameterKind::IntegralGain) {
+      lower.setZero();
+      upper = (b.kind == ParameterKind::Gain ? options.gain_range : options.integral_range) * b.scale;
+    } else if (b.kind == ParameterKind::Weight) {
+      const Eigen::VectorXd centre = 0.5 * (lower + upper);
+      const Eigen::VectorXd half = 0.5 * options.fnn_weight_range * (upper - lower);
+      lower = centre - half;
+      upper = centre + half;
+    }
+    first += b.size();
+  }
   return box;
 }
 

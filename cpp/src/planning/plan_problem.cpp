@@ -7,7 +7,6 @@
 namespace psofnn {
 
 using planning_detail::Scenario;
-using planning_detail::Slot;
 using planning_detail::Worker;
 
 void PlanProblem::Impl::evaluate(Worker& w) const {
@@ -15,12 +14,12 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
   // the disturbances, not the move or the limits): check it once per plan, or once per
   // evaluation when the PSO shapes it.
   if (layout.interior_points > 0 || !w.reference_checked) {
-    scenarios.front().cost->reference_limits(w.slots.front().loop->reference(), scenarios.front().loop.period,
+    scenarios.front().cost->reference_limits(w.loops.front()->reference(), scenarios.front().loop.period,
                                              w.sample, w.reference_out);
     w.reference_checked = true;
   }
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
-    ControlLoop& loop = *w.slots[k].loop;
+    ControlLoop& loop = *w.loops[k];
     loop.reset();
     loop.run(scenarios[k].loop.steps);
     const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
@@ -31,13 +30,7 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
 
 Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Controller& c) const {
   Worker w;
-  const bool shaping = layout.interior_points > 0;
-  for (const Scenario& s : scenarios) {
-    Slot slot;
-    slot.loop = std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop);
-    slot.spline = shaping ? &dynamic_cast<BSplineTrajectory&>(slot.loop->mutable_reference()) : nullptr;
-    w.slots.push_back(std::move(slot));
-  }
+  for (const Scenario& s : scenarios) w.loops.push_back(std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop));
   w.parameters = c.parameters();
   w.interior = quintic_interior;
   w.sample.q.setZero(model->dof());
@@ -81,9 +74,9 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
   if (x.size() != dimension()) require_size(x.size(), dimension(), "decision");
   Worker& w = p.workers[worker];
   unpack(p.layout, x, w.parameters, w.interior);
-  for (Slot& slot : w.slots) {
-    slot.loop->controller().set_parameters(w.parameters);
-    if (slot.spline) slot.spline->set_interior(w.interior);
+  for (const std::unique_ptr<ControlLoop>& loop : w.loops) {
+    loop->controller().set_parameters(w.parameters);
+    if (p.layout.interior_points > 0) loop->mutable_reference().set_interior(w.interior);
   }
   p.evaluate(w);
   return w.total.total;
@@ -120,7 +113,7 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.controller = std::move(controller);
   Worker w = p.make_worker(*plan.trajectory, *plan.controller);
   p.evaluate(w);
-  plan.metrics = w.slots.front().loop->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
+  plan.metrics = w.loops.front()->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
   plan.cost = w.total;
   plan.scenarios = p.perturbations;
   plan.scenario_costs = w.costs;

@@ -23,15 +23,9 @@ struct Scenario {
   CostBreakdown baseline_cost;
 };
 
-// A control loop of one scenario on one worker.
-struct Slot {
-  std::unique_ptr<ControlLoop> loop;
-  BSplineTrajectory* spline = nullptr;  // the loop's own reference when shaping
-};
-
 // One PSO worker: a whole control loop per scenario and the buffers its evaluation fills.
 struct Worker {
-  std::vector<Slot> slots;
+  std::vector<std::unique_ptr<ControlLoop>> loops;  // one per scenario
   Eigen::VectorXd parameters;
   Eigen::MatrixXd interior;
   TrajectorySample sample;

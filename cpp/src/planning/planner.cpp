@@ -16,6 +16,12 @@ using planning_detail::Scenario;
 using planning_detail::scurve;
 using planning_detail::zvd;
 
+namespace {
+
+bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
+
+}  // namespace
+
 Planner::Planner(const RobotModel& robot, PlannerOptions options)
     : model_(std::make_shared<const RobotModel>(options.scenario.flexible ? robot : robot.rigid())),
       options_(std::move(options)) {
@@ -213,13 +219,10 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->controller = initial_controller(p->q0);
   p->tunes = options_.method != PlanMethod::Fnn;
 
-  p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.method, options_.fnn_search, n) : 0;
+  p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.fnn_search) : 0;
   p->layout.interior_points = shaping ? options_.interior_points : 0;
   p->layout.dof = n;
-  const Eigen::VectorXd& initial = p->controller->parameters();
-  Eigen::VectorXd scale = uses_fnn(options_.method) ? Eigen::VectorXd(initial.head(2 * n)) : initial;
-  if (options_.method == PlanMethod::PidLink) scale.tail(2 * n) << initial.head(n), initial.segment(2 * n, n);
-  const ParameterBounds bounds = search_box(*p->controller, options_, scale, n);
+  const ParameterBounds bounds = search_box(*p->controller, options_);
   const std::vector<std::string> names = p->controller->parameter_names();
   const int size = p->layout.size();
   p->lower.resize(size);
@@ -258,12 +261,7 @@ Plan Planner::plan(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen
         [&problem](const Eigen::Ref<const Eigen::VectorXd>& x, int worker) { return problem.cost(x, worker); },
         callback);
     plan = problem.make_plan(result.x);
-    plan.history = result.history;
-    plan.evaluations = result.evaluations;
-    plan.iterations = result.iterations;
-    plan.converged_iteration = result.converged_iteration;
-    plan.stopped_early = result.stopped_by_callback;
-    plan.pso_stop = result.stop;
+    plan.pso = result;
   } else {
     plan = problem.make_plan(Eigen::VectorXd());
   }

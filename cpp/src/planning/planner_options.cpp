@@ -40,8 +40,6 @@ void require_gains(const VectorJ& gains, int dof, const std::string& where) {
 
 }  // namespace
 
-bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
-
 std::string to_string(PlanMethod method) { return name_of(kMethods, method); }
 PlanMethod plan_method_from_string(const std::string& name) { return value_of(kMethods, name, "method"); }
 std::string to_string(FnnSearch search) { return name_of(kSearches, search); }

@@ -15,6 +15,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
+void Trajectory::set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior) {
+  require_size(interior.rows(), 0, "set_interior: rows (this reference has no interior points)");
+}
+
 QuinticTrajectory::QuinticTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                      const Eigen::Ref<const Eigen::VectorXd>& qf, double duration)
     : q0_(joint_vector(q0, "QuinticTrajectory: q0")),

@@ -1,6 +1,7 @@
 #pragma once
 //! Joint torque controllers behind one interface: PID, computed-torque and the FNN controller.
 //! Every compute() call is allocation-free; parameters form a flat vector for the PSO.
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,30 @@ struct ParameterBounds {
   Eigen::VectorXd upper;  //!< per parameter
 };
 
+//! What the entries of a parameter block are, so that a search over them can size its box.
+enum class ParameterKind {
+  Gain,          //!< a feedback gain (>= 0)
+  IntegralGain,  //!< an integral gain (>= 0)
+  LearningRate,  //!< the online learning rate (>= 0)
+  Centre,        //!< membership centres of the network
+  Width,         //!< membership widths of the network
+  Weight,        //!< output weights (torques) of the network
+};
+
+//! A run of consecutive parameters() entries of one kind, e.g. the kp of every joint.
+struct ParameterBlock {
+  std::string name;                          //!< "kp", "network.centre", ...: the entries' names start so
+  ParameterKind kind = ParameterKind::Gain;  //!< what the entries are
+  int rows = 0;     //!< 0: one entry `name`; else entries name[r] (columns 0) or name[r][c], row-major [-]
+  int columns = 0;  //!< see rows [-]
+  //! Gains: the default magnitude of each entry, which a search range scales (a link-side gain, which
+  //! starts at 0, takes its motor-side gain's) [units of the entries]; empty for the other kinds.
+  Eigen::VectorXd scale;
+
+  //! Entries [-].
+  int size() const { return std::max(rows, 1) * std::max(columns, 1); }
+};
+
 //! One torque command per cycle from the reference and the measurements.
 class Controller {
  public:
@@ -42,11 +67,48 @@ class Controller {
   virtual const Eigen::VectorXd& parameters() const = 0;
   //! Validates (size, finiteness, sign) and takes the values; allocation-free when valid.
   virtual void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) = 0;
-  //! One name per parameter, e.g. "kp[0]", "network.centre[2][5]".
-  virtual std::vector<std::string> parameter_names() const = 0;
+  //! The parameters() layout, block by block.
+  virtual std::vector<ParameterBlock> parameter_blocks() const = 0;
+  //! One name per parameter, e.g. "kp[0]", "network.centre[2][5]" (from parameter_blocks()).
+  std::vector<std::string> parameter_names() const;
   //! A sensible search box around the current values for the PSO.
   virtual ParameterBounds parameter_bounds() const = 0;
   virtual std::unique_ptr<Controller> clone() const = 0;
+};
+
+//! The parameters of a controller whose tunable numbers are per-joint gain vectors of its options:
+//! the vectors in the order of its field table, each within [0, max(4 x its value, its floor)] for the PSO.
+template <typename Options>
+class GainController : public Controller {
+ public:
+  //! One gain vector of the options and what it is.
+  struct Field {
+    const char* name;         //!< "kp", ...
+    VectorJ Options::*gains;  //!< the options' vector
+    ParameterKind kind;       //!< Gain or IntegralGain
+    VectorJ Options::*scale;  //!< the options' vector that scales its search range
+    double floor;             //!< least upper bound of its box (units of the gain)
+  };
+
+  int dof() const override { return n_; }
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<ParameterBlock> parameter_blocks() const override;
+  ParameterBounds parameter_bounds() const override;
+  const Options& options() const { return options_; }
+
+ protected:
+  //! Takes the gain vectors `table` names from the validated options as the parameters.
+  GainController(int dof, const Options& options, std::vector<Field> table);
+
+  int n_;
+  Options options_;
+
+ private:
+  int fields() const { return static_cast<int>(fields_.size()); }
+
+  std::vector<Field> fields_;
+  Eigen::VectorXd parameters_;
 };
 
 //! Motor-side (collocated) PD with gravity and spring-deflection feed-forward, shared by the PID and
@@ -93,24 +155,15 @@ struct PidOptions {
 //! while the output is saturated at tau_max and the error would drive it further out.
 //! The optional link-side PD sees what the FNN controller sees (link-side error and rate).
 //! parameters(): kp[0..n), ki[0..n), kd[0..n), then link_kp, link_kd when configured.
-class Pid final : public Controller {
+class Pid final : public GainController<PidOptions> {
  public:
   Pid(const RobotModel& nominal, const PidOptions& options);
-  int dof() const override { return n_; }
   std::string type() const override { return "pid"; }
   void reset() override;
   const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
-  const Eigen::VectorXd& parameters() const override { return parameters_; }
-  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
-  std::vector<std::string> parameter_names() const override;
-  ParameterBounds parameter_bounds() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<Pid>(*this); }
-  const PidOptions& options() const { return options_; }
 
  private:
-  int n_;
-  PidOptions options_;
-  Eigen::VectorXd parameters_;
   CollocatedPd pd_;
   VectorJ tau_max_, zero_, integral_, derivative_, previous_error_, tau_;
   bool first_ = true;
@@ -133,25 +186,15 @@ struct ComputedTorqueOptions {
 //! theta_ref = q_ref + tau_l / K: the approximation neglects the spring dynamics (the link follows
 //! the motor quasi-statically), which holds well below the joint's elastic mode.
 //! parameters(): kp, kd, then motor_kp, motor_kd when the nominal model is flexible.
-class ComputedTorque final : public Controller {
+class ComputedTorque final : public GainController<ComputedTorqueOptions> {
  public:
   ComputedTorque(const RobotModel& nominal, const ComputedTorqueOptions& options);
-  int dof() const override { return n_; }
   std::string type() const override { return "computed_torque"; }
   void reset() override {}
   const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
-  const Eigen::VectorXd& parameters() const override { return parameters_; }
-  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
-  std::vector<std::string> parameter_names() const override;
-  ParameterBounds parameter_bounds() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<ComputedTorque>(*this); }
-  const ComputedTorqueOptions& options() const { return options_; }
 
  private:
-  int n_;
-  bool flexible_;
-  ComputedTorqueOptions options_;
-  Eigen::VectorXd parameters_;
   Dynamics nominal_;
   VectorJ stiffness_, rotor_, tau_max_, qdd_, tau_;
 };
@@ -198,7 +241,7 @@ class FnnController final : public Controller {
   const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
   const Eigen::VectorXd& parameters() const override { return parameters_; }
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
-  std::vector<std::string> parameter_names() const override;
+  std::vector<ParameterBlock> parameter_blocks() const override;
   ParameterBounds parameter_bounds() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FnnController>(*this); }
   const FnnControllerOptions& options() const { return options_; }

@@ -1,6 +1,7 @@
 #pragma once
 //! The PSO's decision vector (docs/design.md §7): the searched entries of the controller's parameter
-//! vector, then the B-spline interior control points, and the box they are searched in.
+//! vector, then the B-spline interior control points, and the box they are searched in. Both follow
+//! from the blocks the controller declares (Controller::parameter_blocks()).
 #include <Eigen/Core>
 
 #include "psofnn/control/controller.hpp"
@@ -8,8 +9,7 @@
 
 namespace psofnn {
 
-//! The PSO moves the first `parameters` entries of the controller's parameter vector (the FNN's
-//! layout puts the gains and learning rate first, then centres, widths and weights), then the
+//! The PSO moves the first `parameters` entries of the controller's parameter vector, then the
 //! interior control points (row-major).
 struct DecisionLayout {
   int parameters = 0;       //!< searched controller parameters (the head of parameters()) [-]
@@ -20,14 +20,14 @@ struct DecisionLayout {
   int size() const { return parameters + interior_points * dof; }
 };
 
-//! How many leading entries of c's parameter vector the method searches.
-int searched_parameters(const Controller& c, PlanMethod method, FnnSearch search, int dof);
+//! How many leading entries of c's parameter vector the PSO searches: its leading blocks up to the
+//! first that `search` leaves out (it leaves out parts of a network only, never gains).
+int searched_parameters(const Controller& c, FnnSearch search);
 
-//! The controller's own box, with every gain in [0, gain_range x its default] (a PID's integral
-//! gains: integral_range x) and the FNN output weights narrowed to fnn_weight_range of the
-//! controller's box. `scale`: the defaults of the gains (for the link-side PD, which starts at zero,
-//! the motor-side ones), in the parameters' layout.
-ParameterBounds search_box(const Controller& c, const PlannerOptions& options, const Eigen::VectorXd& scale, int dof);
+//! The controller's own box, with every gain in [0, gain_range x its block's scale] (integral gains:
+//! integral_range x) and the network's output weights narrowed to fnn_weight_range of the
+//! controller's box.
+ParameterBounds search_box(const Controller& c, const PlannerOptions& options);
 
 //! Writes decision x into the controller parameters p and the interior points, allocation-free.
 void unpack(const DecisionLayout& layout, const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& p,

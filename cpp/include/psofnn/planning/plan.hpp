@@ -33,12 +33,8 @@ struct Plan {
   std::vector<std::string> decision_names;           //!< one name per decision entry
   Eigen::VectorXd decision_lower;                    //!< the PSO box the decision was searched in
   Eigen::VectorXd decision_upper;                    //!< (empty without PSO)
-  std::vector<double> history;                       //!< best cost after each PSO iteration
-  int evaluations = 0;                               //!< PSO objective calls
-  int iterations = 0;                                //!< PSO iterations done
-  int converged_iteration = 0;                       //!< first iteration within 1 % of the final best
-  bool stopped_early = false;                        //!< the progress callback stopped the PSO
-  PsoStop pso_stop = PsoStop::Iterations;            //!< why the PSO ended (after `iterations`)
+  //! The PSO run: history, evaluations, iterations, why it stopped (all zero or empty without PSO).
+  PsoResult pso{};
   Metrics metrics;                                   //!< docs/design.md §6 metrics of simulate()
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)

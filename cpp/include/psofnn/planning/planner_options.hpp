@@ -31,9 +31,6 @@ std::string to_string(PlanMethod method);
 //! otherwise.
 PlanMethod plan_method_from_string(const std::string& name);
 
-//! Whether the method's controller is the FNN controller (pso_nn, fnn).
-bool uses_fnn(PlanMethod method);
-
 //! Which part of the FNN controller's parameter vector the PSO searches (the rest stays at its
 //! default initialization). Whatever is searched, the network keeps learning online from there.
 enum class FnnSearch {

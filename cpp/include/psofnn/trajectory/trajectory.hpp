@@ -28,6 +28,11 @@ class Trajectory {
   virtual void sample(double t, TrajectorySample& out) const = 0;
   //! Independent copy, e.g. one per worker thread.
   virtual std::unique_ptr<Trajectory> clone() const = 0;
+  //! Free interior points that reshape the move, e.g. for the planner's PSO: the B-spline's
+  //! control points; every other reference has none.
+  virtual int interior_count() const { return 0; }
+  //! Replaces the interior points (interior_count() x dof) without allocating.
+  virtual void set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior);
 };
 
 // Every trajectory below is rest-to-rest: outside the open interval (0, duration) sample() writes the
@@ -75,10 +80,10 @@ class BSplineTrajectory final : public Trajectory {
                                           const Eigen::Ref<const Eigen::VectorXd>& qf, int count);
 
   //! Replaces the interior control points (same k x dof shape) without allocating.
-  void set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior);
+  void set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior) override;
   //! The current k x dof interior control points [rad or m].
   Eigen::MatrixXd interior() const;
-  int interior_count() const { return static_cast<int>(control_.cols()) - 6; }
+  int interior_count() const override { return static_cast<int>(control_.cols()) - 6; }
 
   int dof() const override { return static_cast<int>(control_.rows()); }
   double duration() const override { return duration_; }
