@@ -7,32 +7,14 @@ namespace psofnn {
 
 namespace {
 
-const std::vector<std::pair<std::string, PlanMethod>> kMethods = {
+constexpr Named<PlanMethod> kMethods[] = {
     {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"pid_link", PlanMethod::PidLink},
     {"computed_torque", PlanMethod::ComputedTorque},
     {"fnn", PlanMethod::Fnn},      {"quintic", PlanMethod::Quintic}, {"scurve", PlanMethod::SCurve},
     {"zvd", PlanMethod::Zvd}};
 
-const std::vector<std::pair<std::string, FnnSearch>> kSearches = {
+constexpr Named<FnnSearch> kSearches[] = {
     {"all", FnnSearch::All}, {"membership", FnnSearch::Membership}, {"gains", FnnSearch::Gains}};
-
-template <typename T>
-std::string name_of(const std::vector<std::pair<std::string, T>>& table, T value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  return "unknown";
-}
-
-template <typename T>
-T value_of(const std::vector<std::pair<std::string, T>>& table, const std::string& name, const std::string& where) {
-  std::string known;
-  for (const auto& [n, v] : table) {
-    if (n == name) return v;
-    known += (known.empty() ? "" : ", ") + n;
-  }
-  throw InvalidInputError(where + ": must be one of " + known + ", got '" + name + "'");
-}
 
 void require_gains(const VectorJ& gains, int dof, const std::string& where) {
   require_nonnegative_joints(gains, dof, where, true);
