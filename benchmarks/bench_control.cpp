@@ -14,10 +14,15 @@ using namespace psofnn;
 
 const std::string kData = PSOFNN_DATA;
 
-std::string controller_yaml(const std::string& type) {
-  if (type == "pid") return "{type: pid, kp: 40, ki: 20, kd: 1.0}";
+// arm7 needs gains that hold its 26 N m of gravity: the planner's bandwidth defaults at arm7's start
+// pose, rounded (with paper3's gains it falls and over_speed stops the loop).
+std::string controller_yaml(const std::string& type, bool arm7) {
+  const std::string kp = arm7 ? "[1500, 3400, 700, 760, 15, 10, 0.33]" : "40";
+  const std::string ki = arm7 ? "[760, 1700, 350, 380, 7.5, 5.3, 0.17]" : "20";
+  const std::string kd = arm7 ? "[48, 110, 22, 24, 0.48, 0.33, 0.011]" : "1.0";
+  if (type == "pid") return "{type: pid, kp: " + kp + ", ki: " + ki + ", kd: " + kd + "}";
   if (type == "computed_torque") return "{type: computed_torque, kp: 400, kd: 40, motor_kp: 40, motor_kd: 1.0}";
-  return "{type: fnn, kp: 40, kd: 1.0, learning_rate: 0.001, network: {rules: 15, seed: 3}}";
+  return "{type: fnn, kp: " + kp + ", kd: " + kd + ", learning_rate: 0.001, network: {rules: 15, seed: 3}}";
 }
 
 // The paper3 scenario of docs/design.md §5 (payload, ripple, encoder noise) or an arm7 move.
@@ -31,7 +36,7 @@ io::LoopConfig scenario(const std::string& robot, bool flexible, const std::stri
                            "sensors: {noise: 2.0e-5, seed: 1}\n"
                            "disturbances: {torques: [{type: sine, amplitude: 0.05, frequency_hz: 3, stop: 1.5},\n"
                            "                         {type: sine, amplitude: 0.02, frequency_hz: 7, stop: 1.5}]}\n"
-                           "controller: " + controller_yaml(controller) + "\n" +
+                           "controller: " + controller_yaml(controller, arm7) + "\n" +
                            "reference: " + reference + "\nperiod: 0.001\nsteps: 3000\n";
   return io::parse_loop_config(text);
 }
