@@ -43,14 +43,14 @@ py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
   py::list out;
   for (const TorqueDisturbance& t : torques) {
     py::dict d;
-    d["type"] = t.kind == DisturbanceKind::Sine ? "sine" : t.kind == DisturbanceKind::Step ? "step" : "noise";
+    d["type"] = name_of(kDisturbanceKindNames, t.kind);
     d["amplitude"] = t.amplitude;
     d["frequency_hz"] = t.frequency_hz;
     d["phase"] = t.phase;
     d["joint"] = t.joint < 0 ? py::object(py::str("all")) : py::object(py::int_(t.joint));
     d["start"] = t.start;
     d["stop"] = t.stop;
-    d["side"] = t.side == DisturbanceSide::Motor ? "motor" : "link";
+    d["side"] = name_of(kDisturbanceSideNames, t.side);
     out.append(d);
   }
   return out;

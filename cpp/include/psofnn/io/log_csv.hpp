@@ -18,7 +18,7 @@
 #include <string_view>
 #include <vector>
 
-#include "psofnn/control/metrics.hpp"
+#include "psofnn/control/log.hpp"
 
 namespace psofnn::io {
 
