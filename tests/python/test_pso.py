@@ -134,7 +134,7 @@ def test_objective_and_callback_exceptions_reach_the_caller():
     lower, upper = box(2, 1.0)
     pso = pf.AdaptivePso(lower, upper, iterations=50, threads=2)
     pso.minimize(pf.benchmarks.sphere)  # the OpenMP pool exists from here on
-    tasks = len(os.listdir("/proc/self/task")) if os.path.isdir("/proc/self/task") else None
+    tasks = set(os.listdir("/proc/self/task")) if os.path.isdir("/proc/self/task") else None
     calls = []
 
     def failing(x):
@@ -156,8 +156,8 @@ def test_objective_and_callback_exceptions_reach_the_caller():
         pso.minimize(pf.benchmarks.sphere, callback=bad_callback)
     assert pso.minimize(pf.benchmarks.sphere).iterations == 50  # still usable
     if tasks is not None:
-        # No thread left behind (a larger pool of an earlier test may still be shrinking).
-        assert len(os.listdir("/proc/self/task")) <= tasks
+        # No thread left behind: every thread now was there before (another test's pool may shrink).
+        assert set(os.listdir("/proc/self/task")) <= tasks
 
 
 def test_builtin_objectives_run_without_the_gil():
