@@ -116,8 +116,10 @@ void require_joints(const VectorJ& values, int dof, std::string_view where, bool
   if (allow_empty && values.size() == 0) return;
   require_size(values.size(), dof, where);
   for (int j = 0; j < dof; ++j) {
+    const double v = values[j];
+    if (std::isfinite(v) && (positive ? v > 0.0 : v >= 0.0)) continue;  // the entry's name only for an error
     const std::string at = std::string(where) + "[" + std::to_string(j) + "]";
-    positive ? require_positive(values[j], at) : require_nonnegative(values[j], at);
+    positive ? require_positive(v, at) : require_nonnegative(v, at);
   }
 }
 

@@ -27,10 +27,13 @@ TEST(Require, ScalarChecksNameTheKeyAndTheValue) {
   EXPECT_EQ(invalid_input([] { require_positive(INFINITY, "gain"); }), "gain: must be finite and > 0, got inf");
   EXPECT_EQ(invalid_input([] { require_nonnegative(-1.5, "mass"); }), "mass: must be finite and >= 0, got -1.5");
   EXPECT_EQ(invalid_input([] { require_finite(NAN, "start"); }), "start: must be finite, got nan");
+  EXPECT_EQ(invalid_input([] { require_positive_joints(VectorJ(Eigen::Vector2d(1.0, 0.0)), 2, "kp", false); }),
+            "kp[1]: must be finite and > 0, got 0");
 }
 
 TEST(Require, PassingChecksOnLiteralKeysAllocateNothing) {
   const Eigen::Vector3d v(1.0, 2.0, 3.0);
+  const VectorJ joints = v;
   const AllocationCounter counter;
   require(true, "key", "must hold", 1.0);
   require_positive(1.0, "key");
@@ -38,6 +41,8 @@ TEST(Require, PassingChecksOnLiteralKeysAllocateNothing) {
   require_finite(1.0, "key");
   require_finite(v, "key");
   require_size(v.size(), 3, "key");
+  require_positive_joints(joints, 3, "controller.motor_side_stiffness", false);
+  require_nonnegative_joints(joints, 3, "controller.motor_side_damping", false);
   const Colour colour = value_of(kColourNames, "green", "colour");
   const std::size_t allocations = counter.count();
   EXPECT_EQ(colour, Colour::Green);
