@@ -397,7 +397,6 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
                              "the reference (a copy)")
       .def_property_readonly("controller", [](const Plan& p) { return p.controller->clone(); },
                              "the tuned controller (a copy, before online learning)")
-      .def_property_readonly("reference_yaml", [](const Plan& p) { return p.reference_yaml; })
       .def_property_readonly("robot", [](const Plan& p) { return PyRobot(*p.robot); })
       .def_property_readonly("q_start", [](const Plan& p) { return to_array(p.q_start); })
       .def_property_readonly("q_goal", [](const Plan& p) { return to_array(p.q_goal); })

@@ -78,11 +78,8 @@ std::string format_vector(const VectorJ& v) {
 
 // "Name(dof=3, duration=1.5 s, q0=[...], qf=[...]<extra>)"
 std::string describe(const Trajectory& traj, const std::string& name, const std::string& extra = "") {
-  TrajectorySample start, goal;
-  traj.sample(-std::numeric_limits<double>::infinity(), start);
-  traj.sample(std::numeric_limits<double>::infinity(), goal);
   return name + "(dof=" + std::to_string(traj.dof()) + ", duration=" + format_value(traj.duration()) +
-         " s, q0=" + format_vector(start.q) + ", qf=" + format_vector(goal.q) + extra + ")";
+         " s, q0=" + format_vector(traj.start()) + ", qf=" + format_vector(traj.goal()) + extra + ")";
 }
 
 // The joint limits from {"q_min", "q_max", "qd_max", "qdd_max", "jerk_max", "tau_max"} (arrays of

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/robot_file.hpp"
 #include "psofnn/io/yaml.hpp"
+#include "psofnn/trajectory/trajectory.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -189,6 +191,88 @@ TEST(Io, RobotFileRoundTripsExactly) {
   Dynamics da(a), db(b);
   const VectorJ q = VectorJ::Constant(a.dof(), 0.3);
   EXPECT_EQ(da.mass_matrix(q), db.mass_matrix(q));
+}
+
+// ---- references ------------------------------------------------------------------------------
+
+namespace {
+
+// write_reference as text, read back on `model`.
+std::unique_ptr<Trajectory> written_and_read(const Trajectory& reference, const RobotModel& model) {
+  const std::string text = io::emit_yaml(io::write_reference(reference, model));
+  return io::read_reference(io::Key(io::parse_yaml(text, "reference"), "reference"), model);
+}
+
+// Whether two references give the same samples, bit for bit, before, during and after the move.
+bool same_samples(const Trajectory& a, const Trajectory& b) {
+  TrajectorySample sa, sb;
+  for (int k = -10; k <= 1010; ++k) {
+    const double t = a.duration() * k / 1000.0;
+    a.sample(t, sa);
+    b.sample(t, sb);
+    if (sa.q != sb.q || sa.qd != sb.qd || sa.qdd != sb.qdd || sa.jerk != sb.jerk) return false;
+  }
+  return true;
+}
+
+// The model's speed, acceleration and jerk limits, which an S-curve defaults to.
+std::array<VectorJ, 3> scurve_limits(const RobotModel& model) {
+  std::array<VectorJ, 3> limits;
+  for (VectorJ& l : limits) l.resize(model.dof());
+  for (int i = 0; i < model.dof(); ++i) {
+    const JointLimits& l = model.links()[i].limits;
+    limits[0][i] = l.qd_max;
+    limits[1][i] = l.qdd_max;
+    limits[2][i] = l.jerk_max;
+  }
+  return limits;
+}
+
+}  // namespace
+
+TEST(Io, ReferenceWriterRoundTripsEveryTypeBitForBit) {
+  const RobotModel model = psofnn::testing::paper3();
+  std::mt19937_64 rng(11);
+  const Eigen::VectorXd q0 = psofnn::testing::uniform_vector(rng, 3, -1.0, 1.0);
+  const Eigen::VectorXd qf = psofnn::testing::uniform_vector(rng, 3, -1.0, 1.0);
+  const double duration = std::uniform_real_distribution<double>(1.0, 2.0)(rng);
+  const Eigen::MatrixXd interior = BSplineTrajectory::quintic_interior(q0, qf, 3) +
+                                   Eigen::MatrixXd(psofnn::testing::uniform_vector(rng, 9, -0.1, 0.1).reshaped(3, 3));
+  auto [v, a, j] = scurve_limits(model);
+  const QuinticTrajectory quintic(q0, qf, duration);
+  const BSplineTrajectory bspline(q0, qf, duration, interior);
+  const SCurveTrajectory fastest(q0, qf, v, a, j);
+  const SCurveTrajectory own_limits(q0, qf, 0.7 * v, a, j / 3.0);
+  const std::vector<std::shared_ptr<const Trajectory>> references = {
+      std::make_shared<QuinticTrajectory>(quintic),
+      std::make_shared<BSplineTrajectory>(bspline),
+      std::make_shared<BSplineTrajectory>(q0, qf, duration, Eigen::MatrixXd(0, 3)),
+      std::make_shared<SCurveTrajectory>(fastest),
+      std::make_shared<SCurveTrajectory>(q0, qf, 0.7 * v, a, j / 3.0, 1.3 * own_limits.minimum_duration()),
+      std::make_shared<ShapedTrajectory>(quintic, 7.024656994789611, 0.011423998263247205),
+      std::make_shared<ShapedTrajectory>(ShapedTrajectory(bspline, 3.3, 0.0), 9.1, 0.3)};
+  for (const auto& reference : references) {
+    const std::string text = io::emit_yaml(io::write_reference(*reference, model));
+    const std::unique_ptr<Trajectory> back = written_and_read(*reference, model);
+    EXPECT_EQ(back->type(), reference->type()) << text;
+    EXPECT_EQ(back->duration(), reference->duration()) << text;
+    EXPECT_TRUE(same_samples(*back, *reference)) << text;
+    EXPECT_EQ(io::emit_yaml(io::write_reference(*back, model)), text);
+  }
+}
+
+TEST(Io, ReferenceWriterLeavesOutTheModelsSCurveLimits) {
+  const RobotModel model = psofnn::testing::paper3();
+  const VectorJ q0 = psofnn::testing::vec({0.0, 0.3, -0.6}), qf = psofnn::testing::vec({1.0, 0.9, -1.2});
+  auto [v, a, j] = scurve_limits(model);
+  const SCurveTrajectory implicit(q0, qf, v, a, j, 1.5);
+  EXPECT_EQ(io::emit_yaml(io::write_reference(implicit, model)),
+            "type: scurve\nq0: [0, 0.3, -0.6]\nqf: [1, 0.9, -1.2]\nduration: 1.5\n");
+  v[1] *= 0.5;
+  const SCurveTrajectory slower(q0, qf, v, a, j, 1.5);
+  EXPECT_EQ(io::emit_yaml(io::write_reference(slower, model)),
+            "type: scurve\nq0: [0, 0.3, -0.6]\nqf: [1, 0.9, -1.2]\nduration: 1.5\nqd_max: " +
+                io::emit_yaml(io::list_node(v)));
 }
 
 // ---- URDF -------------------------------------------------------------------------------------

@@ -139,6 +139,14 @@ TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
   }
 }
 
+TEST(Planner, LoadedPlanSavesToTheSameBytes) {
+  // Plans saved by psofnn reproduce --quick: a ZVD-shaped quintic and a PSO-shaped B-spline.
+  for (const char* name : {"control/paper3_zvd_plan.yaml", "control/paper3_shaped_plan.yaml"}) {
+    const std::string path = testing::data_path(name);
+    EXPECT_EQ(io::plan_to_yaml(io::load_plan(path)), io::read_file(path, "plan")) << name;
+  }
+}
+
 TEST(Planner, SimulateTakesOtherDisturbances) {
   const Plan p = plan(PlanMethod::Fnn);
   DisturbanceOptions push = p.loop_options.disturbances;

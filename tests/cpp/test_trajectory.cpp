@@ -88,6 +88,9 @@ TEST(Trajectory, HoldsStartBeforeZeroAndGoalAfterDurationExactly) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     for (const Case& c : random_cases(seed)) {
       SCOPED_TRACE(c.name);
+      EXPECT_EQ(Eigen::VectorXd(c.traj->start()), c.q0);
+      EXPECT_EQ(Eigen::VectorXd(c.traj->goal()), c.qf);
+      EXPECT_EQ(c.traj->type(), c.name.substr(0, c.name.find('_')));
       TrajectorySample s;
       for (double t : {-std::numeric_limits<double>::infinity(), -1.0, 0.0}) {
         c.traj->sample(t, s);
@@ -431,6 +434,8 @@ TEST(SCurveTrajectory, StretchedDurationKeepsLimitsAndSynchronizesJoints) {
     const SCurveTrajectory traj(c.q0, c.qf, c.v, c.a, c.j, duration);
     EXPECT_EQ(traj.duration(), duration);
     EXPECT_EQ(traj.minimum_duration(), minimum);
+    EXPECT_TRUE(Eigen::VectorXd(traj.qd_max()) == c.v && Eigen::VectorXd(traj.qdd_max()) == c.a &&
+                Eigen::VectorXd(traj.jerk_max()) == c.j);
     EXPECT_TRUE(check_limits(traj, motion_limits(c), 1e-4).empty()) << "trial " << trial;
     // Every joint is still moving shortly before the end and arrives at qf exactly at it.
     TrajectorySample s;
@@ -497,6 +502,8 @@ TEST(ShapedTrajectory, ZvdImpulsesHaveUnitSumAndDampedPeriodSpacing) {
   const QuinticTrajectory base(Eigen::VectorXd::Zero(2), Eigen::VectorXd::Ones(2), 1.0);
   for (double zeta : {0.0, 0.01, 0.1, 0.5, 0.9}) {
     const ShapedTrajectory shaped(base, 4.0, zeta);
+    EXPECT_TRUE(shaped.frequency_hz() == 4.0 && shaped.damping_ratio() == zeta);
+    EXPECT_EQ(shaped.base().duration(), 1.0);
     const auto& a = shaped.amplitudes();
     EXPECT_NEAR(a[0] + a[1] + a[2], 1.0, 1e-15);
     const double k = std::exp(-zeta * kPi / std::sqrt(1 - zeta * zeta));

@@ -261,6 +261,16 @@ VectorJ model_limit(const RobotModel& model, double JointLimits::*field) {
   return v;
 }
 
+// The S-curve's limits, read and written under these keys; each defaults to the model's.
+struct SCurveLimit {
+  const char* key;
+  const VectorJ& (SCurveTrajectory::*value)() const;
+  double JointLimits::*model;
+};
+constexpr SCurveLimit kSCurveLimits[] = {{"qd_max", &SCurveTrajectory::qd_max, &JointLimits::qd_max},
+                                         {"qdd_max", &SCurveTrajectory::qdd_max, &JointLimits::qdd_max},
+                                         {"jerk_max", &SCurveTrajectory::jerk_max, &JointLimits::jerk_max}};
+
 }  // namespace
 
 std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model) {
@@ -301,9 +311,11 @@ std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& mod
   if (type == "scurve") {
     key.map({"type", "q0", "qf", "duration", "qd_max", "qdd_max", "jerk_max"});
     const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
-    const Eigen::VectorXd v = limit_or(key, "qd_max", model_limit(model, &JointLimits::qd_max));
-    const Eigen::VectorXd a = limit_or(key, "qdd_max", model_limit(model, &JointLimits::qdd_max));
-    const Eigen::VectorXd j = limit_or(key, "jerk_max", model_limit(model, &JointLimits::jerk_max));
+    Eigen::VectorXd limits[3];
+    for (int i = 0; i < 3; ++i) {
+      limits[i] = limit_or(key, kSCurveLimits[i].key, model_limit(model, kSCurveLimits[i].model));
+    }
+    const auto& [v, a, j] = limits;
     return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
       if (key.has("duration")) return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j, key["duration"].number());
       return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j);
@@ -446,6 +458,41 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   root["period"] = number_node(o.period);
   root["steps"] = o.steps;
   root["hold_start"] = number_node(o.hold_start);
+}
+
+YAML::Node write_reference(const Trajectory& reference, const RobotModel& model) {
+  YAML::Node node(YAML::NodeType::Map);
+  const std::string type = reference.type();
+  node["type"] = type;
+  // The type names the class, and so what the format writes.
+  if (type == "shaped") {
+    const auto& shaped = static_cast<const ShapedTrajectory&>(reference);
+    node["frequency_hz"] = number_node(shaped.frequency_hz());
+    node["damping_ratio"] = number_node(shaped.damping_ratio());
+    node["base"] = write_reference(shaped.base(), model);
+    return node;
+  }
+  if (type != "quintic" && type != "bspline" && type != "scurve") {
+    throw FailureError("reference '" + type + "' cannot be written to a loop config");
+  }
+  node["q0"] = list_node(reference.start());
+  node["qf"] = list_node(reference.goal());
+  node["duration"] = number_node(reference.duration());
+  if (type == "bspline") {
+    const Eigen::MatrixXd interior = static_cast<const BSplineTrajectory&>(reference).interior();
+    YAML::Node rows = empty_list();
+    for (Eigen::Index r = 0; r < interior.rows(); ++r) rows.push_back(list_node(interior.row(r).transpose()));
+    if (interior.rows() > 0) rows.SetStyle(YAML::EmitterStyle::Block);
+    node["interior"] = rows;
+  } else if (type == "scurve") {
+    const auto& scurve = static_cast<const SCurveTrajectory&>(reference);
+    // The model's limits stay implicit, as read_reference defaults to them.
+    for (const SCurveLimit& limit : kSCurveLimits) {
+      const VectorJ& value = (scurve.*limit.value)();
+      if (value != model_limit(model, limit.model)) node[limit.key] = list_node(value);
+    }
+  }
+  return node;
 }
 
 YAML::Node write_controller(const Controller& controller) {

@@ -10,7 +10,7 @@
 namespace psofnn::io {
 
 std::string plan_to_yaml(const Plan& plan) {
-  if (!plan.robot || !plan.controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  if (!plan.robot || !plan.trajectory || !plan.controller) throw InvalidInputError("plan: empty (plan or load one first)");
   YAML::Node root(YAML::NodeType::Map);
   YAML::Node meta(YAML::NodeType::Map);
   meta["method"] = to_string(plan.method);
@@ -18,7 +18,7 @@ std::string plan_to_yaml(const Plan& plan) {
   root["robot"] = write_robot(*plan.robot);
   write_loop_options(root, plan.loop_options, plan.robot->is_flexible());
   root["controller"] = write_controller(*plan.controller);
-  root["reference"] = parse_yaml(plan.reference_yaml, "plan.reference_yaml");
+  root["reference"] = write_reference(*plan.trajectory, *plan.robot);
   return "# Loop config for psofnn_rt (" + printable(plan.robot->name()) + ", " + std::to_string(plan.robot->dof()) +
          " joints); every number reads back exactly, so the run is reproduced bit for bit.\n" + emit_yaml(root);
 }
@@ -48,7 +48,6 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
                   : type == "computed_torque" ? PlanMethod::ComputedTorque
                                               : PlanMethod::Fnn;
   }
-  plan.reference_yaml = emit_yaml(root["reference"]);
   TrajectorySample s;
   config.reference->sample(0.0, s);
   plan.q_start = s.q;

@@ -65,7 +65,7 @@ void PlanProblem::set_workers(int count) {
   require(count >= 1 && count <= 1024, "workers", "must be in [1, 1024]", count);
   Impl& p = *impl_;
   p.workers.clear();
-  for (int i = 0; i < count; ++i) p.workers.push_back(p.make_worker(*p.reference.trajectory, *p.controller));
+  for (int i = 0; i < count; ++i) p.workers.push_back(p.make_worker(*p.reference, *p.controller));
 }
 
 double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker) {
@@ -85,7 +85,7 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
 Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   const Impl& p = *impl_;
   std::unique_ptr<Controller> controller = p.controller->clone();
-  planning_detail::Reference reference{p.reference.trajectory->clone(), p.reference.yaml};
+  std::unique_ptr<Trajectory> reference = p.reference->clone();
   Plan plan;
   if (x.size() > 0) {
     require_size(x.size(), dimension(), "decision");
@@ -108,8 +108,7 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.hold = p.hold;
   plan.baseline = p.baseline;
   plan.baseline_cost = p.baseline_cost;
-  plan.reference_yaml = reference.yaml;
-  plan.trajectory = std::move(reference.trajectory);
+  plan.trajectory = std::move(reference);
   plan.controller = std::move(controller);
   Worker w = p.make_worker(*plan.trajectory, *plan.controller);
   p.evaluate(w);

@@ -47,7 +47,7 @@ struct PlanProblem::Impl {
   CostBreakdown baseline_cost;
   std::vector<ScenarioPerturbation> perturbations;  // nominal first
   std::vector<planning_detail::Scenario> scenarios;  // one per perturbation
-  planning_detail::Reference reference;  // the untuned reference (quintic interior when shaping)
+  std::unique_ptr<Trajectory> reference;  // the untuned reference (quintic interior when shaping)
   Eigen::MatrixXd quintic_interior;
   std::unique_ptr<Controller> controller;  // the untuned controller
   DecisionLayout layout;

@@ -10,7 +10,6 @@ namespace psofnn {
 
 using planning_detail::bspline;
 using planning_detail::quintic;
-using planning_detail::Reference;
 using planning_detail::require_within_limits;
 using planning_detail::Scenario;
 using planning_detail::scurve;
@@ -95,12 +94,12 @@ std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::Vec
   check_move(q0, qf, duration, 0.0);
   const Eigen::VectorXd a = q0, b = qf;
   if (options_.shapes_trajectory()) {
-    return bspline(a, b, duration, BSplineTrajectory::quintic_interior(a, b, options_.interior_points)).trajectory;
+    return bspline(a, b, duration, BSplineTrajectory::quintic_interior(a, b, options_.interior_points));
   }
   switch (options_.method) {
-    case PlanMethod::SCurve: return scurve(*model_, a, b, duration).trajectory;
-    case PlanMethod::Zvd: return zvd(a, b, duration, first_mode(*model_, b)).trajectory;
-    default: return quintic(a, b, duration).trajectory;
+    case PlanMethod::SCurve: return scurve(*model_, a, b, duration);
+    case PlanMethod::Zvd: return zvd(a, b, duration, first_mode(*model_, b));
+    default: return quintic(a, b, duration);
   }
 }
 
@@ -183,10 +182,10 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->loop = loop_options(duration, hold);
 
   // The untuned PID on the quintic: every method's cost is normalized by it, scenario by scenario.
-  const Reference base = quintic(p->q0, p->qf, duration);
-  require_within_limits(*base.trajectory, *model_, p->loop.period);
+  const std::unique_ptr<Trajectory> base = quintic(p->q0, p->qf, duration);
+  require_within_limits(*base, *model_, p->loop.period);
   const std::unique_ptr<Controller> untuned = pid(p->q0, false);
-  const std::vector<bool> moving = moving_links(*model_, *base.trajectory);
+  const std::vector<bool> moving = moving_links(*model_, *base);
   p->perturbations = options_.scenario.family.draw(n);
   std::vector<CostBreakdown> baseline_costs;
   for (const ScenarioPerturbation& perturbation : p->perturbations) {
@@ -194,13 +193,13 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     Scenario s;
     s.model = p->scenarios.empty() ? model_ : std::make_shared<const RobotModel>(std::move(world.model));
     s.loop = std::move(world.options);
-    ControlLoop baseline_loop(*s.model, *base.trajectory, *untuned, s.loop);
+    ControlLoop baseline_loop(*s.model, *base, *untuned, s.loop);
     baseline_loop.run(s.loop.steps);
     s.baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
     s.cost = std::make_unique<CostModel>(*s.model, options_.weights, s.baseline, s.loop.steps, moving);
     TrajectorySample sample;
     std::vector<std::uint8_t> reference_out(s.loop.steps);
-    s.cost->reference_limits(*base.trajectory, s.loop.period, sample, reference_out);
+    s.cost->reference_limits(*base, s.loop.period, sample, reference_out);
     s.baseline_cost = s.cost->evaluate(baseline_loop.log(), s.baseline, reference_out);
     baseline_costs.push_back(s.baseline_cost);
     p->scenarios.push_back(std::move(s));
@@ -215,7 +214,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                  : options_.method == PlanMethod::SCurve ? scurve(*model_, p->q0, p->qf, duration)
                  : options_.method == PlanMethod::Zvd    ? zvd(p->q0, p->qf, duration, first_mode(*model_, p->qf))
                                                          : quintic(p->q0, p->qf, duration);
-  if (!shaping) require_within_limits(*p->reference.trajectory, *model_, p->loop.period);
+  if (!shaping) require_within_limits(*p->reference, *model_, p->loop.period);
   p->controller = initial_controller(p->q0);
   p->tunes = options_.method != PlanMethod::Fnn;
 

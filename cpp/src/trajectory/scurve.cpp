@@ -107,14 +107,14 @@ void SCurveTrajectory::plan(const Eigen::Ref<const Eigen::VectorXd>& qd_max,
                             const Eigen::Ref<const Eigen::VectorXd>& jerk_max) {
   const Eigen::Index n = q0_.size();
   require_size(qf_.size(), n, "SCurveTrajectory: qf (same size as q0)");
-  const VectorJ v = positive_limits(qd_max, "SCurveTrajectory: qd_max", n);
-  const VectorJ a = positive_limits(qdd_max, "SCurveTrajectory: qdd_max", n);
-  const VectorJ j = positive_limits(jerk_max, "SCurveTrajectory: jerk_max", n);
+  qd_max_ = positive_limits(qd_max, "SCurveTrajectory: qd_max", n);
+  qdd_max_ = positive_limits(qdd_max, "SCurveTrajectory: qdd_max", n);
+  jerk_max_ = positive_limits(jerk_max, "SCurveTrajectory: jerk_max", n);
   profiles_.assign(n, Profile{});
   for (Eigen::Index i = 0; i < n; ++i) {
     const double h = std::abs(qf_[i] - q0_[i]);
     if (h == 0.0) continue;  // the joint stays put: a zero profile holds it
-    profiles_[i] = double_s_profile(h, v[i], a[i], j[i]);
+    profiles_[i] = double_s_profile(h, qd_max_[i], qdd_max_[i], jerk_max_[i]);
     profiles_[i].direction = qf_[i] > q0_[i] ? 1.0 : -1.0;
     minimum_duration_ = std::max(minimum_duration_, profiles_[i].total);
   }

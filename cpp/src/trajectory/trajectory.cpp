@@ -15,6 +15,18 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
+VectorJ Trajectory::start() const {
+  TrajectorySample s;
+  sample(-std::numeric_limits<double>::infinity(), s);
+  return s.q;
+}
+
+VectorJ Trajectory::goal() const {
+  TrajectorySample s;
+  sample(std::numeric_limits<double>::infinity(), s);
+  return s.q;
+}
+
 void Trajectory::set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior) {
   require_size(interior.rows(), 0, "set_interior: rows (this reference has no interior points)");
 }
@@ -61,11 +73,8 @@ ShapedTrajectory::ShapedTrajectory(const Trajectory& base, double frequency_hz, 
   const double damped_period = 1.0 / (frequency_hz * root);
   times_ = {0.0, 0.5 * damped_period, damped_period};
   duration_ = base_->duration() + damped_period;
-  TrajectorySample end;
-  base_->sample(-std::numeric_limits<double>::infinity(), end);
-  q0_ = end.q;
-  base_->sample(std::numeric_limits<double>::infinity(), end);
-  qf_ = end.q;
+  q0_ = base_->start();
+  qf_ = base_->goal();
 }
 
 void ShapedTrajectory::sample(double t, TrajectorySample& out) const {

@@ -1721,9 +1721,6 @@ class Plan:
     def q_start(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
-    def reference_yaml(self) -> str:
-        ...
-    @property
     def robot(self) -> Robot:
         ...
     @property

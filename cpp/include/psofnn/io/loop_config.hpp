@@ -75,6 +75,9 @@ DisturbanceOptions read_disturbances(const Key& key);
 std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal);
 //! A reference from the map of `reference:` (scurve limits default to the model's).
 std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model);
+//! The map of `reference:` that read_reference reads back to this reference, bit for bit, on
+//! `model` (S-curve limits equal to the model's are left out).
+YAML::Node write_reference(const Trajectory& reference, const RobotModel& model);
 //! The network of `controller.network`: a saved network or rules/seed/error_range/rate_range.
 FuzzyNeuralNetwork read_network(const Key& key, int dof);
 

@@ -23,7 +23,6 @@ struct Plan {
   std::shared_ptr<const RobotModel> robot;           //!< plant and nominal model (no payload)
   std::shared_ptr<const Trajectory> trajectory;      //!< the reference to track
   std::shared_ptr<const Controller> controller;      //!< tuned controller, before online learning
-  std::string reference_yaml;                        //!< the reference's YAML map (rebuilds it exactly)
   LoopOptions loop_options;                          //!< scenario: period, steps, plant, sensors, disturbances
   Eigen::VectorXd q_start;                           //!< [rad]
   Eigen::VectorXd q_goal;                            //!< [rad]

@@ -24,6 +24,12 @@ class Trajectory {
   virtual ~Trajectory() = default;
   virtual int dof() const = 0;
   virtual double duration() const = 0;  //!< [s]
+  //! "quintic", "bspline", "scurve" or "shaped" (the YAML `reference.type`).
+  virtual std::string type() const = 0;
+  //! The position held before t = 0 [rad or m].
+  VectorJ start() const;
+  //! The position held from duration() on [rad or m].
+  VectorJ goal() const;
   //! Writes the sample at time t [s] into out (resized to dof, no heap use).
   virtual void sample(double t, TrajectorySample& out) const = 0;
   //! Independent copy, e.g. one per worker thread.
@@ -48,6 +54,7 @@ class QuinticTrajectory final : public Trajectory {
                     const Eigen::Ref<const Eigen::VectorXd>& qf, double duration);
   int dof() const override { return static_cast<int>(q0_.size()); }
   double duration() const override { return duration_; }
+  std::string type() const override { return "quintic"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
 
@@ -87,6 +94,7 @@ class BSplineTrajectory final : public Trajectory {
 
   int dof() const override { return static_cast<int>(control_.rows()); }
   double duration() const override { return duration_; }
+  std::string type() const override { return "bspline"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
 
@@ -126,8 +134,12 @@ class SCurveTrajectory final : public Trajectory {
 
   //! Shortest duration the limits allow [s].
   double minimum_duration() const { return minimum_duration_; }
+  const VectorJ& qd_max() const { return qd_max_; }      //!< speed limit per joint [rad/s]
+  const VectorJ& qdd_max() const { return qdd_max_; }    //!< acceleration limit per joint [rad/s^2]
+  const VectorJ& jerk_max() const { return jerk_max_; }  //!< jerk limit per joint [rad/s^3]
   int dof() const override { return static_cast<int>(q0_.size()); }
   double duration() const override { return duration_; }
+  std::string type() const override { return "scurve"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
 
@@ -145,7 +157,7 @@ class SCurveTrajectory final : public Trajectory {
   };
 
  private:
-  // Validates the limits and builds every joint's minimum-time profile.
+  // Validates and keeps the limits, and builds every joint's minimum-time profile.
   void plan(const Eigen::Ref<const Eigen::VectorXd>& qd_max,
             const Eigen::Ref<const Eigen::VectorXd>& qdd_max,
             const Eigen::Ref<const Eigen::VectorXd>& jerk_max);
@@ -154,6 +166,7 @@ class SCurveTrajectory final : public Trajectory {
 
   VectorJ q0_;
   VectorJ qf_;
+  VectorJ qd_max_, qdd_max_, jerk_max_;
   std::vector<Profile> profiles_;
   double minimum_duration_ = 0.0;
   double duration_ = 0.0;
@@ -174,8 +187,13 @@ class ShapedTrajectory final : public Trajectory {
   const std::array<double, 3>& amplitudes() const { return amplitudes_; }
   //! Impulse times [s].
   const std::array<double, 3>& impulse_times() const { return times_; }
+  //! The trajectory before shaping.
+  const Trajectory& base() const { return *base_; }
+  double frequency_hz() const { return frequency_hz_; }    //!< the mode's natural frequency [Hz]
+  double damping_ratio() const { return damping_ratio_; }  //!< the mode's damping ratio [-]
   int dof() const override { return base_->dof(); }
   double duration() const override { return duration_; }
+  std::string type() const override { return "shaped"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
 
