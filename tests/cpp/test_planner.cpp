@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <random>
+#include <vector>
 
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
@@ -133,9 +135,24 @@ TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
     EXPECT_TRUE(same_log(loop->log(), log)) << to_string(method);
     const Plan back = io::load_plan(path);
     EXPECT_EQ(back.method, method);
+    // The move as given, from the trajectory and the loop's steps, in the plan and in its file.
+    for (const Plan* q : {&p, &back}) {
+      EXPECT_TRUE(q->q_start() == kStart && q->q_goal() == kGoal) << to_string(method);
+      EXPECT_EQ(q->duration(), kDuration) << to_string(method);
+      EXPECT_EQ(q->hold(), kHold) << to_string(method);
+    }
     EXPECT_TRUE(same_log(back.simulate(), log)) << to_string(method);
     EXPECT_EQ(back.metrics.rms_error, p.metrics.rms_error) << to_string(method);
     std::remove(path.c_str());
+  }
+}
+
+TEST(Planner, AnEmptyPlanSaysSoInsteadOfReadingNothing) {
+  const Plan empty;
+  for (const std::function<void()>& call : std::vector<std::function<void()>>{
+           [&] { empty.q_start(); }, [&] { empty.q_goal(); }, [&] { empty.duration(); }, [&] { empty.hold(); },
+           [&] { empty.simulate(); }, [&] { io::plan_to_yaml(empty); }}) {
+    testing::expect_invalid(call, "plan: empty");
   }
 }
 
@@ -210,7 +227,7 @@ TEST(Planner, ToolPoseGoalIsReachedThroughIk) {
   Kinematics kinematics(robot);
   const Eigen::Matrix4d pose = kinematics.tool_pose(VectorJ(kGoal)).matrix();
   const Plan p = Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, pose, kDuration, kHold);
-  EXPECT_LT((kinematics.tool_pose(VectorJ(p.q_goal)).translation() - pose.topRightCorner<3, 1>()).norm(), 1e-6);
+  EXPECT_LT((kinematics.tool_pose(VectorJ(p.q_goal())).translation() - pose.topRightCorner<3, 1>()).norm(), 1e-6);
   Eigen::Matrix4d far = pose;
   far(0, 3) = 2.0;  // the arm reaches 0.24 m from the shoulder
   EXPECT_THROW(Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, far, kDuration, kHold), FailureError);

@@ -114,6 +114,10 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
     p.save(str(path))
     back = pf.Plan.load(str(path))
     assert back.method == "zvd" and back.steps == p.steps
+    for q in (p, back):  # the move as given, from the trajectory and the loop's steps
+        np.testing.assert_array_equal(q.q_start, MOVE["q_start"])
+        np.testing.assert_array_equal(q.q_goal, MOVE["q_goal"])
+        assert (q.duration, q.hold) == (MOVE["duration"], MOVE["hold"])
     a, b = p.simulate(), back.simulate()
     for name in ("q_ref", "q", "theta", "tau", "tool"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))

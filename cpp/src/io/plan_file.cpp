@@ -1,6 +1,5 @@
 #include "psofnn/io/plan_file.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -48,18 +47,11 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
                   : type == "computed_torque" ? PlanMethod::ComputedTorque
                                               : PlanMethod::Fnn;
   }
-  TrajectorySample s;
-  config.reference->sample(0.0, s);
-  plan.q_start = s.q;
-  config.reference->sample(config.reference->duration(), s);
-  plan.q_goal = s.q;
-  plan.duration = config.reference->duration();
   plan.robot = std::move(config.robot);
   plan.trajectory = std::move(config.reference);
   plan.controller = std::move(config.controller);
   plan.loop_options = config.options;
-  if (std::isnan(plan.loop_options.hold_start)) plan.loop_options.hold_start = plan.duration;
-  plan.hold = std::max(0.0, (plan.loop_options.steps - 1) * plan.loop_options.period - plan.duration);
+  if (std::isnan(plan.loop_options.hold_start)) plan.loop_options.hold_start = plan.duration();
   const LoopLog log = plan.simulate();
   plan.metrics = evaluate(log, *plan.robot, plan.loop_options.hold_start);
   return plan;

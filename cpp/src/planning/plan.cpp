@@ -1,6 +1,36 @@
 #include "psofnn/planning/plan.hpp"
 
+#include <algorithm>
+
 namespace psofnn {
+
+namespace {
+
+// A default-constructed plan holds no move.
+void require_move(const Plan& plan) {
+  if (!plan.robot || !plan.trajectory || !plan.controller) {
+    throw InvalidInputError("plan: empty (plan or load one first)");
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd Plan::q_start() const {
+  require_move(*this);
+  return trajectory->start();
+}
+
+Eigen::VectorXd Plan::q_goal() const {
+  require_move(*this);
+  return trajectory->goal();
+}
+
+double Plan::duration() const {
+  require_move(*this);
+  return trajectory->duration();
+}
+
+double Plan::hold() const { return std::max(0.0, (loop_options.steps - 1) * loop_options.period - duration()); }
 
 LoopLog Plan::simulate() const { return simulate(loop_options.disturbances); }
 
@@ -11,7 +41,7 @@ LoopLog Plan::simulate(const DisturbanceOptions& disturbances) const {
 }
 
 std::unique_ptr<ControlLoop> Plan::make_loop(const DisturbanceOptions& disturbances) const {
-  if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  require_move(*this);
   LoopOptions options = loop_options;
   options.disturbances = disturbances;
   return std::make_unique<ControlLoop>(*robot, *trajectory, *controller, options);
@@ -19,7 +49,7 @@ std::unique_ptr<ControlLoop> Plan::make_loop(const DisturbanceOptions& disturban
 
 RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases, double settle_band_mm,
                                   double vibration_cutoff_hz, const std::function<bool()>& keep_going) const {
-  if (!robot || !trajectory || !controller) throw InvalidInputError("plan: empty (plan or load one first)");
+  require_move(*this);
   return evaluate_robustness(*robot, *trajectory, *controller, loop_options,
                              cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz,
                              keep_going);

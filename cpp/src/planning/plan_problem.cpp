@@ -102,10 +102,6 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.method = p.options.method;
   plan.robot = p.model;
   plan.loop_options = p.loop;
-  plan.q_start = p.q0;
-  plan.q_goal = p.qf;
-  plan.duration = p.duration;
-  plan.hold = p.hold;
   plan.baseline = p.baseline;
   plan.baseline_cost = p.baseline_cost;
   plan.trajectory = std::move(reference);

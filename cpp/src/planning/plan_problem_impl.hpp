@@ -42,7 +42,7 @@ struct PlanProblem::Impl {
   PlannerOptions options;
   LoopOptions loop;
   Eigen::VectorXd q0, qf;
-  double duration = 0.0, hold = 0.0;
+  double duration = 0.0;
   Metrics baseline;
   CostBreakdown baseline_cost;
   std::vector<ScenarioPerturbation> perturbations;  // nominal first

@@ -178,7 +178,6 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->q0 = q_start;
   p->qf = q_goal;
   p->duration = duration;
-  p->hold = hold;
   p->loop = loop_options(duration, hold);
 
   // The untuned PID on the quintic: every method's cost is normalized by it, scenario by scenario.

@@ -24,10 +24,6 @@ struct Plan {
   std::shared_ptr<const Trajectory> trajectory;      //!< the reference to track
   std::shared_ptr<const Controller> controller;      //!< tuned controller, before online learning
   LoopOptions loop_options;                          //!< scenario: period, steps, plant, sensors, disturbances
-  Eigen::VectorXd q_start;                           //!< [rad]
-  Eigen::VectorXd q_goal;                            //!< [rad]
-  double duration = 0.0;                             //!< move duration [s]
-  double hold = 0.0;                                 //!< hold after the move [s]
   Eigen::VectorXd decision;                          //!< best PSO position (empty without PSO)
   std::vector<std::string> decision_names;           //!< one name per decision entry
   Eigen::VectorXd decision_lower;                    //!< the PSO box the decision was searched in
@@ -41,6 +37,15 @@ struct Plan {
   std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); empty after load()
   std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
   double seconds = 0.0;                              //!< wall time of plan() [s]
+
+  //! Where the move starts: the trajectory's start [rad].
+  Eigen::VectorXd q_start() const;
+  //! Where it ends: the trajectory's goal [rad].
+  Eigen::VectorXd q_goal() const;
+  //! The move's duration: the trajectory's [s].
+  double duration() const;
+  //! The hold after the move: the rest of the loop's steps, max(0, (steps - 1) period - duration()) [s].
+  double hold() const;
 
   //! The nominal run (bit for bit what psofnn_rt gives for the saved plan).
   LoopLog simulate() const;
