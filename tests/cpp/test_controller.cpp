@@ -4,6 +4,7 @@
 
 #include "psofnn/control/controller.hpp"
 #include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/yaml.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -191,6 +192,27 @@ TEST(FnnController, FeedbackErrorLearningTakesOverTheFeedback) {
   fnn.reset();
   fnn.compute(ref, m, 1e-3);
   EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
+}
+
+TEST(Controllers, GainsAreWrittenUnderTheirBlockNamesInTheFilesOrder) {
+  const RobotModel model = paper3();
+  PidOptions o = pid_options();
+  o.link_kp = vec({0, 0, 0.5});
+  o.link_kd = vec({0, 0.25, 0});
+  EXPECT_EQ(io::emit_yaml(io::write_controller(Pid(model, o))),
+            "type: pid\nkp: [40, 40, 10]\nki: [20, 20, 5]\nkd: [1, 1, 0.3]\nlink_kp: [0, 0, 0.5]\n"
+            "link_kd: [0, 0.25, 0]\nderivative_cutoff_hz: 100\ngravity_feedforward: true\n");
+  const ComputedTorqueOptions ct{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})};
+  EXPECT_EQ(io::emit_yaml(io::write_controller(ComputedTorque(model, ct))),
+            "type: computed_torque\nkp: [400, 400, 400]\nkd: [40, 40, 40]\nmotor_kp: [40, 40, 10]\n"
+            "motor_kd: [1, 1, 0.3]\n");
+  // A rigid model has no motor side, so no motor gains.
+  EXPECT_EQ(io::emit_yaml(io::write_controller(ComputedTorque(model.rigid(), ct))),
+            "type: computed_torque\nkp: [400, 400, 400]\nkd: [40, 40, 40]\n");
+  const std::string fnn = io::emit_yaml(io::write_controller(
+      FnnController(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true})));
+  EXPECT_EQ(fnn.rfind("type: fnn\nkp: [40, 40, 10]\nkd: [1, 1, 0.3]\nlearning_rate: 0.01\n"
+                      "gravity_feedforward: true\nlearning: {", 0), 0u) << fnn;
 }
 
 TEST(Controllers, ParametersRoundTripNamesAndBounds) {

@@ -495,36 +495,37 @@ YAML::Node write_reference(const Trajectory& reference, const RobotModel& model)
   return node;
 }
 
+namespace {
+
+// The parameter blocks of the controller's own keys (kp, ki, ..., learning_rate), in their order;
+// a dotted name (network.centre) lies in a map that has its own writer.
+void write_gain_blocks(YAML::Node& node, const Controller& controller) {
+  Eigen::Index at = 0;
+  for (const ParameterBlock& b : controller.parameter_blocks()) {
+    const auto values = controller.parameters().segment(at, b.size());
+    at += b.size();
+    if (b.name.find('.') == std::string::npos) node[b.name] = b.rows == 0 ? number_node(values[0]) : list_node(values);
+  }
+}
+
+}  // namespace
+
 YAML::Node write_controller(const Controller& controller) {
-  YAML::Node node(YAML::NodeType::Map);
   const std::string type = controller.type();
+  if (type != "pid" && type != "computed_torque" && type != "fnn") {
+    throw FailureError("controller '" + type + "' cannot be written to a loop config");
+  }
+  YAML::Node node(YAML::NodeType::Map);
   node["type"] = type;
-  // The type names the class, and so the options the format writes.
+  write_gain_blocks(node, controller);
+  // The type names the class, and so the options the format writes besides the gains.
   if (type == "pid") {
     const PidOptions& o = static_cast<const Pid&>(controller).options();
-    node["kp"] = list_node(o.kp);
-    node["ki"] = list_node(o.ki);
-    node["kd"] = list_node(o.kd);
-    if (o.link_feedback()) {
-      node["link_kp"] = list_node(o.link_kp);
-      node["link_kd"] = list_node(o.link_kd);
-    }
     node["derivative_cutoff_hz"] = number_node(o.derivative_cutoff_hz);
     node["gravity_feedforward"] = o.gravity_feedforward;
-  } else if (type == "computed_torque") {
-    const ComputedTorqueOptions& o = static_cast<const ComputedTorque&>(controller).options();
-    node["kp"] = list_node(o.kp);
-    node["kd"] = list_node(o.kd);
-    if (controller.parameters().size() == 4 * controller.dof()) {
-      node["motor_kp"] = list_node(o.motor_kp);
-      node["motor_kd"] = list_node(o.motor_kd);
-    }
   } else if (type == "fnn") {
     const auto& fnn = static_cast<const FnnController&>(controller);
     const FnnControllerOptions& o = fnn.options();
-    node["kp"] = list_node(o.kp);
-    node["kd"] = list_node(o.kd);
-    node["learning_rate"] = number_node(o.learning_rate);
     node["gravity_feedforward"] = o.gravity_feedforward;
     YAML::Node rule(YAML::NodeType::Map);
     rule.SetStyle(YAML::EmitterStyle::Flow);
@@ -539,8 +540,6 @@ YAML::Node write_controller(const Controller& controller) {
     FuzzyNeuralNetwork configured = fnn.network();
     configured.set_parameters(fnn.parameters().tail(configured.parameter_count()));
     node["network"] = write_fnn(configured);
-  } else {
-    throw FailureError("controller '" + type + "' cannot be written to a loop config");
   }
   return node;
 }
