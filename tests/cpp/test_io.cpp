@@ -217,15 +217,7 @@ bool same_samples(const Trajectory& a, const Trajectory& b) {
 
 // The model's speed, acceleration and jerk limits, which an S-curve defaults to.
 std::array<VectorJ, 3> scurve_limits(const RobotModel& model) {
-  std::array<VectorJ, 3> limits;
-  for (VectorJ& l : limits) l.resize(model.dof());
-  for (int i = 0; i < model.dof(); ++i) {
-    const JointLimits& l = model.links()[i].limits;
-    limits[0][i] = l.qd_max;
-    limits[1][i] = l.qdd_max;
-    limits[2][i] = l.jerk_max;
-  }
-  return limits;
+  return {model.limit(&JointLimits::qd_max), model.limit(&JointLimits::qdd_max), model.limit(&JointLimits::jerk_max)};
 }
 
 }  // namespace

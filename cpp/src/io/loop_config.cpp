@@ -255,12 +255,6 @@ Eigen::VectorXd limit_or(const Key& key, const std::string& name, const VectorJ&
   return key.has(name) ? Eigen::VectorXd(key[name].joints(static_cast<int>(fallback.size()))) : Eigen::VectorXd(fallback);
 }
 
-VectorJ model_limit(const RobotModel& model, double JointLimits::*field) {
-  VectorJ v(model.dof());
-  for (int j = 0; j < model.dof(); ++j) v[j] = model.links()[j].limits.*field;
-  return v;
-}
-
 // The S-curve's limits, read and written under these keys; each defaults to the model's.
 struct SCurveLimit {
   const char* key;
@@ -313,7 +307,7 @@ std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& mod
     const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
     Eigen::VectorXd limits[3];
     for (int i = 0; i < 3; ++i) {
-      limits[i] = limit_or(key, kSCurveLimits[i].key, model_limit(model, kSCurveLimits[i].model));
+      limits[i] = limit_or(key, kSCurveLimits[i].key, model.limit(kSCurveLimits[i].model));
     }
     const auto& [v, a, j] = limits;
     return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
@@ -489,7 +483,7 @@ YAML::Node write_reference(const Trajectory& reference, const RobotModel& model)
     // The model's limits stay implicit, as read_reference defaults to them.
     for (const SCurveLimit& limit : kSCurveLimits) {
       const VectorJ& value = (scurve.*limit.value)();
-      if (value != model_limit(model, limit.model)) node[limit.key] = list_node(value);
+      if (value != model.limit(limit.model)) node[limit.key] = list_node(value);
     }
   }
   return node;

@@ -5,16 +5,6 @@
 
 namespace psofnn::planning_detail {
 
-namespace {
-
-Eigen::VectorXd joint_limit(const RobotModel& model, double JointLimits::*field) {
-  Eigen::VectorXd v(model.dof());
-  for (int j = 0; j < model.dof(); ++j) v[j] = model.links()[j].limits.*field;
-  return v;
-}
-
-}  // namespace
-
 std::unique_ptr<Trajectory> quintic(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration) {
   return std::make_unique<QuinticTrajectory>(q0, qf, duration);
 }
@@ -26,9 +16,9 @@ std::unique_ptr<Trajectory> bspline(const Eigen::VectorXd& q0, const Eigen::Vect
 
 std::unique_ptr<Trajectory> scurve(const RobotModel& model, const Eigen::VectorXd& q0, const Eigen::VectorXd& qf,
                                    double duration) {
-  return std::make_unique<SCurveTrajectory>(q0, qf, joint_limit(model, &JointLimits::qd_max),
-                                            joint_limit(model, &JointLimits::qdd_max),
-                                            joint_limit(model, &JointLimits::jerk_max), duration);
+  return std::make_unique<SCurveTrajectory>(q0, qf, model.limit(&JointLimits::qd_max),
+                                            model.limit(&JointLimits::qdd_max), model.limit(&JointLimits::jerk_max),
+                                            duration);
 }
 
 std::unique_ptr<Trajectory> zvd(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration,
