@@ -29,7 +29,7 @@ VARIANTS = [
     ("PSO-NN, membership and gains only", {"fnn_search": "membership"}),
     ("PSO-NN, gains and learning rate only", {"fnn_search": "gains"}),
     ("PSO-NN, full weight box (+-tau_max)", {"fnn_weight_range": 1.0}),
-    ("PSO-NN, no trajectory shaping", {"shape_trajectory": False}),
+    ("PSO-NN, no trajectory shaping", {"reference": "quintic"}),
 ]
 
 

@@ -294,13 +294,24 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
 )doc");
   c.def(keyword_init<PlannerOptions>())
       .def_property(
-          "method", [](const PlannerOptions& o) { return to_string(o.method); },
+          "method", [](const PlannerOptions& o) { return o.method.name(); },
           [](PlannerOptions& o, const std::string& s) { o.method = plan_method_from_string(s); },
-          "pso_nn, pid, pid_link, computed_torque, fnn, quintic, scurve or zvd")
+          "a preset (METHODS: pso_nn, ...) or 'controller+reference' "
+          "(tuned); sets controller, reference and tuned")
+      .def_property(
+          "controller", [](const PlannerOptions& o) { return to_string(o.method.controller); },
+          [](PlannerOptions& o, const std::string& s) { o.method.controller = controller_kind_from_string(s); },
+          "fnn, pid, pid_link or computed_torque")
+      .def_property(
+          "reference", [](const PlannerOptions& o) { return to_string(o.method.reference); },
+          [](PlannerOptions& o, const std::string& s) { o.method.reference = reference_kind_from_string(s); },
+          "quintic, bspline (interior points searched by the PSO), scurve or zvd")
+      .def_property(
+          "tuned", [](const PlannerOptions& o) { return o.method.tuned; },
+          [](PlannerOptions& o, bool v) { o.method.tuned = v; },
+          "the PSO tunes the controller; False: its default initialization (fnn on the quintic only)")
       .def_readwrite("scenario", &PlannerOptions::scenario)
       .def_readwrite("weights", &PlannerOptions::weights)
-      .def_readwrite("shape_trajectory", &PlannerOptions::shape_trajectory,
-                     "PSO moves the B-spline interior points; None: only for pso_nn")
       .def_readwrite("interior_points", &PlannerOptions::interior_points)
       .def_readwrite("interior_range", &PlannerOptions::interior_range,
                      "interior search half-width, fraction of each joint's travel")
@@ -377,7 +388,7 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
 
 std::string repr_of(const Plan& p) {
   std::ostringstream out;
-  out << "Plan(method='" << to_string(p.method) << "', cost=" << format_value(p.cost.total)
+  out << "Plan(method='" << p.method.name() << "', cost=" << format_value(p.cost.total)
       << ", rms_error=" << format_value(p.metrics.rms_error.size() ? p.metrics.rms_error.maxCoeff() : 0.0)
       << " rad (worst joint), jitter_peak_mm=" << format_value(p.metrics.jitter_peak_mm)
       << ", evaluations=" << p.pso.evaluations << ", iterations=" << p.pso.iterations
@@ -392,7 +403,7 @@ A planned move: reference trajectory, tuned controller, scenario, PSO history, m
 simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
 )doc");
   def_search_record(plan, [](const Plan& p) -> const PsoResult& { return p.pso; });
-  plan.def_property_readonly("method", [](const Plan& p) { return to_string(p.method); })
+  plan.def_property_readonly("method", [](const Plan& p) { return p.method.name(); })
       .def_property_readonly("trajectory", [](const Plan& p) { return p.trajectory->clone(); },
                              "the reference (a copy)")
       .def_property_readonly("controller", [](const Plan& p) { return p.controller->clone(); },
@@ -587,6 +598,7 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 }  // namespace
 
 void expose_planner(py::module_& m) {
+  m.attr("METHODS") = py::tuple(py::cast(plan_method_presets()));  // the preset names, the proposed one first
   expose_perturbation(m);
   expose_family(m);
   expose_scenario(m);

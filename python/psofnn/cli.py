@@ -17,6 +17,8 @@ robot: paper3                  # a preset name or a robot file (relative to this
 move: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
 # or goal_pose: a 4 x 4 tool pose instead of q_goal
 options: {method: pso_nn, particles: 30, iterations: 100, scenario: {payload: 0.1}, weights: {jitter_peak: 1.0}}
+# method: a preset (psofnn.METHODS) or controller+reference, e.g. pid+bspline; controller, reference
+# and tuned after it change one part
 out: plan.yaml                 # the loop config psofnn_rt runs (relative to this file)
 """
 
@@ -183,7 +185,7 @@ def main(argv=None) -> int:
     shw.add_argument("--out", default=".", help="output folder (default: the current one)")
     shw.set_defaults(func=show)
     ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
-    ben.add_argument("--method", default="pso_nn")
+    ben.add_argument("--method", default="pso_nn", help="a preset (psofnn.METHODS) or controller+reference")
     ben.add_argument("--particles", type=int, default=8)
     ben.add_argument("--iterations", type=int, default=4)
     ben.add_argument("--repeats", type=int, default=3)

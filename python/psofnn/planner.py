@@ -7,17 +7,13 @@ import time
 
 import numpy as np
 
-from ._core import Planner, PlannerOptions, ScenarioFamily
+from ._core import METHODS, Planner, PlannerOptions, ScenarioFamily
 from .pso import TqdmProgress
 
 __all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_planner"]
 
 #: The move of docs/design.md §5: q0 -> qf [rad] in 1.5 s, then a 1.5 s hold.
 PAPER3_MOVE = {"q_start": (0.0, 0.3, -0.6), "q_goal": (1.0, 0.9, -1.2), "duration": 1.5, "hold": 1.5}
-
-#: Every planning method, the proposed one first.
-METHODS = ("pso_nn", "pid", "pid_link", "computed_torque", "fnn", "quintic", "scurve", "zvd")
-
 
 def plan_move(planner, q_start, q_goal, duration, hold, progress=True, desc=None):
     """``planner.plan`` with a tqdm bar over the PSO iterations (``progress=False``: no bar).

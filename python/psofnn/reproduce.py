@@ -59,18 +59,18 @@ COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its medi
                    "and it is lower in at least N-1 of the N seed pairs (PSO seed k against PSO seed k); worse "
                    "when the same holds the other way round; otherwise no clear difference.")
 
-Method = collections.namedtuple("Method", "key method shape label role")
-#: Every method of the study: (key, PlanMethod, shape_trajectory (None: the method's default), label, role).
+Method = collections.namedtuple("Method", "key method label role")
+#: Every method of the study: (key, PlannerOptions.method: a preset or controller+reference, label, role).
 STUDY = (
-    Method("pso_nn", "pso_nn", None, "PSO-NN (FNN + B-spline shaping)", "proposed"),
-    Method("pid", "pid", False, "PID, quintic", "baseline"),
-    Method("pid_shaped", "pid", True, "PID + B-spline shaping", "baseline"),
-    Method("pid_link", "pid_link", False, "PID + link-side PD, quintic", "baseline"),
-    Method("computed_torque", "computed_torque", False, "computed torque, quintic", "baseline"),
-    Method("computed_torque_shaped", "computed_torque", True, "computed torque + B-spline shaping", "baseline"),
-    Method("scurve", "scurve", None, "S-curve + PID", "baseline"),
-    Method("zvd", "zvd", None, "ZVD-shaped quintic + PID", "baseline"),
-    Method("fnn", "fnn", None, "ablation: FNN without PSO (untuned)", "ablation"),
+    Method("pso_nn", "pso_nn", "PSO-NN (FNN + B-spline shaping)", "proposed"),
+    Method("pid", "pid", "PID, quintic", "baseline"),
+    Method("pid_shaped", "pid+bspline", "PID + B-spline shaping", "baseline"),
+    Method("pid_link", "pid_link", "PID + link-side PD, quintic", "baseline"),
+    Method("computed_torque", "computed_torque", "computed torque, quintic", "baseline"),
+    Method("computed_torque_shaped", "computed_torque+bspline", "computed torque + B-spline shaping", "baseline"),
+    Method("scurve", "scurve", "S-curve + PID", "baseline"),
+    Method("zvd", "zvd", "ZVD-shaped quintic + PID", "baseline"),
+    Method("fnn", "fnn", "ablation: FNN without PSO (untuned)", "ablation"),
 )
 LABELS = {m.key: m.label for m in STUDY}
 _BY_KEY = {m.key: m for m in STUDY}
@@ -99,12 +99,9 @@ def _robot(scenario):
 
 def _options(cell):
     m = _BY_KEY[cell["key"]]
-    options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
-                             pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
-                             stall_tolerance=cell["stall_tolerance"])
-    if m.shape is not None:
-        options.shape_trajectory = m.shape
-    return options
+    return PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
+                          pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
+                          stall_tolerance=cell["stall_tolerance"])
 
 
 def _plan_path(out, key, seed):

@@ -6,7 +6,7 @@ and each cell is one plan (``Planner.plan``) plus its held-out evaluation (``Pla
     robots: [paper3]                  # presets or robot files (relative to the spec)
     moves:                            # named moves (default: paper3, the paper's move)
       paper3: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
-    methods: [pso_nn, pid, zvd]       # planning methods (psofnn.METHODS)
+    methods: [pso_nn, pid, zvd]       # planning methods (psofnn.METHODS, or controller+reference)
     seeds: [0, 1, 2]                  # PSO seed, also the seed of the scenario's noise
     budgets:                          # named PSO budgets (default: quick, 8 x 20)
       quick: {particles: 8, iterations: 20}
@@ -44,7 +44,7 @@ import yaml
 
 from . import engine as engines
 from . import robots
-from ._core import Planner, Robot, parse_perturbations
+from ._core import Planner, PlannerOptions, Robot, parse_perturbations
 from .planner import METHODS, PAPER3_MOVE, options_from_dict
 
 __all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS"]
@@ -87,8 +87,11 @@ def load_spec(source):
         "held_out": _held_out(spec.get("held_out", "default"), base_dir, f"{where}: held_out"),
     }
     for method in filled["methods"]:
-        if method not in METHODS:
-            raise ValueError(f"{where}: methods: unknown method '{method}' (known: {', '.join(METHODS)})")
+        try:
+            PlannerOptions(method=method)
+        except ValueError as e:
+            raise ValueError(f"{where}: methods: unknown method '{method}' (the presets: {', '.join(METHODS)}, "
+                             f"or controller+reference; {e})") from e
     for name, move in filled["moves"].items():
         missing, extra = _MOVE_KEYS - set(move) - {"hold"}, set(move) - _MOVE_KEYS
         if missing or extra:

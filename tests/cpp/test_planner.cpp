@@ -22,15 +22,15 @@ const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
 constexpr double kDuration = 1.5;
 constexpr double kHold = 1.5;
 
-PlannerOptions small(PlanMethod method, int particles = 4, int iterations = 3) {
+PlannerOptions small(const std::string& method, int particles = 4, int iterations = 3) {
   PlannerOptions o;
-  o.method = method;
+  o.method = plan_method_from_string(method);
   o.pso.particles = particles;
   o.pso.iterations = iterations;
   return o;
 }
 
-Plan plan(PlanMethod method, int particles = 4, int iterations = 3, int threads = 0, std::uint64_t seed = 0) {
+Plan plan(const std::string& method, int particles = 4, int iterations = 3, int threads = 0, std::uint64_t seed = 0) {
   PlannerOptions o = small(method, particles, iterations);
   o.pso.threads = threads;
   o.pso.seed = seed;
@@ -45,9 +45,46 @@ Eigen::VectorXd random_point(const PlanProblem& problem, std::mt19937_64& rng) {
   return x;
 }
 
+TEST(PlanMethod, EveryValidMethodsNameReadsBack) {
+  for (const std::string& name : plan_method_presets()) EXPECT_EQ(plan_method_from_string(name).name(), name);
+  int valid = 0;  // 4 controllers x (quintic, bspline), pid on scurve and zvd, and the untuned fnn
+  for (const auto& [controller, c] : kControllerKindNames) {
+    EXPECT_EQ(controller_kind_from_string(controller), c);
+    for (const auto& [reference, r] : kReferenceKindNames) {
+      EXPECT_EQ(reference_kind_from_string(reference), r);
+      for (const bool tuned : {true, false}) {
+        const PlanMethod m{c, r, tuned};
+        if (testing::invalid_input([&] { m.validate(); }) != "no exception") continue;
+        ++valid;
+        EXPECT_EQ(plan_method_from_string(m.name()), m) << m.name();
+      }
+    }
+  }
+  EXPECT_EQ(valid, 11);
+  // Composites are named by their parts; "quintic", the PID on the quintic before, still reads.
+  EXPECT_EQ(plan_method_from_string("pid+bspline").name(), "pid+bspline");
+  EXPECT_EQ((PlanMethod{ControllerKind::Fnn, ReferenceKind::Quintic, true}).name(), "fnn+quintic");
+  EXPECT_EQ(plan_method_from_string("quintic").name(), "pid");
+  EXPECT_EQ(PlanMethod().name(), "pso_nn");
+}
+
+TEST(PlanMethod, UnavailableCombinationsAndUnknownNamesAreRejectedNamingTheKey) {
+  EXPECT_EQ(testing::invalid_input([] { PlanMethod{ControllerKind::Fnn, ReferenceKind::Zvd, true}.validate("plan."); }),
+            "plan.reference: 'zvd' is only tracked by controller pid, got controller 'fnn'");
+  EXPECT_EQ(testing::invalid_input([] { PlanMethod{ControllerKind::Fnn, ReferenceKind::BSpline, false}.validate(); }),
+            "tuned: false is only available for controller fnn on reference quintic (the fnn preset), got controller "
+            "'fnn', reference 'bspline'");
+  EXPECT_NE(testing::invalid_input([] { plan_method_from_string("lqr"); }).find("method: must be one of pso_nn, pid"),
+            std::string::npos);
+  EXPECT_NE(testing::invalid_input([] { plan_method_from_string("pid+spline"); }).find("reference: must be one of"),
+            std::string::npos);
+  EXPECT_NE(testing::invalid_input([] { plan_method_from_string("lqr+quintic"); }).find("controller: must be one of"),
+            std::string::npos);
+}
+
 TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
-  const Plan one = plan(PlanMethod::PsoNn, 4, 3, 1, 7);
-  const Plan two = plan(PlanMethod::PsoNn, 4, 3, 2, 7);
+  const Plan one = plan("pso_nn", 4, 3, 1, 7);
+  const Plan two = plan("pso_nn", 4, 3, 2, 7);
   ASSERT_EQ(one.pso.history.size(), 3u);
   EXPECT_EQ(one.pso.history, two.pso.history);
   EXPECT_EQ(one.decision, two.decision);
@@ -55,24 +92,24 @@ TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
   EXPECT_EQ(one.metrics.rms_error, two.metrics.rms_error);
   EXPECT_EQ(io::plan_to_yaml(one), io::plan_to_yaml(two));
   // A different seed searches elsewhere (the PID's 9 gains: at this budget the FNN's best stays its guess).
-  EXPECT_NE(plan(PlanMethod::Pid, 4, 3, 2, 8).decision, plan(PlanMethod::Pid, 4, 3, 2, 7).decision);
+  EXPECT_NE(plan("pid", 4, 3, 2, 8).decision, plan("pid", 4, 3, 2, 7).decision);
 }
 
 TEST(Planner, CostEvaluationAllocatesNothing) {
   std::mt19937_64 rng(3);
-  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::ComputedTorque, PlanMethod::Zvd}) {
+  for (const char* method : {"pso_nn", "pid", "computed_torque", "zvd"}) {
     PlanProblem problem = Planner(testing::paper3(), small(method)).problem(kStart, kGoal, kDuration, kHold);
     problem.cost(problem.initial_guess());
     std::vector<Eigen::VectorXd> points;
     for (int k = 0; k < 3; ++k) points.push_back(random_point(problem, rng));
     testing::AllocationCounter counter;
     for (const Eigen::VectorXd& x : points) problem.cost(x);
-    EXPECT_EQ(counter.count(), 0u) << to_string(method);
+    EXPECT_EQ(counter.count(), 0u) << method;
   }
 }
 
 TEST(Planner, CostIsTheSameOnEveryWorkerAndRepeatable) {
-  PlanProblem problem = Planner(testing::paper3(), small(PlanMethod::PsoNn)).problem(kStart, kGoal, kDuration, kHold);
+  PlanProblem problem = Planner(testing::paper3(), small("pso_nn")).problem(kStart, kGoal, kDuration, kHold);
   problem.set_workers(2);
   std::mt19937_64 rng(11);
   for (int trial = 0; trial < 3; ++trial) {
@@ -85,7 +122,7 @@ TEST(Planner, CostIsTheSameOnEveryWorkerAndRepeatable) {
 }
 
 TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
-  PlanProblem problem = Planner(testing::paper3(), small(PlanMethod::Pid)).problem(kStart, kGoal, kDuration, kHold);
+  PlanProblem problem = Planner(testing::paper3(), small("pid")).problem(kStart, kGoal, kDuration, kHold);
   problem.cost(problem.initial_guess());
   const CostBreakdown& c = problem.last_breakdown();
   const CostWeights w;
@@ -107,42 +144,41 @@ TEST(Planner, UntunedPidScoresOneOnEveryNormalizedTerm) {
 TEST(Planner, TunedMethodsShareTheBudgetAndNeverLoseToTheirInitialGuess) {
   // Which tuned method wins is a measurement over seeds (psofnn reproduce), not a unit test; what
   // holds by construction: the same budget, and never worse than the untuned controller.
-  const Plan nn = plan(PlanMethod::PsoNn, 6, 10);
-  const Plan pid = plan(PlanMethod::Pid, 6, 10);
-  const Plan link = plan(PlanMethod::PidLink, 6, 10);
-  const Plan fnn = plan(PlanMethod::Fnn);
+  const Plan nn = plan("pso_nn", 6, 10);
+  const Plan pid = plan("pid", 6, 10);
+  const Plan link = plan("pid_link", 6, 10);
+  const Plan fnn = plan("fnn");
   EXPECT_EQ(nn.pso.evaluations, pid.pso.evaluations);
   EXPECT_EQ(link.pso.evaluations, pid.pso.evaluations);
   EXPECT_LT(nn.cost.total, fnn.cost.total);
-  for (const Plan* p : {&nn, &pid, &link}) EXPECT_LE(p->pso.history.back(), p->pso.history.front()) << to_string(p->method);
+  for (const Plan* p : {&nn, &pid, &link}) EXPECT_LE(p->pso.history.back(), p->pso.history.front()) << p->method.name();
   // pid_link starts as the plain PID: link-side gains 0, the same cost.
-  PlanProblem plain = Planner(testing::paper3(), small(PlanMethod::Pid)).problem(kStart, kGoal, kDuration, kHold);
-  PlanProblem linked = Planner(testing::paper3(), small(PlanMethod::PidLink)).problem(kStart, kGoal, kDuration, kHold);
+  PlanProblem plain = Planner(testing::paper3(), small("pid")).problem(kStart, kGoal, kDuration, kHold);
+  PlanProblem linked = Planner(testing::paper3(), small("pid_link")).problem(kStart, kGoal, kDuration, kHold);
   EXPECT_EQ(linked.dimension(), plain.dimension() + 6);
   EXPECT_EQ(linked.cost(linked.initial_guess()), plain.cost(plain.initial_guess()));
 }
 
 TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
-  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::ComputedTorque, PlanMethod::Fnn,
-                            PlanMethod::SCurve, PlanMethod::Zvd}) {
+  for (const char* method : {"pso_nn", "pid", "pid+bspline", "computed_torque", "fnn", "scurve", "zvd"}) {
     const Plan p = plan(method, 3, 2);
-    const std::string path = ::testing::TempDir() + "plan_" + to_string(method) + ".yaml";
+    const std::string path = ::testing::TempDir() + "plan_" + std::string(method) + ".yaml";
     io::save_plan(p, path);
     const io::LoopConfig config = io::load_loop_config(path);
     auto loop = config.make_loop();
     loop->run(config.options.steps);
     const LoopLog log = p.simulate();
-    EXPECT_TRUE(same_log(loop->log(), log)) << to_string(method);
+    EXPECT_TRUE(same_log(loop->log(), log)) << method;
     const Plan back = io::load_plan(path);
-    EXPECT_EQ(back.method, method);
+    EXPECT_EQ(back.method.name(), method);
     // The move as given, from the trajectory and the loop's steps, in the plan and in its file.
     for (const Plan* q : {&p, &back}) {
-      EXPECT_TRUE(q->q_start() == kStart && q->q_goal() == kGoal) << to_string(method);
-      EXPECT_EQ(q->duration(), kDuration) << to_string(method);
-      EXPECT_EQ(q->hold(), kHold) << to_string(method);
+      EXPECT_TRUE(q->q_start() == kStart && q->q_goal() == kGoal) << method;
+      EXPECT_EQ(q->duration(), kDuration) << method;
+      EXPECT_EQ(q->hold(), kHold) << method;
     }
-    EXPECT_TRUE(same_log(back.simulate(), log)) << to_string(method);
-    EXPECT_EQ(back.metrics.rms_error, p.metrics.rms_error) << to_string(method);
+    EXPECT_TRUE(same_log(back.simulate(), log)) << method;
+    EXPECT_EQ(back.metrics.rms_error, p.metrics.rms_error) << method;
     std::remove(path.c_str());
   }
 }
@@ -157,15 +193,27 @@ TEST(Planner, AnEmptyPlanSaysSoInsteadOfReadingNothing) {
 }
 
 TEST(Planner, LoadedPlanSavesToTheSameBytes) {
-  // Plans saved by psofnn reproduce --quick: a ZVD-shaped quintic and a PSO-shaped B-spline.
-  for (const char* name : {"control/paper3_zvd_plan.yaml", "control/paper3_shaped_plan.yaml"}) {
+  // Plans saved by psofnn reproduce --quick: a ZVD-shaped quintic and a PSO-shaped B-spline; written
+  // before the method had its parts, as `plan: {method: NAME}`, they read as the same plans.
+  const std::string parts = "  controller: pid\n  reference: ", tuned = "  tuned: true\n";
+  for (const auto& [name, preset] : {std::pair{"control/paper3_zvd_plan.yaml", "zvd"},
+                                     std::pair{"control/paper3_shaped_plan.yaml", "pid"}}) {
     const std::string path = testing::data_path(name);
-    EXPECT_EQ(io::plan_to_yaml(io::load_plan(path)), io::read_file(path, "plan")) << name;
+    const std::string text = io::read_file(path, "plan");
+    EXPECT_EQ(io::plan_to_yaml(io::load_plan(path)), text) << name;
+    std::string old = text;
+    const std::size_t start = old.find(parts), end = old.find(tuned);
+    ASSERT_TRUE(start != std::string::npos && end != std::string::npos) << name;
+    old.replace(start, end + tuned.size() - start, "  method: " + std::string(preset) + "\n");
+    const std::string old_path = ::testing::TempDir() + "old_" + preset + ".yaml";
+    io::write_file(old_path, old, "test");
+    EXPECT_EQ(io::plan_to_yaml(io::load_plan(old_path)), text) << name;
+    std::remove(old_path.c_str());
   }
 }
 
 TEST(Planner, SimulateTakesOtherDisturbances) {
-  const Plan p = plan(PlanMethod::Fnn);
+  const Plan p = plan("fnn");
   DisturbanceOptions push = p.loop_options.disturbances;
   TorqueDisturbance step;
   step.kind = DisturbanceKind::Step;
@@ -180,7 +228,7 @@ TEST(Planner, SimulateTakesOtherDisturbances) {
 }
 
 TEST(Planner, CallbackStopsTheSearchAndKeepsTheBest) {
-  PlannerOptions o = small(PlanMethod::Pid, 4, 10);
+  PlannerOptions o = small("pid", 4, 10);
   const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold,
                                                     [](const PsoProgress& progress) { return progress.iteration < 2; });
   EXPECT_TRUE(p.pso.stopped_by_callback);
@@ -193,7 +241,7 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
   const RobotModel robot = testing::paper3();
   std::vector<JointFlexibility> flex(3);
   flex[2] = robot.links()[2].flexibility;
-  const Planner planner(robot.with_flexibility(flex), small(PlanMethod::Zvd));
+  const Planner planner(robot.with_flexibility(flex), small("zvd"));
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 5; ++trial) {
     const VectorJ q = testing::random_vector(rng, 3, 1.5);
@@ -205,7 +253,7 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
     EXPECT_NEAR(mode.damping_ratio, d / (2.0 * std::sqrt(k * inertia)), 1e-9);
   }
   // The paper3 arm's lowest mode at the goal lies in docs/design.md §5's 6-22 Hz, lightly damped.
-  const Mode paper = first_mode(Planner(robot, small(PlanMethod::Zvd)).model(), kGoal);
+  const Mode paper = first_mode(Planner(robot, small("zvd")).model(), kGoal);
   EXPECT_GT(paper.frequency_hz, 6.0);
   EXPECT_LT(paper.frequency_hz, 22.0);
   EXPECT_GT(paper.damping_ratio, 0.0);
@@ -213,12 +261,12 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
 }
 
 TEST(Planner, EveryReferenceArrivesAtTheDuration) {
-  for (PlanMethod method : {PlanMethod::PsoNn, PlanMethod::Pid, PlanMethod::SCurve, PlanMethod::Zvd}) {
+  for (const char* method : {"pso_nn", "pid", "scurve", "zvd"}) {
     const auto ref = Planner(testing::paper3(), small(method)).reference(kStart, kGoal, kDuration);
-    EXPECT_NEAR(ref->duration(), kDuration, 1e-12) << to_string(method);
+    EXPECT_NEAR(ref->duration(), kDuration, 1e-12) << method;
     TrajectorySample s;
     ref->sample(kDuration, s);
-    EXPECT_LT((s.q - VectorJ(kGoal)).cwiseAbs().maxCoeff(), 1e-12) << to_string(method);
+    EXPECT_LT((s.q - VectorJ(kGoal)).cwiseAbs().maxCoeff(), 1e-12) << method;
   }
 }
 
@@ -226,16 +274,16 @@ TEST(Planner, ToolPoseGoalIsReachedThroughIk) {
   const RobotModel robot = testing::paper3();
   Kinematics kinematics(robot);
   const Eigen::Matrix4d pose = kinematics.tool_pose(VectorJ(kGoal)).matrix();
-  const Plan p = Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, pose, kDuration, kHold);
+  const Plan p = Planner(robot, small("fnn")).plan_to_pose(kStart, pose, kDuration, kHold);
   EXPECT_LT((kinematics.tool_pose(VectorJ(p.q_goal())).translation() - pose.topRightCorner<3, 1>()).norm(), 1e-6);
   Eigen::Matrix4d far = pose;
   far(0, 3) = 2.0;  // the arm reaches 0.24 m from the shoulder
-  EXPECT_THROW(Planner(robot, small(PlanMethod::Fnn)).plan_to_pose(kStart, far, kDuration, kHold), FailureError);
+  EXPECT_THROW(Planner(robot, small("fnn")).plan_to_pose(kStart, far, kDuration, kHold), FailureError);
 }
 
 TEST(Planner, RejectsBadInputNamingTheValue) {
   const RobotModel robot = testing::paper3();
-  const Planner planner(robot, small(PlanMethod::Fnn));
+  const Planner planner(robot, small("fnn"));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto plan_with = [&](const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double t, double hold) {
     return testing::invalid_input([&] { planner.plan(q0, qf, t, hold); });
@@ -257,32 +305,35 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   const auto options_error = [&](PlannerOptions o, const RobotModel& r) {
     return testing::invalid_input([&] { Planner(r, o); });
   };
-  PlannerOptions o = small(PlanMethod::Pid);
+  PlannerOptions o = small("pid");
   o.pso.particles = 1;
   EXPECT_NE(options_error(o, robot).find("particles"), std::string::npos);
-  o = small(PlanMethod::Pid);
+  o = small("pid");
   o.weights.jitter_peak = -1.0;
   EXPECT_NE(options_error(o, robot).find("weights.jitter_peak"), std::string::npos);
-  o = small(PlanMethod::SCurve);
-  o.shape_trajectory = true;
-  EXPECT_NE(options_error(o, robot).find("shape_trajectory"), std::string::npos);
-  o = small(PlanMethod::PsoNn);
+  o = small("scurve");
+  o.method.controller = ControllerKind::ComputedTorque;
+  EXPECT_NE(options_error(o, robot).find("reference: 'scurve' is only tracked by controller pid"), std::string::npos);
+  o = small("pid");
+  o.method.tuned = false;
+  EXPECT_NE(options_error(o, robot).find("tuned: false is only available"), std::string::npos);
+  o = small("pso_nn");
   o.interior_points = 0;
   EXPECT_NE(options_error(o, robot).find("interior_points"), std::string::npos);
-  o = small(PlanMethod::Pid);
+  o = small("pid");
   o.kp = VectorJ::Constant(2, 10.0);
   EXPECT_NE(options_error(o, robot).find("kp"), std::string::npos);
-  o = small(PlanMethod::Pid);
+  o = small("pid");
   o.scenario.payload = nan;
   EXPECT_NE(options_error(o, robot).find("scenario.payload"), std::string::npos);
-  o = small(PlanMethod::Zvd);
+  o = small("zvd");
   o.scenario.flexible = false;
   EXPECT_NE(testing::invalid_input([&] { Planner(robot, o).plan(kStart, kGoal, kDuration, kHold); }).find("no flexible joint"),
             std::string::npos);
 }
 
 TEST(Planner, RigidVariantPlans) {
-  PlannerOptions o = small(PlanMethod::PsoNn, 3, 2);
+  PlannerOptions o = small("pso_nn", 3, 2);
   o.scenario.flexible = false;
   const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold);
   EXPECT_FALSE(p.robot->is_flexible());
@@ -294,7 +345,7 @@ TEST(Planner, DefaultGainsFollowTheInertiaAndKeepTheUntunedPidStableOnEveryRobot
   std::mt19937_64 rng(5);
   const RobotModel chain = testing::random_chain(rng, 5, DhConvention::Standard, false);  // no torque limits
   for (const RobotModel& robot : {testing::paper3(), testing::arm7(), chain}) {
-    PlannerOptions o = small(PlanMethod::Pid);
+    PlannerOptions o = small("pid");
     const Planner planner(robot, o);
     const int n = robot.dof();
     const VectorJ q0 = VectorJ::Constant(n, 0.1), qf = VectorJ::Constant(n, 0.4);
@@ -319,7 +370,7 @@ TEST(Planner, DefaultGainsFollowTheInertiaAndKeepTheUntunedPidStableOnEveryRobot
 
 TEST(Planner, ARunThatHaltsEarlyIsCostedOverThePlannedLength) {
   // A huge link-side step from t = 2 s makes the plant diverge late in the 3 s run.
-  PlannerOptions o = small(PlanMethod::Pid);
+  PlannerOptions o = small("pid");
   TorqueDisturbance kick;
   kick.kind = DisturbanceKind::Step;
   kick.amplitude = 1e7;

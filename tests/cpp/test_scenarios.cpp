@@ -13,9 +13,9 @@ namespace {
 const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
 const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
 
-PlannerOptions small(PlanMethod method, int scenarios) {
+PlannerOptions small(const std::string& method, int scenarios) {
   PlannerOptions o;
-  o.method = method;
+  o.method = plan_method_from_string(method);
   o.pso.particles = 4;
   o.pso.iterations = 2;
   o.scenario.family.count = scenarios;
@@ -150,8 +150,8 @@ TEST(ScenarioPerturbation, CasesFileRoundTripsAndNamesBadKeys) {
 // every worker, and a fault in any scenario costs at least the fault penalty.
 TEST(RobustCost, AggregatesOverTheScenarioSet) {
   const RobotModel robot = testing::paper3();
-  PlanProblem one = Planner(robot, small(PlanMethod::Pid, 1)).problem(kStart, kGoal, 1.5, 0.5);
-  PlanProblem four = Planner(robot, small(PlanMethod::Pid, 4)).problem(kStart, kGoal, 1.5, 0.5);
+  PlanProblem one = Planner(robot, small("pid", 1)).problem(kStart, kGoal, 1.5, 0.5);
+  PlanProblem four = Planner(robot, small("pid", 4)).problem(kStart, kGoal, 1.5, 0.5);
   ASSERT_EQ(four.scenarios().size(), 4u);
   four.set_workers(2);
   const Eigen::VectorXd x = four.initial_guess();
@@ -169,7 +169,7 @@ TEST(RobustCost, AggregatesOverTheScenarioSet) {
   // Each quality term is 1 for the untuned PID in its own scenario, so in the aggregate too.
   EXPECT_NEAR(four.baseline_cost().tracking, 1.0, 1e-12);
   // A huge payload in one scenario faults it: the aggregate carries the whole fault penalty.
-  PlannerOptions heavy = small(PlanMethod::Pid, 2);
+  PlannerOptions heavy = small("pid", 2);
   heavy.scenario.family.payload = {20.0, 20.0};
   PlanProblem faulty = Planner(robot, heavy).problem(kStart, kGoal, 1.5, 0.5);
   const double cost = faulty.cost(faulty.initial_guess());
@@ -179,7 +179,7 @@ TEST(RobustCost, AggregatesOverTheScenarioSet) {
 }
 
 TEST(RobustCost, PlanReportsItsCostInEveryTuningScenario) {
-  const Plan plan = Planner(testing::paper3(), small(PlanMethod::Pid, 3)).plan(kStart, kGoal, 1.5, 0.5);
+  const Plan plan = Planner(testing::paper3(), small("pid", 3)).plan(kStart, kGoal, 1.5, 0.5);
   ASSERT_EQ(plan.scenarios.size(), 3u);
   ASSERT_EQ(plan.scenario_costs.size(), 3u);
   EXPECT_EQ(plan.scenarios[0].name, "nominal");
@@ -187,7 +187,7 @@ TEST(RobustCost, PlanReportsItsCostInEveryTuningScenario) {
 }
 
 TEST(Robustness, ReportsEveryCaseWithMeanAndWorst) {
-  const Plan plan = Planner(testing::paper3(), small(PlanMethod::Pid, 1)).plan(kStart, kGoal, 1.5, 0.5);
+  const Plan plan = Planner(testing::paper3(), small("pid", 1)).plan(kStart, kGoal, 1.5, 0.5);
   std::vector<ScenarioPerturbation> cases(3);
   cases[0].name = "same";
   cases[1].name = "heavy";

@@ -1,6 +1,7 @@
 """The io layer seen from Python: option dicts with numpy values, saved plans, hostile files."""
 import os
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -58,17 +59,51 @@ def test_duplicate_keys_are_rejected_everywhere(tmp_path):
         pf.Robot.from_yaml_string(text)
 
 
-def test_saved_plan_stores_its_method_under_a_key(tmp_path):
-    planner = pf.Planner(robot(), pf.PlannerOptions(method="quintic", particles=4, iterations=2, threads=1))
-    plan = planner.plan(Q0, QF, 1.5, 0.2)
+def test_saved_plan_stores_its_method_under_its_keys(tmp_path):
+    options = pf.PlannerOptions(method="pid", reference="bspline", particles=4, iterations=2, threads=1)
+    plan = pf.Planner(robot(), options).plan(Q0, QF, 1.5, 0.2)
+    assert plan.method == "pid+bspline"
     path = tmp_path / "plan.yaml"
     plan.save(str(path))
-    saved = yaml.safe_load(path.read_text())
-    assert saved["plan"] == {"method": "quintic"}
-    assert pf.Plan.load(str(path)).method == plan.method
-    path.write_text(path.read_text().replace("method: quintic", "method: lqr"))
+    text = path.read_text()
+    assert yaml.safe_load(text)["plan"] == {"controller": "pid", "reference": "bspline", "tuned": True}
+    assert pf.Plan.load(str(path)).method == "pid+bspline"
+    for parts, match in (({"controller": "lqr"}, r"plan\.controller: must be one of"),
+                         ({"controller": "fnn", "reference": "zvd"},
+                          r"plan\.reference: 'zvd' is only tracked by controller pid, got controller 'fnn'"),
+                         ({"tuned": "false"}, r"plan\.tuned: false is only available"),
+                         ({"tuned": "maybe"}, r"plan\.tuned: must be true or false")):
+        changed = text
+        for key, value in parts.items():
+            changed = re.sub(rf"(?m)^  {key}: .*$", f"  {key}: {value}", changed)
+        path.write_text(changed)
+        with pytest.raises(ValueError, match=match):
+            pf.Plan.load(str(path))
+
+
+def test_plans_written_before_the_method_had_its_parts_read_back(tmp_path):
+    planner = pf.Planner(robot(), pf.PlannerOptions(method="pid", reference="bspline", particles=4, iterations=1,
+                                                    threads=1))
+    text = planner.plan(Q0, QF, 1.5, 0.2).to_yaml()
+    parts = "plan:\n  controller: pid\n  reference: bspline\n  tuned: true\n"
+    assert parts in text
+    path = tmp_path / "plan.yaml"
+    # `plan: {method: NAME}` named the preset; a B-spline reference replaced its reference when shaped.
+    for name in ("pid", "quintic"):
+        path.write_text(text.replace(parts, f"plan:\n  method: {name}\n"))
+        assert pf.Plan.load(str(path)).method == "pid+bspline"
+    path.write_text(text.replace(parts, "plan:\n  method: lqr\n"))
     with pytest.raises(ValueError, match=r"plan\.method: must be one of"):
         pf.Plan.load(str(path))
+    path.write_text(text.replace(parts, "plan:\n  method: pid\n  tuned: true\n"))
+    with pytest.raises(ValueError, match=r"plan: holds either method"):
+        pf.Plan.load(str(path))
+    # Without `plan:` the method follows from the controller and the reference (untuned: the fnn preset).
+    path.write_text(text.replace(parts, ""))
+    assert pf.Plan.load(str(path)).method == "pid+bspline"
+    fnn = pf.Planner(robot(), method="fnn").plan(Q0, QF, 1.5, 0.2).to_yaml()
+    path.write_text(fnn.replace("plan:\n  controller: fnn\n  reference: quintic\n  tuned: false\n", ""))
+    assert "plan:" not in path.read_text() and pf.Plan.load(str(path)).method == "fnn"
 
 
 def test_plan_with_a_newline_in_the_robot_name_reads_back(tmp_path):

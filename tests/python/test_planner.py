@@ -65,7 +65,7 @@ def test_options_keywords_nested_settings_and_repr(robot):
     assert "jitter_peak=2" in repr(options.weights)
     np.testing.assert_array_equal(options.kp, [30.0, 30.0, 8.0])
     assert pf.Planner(robot, options).options.scenario.payload == 0.2
-    assert options.shape_trajectory is None and options.ki is None
+    assert (options.controller, options.reference, options.tuned) == ("pid", "zvd", True) and options.ki is None
     with pytest.raises(ValueError, match="unknown option 'particle'"):
         pf.PlannerOptions(particle=3)
     with pytest.raises(ValueError, match="method"):
@@ -76,8 +76,27 @@ def test_options_keywords_nested_settings_and_repr(robot):
         pf.Planner(robot, particles=1)
     with pytest.raises(ValueError, match="weights.tracking"):
         pf.Planner(robot, pf.PlannerOptions(weights=pf.CostWeights(tracking=-1.0)))
-    with pytest.raises(ValueError, match="shape_trajectory"):
-        pf.Planner(robot, method="scurve", shape_trajectory=True)
+    with pytest.raises(ValueError, match="reference: 'scurve' is only tracked by controller pid"):
+        pf.Planner(robot, method="scurve", controller="fnn")
+
+
+def test_method_is_a_preset_or_its_parts():
+    assert pf.METHODS == ("pso_nn", "pid", "pid_link", "computed_torque", "fnn", "scurve", "zvd")
+    for name in pf.METHODS:
+        assert pf.PlannerOptions(method=name).method == name
+    shaped = pf.PlannerOptions(controller="computed_torque", reference="bspline")
+    assert shaped.method == "computed_torque+bspline" and shaped.tuned
+    assert pf.PlannerOptions(method=shaped.method).reference == "bspline"
+    # Keywords apply in order: the parts after a preset change it.
+    assert pf.PlannerOptions(method="pso_nn", reference="quintic").method == "fnn+quintic"
+    assert pf.PlannerOptions(method="quintic").method == "pid"  # the name older inputs used
+    for keywords, match in (({"controller": "lqr"}, "controller: must be one of fnn, pid"),
+                            ({"reference": "spline"}, "reference: must be one of quintic, bspline"),
+                            ({"method": "pid+spline"}, "reference: must be one of")):
+        with pytest.raises(ValueError, match=match):
+            pf.PlannerOptions(**keywords)
+    with pytest.raises(ValueError, match="tuned: false is only available for controller fnn on reference quintic"):
+        pf.PlannerOptions(method="pid", tuned=False).validate(3)
 
 
 @pytest.mark.parametrize("q_start, q_goal, duration, hold, match", [

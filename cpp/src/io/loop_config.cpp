@@ -328,11 +328,6 @@ LoopConfig read_loop_config(const Key& root, const std::string& base_dir, const 
   known.insert(known.end(), {"robot", "controller", "reference", "plan"});
   root.map(known);
   LoopConfig config;
-  if (root.has("plan")) {
-    const Key plan = root["plan"];
-    plan.map({"method"});
-    if (plan.has("method")) config.plan_method = plan["method"].text();
-  }
   RobotModel robot = read_robot_entry(root.required("robot"), base_dir, preset_dirs);
   const Key plant = root["plant"];
   if (plant.has("flexible") && !plant["flexible"].boolean()) robot = robot.rigid();

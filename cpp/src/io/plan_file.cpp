@@ -8,11 +8,58 @@
 
 namespace psofnn::io {
 
+namespace {
+
+// The kind of a loaded reference (a shaped one is the ZVD's).
+ReferenceKind reference_kind(const Trajectory& reference) {
+  const std::string type = reference.type();
+  return type == "shaped" ? ReferenceKind::Zvd : value_of(kReferenceKindNames, type, "reference.type");
+}
+
+// The method of a saved plan's `plan:` map: controller, reference and tuned, or (as written before
+// they were separate) a preset name under `method`, whose reference could be replaced by a B-spline:
+// the reference is then the file's.
+PlanMethod read_method(const Key& plan, ReferenceKind reference) {
+  plan.map({"method", "controller", "reference", "tuned"});
+  if (plan.has("method")) {
+    if (plan.has("controller") || plan.has("reference") || plan.has("tuned")) {
+      plan.fail("holds either method (a preset name) or controller, reference and tuned");
+    }
+    try {
+      PlanMethod method = plan_method_from_string(plan["method"].text());
+      method.reference = reference;
+      return method;
+    } catch (const InvalidInputError& e) {
+      throw InvalidInputError(plan.path() + "." + e.what());
+    }
+  }
+  const PlanMethod method{plan.required("controller").choice(kControllerKindNames),
+                          plan.required("reference").choice(kReferenceKindNames), plan.required("tuned").boolean()};
+  method.validate(plan.path() + ".");
+  return method;
+}
+
+// The method of a loop config without `plan:`: its controller and reference, tuned but for the FNN
+// on the quintic (the untuned fnn preset, as before the parts were written).
+PlanMethod inferred_method(const Controller& controller, ReferenceKind reference) {
+  const std::string type = controller.type();
+  const bool link = type == "pid" && static_cast<const Pid&>(controller).options().link_feedback();
+  PlanMethod method;
+  method.controller = link ? ControllerKind::PidLink : value_of(kControllerKindNames, type, "controller.type");
+  method.reference = reference;
+  method.tuned = method.controller != ControllerKind::Fnn || method.reference != ReferenceKind::Quintic;
+  return method;
+}
+
+}  // namespace
+
 std::string plan_to_yaml(const Plan& plan) {
   if (!plan.robot || !plan.trajectory || !plan.controller) throw InvalidInputError("plan: empty (plan or load one first)");
   YAML::Node root(YAML::NodeType::Map);
   YAML::Node meta(YAML::NodeType::Map);
-  meta["method"] = to_string(plan.method);
+  meta["controller"] = to_string(plan.method.controller);
+  meta["reference"] = to_string(plan.method.reference);
+  meta["tuned"] = plan.method.tuned;
   root["plan"] = meta;
   root["robot"] = write_robot(*plan.robot);
   write_loop_options(root, plan.loop_options, plan.robot->is_flexible());
@@ -29,24 +76,15 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
   const YAML::Node root = parse_yaml(text, path);
   if (!root.IsMap()) throw InvalidInputError(printable(path) + ": a plan must be a YAML mapping");
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const Key top(root, "");
   LoopConfig config = located(printable(path), [&] {
-    return read_loop_config(Key(root, ""), dir.empty() ? "." : dir.string(), preset_dirs);
+    return read_loop_config(top, dir.empty() ? "." : dir.string(), preset_dirs);
   });
   Plan plan;
-  if (!config.plan_method.empty()) {
-    try {
-      plan.method = plan_method_from_string(config.plan_method);
-    } catch (const InvalidInputError& e) {
-      throw InvalidInputError(printable(path) + ": plan." + e.what());
-    }
-  } else {
-    const std::string type = config.controller->type();
-    const bool link = type == "pid" && static_cast<const Pid&>(*config.controller).options().link_feedback();
-    plan.method = link                        ? PlanMethod::PidLink
-                  : type == "pid"             ? PlanMethod::Pid
-                  : type == "computed_torque" ? PlanMethod::ComputedTorque
-                                              : PlanMethod::Fnn;
-  }
+  plan.method = located(printable(path), [&] {
+    const ReferenceKind reference = reference_kind(*config.reference);
+    return top.has("plan") ? read_method(top["plan"], reference) : inferred_method(*config.controller, reference);
+  });
   plan.robot = std::move(config.robot);
   plan.trajectory = std::move(config.reference);
   plan.controller = std::move(config.controller);

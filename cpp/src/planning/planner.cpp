@@ -17,7 +17,18 @@ using planning_detail::zvd;
 
 namespace {
 
-bool uses_fnn(PlanMethod m) { return m == PlanMethod::PsoNn || m == PlanMethod::Fnn; }
+// The reference of `kind` from q0 to qf; interior: the B-spline's control points (unused otherwise).
+std::unique_ptr<Trajectory> method_reference(const RobotModel& model, ReferenceKind kind, const Eigen::VectorXd& q0,
+                                             const Eigen::VectorXd& qf, double duration,
+                                             const Eigen::MatrixXd& interior) {
+  switch (kind) {
+    case ReferenceKind::BSpline: return bspline(q0, qf, duration, interior);
+    case ReferenceKind::SCurve: return scurve(model, q0, qf, duration);
+    case ReferenceKind::Zvd: return zvd(q0, qf, duration, first_mode(model, qf));
+    case ReferenceKind::Quintic: break;
+  }
+  return quintic(q0, qf, duration);
+}
 
 }  // namespace
 
@@ -61,7 +72,8 @@ std::unique_ptr<Controller> Planner::pid(const Eigen::Ref<const Eigen::VectorXd>
 std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
   const int n = model_->dof();
   const PidOptions gains = default_gains(q_start);
-  if (uses_fnn(options_.method)) {
+  const ControllerKind kind = options_.method.controller;
+  if (kind == ControllerKind::Fnn) {
     FnnControllerOptions o;
     o.kp = gains.kp;
     o.kd = gains.kd;
@@ -76,7 +88,7 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
         *model_, make_controller_network(n, options_.rules, options_.fnn_seed, options_.error_range, options_.rate_range),
         o);
   }
-  if (options_.method == PlanMethod::ComputedTorque) {
+  if (kind == ControllerKind::ComputedTorque) {
     ComputedTorqueOptions o;
     // The outer loop shapes the error dynamics directly (unit inertia): the same bandwidth as the PID.
     const double w = 2.0 * M_PI * options_.bandwidth_hz;
@@ -86,21 +98,17 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
     o.motor_kd = gains.kd;
     return std::make_unique<ComputedTorque>(*model_, o);
   }
-  return pid(q_start, options_.method == PlanMethod::PidLink);
+  return pid(q_start, kind == ControllerKind::PidLink);
 }
 
 std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                                const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const {
   check_move(q0, qf, duration, 0.0);
   const Eigen::VectorXd a = q0, b = qf;
-  if (options_.shapes_trajectory()) {
-    return bspline(a, b, duration, BSplineTrajectory::quintic_interior(a, b, options_.interior_points));
-  }
-  switch (options_.method) {
-    case PlanMethod::SCurve: return scurve(*model_, a, b, duration);
-    case PlanMethod::Zvd: return zvd(a, b, duration, first_mode(*model_, b));
-    default: return quintic(a, b, duration);
-  }
+  const Eigen::MatrixXd interior = options_.method.reference == ReferenceKind::BSpline
+                                       ? BSplineTrajectory::quintic_interior(a, b, options_.interior_points)
+                                       : Eigen::MatrixXd(0, a.size());
+  return method_reference(*model_, options_.method.reference, a, b, duration, interior);
 }
 
 LoopOptions Planner::loop_options(double duration, double hold) const {
@@ -206,16 +214,13 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->baseline = p->scenarios.front().baseline;
   aggregate(baseline_costs, options_.scenario.family.worst_weight, p->baseline_cost);
 
-  const bool shaping = options_.shapes_trajectory();
+  const bool shaping = options_.method.reference == ReferenceKind::BSpline;
   p->quintic_interior =
       shaping ? BSplineTrajectory::quintic_interior(p->q0, p->qf, options_.interior_points) : Eigen::MatrixXd(0, n);
-  p->reference = shaping ? bspline(p->q0, p->qf, duration, p->quintic_interior)
-                 : options_.method == PlanMethod::SCurve ? scurve(*model_, p->q0, p->qf, duration)
-                 : options_.method == PlanMethod::Zvd    ? zvd(p->q0, p->qf, duration, first_mode(*model_, p->qf))
-                                                         : quintic(p->q0, p->qf, duration);
+  p->reference = method_reference(*model_, options_.method.reference, p->q0, p->qf, duration, p->quintic_interior);
   if (!shaping) require_within_limits(*p->reference, *model_, p->loop.period);
   p->controller = initial_controller(p->q0);
-  p->tunes = options_.method != PlanMethod::Fnn;
+  p->tunes = options_.method.tuned;
 
   p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.fnn_search) : 0;
   p->layout.interior_points = shaping ? options_.interior_points : 0;

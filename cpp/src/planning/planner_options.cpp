@@ -7,11 +7,14 @@ namespace psofnn {
 
 namespace {
 
-constexpr Named<PlanMethod> kMethods[] = {
-    {"pso_nn", PlanMethod::PsoNn}, {"pid", PlanMethod::Pid},         {"pid_link", PlanMethod::PidLink},
-    {"computed_torque", PlanMethod::ComputedTorque},
-    {"fnn", PlanMethod::Fnn},      {"quintic", PlanMethod::Quintic}, {"scurve", PlanMethod::SCurve},
-    {"zvd", PlanMethod::Zvd}};
+const Named<PlanMethod> kPresets[] = {
+    {"pso_nn", {ControllerKind::Fnn, ReferenceKind::BSpline, true}},
+    {"pid", {ControllerKind::Pid, ReferenceKind::Quintic, true}},
+    {"pid_link", {ControllerKind::PidLink, ReferenceKind::Quintic, true}},
+    {"computed_torque", {ControllerKind::ComputedTorque, ReferenceKind::Quintic, true}},
+    {"fnn", {ControllerKind::Fnn, ReferenceKind::Quintic, false}},
+    {"scurve", {ControllerKind::Pid, ReferenceKind::SCurve, true}},
+    {"zvd", {ControllerKind::Pid, ReferenceKind::Zvd, true}}};
 
 constexpr Named<FnnSearch> kSearches[] = {
     {"all", FnnSearch::All}, {"membership", FnnSearch::Membership}, {"gains", FnnSearch::Gains}};
@@ -22,8 +25,52 @@ void require_gains(const VectorJ& gains, int dof, const std::string& where) {
 
 }  // namespace
 
-std::string to_string(PlanMethod method) { return name_of(kMethods, method); }
-PlanMethod plan_method_from_string(const std::string& name) { return value_of(kMethods, name, "method"); }
+std::string to_string(ControllerKind controller) { return name_of(kControllerKindNames, controller); }
+ControllerKind controller_kind_from_string(const std::string& name) {
+  return value_of(kControllerKindNames, name, "controller");
+}
+std::string to_string(ReferenceKind reference) { return name_of(kReferenceKindNames, reference); }
+ReferenceKind reference_kind_from_string(const std::string& name) { return value_of(kReferenceKindNames, name, "reference"); }
+
+bool PlanMethod::operator==(const PlanMethod& other) const {
+  return controller == other.controller && reference == other.reference && tuned == other.tuned;
+}
+
+std::string PlanMethod::name() const {
+  for (const auto& [preset, method] : kPresets) {
+    if (method == *this) return preset;
+  }
+  return to_string(controller) + "+" + to_string(reference) + (tuned ? "" : " (untuned)");
+}
+
+void PlanMethod::validate(const std::string& prefix) const {
+  const auto fail = [&](const char* key, const std::string& what) {
+    throw InvalidInputError(prefix + key + ": " + what);
+  };
+  if (!tuned && (controller != ControllerKind::Fnn || reference != ReferenceKind::Quintic)) {
+    fail("tuned", "false is only available for controller fnn on reference quintic (the fnn preset), got controller '" +
+                      to_string(controller) + "', reference '" + to_string(reference) + "'");
+  }
+  if ((reference == ReferenceKind::SCurve || reference == ReferenceKind::Zvd) && controller != ControllerKind::Pid) {
+    fail("reference", "'" + to_string(reference) + "' is only tracked by controller pid, got controller '" +
+                          to_string(controller) + "'");
+  }
+}
+
+PlanMethod plan_method_from_string(const std::string& name) {
+  // Before the reference was a choice of its own, "quintic" named the tuned PID on the quintic.
+  if (name == "quintic") return {ControllerKind::Pid, ReferenceKind::Quintic, true};
+  const std::size_t plus = name.find('+');
+  if (plus == std::string::npos) return value_of(kPresets, name, "method");
+  return {controller_kind_from_string(name.substr(0, plus)), reference_kind_from_string(name.substr(plus + 1)), true};
+}
+
+std::vector<std::string> plan_method_presets() {
+  std::vector<std::string> names;
+  for (const auto& entry : kPresets) names.emplace_back(entry.first);
+  return names;
+}
+
 std::string to_string(FnnSearch search) { return name_of(kSearches, search); }
 FnnSearch fnn_search_from_string(const std::string& name) { return value_of(kSearches, name, "fnn_search"); }
 
@@ -45,18 +92,11 @@ void ScenarioOptions::validate(int dof) const {
   require(substeps >= 1 && substeps <= 1000, "scenario.substeps", "must be in [1, 1000]", substeps);
 }
 
-bool PlannerOptions::shapes_trajectory() const {
-  return shape_trajectory.value_or(method == PlanMethod::PsoNn);
-}
-
 void PlannerOptions::validate(int dof) const {
   scenario.validate(dof);
   pso.validate();
   weights.validate();
-  if (shapes_trajectory()) {
-    require(method != PlanMethod::SCurve && method != PlanMethod::Zvd && method != PlanMethod::Fnn,
-            "shape_trajectory", "is only available for pso_nn, pid, pid_link, quintic and computed_torque", 1.0);
-  }
+  method.validate();
   require(interior_points >= 1 && interior_points <= 64, "interior_points", "must be in [1, 64]", interior_points);
   require(std::isfinite(interior_range) && interior_range > 0.0, "interior_range", "must be finite and > 0",
           interior_range);
@@ -85,9 +125,9 @@ void PlannerOptions::validate(int dof) const {
 
 std::string PlannerOptions::describe() const {
   std::ostringstream out;
-  out << "method='" << to_string(method) << "', particles=" << pso.particles << ", iterations=" << pso.iterations
+  out << "method='" << method.name() << "', particles=" << pso.particles << ", iterations=" << pso.iterations
       << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
-      << ", shape_trajectory=" << (shapes_trajectory() ? "True" : "False") << ", interior_points=" << interior_points
+      << ", interior_points=" << interior_points
       << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
       << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
       << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed

@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class LearningRule:
     """
     What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
@@ -1329,6 +1329,14 @@ class PlannerOptions:
     def c2(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def controller(self) -> str:
+        """
+        fnn, pid, pid_link or computed_torque
+        """
+    @controller.setter
+    def controller(self, arg1: str) -> None:
+        ...
+    @property
     def ct_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
         per-joint gains, None = derived from the torque limits
@@ -1485,7 +1493,7 @@ class PlannerOptions:
     @property
     def method(self) -> str:
         """
-        pso_nn, pid, pid_link, computed_torque, fnn, quintic, scurve or zvd
+        a preset (METHODS: pso_nn, ...) or 'controller+reference' (tuned); sets controller, reference and tuned
         """
     @method.setter
     def method(self, arg1: str) -> None:
@@ -1515,6 +1523,14 @@ class PlannerOptions:
     def rate_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def reference(self) -> str:
+        """
+        quintic, bspline (interior points searched by the PSO), scurve or zvd
+        """
+    @reference.setter
+    def reference(self, arg1: str) -> None:
+        ...
+    @property
     def rules(self) -> int:
         ...
     @rules.setter
@@ -1525,14 +1541,6 @@ class PlannerOptions:
         ...
     @settle_band_mm.setter
     def settle_band_mm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def shape_trajectory(self) -> bool | None:
-        """
-        PSO moves the B-spline interior points; None: only for pso_nn
-        """
-    @shape_trajectory.setter
-    def shape_trajectory(self, arg0: bool | None) -> None:
         ...
     @property
     def stall_iterations(self) -> int:
@@ -1565,6 +1573,14 @@ class PlannerOptions:
         """
     @threads.setter
     def threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tuned(self) -> bool:
+        """
+        the PSO tunes the controller; False: its default initialization (fnn on the quintic only)
+        """
+    @tuned.setter
+    def tuned(self, arg1: bool) -> None:
         ...
     @property
     def velocity_clamp(self) -> float:
@@ -1818,4 +1834,5 @@ def perturbations_to_yaml(cases: collections.abc.Sequence[ScenarioPerturbation])
     the cases file text
     """
 MAX_DOF: int = 12
+METHODS: tuple = ('pso_nn', 'pid', 'pid_link', 'computed_torque', 'fnn', 'scurve', 'zvd')
 __version__: str = '0.1.0'

@@ -1,6 +1,8 @@
 # Loop config for psofnn_rt (paper3, 3 joints); every number reads back exactly, so the run is reproduced bit for bit.
 plan:
-  method: zvd
+  controller: pid
+  reference: zvd
+  tuned: true
 robot:
   name: paper3
   convention: standard

@@ -28,7 +28,8 @@
 //!   period: 0.001
 //!   steps: 3000
 //!   hold_start: 1.5               # default: the reference's duration
-//!   plan: {method: pso_nn}        # written by a saved plan; the loop ignores it
+//!   plan: {controller: fnn, reference: bspline, tuned: true}   # a saved plan's method (io/plan_file
+//!                                 # reads it); the loop ignores it
 //!
 //! Every error names the key path, e.g. "controller.kp[2]: must be finite and >= 0, got -1".
 //! The readers and the writers of every part sit side by side here.
@@ -48,7 +49,6 @@ struct LoopConfig {
   std::unique_ptr<Trajectory> reference;   //!< the reference move
   std::unique_ptr<Controller> controller;  //!< configured on `robot` (the nominal model)
   LoopOptions options;                     //!< period, steps, plant, sensors, disturbances, ...
-  std::string plan_method;                 //!< `plan.method` of a saved plan; empty otherwise
 
   //! A loop over copies of these parts.
   std::unique_ptr<ControlLoop> make_loop() const;

@@ -1,5 +1,6 @@
 #pragma once
-//! A saved plan is a loop config (psofnn_rt runs it) with the plan's method under `plan.method`.
+//! A saved plan is a loop config (psofnn_rt runs it) with the plan's method under
+//! `plan: {controller: .., reference: .., tuned: ..}`.
 #include <string>
 #include <vector>
 
@@ -13,7 +14,8 @@ std::string plan_to_yaml(const Plan& plan);
 //! Writes plan_to_yaml(plan) to path; throws InvalidInputError when it cannot.
 void save_plan(const Plan& plan, const std::string& path);
 //! Reads a loop config back as a plan: robot, reference, controller and scenario; metrics
-//! re-simulated, no PSO history. Without `plan.method` the method follows from the controller.
+//! re-simulated, no PSO history. `plan: {method: NAME}` (a preset name, as written before) still
+//! reads; without `plan:` the method follows from the controller and the reference.
 Plan load_plan(const std::string& path, const std::vector<std::string>& preset_dirs = {});
 
 }  // namespace psofnn::io

@@ -19,7 +19,7 @@ namespace psofnn {
 //! A planned move: reference, tuned controller, scenario, PSO history and results.
 //! Copies share the immutable reference, controller and robot.
 struct Plan {
-  PlanMethod method = PlanMethod::PsoNn;             //!< how it was planned
+  PlanMethod method;                                 //!< how it was planned
   std::shared_ptr<const RobotModel> robot;           //!< plant and nominal model (no payload)
   std::shared_ptr<const Trajectory> trajectory;      //!< the reference to track
   std::shared_ptr<const Controller> controller;      //!< tuned controller, before online learning

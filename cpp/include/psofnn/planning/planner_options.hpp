@@ -2,7 +2,6 @@
 //! What the planner is asked to do (docs/design.md §5–7): the method, the scenario of the move, the
 //! PSO budget, the cost weights and the default controllers' set-up.
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,23 +12,64 @@
 
 namespace psofnn {
 
-//! What a plan tunes and tracks. Every method runs the same scenario and, where it has parameters,
-//! the same PSO budget.
-enum class PlanMethod {
-  PsoNn,           //!< FNN controller tuned by the PSO, B-spline reference shaped by default
-  Pid,             //!< PSO-tuned PID on the quintic reference
-  PidLink,         //!< PSO-tuned PID plus a link-side PD (the FNN controller's measurements), quintic
-  ComputedTorque,  //!< PSO-tuned computed torque (nominal model, no payload) on the quintic
-  Fnn,             //!< FNN controller at its default initialization, learning online; no PSO
-  Quintic,         //!< reference variant: the quintic tracked by the PSO-tuned PID (same as Pid)
-  SCurve,          //!< reference variant: jerk-limited double-S profile tracked by the PSO-tuned PID
-  Zvd,             //!< reference variant: ZVD-shaped quintic (first mode at the goal) tracked by the PSO-tuned PID
+//! The controller a plan tunes and tracks with.
+enum class ControllerKind {
+  Fnn,             //!< FNN controller learning online (docs/design.md §4)
+  Pid,             //!< motor-side PID
+  PidLink,         //!< PID plus a link-side PD (the FNN controller's measurements)
+  ComputedTorque,  //!< computed torque on the nominal model (no payload)
 };
 
-std::string to_string(PlanMethod method);
-//! "pso_nn", "pid", "pid_link", "computed_torque", "fnn", "quintic", "scurve", "zvd"; InvalidInputError
-//! otherwise.
+//! The reference a plan tracks.
+enum class ReferenceKind {
+  Quintic,  //!< minimum-jerk quintic
+  BSpline,  //!< B-spline starting as the quintic, its interior control points searched by the PSO
+  SCurve,   //!< jerk-limited double-S profile at the model's limits, stretched to the duration
+  Zvd,      //!< ZVD-shaped quintic for the first mode at the goal
+};
+
+inline constexpr Named<ControllerKind> kControllerKindNames[] = {{"fnn", ControllerKind::Fnn},
+                                                                  {"pid", ControllerKind::Pid},
+                                                                  {"pid_link", ControllerKind::PidLink},
+                                                                  {"computed_torque", ControllerKind::ComputedTorque}};
+inline constexpr Named<ReferenceKind> kReferenceKindNames[] = {{"quintic", ReferenceKind::Quintic},
+                                                               {"bspline", ReferenceKind::BSpline},
+                                                               {"scurve", ReferenceKind::SCurve},
+                                                               {"zvd", ReferenceKind::Zvd}};
+
+std::string to_string(ControllerKind controller);
+//! "fnn", "pid", "pid_link", "computed_torque"; InvalidInputError otherwise.
+ControllerKind controller_kind_from_string(const std::string& name);
+std::string to_string(ReferenceKind reference);
+//! "quintic", "bspline", "scurve", "zvd"; InvalidInputError otherwise.
+ReferenceKind reference_kind_from_string(const std::string& name);
+
+//! What a plan tunes and tracks: orthogonal choices of controller and reference. Every tuned method
+//! runs the same scenario and the same PSO budget. The study's combinations have preset names:
+//! pso_nn (fnn, bspline), pid, pid_link, computed_torque (each on the quintic), scurve and zvd
+//! (pid on those references), all tuned, and fnn (fnn, quintic, untuned).
+struct PlanMethod {
+  ControllerKind controller = ControllerKind::Fnn;  //!< the controller tracked with
+  ReferenceKind reference = ReferenceKind::BSpline;  //!< the reference tracked
+  //! The PSO searches the controller's parameters (and the B-spline's interior points); false: the
+  //! controller's default initialization, no PSO.
+  bool tuned = true;
+
+  //! The preset's name when it is one, else "<controller>+<reference>" (" (untuned)" appended when
+  //! not tuned); plan_method_from_string reads every valid method's name back.
+  std::string name() const;
+  //! Throws InvalidInputError naming `prefix` + controller / reference / tuned for a combination
+  //! that is not available: untuned is only the fnn preset, scurve and zvd are only tracked by pid.
+  void validate(const std::string& prefix = "") const;
+  bool operator==(const PlanMethod& other) const;
+  bool operator!=(const PlanMethod& other) const { return !(*this == other); }
+};
+
+//! A preset name (pso_nn, pid, pid_link, computed_torque, fnn, scurve, zvd; quintic, written by older
+//! versions for pid, still reads) or "<controller>+<reference>", tuned; InvalidInputError otherwise.
 PlanMethod plan_method_from_string(const std::string& name);
+//! The preset names, the proposed method first.
+std::vector<std::string> plan_method_presets();
 
 //! Which part of the FNN controller's parameter vector the PSO searches (the rest stays at its
 //! default initialization). Whatever is searched, the network keeps learning online from there.
@@ -74,7 +114,7 @@ struct ScenarioOptions {
 //! bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. So the untuned
 //! baseline has the same dynamics on every joint of every robot, whatever its torque limits.
 struct PlannerOptions {
-  PlanMethod method = PlanMethod::PsoNn;  //!< what to tune and track
+  PlanMethod method;                       //!< what to tune and track (default: pso_nn)
   ScenarioOptions scenario;                //!< plant, disturbances, sensors
   //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule with the library's
   //! other PSO defaults: on the planner's costs it beat the library's linear rule, eq 29 as printed
@@ -86,10 +126,7 @@ struct PlannerOptions {
     return o;
   }();
   CostWeights weights;                     //!< cost terms
-  //! The PSO also moves the B-spline interior control points; unset: on for pso_nn only.
-  //! Not available for scurve and zvd (their shape is the point of the comparison).
-  std::optional<bool> shape_trajectory;
-  int interior_points = 4;       //!< free B-spline control points when shaping (>= 1)
+  int interior_points = 4;       //!< free B-spline control points of reference bspline (>= 1)
   //! Search half-width of each interior point around the quintic's, as a fraction of the joint's
   //! travel |qf - q0| (at least 0.01 rad) [-].
   double interior_range = 0.1;
@@ -125,8 +162,6 @@ struct PlannerOptions {
 
   //! Throws InvalidInputError naming the first invalid field.
   void validate(int dof) const;
-  //! Whether this method shapes the reference (the optional resolved).
-  bool shapes_trajectory() const;
   std::string describe() const;
 };
 
