@@ -10,6 +10,7 @@
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
 #include "numpy.hpp"
+#include "options_binding.hpp"
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "python_node.hpp"
@@ -340,7 +341,163 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       });
 }
 
+// The loop options of one config key (given as a Python value), read by the loop config reader for
+// up to kMaxDof joints; the owner's validate() checks them against its robot.
+LoopOptions loop_key_from(const char* key, const py::object& value, int dof) {
+  YAML::Node options(YAML::NodeType::Map);
+  options[key] = to_node(value, key);
+  return io::read_loop_options(io::Key(options, ""), dof);
+}
+
+py::list faults_list(const std::vector<SensorFault>& faults) {
+  py::list out;
+  for (const SensorFault& f : faults) {
+    out.append(py::dict(py::arg("type") = name_of(kSensorFaultKindNames, f.kind),
+                        py::arg("encoder") = f.motor_side ? "motor" : "link", py::arg("joint") = f.joint,
+                        py::arg("start") = f.start, py::arg("stop") = f.stop));
+  }
+  return out;
+}
+
+void expose_plant_options(py::module_& m) {
+  const DocField<PlantOptions, double> numbers[] = {
+      {"payload", &PlantOptions::payload, "point mass at the tool point [kg]"},
+      {"coulomb_velocity", &PlantOptions::coulomb_velocity, "tanh smoothing speed of the Coulomb term [rad/s]"},
+      {"velocity_limit", &PlantOptions::velocity_limit, "|speed| beyond which the plant counts as diverged [rad/s]"}};
+  auto plant = options_class(m, "PlantOptions", "The simulated arm's payload, friction and integration.", numbers);
+  plant.def_readwrite("substeps", &PlantOptions::substeps, "RK4 steps per control period");
+  const std::pair<const char*, VectorJ PlantOptions::*> friction[] = {
+      {"viscous_friction", &PlantOptions::viscous_friction}, {"coulomb_friction", &PlantOptions::coulomb_friction}};
+  def_joint_vectors(plant, friction, "motor-side friction per joint [N m s/rad, N m], None = none");
+}
+
+void expose_sensor_options(py::module_& m) {
+  const DocField<SensorOptions, double> numbers[] = {
+      {"link_noise", &SensorOptions::link_noise, "noise sigma of the link encoders [rad]"},
+      {"motor_noise", &SensorOptions::motor_noise, "noise sigma of the motor encoders [rad]"},
+      {"quantization", &SensorOptions::quantization, "encoder resolution [rad per count]; 0 = continuous"},
+      {"velocity_cutoff_hz", &SensorOptions::velocity_cutoff_hz, "low-pass of the speed estimates [Hz]"}};
+  options_class(m, "SensorOptions", "The encoders: noise, resolution, speed estimates.", numbers)
+      .def_readwrite("seed", &SensorOptions::seed, "noise stream");
+}
+
+void expose_disturbance_options(py::module_& m) {
+  py::class_<DisturbanceOptions> disturbances(m, "DisturbanceOptions", "Torques and payload changes added to the plant.");
+  disturbances.def(keyword_init<DisturbanceOptions>())
+      .def_property(
+          "torques", [](const DisturbanceOptions& d) { return torques_list(d.torques); },
+          [](DisturbanceOptions& d, const py::list& torques) {
+            d.torques = disturbances_from(py::dict(py::arg("torques") = torques), kMaxDof).torques;
+          },
+          "dicts with the loop config's keys (type, amplitude, frequency_hz, phase, joint, start, stop, side)")
+      .def_readwrite("seed", &DisturbanceOptions::seed, "noise disturbances' stream")
+      .def("__repr__", &properties_repr);
+  def_pair_list(disturbances, "payload_changes", &DisturbanceOptions::payload_changes, &PayloadChange::time,
+                &PayloadChange::mass, "(time [s], mass [kg]): the tool payload from then on");
+}
+
+void expose_safety_options(py::module_& m) {
+  const DocField<SafetyOptions, double> thresholds[] = {
+      {"torque_tolerance", &SafetyOptions::torque_tolerance, "slack before a command counts as beyond tau_max [-]"},
+      {"joint_limit_margin", &SafetyOptions::joint_limit_margin, "slack beyond the joint limits [rad]"},
+      {"deflection_limit", &SafetyOptions::deflection_limit, "implausible deflection, x tau_max / K [-]"},
+      {"stuck_time", &SafetyOptions::stuck_time, "an encoder repeating its value this long is stuck [s]"},
+      {"stuck_torque", &SafetyOptions::stuck_torque, "... while |tau| beyond gravity >= this x tau_max [-]"},
+      {"speed_limit", &SafetyOptions::speed_limit, "over-speed, x qd_max [-]"},
+      {"tracking_limit", &SafetyOptions::tracking_limit, "tracking error fault [rad]"},
+      {"saturation_time", &SafetyOptions::saturation_time, "saturation fault after this long at +-tau_max [s]"}};
+  auto safety = options_class(m, "SafetyOptions", "What the loop watches and does after a fault.", thresholds);
+  safety.def_property(
+      "mode", [](const SafetyOptions& o) { return name_of(kSafeModeNames, o.mode); },
+      [](SafetyOptions& o, const std::string& s) { o.mode = value_of(kSafeModeNames, s, "safety.mode"); },
+      "hold or zero_torque");
+  const std::pair<const char*, VectorJ SafetyOptions::*> hold_gains[] = {{"kp", &SafetyOptions::kp},
+                                                                         {"kd", &SafetyOptions::kd}};
+  def_joint_vectors(safety, hold_gains, "hold gains per joint [N m/rad, N m s/rad], None = 20 and 1");
+}
+
+void expose_loop_options(py::module_& m) {
+  expose_plant_options(m);
+  expose_sensor_options(m);
+  expose_disturbance_options(m);
+  expose_safety_options(m);
+  py::class_<LoopOptions>(m, "LoopOptions", R"doc(
+The control loop's options, the keys of a loop config (ControlLoop takes them as dicts). Keywords set
+the attributes, e.g. LoopOptions(period=2e-3); nested options change in place (o.plant.payload = 0.2).
+)doc")
+      .def(keyword_init<LoopOptions>())
+      .def_readwrite("period", &LoopOptions::period, "control period [s]")
+      .def_readwrite("steps", &LoopOptions::steps, "log capacity (cycles)")
+      .def_readwrite("hold_start", &LoopOptions::hold_start, "metrics' hold window start [s]; NaN = reference duration")
+      .def_readwrite("plant", &LoopOptions::plant)
+      .def_readwrite("sensors", &LoopOptions::sensors)
+      .def_readwrite("disturbances", &LoopOptions::disturbances)
+      .def_property(
+          "faults", [](const LoopOptions& o) { return faults_list(o.faults); },
+          [](LoopOptions& o, const py::list& faults) { o.faults = loop_key_from("faults", faults, kMaxDof).faults; },
+          "injected sensor faults: dicts with the loop config's keys (type, encoder, joint, start, stop)")
+      .def_readwrite("safety", &LoopOptions::safety)
+      .def("validate", &LoopOptions::validate, py::arg("dof"), py::arg("prefix") = "")
+      .def("__repr__", &properties_repr);
+}
+
 }  // namespace
+
+void set_keywords(py::object self, const py::kwargs& kwargs) {
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::str(key);
+    if (!py::hasattr(self, name.c_str()) || name.rfind("_", 0) == 0) {
+      throw InvalidInputError(std::string(py::str(py::type::of(self).attr("__name__"))) + ": unknown option '" + name + "'");
+    }
+    self.attr(name.c_str()) = value;
+  }
+}
+
+std::string properties_repr(const py::object& self) {
+  const py::object property = py::module_::import("builtins").attr("property");
+  std::string out = py::str(py::type::of(self).attr("__name__"));
+  const char* separator = "(";
+  for (const auto& [name, value] : py::dict(py::type::of(self).attr("__dict__"))) {
+    if (!py::isinstance(value, property)) continue;
+    const std::string key = py::str(name);
+    out += separator + key + "=" + std::string(py::repr(self.attr(key.c_str())));
+    separator = ", ";
+  }
+  return out + ")";
+}
+
+std::optional<VectorJ> optional_vector(const VectorJ& v) {
+  if (v.size() == 0) return std::nullopt;
+  return v;
+}
+
+VectorJ vector_from(const std::optional<Eigen::VectorXd>& v, const std::string& name) {
+  if (!v) return VectorJ();
+  require(v->size() >= 1 && v->size() <= kMaxDof, name, "must have 1 to 12 entries (one per joint)",
+          static_cast<double>(v->size()));
+  return *v;
+}
+
+py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
+  py::list out;
+  for (const TorqueDisturbance& t : torques) {
+    py::dict d;
+    d["type"] = name_of(kDisturbanceKindNames, t.kind);
+    d["amplitude"] = t.amplitude;
+    d["frequency_hz"] = t.frequency_hz;
+    d["phase"] = t.phase;
+    d["joint"] = t.joint < 0 ? py::object(py::str("all")) : py::object(py::int_(t.joint));
+    d["start"] = t.start;
+    d["stop"] = t.stop;
+    d["side"] = name_of(kDisturbanceSideNames, t.side);
+    out.append(d);
+  }
+  return out;
+}
+
+DisturbanceOptions disturbances_from(const py::object& value, int dof) {
+  return loop_key_from("disturbances", value, dof).disturbances;
+}
 
 py::dict metrics_dict(const Metrics& m) {
   py::dict d;
@@ -365,6 +522,7 @@ py::dict metrics_dict(const Metrics& m) {
 }
 
 void expose_control(py::module_& m) {
+  expose_loop_options(m);
   expose_plant(m);
   expose_controllers(m);
   expose_log(m);

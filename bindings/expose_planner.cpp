@@ -7,6 +7,7 @@
 #include "interrupt.hpp"
 #include "metrics_binding.hpp"
 #include "numpy.hpp"
+#include "options_binding.hpp"
 #include "psofnn/io/cases_file.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
@@ -31,59 +32,6 @@ py::dict cost_dict(const CostBreakdown& c) {
   return fields_dict(c, fields);
 }
 
-// A Python mapping in the loop config's `disturbances:` format, read and validated by the loop
-// config reader, so both accept the same keys and give the same errors.
-DisturbanceOptions disturbances_from(const py::object& value, int dof) {
-  YAML::Node options(YAML::NodeType::Map);
-  options["disturbances"] = to_node(value, "disturbances");
-  return io::read_loop_options(io::Key(options, ""), dof).disturbances;
-}
-
-py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
-  py::list out;
-  for (const TorqueDisturbance& t : torques) {
-    py::dict d;
-    d["type"] = name_of(kDisturbanceKindNames, t.kind);
-    d["amplitude"] = t.amplitude;
-    d["frequency_hz"] = t.frequency_hz;
-    d["phase"] = t.phase;
-    d["joint"] = t.joint < 0 ? py::object(py::str("all")) : py::object(py::int_(t.joint));
-    d["start"] = t.start;
-    d["stop"] = t.stop;
-    d["side"] = name_of(kDisturbanceSideNames, t.side);
-    out.append(d);
-  }
-  return out;
-}
-
-std::optional<VectorJ> optional_gains(const VectorJ& v) {
-  if (v.size() == 0) return std::nullopt;
-  return v;
-}
-
-VectorJ gains_from(const std::optional<Eigen::VectorXd>& v, const std::string& name) {
-  if (!v) return VectorJ();
-  require(v->size() >= 1 && v->size() <= kMaxDof, name, "must have 1 to 12 entries (one per joint)",
-          static_cast<double>(v->size()));
-  return *v;
-}
-
-std::string repr_of(const ScenarioFamily& f);
-
-std::string repr_of(const ScenarioOptions& s) {
-  std::ostringstream out;
-  out << "ScenarioOptions(period=" << format_value(s.period) << ", flexible=" << (s.flexible ? "True" : "False")
-      << ", payload=" << format_value(s.payload) << ", ripple=[";
-  for (std::size_t i = 0; i < s.ripple.size(); ++i) {
-    out << (i ? ", " : "") << "(" << format_value(s.ripple[i].amplitude) << ", " << format_value(s.ripple[i].frequency_hz)
-        << ")";
-  }
-  out << "], extra_disturbances=" << s.extra_disturbances.size() << ", encoder_noise=" << format_value(s.encoder_noise)
-      << ", velocity_cutoff_hz=" << format_value(s.velocity_cutoff_hz) << ", substeps=" << s.substeps
-      << ", seed=" << s.seed << ", family=" << repr_of(s.family) << ")";
-  return out.str();
-}
-
 std::string repr_of(const CostWeights& w) {
   std::ostringstream out;
   out << "CostWeights(tracking=" << format_value(w.tracking) << ", end_displacement=" << format_value(w.end_displacement)
@@ -93,27 +41,6 @@ std::string repr_of(const CostWeights& w) {
       << ", saturation_penalty=" << format_value(w.saturation_penalty)
       << ", fault_penalty=" << format_value(w.fault_penalty) << ")";
   return out.str();
-}
-
-// Sets every keyword as an attribute, so the keywords and the attributes are the same names.
-void set_keywords(py::object self, const py::kwargs& kwargs) {
-  for (const auto& [key, value] : kwargs) {
-    const std::string name = py::str(key);
-    if (!py::hasattr(self, name.c_str()) || name.rfind("_", 0) == 0) {
-      throw InvalidInputError(std::string(py::str(py::type::of(self).attr("__name__"))) + ": unknown option '" + name + "'");
-    }
-    self.attr(name.c_str()) = value;
-  }
-}
-
-// T(**keywords): T's defaults, then set_keywords.
-template <typename T>
-auto keyword_init() {
-  return py::init([](const py::kwargs& kwargs) {
-    auto self = py::cast(T());
-    set_keywords(self, kwargs);
-    return self.template cast<T>();
-  });
 }
 
 std::string repr_of(const ScenarioFamily& f) {
@@ -177,9 +104,9 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
   for (const auto& [name, field, doc] : vectors) {
     const std::string label = name;
     c.def_property(
-        name, [field = field](const ScenarioPerturbation& p) { return optional_gains(p.*field); },
+        name, [field = field](const ScenarioPerturbation& p) { return optional_vector(p.*field); },
         [field = field, label](ScenarioPerturbation& p, const std::optional<Eigen::VectorXd>& v) {
-          p.*field = gains_from(v, label);
+          p.*field = vector_from(v, label);
         },
         doc);
   }
@@ -231,39 +158,6 @@ py::dict report_dict(const RobustnessReport& r) {
   return d;
 }
 
-void expose_scenario(py::module_& m) {
-  py::class_<ScenarioOptions>(m, "ScenarioOptions",
-                              "The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).")
-      .def(keyword_init<ScenarioOptions>())
-      .def_readwrite("period", &ScenarioOptions::period, "control period [s]")
-      .def_readwrite("flexible", &ScenarioOptions::flexible, "plant with the robot's joint flexibility")
-      .def_readwrite("payload", &ScenarioOptions::payload, "unmodelled tool payload [kg]")
-      .def_property(
-          "ripple",
-          [](const ScenarioOptions& s) {
-            std::vector<std::pair<double, double>> out;
-            for (const RippleTerm& r : s.ripple) out.emplace_back(r.amplitude, r.frequency_hz);
-            return out;
-          },
-          [](ScenarioOptions& s, const std::vector<std::pair<double, double>>& terms) {
-            s.ripple.clear();
-            for (const auto& [a, f] : terms) s.ripple.push_back({a, f});
-          },
-          "(amplitude [N m], frequency [Hz]) sines on every joint while moving")
-      .def_property(
-          "extra_disturbances", [](const ScenarioOptions& s) { return torques_list(s.extra_disturbances); },
-          [](ScenarioOptions& s, const py::list& torques) {
-            s.extra_disturbances = disturbances_from(py::dict(py::arg("torques") = torques), kMaxDof).torques;
-          },
-          "further torque disturbances: dicts with the loop config's keys (type, amplitude, ...)")
-      .def_readwrite("encoder_noise", &ScenarioOptions::encoder_noise, "sigma of every encoder [rad]")
-      .def_readwrite("velocity_cutoff_hz", &ScenarioOptions::velocity_cutoff_hz, "speed estimate low-pass [Hz]")
-      .def_readwrite("substeps", &ScenarioOptions::substeps, "RK4 steps per control period")
-      .def_readwrite("seed", &ScenarioOptions::seed, "sensor noise seed (disturbances use seed + 1)")
-      .def_readwrite("family", &ScenarioOptions::family, "the randomized set the PSO tunes on (count 1: this only)")
-      .def("__repr__", [](const ScenarioOptions& s) { return repr_of(s); });
-}
-
 void expose_weights(py::module_& m) {
   py::class_<CostWeights> weights(m, "CostWeights", R"doc(
 Weights of the PSO cost. Each quality term is divided by the same term of the untuned baseline (the
@@ -310,7 +204,11 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
           "tuned", [](const PlannerOptions& o) { return o.method.tuned; },
           [](PlannerOptions& o, bool v) { o.method.tuned = v; },
           "the PSO tunes the controller; False: its default initialization (fnn on the quintic only)")
-      .def_readwrite("scenario", &PlannerOptions::scenario)
+      .def_readwrite("loop", &PlannerOptions::loop,
+                     "period, plant, sensors, further disturbances, faults and safety of every move; steps "
+                     "and hold_start are the move's (leave them 0 and NaN)")
+      .def_readwrite("flexible", &PlannerOptions::flexible, "plant with the robot's joint flexibility")
+      .def_readwrite("family", &PlannerOptions::family, "the randomized set the PSO tunes on (count 1: the loop only)")
       .def_readwrite("weights", &PlannerOptions::weights)
       .def_readwrite("interior_points", &PlannerOptions::interior_points)
       .def_readwrite("interior_range", &PlannerOptions::interior_range,
@@ -342,15 +240,9 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
                                                                       {"kd", &PlannerOptions::kd},
                                                                       {"ct_kp", &PlannerOptions::ct_kp},
                                                                       {"ct_kd", &PlannerOptions::ct_kd}};
-  for (const auto& [name, field] : gains) {
-    const std::string label = name;
-    c.def_property(
-        name, [field = field](const PlannerOptions& o) { return optional_gains(o.*field); },
-        [field = field, label](PlannerOptions& o, const std::optional<Eigen::VectorXd>& v) {
-          o.*field = gains_from(v, label);
-        },
-        "per-joint gains, None = derived from the torque limits");
-  }
+  def_joint_vectors(c, gains, "per-joint gains, None = derived from the torque limits");
+  def_pair_list(c, "ripple", &PlannerOptions::ripple, &RippleTerm::amplitude, &RippleTerm::frequency_hz,
+                "(amplitude [N m], frequency [Hz]) sines on every joint while moving (they stop at the duration)");
   pso_field(c, "particles", [](const PlannerOptions& o) { return o.pso.particles; },
             [](PlannerOptions& o, int v) { o.pso.particles = v; }, "PSO swarm size");
   pso_field(c, "iterations", [](const PlannerOptions& o) { return o.pso.iterations; },
@@ -363,10 +255,9 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
                                                                 {"c1", &PsoOptions::c1},
                                                                 {"c2", &PsoOptions::c2},
                                                                 {"velocity_clamp", &PsoOptions::velocity_clamp}};
-  for (const auto& [name, field] : reals) {
-    pso_field(c, name, [field = field](const PlannerOptions& o) { return o.pso.*field; },
-              [field = field](PlannerOptions& o, double v) { o.pso.*field = v; }, "PSO option");
-  }
+  def_member_table<double>(
+      c, reals, [](const PlannerOptions& o, double PsoOptions::*m) { return o.pso.*m; },
+      [](PlannerOptions& o, double PsoOptions::*m, double v, const std::string&) { o.pso.*m = v; }, "PSO option");
   pso_field(c, "bounds", [](const PlannerOptions& o) { return to_string(o.pso.bounds); },
             [](PlannerOptions& o, const std::string& s) { o.pso.bounds = bound_handling_from_string(s); },
             "clamp, reflect or periodic");
@@ -562,7 +453,7 @@ PlannerOptions attributes, e.g. Planner(robot, method="pid", iterations=50).
       .def_property_readonly("options", [](const Planner& p) { return PlannerOptions(p.options()); },
                              "a copy of the options")
       .def_property_readonly("model", [](const Planner& p) { return PyRobot(p.model()); },
-                             "the plant's robot (rigid when scenario.flexible is False)")
+                             "the plant's robot (rigid when options.flexible is False)")
       .def("plan", &run_plan, py::arg("q_start"), py::arg("q_goal"), py::arg("duration"), py::arg("hold"),
            py::arg("progress") = py::none(), R"doc(
 Plans q_start -> q_goal in duration [s], then hold [s]. q_goal: joint values, or a 4 x 4 tool pose
@@ -601,7 +492,6 @@ void expose_planner(py::module_& m) {
   m.attr("METHODS") = py::tuple(py::cast(plan_method_presets()));  // the preset names, the proposed one first
   expose_perturbation(m);
   expose_family(m);
-  expose_scenario(m);
   expose_weights(m);
   expose_options(m);
   expose_plan(m);

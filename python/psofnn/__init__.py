@@ -6,13 +6,13 @@ from ._core import (  # noqa: F401
 )
 from ._core import (  # noqa: F401
     Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
-    FaultCode, evaluate,
+    FaultCode, evaluate, LoopOptions, PlantOptions, SensorOptions, DisturbanceOptions, SafetyOptions,
 )
 from ._core import (  # noqa: F401
     FuzzyNeuralNetwork, LearningRule, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
 )
 from .pso import TqdmProgress  # noqa: F401
-from ._core import Planner, PlannerOptions, Plan, ScenarioOptions, CostWeights  # noqa: F401
+from ._core import Planner, PlannerOptions, Plan, CostWeights  # noqa: F401
 from ._core import (  # noqa: F401
     ScenarioFamily, ScenarioPerturbation, held_out_cases, load_perturbations, parse_perturbations,
     perturbations_to_yaml,
@@ -26,10 +26,11 @@ __all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
 __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTrajectory",
             "ShapedTrajectory", "LimitViolation", "check_limits"]
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
-            "LoopStatus", "LoopLog", "FaultCode", "evaluate"]
+            "LoopStatus", "LoopLog", "FaultCode", "evaluate", "LoopOptions", "PlantOptions", "SensorOptions",
+            "DisturbanceOptions", "SafetyOptions"]
 __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
-__all__ += ["Planner", "PlannerOptions", "Plan", "ScenarioOptions", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
+__all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
 __all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",
             "perturbations_to_yaml"]
 __all__ += ["run_cells", "sweep"]

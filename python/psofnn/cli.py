@@ -16,7 +16,7 @@ PLAN_CONFIG_EXAMPLE = """\
 robot: paper3                  # a preset name or a robot file (relative to this file)
 move: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
 # or goal_pose: a 4 x 4 tool pose instead of q_goal
-options: {method: pso_nn, particles: 30, iterations: 100, scenario: {payload: 0.1}, weights: {jitter_peak: 1.0}}
+options: {method: pso_nn, particles: 30, iterations: 100, loop: {plant: {payload: 0.1}}, weights: {jitter_peak: 1.0}}
 # method: a preset (psofnn.METHODS) or controller+reference, e.g. pid+bspline; controller, reference
 # and tuned after it change one part
 out: plan.yaml                 # the loop config psofnn_rt runs (relative to this file)

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from ._core import METHODS, Planner, PlannerOptions, ScenarioFamily
+from ._core import METHODS, Planner, PlannerOptions
 from .pso import TqdmProgress
 
 __all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_planner"]
@@ -29,25 +29,32 @@ def plan_move(planner, q_start, q_goal, duration, hold, progress=True, desc=None
 
 
 def options_from_dict(values):
-    """PlannerOptions from a plain mapping (a config file's ``options:``); nested ``scenario`` and
-    ``weights`` mappings set those attributes, ``scenario.family`` a ScenarioFamily's. Unknown keys
-    raise ValueError naming them."""
+    """PlannerOptions from a plain mapping (a config file's ``options:``). A nested mapping changes the
+    nested options in place, keeping the defaults it does not name: ``loop: {plant: {payload: 0.1},
+    sensors: {seed: 3}}``, ``weights: {...}``, ``family: {count: 4}``. Unknown keys raise ValueError
+    naming their path; so does the ``scenario`` key of earlier versions, naming where its fields went."""
     values = dict(values or {})
-    scenario = dict(values.pop("scenario", None) or {})
-    weights = values.pop("weights", None) or {}
+    if "scenario" in values:
+        raise ValueError("options.scenario: no longer a key; its fields moved: period, payload, substeps, "
+                         "encoder_noise, velocity_cutoff_hz, seed and extra_disturbances to options.loop "
+                         "(period, plant: {payload, substeps}, sensors: {link_noise, motor_noise, "
+                         "velocity_cutoff_hz, seed}, disturbances: {seed, torques}), flexible, ripple and "
+                         "family to options")
+    nested = {k: values.pop(k) for k in list(values) if isinstance(values[k], dict)}
     options = PlannerOptions(**values)
-    if "family" in scenario:
-        family = scenario.pop("family") or {}
-        try:
-            options.scenario.family = ScenarioFamily(**family)
-        except ValueError as e:
-            raise ValueError(f"options.scenario.family: {e}") from e
-    for target, nested, name in ((options.scenario, scenario, "scenario"), (options.weights, weights, "weights")):
-        for key, value in nested.items():
-            if key.startswith("_") or not hasattr(target, key):
-                raise ValueError(f"options.{name}: unknown option '{key}'")
-            setattr(target, key, value)
+    _set_nested(options, nested, "options")
     return options
+
+
+def _set_nested(target, values, path):
+    """Sets each key of ``values`` on ``target``; a mapping for an options object recurses into it."""
+    for key, value in values.items():
+        if key.startswith("_") or not hasattr(target, key):
+            raise ValueError(f"{path}: unknown option '{key}'")
+        if isinstance(value, dict) and not isinstance(getattr(target, key), dict):
+            _set_nested(getattr(target, key), value, f"{path}.{key}")
+        else:
+            setattr(target, key, value)
 
 
 def measure_planner(robot, method="pso_nn", particles=8, iterations=4, threads=(1, 2), repeats=3, move=None):

@@ -7,15 +7,15 @@ and each cell is one plan (``Planner.plan``) plus its held-out evaluation (``Pla
     moves:                            # named moves (default: paper3, the paper's move)
       paper3: {q_start: [0, 0.3, -0.6], q_goal: [1.0, 0.9, -1.2], duration: 1.5, hold: 1.5}
     methods: [pso_nn, pid, zvd]       # planning methods (psofnn.METHODS, or controller+reference)
-    seeds: [0, 1, 2]                  # PSO seed, also the seed of the scenario's noise
+    seeds: [0, 1, 2]                  # PSO seed, also the sensor seed (disturbances: seed + 1)
     budgets:                          # named PSO budgets (default: quick, 8 x 20)
       quick: {particles: 8, iterations: 20}
-    scenarios:                        # named plants to plan on: ScenarioOptions fields (default: nominal)
+    scenarios:                        # named plants to plan on: further PlannerOptions (default: nominal)
       nominal: {}
-      heavy: {payload: 0.2}
+      heavy: {loop: {plant: {payload: 0.2}}}
     robustness:                       # named sets of further PlannerOptions (default: none), e.g.
       none: {}                        # the randomized family a plan is tuned over (K scenarios)
-      k4: {scenario: {family: {count: 4}}}
+      k4: {family: {count: 4}}
     options: {weights: {jitter_peak: 1.0}}   # PlannerOptions shared by every cell
     held_out: default                 # the plan's evaluation: default (psofnn.held_out_cases), a cases
                                       # file (relative to the spec; see psofnn robustness) or none
@@ -177,9 +177,10 @@ def cells_of(spec, base_dir="."):
             for method in spec["methods"]:
                 for seed in spec["seeds"]:
                     options = _merge(spec["options"], spec["robustness"][robustness])
-                    options = _merge(options, {"scenario": spec["scenarios"][scenario]})
+                    options = _merge(options, spec["scenarios"][scenario])
                     options = _merge({"threads": 1}, _merge(options, spec["budgets"][budget]))
-                    options = _merge(options, {"method": method, "pso_seed": seed, "scenario": {"seed": seed}})
+                    loop = {"sensors": {"seed": seed}, "disturbances": {"seed": seed + 1}}
+                    options = _merge(options, {"method": method, "pso_seed": seed, "loop": loop})
                     axes = {"robot": robot, "move": move, "method": method, "budget": budget, "scenario": scenario,
                             "robustness": robustness, "seed": seed}
                     cell = {"axes": axes, "robot": source, "move": dict(spec["moves"][move]), "options": options,

@@ -324,17 +324,17 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   o.kp = VectorJ::Constant(2, 10.0);
   EXPECT_NE(options_error(o, robot).find("kp"), std::string::npos);
   o = small("pid");
-  o.scenario.payload = nan;
-  EXPECT_NE(options_error(o, robot).find("scenario.payload"), std::string::npos);
+  o.loop.plant.payload = nan;
+  EXPECT_NE(options_error(o, robot).find("loop.plant.payload"), std::string::npos);
   o = small("zvd");
-  o.scenario.flexible = false;
+  o.flexible = false;
   EXPECT_NE(testing::invalid_input([&] { Planner(robot, o).plan(kStart, kGoal, kDuration, kHold); }).find("no flexible joint"),
             std::string::npos);
 }
 
 TEST(Planner, RigidVariantPlans) {
   PlannerOptions o = small("pso_nn", 3, 2);
-  o.scenario.flexible = false;
+  o.flexible = false;
   const Plan p = Planner(testing::paper3(), o).plan(kStart, kGoal, kDuration, kHold);
   EXPECT_FALSE(p.robot->is_flexible());
   EXPECT_TRUE(std::isfinite(p.cost.total));
@@ -377,7 +377,7 @@ TEST(Planner, ARunThatHaltsEarlyIsCostedOverThePlannedLength) {
   kick.joint = 2;
   kick.start = 2.0;
   kick.side = DisturbanceSide::Link;
-  o.scenario.extra_disturbances.push_back(kick);
+  o.loop.disturbances.torques.push_back(kick);
   PlanProblem problem = Planner(testing::paper3(), o).problem(kStart, kGoal, kDuration, kHold);
   problem.cost(problem.initial_guess());
   const Plan p = problem.make_plan(problem.initial_guess());
@@ -389,6 +389,73 @@ TEST(Planner, ARunThatHaltsEarlyIsCostedOverThePlannedLength) {
   const double steps = p.loop_options.steps;
   EXPECT_NEAR(problem.last_breakdown().fault, o.weights.fault_penalty * (1.0 + (steps - log.fault_cycle) / steps),
               1e-9);
+}
+
+// The loop of the default options is the paper3 scenario the planner always ran: the move adds its
+// steps, hold window and the ripple (stopping with the move) ahead of the loop's own torques.
+TEST(PlannerOptions, DefaultLoopIsThePaper3ScenarioAndTheMoveAddsItsOwn) {
+  PlannerOptions o;
+  TorqueDisturbance kick;
+  kick.kind = DisturbanceKind::Step;
+  kick.amplitude = 0.5;
+  o.loop.disturbances.torques.push_back(kick);
+  const LoopOptions l = Planner(testing::paper3(), o).loop_options(kDuration, kHold);
+  EXPECT_EQ(l.period, 1e-3);
+  EXPECT_EQ(l.steps, 3001);
+  EXPECT_EQ(l.hold_start, kDuration);
+  EXPECT_EQ(l.plant.payload, 0.1);
+  EXPECT_EQ(l.plant.substeps, 1);
+  EXPECT_EQ(l.sensors.link_noise, 2e-5);
+  EXPECT_EQ(l.sensors.motor_noise, 2e-5);
+  EXPECT_EQ(l.sensors.quantization, 0.0);
+  EXPECT_EQ(l.sensors.velocity_cutoff_hz, 200.0);
+  EXPECT_EQ(l.sensors.seed, 1u);
+  EXPECT_EQ(l.disturbances.seed, 2u);
+  EXPECT_TRUE(l.faults.empty());
+  ASSERT_EQ(l.disturbances.torques.size(), 3u);
+  const std::pair<double, double> ripple[] = {{0.05, 3.0}, {0.02, 7.0}};
+  for (int i = 0; i < 2; ++i) {
+    const TorqueDisturbance& d = l.disturbances.torques[i];
+    EXPECT_EQ(d.kind, DisturbanceKind::Sine);
+    EXPECT_EQ(d.amplitude, ripple[i].first);
+    EXPECT_EQ(d.frequency_hz, ripple[i].second);
+    EXPECT_EQ(d.joint, -1);
+    EXPECT_EQ(d.stop, kDuration);
+  }
+  EXPECT_EQ(l.disturbances.torques[2].kind, DisturbanceKind::Step);
+  EXPECT_EQ(l.disturbances.torques[2].stop, kick.stop);  // the loop's own torques are kept as given
+}
+
+TEST(PlannerOptions, BadLoopValuesNameTheirLoopKey) {
+  const RobotModel robot = testing::paper3();
+  const auto error = [&](const std::function<void(PlannerOptions&)>& change) {
+    PlannerOptions o;
+    change(o);
+    return testing::invalid_input([&] { Planner(robot, o); });
+  };
+  EXPECT_NE(error([](PlannerOptions& o) { o.loop.period = 0.0; }).find("loop.period"), std::string::npos);
+  EXPECT_NE(error([](PlannerOptions& o) { o.loop.plant.substeps = 0; }).find("loop.plant.substeps"), std::string::npos);
+  EXPECT_NE(error([](PlannerOptions& o) { o.loop.sensors.link_noise = -1.0; }).find("loop.sensors.link_noise"),
+            std::string::npos);
+  EXPECT_NE(error([](PlannerOptions& o) { o.loop.disturbances.torques.emplace_back().joint = 5; })
+                .find("loop.disturbances.torques[0]"),
+            std::string::npos);
+  EXPECT_NE(error([](PlannerOptions& o) { o.loop.safety.stuck_time = 0.0; }).find("loop.safety.stuck_time"),
+            std::string::npos);
+  EXPECT_NE(error([](PlannerOptions& o) { o.ripple[1].amplitude = std::nan(""); }).find("ripple[1].amplitude"),
+            std::string::npos);
+}
+
+// steps and hold_start follow from the move: a value set for them is refused, not overwritten.
+TEST(PlannerOptions, MoveFieldsOfTheLoopAreRefused) {
+  PlannerOptions o;
+  o.loop.steps = 500;
+  EXPECT_EQ(testing::invalid_input([&] { o.validate(3); }),
+            "loop.steps: is the move's ((duration + hold) / period + 1 cycles): leave it 0, got 500");
+  o.loop.steps = 0;
+  o.loop.hold_start = 1.0;
+  EXPECT_EQ(testing::invalid_input([&] { o.validate(3); }),
+            "loop.hold_start: is the move's duration: leave it unset (NaN), got 1");
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ PlannerOptions small(const std::string& method, int scenarios) {
   o.method = plan_method_from_string(method);
   o.pso.particles = 4;
   o.pso.iterations = 2;
-  o.scenario.family.count = scenarios;
+  o.family.count = scenarios;
   return o;
 }
 
@@ -115,12 +115,12 @@ TEST(ScenarioPerturbation, RejectsBadValuesNamingTheField) {
   EXPECT_NE(testing::invalid_input([&] { p.validate(3); }).find("ripple_frequency_scale"), std::string::npos);
   ScenarioFamily f;
   f.count = 0;
-  EXPECT_NE(testing::invalid_input([&] { f.validate(3); }).find("scenario.family.count"), std::string::npos);
+  EXPECT_NE(testing::invalid_input([&] { f.validate(3); }).find("family.count"), std::string::npos);
   f.count = 2;
   f.payload = {0.3, 0.1};
-  EXPECT_NE(testing::invalid_input([&] { f.validate(3); }).find("scenario.family.payload.max"), std::string::npos);
+  EXPECT_NE(testing::invalid_input([&] { f.validate(3); }).find("family.payload.max"), std::string::npos);
   PlannerOptions o;
-  o.scenario.family.worst_weight = -1.0;
+  o.family.worst_weight = -1.0;
   EXPECT_NE(testing::invalid_input([&] { Planner(robot, o); }).find("worst_weight"), std::string::npos);
 }
 
@@ -170,7 +170,7 @@ TEST(RobustCost, AggregatesOverTheScenarioSet) {
   EXPECT_NEAR(four.baseline_cost().tracking, 1.0, 1e-12);
   // A huge payload in one scenario faults it: the aggregate carries the whole fault penalty.
   PlannerOptions heavy = small("pid", 2);
-  heavy.scenario.family.payload = {20.0, 20.0};
+  heavy.family.payload = {20.0, 20.0};
   PlanProblem faulty = Planner(robot, heavy).problem(kStart, kGoal, 1.5, 0.5);
   const double cost = faulty.cost(faulty.initial_guess());
   ASSERT_GT(faulty.last_scenario_breakdowns(0)[1].fault, 0.0);

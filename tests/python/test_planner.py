@@ -1,3 +1,4 @@
+import re
 import signal
 import subprocess
 
@@ -5,6 +6,7 @@ import numpy as np
 import pytest
 
 import psofnn as pf
+from psofnn.planner import options_from_dict
 
 MOVE = pf.PAPER3_MOVE
 NAN = float("nan")
@@ -59,12 +61,12 @@ def test_search_box_widens_the_integral_gains_and_scales_computed_torque_by_the_
 
 def test_options_keywords_nested_settings_and_repr(robot):
     options = pf.PlannerOptions(method="zvd", particles=5, iterations=7, inertia="paper", kp=[30.0, 30.0, 8.0])
-    options.scenario.payload = 0.2
+    options.loop.plant.payload = 0.2
     options.weights.jitter_peak = 2.0
     assert "method='zvd'" in repr(options) and "particles=5" in repr(options) and "payload=0.2" in repr(options)
     assert "jitter_peak=2" in repr(options.weights)
     np.testing.assert_array_equal(options.kp, [30.0, 30.0, 8.0])
-    assert pf.Planner(robot, options).options.scenario.payload == 0.2
+    assert pf.Planner(robot, options).options.loop.plant.payload == 0.2
     assert (options.controller, options.reference, options.tuned) == ("pid", "zvd", True) and options.ki is None
     with pytest.raises(ValueError, match="unknown option 'particle'"):
         pf.PlannerOptions(particle=3)
@@ -215,16 +217,59 @@ def test_first_mode_and_reference_variants(robot):
     reference = small(robot, "zvd").reference(MOVE["q_start"], MOVE["q_goal"], 1.5)
     assert isinstance(reference, pf.ShapedTrajectory) and reference.duration == pytest.approx(1.5)
     with pytest.raises(ValueError, match="no flexible joint"):
-        pf.Planner(robot, method="zvd", scenario=pf.ScenarioOptions(flexible=False)).first_mode(MOVE["q_goal"])
+        pf.Planner(robot, method="zvd", flexible=False).first_mode(MOVE["q_goal"])
 
 
-def test_scenario_options_extra_disturbances_round_trip():
-    scenario = pf.ScenarioOptions(payload=0.3, ripple=[(0.1, 5.0)])
-    scenario.extra_disturbances = [{"type": "noise", "amplitude": 0.01, "joint": "all"}]
-    assert scenario.extra_disturbances[0]["type"] == "noise" and scenario.ripple == [(0.1, 5.0)]
-    assert "payload=0.3" in repr(scenario)
+def test_loop_options_disturbances_and_ripple_round_trip():
+    options = pf.PlannerOptions(ripple=[(0.1, 5.0)])
+    options.loop.plant.payload = 0.3
+    options.loop.disturbances.torques = [{"type": "noise", "amplitude": 0.01, "joint": "all"}]
+    assert options.loop.disturbances.torques[0]["type"] == "noise" and options.ripple == [(0.1, 5.0)]
+    assert "payload=0.3" in repr(options.loop) and "payload=0.3" in repr(options)
     with pytest.raises(ValueError, match="amplitude"):
-        scenario.extra_disturbances = [{"type": "noise", "amplitude": -1.0}]
+        options.loop.disturbances.torques = [{"type": "noise", "amplitude": -1.0}]
+    options.loop.faults = [{"type": "sensor_nan", "joint": 1, "start": 1.0}]
+    assert options.loop.faults == [{"type": "sensor_nan", "encoder": "link", "joint": 1, "start": 1.0, "stop": np.inf}]
+
+
+def test_loop_defaults_are_the_paper3_scenario():
+    loop = pf.PlannerOptions().loop
+    assert (loop.period, loop.steps, loop.plant.payload, loop.plant.substeps) == (1e-3, 0, 0.1, 1)
+    assert np.isnan(loop.hold_start) and loop.faults == [] and loop.disturbances.torques == []
+    s = loop.sensors
+    assert (s.link_noise, s.motor_noise, s.quantization, s.velocity_cutoff_hz, s.seed) == (2e-5, 2e-5, 0.0, 200.0, 1)
+    assert loop.disturbances.seed == 2 and pf.PlannerOptions().ripple == [(0.05, 3.0), (0.02, 7.0)]
+
+
+def test_bad_loop_values_name_their_loop_key(robot):
+    for change, key in ((lambda o: setattr(o.loop, "period", 0.0), "loop.period"),
+                        (lambda o: setattr(o.loop.sensors, "motor_noise", -1.0), "loop.sensors.motor_noise"),
+                        (lambda o: setattr(o.loop.plant, "viscous_friction", [0.1, 0.1]),
+                         "loop.plant.viscous_friction"),
+                        (lambda o: setattr(o.loop.safety, "stuck_time", 0.0), "loop.safety.stuck_time")):
+        options = pf.PlannerOptions()
+        change(options)
+        with pytest.raises(ValueError, match=re.escape(key)):
+            pf.Planner(robot, options)
+
+
+def test_the_moves_loop_fields_are_refused_not_overwritten(robot):
+    with pytest.raises(ValueError, match=re.escape("loop.steps: is the move's") + ".*got 500"):
+        pf.Planner(robot, options_from_dict({"loop": {"steps": 500}}))
+    with pytest.raises(ValueError, match=re.escape("loop.hold_start: is the move's duration") + ".*got 1"):
+        pf.Planner(robot, options_from_dict({"loop": {"hold_start": 1.0}}))
+
+
+def test_options_from_dict_sets_nested_options_in_place_and_names_the_old_scenario_key():
+    options = options_from_dict({"method": "pid", "loop": {"plant": {"payload": 0.05}, "sensors": {"seed": 4}},
+                                 "family": {"count": 3}, "weights": {"jitter_peak": 2.0}})
+    assert (options.method, options.loop.plant.payload, options.loop.sensors.seed) == ("pid", 0.05, 4)
+    assert options.loop.sensors.link_noise == 2e-5  # the keys not named keep the planner's defaults
+    assert options.family.count == 3 and options.weights.jitter_peak == 2.0
+    with pytest.raises(ValueError, match=re.escape("options.loop.plant: unknown option 'mass'")):
+        options_from_dict({"loop": {"plant": {"mass": 1.0}}})
+    with pytest.raises(ValueError, match=re.escape("options.scenario: no longer a key") + ".*options.loop"):
+        options_from_dict({"scenario": {"payload": 0.1}})
 
 
 def test_ctrl_c_stops_a_long_simulation(robot, tmp_path, interrupt_after):

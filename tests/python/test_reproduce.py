@@ -143,7 +143,7 @@ def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
     config.write_text(yaml.safe_dump({
         "robot": "paper3",
         "move": {"q_start": [0.0, 0.3, -0.6], "q_goal": [0.5, 0.6, -0.9], "duration": 1.0, "hold": 0.5},
-        "options": {"method": "pid", "particles": 3, "iterations": 2, "scenario": {"payload": 0.05}},
+        "options": {"method": "pid", "particles": 3, "iterations": 2, "loop": {"plant": {"payload": 0.05}}},
         "out": "planned.yaml",
     }))
     assert cli.main(["plan", str(config), "--no-progress"]) == 0
@@ -161,7 +161,7 @@ def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
     ({"robot": "paper3", "mvoe": {}}, "unknown keys"),
     ({"robot": "paper9", "move": {"q_start": [0, 0, 0], "q_goal": [0, 0, 0], "duration": 1.0}}, "paper9"),
     ({"move": {"q_start": [0, 0.3, -0.6], "q_goal": [1, 0.9, -1.2], "duration": 1.0},
-      "options": {"scenario": {"payload": -1.0}}}, "scenario.payload"),
+      "options": {"loop": {"plant": {"payload": -1.0}}}}, "loop.plant.payload"),
     ({"move": {"q_start": [0, 0.3, -0.6], "q_goal": [1, 0.9, -1.2], "duration": 1.0},
       "options": {"weights": {"jiter": 1.0}}}, "options.weights: unknown option 'jiter'"),
 ])

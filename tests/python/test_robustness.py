@@ -26,7 +26,7 @@ def test_family_draws_the_same_tuning_set_for_every_method(robot):
     plans = []
     for method in ("pid", "pso_nn"):
         options = pf.PlannerOptions(method=method, particles=3, iterations=1)
-        options.scenario.family = pf.ScenarioFamily(count=3, payload=(0.05, 0.15))
+        options.family = pf.ScenarioFamily(count=3, payload=(0.05, 0.15))
         plans.append(pf.Planner(robot, options).plan(**MOVE))
     names = [[s.name for s in p.scenarios] for p in plans]
     assert names[0] == names[1] == ["nominal", "tuning_1", "tuning_2"]
@@ -34,19 +34,19 @@ def test_family_draws_the_same_tuning_set_for_every_method(robot):
     assert 0.05 <= plans[0].scenarios[1].payload <= 0.15
     assert len(plans[0].scenario_costs) == 3
     assert plans[0].cost["total"] == pytest.approx(sum(v for k, v in plans[0].cost.items() if k != "total"))
-    assert "count=3" in repr(options.scenario)
+    assert "count=3" in repr(options.family)
 
 
 def test_family_options_name_bad_values(robot):
-    with pytest.raises(ValueError, match="scenario.family.payload.max"):
-        pf.Planner(robot, scenario=pf.ScenarioOptions(family=pf.ScenarioFamily(count=2, payload=(0.2, 0.1))))
-    with pytest.raises(ValueError, match="scenario.family.count"):
+    with pytest.raises(ValueError, match="family.payload.max"):
+        pf.Planner(robot, family=pf.ScenarioFamily(count=2, payload=(0.2, 0.1)))
+    with pytest.raises(ValueError, match="family.count"):
         pf.ScenarioFamily(count=0).validate(3)
     with pytest.raises(ValueError, match="unknown option 'mass'"):
         pf.ScenarioFamily(mass=1.0)
-    with pytest.raises(ValueError, match="options.scenario.family: .*unknown option 'k'"):
-        options_from_dict({"scenario": {"family": {"k": 3}}})
-    assert options_from_dict({"scenario": {"payload": 0.1, "family": {"count": 4}}}).scenario.family.count == 4
+    with pytest.raises(ValueError, match="options.family: unknown option 'k'"):
+        options_from_dict({"family": {"k": 3}})
+    assert options_from_dict({"loop": {"plant": {"payload": 0.1}}, "family": {"count": 4}}).family.count == 4
 
 
 def test_robustness_reports_each_case_and_the_mean_and_worst(pid_plan):

@@ -9,7 +9,7 @@ import psofnn as pf
 from psofnn import cli, sweeps
 
 SPEC = {"methods": ["pid", "zvd"], "seeds": [0, 1], "budgets": {"tiny": {"particles": 4, "iterations": 3}},
-        "scenarios": {"nominal": {}, "heavy": {"payload": 0.15}}}
+        "scenarios": {"nominal": {}, "heavy": {"loop": {"plant": {"payload": 0.15}}}}}
 
 
 def read_rows(path):
@@ -87,7 +87,7 @@ def test_a_changed_budget_under_the_same_name_is_a_new_cell(tmp_path):
 def test_cells_plan_on_one_thread_with_the_seed_everywhere():
     cell = sweeps.cells_of(sweeps.load_spec(dict(SPEC, options={"threads": 2}))[0])[1]
     assert cell["options"]["threads"] == 2 and cell["options"]["pso_seed"] == 1
-    assert cell["options"]["scenario"] == {"seed": 1}
+    assert cell["options"]["loop"] == {"sensors": {"seed": 1}, "disturbances": {"seed": 2}}
     assert sweeps.cells_of(sweeps.load_spec(SPEC)[0])[0]["options"]["threads"] == 1
 
 
@@ -100,7 +100,7 @@ def test_cells_plan_on_one_thread_with_the_seed_everywhere():
     ({"moves": {"m": {"q_start": [0, 0, 0]}}}, r"moves.m: missing \['duration', 'q_goal'\]"),
     ({"robots": ["nonesuch"]}, "preset robot 'nonesuch': unknown"),
     ({"grid": 1}, r"unknown keys \['grid'\]"),
-    ({"scenarios": {"hot": {"temperature": 3}}}, "options.scenario: unknown option 'temperature'"),
+    ({"scenarios": {"hot": {"loop": {"temperature": 3}}}}, "options.loop: unknown option 'temperature'"),
 ])
 def test_bad_specs_are_named(change, message, tmp_path):
     with pytest.raises(ValueError, match=message):
@@ -141,7 +141,7 @@ def test_held_out_cases_from_a_file_or_none(tmp_path):
 
 def test_a_robustness_set_tunes_over_its_scenario_family(tmp_path):
     spec = dict(SPEC, methods=["pid"], seeds=[0], scenarios={"nominal": {}}, held_out="none",
-                robustness={"none": {}, "k2": {"scenario": {"family": {"count": 2}}}})
+                robustness={"none": {}, "k2": {"family": {"count": 2}}})
     rows = pf.sweep(spec, str(tmp_path), workers=2, progress=False, echo=lambda *_: None)
     assert [r["robustness"] for r in rows] == ["none", "k2"]
     assert rows[0]["cost_total"] != rows[1]["cost_total"]

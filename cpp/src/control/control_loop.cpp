@@ -43,24 +43,25 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
 }
 
-void LoopOptions::validate(int dof) const {
-  require(std::isfinite(period) && period > 0.0 && period <= 1.0, "period", "must be in (0, 1] s", period);
-  require(steps >= 1, "steps", "must be >= 1", steps);
-  require(steps <= kMaxLoopSteps, "steps", "must be <= " + std::to_string(kMaxLoopSteps) + " (the log is preallocated)",
-          steps);
+void LoopOptions::validate(int dof, const std::string& prefix) const {
+  require(std::isfinite(period) && period > 0.0 && period <= 1.0, prefix + "period", "must be in (0, 1] s", period);
+  const std::string steps_key = prefix + "steps";
+  require(steps >= 1, steps_key, "must be >= 1", steps);
+  require(steps <= kMaxLoopSteps, steps_key,
+          "must be <= " + std::to_string(kMaxLoopSteps) + " (the log is preallocated)", steps);
   char gigabytes[32];
   std::snprintf(gigabytes, sizeof gigabytes, "%.2f", LoopLog::bytes(dof, steps) / 1e9);
-  require(LoopLog::bytes(dof, steps) <= kMaxLogBytes, "steps",
+  require(LoopLog::bytes(dof, steps) <= kMaxLogBytes, steps_key,
           "a " + std::to_string(dof) + "-joint log of that many cycles needs " + gigabytes +
               " GB, more than the 4 GiB limit (kMaxLogBytes: at most " +
               std::to_string(static_cast<long long>(kMaxLogBytes / LoopLog::bytes(dof, 1))) + " cycles)",
           steps);
-  require(std::isnan(hold_start) || std::isfinite(hold_start), "hold_start", "must be finite", hold_start);
-  plant.validate(dof);
-  sensors.validate();
-  disturbances.validate(dof);
-  for (std::size_t i = 0; i < faults.size(); ++i) faults[i].validate(dof, indexed("faults", i));
-  safety.validate(dof);
+  require(std::isnan(hold_start) || std::isfinite(hold_start), prefix + "hold_start", "must be finite", hold_start);
+  plant.validate(dof, prefix + "plant");
+  sensors.validate(prefix + "sensors");
+  disturbances.validate(dof, prefix + "disturbances");
+  for (std::size_t i = 0; i < faults.size(); ++i) faults[i].validate(dof, indexed(prefix + "faults", i));
+  safety.validate(dof, prefix + "safety");
 }
 
 // ---- ControlLoop --------------------------------------------------------------------------------

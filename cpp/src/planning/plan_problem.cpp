@@ -25,7 +25,7 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
     const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
     w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, w.reference_out);
   }
-  aggregate(w.costs, options.scenario.family.worst_weight, w.total);
+  aggregate(w.costs, options.family.worst_weight, w.total);
 }
 
 Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Controller& c) const {

@@ -33,7 +33,7 @@ std::unique_ptr<Trajectory> method_reference(const RobotModel& model, ReferenceK
 }  // namespace
 
 Planner::Planner(const RobotModel& robot, PlannerOptions options)
-    : model_(std::make_shared<const RobotModel>(options.scenario.flexible ? robot : robot.rigid())),
+    : model_(std::make_shared<const RobotModel>(options.flexible ? robot : robot.rigid())),
       options_(std::move(options)) {
   options_.validate(model_->dof());
 }
@@ -112,25 +112,18 @@ std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::Vec
 }
 
 LoopOptions Planner::loop_options(double duration, double hold) const {
-  const ScenarioOptions& s = options_.scenario;
-  LoopOptions o;
-  o.period = s.period;
-  o.steps = static_cast<int>(std::llround((duration + hold) / s.period)) + 1;
+  LoopOptions o = options_.loop;
+  o.steps = static_cast<int>(std::llround((duration + hold) / o.period)) + 1;
   o.hold_start = duration;
-  o.plant.payload = s.payload;
-  o.plant.substeps = s.substeps;
-  o.sensors.link_noise = o.sensors.motor_noise = s.encoder_noise;
-  o.sensors.velocity_cutoff_hz = s.velocity_cutoff_hz;
-  o.sensors.seed = s.seed;
-  o.disturbances.seed = s.seed + 1;
-  for (const RippleTerm& r : s.ripple) {
+  std::vector<TorqueDisturbance> ripple;
+  for (const RippleTerm& r : options_.ripple) {
     TorqueDisturbance d;
     d.amplitude = r.amplitude;
     d.frequency_hz = r.frequency_hz;
     d.stop = duration;
-    o.disturbances.torques.push_back(d);
+    ripple.push_back(d);
   }
-  o.disturbances.torques.insert(o.disturbances.torques.end(), s.extra_disturbances.begin(), s.extra_disturbances.end());
+  o.disturbances.torques.insert(o.disturbances.torques.begin(), ripple.begin(), ripple.end());
   o.validate(model_->dof());
   return o;
 }
@@ -150,7 +143,7 @@ void Planner::check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   }
   require(std::isfinite(duration) && duration > 0.0, "duration", "must be finite and > 0 s", duration);
   require(std::isfinite(hold) && hold >= 0.0, "hold", "must be finite and >= 0 s", hold);
-  const double cycles = (duration + hold) / options_.scenario.period;
+  const double cycles = (duration + hold) / options_.loop.period;
   require(cycles <= 1e7, "duration + hold", "must be at most 1e7 control periods", duration + hold);
 }
 
@@ -193,7 +186,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   require_within_limits(*base, *model_, p->loop.period);
   const std::unique_ptr<Controller> untuned = pid(p->q0, false);
   const std::vector<bool> moving = moving_links(*model_, *base);
-  p->perturbations = options_.scenario.family.draw(n);
+  p->perturbations = options_.family.draw(n);
   std::vector<CostBreakdown> baseline_costs;
   for (const ScenarioPerturbation& perturbation : p->perturbations) {
     PerturbedScenario world = perturb(*model_, p->loop, perturbation);
@@ -212,7 +205,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     p->scenarios.push_back(std::move(s));
   }
   p->baseline = p->scenarios.front().baseline;
-  aggregate(baseline_costs, options_.scenario.family.worst_weight, p->baseline_cost);
+  aggregate(baseline_costs, options_.family.worst_weight, p->baseline_cost);
 
   const bool shaping = options_.method.reference == ReferenceKind::BSpline;
   p->quintic_interior =

@@ -23,6 +23,17 @@ void require_gains(const VectorJ& gains, int dof, const std::string& where) {
   require_nonnegative_joints(gains, dof, where, true);
 }
 
+// The move sets steps and hold_start; a value given for them would be overwritten, so it is refused.
+void validate_move_loop(const LoopOptions& loop, int dof) {
+  require(loop.steps == 0, "loop.steps", "is the move's ((duration + hold) / period + 1 cycles): leave it 0",
+          loop.steps);
+  require(std::isnan(loop.hold_start), "loop.hold_start", "is the move's duration: leave it unset (NaN)",
+          loop.hold_start);
+  LoopOptions checked = loop;
+  checked.steps = 1;
+  checked.validate(dof, "loop.");
+}
+
 }  // namespace
 
 std::string to_string(ControllerKind controller) { return name_of(kControllerKindNames, controller); }
@@ -74,26 +85,14 @@ std::vector<std::string> plan_method_presets() {
 std::string to_string(FnnSearch search) { return name_of(kSearches, search); }
 FnnSearch fnn_search_from_string(const std::string& name) { return value_of(kSearches, name, "fnn_search"); }
 
-void ScenarioOptions::validate(int dof) const {
-  require(std::isfinite(period) && period > 0.0 && period <= 1.0, "scenario.period", "must be in (0, 1] s", period);
+void PlannerOptions::validate(int dof) const {
+  validate_move_loop(loop, dof);
   family.validate(dof);
-  require_nonnegative(payload, "scenario.payload");
   for (std::size_t i = 0; i < ripple.size(); ++i) {
-    const std::string where = "scenario.ripple[" + std::to_string(i) + "]";
+    const std::string where = "ripple[" + std::to_string(i) + "]";
     require(std::isfinite(ripple[i].amplitude), where + ".amplitude", "must be finite", ripple[i].amplitude);
     require_nonnegative(ripple[i].frequency_hz, where + ".frequency_hz");
   }
-  for (std::size_t i = 0; i < extra_disturbances.size(); ++i) {
-    extra_disturbances[i].validate(dof, "scenario.extra_disturbances[" + std::to_string(i) + "]");
-  }
-  require_nonnegative(encoder_noise, "scenario.encoder_noise");
-  require(std::isfinite(velocity_cutoff_hz) && velocity_cutoff_hz > 0.0, "scenario.velocity_cutoff_hz",
-          "must be finite and > 0", velocity_cutoff_hz);
-  require(substeps >= 1 && substeps <= 1000, "scenario.substeps", "must be in [1, 1000]", substeps);
-}
-
-void PlannerOptions::validate(int dof) const {
-  scenario.validate(dof);
   pso.validate();
   weights.validate();
   method.validate();
@@ -129,11 +128,11 @@ std::string PlannerOptions::describe() const {
       << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
       << ", interior_points=" << interior_points
       << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
-      << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(scenario.payload)
-      << ", flexible=" << (scenario.flexible ? "True" : "False") << ", seed=" << scenario.seed
+      << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(loop.plant.payload)
+      << ", flexible=" << (flexible ? "True" : "False") << ", sensor_seed=" << loop.sensors.seed
       << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
       << ", integral_range=" << format_value(integral_range)
-      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz) << ", scenarios=" << scenario.family.count;
+      << ", vibration_cutoff_hz=" << format_value(vibration_cutoff_hz) << ", scenarios=" << family.count;
   return out.str();
 }
 

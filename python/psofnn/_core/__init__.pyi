@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'ScenarioFamily', 'ScenarioOptions', 'ScenarioPerturbation', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class LearningRule:
     """
     What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
@@ -514,6 +514,285 @@ class LimitViolation:
         """
         Sampled value there.
         """
+class PlantOptions:
+    """
+    The simulated arm's payload, friction and integration.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side friction per joint [N m s/rad, N m], None = none
+        """
+    @coulomb_friction.setter
+    def coulomb_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def coulomb_velocity(self) -> float:
+        """
+        tanh smoothing speed of the Coulomb term [rad/s]
+        """
+    @coulomb_velocity.setter
+    def coulomb_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload(self) -> float:
+        """
+        point mass at the tool point [kg]
+        """
+    @payload.setter
+    def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        RK4 steps per control period
+        """
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_limit(self) -> float:
+        """
+        |speed| beyond which the plant counts as diverged [rad/s]
+        """
+    @velocity_limit.setter
+    def velocity_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def viscous_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side friction per joint [N m s/rad, N m], None = none
+        """
+    @viscous_friction.setter
+    def viscous_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+class SensorOptions:
+    """
+    The encoders: noise, resolution, speed estimates.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def link_noise(self) -> float:
+        """
+        noise sigma of the link encoders [rad]
+        """
+    @link_noise.setter
+    def link_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def motor_noise(self) -> float:
+        """
+        noise sigma of the motor encoders [rad]
+        """
+    @motor_noise.setter
+    def motor_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def quantization(self) -> float:
+        """
+        encoder resolution [rad per count]; 0 = continuous
+        """
+    @quantization.setter
+    def quantization(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        noise stream
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_cutoff_hz(self) -> float:
+        """
+        low-pass of the speed estimates [Hz]
+        """
+    @velocity_cutoff_hz.setter
+    def velocity_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DisturbanceOptions:
+    """
+    Torques and payload changes added to the plant.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def payload_changes(self) -> list[tuple[float, float]]:
+        """
+        (time [s], mass [kg]): the tool payload from then on
+        """
+    @payload_changes.setter
+    def payload_changes(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        noise disturbances' stream
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torques(self) -> list:
+        """
+        dicts with the loop config's keys (type, amplitude, frequency_hz, phase, joint, start, stop, side)
+        """
+    @torques.setter
+    def torques(self, arg1: list) -> None:
+        ...
+class SafetyOptions:
+    """
+    What the loop watches and does after a fault.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def deflection_limit(self) -> float:
+        """
+        implausible deflection, x tau_max / K [-]
+        """
+    @deflection_limit.setter
+    def deflection_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joint_limit_margin(self) -> float:
+        """
+        slack beyond the joint limits [rad]
+        """
+    @joint_limit_margin.setter
+    def joint_limit_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        hold gains per joint [N m/rad, N m s/rad], None = 20 and 1
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        hold gains per joint [N m/rad, N m s/rad], None = 20 and 1
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def mode(self) -> str:
+        """
+        hold or zero_torque
+        """
+    @mode.setter
+    def mode(self, arg1: str) -> None:
+        ...
+    @property
+    def saturation_time(self) -> float:
+        """
+        saturation fault after this long at +-tau_max [s]
+        """
+    @saturation_time.setter
+    def saturation_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed_limit(self) -> float:
+        """
+        over-speed, x qd_max [-]
+        """
+    @speed_limit.setter
+    def speed_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stuck_time(self) -> float:
+        """
+        an encoder repeating its value this long is stuck [s]
+        """
+    @stuck_time.setter
+    def stuck_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stuck_torque(self) -> float:
+        """
+        ... while |tau| beyond gravity >= this x tau_max [-]
+        """
+    @stuck_torque.setter
+    def stuck_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_tolerance(self) -> float:
+        """
+        slack before a command counts as beyond tau_max [-]
+        """
+    @torque_tolerance.setter
+    def torque_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tracking_limit(self) -> float:
+        """
+        tracking error fault [rad]
+        """
+    @tracking_limit.setter
+    def tracking_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class LoopOptions:
+    """
+    The control loop's options, the keys of a loop config (ControlLoop takes them as dicts). Keywords set
+    the attributes, e.g. LoopOptions(period=2e-3); nested options change in place (o.plant.payload = 0.2).
+    """
+    disturbances: DisturbanceOptions
+    plant: PlantOptions
+    safety: SafetyOptions
+    sensors: SensorOptions
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self, dof: typing.SupportsInt | typing.SupportsIndex, prefix: str = '') -> None:
+        ...
+    @property
+    def faults(self) -> list:
+        """
+        injected sensor faults: dicts with the loop config's keys (type, encoder, joint, start, stop)
+        """
+    @faults.setter
+    def faults(self, arg1: list) -> None:
+        ...
+    @property
+    def hold_start(self) -> float:
+        """
+        metrics' hold window start [s]; NaN = reference duration
+        """
+    @hold_start.setter
+    def hold_start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        control period [s]
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        log capacity (cycles)
+        """
+    @steps.setter
+    def steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class PlantStatus:
     """
     Outcome of Plant.advance.
@@ -1130,94 +1409,6 @@ class ScenarioFamily:
     @worst_weight.setter
     def worst_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-class ScenarioOptions:
-    """
-    The simulated world of a plan (defaults: docs/design.md §5, the paper3 scenario).
-    """
-    def __init__(self, **kwargs) -> None:
-        ...
-    def __repr__(self) -> str:
-        ...
-    @property
-    def encoder_noise(self) -> float:
-        """
-        sigma of every encoder [rad]
-        """
-    @encoder_noise.setter
-    def encoder_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def extra_disturbances(self) -> list:
-        """
-        further torque disturbances: dicts with the loop config's keys (type, amplitude, ...)
-        """
-    @extra_disturbances.setter
-    def extra_disturbances(self, arg1: list) -> None:
-        ...
-    @property
-    def family(self) -> ScenarioFamily:
-        """
-        the randomized set the PSO tunes on (count 1: this only)
-        """
-    @family.setter
-    def family(self, arg0: ScenarioFamily) -> None:
-        ...
-    @property
-    def flexible(self) -> bool:
-        """
-        plant with the robot's joint flexibility
-        """
-    @flexible.setter
-    def flexible(self, arg0: bool) -> None:
-        ...
-    @property
-    def payload(self) -> float:
-        """
-        unmodelled tool payload [kg]
-        """
-    @payload.setter
-    def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def period(self) -> float:
-        """
-        control period [s]
-        """
-    @period.setter
-    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def ripple(self) -> list[tuple[float, float]]:
-        """
-        (amplitude [N m], frequency [Hz]) sines on every joint while moving
-        """
-    @ripple.setter
-    def ripple(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
-        ...
-    @property
-    def seed(self) -> int:
-        """
-        sensor noise seed (disturbances use seed + 1)
-        """
-    @seed.setter
-    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def substeps(self) -> int:
-        """
-        RK4 steps per control period
-        """
-    @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def velocity_cutoff_hz(self) -> float:
-        """
-        speed estimate low-pass [Hz]
-        """
-    @velocity_cutoff_hz.setter
-    def velocity_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
 class CostWeights:
     """
     Weights of the PSO cost. Each quality term is divided by the same term of the untuned baseline (the
@@ -1288,7 +1479,6 @@ class PlannerOptions:
     from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
     kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
     """
-    scenario: ScenarioOptions
     weights: CostWeights
     def __init__(self, **kwargs) -> None:
         ...
@@ -1367,6 +1557,22 @@ class PlannerOptions:
         """
     @error_range.setter
     def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def family(self) -> ScenarioFamily:
+        """
+        the randomized set the PSO tunes on (count 1: the loop only)
+        """
+    @family.setter
+    def family(self, arg0: ScenarioFamily) -> None:
+        ...
+    @property
+    def flexible(self) -> bool:
+        """
+        plant with the robot's joint flexibility
+        """
+    @flexible.setter
+    def flexible(self, arg0: bool) -> None:
         ...
     @property
     def fnn_learning(self) -> LearningRule:
@@ -1491,6 +1697,14 @@ class PlannerOptions:
     def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
     @property
+    def loop(self) -> LoopOptions:
+        """
+        period, plant, sensors, further disturbances, faults and safety of every move; steps and hold_start are the move's (leave them 0 and NaN)
+        """
+    @loop.setter
+    def loop(self, arg0: LoopOptions) -> None:
+        ...
+    @property
     def method(self) -> str:
         """
         a preset (METHODS: pso_nn, ...) or 'controller+reference' (tuned); sets controller, reference and tuned
@@ -1529,6 +1743,14 @@ class PlannerOptions:
         """
     @reference.setter
     def reference(self, arg1: str) -> None:
+        ...
+    @property
+    def ripple(self) -> list[tuple[float, float]]:
+        """
+        (amplitude [N m], frequency [Hz]) sines on every joint while moving (they stop at the duration)
+        """
+    @ripple.setter
+    def ripple(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
         ...
     @property
     def rules(self) -> int:
@@ -1798,7 +2020,7 @@ class Planner:
     @property
     def model(self) -> Robot:
         """
-        the plant's robot (rigid when scenario.flexible is False)
+        the plant's robot (rigid when options.flexible is False)
         """
     @property
     def options(self) -> PlannerOptions:

@@ -63,7 +63,8 @@ struct LoopOptions {
   std::vector<SensorFault> faults;
   SafetyOptions safety;
 
-  void validate(int dof) const;
+  //! Throws InvalidInputError naming prefix + the key (e.g. "loop." + "plant.payload").
+  void validate(int dof, const std::string& prefix = "") const;
 };
 
 //! Outcome of one ControlLoop::step().

@@ -39,7 +39,7 @@ class Planner {
   Planner(const RobotModel& robot, PlannerOptions options = PlannerOptions());
 
   const PlannerOptions& options() const { return options_; }
-  //! The plant's model (the robot, or its rigid variant when scenario.flexible is false).
+  //! The plant's model (the robot, or its rigid variant when options().flexible is false).
   const RobotModel& model() const { return *model_; }
 
   //! Plans the move q_start -> q_goal in `duration` [s] > 0, then `hold` [s] >= 0 at the goal.
@@ -58,7 +58,8 @@ class Planner {
   //! The IK used by plan_to_pose.
   Eigen::VectorXd solve_goal(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Matrix4d& goal_pose) const;
 
-  //! The scenario's loop options for a move of `duration` followed by `hold`.
+  //! options().loop for a move of `duration` followed by `hold`: its steps and hold window, the
+  //! ripple (stopping at `duration`) ahead of the loop's own torques.
   LoopOptions loop_options(double duration, double hold) const;
   //! The method's untuned controller for a move from q_start (the PSO's initial guess).
   std::unique_ptr<Controller> initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;

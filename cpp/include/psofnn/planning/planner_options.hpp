@@ -1,6 +1,6 @@
 #pragma once
-//! What the planner is asked to do (docs/design.md §5–7): the method, the scenario of the move, the
-//! PSO budget, the cost weights and the default controllers' set-up.
+//! What the planner is asked to do (docs/design.md §5–7): the method, the loop every move runs in,
+//! the PSO budget, the cost weights and the default controllers' set-up.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -89,25 +89,6 @@ struct RippleTerm {
   double frequency_hz = 0.0;  //!< [Hz]
 };
 
-//! The simulated world of docs/design.md §5 (defaults: the paper3 scenario).
-struct ScenarioOptions {
-  double period = 1e-3;   //!< control period [s]
-  bool flexible = true;   //!< plant with the robot's joint flexibility; false: its rigid variant
-  double payload = 0.1;   //!< unmodelled point payload at the tool [kg]
-  //! Ripple on every joint for 0 <= t < duration [N m, Hz].
-  std::vector<RippleTerm> ripple{{0.05, 3.0}, {0.02, 7.0}};
-  std::vector<TorqueDisturbance> extra_disturbances;  //!< further torques (steps, noise, ...) as given
-  double encoder_noise = 2e-5;        //!< sigma of every motor and link encoder [rad]
-  double velocity_cutoff_hz = 200.0;  //!< low-pass of the speed estimates [Hz]
-  int substeps = 1;                   //!< RK4 steps per control period
-  std::uint64_t seed = 1;             //!< sensor noise stream; the disturbance stream uses seed + 1
-  //! The randomized set the PSO tunes on (this scenario first); count 1: this scenario only.
-  ScenarioFamily family;
-
-  //! Throws InvalidInputError naming scenario.<field>.
-  void validate(int dof) const;
-};
-
 //! Everything a planner does, with safe defaults. Empty gain vectors are derived per joint from the
 //! inertia the joint's motor drives at the start pose, J_j = M_jj(q_start) + B_j (link-side mass
 //! matrix of the nominal model plus the rotor inertia), and one closed-loop bandwidth w = 2 pi
@@ -115,7 +96,25 @@ struct ScenarioOptions {
 //! baseline has the same dynamics on every joint of every robot, whatever its torque limits.
 struct PlannerOptions {
   PlanMethod method;                       //!< what to tune and track (default: pso_nn)
-  ScenarioOptions scenario;                //!< plant, disturbances, sensors
+  //! Period, plant, sensors, further disturbances, faults and safety of every simulated move; the
+  //! defaults are the paper3 scenario of docs/design.md §5 (period 1 ms, one RK4 step, speed cut-off
+  //! 200 Hz: LoopOptions'). steps and hold_start belong to the move ((duration + hold) / period + 1
+  //! cycles, hold window from the duration): they must stay 0 and NaN (InvalidInputError otherwise).
+  LoopOptions loop = [] {
+    LoopOptions o;
+    o.steps = 0;
+    o.plant.payload = 0.1;  // unmodelled: no controller's model carries it
+    o.sensors.link_noise = o.sensors.motor_noise = 2e-5;
+    o.sensors.seed = 1;
+    o.disturbances.seed = 2;
+    return o;
+  }();
+  bool flexible = true;  //!< plant with the robot's joint flexibility; false: its rigid variant
+  //! Ripple on every joint for 0 <= t < duration: it stops with the move, which the loop options cannot
+  //! know; before loop.disturbances.torques in the loop [N m, Hz].
+  std::vector<RippleTerm> ripple{{0.05, 3.0}, {0.02, 7.0}};
+  //! The randomized set the PSO tunes on (this loop first); count 1: this loop only.
+  ScenarioFamily family;
   //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule with the library's
   //! other PSO defaults: on the planner's costs it beat the library's linear rule, eq 29 as printed
   //! and the previous c1 = c2 = 2, clamp 0.2 (README, PSO benchmarks).
@@ -160,7 +159,8 @@ struct PlannerOptions {
   //! Cut-off between slow drift and vibration of the hold-window metrics (0: linear detrend) [Hz].
   double vibration_cutoff_hz = kVibrationCutoffHz;
 
-  //! Throws InvalidInputError naming the first invalid field.
+  //! Throws InvalidInputError naming the first invalid field (loop.<key> for the loop's, through
+  //! LoopOptions::validate).
   void validate(int dof) const;
   std::string describe() const;
 };

@@ -72,7 +72,7 @@ struct ScenarioFamily {
   Interval ripple_frequency_scale{0.9, 1.1};  //!< ripple frequency factor [-]
   double extra_hold = 0.0;  //!< longer hold of every drawn scenario [s]
 
-  //! Throws InvalidInputError naming scenario.family.<field>.
+  //! Throws InvalidInputError naming family.<field>.
   void validate(int dof) const;
   //! count perturbations: an empty one (the nominal scenario, named "nominal") and count - 1 draws
   //! named "tuning_<k>", each with a sensor seed of its own. The same for the same options.
