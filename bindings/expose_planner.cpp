@@ -130,13 +130,10 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
   m.def("perturbations_to_yaml", &io::perturbations_to_yaml, py::arg("cases"), "the cases file text");
 }
 
-py::dict summary_dict(const RobustnessSummary& s) {
-  static const Field<RobustnessSummary, double> fields[] = {
-      {"tool_rms_mm", &RobustnessSummary::tool_rms_mm},         {"tool_peak_mm", &RobustnessSummary::tool_peak_mm},
-      {"jitter_peak_mm", &RobustnessSummary::jitter_peak_mm},   {"jitter_rms_mm", &RobustnessSummary::jitter_rms_mm},
-      {"static_error_mm", &RobustnessSummary::static_error_mm}, {"max_rms_error", &RobustnessSummary::max_rms_error}};
-  return fields_dict(s, fields);
-}
+const Field<RobustnessSummary, double> kSummaryFields[] = {
+    {"tool_rms_mm", &RobustnessSummary::tool_rms_mm},         {"tool_peak_mm", &RobustnessSummary::tool_peak_mm},
+    {"jitter_peak_mm", &RobustnessSummary::jitter_peak_mm},   {"jitter_rms_mm", &RobustnessSummary::jitter_rms_mm},
+    {"static_error_mm", &RobustnessSummary::static_error_mm}, {"max_rms_error", &RobustnessSummary::max_rms_error}};
 
 py::dict report_dict(const RobustnessReport& r) {
   py::list cases;
@@ -153,8 +150,8 @@ py::dict report_dict(const RobustnessReport& r) {
   py::dict d;
   d["cases"] = cases;
   d["faults"] = r.faults;
-  d["mean"] = summary_dict(r.mean);
-  d["worst"] = summary_dict(r.worst);
+  d["mean"] = fields_dict(r.mean, kSummaryFields);
+  d["worst"] = fields_dict(r.worst, kSummaryFields);
   return d;
 }
 
@@ -235,11 +232,9 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
                      "search box of the PID's integral gains: [0, integral_range x default]")
       .def_readwrite("vibration_cutoff_hz", &PlannerOptions::vibration_cutoff_hz,
                      "drift/vibration cut-off of the hold metrics [Hz]; 0: linear detrend");
-  const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {{"kp", &PlannerOptions::kp},
-                                                                      {"ki", &PlannerOptions::ki},
-                                                                      {"kd", &PlannerOptions::kd},
-                                                                      {"ct_kp", &PlannerOptions::ct_kp},
-                                                                      {"ct_kd", &PlannerOptions::ct_kd}};
+  const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {
+      {"kp", &PlannerOptions::kp}, {"ki", &PlannerOptions::ki}, {"kd", &PlannerOptions::kd},
+      {"ct_kp", &PlannerOptions::ct_kp}, {"ct_kd", &PlannerOptions::ct_kd}};
   def_joint_vectors(c, gains, "per-joint gains, None = derived from the torque limits");
   def_pair_list(c, "ripple", &PlannerOptions::ripple, &RippleTerm::amplitude, &RippleTerm::frequency_hz,
                 "(amplitude [N m], frequency [Hz]) sines on every joint while moving (they stop at the duration)");
@@ -250,11 +245,9 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
   pso_field(c, "inertia", [](const PlannerOptions& o) { return to_string(o.pso.inertia); },
             [](PlannerOptions& o, const std::string& s) { o.pso.inertia = inertia_rule_from_string(s); },
             "paper, adaptive or linear");
-  const std::pair<const char*, double PsoOptions::*> reals[] = {{"w_max", &PsoOptions::w_max},
-                                                                {"w_min", &PsoOptions::w_min},
-                                                                {"c1", &PsoOptions::c1},
-                                                                {"c2", &PsoOptions::c2},
-                                                                {"velocity_clamp", &PsoOptions::velocity_clamp}};
+  const std::pair<const char*, double PsoOptions::*> reals[] = {
+      {"w_max", &PsoOptions::w_max}, {"w_min", &PsoOptions::w_min}, {"c1", &PsoOptions::c1},
+      {"c2", &PsoOptions::c2}, {"velocity_clamp", &PsoOptions::velocity_clamp}};
   def_member_table<double>(
       c, reals, [](const PlannerOptions& o, double PsoOptions::*m) { return o.pso.*m; },
       [](PlannerOptions& o, double PsoOptions::*m, double v, const std::string&) { o.pso.*m = v; }, "PSO option");
