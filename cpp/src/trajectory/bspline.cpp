@@ -98,18 +98,18 @@ double elementary_symmetric(const std::array<double, kDegree>& x, int m) {
 
 BSplineTrajectory::BSplineTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                      const Eigen::Ref<const Eigen::VectorXd>& qf, double duration,
-                                     const Eigen::Ref<const Eigen::MatrixXd>& interior)
-    : duration_(duration) {
-  const VectorJ start = joint_vector(q0, "BSplineTrajectory: q0");
-  const VectorJ goal = joint_vector(qf, "BSplineTrajectory: qf");
+                                     const Eigen::Ref<const Eigen::MatrixXd>& interior) {
+  q0_ = joint_vector(q0, "BSplineTrajectory: q0");
+  qf_ = joint_vector(qf, "BSplineTrajectory: qf");
+  duration_ = duration;
   require_size(qf.size(), q0.size(), "BSplineTrajectory: qf (same size as q0)");
   check_duration(duration, "BSplineTrajectory");
   require_size(interior.cols(), q0.size(), "BSplineTrajectory: interior columns (one per joint)");
   const auto k = static_cast<int>(interior.rows());
   control_.resize(q0.size(), k + 6);
   for (int i = 0; i < 3; ++i) {
-    control_.col(i) = start;
-    control_.col(k + 3 + i) = goal;
+    control_.col(i) = q0_;
+    control_.col(k + 3 + i) = qf_;
   }
   knots_.resize(k + 12);
   for (int i = 0; i < knots_.size(); ++i) knots_[i] = clamped_knot(i, k);

@@ -76,8 +76,9 @@ SCurveTrajectory::SCurveTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                    const Eigen::Ref<const Eigen::VectorXd>& qf,
                                    const Eigen::Ref<const Eigen::VectorXd>& qd_max,
                                    const Eigen::Ref<const Eigen::VectorXd>& qdd_max,
-                                   const Eigen::Ref<const Eigen::VectorXd>& jerk_max)
-    : q0_(joint_vector(q0, "SCurveTrajectory: q0")), qf_(joint_vector(qf, "SCurveTrajectory: qf")) {
+                                   const Eigen::Ref<const Eigen::VectorXd>& jerk_max) {
+  q0_ = joint_vector(q0, "SCurveTrajectory: q0");
+  qf_ = joint_vector(qf, "SCurveTrajectory: qf");
   plan(qd_max, qdd_max, jerk_max);
   if (minimum_duration_ == 0.0) {
     throw InvalidInputError(
@@ -91,8 +92,9 @@ SCurveTrajectory::SCurveTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
                                    const Eigen::Ref<const Eigen::VectorXd>& qf,
                                    const Eigen::Ref<const Eigen::VectorXd>& qd_max,
                                    const Eigen::Ref<const Eigen::VectorXd>& qdd_max,
-                                   const Eigen::Ref<const Eigen::VectorXd>& jerk_max, double duration)
-    : q0_(joint_vector(q0, "SCurveTrajectory: q0")), qf_(joint_vector(qf, "SCurveTrajectory: qf")) {
+                                   const Eigen::Ref<const Eigen::VectorXd>& jerk_max, double duration) {
+  q0_ = joint_vector(q0, "SCurveTrajectory: q0");
+  qf_ = joint_vector(qf, "SCurveTrajectory: qf");
   plan(qd_max, qdd_max, jerk_max);
   check_duration(duration, "SCurveTrajectory");
   require(duration >= minimum_duration_, "SCurveTrajectory",

@@ -1,7 +1,6 @@
 #include "psofnn/trajectory/trajectory.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "sampling.hpp"
 
@@ -15,27 +14,15 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
-VectorJ Trajectory::start() const {
-  TrajectorySample s;
-  sample(-std::numeric_limits<double>::infinity(), s);
-  return s.q;
-}
-
-VectorJ Trajectory::goal() const {
-  TrajectorySample s;
-  sample(std::numeric_limits<double>::infinity(), s);
-  return s.q;
-}
-
 void Trajectory::set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior) {
   require_size(interior.rows(), 0, "set_interior: rows (this reference has no interior points)");
 }
 
 QuinticTrajectory::QuinticTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
-                                     const Eigen::Ref<const Eigen::VectorXd>& qf, double duration)
-    : q0_(joint_vector(q0, "QuinticTrajectory: q0")),
-      qf_(joint_vector(qf, "QuinticTrajectory: qf")),
-      duration_(duration) {
+                                     const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) {
+  q0_ = joint_vector(q0, "QuinticTrajectory: q0");
+  qf_ = joint_vector(qf, "QuinticTrajectory: qf");
+  duration_ = duration;
   require_size(qf.size(), q0.size(), "QuinticTrajectory: qf (same size as q0)");
   check_duration(duration, "QuinticTrajectory");
 }

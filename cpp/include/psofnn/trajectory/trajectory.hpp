@@ -18,18 +18,19 @@ struct TrajectorySample {
   VectorJ jerk;  //!< jerk [rad/s^3]
 };
 
-//! Base of every reference. Before t = 0 it holds the start, after duration() the goal.
+//! Base of every reference: a rest-to-rest move from start() to goal() over duration(). Before t = 0
+//! it holds the start, after duration() the goal.
 class Trajectory {
  public:
   virtual ~Trajectory() = default;
-  virtual int dof() const = 0;
-  virtual double duration() const = 0;  //!< [s]
+  int dof() const { return static_cast<int>(q0_.size()); }
+  double duration() const { return duration_; }  //!< [s]
   //! "quintic", "bspline", "scurve" or "shaped" (the YAML `reference.type`).
   virtual std::string type() const = 0;
   //! The position held before t = 0 [rad or m].
-  VectorJ start() const;
+  const VectorJ& start() const { return q0_; }
   //! The position held from duration() on [rad or m].
-  VectorJ goal() const;
+  const VectorJ& goal() const { return qf_; }
   //! Writes the sample at time t [s] into out (resized to dof, no heap use).
   virtual void sample(double t, TrajectorySample& out) const = 0;
   //! Independent copy, e.g. one per worker thread.
@@ -39,6 +40,12 @@ class Trajectory {
   virtual int interior_count() const { return 0; }
   //! Replaces the interior points (interior_count() x dof) without allocating.
   virtual void set_interior(const Eigen::Ref<const Eigen::MatrixXd>& interior);
+
+ protected:
+  // Every reference is one move, so its ends and duration live here (set by each constructor).
+  VectorJ q0_;
+  VectorJ qf_;
+  double duration_ = 0.0;
 };
 
 // Every trajectory below is rest-to-rest: outside the open interval (0, duration) sample() writes the
@@ -52,16 +59,9 @@ class QuinticTrajectory final : public Trajectory {
   //! q0, qf: start and goal [rad or m], 1..kMaxDof values; duration > 0 [s].
   QuinticTrajectory(const Eigen::Ref<const Eigen::VectorXd>& q0,
                     const Eigen::Ref<const Eigen::VectorXd>& qf, double duration);
-  int dof() const override { return static_cast<int>(q0_.size()); }
-  double duration() const override { return duration_; }
   std::string type() const override { return "quintic"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
-
- private:
-  VectorJ q0_;
-  VectorJ qf_;
-  double duration_;
 };
 
 //! Clamped quintic (degree 5) B-spline per joint on a uniform clamped knot vector over [0, T].
@@ -92,8 +92,6 @@ class BSplineTrajectory final : public Trajectory {
   Eigen::MatrixXd interior() const;
   int interior_count() const override { return static_cast<int>(control_.cols()) - 6; }
 
-  int dof() const override { return static_cast<int>(control_.rows()); }
-  double duration() const override { return duration_; }
   std::string type() const override { return "bspline"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
@@ -104,7 +102,6 @@ class BSplineTrajectory final : public Trajectory {
   Eigen::MatrixXd control_;  // dof x (k + 6): one control point per column
   Eigen::VectorXd knots_;    // k + 12 knots on the normalized interval [0, 1]
   Eigen::MatrixXd taylor_;   // dof x 6 (k + 1): span s, power m in column 6 s + m (normalized time)
-  double duration_;
 };
 
 //! Jerk-limited (double-S, seven-phase) rest-to-rest move per joint, all joints synchronized.
@@ -137,8 +134,6 @@ class SCurveTrajectory final : public Trajectory {
   const VectorJ& qd_max() const { return qd_max_; }      //!< speed limit per joint [rad/s]
   const VectorJ& qdd_max() const { return qdd_max_; }    //!< acceleration limit per joint [rad/s^2]
   const VectorJ& jerk_max() const { return jerk_max_; }  //!< jerk limit per joint [rad/s^3]
-  int dof() const override { return static_cast<int>(q0_.size()); }
-  double duration() const override { return duration_; }
   std::string type() const override { return "scurve"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
@@ -164,12 +159,9 @@ class SCurveTrajectory final : public Trajectory {
   // Sets the common duration and slows every joint down to it.
   void stretch(double duration);
 
-  VectorJ q0_;
-  VectorJ qf_;
   VectorJ qd_max_, qdd_max_, jerk_max_;
   std::vector<Profile> profiles_;
   double minimum_duration_ = 0.0;
-  double duration_ = 0.0;
 };
 
 //! ZVD input shaping of a base trajectory: the convolution of the base with three impulses of
@@ -191,8 +183,6 @@ class ShapedTrajectory final : public Trajectory {
   const Trajectory& base() const { return *base_; }
   double frequency_hz() const { return frequency_hz_; }    //!< the mode's natural frequency [Hz]
   double damping_ratio() const { return damping_ratio_; }  //!< the mode's damping ratio [-]
-  int dof() const override { return base_->dof(); }
-  double duration() const override { return duration_; }
   std::string type() const override { return "shaped"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
@@ -203,9 +193,6 @@ class ShapedTrajectory final : public Trajectory {
   double damping_ratio_;
   std::array<double, 3> amplitudes_{};
   std::array<double, 3> times_{};
-  VectorJ q0_;
-  VectorJ qf_;
-  double duration_;
 };
 
 //! A joint limit a trajectory exceeds.
