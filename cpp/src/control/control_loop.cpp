@@ -336,7 +336,7 @@ LoopStatus ControlLoop::step() {
   record(t, faults);
   ++cycle_;
   if (plant_.advance(tau_, disturbance_.motor(), disturbance_.link(), options_.period) != PlantStatus::Ok) {
-    log_.faults[log_.size - 1] |= static_cast<std::int32_t>(FaultCode::PlantDiverged);
+    log_.faults[log_.size - 1] |= bit(FaultCode::PlantDiverged);
     if (log_.fault_cycle < 0) {
       log_.first_fault = FaultCode::PlantDiverged;
       log_.fault_cycle = cycle_ - 1;

@@ -126,13 +126,10 @@ void Sensors::estimate_speeds(const Measurement& last_valid) {
     has_previous = true;
   };
   for (int j = 0; j < n_; ++j) {
-    bool has_q = has_previous_q_[j], has_theta = has_previous_theta_[j];
-    filter(link_ok[j], measured.q[j], measured.qd[j], previous_q_[j], last_valid.q[j], last_valid.qd[j], has_q,
-           frozen_q[j]);
+    filter(link_ok[j], measured.q[j], measured.qd[j], previous_q_[j], last_valid.q[j], last_valid.qd[j],
+           has_previous_q_[j], frozen_q[j]);
     filter(motor_ok[j], measured.theta[j], measured.thetad[j], previous_theta_[j], last_valid.theta[j],
-           last_valid.thetad[j], has_theta, frozen_theta[j]);
-    has_previous_q_[j] = has_q;
-    has_previous_theta_[j] = has_theta;
+           last_valid.thetad[j], has_previous_theta_[j], frozen_theta[j]);
   }
 }
 

@@ -51,7 +51,7 @@ std::string PlanMethod::name() const {
   for (const auto& [preset, method] : kPresets) {
     if (method == *this) return preset;
   }
-  return to_string(controller) + "+" + to_string(reference) + (tuned ? "" : " (untuned)");
+  return to_string(controller) + "+" + to_string(reference);
 }
 
 void PlanMethod::validate(const std::string& prefix) const {

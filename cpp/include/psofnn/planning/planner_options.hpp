@@ -55,8 +55,8 @@ struct PlanMethod {
   //! controller's default initialization, no PSO.
   bool tuned = true;
 
-  //! The preset's name when it is one, else "<controller>+<reference>" (" (untuned)" appended when
-  //! not tuned); plan_method_from_string reads every valid method's name back.
+  //! The preset's name when it is one, else "<controller>+<reference>" (the only untuned method is
+  //! the fnn preset); plan_method_from_string reads every valid method's name back.
   std::string name() const;
   //! Throws InvalidInputError naming `prefix` + controller / reference / tuned for a combination
   //! that is not available: untuned is only the fnn preset, scurve and zvd are only tracked by pid.
