@@ -99,9 +99,13 @@ def _robot(scenario):
 
 def _options(cell):
     m = _BY_KEY[cell["key"]]
-    return PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
-                          pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
-                          stall_tolerance=cell["stall_tolerance"])
+    options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
+                             pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
+                             stall_tolerance=cell["stall_tolerance"])
+    # The untuned ablation has no search, so a tuning set would only multiply its one run.
+    if m.role != "ablation":
+        options.family.count = cell["tuning_scenarios"]
+    return options
 
 
 def _plan_path(out, key, seed):
@@ -252,10 +256,15 @@ def _joined(stats, name, count):
     return " / ".join(_spread(stats[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, dof, budget, seeds, baseline, quick):
+def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, dof, budget, seeds, baseline, quick,
+              tuning_scenarios):
     ends = SCENARIOS[scenario]["ends"]
+    tuned_on = ("the nominal scenario" if tuning_scenarios == 1 else
+                f"{tuning_scenarios} scenarios (the nominal one and {tuning_scenarios - 1} drawn from the default "
+                "ScenarioFamily, the same for every method)")
     lines = [f"# {scenario}: {len(seeds)} PSO seeds x PSO {budget['particles']} particles x "
-             f"{budget['iterations']} iterations per tuned method", ""]
+             f"{budget['iterations']} iterations per tuned method", "", f"Every tuned method is tuned on {tuned_on}.",
+             ""]
     if quick:
         lines += ["**--quick: a smoke test. This budget is far too small to compare methods; nothing below says "
                   "which method is better.**", ""]
@@ -418,14 +427,16 @@ def _figures(labels, out, runs, ends):
 
 
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
-              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, engine="local",
-              address=None, workers=None, echo=print):
+              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, tuning_scenarios=1,
+              engine="local", address=None, workers=None, echo=print):
     """Runs the study and writes every file into ``out``; returns the summary (also in summary.json).
 
     quick: QUICK_BUDGET and QUICK_SEEDS instead of DEFAULT_BUDGET and DEFAULT_SEEDS; seeds (a count
     N: PSO seeds 0..N-1), particles and iterations override either. methods: keys of STUDY (default:
     all; pso_nn and pid are always run). stall_iterations and stall_tolerance: the PSO's optional stall
-    termination. engine, address, workers: how the cells run (psofnn.engine.run_cells).
+    termination. tuning_scenarios: K, every tuned method's scenario family (the nominal scenario and
+    K - 1 drawn from ScenarioFamily's default ranges and seed, the same set for every method; 1: the
+    nominal scenario only). engine, address, workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
     if scenario not in SCENARIOS:
@@ -435,6 +446,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     count = seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise ValueError(f"seeds: must be a positive integer, got {count!r}")
+    if isinstance(tuning_scenarios, bool) or not isinstance(tuning_scenarios, int) or tuning_scenarios < 1:
+        raise ValueError(f"tuning_scenarios: must be a positive integer, got {tuning_scenarios!r}")
     keys = [m.key for m in STUDY]
     if methods is not None:
         unknown = sorted(set(methods) - set(keys))
@@ -444,13 +457,13 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     seed_list = list(range(count))
     os.makedirs(os.path.join(out, "plans"), exist_ok=True)
     stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
-    cells = [dict(scenario=scenario, key=k, seed=s, **budget, **stall)
+    cells = [dict(scenario=scenario, key=k, seed=s, tuning_scenarios=tuning_scenarios, **budget, **stall)
              for k in keys for s in (seed_list if _BY_KEY[k].role != "ablation" else seed_list[:1])]
     tuned = [k for k in keys if _BY_KEY[k].role != "ablation"]
     echo(f"psofnn reproduce: {scenario}, PSO seeds {seed_list[0]}..{seed_list[-1]}, budget {budget['particles']} "
          f"particles x {budget['iterations']} iterations = {budget['particles'] * budget['iterations']} simulated "
-         f"moves per seed for each of {len(tuned)} tuned methods ({', '.join(tuned)}); {len(cells)} cells on "
-         f"engine '{engine}'")
+         f"evaluations per seed for each of {len(tuned)} tuned methods ({', '.join(tuned)}), each simulating "
+         f"{tuning_scenarios} tuning scenario(s); {len(cells)} cells on engine '{engine}'")
     if quick:
         echo("--quick: a smoke test; its budget is far too small to compare methods.")
     results = engines.run_cells(_plan_cell, cells, engine=engine, address=address, workers=workers,
@@ -489,7 +502,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     _write_curves(files["cost_vs_budget"], curves)
     cases = len(by_key["pid"][0]["held_out"]["cases"])
     table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, robot.dof, budget, seed_list,
-                      baseline, quick)
+                      baseline, quick, tuning_scenarios)
     files["robustness_md"] = os.path.join(out, "robustness.md")
     with open(files["robustness_md"], "w") as f:
         f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
@@ -517,7 +530,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
                         "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
                         "statistics": stats[k]} for k in keys},
         "comparison": comparison, "bounds": bounds, "cost_vs_budget": curves,
-        "settled_budget": _settled_budget(curves) if curves else None, "stall": stall, "files": files,
+        "settled_budget": _settled_budget(curves) if curves else None, "stall": stall,
+        "tuning_scenarios": tuning_scenarios, "files": files,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
     summary["seconds"] = time.perf_counter() - started

@@ -118,6 +118,8 @@ def test_cli_reproduce_passes_the_engine_on(monkeypatch):
     assert (seen["engine"], seen["address"], seen["workers"]) == ("ray", "127.0.0.1:6379", 3)
     assert cli.main(["reproduce"]) == 0
     assert (seen["engine"], seen["address"], seen["workers"]) == ("local", None, None)
+    assert seen["tuning_scenarios"] == 1
+    assert cli.main(["reproduce", "--tuning-scenarios", "4"]) == 0 and seen["tuning_scenarios"] == 4
 
 
 def test_cli_reproduce_rejects_a_bad_engine_choice(tmp_path, capsys):
@@ -136,6 +138,18 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
         reproduce.reproduce(out=str(tmp_path), seeds=0)
     with pytest.raises(ValueError, match="methods: unknown"):
         reproduce.reproduce(out=str(tmp_path), methods=["pid_tuned"])
+    for bad in (0, 2.0, True):
+        with pytest.raises(ValueError, match=f"tuning_scenarios: must be a positive integer, got {bad!r}"):
+            reproduce.reproduce(out=str(tmp_path), tuning_scenarios=bad)
+
+
+def test_reproduce_tunes_every_method_on_the_same_scenario_family(tmp_path):
+    assert cli.main(["reproduce", "--out", str(tmp_path), "--no-progress", "--seeds", "1", "--particles", "2",
+                     "--iterations", "1", "--methods", "pid", "fnn", "--tuning-scenarios", "3"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["tuning_scenarios"] == 3
+    assert {k: m["scenarios"] for k, m in summary["methods"].items()} == {"pso_nn": 3, "pid": 3, "fnn": 1}
+    assert "tuned on 3 scenarios" in (tmp_path / "results.md").read_text()
 
 
 def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
