@@ -209,10 +209,11 @@ void FuzzyNeuralNetwork::normalize_far_input(const Eigen::Ref<const Eigen::Vecto
   firing_ /= firing_.sum();
 }
 
-void FuzzyNeuralNetwork::backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy) {
+void FuzzyNeuralNetwork::backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy, bool memberships) {
   const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
   // dE/dw_jk = dy_k O_j
   Eigen::Map<Eigen::MatrixXd>(gradient_.data() + 2 * nm, outputs_, rules_).noalias() = dy * firing_.transpose();
+  if (!memberships) return;
   // dE/dO_j = sum_k dy_k w_jk; through the softmax dE/ds_j = O_j (dE/dO_j - sum_l O_l dE/dO_l).
   rule_error_.noalias() = weights().transpose() * dy;
   const double mean = firing_.dot(rule_error_);
@@ -233,7 +234,7 @@ const Eigen::VectorXd& FuzzyNeuralNetwork::gradient(const Eigen::Ref<const Eigen
                                                     const Eigen::Ref<const Eigen::VectorXd>& target) {
   check_vector(target, outputs_, "FuzzyNeuralNetwork.gradient target");
   output_error_ = forward(x) - target;
-  backpropagate(output_error_);
+  backpropagate(output_error_, true);
   return gradient_;
 }
 
@@ -241,12 +242,12 @@ void FuzzyNeuralNetwork::descend(double learning_rate) {
   if (!rule_.memberships) gradient_.head(2 * static_cast<Eigen::Index>(inputs_) * rules_).setZero();
   const double step = rule_.normalized ? learning_rate / (1.0 + gradient_.squaredNorm()) : learning_rate;
   const double leak = rule_.leakage > 0.0 ? std::min(1.0, learning_rate * rule_.leakage) : 0.0;
-  // Centres, widths (floored) and weights.
+  // Centres, widths (floored) and weights; fixed memberships are left exactly as they were set.
   const Eigen::Index nm = static_cast<Eigen::Index>(inputs_) * rules_;
   const Eigen::Index begin[] = {0, nm, 2 * nm, parameters_.size()};
   const double floor[] = {-std::numeric_limits<double>::infinity(), width_floor_,
                           -std::numeric_limits<double>::infinity()};
-  for (int b = 0; b < 3; ++b) {
+  for (int b = rule_.memberships ? 0 : 2; b < 3; ++b) {
     const Eigen::Index k = begin[b];
     update_parameters(begin[b + 1] - k, step, leak, floor[b], gradient_.data() + k, anchor_.data() + k,
                       lower_.data() + k, upper_.data() + k, parameters_.data() + k);
@@ -269,7 +270,7 @@ void FuzzyNeuralNetwork::train_with_output_error(const Eigen::Ref<const Eigen::V
   check_vector(output_error, outputs_, "FuzzyNeuralNetwork.train_with_output_error output_error");
   if (output_error.cwiseAbs().maxCoeff() <= rule_.dead_zone) return;
   forward(x);
-  backpropagate(output_error);
+  backpropagate(output_error, rule_.memberships);
   descend(learning_rate);
 }
 

@@ -22,7 +22,8 @@ struct LearningRule {
   //! (output units), so sensor noise at rest does not integrate into the parameters.
   double dead_zone = 0.0;
   //! Whether steps also move the centres and widths; false: only the rule weights learn, so the
-  //! network stays linear in what it learns (the memberships keep their set values).
+  //! network stays linear in what it learns (the memberships keep their set values, and their
+  //! derivatives are not computed).
   bool memberships = true;
 
   //! Throws InvalidInputError naming where.<field>.
@@ -106,8 +107,9 @@ class FuzzyNeuralNetwork {
   Eigen::Map<Eigen::MatrixXd> mutable_block(Eigen::Index offset, Eigen::Index rows);
   void log_firing(const Eigen::Ref<const Eigen::VectorXd>& x);
   void normalize_far_input(const Eigen::Ref<const Eigen::VectorXd>& x);
-  // Fills gradient_ for dE/dy = dy, after forward().
-  void backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy);
+  // Fills gradient_ for dE/dy = dy, after forward(); the centres' and widths' part only when
+  // memberships is set (the rest of gradient_ is then left as it was).
+  void backpropagate(const Eigen::Ref<const Eigen::VectorXd>& dy, bool memberships);
   void descend(double learning_rate);
 
   int inputs_, rules_, outputs_;
