@@ -328,7 +328,7 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_property_readonly("cost", [](const Plan& p) { return cost_dict(p.cost); })
       .def_property_readonly("baseline_cost", [](const Plan& p) { return cost_dict(p.baseline_cost); },
                              "the untuned PID's cost: each quality term equals its weight")
-      .def_readonly("scenarios", &Plan::scenarios, "the tuning scenarios, nominal first (empty after load)")
+      .def_readonly("scenarios", &Plan::scenarios, "the tuning scenarios, nominal first (read back by load)")
       .def_property_readonly("scenario_costs",
                              [](const Plan& p) {
                                py::list out;

@@ -66,7 +66,9 @@ def test_saved_plan_stores_its_method_under_its_keys(tmp_path):
     path = tmp_path / "plan.yaml"
     plan.save(str(path))
     text = path.read_text()
-    assert yaml.safe_load(text)["plan"] == {"controller": "pid", "reference": "bspline", "tuned": True}
+    meta = yaml.safe_load(text)["plan"]
+    assert [s["name"] for s in meta.pop("tuning_scenarios")] == ["nominal"]
+    assert meta == {"controller": "pid", "reference": "bspline", "tuned": True}
     assert pf.Plan.load(str(path)).method == "pid+bspline"
     for parts, match in (({"controller": "lqr"}, r"plan\.controller: must be one of"),
                          ({"controller": "fnn", "reference": "zvd"},
@@ -81,10 +83,15 @@ def test_saved_plan_stores_its_method_under_its_keys(tmp_path):
             pf.Plan.load(str(path))
 
 
+def without_tuning_scenarios(text):
+    """A plan's text as written before plans listed the scenarios they were tuned on."""
+    return re.sub(r"(?m)^  tuning_scenarios:\n(    - .*\n)+", "", text)
+
+
 def test_plans_written_before_the_method_had_its_parts_read_back(tmp_path):
     planner = pf.Planner(robot(), pf.PlannerOptions(method="pid", reference="bspline", particles=4, iterations=1,
                                                     threads=1))
-    text = planner.plan(Q0, QF, 1.5, 0.2).to_yaml()
+    text = without_tuning_scenarios(planner.plan(Q0, QF, 1.5, 0.2).to_yaml())
     parts = "plan:\n  controller: pid\n  reference: bspline\n  tuned: true\n"
     assert parts in text
     path = tmp_path / "plan.yaml"
@@ -101,7 +108,7 @@ def test_plans_written_before_the_method_had_its_parts_read_back(tmp_path):
     # Without `plan:` the method follows from the controller and the reference (untuned: the fnn preset).
     path.write_text(text.replace(parts, ""))
     assert pf.Plan.load(str(path)).method == "pid+bspline"
-    fnn = pf.Planner(robot(), method="fnn").plan(Q0, QF, 1.5, 0.2).to_yaml()
+    fnn = without_tuning_scenarios(pf.Planner(robot(), method="fnn").plan(Q0, QF, 1.5, 0.2).to_yaml())
     path.write_text(fnn.replace("plan:\n  controller: fnn\n  reference: quintic\n  tuned: false\n", ""))
     assert "plan:" not in path.read_text() and pf.Plan.load(str(path)).method == "fnn"
 

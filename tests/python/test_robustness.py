@@ -37,6 +37,26 @@ def test_family_draws_the_same_tuning_set_for_every_method(robot):
     assert "count=3" in repr(options.family)
 
 
+def test_a_saved_plan_keeps_its_tuning_scenarios(robot, tmp_path):
+    options = pf.PlannerOptions(method="pid", particles=2, iterations=1)
+    options.family = pf.ScenarioFamily(count=3)
+    plan = pf.Planner(robot, options).plan(**MOVE)
+    path = tmp_path / "plan.yaml"
+    plan.save(str(path))
+    listed = yaml.safe_load(path.read_text())["plan"]["tuning_scenarios"]
+    assert [s["name"] for s in listed] == ["nominal", "tuning_1", "tuning_2"]
+    back = pf.Plan.load(str(path))
+    assert [repr(s) for s in back.scenarios] == [repr(s) for s in plan.scenarios]
+    assert [s.payload for s in back.scenarios] == [s.payload for s in plan.scenarios]
+    assert back.to_yaml() == plan.to_yaml()
+    listed[1]["payload"] = -1.0
+    broken = yaml.safe_load(path.read_text())
+    broken["plan"]["tuning_scenarios"] = listed
+    path.write_text(yaml.safe_dump(broken))
+    with pytest.raises(ValueError, match=r"plan\.tuning_scenarios\[1\]\.payload"):
+        pf.Plan.load(str(path))
+
+
 def test_family_options_name_bad_values(robot):
     with pytest.raises(ValueError, match="family.payload.max"):
         pf.Planner(robot, family=pf.ScenarioFamily(count=2, payload=(0.2, 0.1)))

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "psofnn/io/cases_file.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/robot_file.hpp"
 
@@ -20,7 +21,7 @@ ReferenceKind reference_kind(const Trajectory& reference) {
 // they were separate) a preset name under `method`, whose reference could be replaced by a B-spline:
 // the reference is then the file's.
 PlanMethod read_method(const Key& plan, ReferenceKind reference) {
-  plan.map({"method", "controller", "reference", "tuned"});
+  plan.map({"method", "controller", "reference", "tuned", "tuning_scenarios"});
   if (plan.has("method")) {
     if (plan.has("controller") || plan.has("reference") || plan.has("tuned")) {
       plan.fail("holds either method (a preset name) or controller, reference and tuned");
@@ -60,6 +61,7 @@ std::string plan_to_yaml(const Plan& plan) {
   meta["controller"] = to_string(plan.method.controller);
   meta["reference"] = to_string(plan.method.reference);
   meta["tuned"] = plan.method.tuned;
+  if (!plan.scenarios.empty()) meta["tuning_scenarios"] = write_perturbations(plan.scenarios);
   root["plan"] = meta;
   root["robot"] = write_robot(*plan.robot);
   write_loop_options(root, plan.loop_options, plan.robot->is_flexible());
@@ -85,6 +87,11 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
     const ReferenceKind reference = reference_kind(*config.reference);
     return top.has("plan") ? read_method(top["plan"], reference) : inferred_method(*config.controller, reference);
   });
+  if (top.has("plan") && top["plan"].has("tuning_scenarios")) {
+    plan.scenarios = located(printable(path), [&] {
+      return read_perturbations(top["plan"]["tuning_scenarios"], config.robot->dof());
+    });
+  }
   plan.robot = std::move(config.robot);
   plan.trajectory = std::move(config.reference);
   plan.controller = std::move(config.controller);

@@ -1969,7 +1969,7 @@ class Plan:
     @property
     def scenarios(self) -> list[ScenarioPerturbation]:
         """
-        the tuning scenarios, nominal first (empty after load)
+        the tuning scenarios, nominal first (read back by load)
         """
     @property
     def seconds(self) -> float:

@@ -34,7 +34,7 @@ struct Plan {
   CostBreakdown cost;                                //!< cost of simulate() with the plan's weights
   Metrics baseline;                                  //!< the untuned PID's metrics (the normalization)
   CostBreakdown baseline_cost;                       //!< the untuned PID's cost (each quality term = its weight)
-  std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); empty after load()
+  std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); load() reads it back
   std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
   double seconds = 0.0;                              //!< wall time of plan() [s]
 
