@@ -51,7 +51,8 @@ def reproduce(args) -> int:
     run(out=args.out, quick=args.quick, seeds=args.seeds, scenario=args.scenario, methods=args.methods,
         engine=args.engine, address=args.address, workers=args.workers, progress=not args.no_progress,
         particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
-        stall_tolerance=args.stall_tolerance, tuning_scenarios=args.tuning_scenarios)
+        stall_tolerance=args.stall_tolerance,
+        **({} if args.tuning_scenarios is None else {"tuning_scenarios": args.tuning_scenarios}))
     return 0
 
 
@@ -153,9 +154,10 @@ def main(argv=None) -> int:
                      help="stop a method's PSO once its best cost improved by at most --stall-tolerance (relative) "
                           "over this many iterations (default 0: never)")
     rep.add_argument("--stall-tolerance", type=float, default=0.0, help="relative improvement that counts as a stall")
-    rep.add_argument("--tuning-scenarios", type=int, default=1, metavar="K",
+    rep.add_argument("--tuning-scenarios", type=int, metavar="K",
                      help="tune every method on K scenarios: the nominal one and K-1 drawn from the default "
-                          "scenario family (default 1: the nominal scenario only)")
+                          "scenario family (default: psofnn.reproduce.DEFAULT_TUNING_SCENARIOS, 4; 1: the nominal "
+                          "scenario only)")
     rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     rep.set_defaults(func=reproduce)
     pln = sub.add_parser("plan", help="plan a move described by a YAML config", description=PLAN_CONFIG_EXAMPLE,

@@ -38,14 +38,18 @@ from . import plots, robots, robustness
 from ._core import Plan, Planner, PlannerOptions, Robot, __version__
 from .planner import PAPER3_MOVE
 
-__all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "PAPER", "STUDY",
+__all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
+           "PAPER", "STUDY",
            "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
-#: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 200 x 5-seed
-#: run on paper3, 159 iterations, rounded up.
-DEFAULT_BUDGET = {"particles": 20, "iterations": 160}
+#: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
+#: run on paper3 with DEFAULT_TUNING_SCENARIOS, 50 iterations.
+DEFAULT_BUDGET = {"particles": 20, "iterations": 50}
 DEFAULT_SEEDS = 5
+#: K, the scenario family every tuned method is tuned on (README, "Robust planning"): with K = 1
+#: (the nominal scenario only) a PSO-NN plan faulted on a held-out case.
+DEFAULT_TUNING_SCENARIOS = 4
 #: A smoke test of the whole pipeline: far too small to compare methods.
 QUICK_BUDGET = {"particles": 6, "iterations": 5}
 QUICK_SEEDS = 2
@@ -427,7 +431,8 @@ def _figures(labels, out, runs, ends):
 
 
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
-              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, tuning_scenarios=1,
+              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0,
+              tuning_scenarios=DEFAULT_TUNING_SCENARIOS,
               engine="local", address=None, workers=None, echo=print):
     """Runs the study and writes every file into ``out``; returns the summary (also in summary.json).
 
@@ -436,7 +441,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     all; pso_nn and pid are always run). stall_iterations and stall_tolerance: the PSO's optional stall
     termination. tuning_scenarios: K, every tuned method's scenario family (the nominal scenario and
     K - 1 drawn from ScenarioFamily's default ranges and seed, the same set for every method; 1: the
-    nominal scenario only). engine, address, workers: how the cells run (psofnn.engine.run_cells).
+    nominal scenario only), --quick included. engine, address, workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
     if scenario not in SCENARIOS:

@@ -47,6 +47,8 @@ def test_reproduce_writes_one_row_per_method_and_seed(quick):
 def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     summary = json.loads((quick / "summary.json").read_text())
     assert summary["budget"] == {"particles": 3, "iterations": 2} and summary["seeds"] == [0, 1]
+    assert summary["tuning_scenarios"] == reproduce.DEFAULT_TUNING_SCENARIOS == 4
+    assert summary["methods"]["pso_nn"]["scenarios"] == 4 and summary["methods"]["fnn"]["scenarios"] == 1
     assert set(summary["methods"]) == set(reproduce.LABELS)
     tuned = summary["methods"]["pso_nn"]
     assert tuned["evaluations"] == [6, 6] and tuned["pso_stop"] == ["iterations", "iterations"]
@@ -118,8 +120,14 @@ def test_cli_reproduce_passes_the_engine_on(monkeypatch):
     assert (seen["engine"], seen["address"], seen["workers"]) == ("ray", "127.0.0.1:6379", 3)
     assert cli.main(["reproduce"]) == 0
     assert (seen["engine"], seen["address"], seen["workers"]) == ("local", None, None)
-    assert seen["tuning_scenarios"] == 1
-    assert cli.main(["reproduce", "--tuning-scenarios", "4"]) == 0 and seen["tuning_scenarios"] == 4
+    assert "tuning_scenarios" not in seen  # the study's default
+    assert cli.main(["reproduce", "--tuning-scenarios", "1"]) == 0 and seen["tuning_scenarios"] == 1
+
+
+def test_cli_reproduce_help_gives_the_default_tuning_set(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["reproduce", "--help"])
+    assert f"DEFAULT_TUNING_SCENARIOS, {reproduce.DEFAULT_TUNING_SCENARIOS};" in " ".join(capsys.readouterr().out.split())
 
 
 def test_cli_reproduce_rejects_a_bad_engine_choice(tmp_path, capsys):
