@@ -86,6 +86,7 @@ over the set, each penalty (limits, saturation, faults) its worst scenario.
         [field = field](ScenarioFamily& f, const std::pair<double, double>& v) { f.*field = {v.first, v.second}; },
         "(min, max)");
   }
+  c.attr("MAX_COUNT") = kMaxTuningScenarios;
   c.def("validate", &ScenarioFamily::validate, py::arg("dof"))
       .def("draw", &ScenarioFamily::draw, py::arg("dof"), "the scenario set (nominal first)")
       .def("__repr__", [](const ScenarioFamily& f) { return repr_of(f); });

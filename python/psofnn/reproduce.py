@@ -35,12 +35,11 @@ import numpy as np
 
 from . import engine as engines
 from . import plots, robots, robustness
-from ._core import Plan, Planner, PlannerOptions, Robot, __version__
+from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__
 from .planner import PAPER3_MOVE
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
-           "PAPER", "STUDY",
-           "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
+           "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
 #: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
@@ -430,6 +429,14 @@ def _figures(labels, out, runs, ends):
     return paths
 
 
+def _counted(name, value, largest=None):
+    """value when it is an integer from 1 to largest (any when None), else a ValueError naming name."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1 or (largest and value > largest):
+        bound = f"an integer in [1, {largest}]" if largest else "a positive integer"
+        raise ValueError(f"{name}: must be {bound}, got {value!r}")
+    return value
+
+
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
               particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0,
               tuning_scenarios=DEFAULT_TUNING_SCENARIOS,
@@ -448,11 +455,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
         raise ValueError(f"scenario: unknown scenario '{scenario}' (known: {', '.join(SCENARIOS)})")
     budget = dict(QUICK_BUDGET if quick else DEFAULT_BUDGET)
     budget.update({k: v for k, v in (("particles", particles), ("iterations", iterations)) if v is not None})
-    count = seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise ValueError(f"seeds: must be a positive integer, got {count!r}")
-    if isinstance(tuning_scenarios, bool) or not isinstance(tuning_scenarios, int) or tuning_scenarios < 1:
-        raise ValueError(f"tuning_scenarios: must be a positive integer, got {tuning_scenarios!r}")
+    count = _counted("seeds", seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS)
+    _counted("tuning_scenarios", tuning_scenarios, ScenarioFamily.MAX_COUNT)
     keys = [m.key for m in STUDY]
     if methods is not None:
         unknown = sorted(set(methods) - set(keys))

@@ -146,9 +146,10 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
         reproduce.reproduce(out=str(tmp_path), seeds=0)
     with pytest.raises(ValueError, match="methods: unknown"):
         reproduce.reproduce(out=str(tmp_path), methods=["pid_tuned"])
-    for bad in (0, 2.0, True):
-        with pytest.raises(ValueError, match=f"tuning_scenarios: must be a positive integer, got {bad!r}"):
+    for bad in (0, 2.0, True, 257, 10**11):
+        with pytest.raises(ValueError, match=rf"tuning_scenarios: must be an integer in \[1, 256\], got {bad!r}"):
             reproduce.reproduce(out=str(tmp_path), tuning_scenarios=bad)
+    assert pf.ScenarioFamily.MAX_COUNT == 256
 
 
 def test_reproduce_tunes_every_method_on_the_same_scenario_family(tmp_path):

@@ -95,7 +95,8 @@ PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, c
 
 void ScenarioFamily::validate(int) const {
   const std::string w = "family.";
-  require(count >= 1 && count <= 256, w + "count", "must be in [1, 256]", count);
+  require(count >= 1 && count <= kMaxTuningScenarios, w + "count",
+          "must be in [1, " + std::to_string(kMaxTuningScenarios) + "]", count);
   require(std::isfinite(worst_weight) && worst_weight >= 0.0, w + "worst_weight", "must be finite and >= 0",
           worst_weight);
   payload.validate(w + "payload", 0.0);

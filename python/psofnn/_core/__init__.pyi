@@ -1311,6 +1311,7 @@ class ScenarioFamily:
     per joint. Each quality term of the PSO cost is (mean + worst_weight * worst) / (1 + worst_weight)
     over the set, each penalty (limits, saturation, faults) its worst scenario.
     """
+    MAX_COUNT: typing.ClassVar[int] = 256
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
