@@ -105,10 +105,13 @@ std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::Vec
                                                const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const {
   check_move(q0, qf, duration, 0.0);
   const Eigen::VectorXd a = q0, b = qf;
-  const Eigen::MatrixXd interior = options_.method.reference == ReferenceKind::BSpline
-                                       ? BSplineTrajectory::quintic_interior(a, b, options_.interior_points)
-                                       : Eigen::MatrixXd(0, a.size());
-  return method_reference(*model_, options_.method.reference, a, b, duration, interior);
+  return method_reference(*model_, options_.method.reference, a, b, duration, reference_interior(a, b));
+}
+
+Eigen::MatrixXd Planner::reference_interior(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) const {
+  return options_.method.reference == ReferenceKind::BSpline
+             ? BSplineTrajectory::quintic_interior(q0, qf, options_.interior_points)
+             : Eigen::MatrixXd(0, q0.size());
 }
 
 LoopOptions Planner::loop_options(double duration, double hold) const {
@@ -208,8 +211,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   aggregate(baseline_costs, options_.family.worst_weight, p->baseline_cost);
 
   const bool shaping = options_.method.reference == ReferenceKind::BSpline;
-  p->quintic_interior =
-      shaping ? BSplineTrajectory::quintic_interior(p->q0, p->qf, options_.interior_points) : Eigen::MatrixXd(0, n);
+  p->quintic_interior = reference_interior(p->q0, p->qf);
   p->reference = method_reference(*model_, options_.method.reference, p->q0, p->qf, duration, p->quintic_interior);
   if (!shaping) require_within_limits(*p->reference, *model_, p->loop.period);
   p->controller = initial_controller(p->q0);

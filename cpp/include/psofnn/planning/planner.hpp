@@ -73,6 +73,8 @@ class Planner {
   void check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
                   double duration, double hold) const;
   std::unique_ptr<Controller> pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const;
+  // The B-spline reference's interior points on the quintic from q0 to qf; none for other references.
+  Eigen::MatrixXd reference_interior(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) const;
 
   std::shared_ptr<const RobotModel> model_;
   PlannerOptions options_;
