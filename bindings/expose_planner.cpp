@@ -97,20 +97,12 @@ void expose_perturbation(py::module_& m) {
 One change of a plan's scenario; unset (None) fields keep the scenario's value. Keywords set the
 attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale=[0.8, 0.8, 0.8]).
 )doc");
-  const std::tuple<const char*, VectorJ ScenarioPerturbation::*, const char*> vectors[] = {
+  const DocField<ScenarioPerturbation, VectorJ> vectors[] = {
       {"stiffness_scale", &ScenarioPerturbation::stiffness_scale, "factor on each joint's stiffness"},
       {"damping_scale", &ScenarioPerturbation::damping_scale, "factor on each joint's spring damping"},
       {"viscous_friction", &ScenarioPerturbation::viscous_friction, "motor-side viscous friction [N m s/rad]"},
       {"coulomb_friction", &ScenarioPerturbation::coulomb_friction, "motor-side Coulomb friction [N m]"}};
-  for (const auto& [name, field, doc] : vectors) {
-    const std::string label = name;
-    c.def_property(
-        name, [field = field](const ScenarioPerturbation& p) { return optional_vector(p.*field); },
-        [field = field, label](ScenarioPerturbation& p, const std::optional<Eigen::VectorXd>& v) {
-          p.*field = vector_from(v, label);
-        },
-        doc);
-  }
+  def_joint_vectors(c, vectors);
   c.def(keyword_init<ScenarioPerturbation>())
       .def_readwrite("name", &ScenarioPerturbation::name)
       .def_readwrite("payload", &ScenarioPerturbation::payload, "tool payload [kg]")

@@ -93,16 +93,26 @@ std::optional<VectorJ> optional_vector(const VectorJ& v);
 //! None -> empty; else 1 to kMaxDof values (InvalidInputError naming `name`).
 VectorJ vector_from(const std::optional<Eigen::VectorXd>& v, const std::string& name);
 
-//! Joint-vector members of `table` as properties taking None or values.
+//! A joint-vector member as a property taking None or values.
+template <typename Class>
+void def_joint_vector(pybind11::class_<Class>& c, const char* name, VectorJ Class::*member, const char* doc) {
+  const std::string label = name;
+  c.def_property(
+      name, [member](const Class& o) { return optional_vector(o.*member); },
+      [member, label](Class& o, const std::optional<Eigen::VectorXd>& v) { o.*member = vector_from(v, label); }, doc);
+}
+
+//! Joint-vector members of `table` as properties taking None or values, sharing one docstring.
 template <typename Class, std::size_t N>
 void def_joint_vectors(pybind11::class_<Class>& c, const std::pair<const char*, VectorJ Class::*> (&table)[N],
                        const char* doc) {
-  def_member_table<std::optional<Eigen::VectorXd>>(
-      c, table, [](const Class& o, VectorJ Class::*m) { return optional_vector(o.*m); },
-      [](Class& o, VectorJ Class::*m, const std::optional<Eigen::VectorXd>& v, const std::string& name) {
-        o.*m = vector_from(v, name);
-      },
-      doc);
+  for (const auto& [name, member] : table) def_joint_vector(c, name, member, doc);
+}
+
+//! Joint-vector members of `table` as properties taking None or values, each with its docstring.
+template <typename Class, std::size_t N>
+void def_joint_vectors(pybind11::class_<Class>& c, const DocField<Class, VectorJ> (&table)[N]) {
+  for (const auto& [name, member, doc] : table) def_joint_vector(c, name, member, doc);
 }
 
 //! Torque disturbances as dicts with the loop config's keys (type, amplitude, ..., side).

@@ -51,8 +51,7 @@ def reproduce(args) -> int:
     run(out=args.out, quick=args.quick, seeds=args.seeds, scenario=args.scenario, methods=args.methods,
         engine=args.engine, address=args.address, workers=args.workers, progress=not args.no_progress,
         particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
-        stall_tolerance=args.stall_tolerance,
-        **({} if args.tuning_scenarios is None else {"tuning_scenarios": args.tuning_scenarios}))
+        stall_tolerance=args.stall_tolerance, tuning_scenarios=args.tuning_scenarios)
     return 0
 
 

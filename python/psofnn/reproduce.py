@@ -438,8 +438,7 @@ def _counted(name, value, largest=None):
 
 
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
-              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0,
-              tuning_scenarios=DEFAULT_TUNING_SCENARIOS,
+              particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, tuning_scenarios=None,
               engine="local", address=None, workers=None, echo=print):
     """Runs the study and writes every file into ``out``; returns the summary (also in summary.json).
 
@@ -448,7 +447,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     all; pso_nn and pid are always run). stall_iterations and stall_tolerance: the PSO's optional stall
     termination. tuning_scenarios: K, every tuned method's scenario family (the nominal scenario and
     K - 1 drawn from ScenarioFamily's default ranges and seed, the same set for every method; 1: the
-    nominal scenario only), --quick included. engine, address, workers: how the cells run (psofnn.engine.run_cells).
+    nominal scenario only; default DEFAULT_TUNING_SCENARIOS, --quick included). engine, address,
+    workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
     if scenario not in SCENARIOS:
@@ -456,7 +456,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     budget = dict(QUICK_BUDGET if quick else DEFAULT_BUDGET)
     budget.update({k: v for k, v in (("particles", particles), ("iterations", iterations)) if v is not None})
     count = _counted("seeds", seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS)
-    _counted("tuning_scenarios", tuning_scenarios, ScenarioFamily.MAX_COUNT)
+    tuning_scenarios = _counted("tuning_scenarios", DEFAULT_TUNING_SCENARIOS if tuning_scenarios is None
+                                else tuning_scenarios, ScenarioFamily.MAX_COUNT)
     keys = [m.key for m in STUDY]
     if methods is not None:
         unknown = sorted(set(methods) - set(keys))

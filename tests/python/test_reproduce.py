@@ -120,7 +120,7 @@ def test_cli_reproduce_passes_the_engine_on(monkeypatch):
     assert (seen["engine"], seen["address"], seen["workers"]) == ("ray", "127.0.0.1:6379", 3)
     assert cli.main(["reproduce"]) == 0
     assert (seen["engine"], seen["address"], seen["workers"]) == ("local", None, None)
-    assert "tuning_scenarios" not in seen  # the study's default
+    assert seen["tuning_scenarios"] is None  # the study's default
     assert cli.main(["reproduce", "--tuning-scenarios", "1"]) == 0 and seen["tuning_scenarios"] == 1
 
 

@@ -54,12 +54,12 @@ struct PerturbedScenario {
 //! ripple). Joints without flexibility ignore the stiffness and damping scales.
 PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, const ScenarioPerturbation& p);
 
-//! The randomized scenario set a plan is tuned on: count scenarios, the nominal one first, the others
-//! drawn once per plan from seed, independently per field (stiffness and damping per joint). The PSO
-//! cost of a particle aggregates its cost over the set (see CostWeights and worst_weight).
 //! Most scenarios a family holds (each multiplies every evaluation's simulated moves).
 constexpr int kMaxTuningScenarios = 256;
 
+//! The randomized scenario set a plan is tuned on: count scenarios, the nominal one first, the others
+//! drawn once per plan from seed, independently per field (stiffness and damping per joint). The PSO
+//! cost of a particle aggregates its cost over the set (see CostWeights and worst_weight).
 struct ScenarioFamily {
   int count = 1;              //!< scenarios K, the nominal included (1: the nominal only; at most kMaxTuningScenarios)
   std::uint64_t seed = 7;     //!< stream of the draws (not the sensor seeds of the nominal scenario)
