@@ -213,9 +213,15 @@ void expose_controllers(py::module_& m) {
                                         "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
                        const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
-                       bool gravity, const std::optional<LearningRule>& learning, bool projection) {
+                       bool gravity, const std::optional<LearningRule>& learning, bool projection,
+                       const py::object& ki) {
              const int n = robot.model().dof();
-             FnnControllerOptions o{gains(kp, n, "kp"), gains(kd, n, "kd"), learning_rate, gravity};
+             FnnControllerOptions o;
+             o.kp = gains(kp, n, "kp");
+             o.kd = gains(kd, n, "kd");
+             o.learning_rate = learning_rate;
+             o.gravity_feedforward = gravity;
+             if (!ki.is_none()) o.ki = gains(ki, n, "ki");
              if (learning) o.learning = *learning;
              o.projection = projection;
              if (!network.is_none()) {
@@ -227,7 +233,9 @@ void expose_controllers(py::module_& m) {
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = 0.0, py::arg("network") = py::none(),
            py::arg("rules") = 15, py::arg("seed") = 0, py::arg("error_range") = 0.05, py::arg("rate_range") = 0.5,
            py::arg("gravity_feedforward") = true, py::arg("learning") = py::none(), py::arg("projection") = true,
-           "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box")
+           py::arg("ki") = py::none(),
+           "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
+           "ki: link-side integral gains [N m/(rad s)] (None: no integral action)")
       .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
                              "The network's last output [N m].")
       .def_property_readonly("network_parameters",

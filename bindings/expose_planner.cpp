@@ -216,6 +216,8 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
       .def_readwrite("fnn_learning_rate", &PlannerOptions::fnn_learning_rate)
       .def_readwrite("fnn_learning", &PlannerOptions::fnn_learning, "leakage, normalized rate, dead zone")
       .def_readwrite("fnn_projection", &PlannerOptions::fnn_projection, "project the learned network onto its box")
+      .def_readwrite("fnn_integral", &PlannerOptions::fnn_integral,
+                     "the FNN controller gets the PID's link-side integral action (ki)")
       .def_readwrite("settle_band_mm", &PlannerOptions::settle_band_mm)
       .def_readwrite("bandwidth_hz", &PlannerOptions::bandwidth_hz, "closed-loop bandwidth of the default gains [Hz]")
       .def_readwrite("damping_ratio", &PlannerOptions::damping_ratio, "damping ratio of the default gains")

@@ -62,10 +62,12 @@ COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its medi
                    "and it is lower in at least N-1 of the N seed pairs (PSO seed k against PSO seed k); worse "
                    "when the same holds the other way round; otherwise no clear difference.")
 
-Method = collections.namedtuple("Method", "key method label role")
-#: Every method of the study: (key, PlannerOptions.method: a preset or controller+reference, label, role).
+Method = collections.namedtuple("Method", "key method label role options", defaults=((),))
+#: Every method of the study: (key, PlannerOptions.method: a preset or controller+reference, label, role,
+#: other PlannerOptions as (name, value) pairs).
 STUDY = (
     Method("pso_nn", "pso_nn", "PSO-NN (FNN + B-spline shaping)", "proposed"),
+    Method("pso_nn_integral", "pso_nn", "PSO-NN + link-side integral", "variant", (("fnn_integral", True),)),
     Method("pid", "pid", "PID, quintic", "baseline"),
     Method("pid_shaped", "pid+bspline", "PID + B-spline shaping", "baseline"),
     Method("pid_link", "pid_link", "PID + link-side PD, quintic", "baseline"),
@@ -104,7 +106,7 @@ def _options(cell):
     m = _BY_KEY[cell["key"]]
     options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
                              pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
-                             stall_tolerance=cell["stall_tolerance"])
+                             stall_tolerance=cell["stall_tolerance"], **dict(m.options))
     # The untuned ablation has no search, so a tuning set would only multiply its one run.
     if m.role != "ablation":
         options.family.count = cell["tuning_scenarios"]

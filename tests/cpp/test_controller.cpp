@@ -194,6 +194,48 @@ TEST(FnnController, FeedbackErrorLearningTakesOverTheFeedback) {
   EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
 }
 
+FnnControllerOptions fnn_options(double learning_rate, const VectorJ& ki = VectorJ()) {
+  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), learning_rate, true};
+  o.ki = ki;
+  return o;
+}
+
+TEST(FnnController, IntegralActionAddsTheIntegratedLinkErrorAndStopsWhenSaturated) {
+  const RobotModel model = paper3();
+  FnnController plain(model, network(3), fnn_options(0.0));
+  FnnController integral(model, network(3), fnn_options(0.0, vec({20, 20, 5})));
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), VectorJ::Zero(3), VectorJ::Zero(3));
+  Measurement m = on_reference(model, ref, Dynamics(model).gravity_torques(ref.q));
+  const VectorJ error = vec({0.01, -0.02, 0.005});
+  m.q -= error;
+  const double dt = 1e-3;
+  for (int k = 1; k <= 50; ++k) {
+    const VectorJ expected = plain.compute(ref, m, dt) + vec({20, 20, 5}).cwiseProduct(error) * (k * dt);
+    EXPECT_LT((integral.compute(ref, m, dt) - expected).cwiseAbs().maxCoeff(), 1e-12) << k;
+  }
+  integral.reset();
+  const VectorJ first = plain.compute(ref, m, dt) + vec({20, 20, 5}).cwiseProduct(error) * dt;
+  EXPECT_LT((integral.compute(ref, m, dt) - first).cwiseAbs().maxCoeff(), 1e-12);
+  // Near the torque limit the integral stops growing (conditional integration): how long the error
+  // pushed there does not change how soon the command comes off once the error reverses (a
+  // wound-up integral would take longer).
+  auto cycles_off_the_limit = [&](int pushed_cycles) {
+    FnnController c(model, network(3), fnn_options(0.0, vec({1e3, 1e3, 1e3})));
+    Measurement pushed = m;
+    for (int k = 0; k < pushed_cycles; ++k) c.compute(ref, pushed, dt);
+    // Within one integration step (ki |e| dt <= 0.02 N m) of the limit.
+    EXPECT_LT((model.tau_max() - c.compute(ref, pushed, dt).cwiseAbs()).maxCoeff(), 0.021);
+    pushed.q += 2.0 * error;
+    int cycles = 1;
+    const VectorJ margin = model.tau_max().array() - 0.1;
+    while (cycles < 10000 && (c.compute(ref, pushed, dt).cwiseAbs().array() >= margin.array()).any()) ++cycles;
+    return cycles;
+  };
+  const int cycles = cycles_off_the_limit(1000);
+  EXPECT_LT(cycles, 100);
+  EXPECT_EQ(cycles_off_the_limit(3000), cycles);
+}
+
 TEST(Controllers, GainsAreWrittenUnderTheirBlockNamesInTheFilesOrder) {
   const RobotModel model = paper3();
   PidOptions o = pid_options();
@@ -213,6 +255,10 @@ TEST(Controllers, GainsAreWrittenUnderTheirBlockNamesInTheFilesOrder) {
       FnnController(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true})));
   EXPECT_EQ(fnn.rfind("type: fnn\nkp: [40, 40, 10]\nkd: [1, 1, 0.3]\nlearning_rate: 0.01\n"
                       "gravity_feedforward: true\nlearning: {", 0), 0u) << fnn;
+  const std::string fnn_i =
+      io::emit_yaml(io::write_controller(FnnController(model, network(3), fnn_options(0.01, vec({20, 20, 5})))));
+  EXPECT_EQ(fnn_i.rfind("type: fnn\nkp: [40, 40, 10]\nkd: [1, 1, 0.3]\nki: [20, 20, 5]\nlearning_rate: 0.01\n", 0), 0u)
+      << fnn_i;
 }
 
 TEST(Controllers, ParametersRoundTripNamesAndBounds) {
@@ -223,6 +269,10 @@ TEST(Controllers, ParametersRoundTripNamesAndBounds) {
       model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})}));
   controllers.push_back(
       std::make_unique<FnnController>(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true}));
+  controllers.push_back(std::make_unique<FnnController>(model, network(3), fnn_options(0.01, vec({20, 20, 5}))));
+  EXPECT_EQ(controllers[3]->parameter_names()[6], "ki[0]");
+  EXPECT_EQ(controllers[3]->parameter_names()[9], "learning_rate");
+  EXPECT_EQ(controllers[3]->parameters()[9], 0.01);
   for (auto& c : controllers) {
     SCOPED_TRACE(c->type());
     const Eigen::VectorXd p = c->parameters();
@@ -268,6 +318,13 @@ TEST(Controllers, OptionValidationNamesTheKey) {
                InvalidInputError);
   EXPECT_THROW(FnnController(model, network(3), FnnControllerOptions{vec({1, 1, 1}), vec({1, 1, 1}), -0.1, true}),
                InvalidInputError);
+  try {
+    FnnController fnn(model, network(3), fnn_options(0.0, vec({1, -1, 1})));
+    ADD_FAILURE();
+  } catch (const InvalidInputError& e) {
+    EXPECT_STREQ(e.what(), "controller.ki[1]: must be finite and >= 0, got -1");
+  }
+  EXPECT_THROW(FnnController(model, network(3), fnn_options(0.0, vec({1, 1}))), InvalidInputError);
 }
 
 TEST(Controllers, ComputeAllocatesNothing) {
@@ -275,18 +332,22 @@ TEST(Controllers, ComputeAllocatesNothing) {
   Pid pid(model, pid_options());
   ComputedTorque ct(model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})});
   FnnController fnn(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true});
+  FnnController fnn_i(model, network(3), fnn_options(0.01, vec({20, 20, 5})));
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), vec({0.1, 0.1, 0.1}));
   Measurement m = on_reference(model, ref, VectorJ::Zero(3));
   m.q[0] += 0.01;
-  const Eigen::VectorXd p = fnn.parameters();
+  const Eigen::VectorXd p = fnn.parameters(), p_i = fnn_i.parameters();
   testing::AllocationCounter counter;
   for (int k = 0; k < 1000; ++k) {
     pid.compute(ref, m, 1e-3);
     ct.compute(ref, m, 1e-3);
     fnn.compute(ref, m, 1e-3);
+    fnn_i.compute(ref, m, 1e-3);
   }
   fnn.set_parameters(p);
   fnn.reset();
+  fnn_i.set_parameters(p_i);
+  fnn_i.reset();
   pid.reset();
   EXPECT_EQ(counter.count(), 0u);
 }

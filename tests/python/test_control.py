@@ -46,6 +46,19 @@ def test_constructed_loop_equals_yaml_loop(robot, control_config, assert_same_lo
     assert_same_log(built, pf.ControlLoop.from_yaml(str(fnn_config)).run())
 
 
+def test_fnn_integral_action_removes_the_static_error_of_an_unmodelled_payload(robot):
+    reference = pf.QuinticTrajectory(Q0, QF, 1.5)
+
+    def static_error_mm(ki):
+        fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], ki=ki)
+        loop = pf.ControlLoop(robot, reference, fnn, plant={"payload": 0.3}, period=1e-3, steps=4500)
+        loop.run()
+        return loop.evaluate()["static_error_mm"]
+
+    without, with_integral = static_error_mm(None), static_error_mm([80, 80, 20])
+    assert without > 1.0 and with_integral < 0.01 * without
+
+
 def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_config, assert_same_log):
     for config in (control_config("paper3_fnn"), control_config("paper3_ct")):
         csv = tmp_path / "log.csv"
@@ -138,7 +151,9 @@ def test_controllers_parameters_and_yaml_round_trip(monkeypatch, robot, control_
     monkeypatch.chdir(pid_config.parent)
     controllers = [pf.Pid(robot, kp=[40, 40, 10], kd=1.0, ki=5.0),
                    pf.ComputedTorque(robot, kp=400, kd=40, motor_kp=[40, 40, 10], motor_kd=1.0),
-                   pf.FnnController(robot, kp=40, kd=1, learning_rate=0.01)]
+                   pf.FnnController(robot, kp=40, kd=1, learning_rate=0.01),
+                   pf.FnnController(robot, kp=40, kd=1, learning_rate=0.01, ki=[2, 2, 0.5])]
+    assert controllers[3].parameter_names[6:10] == ["ki[0]", "ki[1]", "ki[2]", "learning_rate"]
     for c in controllers:
         p = c.parameters
         assert len(c.parameter_names) == len(p)

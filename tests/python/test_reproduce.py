@@ -56,6 +56,10 @@ def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     assert len(summary["comparison"]) == 12
     for key in reproduce.LABELS:
         assert (quick / "plans" / f"plan_{key}_seed0.yaml").is_file()
+    # The integral variant's plans carry its integral gains, the paper's controller's none.
+    controllers = {key: yaml.safe_load((quick / f"plan_{key}.yaml").read_text())["controller"]
+                   for key in ("pso_nn", "pso_nn_integral")}
+    assert "ki" not in controllers["pso_nn"] and len(controllers["pso_nn_integral"]["ki"]) == 3
     plan = pf.Plan.load(str(quick / "plan_pid_link.yaml"))
     assert plan.method == "pid_link"
     with open(quick / "results.csv") as f:

@@ -28,6 +28,15 @@ VectorJ block(const Eigen::Ref<const Eigen::VectorXd>& p, int index, int n) { re
 
 VectorJ saturate(const VectorJ& tau, const VectorJ& limit) { return tau.cwiseMin(limit).cwiseMax(-limit); }
 
+// The integral term ki * integral added to the rest of a joint's command `fixed`, by conditional
+// integration: integrate unless saturated and the error pushes further out.
+double integral_term(double fixed, double ki, double limit, double error, double dt, double& integral) {
+  const double trial = fixed + ki * (integral + error * dt);
+  const bool winding = std::abs(trial) > limit && error * trial > 0.0;
+  if (!winding) integral += error * dt;
+  return ki * integral;
+}
+
 // Gains box: [0, 4 x the current value], at least [0, floor].
 ParameterBounds gain_bounds(const Eigen::VectorXd& p, const Eigen::VectorXd& floor) {
   return {Eigen::VectorXd::Zero(p.size()), (4.0 * p).cwiseMax(floor)};
@@ -196,11 +205,7 @@ const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement
     if (options_.link_feedback()) {
       fixed += options_.link_kp[j] * link_error + options_.link_kd[j] * (reference.qd[j] - measured.qd[j]);
     }
-    const double trial = fixed + options_.ki[j] * (integral_[j] + link_error * dt);
-    // Conditional integration: integrate unless saturated and the error pushes further out.
-    const bool winding = std::abs(trial) > tau_max_[j] && link_error * trial > 0.0;
-    if (!winding) integral_[j] += link_error * dt;
-    tau_[j] = fixed + options_.ki[j] * integral_[j];
+    tau_[j] = fixed + integral_term(fixed, options_.ki[j], tau_max_[j], link_error, dt, integral_[j]);
   }
   tau_ = saturate(tau_, tau_max_);
   return tau_;
@@ -266,6 +271,7 @@ const VectorJ& ComputedTorque::compute(const TrajectorySample& reference, const 
 void FnnControllerOptions::validate(int dof, const std::string& where) const {
   require_gains(kp, dof, where + ".kp");
   require_gains(kd, dof, where + ".kd");
+  if (integral()) require_gains(ki, dof, where + ".ki");
   require(std::isfinite(learning_rate) && learning_rate >= 0.0, where + ".learning_rate",
           "must be finite and >= 0", learning_rate);
   learning.validate(where + ".learning");
@@ -284,8 +290,12 @@ FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork
           network.inputs());
   require(network.outputs() == n_, "controller.network.outputs", "must be dof = " + std::to_string(n_),
           network.outputs());
-  parameters_.resize(2 * n_ + 1 + network.parameter_count());
-  parameters_ << options_.kp, options_.kd, options_.learning_rate, network.parameters();
+  parameters_.resize(head() + network.parameter_count());
+  parameters_.head(2 * n_) << options_.kp, options_.kd;
+  if (options_.integral()) parameters_.segment(2 * n_, n_) = options_.ki;
+  parameters_[head() - 1] = options_.learning_rate;
+  parameters_.tail(network.parameter_count()) = network.parameters();
+  integral_.setZero(n_);
   x_.setZero(2 * n_);
   output_error_.setZero(n_);
   tau_max_ = nominal.tau_max();
@@ -332,14 +342,21 @@ void FnnController::reset() {
   network_.set_parameters(parameters_.tail(network_.parameter_count()));
   fnn_torque_.setZero();
   tau_.setZero();
+  integral_.setZero();
 }
 
-const VectorJ& FnnController::compute(const TrajectorySample& reference, const Measurement& measured, double) {
+const VectorJ& FnnController::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
   x_.head(n_) = reference.q - measured.q;
   x_.tail(n_) = reference.qd - measured.qd;
   fnn_torque_ = network_.forward(x_);
   pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_);
-  tau_ = saturate(pd_.feedforward + fnn_torque_ + pd_.feedback, tau_max_);
+  tau_ = pd_.feedforward + fnn_torque_ + pd_.feedback;
+  if (options_.integral()) {
+    for (int j = 0; j < n_; ++j) {
+      tau_[j] += integral_term(tau_[j], options_.ki[j], tau_max_[j], x_[j], dt, integral_[j]);
+    }
+  }
+  tau_ = saturate(tau_, tau_max_);
   // A non-finite command is the loop's fault to handle; learning from it would only spread it.
   if (options_.learning_rate > 0.0 && pd_.feedback.allFinite()) {
     output_error_ = -pd_.feedback;
@@ -349,31 +366,36 @@ const VectorJ& FnnController::compute(const TrajectorySample& reference, const M
 }
 
 void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
-  require_decision(p, parameters_.size(), 2 * n_ + 1, *this);
+  require_decision(p, parameters_.size(), head(), *this);
   // The network validates its own block (widths > 0) before anything changes.
   network_.set_parameters(p.tail(network_.parameter_count()));
   parameters_ = p;
   options_.kp = block(p, 0, n_);
   options_.kd = block(p, 1, n_);
-  options_.learning_rate = p[2 * n_];
+  if (options_.integral()) options_.ki = block(p, 2, n_);
+  options_.learning_rate = p[head() - 1];
   set_projection();
 }
 
 std::vector<ParameterBlock> FnnController::parameter_blocks() const {
   const int rules = network_.rules(), inputs = network_.inputs();
-  return {joint_block("kp", ParameterKind::Gain, n_, options_.kp),
-          joint_block("kd", ParameterKind::Gain, n_, options_.kd),
-          {"learning_rate", ParameterKind::LearningRate, 0, 0, {}},
-          {"network.centre", ParameterKind::Centre, rules, inputs, {}},
-          {"network.width", ParameterKind::Width, rules, inputs, {}},
-          {"network.weight", ParameterKind::Weight, rules, network_.outputs(), {}}};
+  std::vector<ParameterBlock> blocks = {joint_block("kp", ParameterKind::Gain, n_, options_.kp),
+                                        joint_block("kd", ParameterKind::Gain, n_, options_.kd)};
+  if (options_.integral()) blocks.push_back(joint_block("ki", ParameterKind::IntegralGain, n_, options_.ki));
+  blocks.insert(blocks.end(), {{"learning_rate", ParameterKind::LearningRate, 0, 0, {}},
+                               {"network.centre", ParameterKind::Centre, rules, inputs, {}},
+                               {"network.width", ParameterKind::Width, rules, inputs, {}},
+                               {"network.weight", ParameterKind::Weight, rules, network_.outputs(), {}}});
+  return blocks;
 }
 
 ParameterBounds FnnController::parameter_bounds() const {
-  const int head = 2 * n_ + 1;
-  Eigen::VectorXd floor(head);
-  floor << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0), 0.1;
-  ParameterBounds b = gain_bounds(parameters_.head(head), floor);
+  // The floors of the Pid's boxes (kPidFields), and 0.1 for the learning rate.
+  Eigen::VectorXd floor(head());
+  floor.head(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
+  if (options_.integral()) floor.segment(2 * n_, n_).setConstant(200.0);
+  floor[head() - 1] = 0.1;
+  ParameterBounds b = gain_bounds(parameters_.head(head()), floor);
   b.lower.conservativeResize(parameters_.size());
   b.upper.conservativeResize(parameters_.size());
   const int count = network_.parameter_count();

@@ -220,10 +220,11 @@ std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& no
     return std::make_unique<ComputedTorque>(nominal, o);
   }
   if (type == "fnn") {
-    key.map({"type", "kp", "kd", "learning_rate", "gravity_feedforward", "learning", "network"});
+    key.map({"type", "kp", "kd", "ki", "learning_rate", "gravity_feedforward", "learning", "network"});
     FnnControllerOptions o;
     o.kp = key.required("kp").joints(n);
     o.kd = key.required("kd").joints(n);
+    if (key.has("ki")) o.ki = key["ki"].joints(n);
     o.learning_rate = key.number_or("learning_rate", o.learning_rate);
     if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
     if (key.has("learning")) {

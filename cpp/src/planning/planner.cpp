@@ -78,6 +78,7 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
     o.kp = gains.kp;
     o.kd = gains.kd;
     o.learning_rate = options_.fnn_learning_rate;
+    if (options_.fnn_integral) o.ki = gains.ki;
     o.learning.leakage = options_.fnn_learning.leakage;
     o.learning.normalized = options_.fnn_learning.normalized;
     o.learning.dead_zone = options_.fnn_learning.dead_zone;

@@ -128,7 +128,8 @@ std::string PlannerOptions::describe() const {
       << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
       << ", interior_points=" << interior_points
       << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
-      << ", fnn_learning_rate=" << format_value(fnn_learning_rate) << ", payload=" << format_value(loop.plant.payload)
+      << ", fnn_learning_rate=" << format_value(fnn_learning_rate)
+      << ", fnn_integral=" << (fnn_integral ? "True" : "False") << ", payload=" << format_value(loop.plant.payload)
       << ", flexible=" << (flexible ? "True" : "False") << ", sensor_seed=" << loop.sensors.seed
       << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)
       << ", integral_range=" << format_value(integral_range)

@@ -942,9 +942,9 @@ class FnnController(Controller):
     """
     Collocated PD plus the FNN's torque, learning by feedback-error learning.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True) -> None:
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None) -> None:
         """
-        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box
+        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action)
         """
     @property
     def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -1574,6 +1574,14 @@ class PlannerOptions:
         """
     @flexible.setter
     def flexible(self, arg0: bool) -> None:
+        ...
+    @property
+    def fnn_integral(self) -> bool:
+        """
+        the FNN controller gets the PID's link-side integral action (ki)
+        """
+    @fnn_integral.setter
+    def fnn_integral(self, arg0: bool) -> None:
         ...
     @property
     def fnn_learning(self) -> LearningRule:

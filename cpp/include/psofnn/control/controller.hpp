@@ -220,8 +220,11 @@ struct FnnControllerOptions {
   //! (10 N m where unlimited) of its configured value.
   bool projection = true;
   double projection_weight_range = 0.2;  //!< [-]
+  //! Link-side integral gains, integrated as the Pid's [N m/(rad s)]; empty: no integral action.
+  VectorJ ki;
 
   void validate(int dof, const std::string& where = "controller") const;
+  bool integral() const { return ki.size() > 0; }
 };
 
 //! The collocated PD of CollocatedPd plus the FNN's torque y(x), fed forward through the spring.
@@ -230,7 +233,10 @@ struct FnnControllerOptions {
 //! y moves towards y + tau_feedback and takes over the feedback's job, under options().learning and
 //! the projection (the same box the planner's PSO searches), so the network stays bounded whatever
 //! the learning rate.
-//! parameters(): kp[0..n), kd[0..n), learning_rate, then the network's parameters.
+//! With options().ki the link-side integral of the Pid adds to the command: the network's torque
+//! is a function of the current errors, and the leakage pulls it back to its tuned values, so
+//! alone it leaves a static error under a load it was not tuned for.
+//! parameters(): kp[0..n), kd[0..n), ki[0..n) when configured, learning_rate, then the network's.
 class FnnController final : public Controller {
  public:
   //! The network needs 2 dof inputs and dof outputs; it is copied.
@@ -256,6 +262,8 @@ class FnnController final : public Controller {
   void network_box(const Eigen::Ref<const Eigen::VectorXd>& p, double weight_range, Eigen::Ref<Eigen::VectorXd> lower,
                    Eigen::Ref<Eigen::VectorXd> upper) const;
   void set_projection();
+  // Entries of parameters() before the network's.
+  int head() const { return (options_.integral() ? 3 : 2) * n_ + 1; }
 
   int n_;
   FnnControllerOptions options_;
@@ -263,7 +271,7 @@ class FnnController final : public Controller {
   Eigen::VectorXd parameters_;
   CollocatedPd pd_;
   Eigen::VectorXd x_, output_error_, box_lower_, box_upper_;
-  VectorJ tau_max_, fnn_torque_, tau_;
+  VectorJ tau_max_, fnn_torque_, tau_, integral_;
 };
 
 //! The FNN controller's network: 2 dof inputs (errors, rates), dof outputs, `rules` rules whose

@@ -141,8 +141,12 @@ struct PlannerOptions {
   //! Leakage, normalized rate and dead zone of the FNN's online learning (FnnControllerOptions').
   LearningRule fnn_learning = FnnControllerOptions().learning;
   bool fnn_projection = true;  //!< project the learned network onto its box (FnnControllerOptions)
+  //! Give the FNN controller the PID's link-side integral action (ki, started at the PID's default
+  //! and searched in its box). false (the paper's controller): the network and the motor PD alone,
+  //! which leave a static error under a load the plan was not tuned for.
+  bool fnn_integral = false;
   VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
-  VectorJ ki;     //!< PID integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
+  VectorJ ki;     //!< pid/fnn integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
   VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w
   VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: w^2
   VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 2 damping_ratio w
