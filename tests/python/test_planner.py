@@ -146,8 +146,10 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
 
 
-def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log):
-    p = plan(robot, "pso_nn")
+@pytest.mark.parametrize("integral", [False, True])
+def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log, integral):
+    p = plan(robot, "pso_nn", fnn_integral=integral)
+    assert ("ki[0]" in p.controller.parameter_names) == integral
     path, csv = tmp_path / "plan.yaml", tmp_path / "log.csv"
     p.save(str(path))
     done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
