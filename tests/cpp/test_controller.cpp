@@ -154,10 +154,17 @@ FuzzyNeuralNetwork network(int dof, std::uint64_t seed = 4) {
   return net;
 }
 
+// The FNN controller's gains of these tests, gravity fed forward.
+FnnControllerOptions fnn_options(double learning_rate, const VectorJ& ki = VectorJ()) {
+  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), learning_rate, true};
+  o.ki = ki;
+  return o;
+}
+
 TEST(FnnController, PdPlusNetworkTorque) {
   const RobotModel model = paper3();
   FuzzyNeuralNetwork net = network(3);
-  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.0, true};
+  const FnnControllerOptions o = fnn_options(0.0);
   FnnController fnn(model, net, o);
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
   Measurement m = on_reference(model, ref, VectorJ::Zero(3));
@@ -192,12 +199,6 @@ TEST(FnnController, FeedbackErrorLearningTakesOverTheFeedback) {
   fnn.reset();
   fnn.compute(ref, m, 1e-3);
   EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
-}
-
-FnnControllerOptions fnn_options(double learning_rate, const VectorJ& ki = VectorJ()) {
-  FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), learning_rate, true};
-  o.ki = ki;
-  return o;
 }
 
 TEST(FnnController, IntegralActionAddsTheIntegratedLinkErrorAndStopsWhenSaturated) {
@@ -252,7 +253,7 @@ TEST(Controllers, GainsAreWrittenUnderTheirBlockNamesInTheFilesOrder) {
   EXPECT_EQ(io::emit_yaml(io::write_controller(ComputedTorque(model.rigid(), ct))),
             "type: computed_torque\nkp: [400, 400, 400]\nkd: [40, 40, 40]\n");
   const std::string fnn = io::emit_yaml(io::write_controller(
-      FnnController(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true})));
+      FnnController(model, network(3), fnn_options(0.01))));
   EXPECT_EQ(fnn.rfind("type: fnn\nkp: [40, 40, 10]\nkd: [1, 1, 0.3]\nlearning_rate: 0.01\n"
                       "gravity_feedforward: true\nlearning: {", 0), 0u) << fnn;
   const std::string fnn_i =
@@ -268,7 +269,7 @@ TEST(Controllers, ParametersRoundTripNamesAndBounds) {
   controllers.push_back(std::make_unique<ComputedTorque>(
       model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})}));
   controllers.push_back(
-      std::make_unique<FnnController>(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true}));
+      std::make_unique<FnnController>(model, network(3), fnn_options(0.01)));
   controllers.push_back(std::make_unique<FnnController>(model, network(3), fnn_options(0.01, vec({20, 20, 5}))));
   EXPECT_EQ(controllers[3]->parameter_names()[6], "ki[0]");
   EXPECT_EQ(controllers[3]->parameter_names()[9], "learning_rate");
@@ -331,7 +332,7 @@ TEST(Controllers, ComputeAllocatesNothing) {
   const RobotModel model = paper3();
   Pid pid(model, pid_options());
   ComputedTorque ct(model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})});
-  FnnController fnn(model, network(3), FnnControllerOptions{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.01, true});
+  FnnController fnn(model, network(3), fnn_options(0.01));
   FnnController fnn_i(model, network(3), fnn_options(0.01, vec({20, 20, 5})));
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), vec({0.1, 0.1, 0.1}));
   Measurement m = on_reference(model, ref, VectorJ::Zero(3));

@@ -390,10 +390,11 @@ std::vector<ParameterBlock> FnnController::parameter_blocks() const {
 }
 
 ParameterBounds FnnController::parameter_bounds() const {
-  // The floors of the Pid's boxes (kPidFields), and 0.1 for the learning rate.
+  // The gains' floors are the Pid's (kPidFields: kp, ki, kd); the learning rate's 0.1.
   Eigen::VectorXd floor(head());
-  floor.head(2 * n_) << Eigen::VectorXd::Constant(n_, 200.0), Eigen::VectorXd::Constant(n_, 5.0);
-  if (options_.integral()) floor.segment(2 * n_, n_).setConstant(200.0);
+  floor.head(n_).setConstant(kPidFields[0].floor);
+  floor.segment(n_, n_).setConstant(kPidFields[2].floor);
+  if (options_.integral()) floor.segment(2 * n_, n_).setConstant(kPidFields[1].floor);
   floor[head() - 1] = 0.1;
   ParameterBounds b = gain_bounds(parameters_.head(head()), floor);
   b.lower.conservativeResize(parameters_.size());
