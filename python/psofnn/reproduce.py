@@ -4,8 +4,9 @@ Every method plans the same move in the same scenario through ``psofnn.Planner``
 one PSO budget and are tuned once per PSO seed (seeds 0..N-1; the scenario's noise seed stays fixed, so
 only the search varies). The cells (method x seed) run in parallel through ``psofnn.engine``. Writes:
   results.md    medians and interquartile ranges over the seeds of every metric, the comparison of
-                PSO-NN with every baseline paired by seed, the paper's claims side by side, and the
-                tuned gains that rest on a bound of their search box;
+                PSO-NN with every baseline paired by seed, the paper's claims side by side, the
+                tuned gains that rest on a bound of their search box, and the held-out goals
+                (HELD_OUT_GOALS) judged against the best PID variant;
   results.csv   one row per method and seed, every docs/design.md §6 metric;
   plans/        every plan (plan_<method>_seed<k>.yaml), and plan_<method>.yaml in ``out``: the plan
                 of the seed with the median cost, whose run the figures show;
@@ -39,7 +40,7 @@ from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __versi
 from .planner import PAPER3_MOVE
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
-           "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "reproduce"]
+           "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "HELD_OUT_GOALS", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
 #: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
@@ -238,6 +239,73 @@ def _comparison(rows_by_key, ends):
     return table
 
 
+#: The held-out goals of a robust plan (README, "Robust planning and held-out robustness"): no fault
+#: on a held-out case, and each mean over the cases at most this factor times that of the best PID
+#: variant. (key, name, held-out case metric, factor).
+HELD_OUT_GOALS = (("tool_rms", "held-out mean tool RMS error", "tool_rms_mm", 0.8),
+                  ("jitter", "held-out mean vibration peak", "jitter_peak_mm", 1.0))
+#: Controllers that make a baseline a "PID variant".
+_PID_CONTROLLERS = ("pid", "pid_link")
+
+
+def _case_means(results):
+    """Per HELD_OUT_GOALS metric, the seeds x held-out cases array of a method's results."""
+    return {metric: np.array([[case[metric] for case in robustness.case_rows(r["held_out"])] for r in results])
+            for _, _, metric, _ in HELD_OUT_GOALS}
+
+
+def _held_out_goals(by_key, rows_by_key):
+    """HELD_OUT_GOALS for the proposed method and its variants, against the best PID variant (the
+    PID-controlled baseline without a held-out fault whose median mean tool RMS error is lowest; None
+    when there is none). The last entry takes each case, seed by seed, from whichever method without a
+    held-out fault did best there: no single plan, but how far the compared controllers reach together."""
+    clean = [k for k, rows in rows_by_key.items()
+             if _BY_KEY[k].role != "ablation" and not any(r["held_out_faults"] for r in rows)]
+    pid_variants = [k for k in clean if _BY_KEY[k].role == "baseline"
+                    and PlannerOptions(method=_BY_KEY[k].method).controller in _PID_CONTROLLERS]
+    if not pid_variants:
+        return None
+    proposed = [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")]
+    per_case = {k: _case_means(by_key[k]) for k in dict.fromkeys(clean + proposed)}
+    means = {k: {metric: v.mean(axis=1) for metric, v in c.items()} for k, c in per_case.items()}
+    reference = min(pid_variants, key=lambda k: float(np.median(means[k]["tool_rms_mm"])))
+    means["per_case_best"] = {metric: np.min([per_case[k][metric] for k in clean], axis=0).mean(axis=1)
+                              for metric in means[reference]}
+    entries = []
+    for key in proposed + ["per_case_best"]:
+        faulted = sum(r["held_out_faults"] > 0 for r in rows_by_key.get(key, ()))
+        goals = {}
+        for gkey, _, metric, factor in HELD_OUT_GOALS:
+            ours, theirs = means[key][metric], means[reference][metric]
+            goals[gkey] = dict(_verdict(ours, factor * theirs), factor=factor,
+                               ratio=float(np.median(ours) / np.median(theirs)))
+            goals[gkey]["met"] = goals[gkey]["verdict"] == "better"
+        entries.append({"key": key, "plans_faulted": faulted, "goals": goals,
+                        "met": faulted == 0 and all(g["met"] for g in goals.values())})
+    return {"reference": reference, "methods_without_fault": clean, "entries": entries}
+
+
+def _goals_markdown(goals, labels):
+    if goals is None:
+        return ["", "## Held-out goals", "", "Every PID variant faults on a held-out case: no reference for the goals."]
+    names = " and ".join(f"{name} at most {factor:g} x" for _, name, _, factor in HELD_OUT_GOALS)
+    lines = ["", "## Held-out goals", "",
+             f"Goals of a robust plan: no held-out fault, {names} those of the best PID variant "
+             f"(the PID-controlled baseline without a held-out fault whose median mean tool RMS error is lowest: "
+             f"{labels[goals['reference']]}). A goal is met when the median is within it and so are at least N-1 of "
+             "the N seeds, paired by seed. The last row takes every case, seed by seed, from whichever method "
+             "without a held-out fault did best there: not one plan, but how far the compared controllers reach "
+             "together.", "",
+             "| plan | plans with a held-out fault | " +
+             " | ".join(f"{name} / reference's (seeds within {factor:g} x)" for _, name, _, factor in HELD_OUT_GOALS) +
+             " | goals met |", "|" + "---|" * (3 + len(HELD_OUT_GOALS))]
+    for e in goals["entries"]:
+        label = labels.get(e["key"], f"per-case best of {len(goals['methods_without_fault'])} methods without a fault")
+        cells = [f"{g['ratio']:.3g} x ({g['wins']}/{g['seeds']})" for g in e["goals"].values()]
+        lines.append(f"| {label} | {e['plans_faulted']} | " + " | ".join(cells) + f" | {_fmt(e['met'])} |")
+    return lines
+
+
 # ---- report --------------------------------------------------------------------------------------
 
 def _fmt(value, digits=3):
@@ -261,8 +329,8 @@ def _joined(stats, name, count):
     return " / ".join(_spread(stats[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, dof, budget, seeds, baseline, quick,
-              tuning_scenarios):
+def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, curves, cases, dof, budget, seeds,
+              baseline, quick, tuning_scenarios):
     ends = SCENARIOS[scenario]["ends"]
     tuned_on = ("the nominal scenario" if tuning_scenarios == 1 else
                 f"{tuning_scenarios} scenarios (the nominal one and {tuning_scenarios - 1} drawn from the default "
@@ -330,6 +398,7 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, 
         total = sum(r["held_out_faults"] for r in rows)
         lines.append(f"| {labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
                      f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
+    lines += _goals_markdown(goals, labels)
     lines += ["", "## Cost against budget", "",
               f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. {SETTLING_RULE}", "",
               "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
@@ -513,8 +582,9 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
     _write_curves(files["cost_vs_budget"], curves)
     cases = len(by_key["pid"][0]["held_out"]["cases"])
-    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, curves, cases, robot.dof, budget, seed_list,
-                      baseline, quick, tuning_scenarios)
+    goals = _held_out_goals(by_key, rows_by_key)
+    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, curves, cases, robot.dof, budget,
+                      seed_list, baseline, quick, tuning_scenarios)
     files["robustness_md"] = os.path.join(out, "robustness.md")
     with open(files["robustness_md"], "w") as f:
         f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
@@ -541,7 +611,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
                         "cost": _column(rows_by_key[k], "cost"), "scenarios": by_key[k][0]["scenarios"],
                         "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
                         "statistics": stats[k]} for k in keys},
-        "comparison": comparison, "bounds": bounds, "cost_vs_budget": curves,
+        "comparison": comparison, "bounds": bounds, "held_out_goals": goals, "cost_vs_budget": curves,
         "settled_budget": _settled_budget(curves) if curves else None, "stall": stall,
         "tuning_scenarios": tuning_scenarios, "files": files,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),

@@ -85,6 +85,66 @@ def test_reproduce_reports_the_held_out_robustness_of_every_plan(quick):
         # a method whose plan faults on a held-out case says so wherever it is listed
         assert ("FAULTS on held-out cases" in method["label"]) == (sum(method["held_out_faults"]) > 0)
     assert "### PSO-NN" in (quick / "robustness.md").read_text()
+    # the goals' ratios are the medians over the seeds of the means over the cases in robustness.csv
+    goals = summary["held_out_goals"]
+    assert "## Held-out goals" in (quick / "results.md").read_text()
+    case_mean = {(r["method"], r["seed"]): np.mean([float(c["tool_rms_mm"]) for c in rows
+                                                    if (c["method"], c["seed"]) == (r["method"], r["seed"])])
+                 for r in results}
+    median = lambda key: np.median([v for (m, _), v in case_mean.items() if m == key])  # noqa: E731
+    nn = goals["entries"][0]
+    assert nn["key"] == "pso_nn"
+    assert nn["goals"]["tool_rms"]["ratio"] == pytest.approx(median("pso_nn") / median(goals["reference"]), rel=1e-12)
+
+
+def _held_out(per_seed, fault_seeds=()):
+    """Results of one method with held-out reports: per seed, the cases' (tool RMS, vibration peak)."""
+    results = []
+    for seed, cases in enumerate(per_seed):
+        faulted = seed in fault_seeds
+        report = {"cases": [{"name": f"case{c}", "faulted": faulted and c == 0, "first_fault": "none",
+                             "fault_time": 0.0, "metrics": {"tool_rms_mm": tool, "tool_peak_mm": tool,
+                                                            "jitter_peak_mm": jitter, "jitter_rms_mm": jitter,
+                                                            "static_error_mm": 0.0, "rms_error": [0.0]}}
+                            for c, (tool, jitter) in enumerate(cases)]}
+        results.append({"held_out": report})
+    rows = [{"held_out_faults": int(seed in fault_seeds),
+             "held_out_mean_tool_rms_mm": float(np.mean([t for t, _ in cases]))} for seed, cases in enumerate(per_seed)]
+    return results, rows
+
+
+def test_the_held_out_goals_are_judged_against_the_best_pid_variant_without_a_fault():
+    same = lambda cases: [cases] * 3  # noqa: E731
+    methods = {
+        "pid": _held_out(same([(1.0, 1.0), (3.0, 1.0)])),
+        "scurve": _held_out(same([(0.8, 2.0), (2.8, 2.0)])),                 # the best PID variant: 1.8 mm
+        "pid_link": _held_out(same([(0.1, 0.1), (0.1, 0.1)]), fault_seeds=(1,)),  # best, but it faults
+        "computed_torque": _held_out(same([(0.5, 0.5), (5.0, 0.5)])),        # no fault, not a PID variant
+        "pso_nn": _held_out([[(0.6, 1.5), (2.0, 1.5)]] * 2 + [[(0.6, 1.5), (2.4, 1.5)]]),
+        "pso_nn_integral": _held_out(same([(1.0, 1.0), (3.0, 1.0)]), fault_seeds=(2,)),
+        "fnn": _held_out([[(9.0, 9.0), (9.0, 9.0)]]),                          # the ablation runs once
+    }
+    goals = reproduce._held_out_goals({k: m[0] for k, m in methods.items()}, {k: m[1] for k, m in methods.items()})
+    assert goals["reference"] == "scurve"
+    assert goals["methods_without_fault"] == ["pid", "scurve", "computed_torque", "pso_nn"]
+    nn, integral, best = goals["entries"]
+    assert [e["key"] for e in goals["entries"]] == ["pso_nn", "pso_nn_integral", "per_case_best"]
+    # PSO-NN: tool 1.3, 1.3, 1.5 mm against 0.8 x 1.8 = 1.44 in 2 of 3 seeds (N - 1): met; vibration 1.5 < 2
+    assert nn["goals"]["tool_rms"]["ratio"] == pytest.approx(1.3 / 1.8) and nn["goals"]["tool_rms"]["wins"] == 2
+    assert nn["goals"]["jitter"]["ratio"] == pytest.approx(0.75) and nn["met"]
+    # a plan with a held-out fault never meets the goals, and 2 / 1.8 misses the tool goal anyway
+    assert integral["plans_faulted"] == 1 and not integral["met"] and not integral["goals"]["tool_rms"]["met"]
+    # per case and seed the best of the methods without a fault: (0.5 + 2.0) / 2, and (0.5 + 2.4) / 2 = 1.45 >
+    # 1.44 for seed 2
+    assert best["goals"]["tool_rms"]["ratio"] == pytest.approx(1.25 / 1.8)
+    assert best["goals"]["jitter"]["ratio"] == pytest.approx(0.25) and best["met"]
+    text = "\n".join(reproduce._goals_markdown(goals, reproduce.LABELS))
+    assert "S-curve + PID" in text and "| per-case best of 4 methods without a fault | 0 | 0.694 x (2/3)" in text
+    # without a PID variant free of faults there is no reference
+    for key in ("pid", "scurve"):
+        methods[key] = _held_out(same([(1.0, 1.0), (1.0, 1.0)]), fault_seeds=(0,))
+    assert reproduce._held_out_goals({k: m[0] for k, m in methods.items()},
+                                     {k: m[1] for k, m in methods.items()}) is None
 
 
 @pytest.mark.parametrize("ours, theirs, verdict, wins", [
