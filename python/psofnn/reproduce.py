@@ -248,7 +248,7 @@ HELD_OUT_GOALS = (("tool_rms", "held-out mean tool RMS error", "tool_rms_mm", 0.
 _PID_CONTROLLERS = ("pid", "pid_link")
 
 
-def _case_means(results):
+def _case_values(results):
     """Per HELD_OUT_GOALS metric, the seeds x held-out cases array of a method's results."""
     return {metric: np.array([[case[metric] for case in robustness.case_rows(r["held_out"])] for r in results])
             for _, _, metric, _ in HELD_OUT_GOALS}
@@ -266,7 +266,7 @@ def _held_out_goals(by_key, rows_by_key):
     if not pid_variants:
         return None
     proposed = [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")]
-    per_case = {k: _case_means(by_key[k]) for k in dict.fromkeys(clean + proposed)}
+    per_case = {k: _case_values(by_key[k]) for k in dict.fromkeys(clean + proposed)}
     means = {k: {metric: v.mean(axis=1) for metric, v in c.items()} for k, c in per_case.items()}
     reference = min(pid_variants, key=lambda k: float(np.median(means[k]["tool_rms_mm"])))
     means["per_case_best"] = {metric: np.min([per_case[k][metric] for k in clean], axis=0).mean(axis=1)

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
 
 namespace psofnn {
 
@@ -56,6 +59,14 @@ const PidField kPidFields[] = {{"kp", &PidOptions::kp, ParameterKind::Gain, &Pid
                                {"kd", &PidOptions::kd, ParameterKind::Gain, &PidOptions::kd, 5.0},
                                {"link_kp", &PidOptions::link_kp, ParameterKind::Gain, &PidOptions::kp, 200.0},
                                {"link_kd", &PidOptions::link_kd, ParameterKind::Gain, &PidOptions::kd, 5.0}};
+
+// The floor of the Pid's box for the gain vector `name` of kPidFields.
+double pid_floor(std::string_view name) {
+  for (const PidField& field : kPidFields) {
+    if (name == field.name) return field.floor;
+  }
+  throw std::logic_error("pid_floor: no PID gain named " + std::string(name));
+}
 
 // Computed torque: kp, kd, then motor_kp and motor_kd when the nominal model is flexible.
 using ComputedTorqueField = GainController<ComputedTorqueOptions>::Field;
@@ -390,11 +401,11 @@ std::vector<ParameterBlock> FnnController::parameter_blocks() const {
 }
 
 ParameterBounds FnnController::parameter_bounds() const {
-  // The gains' floors are the Pid's (kPidFields: kp, ki, kd); the learning rate's 0.1.
+  // The gains' floors are the Pid's; the learning rate's 0.1.
   Eigen::VectorXd floor(head());
-  floor.head(n_).setConstant(kPidFields[0].floor);
-  floor.segment(n_, n_).setConstant(kPidFields[2].floor);
-  if (options_.integral()) floor.segment(2 * n_, n_).setConstant(kPidFields[1].floor);
+  floor.head(n_).setConstant(pid_floor("kp"));
+  floor.segment(n_, n_).setConstant(pid_floor("kd"));
+  if (options_.integral()) floor.segment(2 * n_, n_).setConstant(pid_floor("ki"));
   floor[head() - 1] = 0.1;
   ParameterBounds b = gain_bounds(parameters_.head(head()), floor);
   b.lower.conservativeResize(parameters_.size());
