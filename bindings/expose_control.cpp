@@ -127,6 +127,19 @@ void expose_plant(py::module_& m) {
            py::arg("tau"), py::arg("dt"), py::arg("tau_motor") = py::none(), py::arg("tau_link") = py::none(),
            "Integrate over dt [s] with actuator torque tau [N m] (saturated), plus motor/link disturbances.")
       .def("energy", &Plant::energy, "Total mechanical energy [J].")
+      .def("engage_brake",
+           [](Plant& p, int joint) {
+             require(joint >= 0 && joint < p.dof(), "joint", "must be in [0, " + std::to_string(p.dof()) + ")", joint);
+             p.engage_brake(joint);
+           },
+           py::arg("joint"), "Engage the joint's holding brake (until reset or set_state).")
+      .def_property_readonly("braked",
+                             [](const Plant& p) {
+                               py::array_t<bool> out(p.dof());
+                               for (int j = 0; j < p.dof(); ++j) out.mutable_at(j) = p.braked()[j];
+                               return out;
+                             },
+                             "Per joint: its brake is engaged (a copy).")
       .def_property_readonly("q", [](const Plant& p) { return to_array(p.q()); }, "Link angles [rad] (a copy).")
       .def_property_readonly("qd", [](const Plant& p) { return to_array(p.qd()); })
       .def_property_readonly("theta", [](const Plant& p) { return to_array(p.theta()); })
@@ -342,6 +355,9 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def_property_readonly("period", [](const ControlLoop& l) { return l.options().period; })
       .def_property_readonly("in_safe_state", &ControlLoop::in_safe_state)
       .def_property_readonly("halted", &ControlLoop::halted, "The plant diverged; nothing is integrated until reset().")
+      .def_property_readonly("plant", [](ControlLoop& l) -> Plant& { return l.plant(); },
+                             py::return_value_policy::reference_internal,
+                             "The simulated arm the loop drives (its state and brakes).")
       .def("__repr__", [](const ControlLoop& l) {
         return "<psofnn.ControlLoop dof=" + std::to_string(l.dof()) + " period=" + format_value(l.options().period) +
                " s cycle=" + std::to_string(l.cycle()) + "/" + std::to_string(l.options().steps) +
@@ -362,7 +378,8 @@ py::list faults_list(const std::vector<SensorFault>& faults) {
   for (const SensorFault& f : faults) {
     out.append(py::dict(py::arg("type") = name_of(kSensorFaultKindNames, f.kind),
                         py::arg("encoder") = f.motor_side ? "motor" : "link", py::arg("joint") = f.joint,
-                        py::arg("start") = f.start, py::arg("stop") = f.stop));
+                        py::arg("start") = f.start, py::arg("stop") = f.stop, py::arg("offset") = f.offset,
+                        py::arg("rate") = f.rate));
   }
   return out;
 }
@@ -371,12 +388,15 @@ void expose_plant_options(py::module_& m) {
   const DocField<PlantOptions, double> numbers[] = {
       {"payload", &PlantOptions::payload, "point mass at the tool point [kg]"},
       {"coulomb_velocity", &PlantOptions::coulomb_velocity, "tanh smoothing speed of the Coulomb term [rad/s]"},
-      {"velocity_limit", &PlantOptions::velocity_limit, "|speed| beyond which the plant counts as diverged [rad/s]"}};
-  auto plant = options_class(m, "PlantOptions", "The simulated arm's payload, friction and integration.", numbers);
+      {"velocity_limit", &PlantOptions::velocity_limit, "|speed| beyond which the plant counts as diverged [rad/s]"},
+      {"brake_frequency_hz", &PlantOptions::brake_frequency_hz, "an engaged brake's compliance, critically damped [Hz]"}};
+  auto plant = options_class(m, "PlantOptions", "The simulated arm's payload, friction, brakes and integration.", numbers);
   plant.def_readwrite("substeps", &PlantOptions::substeps, "RK4 steps per control period");
   const std::pair<const char*, VectorJ PlantOptions::*> friction[] = {
       {"viscous_friction", &PlantOptions::viscous_friction}, {"coulomb_friction", &PlantOptions::coulomb_friction}};
   def_joint_vectors(plant, friction, "motor-side friction per joint [N m s/rad, N m], None = none");
+  const std::pair<const char*, VectorJ PlantOptions::*> brakes[] = {{"brake_torque", &PlantOptions::brake_torque}};
+  def_joint_vectors(plant, brakes, "rated holding torque of each joint's brake [N m], None = 2 tau_max");
 }
 
 void expose_sensor_options(py::module_& m) {
@@ -413,7 +433,10 @@ void expose_safety_options(py::module_& m) {
       {"stuck_torque", &SafetyOptions::stuck_torque, "... while |tau| beyond gravity >= this x tau_max [-]"},
       {"speed_limit", &SafetyOptions::speed_limit, "over-speed, x qd_max [-]"},
       {"tracking_limit", &SafetyOptions::tracking_limit, "tracking error fault [rad]"},
-      {"saturation_time", &SafetyOptions::saturation_time, "saturation fault after this long at +-tau_max [s]"}};
+      {"saturation_time", &SafetyOptions::saturation_time, "saturation fault after this long at +-tau_max [s]"},
+      {"monitor_angle", &SafetyOptions::monitor_angle, "the hold brakes a joint leaving its target by this [rad]"},
+      {"monitor_speed", &SafetyOptions::monitor_speed, "... or moving faster than this x qd_max [-]"},
+      {"brake_delay", &SafetyOptions::brake_delay, "the hold hands every joint to its brake after this [s]"}};
   auto safety = options_class(m, "SafetyOptions", "What the loop watches and does after a fault.", thresholds);
   safety.def_property(
       "mode", [](const SafetyOptions& o) { return name_of(kSafeModeNames, o.mode); },

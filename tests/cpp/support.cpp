@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <new>
 
+#include <yaml-cpp/yaml.h>
+
 namespace {
 std::atomic<std::size_t> g_allocations{0};
 
@@ -113,6 +115,15 @@ bool same_log(const LoopLog& a, const LoopLog& b) {
 std::string sensor_fault(const std::string& type, const std::string& encoder, int joint, double start, double stop) {
   return "faults: [{type: " + type + ", encoder: " + encoder + ", joint: " + std::to_string(joint) +
          ", start: " + format_number(start) + ", stop: " + format_number(stop) + "}]\n";
+}
+
+io::LoopConfig config(const std::string& name, const std::string& extra) {
+  YAML::Node root = YAML::LoadFile(data_path("control/" + name));
+  for (const auto& item : YAML::Load(extra.empty() ? "{}" : extra)) root[item.first.as<std::string>()] = item.second;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << root;
+  return io::parse_loop_config(out.c_str(), data_path("control"), {preset_dir()});
 }
 
 double drift(const LoopLog& log, int joint, int from) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "psofnn/control/log.hpp"
+#include "psofnn/io/loop_config.hpp"
 
 namespace psofnn::testing {
 
@@ -38,6 +39,8 @@ bool same_log(const LoopLog& a, const LoopLog& b);
 //! `encoder` "link" or "motor") on `joint` from `start` to `stop` [s].
 std::string sensor_fault(const std::string& type, const std::string& encoder, int joint, double start,
                          double stop = INFINITY);
+//! The loop config tests/data/control/`name` with the top-level keys of `extra` (YAML) replaced or added.
+io::LoopConfig config(const std::string& name, const std::string& extra = "");
 //! Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end of the log [rad].
 double drift(const LoopLog& log, int joint, int from);
 

@@ -3,8 +3,6 @@
 #include <fstream>
 #include <sstream>
 
-#include <yaml-cpp/yaml.h>
-
 #include "psofnn/io/loop_config.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -21,19 +19,7 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-// A config from tests/data/control with the top-level keys of `extra` (YAML) replaced or added.
-std::string config_text(const std::string& name, const std::string& extra = "") {
-  YAML::Node root = YAML::Load(read_text(testing::data_path("control/" + name)));
-  for (const auto& item : YAML::Load(extra.empty() ? "{}" : extra)) root[item.first.as<std::string>()] = item.second;
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << root;
-  return out.c_str();
-}
-
-io::LoopConfig config(const std::string& name, const std::string& extra = "") {
-  return io::parse_loop_config(config_text(name, extra), testing::data_path("control"));
-}
+using testing::config;
 
 TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
   const io::LoopConfig c = config("paper3_fnn.yaml");
@@ -230,6 +216,31 @@ TEST(ControlLoop, QuantizedEncoders) {
   for (int j = 0; j < 3; ++j) EXPECT_NEAR(q[j] / 1e-4, std::round(q[j] / 1e-4), 1e-6);
 }
 
+TEST(ControlLoop, JumpingAndDriftingEncodersReadOffsetValues) {
+  // With every check off the loop runs on the wrong readings: they are the true angle plus the
+  // offset, or plus the rate times the time since the start.
+  const std::string off = "sensors: {noise: 0}\nsafety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, "
+                          "tracking_limit: .inf, saturation_time: .inf}\n";
+  auto loop = config("paper3_pid.yaml", off +
+                                            "faults: [{type: sensor_jump, encoder: motor, joint: 1, start: 0.2, offset: 0.3},"
+                                            " {type: sensor_drift, joint: 2, start: 0.1, rate: -0.5}]\n")
+                  .make_loop();
+  loop->run(500);
+  ASSERT_FALSE(loop->in_safe_state());
+  // The measurement is of the last cycle (t = 0.499 s), before that cycle's integration.
+  const LoopLog& log = loop->log();
+  EXPECT_NEAR(loop->measurement().theta[1], log.theta(499, 1) + 0.3, 1e-12);
+  EXPECT_NEAR(loop->measurement().q[2], log.q(499, 2) - 0.5 * (0.499 - 0.1), 1e-12);
+  EXPECT_NEAR(loop->measurement().q[0], log.q(499, 0), 1e-12);
+  for (const auto& [fault, error] : std::vector<std::pair<std::string, std::string>>{
+           {"{type: sensor_jump, joint: 0}", "faults[0].offset: missing"},
+           {"{type: sensor_jump, joint: 0, offset: 0}", "faults[0].offset: must be nonzero and at most 1e3 rad in magnitude, got 0"},
+           {"{type: sensor_drift, joint: 0, rate: .nan}", "faults[0].rate: must be nonzero and at most 1e3 rad/s in magnitude, got nan"},
+           {"{type: sensor_drift, joint: 0, rate: 2e3}", "faults[0].rate: must be nonzero and at most 1e3 rad/s in magnitude, got 2000"}}) {
+    testing::expect_invalid([&, fault = fault] { config("paper3_pid.yaml", "faults: [" + fault + "]\n"); }, error);
+  }
+}
+
 // The log is preallocated: steps beyond what 4 GiB holds for the robot's joint count are refused,
 // naming the key and the value, before anything is sized from them.
 TEST(LoopOptions, ALogBeyondTheMemoryLimitIsRefusedBeforeAllocating) {
@@ -278,7 +289,7 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("payload: 0.1", "payload: -0.1"), "plant.payload: must be finite and >= 0, got -0.1");
   EXPECT_EQ(replaced("substeps: 1", "substep: 1"),
             "plant.substep: unknown key (known: flexible, payload, viscous_friction, coulomb_friction, "
-            "coulomb_velocity, substeps, velocity_limit)");
+            "coulomb_velocity, substeps, velocity_limit, brake_torque, brake_frequency_hz)");
   EXPECT_EQ(replaced("robot: ../../../data/paper3.yaml", "robot: nowhere.yaml"), "robot: no robot file or preset named 'nowhere.yaml'");
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1"), replaced("duration: 1.5", "duration: -1"));
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1").rfind("reference: ", 0), 0u);

@@ -7,6 +7,7 @@
 
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
+#include "psofnn/planning/cost.hpp"
 #include "psofnn/planning/planner.hpp"
 #include "robots.hpp"
 #include "support.hpp"
@@ -15,6 +16,7 @@ namespace psofnn {
 namespace {
 
 using testing::same_log;
+using testing::vec;
 
 // The paper3 move of docs/design.md §5.
 const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
@@ -389,6 +391,58 @@ TEST(Planner, ARunThatHaltsEarlyIsCostedOverThePlannedLength) {
   const double steps = p.loop_options.steps;
   EXPECT_NEAR(problem.last_breakdown().fault, o.weights.fault_penalty * (1.0 + (steps - log.fault_cycle) / steps),
               1e-9);
+}
+
+// The PSO cost of the initial guess with a NaN link encoder on joint 1 from `fault_time` [s].
+double cost_with_fault(double fault_time, const SafetyOptions& safety = SafetyOptions()) {
+  PlannerOptions o = small("pid");
+  SensorFault nan;
+  nan.joint = 1;
+  nan.start = fault_time;
+  o.loop.faults = {nan};
+  o.loop.safety = safety;
+  PlanProblem problem = Planner(testing::paper3(), o).problem(kStart, kGoal, kDuration, kHold);
+  return problem.cost(problem.initial_guess());
+}
+
+TEST(Planner, AFaultedRunIsCostedUpToItsFault) {
+  // Runs identical up to the fault and different after it (another safe state) cost the same.
+  SafetyOptions zero_torque;
+  zero_torque.mode = SafeMode::ZeroTorque;
+  SafetyOptions stiff_hold;
+  stiff_hold.kp = vec({80.0, 80.0, 40.0});
+  const double held = cost_with_fault(1.0);
+  EXPECT_EQ(held, cost_with_fault(1.0, zero_torque));
+  EXPECT_EQ(held, cost_with_fault(1.0, stiff_hold));
+  // A faulted run ranks behind the run without a fault, and a later fault before an earlier one.
+  PlanProblem nominal = Planner(testing::paper3(), small("pid")).problem(kStart, kGoal, kDuration, kHold);
+  const double fault_free = nominal.cost(nominal.initial_guess());
+  const double penalty = CostWeights().fault_penalty;
+  EXPECT_GT(held, fault_free + penalty);
+  EXPECT_LT(cost_with_fault(2.0), held);
+  EXPECT_LT(held, cost_with_fault(0.2));
+  EXPECT_EQ(cost_with_fault(0.0), 2.0 * penalty);
+}
+
+TEST(Planner, RunCostIgnoresTheCyclesAfterTheFault) {
+  // The same cost from a whole logged run (safe state included) as from one stopped at its fault.
+  const io::LoopConfig c = io::load_loop_config(testing::data_path("control/paper3_pid.yaml"), {testing::preset_dir()});
+  io::LoopConfig faulted = io::load_loop_config(testing::data_path("control/paper3_pid.yaml"), {testing::preset_dir()});
+  faulted.options.faults = {SensorFault{SensorFaultKind::Missing, true, 2, 1.0}};
+  auto nominal = c.make_loop();
+  nominal->run(3000);
+  const CostModel model(*c.robot, CostWeights(), nominal->evaluate(), 3000, std::vector<bool>(3, true));
+  std::vector<std::uint8_t> reference_out(3000, 0);
+  auto whole = faulted.make_loop(), stopped = faulted.make_loop();
+  whole->run(3000);
+  stopped->run_until_fault(3000);
+  ASSERT_EQ(whole->log().fault_cycle, stopped->log().fault_cycle);
+  ASSERT_LT(stopped->log().size, 3000);
+  const CostBreakdown a = run_cost(*whole, model, reference_out, 0.1, kVibrationCutoffHz);
+  const CostBreakdown b = run_cost(*stopped, model, reference_out, 0.1, kVibrationCutoffHz);
+  EXPECT_EQ(a.total, b.total);
+  EXPECT_EQ(a.tracking, b.tracking);
+  EXPECT_GT(a.fault, CostWeights().fault_penalty);
 }
 
 // The loop of the default options is the paper3 scenario the planner always ran: the move adds its

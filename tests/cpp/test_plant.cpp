@@ -211,15 +211,82 @@ TEST(Plant, RejectsBadOptions) {
   EXPECT_THROW(plant.reset(vec({0.0, 0.0})), InvalidInputError);
 }
 
+// ---- holding brakes ----------------------------------------------------------------------------
+
+// Zero torque from rest at q0 for `cycles` ms with every brake engaged at the start.
+Plant braked_at_rest(const RobotModel& model, const VectorJ& q0, PlantOptions options, int cycles, int substeps = 1) {
+  options.substeps = substeps;
+  Plant plant(model, options);
+  plant.reset(q0);
+  for (int j = 0; j < model.dof(); ++j) plant.engage_brake(j);
+  const VectorJ zero = VectorJ::Zero(model.dof());
+  for (int k = 0; k < cycles; ++k) EXPECT_EQ(plant.advance(zero, zero, zero, 1e-3), PlantStatus::Ok) << k;
+  return plant;
+}
+
+TEST(Plant, EngagedBrakesHoldTheArmWithTheMotorsOff) {
+  const VectorJ q0 = vec({0.3, 0.6, -0.4});
+  // Flexible: the brake carries the spring's gravity torque (within its compliance).
+  const Plant flexible = braked_at_rest(paper3(), q0, PlantOptions(), 3000);
+  EXPECT_LT((flexible.q() - q0).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT(flexible.thetad().cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_TRUE(flexible.braked().all());
+  // Rigid: the brake holds the link itself, within its compliance (gravity / (J w_b^2), a few mrad).
+  const Plant rigid = braked_at_rest(paper3().rigid(), q0, PlantOptions(), 3000);
+  EXPECT_LT((rigid.q() - q0).cwiseAbs().maxCoeff(), 1e-2);
+  EXPECT_LT(rigid.qd().cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(Plant, ABrakeBelowTheLoadSlipsAndOneAboveItHolds) {
+  const RobotModel model = paper3().rigid();
+  const VectorJ q0 = vec({0.0, 0.3, 0.0});  // joint 2 carries the arm's weight
+  const double gravity = Dynamics(model).gravity_torques(q0)[1];
+  PlantOptions weak;
+  weak.brake_torque = vec({5.0, 0.5 * std::abs(gravity), 2.0});
+  const Plant slipping = braked_at_rest(model, q0, weak, 500);
+  EXPECT_GT(std::abs(slipping.q()[1] - q0[1]), 0.05) << "half the holding torque needed: the joint falls";
+  PlantOptions strong;
+  strong.brake_torque = vec({5.0, 1.2 * std::abs(gravity), 2.0});
+  const Plant holding = braked_at_rest(model, q0, strong, 500);
+  EXPECT_LT(std::abs(holding.q()[1] - q0[1]), 1e-2);
+}
+
+TEST(Plant, BrakedRunWithinMicroradianOfTenTimesFinerStep) {
+  const VectorJ q0 = vec({0.3, 0.6, -0.4});
+  for (const RobotModel& model : {paper3(), paper3().rigid()}) {
+    const Plant coarse = braked_at_rest(model, q0, PlantOptions(), 1000, 1);
+    const Plant fine = braked_at_rest(model, q0, PlantOptions(), 1000, 10);
+    EXPECT_LT((coarse.q() - fine.q()).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+TEST(Plant, ResetReleasesTheBrakesAndBadBrakeOptionsAreRejected) {
+  Plant plant(paper3());
+  plant.engage_brake(1);
+  EXPECT_TRUE(plant.braked()[1]);
+  plant.reset(VectorJ::Zero(3));
+  EXPECT_FALSE(plant.braked().any());
+  PlantOptions o;
+  o.brake_torque = vec({1.0, -1.0, 1.0});
+  EXPECT_EQ(testing::invalid_input([&] { Plant p(paper3(), o); }), "plant.brake_torque[1]: must be finite and >= 0, got -1");
+  o = PlantOptions();
+  o.brake_frequency_hz = 0.0;
+  EXPECT_EQ(testing::invalid_input([&] { Plant p(paper3(), o); }), "plant.brake_frequency_hz: must be in (0, 1e4] Hz, got 0");
+}
+
 TEST(Plant, AdvanceAllocatesNothing) {
   PlantOptions options;
   options.substeps = 2;
   options.coulomb_friction = vec({0.01, 0.01, 0.01});
-  Plant plant(paper3(), options);
+  Plant plant(paper3(), options), rigid(paper3().rigid(), options);
   const VectorJ tau = vec({0.1, 1.0, 0.2}), zero = VectorJ::Zero(3);
   testing::AllocationCounter counter;
+  for (int j = 0; j < 3; ++j) rigid.engage_brake(j);
+  rigid.advance(tau, zero, zero, 1e-3);
   for (int k = 0; k < 1000; ++k) plant.advance(tau, zero, zero, 1e-3);
   plant.energy();
+  for (int j = 0; j < 3; ++j) plant.engage_brake(j);
+  for (int k = 0; k < 1000; ++k) plant.advance(tau, zero, zero, 1e-3);
   EXPECT_EQ(counter.count(), 0u);
 }
 

@@ -129,6 +129,36 @@ def test_sensor_fault_enters_the_safe_state(monkeypatch, control_config):
     assert loop.in_safe_state
 
 
+def test_the_safe_state_brakes_a_joint_left_without_trusted_encoder(monkeypatch, control_config):
+    pid_config = control_config("paper3_pid")
+    text = pid_config.read_text() + ("faults: [{type: sensor_missing, joint: 1, start: 0.5},"
+                                     " {type: sensor_missing, encoder: motor, joint: 1, start: 0.5}]\n")
+    monkeypatch.chdir(pid_config.parent)
+    loop = pf.ControlLoop.from_yaml(text)
+    loop.run(499)
+    assert not loop.plant.braked.any()
+    loop.run()
+    assert loop.plant.braked.dtype == bool and loop.plant.braked.all()  # joint 1 at once, the rest after 1 s
+    assert loop.log.fault_cycle == 500 and np.abs(loop.log.qd[-500:]).max() < 0.01
+    options = pf.LoopOptions()
+    assert options.safety.brake_delay == 1.0 and options.safety.monitor_angle == 0.25
+    assert options.plant.brake_torque is None and options.plant.brake_frequency_hz == 50.0
+    with pytest.raises(ValueError, match=r"safety.brake_delay: must be > 0 s \(inf: never\), got 0"):
+        pf.ControlLoop.from_yaml(text + "safety: {brake_delay: 0}\n")
+
+
+def test_plant_brakes_hold_and_name_a_bad_joint(robot):
+    plant = pf.Plant(robot)
+    plant.reset([0.1, 0.5, -0.4])
+    for joint in range(3):
+        plant.engage_brake(joint)
+    for _ in range(1000):
+        plant.advance([0.0, 0.0, 0.0], 1e-3)
+    assert np.abs(plant.q - [0.1, 0.5, -0.4]).max() < 1e-3
+    with pytest.raises(ValueError, match=r"joint: must be in \[0, 3\), got 3"):
+        plant.engage_brake(3)
+
+
 def test_plant_saturates_and_conserves_energy(robot):
     plant = pf.Plant(robot, payload=0.1, substeps=4)
     plant.reset([0.1, 0.5, -0.4])

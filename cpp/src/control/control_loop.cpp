@@ -17,6 +17,17 @@ VectorJ per_joint_or(const VectorJ& values, int dof, double fallback) {
   return values.size() == 0 ? VectorJ(VectorJ::Constant(dof, fallback)) : values;
 }
 
+// How long the hold may take to bring a held motor below the monitor's speed limit [s].
+constexpr double kStopTime = 0.25;
+
+// Held motor speed below which the controlled stop counts as achieved [rad/s] (above the speed
+// estimate's noise at the default encoder noise).
+constexpr double kStandstillSpeed = 0.05;
+
+// How far a rigid joint's model may move while its encoder repeats its value before the encoder
+// counts as stuck [rad].
+constexpr double kRigidStuckMotion = 0.01;
+
 // Cycles in `time` (at least one); inf (check off) gives the largest int.
 int cycles(double time, double period) {
   const double n = std::ceil(time / period - 1e-9);
@@ -41,6 +52,9 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require(speed_limit > 0.0, where + ".speed_limit", "must be > 0 (inf: off)", speed_limit);
   require(tracking_limit > 0.0, where + ".tracking_limit", "must be > 0 rad (inf: off)", tracking_limit);
   require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
+  require(monitor_angle > 0.0, where + ".monitor_angle", "must be > 0 rad (inf: off)", monitor_angle);
+  require(monitor_speed > 0.0, where + ".monitor_speed", "must be > 0 (inf: off)", monitor_speed);
+  require(brake_delay > 0.0, where + ".brake_delay", "must be > 0 s (inf: never)", brake_delay);
 }
 
 void LoopOptions::validate(int dof, const std::string& prefix) const {
@@ -114,10 +128,11 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   safe_kd_ = per_joint_or(options_.safety.kd, n_, 1.0);
   stuck_cycles_ = cycles(options_.safety.stuck_time, options_.period);
   saturation_cycles_ = cycles(options_.safety.saturation_time, options_.period);
+  brake_cycles_ = cycles(options_.safety.brake_delay, options_.period);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_}) f->setConstant(n_, false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
   for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &tau_, &hold_q_, &hold_theta_, &hold_gravity_,
-                     &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_}) {
+                     &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &rigid_inertia_}) {
     v->setZero(n_);
   }
   reset();
@@ -172,24 +187,37 @@ std::int32_t ControlLoop::check_measurement(std::int32_t faults) {
     // On a flexible joint, also stuck: repeating its value while the other encoder moved by more
     // than half the deflection the actuator can hold (tau_max / K) plus a quantum: the spring
     // cannot absorb that. Off with the other stuck check (stuck_time = inf).
+    // A rigid joint's one encoder repeating its value while the joint's model moved by kRigidStuckMotion.
+    if (!springs_.flexible[j] && sensors_.link_ok[j] && sensors_.frozen_q[j] > 0 &&
+        stuck_cycles_ < std::numeric_limits<int>::max() &&
+        std::abs(observer_theta_[j] - sensors_.measured.q[j]) > kRigidStuckMotion + options_.sensors.quantization) {
+      link_stuck = true;
+    }
     if (springs_.flexible[j] && sensors_.link_ok[j] && sensors_.motor_ok[j] && stuck_cycles_ < std::numeric_limits<int>::max()) {
       if (sensors_.frozen_q[j] == 1) frozen_partner_q_[j] = sensors_.measured.theta[j];
       if (sensors_.frozen_theta[j] == 1) frozen_partner_theta_[j] = sensors_.measured.q[j];
       const double motion = 0.5 * tau_max_[j] / springs_.stiffness[j] + options_.sensors.quantization;
       link_stuck |= sensors_.frozen_q[j] > 0 && std::abs(sensors_.measured.theta[j] - frozen_partner_q_[j]) > motion;
       motor_stuck |= sensors_.frozen_theta[j] > 0 && std::abs(sensors_.measured.q[j] - frozen_partner_theta_[j]) > motion;
+      // ... or while the motor model, on its own since the value froze, moved that far: then a link
+      // encoder frozen as well is not trusted either (nothing measures the joint).
+      if (sensors_.frozen_theta[j] > 0 && std::abs(observer_theta_[j] - sensors_.measured.theta[j]) > motion) {
+        motor_stuck = true;
+        link_stuck |= sensors_.frozen_q[j] > 0;
+      }
     }
     if (link_stuck || motor_stuck) faults |= bit(FaultCode::SensorStuck);
     if (link_stuck) link_distrusted_[j] = true;
     if (motor_stuck) motor_distrusted_[j] = true;
     if (!springs_.flexible[j]) motor_distrusted_[j] = link_distrusted_[j];
     // Implausible: a deflection the spring cannot take. The encoder frozen longer is the culprit;
-    // without one, both are.
+    // without one, the link encoder is blamed: the hold then runs on the collocated motor encoder,
+    // which is stable through the spring whichever encoder was wrong, and the brakes bound the rest.
     if (sensors_.link_ok[j] && sensors_.motor_ok[j] && !link_distrusted_[j] && !motor_distrusted_[j] &&
         std::abs(sensors_.measured.theta[j] - sensors_.measured.q[j]) > deflection_max_[j]) {
       faults |= bit(FaultCode::SensorImplausible);
-      link_distrusted_[j] = sensors_.frozen_q[j] >= sensors_.frozen_theta[j];
-      motor_distrusted_[j] = sensors_.frozen_theta[j] >= sensors_.frozen_q[j];
+      motor_distrusted_[j] = sensors_.frozen_theta[j] > sensors_.frozen_q[j];
+      link_distrusted_[j] = !motor_distrusted_[j];
     }
     if (link_distrusted_[j]) sensors_.link_ok[j] = false;
     if (motor_distrusted_[j]) sensors_.motor_ok[j] = false;
@@ -250,8 +278,25 @@ void ControlLoop::enter_safe_state(std::int32_t faults) {
 // failed, so that it is current when a stuck encoder is recognized later.
 void ControlLoop::track_motor_model() {
   const double dt = options_.period;
+  bool have_model = false;
   for (int j = 0; j < n_; ++j) {
-    if (!springs_.flexible[j]) continue;
+    if (!springs_.flexible[j]) {
+      // A rigid joint's model, J qdd = tau - g(q) (J the diagonal of M + B at the last trusted
+      // angles), runs while its one encoder repeats its value, for the stuck check.
+      if (sensors_.link_ok[j] && sensors_.frozen_q[j] == 0) {
+        observer_theta_[j] = sensors_.measured.q[j];
+        observer_thetad_[j] = sensors_.measured.qd[j];
+        continue;
+      }
+      if (!have_model) {
+        rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
+        nominal_.gravity_torques(last_valid_.q);
+        have_model = true;
+      }
+      observer_thetad_[j] += dt * (tau_[j] - nominal_.gravity[j]) / rigid_inertia_[j];
+      observer_theta_[j] += dt * observer_thetad_[j];
+      continue;
+    }
     if (sensors_.motor_ok[j] && sensors_.frozen_theta[j] == 0) {
       observer_theta_[j] = sensors_.measured.theta[j];
       observer_thetad_[j] = sensors_.measured.thetad[j];
@@ -265,23 +310,48 @@ void ControlLoop::track_motor_model() {
 }
 
 void ControlLoop::safe_torque() {
-  if (options_.safety.mode == SafeMode::ZeroTorque) {
-    tau_.setZero();
-    return;
-  }
   for (int j = 0; j < n_; ++j) {
-    double theta = sensors_.measured.theta[j], thetad = sensors_.measured.thetad[j];
-    if (!sensors_.motor_ok[j]) {
-      if (!springs_.flexible[j] || !sensors_.link_ok[j]) {
-        tau_[j] = std::clamp(hold_gravity_[j], -tau_max_[j], tau_max_[j]);  // no trusted encoder: brake-like
-        continue;
-      }
-      theta = observer_theta_[j];
-      thetad = observer_thetad_[j];
+    if (plant_.braked()[j]) continue;  // the brake holds, with the torque it was engaged with
+    const HoldOutcome outcome = hold_joint(j);
+    if (outcome == HoldOutcome::Held) continue;
+    plant_.engage_brake(j);
+    // At the end of a hold the motor keeps its last torque, so that the brake takes no step of load
+    // that would set the spring ringing; otherwise the hold's gravity feed-forward (zero-torque
+    // mode: none).
+    if (options_.safety.mode == SafeMode::ZeroTorque) {
+      tau_[j] = 0.0;
+    } else if (outcome == HoldOutcome::Done) {
+      continue;
+    } else {
+      tau_[j] = std::clamp(hold_gravity_[j], -tau_max_[j], tau_max_[j]);
     }
-    tau_[j] = hold_gravity_[j] + safe_kp_[j] * (hold_theta_[j] - theta) - safe_kd_[j] * thetad;
-    tau_[j] = std::clamp(tau_[j], -tau_max_[j], tau_max_[j]);
   }
+}
+
+// One joint's controlled stop: the motor-side PD on its trusted encoder or motor model. Braked
+// instead: in zero-torque mode or with no trusted encoder (Unheld), when the motion monitor trips
+// (Tripped), or once the hold has lasted brake_delay (Done).
+ControlLoop::HoldOutcome ControlLoop::hold_joint(int j) {
+  const SafetyOptions& o = options_.safety;
+  if (o.mode == SafeMode::ZeroTorque) return HoldOutcome::Unheld;
+  double theta = sensors_.measured.theta[j], thetad = sensors_.measured.thetad[j];
+  if (!sensors_.motor_ok[j]) {
+    if (!springs_.flexible[j] || !sensors_.link_ok[j]) return HoldOutcome::Unheld;
+    theta = observer_theta_[j];
+    thetad = observer_thetad_[j];
+  }
+  // The stop is achieved: the brake takes over once the held motor is still (a brake on a moving
+  // motor would leave its link ringing on the lightly damped spring).
+  if (cycle_ - log_.fault_cycle >= brake_cycles_ && std::abs(thetad) < kStandstillSpeed) return HoldOutcome::Done;
+  // The speed limit applies once the hold has had kStopTime to decelerate the motor.
+  const bool stopping = (cycle_ - log_.fault_cycle) * options_.period < kStopTime;
+  if (std::abs(theta - hold_theta_[j]) > o.monitor_angle ||
+      (!stopping && std::abs(thetad) > o.monitor_speed * qd_max_[j])) {
+    return HoldOutcome::Tripped;
+  }
+  tau_[j] = std::clamp(hold_gravity_[j] + safe_kp_[j] * (hold_theta_[j] - theta) - safe_kd_[j] * thetad,
+                       -tau_max_[j], tau_max_[j]);
+  return HoldOutcome::Held;
 }
 
 void ControlLoop::record(double t, std::int32_t faults) {
@@ -348,20 +418,38 @@ LoopStatus ControlLoop::step() {
   return safe_ ? LoopStatus::Safe : LoopStatus::Ok;
 }
 
-int ControlLoop::run(int steps) {
+int ControlLoop::run_cycles(int steps, bool stop_at_fault) {
   require(steps >= 0, "steps", "must be >= 0", steps);
   int done = 0;
   while (done < steps) {
     const LoopStatus status = step();
     if (status == LoopStatus::LogFull) break;
     ++done;
-    if (status == LoopStatus::Halted) break;
+    if (status == LoopStatus::Halted || (stop_at_fault && status == LoopStatus::Fault)) break;
   }
   return done;
 }
 
+int ControlLoop::run(int steps) { return run_cycles(steps, false); }
+
+int ControlLoop::run_until_fault(int steps) { return run_cycles(steps, true); }
+
 const Metrics& ControlLoop::evaluate(double settle_band_mm, double vibration_cutoff_hz) {
   return evaluator_.evaluate(log_, hold_start_, settle_band_mm, vibration_cutoff_hz);
+}
+
+const Metrics& ControlLoop::evaluate_before_fault(double settle_band_mm, double vibration_cutoff_hz) {
+  require(log_.fault_cycle != 0, "log.fault_cycle", "must be > 0: no cycle ran before the fault", log_.fault_cycle);
+  const int size = log_.size;
+  if (log_.fault_cycle > 0) log_.size = std::min(size, log_.fault_cycle);
+  try {
+    evaluator_.evaluate(log_, hold_start_, settle_band_mm, vibration_cutoff_hz);
+  } catch (...) {
+    log_.size = size;
+    throw;
+  }
+  log_.size = size;
+  return evaluator_.metrics;
 }
 
 }  // namespace psofnn

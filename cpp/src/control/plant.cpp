@@ -1,5 +1,6 @@
 #include "psofnn/control/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace psofnn {
@@ -23,6 +24,9 @@ void PlantOptions::validate(int dof, const std::string& where) const {
   require_positive(coulomb_velocity, where + ".coulomb_velocity");
   require(substeps >= 1 && substeps <= 1000, where + ".substeps", "must be in [1, 1000]", substeps);
   require(velocity_limit > 0.0, where + ".velocity_limit", "must be > 0", velocity_limit);
+  require_nonnegative_joints(brake_torque, dof, where + ".brake_torque", true);
+  require(std::isfinite(brake_frequency_hz) && brake_frequency_hz > 0.0 && brake_frequency_hz <= 1e4,
+          where + ".brake_frequency_hz", "must be in (0, 1e4] Hz", brake_frequency_hz);
 }
 
 Plant::Plant(const RobotModel& model, const PlantOptions& options)
@@ -55,6 +59,9 @@ Plant::Plant(const RobotModel& model, const PlantOptions& options)
   tau_motor_.setZero(n_);
   tau_link_.setZero(n_);
   rhs_.setZero(n_);
+  brake_torque_ = options.brake_torque.size() == 0 ? VectorJ(2.0 * tau_max_) : options.brake_torque;
+  for (VectorJ* v : {&brake_k_, &brake_c_, &brake_anchor_}) v->setZero(n_);
+  braked_.setConstant(n_, false);
   reset(VectorJ::Zero(n_));
 }
 
@@ -96,6 +103,46 @@ void Plant::set_state(const Eigen::Ref<const VectorJ>& q, const Eigen::Ref<const
     }
   }
   tau_sat_.setZero();
+  braked_.setConstant(false);
+}
+
+void Plant::engage_brake(int joint) {
+  if (joint < 0 || joint >= n_ || braked_[joint]) return;
+  double inertia = springs_.rotor_inertia[joint];
+  if (!springs_.flexible[joint]) {
+    // The least inertia the brake can meet (every other joint free), so that its spring stays well
+    // inside RK4's stability region whatever the other joints do.
+    MatrixJ m = variants_[variant_].mass_matrix(q_);
+    m.diagonal() += armature_;
+    inertia_.compute(m);
+    rhs_.setZero();
+    rhs_[joint] = 1.0;
+    const VectorJ response = inertia_.solve(rhs_);
+    inertia = 1.0 / response[joint];
+    rhs_.setZero();
+  }
+  const double omega = 2.0 * M_PI * options_.brake_frequency_hz;
+  brake_k_[joint] = inertia * omega * omega;
+  brake_c_[joint] = 2.0 * inertia * omega;
+  brake_anchor_[joint] = springs_.flexible[joint] ? theta_[joint] : q_[joint];
+  braked_[joint] = true;
+}
+
+double Plant::brake(int joint, const State& x) const {
+  const bool motor = springs_.flexible[joint];
+  const double angle = motor ? x.theta[joint] : x.q[joint], speed = motor ? x.thetad[joint] : x.qd[joint];
+  const double held = brake_torque_[joint];
+  return std::clamp(-brake_k_[joint] * (angle - brake_anchor_[joint]) - brake_c_[joint] * speed, -held, held);
+}
+
+// A brake whose spring would carry more than its rated torque slips: its anchor follows the angle.
+void Plant::slip_brakes() {
+  for (int j = 0; j < n_; ++j) {
+    if (!braked_[j]) continue;
+    const double angle = springs_.flexible[j] ? theta_[j] : q_[j];
+    const double stretch = brake_torque_[j] / brake_k_[j];
+    brake_anchor_[j] = std::clamp(brake_anchor_[j], angle - stretch, angle + stretch);
+  }
 }
 
 double Plant::friction(int joint, double speed) const {
@@ -109,7 +156,7 @@ double Plant::friction(int joint, double speed) const {
 
 void Plant::derivative(const State& x, State& dx) {
   for (int j = 0; j < n_; ++j) {
-    const double drive = tau_sat_[j] + tau_motor_[j];
+    const double drive = tau_sat_[j] + tau_motor_[j] + (braked_[j] ? brake(j, x) : 0.0);
     const double f_motor = friction(j, x.thetad[j]);
     double joint_torque;
     if (springs_.flexible[j]) {
@@ -178,6 +225,7 @@ PlantStatus Plant::advance(const Eigen::Ref<const VectorJ>& tau, const Eigen::Re
   qd_ = x_.qd;
   theta_ = x_.theta;
   thetad_ = x_.thetad;
+  slip_brakes();
   return PlantStatus::Ok;
 }
 

@@ -20,6 +20,12 @@ void SensorOptions::validate(const std::string& where) const {
 void SensorFault::validate(int dof, const std::string& where) const {
   control_detail::require_joint(joint, dof, false, where);
   control_detail::require_window(start, stop, where);
+  const auto magnitude = [&](double value, const char* key, const char* unit) {
+    require(std::isfinite(value) && value != 0.0 && std::abs(value) <= kMaxSensorFaultMagnitude, where + "." + key,
+            std::string("must be nonzero and at most 1e3 ") + unit + " in magnitude", value);
+  };
+  if (kind == SensorFaultKind::Jump) magnitude(offset, "offset", "rad");
+  if (kind == SensorFaultKind::Drift) magnitude(rate, "rate", "rad/s");
 }
 
 Sensors::Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible,
@@ -89,6 +95,8 @@ std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& t
         if (std::isnan(stuck_values_[i])) stuck_values_[i] = value;
         value = stuck_values_[i];
         break;
+      case SensorFaultKind::Jump: value += f.offset; break;
+      case SensorFaultKind::Drift: value += f.rate * (t - f.start); break;
     }
   }
   for (int j = 0; j < n_; ++j) {

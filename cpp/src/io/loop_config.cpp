@@ -19,7 +19,9 @@ const std::vector<std::pair<std::string_view, double SafetyOptions::*>> kSafetyN
     {"torque_tolerance", &SafetyOptions::torque_tolerance}, {"joint_limit_margin", &SafetyOptions::joint_limit_margin},
     {"deflection_limit", &SafetyOptions::deflection_limit}, {"stuck_time", &SafetyOptions::stuck_time},
     {"stuck_torque", &SafetyOptions::stuck_torque},         {"speed_limit", &SafetyOptions::speed_limit},
-    {"tracking_limit", &SafetyOptions::tracking_limit},     {"saturation_time", &SafetyOptions::saturation_time}};
+    {"tracking_limit", &SafetyOptions::tracking_limit},     {"saturation_time", &SafetyOptions::saturation_time},
+    {"monitor_angle", &SafetyOptions::monitor_angle},       {"monitor_speed", &SafetyOptions::monitor_speed},
+    {"brake_delay", &SafetyOptions::brake_delay}};
 
 RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
   if (key.is_map()) return read_robot(key);
@@ -45,13 +47,15 @@ PlantOptions read_plant(const Key& key, int dof) {
   PlantOptions p;
   if (!key.defined()) return p;
   key.map({"flexible", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "substeps",
-           "velocity_limit"});
+           "velocity_limit", "brake_torque", "brake_frequency_hz"});
   p.payload = key.number_or("payload", p.payload);
   p.viscous_friction = key.joints_or("viscous_friction", dof, p.viscous_friction);
   p.coulomb_friction = key.joints_or("coulomb_friction", dof, p.coulomb_friction);
   p.coulomb_velocity = key.number_or("coulomb_velocity", p.coulomb_velocity);
   if (key.has("substeps")) p.substeps = key["substeps"].small_integer();
   p.velocity_limit = key.number_or("velocity_limit", p.velocity_limit);
+  p.brake_torque = key.joints_or("brake_torque", dof, p.brake_torque);
+  p.brake_frequency_hz = key.number_or("brake_frequency_hz", p.brake_frequency_hz);
   return p;
 }
 
@@ -117,9 +121,11 @@ std::vector<SensorFault> read_faults(const Key& key) {
   key.sequence();
   for (std::size_t i = 0; i < key.size(); ++i) {
     const Key item = key.at(i);
-    item.map({"type", "encoder", "joint", "start", "stop"});
+    item.map({"type", "encoder", "joint", "start", "stop", "offset", "rate"});
     SensorFault f;
     f.kind = item.required("type").choice(kSensorFaultKindNames);
+    if (f.kind == SensorFaultKind::Jump) f.offset = item.required("offset").number();
+    if (f.kind == SensorFaultKind::Drift) f.rate = item.required("rate").number();
     if (item.has("encoder")) f.motor_side = item["encoder"].choice(kEncoders);
     f.joint = read_joint(item.required("joint"), false);
     f.start = item.number_or("start", f.start);
@@ -418,6 +424,8 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   plant["velocity_limit"] = number_node(o.plant.velocity_limit);
   if (o.plant.viscous_friction.size()) plant["viscous_friction"] = list_node(o.plant.viscous_friction);
   if (o.plant.coulomb_friction.size()) plant["coulomb_friction"] = list_node(o.plant.coulomb_friction);
+  if (o.plant.brake_torque.size()) plant["brake_torque"] = list_node(o.plant.brake_torque);
+  plant["brake_frequency_hz"] = number_node(o.plant.brake_frequency_hz);
   root["plant"] = plant;
   YAML::Node sensors(YAML::NodeType::Map);
   sensors["link_noise"] = number_node(o.sensors.link_noise);
@@ -435,6 +443,8 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
     item["joint"] = f.joint;
     item["start"] = number_node(f.start);
     item["stop"] = number_node(f.stop);
+    if (f.kind == SensorFaultKind::Jump) item["offset"] = number_node(f.offset);
+    if (f.kind == SensorFaultKind::Drift) item["rate"] = number_node(f.rate);
     faults.push_back(item);
   }
   if (!o.faults.empty()) faults.SetStyle(YAML::EmitterStyle::Block);

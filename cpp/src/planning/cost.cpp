@@ -59,8 +59,15 @@ void CostModel::reference_limits(const Trajectory& reference, double period, Tra
 
 CostBreakdown CostModel::evaluate(const LoopLog& log, const Metrics& m,
                                   const std::vector<std::uint8_t>& reference_out) const {
+  // A run stopped short without a fault (interrupted) counts as faulted where it stopped.
+  const int faulted_from = log.fault_cycle >= 0 ? log.fault_cycle : log.size < steps_ ? log.size : -1;
+  const int rows_costed = faulted_from >= 0 ? std::min(faulted_from, log.size) : log.size;
+  // A faulted run may stop before the hold window: its empty-window terms are not measured.
+  const auto term = [&](double weight, double value) {
+    return faulted_from >= 0 && !std::isfinite(value) ? 0.0 : weight * value;
+  };
   CostBreakdown c;
-  c.tracking = weights_.tracking * (m.rms_error.array() / scales_.tracking.array()).mean();
+  c.tracking = term(weights_.tracking, (m.rms_error.array() / scales_.tracking.array()).mean());
   double end = 0.0;
   int moving = 0;
   for (std::size_t i = 0; i < moving_.size(); ++i) {
@@ -68,27 +75,37 @@ CostBreakdown CostModel::evaluate(const LoopLog& log, const Metrics& m,
     end += m.link_rms_mm[i] / scales_.link[i];
     ++moving;
   }
-  c.end_displacement = moving > 0 ? weights_.end_displacement * end / moving : 0.0;
-  c.jitter_peak = weights_.jitter_peak * m.jitter_peak_mm / scales_.jitter_peak;
-  c.jitter_rms = weights_.jitter_rms * m.jitter_rms_mm / scales_.jitter_rms;
-  c.static_error = weights_.static_error * m.static_error_mm / scales_.static_error;
-  c.torque_smoothness =
-      weights_.torque_smoothness * (m.torque_rate_mean.array() / scales_.torque_rate.array()).mean();
+  c.end_displacement = moving > 0 ? term(weights_.end_displacement, end / moving) : 0.0;
+  c.jitter_peak = term(weights_.jitter_peak, m.jitter_peak_mm / scales_.jitter_peak);
+  c.jitter_rms = term(weights_.jitter_rms, m.jitter_rms_mm / scales_.jitter_rms);
+  c.static_error = term(weights_.static_error, m.static_error_mm / scales_.static_error);
+  c.torque_smoothness = term(weights_.torque_smoothness, (m.torque_rate_mean.array() / scales_.torque_rate.array()).mean());
   int limit_cycles = 0, saturated_cycles = 0;
-  for (int k = 0; k < log.size; ++k) {
+  for (int k = 0; k < rows_costed; ++k) {
     const bool measured_out = (log.faults[k] & static_cast<std::int32_t>(FaultCode::JointLimit)) != 0;
     if (measured_out || reference_out[k]) ++limit_cycles;
     if (saturated(log, k)) ++saturated_cycles;
   }
-  // Fractions of the planned run: a run that halted early did not get better by stopping.
+  // Fractions of the planned run: a run that stopped early did not get better by stopping.
   const double rows = std::max({1, log.size, steps_});
   if (limit_cycles > 0) c.limit = weights_.limit_penalty * (1.0 + limit_cycles / rows);
   c.saturation = weights_.saturation_penalty * saturated_cycles / rows;
-  const int faulted_from = log.fault_cycle >= 0 ? log.fault_cycle : log.size < steps_ ? log.size : -1;
   if (faulted_from >= 0) c.fault = weights_.fault_penalty * (1.0 + (rows - faulted_from) / rows);
   c.total = c.tracking + c.end_displacement + c.jitter_peak + c.jitter_rms + c.static_error + c.torque_smoothness +
             c.limit + c.saturation + c.fault;
   return c;
+}
+
+CostBreakdown CostModel::fault_at_start() const {
+  CostBreakdown c;
+  c.fault = c.total = 2.0 * weights_.fault_penalty;
+  return c;
+}
+
+CostBreakdown run_cost(ControlLoop& loop, const CostModel& model, const std::vector<std::uint8_t>& reference_out,
+                       double settle_band_mm, double vibration_cutoff_hz) {
+  if (loop.log().fault_cycle == 0) return model.fault_at_start();
+  return model.evaluate(loop.log(), loop.evaluate_before_fault(settle_band_mm, vibration_cutoff_hz), reference_out);
 }
 
 bool CostModel::beyond_limits(const TrajectorySample& s) const {

@@ -21,9 +21,8 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
     ControlLoop& loop = *w.loops[k];
     loop.reset();
-    loop.run(scenarios[k].loop.steps);
-    const Metrics& m = loop.evaluate(options.settle_band_mm, options.vibration_cutoff_hz);
-    w.costs[k] = scenarios[k].cost->evaluate(loop.log(), m, w.reference_out);
+    loop.run_until_fault(scenarios[k].loop.steps);
+    w.costs[k] = run_cost(loop, *scenarios[k].cost, w.reference_out, options.settle_band_mm, options.vibration_cutoff_hz);
   }
   aggregate(w.costs, options.family.worst_weight, w.total);
 }
@@ -108,7 +107,13 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.controller = std::move(controller);
   Worker w = p.make_worker(*plan.trajectory, *plan.controller);
   p.evaluate(w);
-  plan.metrics = w.loops.front()->evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
+  // The plan's metrics are of its whole nominal run, the safe state included when it faults.
+  ControlLoop& nominal = *w.loops.front();
+  if (nominal.log().fault_cycle >= 0) {
+    nominal.reset();
+    nominal.run(p.scenarios.front().loop.steps);
+  }
+  plan.metrics = nominal.evaluate(p.options.settle_band_mm, p.options.vibration_cutoff_hz);
   plan.cost = w.total;
   plan.scenarios = p.perturbations;
   plan.scenario_costs = w.costs;

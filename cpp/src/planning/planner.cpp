@@ -199,12 +199,15 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
     s.loop = std::move(world.options);
     ControlLoop baseline_loop(*s.model, *base, *untuned, s.loop);
     baseline_loop.run(s.loop.steps);
-    s.baseline = baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz);
+    // The scales, like every cost, come from the cycles before a fault.
+    s.baseline = baseline_loop.log().fault_cycle == 0
+                     ? baseline_loop.evaluate(options_.settle_band_mm, options_.vibration_cutoff_hz)
+                     : baseline_loop.evaluate_before_fault(options_.settle_band_mm, options_.vibration_cutoff_hz);
     s.cost = std::make_unique<CostModel>(*s.model, options_.weights, s.baseline, s.loop.steps, moving);
     TrajectorySample sample;
     std::vector<std::uint8_t> reference_out(s.loop.steps);
     s.cost->reference_limits(*base, s.loop.period, sample, reference_out);
-    s.baseline_cost = s.cost->evaluate(baseline_loop.log(), s.baseline, reference_out);
+    s.baseline_cost = run_cost(baseline_loop, *s.cost, reference_out, options_.settle_band_mm, options_.vibration_cutoff_hz);
     baseline_costs.push_back(s.baseline_cost);
     p->scenarios.push_back(std::move(s));
   }

@@ -69,6 +69,7 @@ plant:
   coulomb_velocity: 0.001
   substeps: 1
   velocity_limit: 1000
+  brake_frequency_hz: 50
 sensors:
   link_noise: 2e-05
   motor_noise: 2e-05
@@ -92,6 +93,9 @@ safety:
   speed_limit: 8
   tracking_limit: 1.5
   saturation_time: 0.2
+  monitor_angle: 0.25
+  monitor_speed: 1
+  brake_delay: 2
 period: 0.001
 steps: 3001
 hold_start: 1.5

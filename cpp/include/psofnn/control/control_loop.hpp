@@ -15,17 +15,19 @@
 namespace psofnn {
 
 enum class SafeMode {
-  //! Motor-side PD holding the motor angles of the fault cycle, with gravity feed-forward, on
-  //! encoders still trusted: the motor encoder; for a flexible joint whose motor encoder failed,
-  //! a motor model driven by the link encoder; with no trusted encoder, gravity feed-forward alone.
+  //! A controlled stop, then the brakes (stop category 1): each joint holds the motor angle of the
+  //! fault cycle with a motor-side PD and gravity feed-forward, on an encoder still trusted (the
+  //! motor encoder; for a flexible joint whose motor encoder failed, a motor model driven by the
+  //! link encoder), until brake_delay has passed and it is still, or its motion monitor trips; then
+  //! its brake holds it. A joint with no trusted encoder is braked at once.
   Hold,
-  ZeroTorque,  //!< no actuator torque (the arm hangs passively)
+  ZeroTorque,  //!< motor torque off and every brake engaged at the fault (stop category 0)
 };
 inline constexpr Named<SafeMode> kSafeModeNames[] = {{"hold", SafeMode::Hold}, {"zero_torque", SafeMode::ZeroTorque}};
 
 //! What the loop watches and does after a fault. The safe state latches until reset(). Every
 //! detection threshold below may be inf (check off); the defaults never fire in nominal runs of
-//! any planner method (see the README's safety section).
+//! any planner method (docs/safety.md).
 struct SafetyOptions {
   SafeMode mode = SafeMode::Hold;
   VectorJ kp;  //!< hold stiffness per joint [N m/rad]; empty = 20
@@ -43,6 +45,14 @@ struct SafetyOptions {
   double speed_limit = 8.0;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
   double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
   double saturation_time = 0.2; //!< Saturation when a joint's command stays at +-tau_max this long [s], > 0
+  //! The hold's motion monitor brakes a joint whose held angle (encoder or motor model) leaves its
+  //! hold target by more than this [rad], > 0
+  double monitor_angle = 0.25;
+  //! ... or whose held speed exceeds this many times qd_max 0.25 s after the fault [-], > 0
+  double monitor_speed = 1.0;
+  //! The hold hands a joint to its brake this long after the fault, once its held motor is still
+  //! (below 0.05 rad/s) [s], > 0 (inf: never)
+  double brake_delay = 2.0;
 
   void validate(int dof, const std::string& where = "safety") const;
 };
@@ -99,8 +109,14 @@ class ControlLoop {
   //! Up to `steps` cycles; stops early when the log is full or the plant halted. Returns the
   //! number of cycles run.
   int run(int steps);
+  //! As run(), but stops after the cycle that faults: the cycles after it do not concern the
+  //! controller (the safe state runs them), so a search need not simulate them.
+  int run_until_fault(int steps);
   //! Metrics of the log so far with the hold window at options().hold_start. Allocation-free.
   const Metrics& evaluate(double settle_band_mm = 0.1, double vibration_cutoff_hz = kVibrationCutoffHz);
+  //! Metrics of the cycles before the first fault (all of them without one); throws when the loop
+  //! faulted in its first cycle. Allocation-free.
+  const Metrics& evaluate_before_fault(double settle_band_mm = 0.1, double vibration_cutoff_hz = kVibrationCutoffHz);
   //! Hold window start used by evaluate() [s].
   double hold_start() const { return hold_start_; }
 
@@ -122,8 +138,11 @@ class ControlLoop {
   std::int32_t check_command(const VectorJ& tau);
   void enter_safe_state(std::int32_t faults);
   void track_motor_model();
+  enum class HoldOutcome { Held, Unheld, Tripped, Done };
   void safe_torque();
+  HoldOutcome hold_joint(int j);
   void record(double t, std::int32_t faults);
+  int run_cycles(int steps, bool stop_at_fault);
 
   int n_;
   LoopOptions options_;
@@ -149,8 +168,8 @@ class ControlLoop {
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   std::vector<JointLimits> limits_;
   VectorJ qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
-  VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_;
-  int stuck_cycles_ = 0, saturation_cycles_ = 0;
+  VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_, rigid_inertia_;
+  int stuck_cycles_ = 0, saturation_cycles_ = 0, brake_cycles_ = 0;
   int cycle_ = 0;
   bool safe_ = false;
   bool halted_ = false;

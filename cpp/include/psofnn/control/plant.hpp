@@ -16,6 +16,10 @@ struct PlantOptions {
   double coulomb_velocity = 1e-3;   //!< tanh smoothing speed of the Coulomb term [rad/s]
   int substeps = 1;                 //!< RK4 steps per advance() call
   double velocity_limit = 1e3;      //!< |speed| beyond which the plant counts as diverged [rad/s]
+  //! Rated holding torque of each joint's brake, on the motor side [N m]; empty = 2 tau_max
+  VectorJ brake_torque;
+  //! Natural frequency of an engaged brake's compliance on the braked inertia (critically damped) [Hz]
+  double brake_frequency_hz = 50.0;
 
   //! Throws InvalidInputError naming `where`.<field>[joint] for an invalid value.
   void validate(int dof, const std::string& where = "plant") const;
@@ -32,6 +36,12 @@ enum class PlantStatus {
 //! Motor side: B thetadd + K (theta - q) + D (thetad - qd) = sat(tau) + tau_motor - friction(thetad).
 //! A rigid joint (stiffness 0) has theta = q; its rotor inertia adds to M's diagonal and its
 //! actuator torque and friction act on the link equation directly.
+//!
+//! Holding brakes (docs/design.md §3): an engaged brake acts on the motor angle (the link angle of a
+//! rigid joint) as an elasto-plastic friction element, tau_b = clamp(-k (theta - a) - c thetad,
+//! +-brake_torque): a stiff, critically damped spring to its anchor a (the angle at engagement),
+//! with k and c set by brake_frequency_hz on the inertia it holds; while the spring would need more
+//! than the rated torque the brake slips and its anchor follows. Engaged brakes hold until reset().
 class Plant {
  public:
   Plant(const RobotModel& model, const PlantOptions& options = PlantOptions());
@@ -57,6 +67,10 @@ class Plant {
   //! Switches to a prepared payload (index 0 is options().payload). Allocation-free.
   void select_payload(int index);
 
+  //! Engages joint's holding brake at the current state (no effect when engaged). Allocation-free.
+  void engage_brake(int joint);
+  const JointFlags& braked() const { return braked_; }  //!< per joint: its brake is engaged
+
   //! The link dynamics of the selected payload (e.g. for frame origins at the current q, which
   //! the next advance() then reuses).
   Dynamics& dynamics() { return variants_[variant_]; }
@@ -78,6 +92,8 @@ class Plant {
   void axpy(const State& x, double h, const State& dx, State& out) const;
   bool acceptable(const State& x) const;
   double friction(int joint, double speed) const;
+  double brake(int joint, const State& x) const;
+  void slip_brakes();
 
   int n_;
   PlantOptions options_;
@@ -91,6 +107,9 @@ class Plant {
   VectorJ tau_sat_, tau_motor_, tau_link_;
   State x_, k1_, k2_, k3_, k4_, tmp_;
   VectorJ rhs_;
+  JointFlags braked_;
+  VectorJ brake_torque_, brake_k_, brake_c_, brake_anchor_;
+  Eigen::LDLT<MatrixJ> inertia_;  // the joint-space inertia when a rigid joint's brake engages
 };
 
 }  // namespace psofnn

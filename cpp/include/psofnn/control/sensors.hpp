@@ -25,9 +25,13 @@ enum class SensorFaultKind {
   Nan,      //!< the encoder reads NaN
   Missing,  //!< no value arrives (the driver reports it)
   Stuck,    //!< the encoder repeats the value it had when the fault started, unreported
+  Jump,     //!< the encoder's reading steps by `offset`, unreported (a slipped code wheel, a bit error)
+  Drift,    //!< the encoder's reading drifts away at `rate` from the fault's start, unreported
 };
 inline constexpr Named<SensorFaultKind> kSensorFaultKindNames[] = {
-    {"sensor_nan", SensorFaultKind::Nan}, {"sensor_missing", SensorFaultKind::Missing}, {"sensor_stuck", SensorFaultKind::Stuck}};
+    {"sensor_nan", SensorFaultKind::Nan},     {"sensor_missing", SensorFaultKind::Missing},
+    {"sensor_stuck", SensorFaultKind::Stuck}, {"sensor_jump", SensorFaultKind::Jump},
+    {"sensor_drift", SensorFaultKind::Drift}};
 
 //! An injected encoder failure, for testing the loop's safety logic. A rigid joint has one
 //! encoder: either side's fault hits it.
@@ -37,9 +41,14 @@ struct SensorFault {
   int joint = 0;           //!< joint index
   double start = 0.0;      //!< [s]
   double stop = std::numeric_limits<double>::infinity();  //!< [s]
+  double offset = 0.0;     //!< sensor_jump: the step added to the reading [rad], nonzero
+  double rate = 0.0;       //!< sensor_drift: the reading's drift [rad/s], nonzero
 
   void validate(int dof, const std::string& where) const;
 };
+
+//! Largest |offset| of a sensor_jump [rad] and |rate| of a sensor_drift [rad/s].
+inline constexpr double kMaxSensorFaultMagnitude = 1e3;
 
 //! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the injected
 //! faults and low-passed speed estimates. Allocation-free after construction.

@@ -3,7 +3,8 @@
 //!
 //!   robot: paper3                 # preset name, a robot file path (relative to this file) or a map
 //!   plant: {flexible: true, payload: 0.1, viscous_friction: 0.0, coulomb_friction: 0.0,
-//!           coulomb_velocity: 0.001, substeps: 1, velocity_limit: 1000}
+//!           coulomb_velocity: 0.001, substeps: 1, velocity_limit: 1000,
+//!           brake_torque: 2 tau_max, brake_frequency_hz: 50}
 //!   sensors: {noise: 2.0e-5, link_noise: .., motor_noise: .., quantization: 0,
 //!             velocity_cutoff_hz: 200, seed: 1}
 //!   disturbances:
@@ -11,10 +12,12 @@
 //!     torques:                    # type sine|step|noise, joint: index or all, side: motor|link
 //!       - {type: sine, amplitude: 0.05, frequency_hz: 3, phase: 0, joint: all, start: 0, stop: 1.5}
 //!     payload_changes: [{time: 2.0, mass: 0.3}]
-//!   faults: [{type: sensor_nan|sensor_missing|sensor_stuck, encoder: link|motor, joint: 0, start: 1.0, stop: 1.1}]
+//!   faults: [{type: sensor_nan|sensor_missing|sensor_stuck, encoder: link|motor, joint: 0, start: 1.0, stop: 1.1},
+//!            {type: sensor_jump, offset: 0.5, ...}, {type: sensor_drift, rate: 0.2, ...}]   # [rad], [rad/s]
 //!   safety: {mode: hold|zero_torque, kp: 20, kd: 1, torque_tolerance: 1e-9, joint_limit_margin: 0,
 //!            deflection_limit: 1.5, stuck_time: 0.05, stuck_torque: 0.5, speed_limit: 8,
-//!            tracking_limit: 1.5, saturation_time: 0.2}   # any threshold .inf: that check off
+//!            tracking_limit: 1.5, saturation_time: 0.2, monitor_angle: 0.25, monitor_speed: 1,
+//!            brake_delay: 2}   # any threshold .inf: that check off
 //!   controller:                   # type pid | computed_torque | fnn
 //!     type: fnn
 //!     kp: [40, 40, 10]            # a number is used for every joint

@@ -29,9 +29,10 @@ struct CostWeights {
   double limit_penalty = 100.0;
   //! Times the fraction of cycles with some joint's command at its torque limit [-].
   double saturation_penalty = 10.0;
-  //! Added once when the loop faulted (sensor, controller, diverged plant), plus this times the
-  //! fraction of the planned run spent in the safe state; cycles a halted run did not reach count as
-  //! faulted, and every fraction is over the planned cycles [-].
+  //! A run that faults is costed on its cycles before the fault (the safe state after it says
+  //! nothing of the controller), plus this, plus this times the fraction of the planned run it did
+  //! not reach before the fault: it ranks behind every run without a fault whose cost is below this,
+  //! and a later fault ranks before an earlier one (docs/design.md §7) [-].
   double fault_penalty = 1000.0;
 
   //! Throws InvalidInputError naming weights.<field> (each finite and >= 0).
@@ -66,8 +67,12 @@ class CostModel {
   void reference_limits(const Trajectory& reference, double period, TrajectorySample& sample,
                         std::vector<std::uint8_t>& out) const;
 
+  //! m: the metrics of the log's cycles before its first fault (ControlLoop::evaluate_before_fault),
+  //! whose limit and saturation cycles are counted too; nothing after the fault enters the cost.
   //! reference_out: reference_limits over at least log.size cycles.
   CostBreakdown evaluate(const LoopLog& log, const Metrics& m, const std::vector<std::uint8_t>& reference_out) const;
+  //! The cost of a run that faulted in its first cycle: the whole fault penalty.
+  CostBreakdown fault_at_start() const;
 
  private:
   // The untuned baseline's values, each at least a small floor so that a perfect baseline term cannot
@@ -89,6 +94,10 @@ class CostModel {
   std::vector<bool> moving_;
   std::vector<JointLimits> limits_;
 };
+
+//! The cost of the run in `loop`'s log by `model`, from its cycles before the first fault.
+CostBreakdown run_cost(ControlLoop& loop, const CostModel& model, const std::vector<std::uint8_t>& reference_out,
+                       double settle_band_mm, double vibration_cutoff_hz);
 
 //! The cost over a scenario set: each quality term (mean + w worst) / (1 + w), each penalty its worst.
 //! A single scenario is its own aggregate (bit for bit).
