@@ -283,7 +283,7 @@ void expose_log(py::module_& m) {
     });
   }
   log.def("to_csv", [](const LoopLog& l, const std::string& path) { io::save_log_csv(l, path, "LoopLog.to_csv"); },
-          py::arg("path"), "Writes the log as CSV, the columns of psofnn_rt --csv (README); numbers read back exactly.")
+          py::arg("path"), "Writes the log as CSV, the columns of psofnn_rt --csv (docs/file-formats.md); numbers read back exactly.")
       .def_static("from_csv", &io::load_log_csv, py::arg("path"),
                   "A log read back from such a CSV file (period from t; first fault from the faults column).")
       .def("__repr__", [](const LoopLog& l) {

@@ -43,11 +43,11 @@ __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "Q
            "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "HELD_OUT_GOALS", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
-#: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
+#: (docs/decisions.md, "The study's budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
 #: run on paper3 with DEFAULT_TUNING_SCENARIOS, 50 iterations.
 DEFAULT_BUDGET = {"particles": 20, "iterations": 50}
 DEFAULT_SEEDS = 5
-#: K, the scenario family every tuned method is tuned on (README, "Robust planning"): with K = 1
+#: K, the scenario family every tuned method is tuned on (docs/decisions.md, "Robust tuning"): with K = 1
 #: (the nominal scenario only) a PSO-NN plan faulted on a held-out case.
 DEFAULT_TUNING_SCENARIOS = 4
 #: A smoke test of the whole pipeline: far too small to compare methods.
@@ -239,7 +239,7 @@ def _comparison(rows_by_key, ends):
     return table
 
 
-#: The held-out goals of a robust plan (README, "Robust planning and held-out robustness"): no fault
+#: The held-out goals of a robust plan (docs/design.md §7): no fault
 #: on a held-out case, and each mean over the cases at most this factor times that of the best PID
 #: variant. (key, name, held-out case metric, factor).
 HELD_OUT_GOALS = (("tool_rms", "held-out mean tool RMS error", "tool_rms_mm", 0.8),

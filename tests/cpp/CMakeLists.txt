@@ -18,3 +18,40 @@ add_test(NAME Layering.HeadersReachOnlyTheirLayerAndBelow
          COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSTAGES=${PROJECT_BINARY_DIR}/cpp/layers
                  -DINCLUDE_ROOT=${PROJECT_SOURCE_DIR}/cpp/include "-DLAYERS=${PSOFNN_LAYERS}"
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/layering -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+# Every ```cpp block of these pages is a whole program (docs/testing.md): extracted at configure time
+# (a change to a page re-runs the configure step), compiled against the library and run in data/ with
+# a saved plan as its argument.
+set(PSOFNN_DOC_PAGES README.md docs/tutorial.md)
+foreach(page ${PSOFNN_DOC_PAGES})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${page})
+  file(READ ${PROJECT_SOURCE_DIR}/${page} rest)
+  string(MAKE_C_IDENTIFIER ${page} stem)
+  set(index 0)
+  while(TRUE)
+    string(FIND "${rest}" "\n```cpp\n" at)
+    if(at EQUAL -1)
+      break()
+    endif()
+    math(EXPR begin "${at} + 8")
+    string(SUBSTRING "${rest}" ${begin} -1 rest)
+    string(FIND "${rest}" "\n```" end)
+    if(end EQUAL -1)
+      message(FATAL_ERROR "${page}: a cpp block is never closed")
+    endif()
+    string(SUBSTRING "${rest}" 0 ${end} code)
+    string(SUBSTRING "${rest}" ${end} -1 rest)
+    math(EXPR index "${index} + 1")
+    set(name doc_${stem}_${index})
+    # configure_file rewrites the source only when the block changed, so a re-configure rebuilds nothing else.
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp.in "${code}\n")
+    configure_file(${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp COPYONLY)
+    add_executable(${name} ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
+    target_link_libraries(${name} PRIVATE psofnn::core)
+    add_test(NAME Docs.${stem}_cpp_block_${index}
+             COMMAND ${name} ${PROJECT_SOURCE_DIR}/tests/data/plans/pso_nn_30x60_k4.yaml
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/data)
+  endwhile()
+  if(index EQUAL 0)
+    message(FATAL_ERROR "${page}: no cpp block found (the docs' C++ test would test nothing)")
+  endif()
+endforeach()

@@ -319,7 +319,7 @@ TEST(LoopConfig, PresetsReferencesAndRigidPlant) {
 
 // ---- safe state that does not trust the failed sensor ---------------------------------------------
 
-// The safety rule of the README: after a sensor fault at 0.5 s the hold keeps every joint within
+// The safety rule of docs/safety.md: after a sensor fault at 0.5 s the hold keeps every joint within
 // 0.05 rad of where it was at the fault until the end of the run (2.5 s later).
 constexpr double kHoldTolerance = 0.05;
 

@@ -1046,7 +1046,7 @@ class LoopLog:
         ...
     def to_csv(self, path: str) -> None:
         """
-        Writes the log as CSV, the columns of psofnn_rt --csv (README); numbers read back exactly.
+        Writes the log as CSV, the columns of psofnn_rt --csv (docs/file-formats.md); numbers read back exactly.
         """
     @property
     def capacity(self) -> int:

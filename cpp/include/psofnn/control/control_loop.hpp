@@ -25,7 +25,7 @@ inline constexpr Named<SafeMode> kSafeModeNames[] = {{"hold", SafeMode::Hold}, {
 
 //! What the loop watches and does after a fault. The safe state latches until reset(). Every
 //! detection threshold below may be inf (check off); the defaults never fire in nominal runs of
-//! any planner method (see the README's safety section).
+//! any planner method (see docs/safety.md, "Detection thresholds").
 struct SafetyOptions {
   SafeMode mode = SafeMode::Hold;
   VectorJ kp;  //!< hold stiffness per joint [N m/rad]; empty = 20

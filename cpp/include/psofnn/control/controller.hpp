@@ -205,8 +205,8 @@ struct FnnControllerOptions {
   VectorJ kd;                  //!< [N m s/rad]
   double learning_rate = 0.0;  //!< feedback-error learning rate (0: no online learning) [-]
   bool gravity_feedforward = true;  //!< add g_nom(q_ref) and its spring deflection
-  //! Leakage, normalized rate and dead zone of the online learning [-, -, N m] (README: the stable
-  //! learning rule; defaults chosen by the hold and large-rate measurements there).
+  //! Leakage, normalized rate and dead zone of the online learning [-, -, N m] (defaults chosen by
+  //! the hold and large-rate measurements of docs/decisions.md, "The online learning rule").
   LearningRule learning = [] {
     LearningRule r;
     r.leakage = 0.01;

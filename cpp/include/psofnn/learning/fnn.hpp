@@ -9,7 +9,7 @@
 
 namespace psofnn {
 
-//! What keeps online learning bounded, from adaptive control (see the README's stable learning rule).
+//! What keeps online learning bounded, from adaptive control (docs/tutorial.md, "The stable learning rule").
 //! With every field at its default a step is the plain gradient step of eqs 24-26.
 struct LearningRule {
   //! sigma-modification: each step also moves p by -min(1, rate leakage) (p - p_set), p_set the

@@ -44,7 +44,7 @@ constexpr int kMaxPsoThreads = 1024;
 struct PsoOptions {
   int particles = 30;                         //!< swarm size (>= 2)
   int iterations = 1500;                      //!< swarm evaluations at most, the first included (>= 1)
-  //! The defaults were chosen on the README's suite of 16 shifted, rotated problems: w falling
+  //! The defaults were chosen on a suite of 16 shifted, rotated problems (docs/decisions.md): w falling
   //! linearly 0.9 -> 0.4 (Shi & Eberhart 1998) with Clerc & Kennedy's c1 = c2 = 1.49618 and a
   //! clamp of half the range. The paper's settings: inertia = Paper, c1 = c2 = 2, clamp 0.2.
   InertiaRule inertia = InertiaRule::Linear;  //!< inertia weight rule

@@ -117,7 +117,7 @@ struct PlannerOptions {
   ScenarioFamily family;
   //! Budget and swarm: particles 30, iterations 1500, and the adaptive inertia rule with the library's
   //! other PSO defaults: on the planner's costs it beat the library's linear rule, eq 29 as printed
-  //! and the previous c1 = c2 = 2, clamp 0.2 (README, PSO benchmarks).
+  //! and the previous c1 = c2 = 2, clamp 0.2 (docs/decisions.md, "The PSO's defaults").
   PsoOptions pso = [] {
     PsoOptions o;
     o.inertia = InertiaRule::Adaptive;

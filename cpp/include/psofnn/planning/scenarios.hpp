@@ -85,7 +85,7 @@ struct ScenarioFamily {
 //! The documented held-out set, disjoint from the default ScenarioFamily: payload 0 and 0.3 kg,
 //! stiffness x0.75 and x1.25, damping x0.5 and x2, ripple phase +pi/2 and +pi, ripple frequency x0.75
 //! and x1.3, ripple amplitude x2, motor Coulomb friction 0.01 N m, another sensor seed, a 60 s hold,
-//! and two combinations. See the README's robustness section.
+//! and two combinations. See docs/tutorial.md, "Robust planning and held-out robustness".
 std::vector<ScenarioPerturbation> held_out_cases(int dof);
 
 //! The outcome of one perturbed run.
