@@ -143,7 +143,10 @@ def main(argv=None) -> int:
     rep.add_argument("--quick", action="store_true",
                      help="smoke test: 2 seeds at a tiny budget, far too small to compare methods")
     rep.add_argument("--out", default="results", help="output folder (default: results)")
-    rep.add_argument("--seeds", type=int, help="PSO seeds 0..N-1 per tuned method (default 5; --quick: 2)")
+    rep.add_argument("--seeds", type=int, metavar="N",
+                     help="PSO seeds 0..N-1 per tuned method (default: psofnn.reproduce.DEFAULT_SEEDS, 10; "
+                          "--quick: 2); the comparison rule's sign test calls a difference at 9 of 10 pairs, at "
+                          "none with N <= 5")
     rep.add_argument("--scenario", default="paper3", help="robot and move (default paper3)")
     rep.add_argument("--methods", nargs="+", help="study methods to run (default: all; pso_nn and pid always)")
     _engine_arguments(rep)

@@ -5,20 +5,24 @@ one PSO budget and are tuned once per PSO seed (seeds 0..N-1; the scenario's noi
 only the search varies). The cells (method x seed) run in parallel through ``psofnn.engine``. Writes:
   results.md    medians and interquartile ranges over the seeds of every metric, the comparison of
                 PSO-NN with every baseline paired by seed, the paper's claims side by side, the
-                tuned gains that rest on a bound of their search box, and the held-out goals
-                (HELD_OUT_GOALS) judged against the best PID variant;
+                tuned gains that rest on a bound of their search box, the held-out ratios to the
+                best classical baseline and the held-out goals (HELD_OUT_GOALS) judged on them;
   results.csv   one row per method and seed, every docs/design.md §6 metric;
   plans/        every plan (plan_<method>_seed<k>.yaml), and plan_<method>.yaml in ``out``: the plan
                 of the seed with the median cost, whose run the figures show;
   robustness.md, robustness.csv
                 every plan re-simulated unchanged on psofnn.held_out_cases (cases outside its tuning
                 set); a method whose plan faults on a held-out case for some seed says so in its label;
-  summary.json  times, budget, seeds, medians, the comparison.
+  held_out_ratios.csv
+                per method and seed, the geometric mean, the worst case and the ratio of the means
+                over the held-out cases of its per-case ratios to the reference (HELD_OUT_STATISTICS);
+  summary.json  times, budget, seeds, medians, the comparison, the held-out ratios and goals.
 
 The comparison rule (COMPARISON_RULE): with N seeds, PSO-NN is "better" than a baseline on a quantity
-when its median is lower and it is lower in at least N-1 of the N seed pairs (seed k against seed k);
-"worse" when the same holds the other way round; otherwise "no clear difference". A paper claim is
-"met" when PSO-NN is better than the PSO-tuned PID and its median change reaches the paper's.
+when its median is lower and a two-sided exact sign test over the N seed pairs (seed k against seed k,
+tied pairs dropped) gives p < SIGNIFICANCE; "worse" when the same holds the other way round; otherwise
+"no clear difference". A paper claim is "met" when PSO-NN is better than the PSO-tuned PID and its
+median change reaches the paper's.
 
 Reference frames: in the paper3 model link 1 is the vertical column of the yaw joint, so the origin of
 frame 1 never moves and its end displacement error is zero by construction. The paper's "end of the
@@ -27,6 +31,7 @@ first and second joints" are therefore compared with the ends of links 2 and 3 (
 import collections
 import csv
 import json
+import math
 import os
 import platform
 import shutil
@@ -40,13 +45,16 @@ from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __versi
 from .planner import PAPER3_MOVE
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
-           "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SETTLING_RULE", "HELD_OUT_GOALS", "reproduce"]
+           "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SIGNIFICANCE", "SETTLING_RULE",
+           "HELD_OUT_METRICS", "HELD_OUT_STATISTICS", "HELD_OUT_GOALS", "HELD_OUT_RULE", "reproduce"]
 
 #: What `psofnn reproduce` (and `make run`) runs per tuned method and seed; chosen by measurement
 #: (README, "Choosing the default budget"): the settled budget (SETTLING_RULE) of a 20 x 160 x 5-seed
 #: run on paper3 with DEFAULT_TUNING_SCENARIOS, 50 iterations.
 DEFAULT_BUDGET = {"particles": 20, "iterations": 50}
-DEFAULT_SEEDS = 5
+#: PSO seeds per tuned method: with 10 pairs the comparison rule's sign test can call a difference at
+#: 9 of 10 (with 5, at none: COMPARISON_RULE).
+DEFAULT_SEEDS = 10
 #: K, the scenario family every tuned method is tuned on (README, "Robust planning"): with K = 1
 #: (the nominal scenario only) a PSO-NN plan faulted on a held-out case.
 DEFAULT_TUNING_SCENARIOS = 4
@@ -59,9 +67,14 @@ PAPER_BUDGET = {"particles": 30, "iterations": 1500}
 #: The paper's reductions of PSO-NN against PID [%].
 PAPER = {"angular_joint1": -38.79, "angular_joint2": -30.48, "end_first": -41.34, "end_second": -35.42}
 
-COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its median over the N seeds is lower "
-                   "and it is lower in at least N-1 of the N seed pairs (PSO seed k against PSO seed k); worse "
-                   "when the same holds the other way round; otherwise no clear difference.")
+#: The two-sided level of the comparison rule's sign test.
+SIGNIFICANCE = 0.05
+COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its median over the N seeds is lower and a "
+                   "two-sided exact sign test over the N seed pairs (PSO seed k against PSO seed k; tied pairs "
+                   f"dropped) gives p < {SIGNIFICANCE:g}: with N = 10 and no tie, when it is lower in at least 9 of "
+                   "the 10 pairs; worse when the same holds the other way round; otherwise no clear difference. "
+                   "With 5 or fewer untied pairs no split reaches the level: nothing is better or worse, and no "
+                   "claim or goal can be met.")
 
 Method = collections.namedtuple("Method", "key method label role options", defaults=((),))
 #: Every method of the study: (key, PlannerOptions.method: a preset or controller+reference, label, role,
@@ -191,6 +204,31 @@ def _statistics(rows_by_key):
     return stats
 
 
+def _sign_test_p(wins, losses):
+    """Two-sided exact sign test of a split of untied pairs: the chance, at even odds, of one at least
+    this uneven (1 without an untied pair)."""
+    n = wins + losses
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(max(wins, losses), n + 1)) / 2 ** n
+    return min(1.0, 2.0 * tail)
+
+
+def _sign_test_threshold(n):
+    """The fewest wins of n untied pairs that the sign test calls (p < SIGNIFICANCE); None when no split
+    of n pairs does (n <= 5)."""
+    return next((k for k in range(n // 2 + 1, n + 1) if _sign_test_p(k, n - k) < SIGNIFICANCE), None)
+
+
+def _rule_at(n):
+    """COMPARISON_RULE worked out for n seeds (results.md)."""
+    k = _sign_test_threshold(n)
+    if k is None:
+        return (f"With N = {n} seeds no split of the pairs reaches p < {SIGNIFICANCE:g}: every verdict below is "
+                "'no clear difference' and no claim or goal can be met.")
+    return f"With N = {n} seeds and no tie: lower (or higher) in at least {k} of the {n} pairs."
+
+
 def _verdict(ours, theirs):
     """The rule of COMPARISON_RULE on two per-seed lists (paired by seed; a list of one is an untuned method)."""
     n = max(len(ours), len(theirs))
@@ -199,13 +237,14 @@ def _verdict(ours, theirs):
     wins, losses = int(np.sum(a < b)), int(np.sum(a > b))
     ma, mb = float(np.median(ours)), float(np.median(theirs))
     change = 100.0 * (ma - mb) / mb if mb != 0.0 and np.isfinite(mb) else float("nan")
-    if ma < mb and wins >= n - 1:
+    p = _sign_test_p(wins, losses)
+    if p < SIGNIFICANCE and ma < mb and wins > losses:
         verdict = "better"
-    elif ma > mb and losses >= n - 1:
+    elif p < SIGNIFICANCE and ma > mb and losses > wins:
         verdict = "worse"
     else:
         verdict = "no clear difference"
-    return {"change_percent": change, "wins": wins, "losses": losses, "seeds": n, "verdict": verdict}
+    return {"change_percent": change, "wins": wins, "losses": losses, "seeds": n, "p": p, "verdict": verdict}
 
 
 def _quantities(ends):
@@ -239,71 +278,181 @@ def _comparison(rows_by_key, ends):
     return table
 
 
-#: The held-out goals of a robust plan (README, "Robust planning and held-out robustness"): no fault
-#: on a held-out case, and each mean over the cases at most this factor times that of the best PID
-#: variant. (key, name, held-out case metric, factor).
-HELD_OUT_GOALS = (("tool_rms", "held-out mean tool RMS error", "tool_rms_mm", 0.8),
-                  ("jitter", "held-out mean vibration peak", "jitter_peak_mm", 1.0))
+#: The held-out metrics the ratios are taken of: (key, name, case metric of robustness.case_rows).
+HELD_OUT_METRICS = (("tool_rms", "tool RMS error", "tool_rms_mm"), ("jitter", "vibration peak", "jitter_peak_mm"))
+#: How a plan's per-case ratios to the reference are summed up over the held-out cases, seed by seed:
+#: (key, name). The geometric mean shows the typical case, the worst case the extrapolated one that a
+#: mean lets dominate; the mean is the ratio of the means over the cases.
+HELD_OUT_STATISTICS = (("geomean", "geometric mean"), ("worst", "worst case"), ("mean", "ratio of the means"))
+#: The held-out goals of a robust plan (docs/design.md §7): no fault on a held-out case, and each of
+#: these statistics at most its factor, judged over the seeds by COMPARISON_RULE.
+#: (metric key of HELD_OUT_METRICS, statistic key of HELD_OUT_STATISTICS, factor).
+HELD_OUT_GOALS = (("tool_rms", "geomean", 0.8), ("jitter", "geomean", 1.0),
+                  ("tool_rms", "worst", 1.25), ("jitter", "worst", 1.25))
+HELD_OUT_RULE = ("Per method and seed, each held-out case's value divided by the reference's on the same case and "
+                 "seed (an untuned method's one run against every seed). The reference, per metric and statistic: "
+                 "the PID variant (PID, PID + shaping, PID + link-side PD, S-curve, ZVD) without a held-out fault "
+                 "whose own statistic of the metric over the cases (median over the seeds) is lowest. A case on "
+                 "which the plan faults has the ratio inf (worse than any goal); a reference value of 0 gives 1 "
+                 "when the plan's is 0 too, else inf; the geometric mean is inf when a ratio is inf, 0 when one is "
+                 "0.")
 #: Controllers that make a baseline a "PID variant".
 _PID_CONTROLLERS = ("pid", "pid_link")
 
 
-def _case_values(results):
-    """Per HELD_OUT_GOALS metric, the seeds x held-out cases array of a method's results."""
-    return {metric: np.array([[case[metric] for case in robustness.case_rows(r["held_out"])] for r in results])
-            for _, _, metric, _ in HELD_OUT_GOALS}
+def _case_values(key, results):
+    """A method's held-out cases: per HELD_OUT_METRICS metric the seeds x cases values, and the seeds x
+    cases fault flags; a value that is not finite and >= 0 is a ValueError naming it."""
+    seeds = [robustness.case_rows(r["held_out"]) for r in results]
+    for seed, cases in enumerate(seeds):
+        for case in cases:
+            for _, _, metric in HELD_OUT_METRICS:
+                if not (np.isfinite(case[metric]) and case[metric] >= 0.0):
+                    raise ValueError(f"held-out {metric} of {key}, seed {seed}, case '{case['case']}': must be "
+                                     f"finite and >= 0, got {case[metric]!r}")
+    values = {metric: np.array([[c[metric] for c in cases] for cases in seeds]) for _, _, metric in HELD_OUT_METRICS}
+    return values, np.array([[bool(c["faulted"]) for c in cases] for cases in seeds])
 
 
-def _held_out_goals(by_key, rows_by_key):
-    """HELD_OUT_GOALS for the proposed method and its variants, against the best PID variant (the
-    PID-controlled baseline without a held-out fault whose median mean tool RMS error is lowest; None
-    when there is none). The last entry takes each case, seed by seed, from whichever method without a
-    held-out fault did best there: no single plan, but how far the compared controllers reach together."""
+def _ratio(ours, theirs, faulted):
+    """ours / theirs elementwise: inf where faulted or where theirs is 0 and ours is not, 1 where both are 0."""
+    r = np.where(theirs > 0.0, ours / np.where(theirs > 0.0, theirs, 1.0), np.where(ours > 0.0, np.inf, 1.0))
+    return np.where(faulted, np.inf, r)
+
+
+def _geomean(r):
+    """The geometric mean of each row: inf when the row holds an inf, else 0 when it holds a 0."""
+    positive = (r > 0.0) & np.isfinite(r)
+    g = np.exp(np.log(np.where(positive, r, 1.0)).mean(axis=1))
+    return np.where(np.isinf(r).any(axis=1), np.inf, np.where((r == 0.0).any(axis=1), 0.0, g))
+
+
+def _seed_statistic(ours, theirs, faulted, statistic):
+    """Per seed, a HELD_OUT_STATISTICS statistic of ours against theirs (seeds x cases each)."""
+    if statistic == "mean":
+        return _ratio(ours.mean(axis=1), theirs.mean(axis=1), faulted.any(axis=1))
+    r = _ratio(ours, theirs, faulted)
+    return _geomean(r) if statistic == "geomean" else r.max(axis=1)
+
+
+def _paired(array, n):
+    """The first axis cycled to n rows: an untuned method's one run paired with every seed."""
+    return array[np.arange(n) % len(array)]
+
+
+def _held_out_ratios(by_key, rows_by_key):
+    """Every method's held-out ratios (HELD_OUT_STATISTICS of HELD_OUT_METRICS) to the reference chosen
+    per metric and statistic (HELD_OUT_RULE), and those of "per_case_best", which takes each case, seed by
+    seed, from whichever method without a held-out fault did best there: no single plan, but how far the
+    compared controllers reach together. None when every PID variant has a held-out fault."""
     clean = [k for k, rows in rows_by_key.items()
              if _BY_KEY[k].role != "ablation" and not any(r["held_out_faults"] for r in rows)]
     pid_variants = [k for k in clean if _BY_KEY[k].role == "baseline"
                     and PlannerOptions(method=_BY_KEY[k].method).controller in _PID_CONTROLLERS]
     if not pid_variants:
         return None
-    proposed = [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")]
-    per_case = {k: _case_values(by_key[k]) for k in dict.fromkeys(clean + proposed)}
-    means = {k: {metric: v.mean(axis=1) for metric, v in c.items()} for k, c in per_case.items()}
-    reference = min(pid_variants, key=lambda k: float(np.median(means[k]["tool_rms_mm"])))
-    means["per_case_best"] = {metric: np.min([per_case[k][metric] for k in clean], axis=0).mean(axis=1)
-                              for metric in means[reference]}
+    cases = {k: _case_values(k, by_key[k]) for k in rows_by_key}
+    n = max(len(values[HELD_OUT_METRICS[0][2]]) for values, _ in cases.values())
+    cases = {k: ({m: _paired(v, n) for m, v in values.items()}, _paired(faulted, n))
+             for k, (values, faulted) in cases.items()}
+    cases["per_case_best"] = ({metric: np.min([cases[k][0][metric] for k in clean], axis=0)
+                               for _, _, metric in HELD_OUT_METRICS}, np.zeros_like(cases[clean[0]][1]))
+    references, methods = {}, {}
+    for mkey, _, metric in HELD_OUT_METRICS:
+        references[mkey] = {}
+        for skey, _ in HELD_OUT_STATISTICS:
+            own = {k: float(np.median(_seed_statistic(cases[k][0][metric], np.ones_like(cases[k][0][metric]),
+                                                      cases[k][1], skey))) for k in pid_variants}
+            references[mkey][skey] = min(pid_variants, key=own.get)
+    for key, (values, faulted) in cases.items():
+        entry = {"plans_faulted": sum(r["held_out_faults"] > 0 for r in rows_by_key.get(key, ())),
+                 "faulted_cases": faulted.sum(axis=1).tolist()}
+        for mkey, _, metric in HELD_OUT_METRICS:
+            entry[mkey] = {}
+            for skey, _ in HELD_OUT_STATISTICS:
+                reference = cases[references[mkey][skey]][0][metric]
+                per_seed = _seed_statistic(values[metric], reference, faulted, skey)
+                entry[mkey][skey] = dict(zip(("q25", "median", "q75"), _quartiles(per_seed)),
+                                         per_seed=per_seed.tolist())
+        methods[key] = entry
+    return {"references": references, "methods_without_fault": clean, "seeds": n, "methods": methods}
+
+
+def _held_out_goals(ratios, rows_by_key):
+    """HELD_OUT_GOALS for the proposed method, its variants and the per-case best, on their held-out
+    ratios; None without ratios (no reference)."""
+    if ratios is None:
+        return None
     entries = []
-    for key in proposed + ["per_case_best"]:
-        faulted = sum(r["held_out_faults"] > 0 for r in rows_by_key.get(key, ()))
+    for key in [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")] + ["per_case_best"]:
+        r = ratios["methods"][key]
         goals = {}
-        for gkey, _, metric, factor in HELD_OUT_GOALS:
-            ours, theirs = means[key][metric], means[reference][metric]
-            goals[gkey] = dict(_verdict(ours, factor * theirs), factor=factor,
-                               ratio=float(np.median(ours) / np.median(theirs)))
-            goals[gkey]["met"] = goals[gkey]["verdict"] == "better"
-        entries.append({"key": key, "plans_faulted": faulted, "goals": goals,
-                        "met": faulted == 0 and all(g["met"] for g in goals.values())})
-    return {"reference": reference, "methods_without_fault": clean, "entries": entries}
+        for mkey, skey, factor in HELD_OUT_GOALS:
+            stat = r[mkey][skey]
+            goal = dict(_verdict(stat["per_seed"], [factor]), factor=factor, median=stat["median"], q25=stat["q25"],
+                        q75=stat["q75"], reference=ratios["references"][mkey][skey])
+            goal["met"] = goal["verdict"] == "better"
+            goals[f"{mkey}_{skey}"] = goal
+        entries.append({"key": key, "plans_faulted": r["plans_faulted"], "goals": goals,
+                        "met": r["plans_faulted"] == 0 and all(g["met"] for g in goals.values())})
+    return {"references": ratios["references"], "entries": entries}
 
 
-def _goals_markdown(goals, labels):
-    if goals is None:
-        return ["", "## Held-out goals", "", "Every PID variant faults on a held-out case: no reference for the goals."]
-    names = " and ".join(f"{name} at most {factor:g} x" for _, name, _, factor in HELD_OUT_GOALS)
-    lines = ["", "## Held-out goals", "",
-             f"Goals of a robust plan: no held-out fault, {names} those of the best PID variant "
-             f"(the PID-controlled baseline without a held-out fault whose median mean tool RMS error is lowest: "
-             f"{labels[goals['reference']]}). A goal is met when the median is within it and so are at least N-1 of "
-             "the N seeds, paired by seed. The last row takes every case, seed by seed, from whichever method "
-             "without a held-out fault did best there: not one plan, but how far the compared controllers reach "
-             "together.", "",
-             "| plan | plans with a held-out fault | " +
-             " | ".join(f"{name} / reference's (seeds within {factor:g} x)" for _, name, _, factor in HELD_OUT_GOALS) +
-             " | goals met |", "|" + "---|" * (3 + len(HELD_OUT_GOALS))]
-    for e in goals["entries"]:
-        label = labels.get(e["key"], f"per-case best of {len(goals['methods_without_fault'])} methods without a fault")
-        cells = [f"{g['ratio']:.3g} x ({g['wins']}/{g['seeds']})" for g in e["goals"].values()]
-        lines.append(f"| {label} | {e['plans_faulted']} | " + " | ".join(cells) + f" | {_fmt(e['met'])} |")
+def _held_out_label(key, labels, ratios):
+    return labels.get(key, f"per-case best of {len(ratios['methods_without_fault'])} methods without a fault")
+
+
+def _ratios_markdown(ratios, labels):
+    if ratios is None:
+        return ["", "## Held-out ratios", "", "Every PID variant faults on a held-out case: no reference for the "
+                "ratios and the goals."]
+    names = {k: n for k, n, _ in HELD_OUT_METRICS}
+    chosen = "; ".join(f"{names[m]} (" + "; ".join(f"{name}: {labels[by_stat[s]]}" for s, name in HELD_OUT_STATISTICS)
+                       + ")" for m, by_stat in ratios["references"].items())
+    lines = ["", "## Held-out ratios to the best classical baseline", "", HELD_OUT_RULE, f"References: {chosen}.",
+             "Each cell: median over the seeds (q25–q75); per seed: held_out_ratios.csv.", "",
+             "| method | faulted cases (summed over the seeds) | " +
+             " | ".join(f"{names[m]}: {name}" for m, _, _ in HELD_OUT_METRICS for _, name in HELD_OUT_STATISTICS) +
+             " |", "|" + "---|" * (2 + len(HELD_OUT_METRICS) * len(HELD_OUT_STATISTICS))]
+    for key, r in ratios["methods"].items():
+        cells = [_spread(r[m][s]) + " x" for m, _, _ in HELD_OUT_METRICS for s, _ in HELD_OUT_STATISTICS]
+        lines.append(f"| {_held_out_label(key, labels, ratios)} | {sum(r['faulted_cases'])} | " + " | ".join(cells)
+                     + " |")
     return lines
+
+
+def _goals_markdown(goals, labels, ratios):
+    if goals is None:
+        return []
+    metric = {k: n for k, n, _ in HELD_OUT_METRICS}
+    statistic = dict(HELD_OUT_STATISTICS)
+    names = [f"{statistic[s]} {metric[m]} ratio at most {f:g} x" for m, s, f in HELD_OUT_GOALS]
+    lines = ["", "## Held-out goals", "",
+             f"Goals of a robust plan: no held-out fault, {', '.join(names)} (the ratios above). A goal is met when "
+             "the plan is better than its factor by the comparison rule, the seeds' ratios paired with the factor. "
+             "The last row takes every case, seed by seed, from whichever method without a held-out fault did best "
+             "there: not one plan, but how far the compared controllers reach together.", "",
+             "| plan | plans with a held-out fault | " +
+             " | ".join(f"{statistic[s]} {metric[m]} ≤ {f:g} x: median (seeds within / N, p)"
+                        for m, s, f in HELD_OUT_GOALS)
+             + " | goals met |", "|" + "---|" * (3 + len(HELD_OUT_GOALS))]
+    for e in goals["entries"]:
+        cells = [f"{_spread(g)} x ({g['wins']}/{g['seeds']}, p = {_fmt(g['p'], 2)})" for g in e["goals"].values()]
+        lines.append(f"| {_held_out_label(e['key'], labels, ratios)} | {e['plans_faulted']} | " + " | ".join(cells) +
+                     f" | {_fmt(e['met'])} |")
+    return lines
+
+
+def _write_ratios(path, ratios):
+    """held_out_ratios.csv: one row per method and seed."""
+    rows = []
+    for key, r in ratios["methods"].items():
+        for seed, faulted in enumerate(r["faulted_cases"]):
+            row = {"method": key, "seed": seed, "faulted_cases": faulted}
+            row.update({f"{m}_{s}": r[m][s]["per_seed"][seed]
+                        for m, _, _ in HELD_OUT_METRICS for s, _ in HELD_OUT_STATISTICS})
+            rows.append(row)
+    _write_csv(path, rows)
 
 
 # ---- report --------------------------------------------------------------------------------------
@@ -329,8 +478,8 @@ def _joined(stats, name, count):
     return " / ".join(_spread(stats[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, curves, cases, dof, budget, seeds,
-              baseline, quick, tuning_scenarios):
+def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, goals, curves, cases, dof, budget,
+              seeds, baseline, quick, tuning_scenarios):
     ends = SCENARIOS[scenario]["ends"]
     tuned_on = ("the nominal scenario" if tuning_scenarios == 1 else
                 f"{tuning_scenarios} scenarios (the nominal one and {tuning_scenarios - 1} drawn from the default "
@@ -359,23 +508,25 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, c
             _spread(s["oscillation_pp_mm"]), _spread(s["drift_mm"]), _spread(s["static_error_mm"]),
             _joined(s, "torque_rate_mean", dof), _joined(s, "torque_peak", dof), f"{faulted}/{len(rows)}",
             _fmt(s["evaluations"]["median"])]) + " |")
-    lines += ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE,
-              "Each cell: change of the median [%], seeds where PSO-NN is lower / N, verdict.", ""]
+    lines += ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE, _rule_at(len(seeds)),
+              "Each cell: change of the median [%], seeds where PSO-NN is lower / N, sign test p, verdict.", ""]
     others = [k for k in rows_by_key if k != "pso_nn"]
     lines += ["| quantity | " + " | ".join(labels[k] for k in others) + " |", "|---|" + "---|" * len(others)]
     for c in comparison:
-        cells = [f"{_fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}) {v['verdict']}"
+        cells = [f"{_fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}, p = {_fmt(v['p'], 2)}) {v['verdict']}"
                  for v in (c["against"][k] for k in others)]
         lines.append(f"| {c['quantity']} | " + " | ".join(cells) + " |")
     lines += ["", "## The paper's claims (PSO-NN against the PSO-tuned PID)", "",
-              "| quantity | paper | ours (median change) | seeds lower | verdict | claim met |",
-              "|---|---|---|---|---|---|"]
+              "| quantity | paper | PSO-NN: median (q25–q75) | PID: median (q25–q75) | ours (median change) | "
+              "seeds lower | sign test p | verdict | claim met |", "|" + "---|" * 9]
     for c in comparison:
         if c["paper_percent"] is None:
             continue
         pid = c["against"]["pid"]
-        lines.append(f"| {c['quantity']} | {_fmt(c['paper_percent'], 4)} % | {_fmt(pid['change_percent'], 3)} % | "
-                     f"{pid['wins']}/{pid['seeds']} | {pid['verdict']} | {_fmt(c['paper_met'])} |")
+        lines.append(f"| {c['quantity']} | {_fmt(c['paper_percent'], 4)} % | {_spread(stats['pso_nn'][c['column']])} | "
+                     f"{_spread(stats['pid'][c['column']])} | {_fmt(pid['change_percent'], 3)} % | "
+                     f"{pid['wins']}/{pid['seeds']} | {_fmt(pid['p'], 2)} | {pid['verdict']} | "
+                     f"{_fmt(c['paper_met'])} |")
     lines += ["", "## Tuned parameters on a bound of their search box", "",
               "Counted over the seeds (within 0.1 % of the box width). A gain at its lower bound is 0: the "
               "search switched that term off; an upper bound means the box binds.", ""]
@@ -398,7 +549,7 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, c
         total = sum(r["held_out_faults"] for r in rows)
         lines.append(f"| {labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
                      f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
-    lines += _goals_markdown(goals, labels)
+    lines += _ratios_markdown(ratios, labels) + _goals_markdown(goals, labels, ratios)
     lines += ["", "## Cost against budget", "",
               f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. {SETTLING_RULE}", "",
               "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
@@ -582,9 +733,13 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
     _write_curves(files["cost_vs_budget"], curves)
     cases = len(by_key["pid"][0]["held_out"]["cases"])
-    goals = _held_out_goals(by_key, rows_by_key)
-    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, goals, curves, cases, robot.dof, budget,
-                      seed_list, baseline, quick, tuning_scenarios)
+    ratios = _held_out_ratios(by_key, rows_by_key)
+    goals = _held_out_goals(ratios, rows_by_key)
+    if ratios is not None:
+        files["held_out_ratios"] = os.path.join(out, "held_out_ratios.csv")
+        _write_ratios(files["held_out_ratios"], ratios)
+    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, goals, curves, cases, robot.dof,
+                      budget, seed_list, baseline, quick, tuning_scenarios)
     files["robustness_md"] = os.path.join(out, "robustness.md")
     with open(files["robustness_md"], "w") as f:
         f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
@@ -602,7 +757,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
         "version": __version__, "scenario": scenario, "seeds": seed_list, "budget": budget, "quick": quick,
         "engine": engine, "move": {k: list(v) if isinstance(v, tuple) else v
                                    for k, v in SCENARIOS[scenario]["move"].items()},
-        "rule": COMPARISON_RULE,
+        "rule": COMPARISON_RULE, "sign_test_threshold": _sign_test_threshold(count), "held_out_rule": HELD_OUT_RULE,
         "methods": {k: {"label": labels[k], "role": _BY_KEY[k].role,
                         "median_seed": rows_by_key[k][_median_seed(rows_by_key[k])]["seed"],
                         "seconds": _column(rows_by_key[k], "seconds"),
@@ -611,7 +766,8 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
                         "cost": _column(rows_by_key[k], "cost"), "scenarios": by_key[k][0]["scenarios"],
                         "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
                         "statistics": stats[k]} for k in keys},
-        "comparison": comparison, "bounds": bounds, "held_out_goals": goals, "cost_vs_budget": curves,
+        "comparison": comparison, "bounds": bounds, "held_out_ratios": ratios, "held_out_goals": goals,
+        "cost_vs_budget": curves,
         "settled_budget": _settled_budget(curves) if curves else None, "stall": stall,
         "tuning_scenarios": tuning_scenarios, "files": files,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),

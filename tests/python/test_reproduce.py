@@ -1,5 +1,7 @@
+import collections
 import csv
 import json
+import math
 
 import numpy as np
 import pytest
@@ -85,20 +87,69 @@ def test_reproduce_reports_the_held_out_robustness_of_every_plan(quick):
         # a method whose plan faults on a held-out case says so wherever it is listed
         assert ("FAULTS on held-out cases" in method["label"]) == (sum(method["held_out_faults"]) > 0)
     assert "### PSO-NN" in (quick / "robustness.md").read_text()
-    # the goals' ratios are the medians over the seeds of the means over the cases in robustness.csv
-    goals = summary["held_out_goals"]
-    assert "## Held-out goals" in (quick / "results.md").read_text()
-    case_mean = {(r["method"], r["seed"]): np.mean([float(c["tool_rms_mm"]) for c in rows
-                                                    if (c["method"], c["seed"]) == (r["method"], r["seed"])])
-                 for r in results}
-    median = lambda key: np.median([v for (m, _), v in case_mean.items() if m == key])  # noqa: E731
-    nn = goals["entries"][0]
-    assert nn["key"] == "pso_nn"
-    assert nn["goals"]["tool_rms"]["ratio"] == pytest.approx(median("pso_nn") / median(goals["reference"]), rel=1e-12)
+
+
+def _recomputed_ratios(rows, references, seeds):
+    """From robustness.csv rows: per (method, seed), each HELD_OUT_METRICS x HELD_OUT_STATISTICS ratio
+    to the reference of summary.json, written out independently of reproduce (a faulted case: inf)."""
+    cases = collections.defaultdict(list)
+    for r in rows:
+        cases[r["method"], int(r["seed"])].append(r)
+    out = {}
+    for method in dict.fromkeys(m for m, _ in cases):
+        runs = sorted(s for m, s in cases if m == method)
+        for seed in seeds:
+            ours = cases[method, runs[seed % len(runs)]]
+            values = {metric: [float(c[metric]) for c in ours] for _, _, metric in reproduce.HELD_OUT_METRICS}
+            faulted = [c["faulted"] == "True" for c in ours]
+            for mkey, _, metric in reproduce.HELD_OUT_METRICS:
+                for skey, _ in reproduce.HELD_OUT_STATISTICS:
+                    theirs = [float(c[metric]) for c in cases[references[mkey][skey], seed]]
+                    assert min(theirs) > 0.0
+                    ratios = [v / t for v, t in zip(values[metric], theirs)]
+                    out[method, seed, mkey, skey] = (
+                        math.inf if any(faulted) else
+                        math.exp(np.mean(np.log(ratios))) if skey == "geomean" else
+                        max(ratios) if skey == "worst" else np.mean(values[metric]) / np.mean(theirs))
+    return out
+
+
+def test_reproduce_reports_the_held_out_ratios_recomputed_from_its_csv(quick):
+    summary = json.loads((quick / "summary.json").read_text())
+    table = (quick / "results.md").read_text()
+    for heading in ("## Held-out ratios to the best classical baseline", "## Held-out goals"):
+        assert heading in table
+    assert reproduce.HELD_OUT_RULE in table
+    with open(quick / "robustness.csv") as f:
+        recomputed = _recomputed_ratios(list(csv.DictReader(f)), summary["held_out_ratios"]["references"],
+                                        summary["seeds"])
+    with open(quick / "held_out_ratios.csv") as f:
+        written = {(r["method"], int(r["seed"])): r for r in csv.DictReader(f)}
+    methods = summary["held_out_ratios"]["methods"]
+    assert {m for m, _ in written} == set(methods) == set(summary["methods"]) | {"per_case_best"}
+    assert {m for m, _, _, _ in recomputed} == set(summary["methods"])
+    for (method, seed, mkey, skey), value in recomputed.items():
+        assert float(written[method, seed][f"{mkey}_{skey}"]) == pytest.approx(value, rel=1e-9)
+        assert methods[method][mkey][skey]["per_seed"][seed] == pytest.approx(value, rel=1e-9)
+    # the goals' medians are those of the recomputed ratios; at two seeds no goal and no claim is met
+    entries = summary["held_out_goals"]["entries"]
+    assert [e["key"] for e in entries] == ["pso_nn", "pso_nn_integral", "per_case_best"]
+    for e in entries[:2]:
+        for mkey, skey, factor in reproduce.HELD_OUT_GOALS:
+            goal = e["goals"][f"{mkey}_{skey}"]
+            values = [recomputed[e["key"], seed, mkey, skey] for seed in summary["seeds"]]
+            assert goal["median"] == pytest.approx(float(np.median(values)), rel=1e-9) and goal["factor"] == factor
+            assert goal["p"] >= 0.5 and not goal["met"]
+        assert not e["met"]
+    assert summary["sign_test_threshold"] is None
+    assert "With N = 2 seeds no split of the pairs reaches p < 0.05" in table
+    assert all(v["verdict"] == "no clear difference" for c in summary["comparison"] for v in c["against"].values())
+    assert not any(c.get("paper_met") for c in summary["comparison"])
 
 
 def _held_out(per_seed, fault_seeds=()):
-    """Results of one method with held-out reports: per seed, the cases' (tool RMS, vibration peak)."""
+    """Results of one method with held-out reports: per seed, the cases' (tool RMS, vibration peak); a
+    seed in fault_seeds faults on its first case."""
     results = []
     for seed, cases in enumerate(per_seed):
         faulted = seed in fault_seeds
@@ -108,50 +159,150 @@ def _held_out(per_seed, fault_seeds=()):
                                                             "static_error_mm": 0.0, "rms_error": [0.0]}}
                             for c, (tool, jitter) in enumerate(cases)]}
         results.append({"held_out": report})
-    rows = [{"held_out_faults": int(seed in fault_seeds),
-             "held_out_mean_tool_rms_mm": float(np.mean([t for t, _ in cases]))} for seed, cases in enumerate(per_seed)]
+    rows = [{"held_out_faults": int(seed in fault_seeds)} for seed in range(len(per_seed))]
     return results, rows
 
 
-def test_the_held_out_goals_are_judged_against_the_best_pid_variant_without_a_fault():
-    same = lambda cases: [cases] * 3  # noqa: E731
-    methods = {
-        "pid": _held_out(same([(1.0, 1.0), (3.0, 1.0)])),
-        "scurve": _held_out(same([(0.8, 2.0), (2.8, 2.0)])),                 # the best PID variant: 1.8 mm
-        "pid_link": _held_out(same([(0.1, 0.1), (0.1, 0.1)]), fault_seeds=(1,)),  # best, but it faults
-        "computed_torque": _held_out(same([(0.5, 0.5), (5.0, 0.5)])),        # no fault, not a PID variant
-        "pso_nn": _held_out([[(0.6, 1.5), (2.0, 1.5)]] * 2 + [[(0.6, 1.5), (2.4, 1.5)]]),
-        "pso_nn_integral": _held_out(same([(1.0, 1.0), (3.0, 1.0)]), fault_seeds=(2,)),
-        "fnn": _held_out([[(9.0, 9.0), (9.0, 9.0)]]),                          # the ablation runs once
+def _ratios_and_goals(methods):
+    by_key, rows_by_key = {k: m[0] for k, m in methods.items()}, {k: m[1] for k, m in methods.items()}
+    ratios = reproduce._held_out_ratios(by_key, rows_by_key)
+    return ratios, reproduce._held_out_goals(ratios, rows_by_key)
+
+
+NN_WITHIN = [(0.4, 0.5), (0.4, 0.5), (2.0, 0.5)]  # PSO-NN's cases in a seed within every goal
+NN_OUTSIDE = [(2.0, 0.5)] * 3                       # outside the geometric-mean tool goal
+
+
+def _study_of_ten(nn_outside=1):
+    """Constructed held-out reports of 10 seeds x 3 cases: per statistic of the tool RMS error a
+    different PID variant is the best; PSO-NN is within every goal but in its last nn_outside seeds."""
+    ten = lambda cases: [cases] * 10  # noqa: E731
+    return {
+        "pid": _held_out(ten([(1.0, 1.0), (1.0, 1.0), (4.0, 1.0)])),    # best mean (2), vibration best
+        "scurve": _held_out(ten([(0.5, 2.0), (0.5, 2.0), (8.0, 2.0)])),  # best geometric mean (2^(1/3))
+        "zvd": _held_out(ten([(2.0, 2.0), (2.0, 2.0), (2.5, 2.0)])),     # best worst case (2.5)
+        "pid_link": _held_out(ten([(0.1, 0.1)] * 3), fault_seeds=(1,)),  # best everywhere, but it faults
+        "computed_torque": _held_out(ten([(0.1, 0.5), (0.1, 0.5), (10.0, 0.5)])),  # no fault, not a PID variant
+        "pso_nn": _held_out([NN_WITHIN] * (10 - nn_outside) + [NN_OUTSIDE] * nn_outside),
+        "pso_nn_integral": _held_out(ten([(0.01, 0.01)] * 3), fault_seeds=(0,)),
+        "fnn": _held_out([[(9.0, 9.0)] * 3]),                            # the ablation runs once
     }
-    goals = reproduce._held_out_goals({k: m[0] for k, m in methods.items()}, {k: m[1] for k, m in methods.items()})
-    assert goals["reference"] == "scurve"
-    assert goals["methods_without_fault"] == ["pid", "scurve", "computed_torque", "pso_nn"]
+
+
+def test_the_held_out_reference_is_chosen_per_metric_and_statistic():
+    ratios, _ = _ratios_and_goals(_study_of_ten())
+    assert ratios["references"] == {"tool_rms": {"geomean": "scurve", "worst": "zvd", "mean": "pid"},
+                                    "jitter": {"geomean": "pid", "worst": "pid", "mean": "pid"}}
+    assert ratios["methods_without_fault"] == ["pid", "scurve", "zvd", "computed_torque", "pso_nn"]
+    # a reference's ratios to itself are 1
+    assert ratios["methods"]["scurve"]["tool_rms"]["geomean"]["per_seed"] == pytest.approx([1.0] * 10)
+    assert ratios["methods"]["zvd"]["tool_rms"]["worst"]["per_seed"] == pytest.approx([1.0] * 10)
+
+
+def test_the_held_out_ratios_are_geometric_means_worst_cases_and_ratios_of_means():
+    ratios, _ = _ratios_and_goals(_study_of_ten())
+    nn = ratios["methods"]["pso_nn"]["tool_rms"]
+    # against the S-curve (0.5, 0.5, 8): ratios (0.8, 0.8, 0.25), and (4, 4, 0.25) in seed 9
+    assert nn["geomean"]["per_seed"] == pytest.approx([0.16 ** (1 / 3)] * 9 + [4 ** (1 / 3)])
+    assert nn["geomean"]["median"] == pytest.approx(0.16 ** (1 / 3))
+    # against the ZVD (2, 2, 2.5): the largest of (0.2, 0.2, 0.8), and of (1, 1, 0.8)
+    assert nn["worst"]["per_seed"] == pytest.approx([0.8] * 9 + [1.0])
+    # against the PID's mean of 2 mm
+    assert nn["mean"]["per_seed"] == pytest.approx([2.8 / 3 / 2] * 9 + [1.0])
+    # the untuned ablation's one run is paired with every seed of the reference
+    fnn = ratios["methods"]["fnn"]
+    assert fnn["tool_rms"]["worst"]["per_seed"] == pytest.approx([9.0 / 2.0] * 10)
+    assert fnn["jitter"]["geomean"]["per_seed"] == pytest.approx([9.0] * 10)
+    # per case and seed the best of the methods without a fault: (0.1, 0.1, 2.0)
+    best = ratios["methods"]["per_case_best"]["tool_rms"]
+    assert best["geomean"]["per_seed"] == pytest.approx([(0.2 * 0.2 * 0.25) ** (1 / 3)] * 10)
+    # a faulted case is inf in every statistic of its seed; the other seeds stay finite
+    faulted = ratios["methods"]["pid_link"]
+    assert faulted["faulted_cases"] == [0, 1] + [0] * 8 and faulted["plans_faulted"] == 1
+    for skey, _ in reproduce.HELD_OUT_STATISTICS:
+        per_seed = faulted["tool_rms"][skey]["per_seed"]
+        assert per_seed[1] == math.inf and all(math.isfinite(v) for i, v in enumerate(per_seed) if i != 1)
+
+
+def test_the_held_out_goals_are_judged_by_the_comparison_rule():
+    ratios, goals = _ratios_and_goals(_study_of_ten())
     nn, integral, best = goals["entries"]
     assert [e["key"] for e in goals["entries"]] == ["pso_nn", "pso_nn_integral", "per_case_best"]
-    # PSO-NN: tool 1.3, 1.3, 1.5 mm against 0.8 x 1.8 = 1.44 in 2 of 3 seeds (N - 1): met; vibration 1.5 < 2
-    assert nn["goals"]["tool_rms"]["ratio"] == pytest.approx(1.3 / 1.8) and nn["goals"]["tool_rms"]["wins"] == 2
-    assert nn["goals"]["jitter"]["ratio"] == pytest.approx(0.75) and nn["met"]
-    # a plan with a held-out fault never meets the goals, and 2 / 1.8 misses the tool goal anyway
-    assert integral["plans_faulted"] == 1 and not integral["met"] and not integral["goals"]["tool_rms"]["met"]
-    # per case and seed the best of the methods without a fault: (0.5 + 2.0) / 2, and (0.5 + 2.4) / 2 = 1.45 >
-    # 1.44 for seed 2
-    assert best["goals"]["tool_rms"]["ratio"] == pytest.approx(1.25 / 1.8)
-    assert best["goals"]["jitter"]["ratio"] == pytest.approx(0.25) and best["met"]
-    text = "\n".join(reproduce._goals_markdown(goals, reproduce.LABELS))
-    assert "S-curve + PID" in text and "| per-case best of 4 methods without a fault | 0 | 0.694 x (2/3)" in text
-    # without a PID variant free of faults there is no reference
-    for key in ("pid", "scurve"):
-        methods[key] = _held_out(same([(1.0, 1.0), (1.0, 1.0)]), fault_seeds=(0,))
-    assert reproduce._held_out_goals({k: m[0] for k, m in methods.items()},
-                                     {k: m[1] for k, m in methods.items()}) is None
+    assert list(nn["goals"]) == ["tool_rms_geomean", "jitter_geomean", "tool_rms_worst", "jitter_worst"]
+    # within 0.8 x in 9 of 10 seeds: p = 22 / 1024
+    tool = nn["goals"]["tool_rms_geomean"]
+    assert tool["wins"] == 9 and tool["p"] == pytest.approx(22 / 1024) and tool["reference"] == "scurve"
+    assert nn["met"]
+    # within every ratio goal in 9 of 10 seeds, but a plan with a held-out fault never meets the goals
+    assert integral["plans_faulted"] == 1 and all(g["met"] for g in integral["goals"].values()) and not integral["met"]
+    assert best["met"] and best["plans_faulted"] == 0
+    text = "\n".join(reproduce._ratios_markdown(ratios, reproduce.LABELS) +
+                     reproduce._goals_markdown(goals, reproduce.LABELS, ratios))
+    assert "tool RMS error (geometric mean: S-curve + PID; worst case: ZVD-shaped quintic + PID; ratio of the means: " \
+           "PID, quintic)" in text
+    assert "| per-case best of 5 methods without a fault | 0 |" in text
+    # within in 8 of 10 seeds (p = 112 / 1024): a median within does not suffice
+    _, goals = _ratios_and_goals(_study_of_ten(nn_outside=2))
+    tool = goals["entries"][0]["goals"]["tool_rms_geomean"]
+    assert tool["wins"] == 8 and tool["median"] < 0.8 and tool["verdict"] == "no clear difference"
+    assert not tool["met"] and not goals["entries"][0]["met"]
+
+
+def test_the_held_out_ratios_need_a_pid_variant_without_a_fault():
+    methods = _study_of_ten()
+    for key in ("pid", "scurve", "zvd"):
+        methods[key] = _held_out([[(1.0, 1.0)] * 3] * 10, fault_seeds=(0,))
+    ratios, goals = _ratios_and_goals(methods)
+    assert ratios is None and goals is None
+    assert "no reference" in "\n".join(reproduce._ratios_markdown(None, reproduce.LABELS))
+
+
+def test_the_held_out_ratios_are_guarded():
+    # a reference value of 0: 1 when ours is 0 too, else inf; a faulted case: inf
+    r = reproduce._ratio(np.array([0.0, 1.0, 2.0, 2.0]), np.array([0.0, 0.0, 4.0, 4.0]), np.array([0, 0, 0, 1], bool))
+    assert r.tolist() == [1.0, math.inf, 0.5, math.inf]
+    g = reproduce._geomean(np.array([[1.0, 4.0], [0.0, 4.0], [math.inf, 0.0], [2.0, 8.0]]))
+    assert g.tolist() == pytest.approx([2.0, 0.0, math.inf, 4.0])
+    # quartiles over seeds with an inf take the nearest rank
+    assert reproduce._quartiles([1.0, 2.0, math.inf]) == (1.0, 2.0, math.inf)
+    # a held-out value that is not finite is an error naming it
+    methods = _study_of_ten()
+    methods["zvd"][0][3]["held_out"]["cases"][2]["metrics"]["jitter_peak_mm"] = math.nan
+    with pytest.raises(ValueError, match=r"held-out jitter_peak_mm of zvd, seed 3, case 'case2': must be finite and "
+                                         r">= 0, got nan"):
+        _ratios_and_goals(methods)
+
+
+@pytest.mark.parametrize("n, threshold", [(3, None), (5, None), (6, 6), (10, 9), (20, 15), (0, None), (1, None)])
+def test_the_sign_test_threshold(n, threshold):
+    assert reproduce._sign_test_threshold(n) == threshold
+    if threshold is not None:
+        assert reproduce._sign_test_p(threshold, n - threshold) < reproduce.SIGNIFICANCE
+        assert reproduce._sign_test_p(threshold - 1, n - threshold + 1) >= reproduce.SIGNIFICANCE
+    else:
+        assert all(reproduce._sign_test_p(k, n - k) >= reproduce.SIGNIFICANCE for k in range(n + 1))
+
+
+def test_the_sign_test_p():
+    assert reproduce._sign_test_p(9, 1) == pytest.approx(22 / 1024)
+    assert reproduce._sign_test_p(1, 9) == pytest.approx(22 / 1024)
+    assert reproduce._sign_test_p(8, 2) == pytest.approx(112 / 1024)
+    assert reproduce._sign_test_p(5, 0) == pytest.approx(1 / 16)
+    assert reproduce._sign_test_p(15, 5) == pytest.approx(2 * 21700 / 2 ** 20)
+    assert reproduce._sign_test_p(5, 5) == 1.0 and reproduce._sign_test_p(0, 0) == 1.0
+
+
+TEN = list(range(2, 12))
 
 
 @pytest.mark.parametrize("ours, theirs, verdict, wins", [
-    ([1, 2, 3, 4, 9], [2, 3, 4, 5, 6], "better", 4),             # median lower, 4 of 5 seeds lower
-    ([1, 2, 3, 9, 9], [2, 3, 4, 5, 6], "no clear difference", 3),  # median lower, but 3 of 5 only
-    ([3, 4, 5, 6, 7], [1, 2, 3, 4, 9], "worse", 1),
-    ([1.0, 1.0], [2.0], "better", 2),                              # an untuned baseline runs once
+    ([1, 2, 3, 4, 5, 6, 7, 8, 9, 99], TEN, "better", 9),               # median lower, 9 of 10 seeds lower
+    ([1, 2, 3, 4, 5, 6, 7, 8, 99, 99], TEN, "no clear difference", 8),  # median lower, but 8 of 10 only
+    ([3, 4, 5, 6, 7, 8, 9, 10, 11, 12], [1, 2, 3, 4, 5, 6, 7, 8, 9, 99], "worse", 1),
+    ([1, 2, 3, 4, 5, 6, 7, 9, 10, 11], TEN, "better", 7),              # 3 ties dropped: 7 of 7 untied
+    ([1, 2, 3, 4, 9], [2, 3, 4, 5, 6], "no clear difference", 4),      # 5 seeds: no split is called
+    ([1, 2, 3, 4, 5], [2, 3, 4, 5, 6], "no clear difference", 5),
+    ([1.0] * 6, [2.0], "better", 6),                                   # an untuned baseline runs once
 ])
 def test_the_comparison_rule(ours, theirs, verdict, wins):
     v = reproduce._verdict(ours, theirs)
@@ -188,10 +339,12 @@ def test_cli_reproduce_passes_the_engine_on(monkeypatch):
     assert cli.main(["reproduce", "--tuning-scenarios", "1"]) == 0 and seen["tuning_scenarios"] == 1
 
 
-def test_cli_reproduce_help_gives_the_default_tuning_set(capsys):
+def test_cli_reproduce_help_gives_the_default_tuning_set_and_seeds(capsys):
     with pytest.raises(SystemExit):
         cli.main(["reproduce", "--help"])
-    assert f"DEFAULT_TUNING_SCENARIOS, {reproduce.DEFAULT_TUNING_SCENARIOS};" in " ".join(capsys.readouterr().out.split())
+    out = " ".join(capsys.readouterr().out.split())
+    assert f"DEFAULT_TUNING_SCENARIOS, {reproduce.DEFAULT_TUNING_SCENARIOS};" in out
+    assert f"DEFAULT_SEEDS, {reproduce.DEFAULT_SEEDS};" in out and reproduce.DEFAULT_SEEDS == 10
 
 
 def test_cli_reproduce_rejects_a_bad_engine_choice(tmp_path, capsys):
