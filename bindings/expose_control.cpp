@@ -385,8 +385,10 @@ void expose_sensor_options(py::module_& m) {
       {"motor_noise", &SensorOptions::motor_noise, "noise sigma of the motor encoders [rad]"},
       {"quantization", &SensorOptions::quantization, "encoder resolution [rad per count]; 0 = continuous"},
       {"velocity_cutoff_hz", &SensorOptions::velocity_cutoff_hz, "low-pass of the speed estimates [Hz]"}};
-  options_class(m, "SensorOptions", "The encoders: noise, resolution, speed estimates.", numbers)
-      .def_readwrite("seed", &SensorOptions::seed, "noise stream");
+  options_class(m, "SensorOptions", "The encoders: noise, resolution, delay, speed estimates.", numbers)
+      .def_readwrite("seed", &SensorOptions::seed, "noise stream")
+      .def_readwrite("delay_cycles", &SensorOptions::delay_cycles,
+                     "the loop reads the samples of this many cycles before (0 to 100)");
 }
 
 void expose_disturbance_options(py::module_& m) {

@@ -112,6 +112,32 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
                      "factor on the ripple frequency")
       .def_readwrite("sensor_seed", &ScenarioPerturbation::sensor_seed, "sensor noise stream (disturbances: + 1)")
       .def_readwrite("extra_hold", &ScenarioPerturbation::extra_hold, "added to the hold [s]")
+      .def_property(
+          "bump",
+          [](const ScenarioPerturbation& p) -> std::optional<std::tuple<double, double, int, double>> {
+            if (!p.bump) return std::nullopt;
+            return std::make_tuple(p.bump->time, p.bump->duration, p.bump->joint, p.bump->amplitude);
+          },
+          [](ScenarioPerturbation& p, const std::optional<std::tuple<double, double, int, double>>& v) {
+            p.bump.reset();
+            if (v) p.bump = TorquePulse{std::get<0>(*v), std::get<1>(*v), std::get<2>(*v), std::get<3>(*v)};
+          },
+          "(time after the move's end [s], duration [s], joint, amplitude [N m]) of a link-side torque pulse, or None")
+      .def_property(
+          "payload_change",
+          [](const ScenarioPerturbation& p) -> std::optional<std::pair<double, double>> {
+            if (!p.payload_change) return std::nullopt;
+            return std::make_pair(p.payload_change->time, p.payload_change->mass);
+          },
+          [](ScenarioPerturbation& p, const std::optional<std::pair<double, double>>& v) {
+            p.payload_change.reset();
+            if (v) p.payload_change = PayloadChange{v->first, v->second};
+          },
+          "(time after the move's end [s], mass [kg]): the payload from then on (an instrument swap), or None")
+      .def_readwrite("encoder_counts", &ScenarioPerturbation::encoder_counts,
+                     "encoder counts per revolution (quantization 2 pi / counts)")
+      .def_readwrite("delay_cycles", &ScenarioPerturbation::delay_cycles, "measurement delay [cycles]")
+      .def_readwrite("noise_scale", &ScenarioPerturbation::noise_scale, "factor on the encoder noise sigma")
       .def("validate", &ScenarioPerturbation::validate, py::arg("dof"), py::arg("where") = "perturbation")
       .def("__repr__", [](const ScenarioPerturbation& p) { return "<ScenarioPerturbation " + p.describe() + ">"; });
   m.def("held_out_cases", &held_out_cases, py::arg("dof"),

@@ -162,6 +162,31 @@ TEST(Io, AbsurdMagnitudesAreRejectedNamingTheKey) {
   EXPECT_ERROR(io::parse_robot(replaced(text, "[0.0, 0.0, -9.81]", "[0.0, 0.0, -1e9]")), "gravity[2]: magnitude must be at most 1000");
 }
 
+// The sensors' measurement delay: read, written only when set, and refused out of its bounds.
+TEST(Io, LoopConfigSensorDelayRoundTripsAndNamesBadValues) {
+  const std::string pid = io::read_file(psofnn::testing::data_path("control/paper3_pid.yaml"), "loop config");
+  const std::string dir = psofnn::testing::data_path("control");
+  const auto with_delay = [&](const std::string& value) {
+    return replaced(pid, "seed: 1}", "seed: 1, delay_cycles: " + value + "}");
+  };
+  const io::LoopConfig c = io::parse_loop_config(with_delay("3"), dir);
+  EXPECT_EQ(c.options.sensors.delay_cycles, 3);
+  YAML::Node root(YAML::NodeType::Map);
+  io::write_loop_options(root, c.options, true);
+  root["plant"].remove("flexible");
+  EXPECT_EQ(io::read_loop_options(io::Key(root, ""), 3).sensors.delay_cycles, 3);
+  YAML::Node undelayed(YAML::NodeType::Map);
+  io::write_loop_options(undelayed, LoopOptions(), true);
+  EXPECT_FALSE(undelayed["sensors"]["delay_cycles"]);  // files of undelayed loops stay as they were
+  EXPECT_EQ(io::parse_loop_config(pid, dir).options.sensors.delay_cycles, 0);
+  EXPECT_EQ(error_of([&] { io::parse_loop_config(with_delay("101"), dir); }),
+            "sensors.delay_cycles: must be in [0, 100] cycles, got 101");
+  EXPECT_EQ(error_of([&] { io::parse_loop_config(with_delay("-1"), dir); }),
+            "sensors.delay_cycles: must be in [0, 100] cycles, got -1");
+  EXPECT_ERROR(io::parse_loop_config(with_delay("1.5"), dir), "sensors.delay_cycles: ");
+  EXPECT_ERROR(io::parse_loop_config(with_delay("two"), dir), "sensors.delay_cycles: ");
+}
+
 TEST(Io, NetworkFileSizesAreBounded) {
   EXPECT_ERROR(io::parse_fnn("inputs: 100000\nrules: 1\noutputs: 1\n"), "network.inputs: must be in [1, 1000]");
   EXPECT_ERROR(io::parse_fnn("inputs: 1000\nrules: 10000\noutputs: 1000\n"), "more than the limit of 10000000");

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <limits>
 #include <random>
 
 #include "psofnn/io/cases_file.hpp"
@@ -144,6 +146,274 @@ TEST(ScenarioPerturbation, CasesFileRoundTripsAndNamesBadKeys) {
   EXPECT_NE(testing::invalid_input([] { io::parse_perturbations("{a: 1}", 3); }).find("must be a list"), std::string::npos);
   EXPECT_NE(testing::invalid_input([] { io::load_perturbations("/nonexistent/cases.yaml", 3); }).find("cannot be opened"),
             std::string::npos);
+}
+
+TEST(ScenarioPerturbation, HoldFamiliesSetTheLoopsEventsAndEncoders) {
+  const RobotModel robot = testing::paper3();
+  LoopOptions o;
+  o.steps = 2001;
+  o.hold_start = 1.0;
+  o.sensors.link_noise = 2e-5;
+  o.sensors.motor_noise = 3e-5;
+  ScenarioPerturbation p;
+  p.name = "x";
+  p.bump = TorquePulse{0.25, 0.05, 2, 1.5};
+  p.payload_change = PayloadChange{0.5, 0.3};
+  p.encoder_counts = 4096;
+  p.delay_cycles = 2;
+  p.noise_scale = 20.0;
+  const PerturbedScenario s = perturb(robot, o, p);
+  ASSERT_EQ(s.options.disturbances.torques.size(), 1u);
+  const TorqueDisturbance& bump = s.options.disturbances.torques[0];
+  EXPECT_EQ(bump.kind, DisturbanceKind::Step);
+  EXPECT_EQ(bump.side, DisturbanceSide::Link);
+  EXPECT_EQ(bump.joint, 2);
+  EXPECT_EQ(bump.amplitude, 1.5);
+  EXPECT_EQ(bump.start, 1.25);
+  EXPECT_EQ(bump.stop, 1.3);
+  ASSERT_EQ(s.options.disturbances.payload_changes.size(), 1u);
+  EXPECT_EQ(s.options.disturbances.payload_changes[0].time, 1.5);
+  EXPECT_EQ(s.options.disturbances.payload_changes[0].mass, 0.3);
+  EXPECT_EQ(s.options.sensors.quantization, 2.0 * M_PI / 4096.0);
+  EXPECT_EQ(s.options.sensors.delay_cycles, 2);
+  EXPECT_EQ(s.options.sensors.link_noise, 20.0 * 2e-5);
+  EXPECT_EQ(s.options.sensors.motor_noise, 20.0 * 3e-5);
+  EXPECT_EQ(p.describe(),
+            "x: bump 1.5 N m on joint 2 at +0.25 s for 0.05 s payload -> 0.3 kg at +0.5 s encoders 4096 counts/rev "
+            "delay 2 cycles noise x20");
+  // An event must act: it needs the move's end, and must start before the run ends.
+  LoopOptions unset = o;
+  unset.hold_start = std::numeric_limits<double>::quiet_NaN();
+  testing::expect_invalid([&] { perturb(robot, unset, p); },
+                          "perturbation 'x'.bump.time: needs the loop's hold_start (the move's end) set, got 0.25");
+  p.bump->time = 1.5;
+  testing::expect_invalid([&] { perturb(robot, o, p); },
+                          "perturbation 'x'.bump.time: must fall within the run, which ends 1 s after the move, got 1.5");
+  p.extra_hold = 0.5;  // the longer hold takes it in
+  EXPECT_EQ(perturb(robot, o, p).options.disturbances.torques[0].start, 2.5);
+  p.payload_change->time = 2.0;
+  testing::expect_invalid([&] { perturb(robot, o, p); },
+                          "perturbation 'x'.payload_change.time: must fall within the run, which ends 1.5 s after the "
+                          "move, got 2");
+}
+
+TEST(ScenarioPerturbation, RejectsBadHoldFamilyValuesNamingKeyAndValue) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::pair<std::function<void(ScenarioPerturbation&)>, std::string> bad[] = {
+      {[](ScenarioPerturbation& p) { p.bump->time = -1.0; }, "cases[0].bump.time: must be in [0, 1e4] s, got -1"},
+      {[&](ScenarioPerturbation& p) { p.bump->time = inf; }, "cases[0].bump.time: must be in [0, 1e4] s, got inf"},
+      {[](ScenarioPerturbation& p) { p.bump->duration = 0.0; }, "cases[0].bump.duration: must be in (0, 1e4] s, got 0"},
+      {[](ScenarioPerturbation& p) { p.bump->joint = 3; }, "cases[0].bump.joint: must be in [0, 3), got 3"},
+      {[](ScenarioPerturbation& p) { p.bump->joint = -1; }, "cases[0].bump.joint: must be in [0, 3), got -1"},
+      {[](ScenarioPerturbation& p) { p.bump->amplitude = -2e6; },
+       "cases[0].bump.amplitude: must be finite with |amplitude| <= 1e6 N m, got -2000000"},
+      {[&](ScenarioPerturbation& p) { p.bump->amplitude = nan; },
+       "cases[0].bump.amplitude: must be finite with |amplitude| <= 1e6 N m, got nan"},
+      {[](ScenarioPerturbation& p) { p.payload_change->time = 2e4; },
+       "cases[0].payload_change.time: must be in [0, 1e4] s, got 20000"},
+      {[](ScenarioPerturbation& p) { p.payload_change->mass = -0.1; },
+       "cases[0].payload_change.mass: must be finite and >= 0, got -0.1"},
+      {[](ScenarioPerturbation& p) { p.encoder_counts = 8; },
+       "cases[0].encoder_counts: must be in [16, 2^31] counts per revolution, got 8"},
+      {[](ScenarioPerturbation& p) { p.encoder_counts = kMaxEncoderCounts + 1; },
+       "cases[0].encoder_counts: must be in [16, 2^31] counts per revolution, got 2147483649"},
+      {[](ScenarioPerturbation& p) { p.delay_cycles = -1; }, "cases[0].delay_cycles: must be in [0, 100] cycles, got -1"},
+      {[](ScenarioPerturbation& p) { p.delay_cycles = 101; }, "cases[0].delay_cycles: must be in [0, 100] cycles, got 101"},
+      {[](ScenarioPerturbation& p) { p.noise_scale = -1.0; }, "cases[0].noise_scale: must be in [0, 1e4], got -1"},
+      {[&](ScenarioPerturbation& p) { p.noise_scale = nan; }, "cases[0].noise_scale: must be in [0, 1e4], got nan"},
+  };
+  for (const auto& [change, message] : bad) {
+    ScenarioPerturbation p;
+    p.bump = TorquePulse{0.5, 0.05, 2, 0.5};
+    p.payload_change = PayloadChange{0.5, 0.3};
+    p.encoder_counts = 4096;
+    p.delay_cycles = 2;
+    p.noise_scale = 20.0;
+    EXPECT_NO_THROW(p.validate(3, "cases[0]"));
+    change(p);
+    testing::expect_invalid([&] { p.validate(3, "cases[0]"); }, message);
+  }
+  ScenarioPerturbation bounds;
+  bounds.bump = TorquePulse{1e4, 1e4, 0, -1e6};
+  bounds.encoder_counts = kMinEncoderCounts;
+  bounds.delay_cycles = kMaxSensorDelayCycles;
+  bounds.noise_scale = kMaxNoiseScale;
+  EXPECT_NO_THROW(bounds.validate(3));
+  bounds.encoder_counts = kMaxEncoderCounts;
+  EXPECT_NO_THROW(bounds.validate(3));
+}
+
+TEST(ScenarioPerturbation, CasesFileRoundTripsTheHoldFamiliesAndNamesTheirBadKeys) {
+  ScenarioPerturbation p;
+  p.name = "all";
+  p.bump = TorquePulse{0.1, 0.02, 1, -0.7};
+  p.payload_change = PayloadChange{0.3, 0.25};
+  p.encoder_counts = 1 << 20;
+  p.delay_cycles = 0;  // set to 0 differs from unset: it overrides the scenario's delay
+  p.noise_scale = 0.0;
+  const std::string text = io::perturbations_to_yaml({p, ScenarioPerturbation{}});
+  const std::vector<ScenarioPerturbation> back = io::parse_perturbations(text, 3);
+  ASSERT_EQ(back.size(), 2u);
+  const ScenarioPerturbation& b = back[0];
+  ASSERT_TRUE(b.bump && b.payload_change && b.encoder_counts && b.delay_cycles);
+  EXPECT_EQ(b.bump->time, 0.1);
+  EXPECT_EQ(b.bump->duration, 0.02);
+  EXPECT_EQ(b.bump->joint, 1);
+  EXPECT_EQ(b.bump->amplitude, -0.7);
+  EXPECT_EQ(b.payload_change->time, 0.3);
+  EXPECT_EQ(b.payload_change->mass, 0.25);
+  EXPECT_EQ(*b.encoder_counts, 1 << 20);
+  EXPECT_EQ(*b.delay_cycles, 0);
+  EXPECT_EQ(b.noise_scale, 0.0);
+  EXPECT_FALSE(back[1].bump || back[1].payload_change || back[1].encoder_counts || back[1].delay_cycles);
+  EXPECT_EQ(back[1].noise_scale, 1.0);
+  EXPECT_EQ(io::perturbations_to_yaml(back), text);
+  EXPECT_EQ(text.find("noise_scale", text.find("name: \"\"")), std::string::npos);  // unset fields stay out
+  // bump.duration may be left out (50 ms)
+  EXPECT_EQ(io::parse_perturbations("- {name: a, bump: {time: 0.5, joint: 2, amplitude: 1}}", 3)[0].bump->duration, 0.05);
+  const std::pair<const char*, const char*> bad[] = {
+      {"- {name: a, bump: {time: 0.5, joint: 3, amplitude: 1}}", "cases[0].bump.joint: must be in [0, 3), got 3"},
+      {"- {name: a, bump: {time: 0.5, joint: 1}}", "cases[0].bump.amplitude: missing required key"},
+      {"- {name: a, bump: {time: 0.5, joint: 1, amplitude: 1, side: motor}}", "cases[0].bump.side: unknown key"},
+      {"- {name: a, bump: {time: 0.5, joint: 1.5, amplitude: 1}}", "cases[0].bump.joint"},
+      {"- {name: a, payload_change: {time: 0.5}}", "cases[0].payload_change.mass: missing required key"},
+      {"- {name: a, payload_change: {time: -1, mass: 0.2}}", "cases[0].payload_change.time: must be in [0, 1e4] s, got -1"},
+      {"- {name: a, encoder_counts: 4}", "cases[0].encoder_counts: must be in [16, 2^31] counts per revolution, got 4"},
+      {"- {name: a, encoder_counts: 4096.5}", "cases[0].encoder_counts"},
+      {"- {name: a, delay_cycles: 1000}", "cases[0].delay_cycles: must be in [0, 100] cycles, got 1000"},
+      {"- {name: a, noise_scale: -3}", "cases[0].noise_scale: must be in [0, 1e4], got -3"},
+  };
+  for (const auto& [yaml, message] : bad) testing::expect_invalid([&] { io::parse_perturbations(yaml, 3); }, message);
+}
+
+// Each family of the hold changes the run as stated, run on a planned move.
+class HeldOutFamilies : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { plan_ = new Plan(Planner(testing::paper3(), small("pid", 1)).plan(kStart, kGoal, 1.5, 0.5)); }
+  static void TearDownTestSuite() { delete plan_; }
+
+  static std::unique_ptr<ControlLoop> loop(const ScenarioPerturbation& p) {
+    const PerturbedScenario world = perturb(*plan_->robot, plan_->loop_options, p);
+    return std::make_unique<ControlLoop>(world.model, *plan_->trajectory, *plan_->controller, world.options);
+  }
+  static std::unique_ptr<ControlLoop> run(const ScenarioPerturbation& p) {
+    auto l = loop(p);
+    l->run(l->options().steps);
+    return l;
+  }
+  // The first log row where the true link angles of a and b differ; -1 when none.
+  static int first_difference(const LoopLog& a, const LoopLog& b) {
+    for (int k = 0; k < std::min(a.size, b.size); ++k) {
+      if (a.q.row(k) != b.q.row(k)) return k;
+    }
+    return -1;
+  }
+  // The encoder reading minus the true link angle, every cycle from `from` on.
+  static std::vector<double> reading_errors(ControlLoop& l, int from) {
+    std::vector<double> errors;
+    while (l.cycle() < l.options().steps) {
+      const int k = l.cycle();
+      l.step();
+      if (k < from) continue;
+      for (int j = 0; j < l.dof(); ++j) errors.push_back(l.measurement().q[j] - l.log().q(k, j));
+    }
+    return errors;
+  }
+
+  static Plan* plan_;
+};
+Plan* HeldOutFamilies::plan_ = nullptr;
+
+TEST_F(HeldOutFamilies, ABumpMovesItsLinkFromItsStart) {
+  ScenarioPerturbation longer, bumped;
+  longer.extra_hold = bumped.extra_hold = 1.0;
+  bumped.bump = TorquePulse{0.2, 0.05, 2, 0.5};
+  const auto base = run(longer), hit = run(bumped);
+  const int start = 1700;  // 1.5 s move + 0.2 s
+  EXPECT_EQ(first_difference(base->log(), hit->log()), start + 1);  // the torque acts in cycle `start`'s step
+  const Eigen::VectorXd swing = (hit->log().q - base->log().q).cwiseAbs().colwise().maxCoeff().transpose();
+  EXPECT_GT(swing[2], 0.02);  // rad
+  EXPECT_GT(swing[2], swing.head(2).maxCoeff());  // the bumped joint swings most
+  EXPECT_FALSE(hit->in_safe_state());
+}
+
+TEST_F(HeldOutFamilies, AnInstrumentSwapChangesThePayloadAtItsTime) {
+  ScenarioPerturbation longer, swapped;
+  longer.extra_hold = swapped.extra_hold = 1.0;
+  swapped.payload_change = PayloadChange{0.5, 0.3};
+  const auto base = run(longer), heavy = run(swapped);
+  EXPECT_EQ(first_difference(base->log(), heavy->log()), 2001);  // the change acts in cycle 2000's step
+  const int last = base->log().size - 1;
+  // The heavier instrument sags the tool (gravity is -z).
+  EXPECT_LT(heavy->log().tool(last, 2), base->log().tool(last, 2) - 1e-5);
+}
+
+TEST_F(HeldOutFamilies, QuantizedEncodersReadMultiplesOfTheQuantum) {
+  ScenarioPerturbation coarse;
+  coarse.encoder_counts = 4096;
+  auto l = loop(coarse);
+  const double quantum = 2.0 * M_PI / 4096.0;
+  for (int k = 0; k < 1600; ++k) {
+    l->step();
+    for (int j = 0; j < 3; ++j) {
+      const Measurement& m = l->measurement();
+      ASSERT_NEAR(m.q[j] / quantum, std::round(m.q[j] / quantum), 1e-9) << k;
+      ASSERT_NEAR(m.theta[j] / quantum, std::round(m.theta[j] / quantum), 1e-9) << k;
+    }
+  }
+}
+
+TEST_F(HeldOutFamilies, ADelayedLoopReadsTheAnglesOfDelayCyclesBefore) {
+  ScenarioPerturbation late;
+  late.delay_cycles = 2;
+  late.noise_scale = 0.0;  // readings are then the true angles
+  auto l = loop(late);
+  for (int k = 0; k < 1600; ++k) {
+    l->step();
+    // Before the first sample arrives: the angles at the start (row 0).
+    const VectorJ expected = l->log().q.row(std::max(k - 2, 0)).transpose();
+    ASSERT_EQ(l->measurement().q, expected) << k;
+  }
+  EXPECT_NE(l->measurement().q, VectorJ(l->log().q.row(1599).transpose()));
+}
+
+TEST_F(HeldOutFamilies, NoiseTwentyTimesNominalReadsTwentyTimesTheSigma) {
+  const auto sigma = [](const std::vector<double>& e) {
+    double sum = 0.0;
+    for (const double v : e) sum += v * v;
+    return std::sqrt(sum / static_cast<double>(e.size()));
+  };
+  ScenarioPerturbation nominal, noisy;
+  noisy.noise_scale = 20.0;
+  auto a = loop(nominal), b = loop(noisy);
+  const double nominal_sigma = plan_->loop_options.sensors.link_noise;
+  ASSERT_GT(nominal_sigma, 0.0);
+  EXPECT_NEAR(sigma(reading_errors(*a, 0)) / nominal_sigma, 1.0, 0.05);
+  EXPECT_NEAR(sigma(reading_errors(*b, 0)) / nominal_sigma, 20.0, 1.0);
+}
+
+TEST(ScenarioFamily, HeldOutCasesKeepTheFirstSixteenThenAddTheHoldFamilies) {
+  const std::vector<ScenarioPerturbation> cases = held_out_cases(3);
+  ASSERT_EQ(cases.size(), 21u);
+  EXPECT_EQ(cases[0].name, "payload_0");
+  EXPECT_EQ(cases[15].name, "light_stiff_fast_ripple");
+  const std::vector<std::string> added = {"bump_j2_hold", "instrument_swap", "quantized_4096", "delay_2", "noise_x20"};
+  for (std::size_t i = 0; i < added.size(); ++i) EXPECT_EQ(cases[16 + i].name, added[i]);
+  EXPECT_TRUE(cases[16].bump && cases[16].bump->joint == 2);
+  EXPECT_TRUE(cases[17].payload_change.has_value());
+  EXPECT_EQ(*cases[18].encoder_counts, 4096);
+  EXPECT_EQ(*cases[19].delay_cycles, 2);
+  EXPECT_EQ(cases[20].noise_scale, 20.0);
+  // A smaller arm is bumped on its last joint, named for it.
+  EXPECT_EQ(held_out_cases(2)[16].name, "bump_j1_hold");
+  EXPECT_EQ(held_out_cases(2)[16].bump->joint, 1);
+  // None of the tuning family's draws holds these: the family stays as it was.
+  ScenarioFamily family;
+  family.count = 8;
+  for (const ScenarioPerturbation& d : family.draw(3)) {
+    EXPECT_FALSE(d.bump || d.payload_change || d.encoder_counts || d.delay_cycles);
+    EXPECT_EQ(d.noise_scale, 1.0);
+  }
 }
 
 // One scenario is the plan of before; more scenarios cost one loop each, allocation-free, the same on

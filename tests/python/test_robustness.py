@@ -119,3 +119,60 @@ def test_ctrl_c_stops_a_long_robustness_evaluation(pid_plan, interrupt_after):
     with pytest.raises(KeyboardInterrupt):
         pid_plan.robustness(cases)  # about 1 s a case uninterrupted, two at a time
     assert time.monotonic() - start < 1.5
+
+
+def test_hold_families_are_perturbation_fields_that_round_trip():
+    p = pf.ScenarioPerturbation(name="all", bump=(0.5, 0.05, 2, 0.5), payload_change=(0.5, 0.3),
+                                encoder_counts=4096, delay_cycles=2, noise_scale=20.0)
+    assert p.bump == (0.5, 0.05, 2, 0.5) and p.payload_change == (0.5, 0.3)
+    assert (p.encoder_counts, p.delay_cycles, p.noise_scale) == (4096, 2, 20.0)
+    assert "bump 0.5 N m on joint 2 at +0.5 s for 0.05 s" in repr(p) and "delay 2 cycles" in repr(p)
+    p.validate(3)
+    back = pf.parse_perturbations(pf.perturbations_to_yaml([p]), 3)[0]
+    assert repr(back) == repr(p)
+    assert (back.bump, back.payload_change, back.encoder_counts, back.delay_cycles, back.noise_scale) == \
+        (p.bump, p.payload_change, p.encoder_counts, p.delay_cycles, p.noise_scale)
+    p.bump = None
+    p.payload_change = None
+    assert p.bump is None and p.payload_change is None and "bump" not in repr(p)
+    unset = pf.ScenarioPerturbation(name="none")
+    assert (unset.bump, unset.payload_change, unset.encoder_counts, unset.delay_cycles, unset.noise_scale) == \
+        (None, None, None, None, 1.0)
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("bump", (-1.0, 0.05, 2, 0.5), r"perturbation\.bump\.time: must be in \[0, 1e4\] s, got -1"),
+    ("bump", (0.5, 0.0, 2, 0.5), r"perturbation\.bump\.duration: must be in \(0, 1e4\] s, got 0"),
+    ("bump", (0.5, 0.05, 3, 0.5), r"perturbation\.bump\.joint: must be in \[0, 3\), got 3"),
+    ("bump", (0.5, 0.05, 2, 2e6), r"perturbation\.bump\.amplitude: must be finite with \|amplitude\| <= 1e6 N m, "
+                                  r"got 2000000"),
+    ("payload_change", (0.5, -0.3), r"perturbation\.payload_change\.mass: must be finite and >= 0, got -0.3"),
+    ("encoder_counts", 8, r"perturbation\.encoder_counts: must be in \[16, 2\^31\] counts per revolution, got 8"),
+    ("delay_cycles", 101, r"perturbation\.delay_cycles: must be in \[0, 100\] cycles, got 101"),
+    ("noise_scale", -2.0, r"perturbation\.noise_scale: must be in \[0, 1e4\], got -2"),
+])
+def test_hold_family_errors_name_the_key_and_the_value(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        pf.ScenarioPerturbation(name="bad", **{field: value}).validate(3)
+
+
+def test_a_bump_after_the_run_is_refused_and_the_held_out_set_holds_every_family(pid_plan):
+    late = pf.ScenarioPerturbation(name="late", bump=(5.0, 0.05, 2, 0.5))
+    with pytest.raises(ValueError, match=r"perturbation 'late'\.bump\.time: must fall within the run, which ends "
+                                         r"0\.5 s after the move, got 5"):
+        pid_plan.robustness([late])
+    names = [c.name for c in pf.held_out_cases(3)]
+    assert names[:2] == ["payload_0", "payload_0.3"] and len(names) == 21
+    assert names[16:] == ["bump_j2_hold", "instrument_swap", "quantized_4096", "delay_2", "noise_x20"]
+
+
+def test_sensor_delay_is_a_loop_option_validated_with_its_key():
+    robot = pf.robots.paper3()
+    reference = pf.QuinticTrajectory([0.0, 0.3, -0.6], [1.0, 0.9, -1.2], 1.5)
+    controller = pf.Pid(robot, kp=40, kd=1)
+    assert pf.SensorOptions(delay_cycles=3).delay_cycles == 3
+    runs = [pf.ControlLoop(robot, reference, controller, steps=500, sensors={"delay_cycles": d}).run()
+            for d in (0, 3)]
+    assert not (runs[0].q == runs[1].q).all()
+    with pytest.raises(ValueError, match=r"sensors\.delay_cycles: must be in \[0, 100\] cycles, got 101"):
+        pf.ControlLoop(robot, reference, controller, sensors={"delay_cycles": 101})

@@ -15,6 +15,8 @@ void SensorOptions::validate(const std::string& where) const {
   require_nonnegative(motor_noise, where + ".motor_noise");
   require_nonnegative(quantization, where + ".quantization");
   require_positive(velocity_cutoff_hz, where + ".velocity_cutoff_hz");
+  require(delay_cycles >= 0 && delay_cycles <= kMaxSensorDelayCycles, where + ".delay_cycles",
+          "must be in [0, " + std::to_string(kMaxSensorDelayCycles) + "] cycles", delay_cycles);
 }
 
 void SensorFault::validate(int dof, const std::string& where) const {
@@ -31,6 +33,9 @@ Sensors::Sensors(const SensorOptions& options, const std::vector<SensorFault>& f
       period_(period),
       velocity_filter_(1.0 - std::exp(-2.0 * M_PI * options.velocity_cutoff_hz * period)),
       stuck_values_(faults.size(), 0.0) {
+  options_.validate();
+  delayed_q_.setZero(n_, options_.delay_cycles);
+  delayed_theta_.setZero(n_, options_.delay_cycles);
   for (JointFlags* f : {&link_ok, &motor_ok, &has_previous_q_, &has_previous_theta_}) f->setConstant(n_, false);
   for (JointCounts* c : {&frozen_q, &frozen_theta}) c->setZero(n_);
   for (VectorJ* v : {&measured.q, &measured.qd, &measured.theta, &measured.thetad, &previous_q_, &previous_theta_}) {
@@ -50,6 +55,9 @@ void Sensors::reset(const VectorJ& q, const VectorJ& theta) {
   std::fill(stuck_values_.begin(), stuck_values_.end(), std::numeric_limits<double>::quiet_NaN());
   previous_q_.setZero();
   previous_theta_.setZero();
+  delayed_q_.colwise() = q;
+  delayed_theta_.colwise() = theta;
+  delay_head_ = 0;
 }
 
 double Sensors::quantize(double value) const {
@@ -63,16 +71,23 @@ std::int32_t Sensors::read(double t, const VectorJ& q, const VectorJ& theta, con
   return faults;
 }
 
-// Encoder values with noise, quantization and the injected faults; flags which values arrived.
+// Encoder values with noise, quantization, the delay and the injected faults (which act on what
+// arrives); flags which values arrived.
 std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& theta) {
   const SensorOptions& s = options_;
   for (int j = 0; j < n_; ++j) {
-    const double link = quantize(q[j] + s.link_noise * normal_(rng_));
+    double link = quantize(q[j] + s.link_noise * normal_(rng_));
     const double motor_noise = s.motor_noise * normal_(rng_);
+    double motor = flexible_[j] ? quantize(theta[j] + motor_noise) : link;
+    if (s.delay_cycles > 0) {  // this sample goes in, the one of delay_cycles ago comes out
+      std::swap(link, delayed_q_(j, delay_head_));
+      std::swap(motor, delayed_theta_(j, delay_head_));
+    }
     measured.q[j] = link;
-    measured.theta[j] = flexible_[j] ? quantize(theta[j] + motor_noise) : link;
+    measured.theta[j] = motor;
     link_ok[j] = motor_ok[j] = true;
   }
+  if (s.delay_cycles > 0) delay_head_ = (delay_head_ + 1) % s.delay_cycles;
   std::int32_t faults = 0;
   for (std::size_t i = 0; i < faults_.size(); ++i) {
     const SensorFault& f = faults_[i];

@@ -4,9 +4,25 @@ namespace psofnn::io {
 
 namespace {
 
+TorquePulse read_bump(const Key& key) {
+  key.map({"time", "duration", "joint", "amplitude"});
+  TorquePulse b;
+  b.time = key.required("time").number();
+  b.duration = key.number_or("duration", b.duration);
+  b.joint = key.required("joint").small_integer();
+  b.amplitude = key.required("amplitude").number();
+  return b;
+}
+
+PayloadChange read_payload_change(const Key& key) {
+  key.map({"time", "mass"});
+  return {key.required("time").number(), key.required("mass").number()};
+}
+
 ScenarioPerturbation read_perturbation(const Key& key, int dof) {
   key.map({"name", "payload", "stiffness_scale", "damping_scale", "viscous_friction", "coulomb_friction",
-           "ripple_scale", "ripple_phase", "ripple_frequency_scale", "sensor_seed", "extra_hold"});
+           "ripple_scale", "ripple_phase", "ripple_frequency_scale", "sensor_seed", "extra_hold", "bump",
+           "payload_change", "encoder_counts", "delay_cycles", "noise_scale"});
   ScenarioPerturbation p;
   p.name = key.required("name").text();
   if (key.has("payload")) p.payload = key["payload"].number();
@@ -19,6 +35,11 @@ ScenarioPerturbation read_perturbation(const Key& key, int dof) {
   p.ripple_frequency_scale = key.number_or("ripple_frequency_scale", p.ripple_frequency_scale);
   if (key.has("sensor_seed")) p.sensor_seed = key["sensor_seed"].seed();
   p.extra_hold = key.number_or("extra_hold", p.extra_hold);
+  if (key.has("bump")) p.bump = read_bump(key["bump"]);
+  if (key.has("payload_change")) p.payload_change = read_payload_change(key["payload_change"]);
+  if (key.has("encoder_counts")) p.encoder_counts = key["encoder_counts"].integer();
+  if (key.has("delay_cycles")) p.delay_cycles = key["delay_cycles"].small_integer();
+  p.noise_scale = key.number_or("noise_scale", p.noise_scale);
   p.validate(dof, key.path());
   return p;
 }
@@ -60,6 +81,24 @@ YAML::Node write_perturbations(const std::vector<ScenarioPerturbation>& cases) {
     item["ripple_frequency_scale"] = number_node(p.ripple_frequency_scale);
     if (p.sensor_seed) item["sensor_seed"] = *p.sensor_seed;
     item["extra_hold"] = number_node(p.extra_hold);
+    // The hold's events and the encoder fields only when set: files without them stay as they were.
+    if (p.bump) {
+      YAML::Node b(YAML::NodeType::Map);
+      b["time"] = number_node(p.bump->time);
+      b["duration"] = number_node(p.bump->duration);
+      b["joint"] = p.bump->joint;
+      b["amplitude"] = number_node(p.bump->amplitude);
+      item["bump"] = b;
+    }
+    if (p.payload_change) {
+      YAML::Node c(YAML::NodeType::Map);
+      c["time"] = number_node(p.payload_change->time);
+      c["mass"] = number_node(p.payload_change->mass);
+      item["payload_change"] = c;
+    }
+    if (p.encoder_counts) item["encoder_counts"] = *p.encoder_counts;
+    if (p.delay_cycles) item["delay_cycles"] = *p.delay_cycles;
+    if (p.noise_scale != 1.0) item["noise_scale"] = number_node(p.noise_scale);
     list.push_back(item);
   }
   return list;

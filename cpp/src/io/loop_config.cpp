@@ -58,13 +58,14 @@ PlantOptions read_plant(const Key& key, int dof) {
 SensorOptions read_sensors_map(const Key& key) {
   SensorOptions s;
   if (!key.defined()) return s;
-  key.map({"noise", "link_noise", "motor_noise", "quantization", "velocity_cutoff_hz", "seed"});
+  key.map({"noise", "link_noise", "motor_noise", "quantization", "velocity_cutoff_hz", "seed", "delay_cycles"});
   s.link_noise = s.motor_noise = key.number_or("noise", 0.0);
   s.link_noise = key.number_or("link_noise", s.link_noise);
   s.motor_noise = key.number_or("motor_noise", s.motor_noise);
   s.quantization = key.number_or("quantization", s.quantization);
   s.velocity_cutoff_hz = key.number_or("velocity_cutoff_hz", s.velocity_cutoff_hz);
   if (key.has("seed")) s.seed = key["seed"].seed();
+  if (key.has("delay_cycles")) s.delay_cycles = key["delay_cycles"].small_integer();
   return s;
 }
 
@@ -425,6 +426,8 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   sensors["quantization"] = number_node(o.sensors.quantization);
   sensors["velocity_cutoff_hz"] = number_node(o.sensors.velocity_cutoff_hz);
   sensors["seed"] = o.sensors.seed;
+  // Absent reads as 0: files of loops without a delay stay as they were.
+  if (o.sensors.delay_cycles != 0) sensors["delay_cycles"] = o.sensors.delay_cycles;
   root["sensors"] = sensors;
   root["disturbances"] = write_disturbances(o.disturbances);
   YAML::Node faults = empty_list();

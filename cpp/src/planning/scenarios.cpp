@@ -22,6 +22,22 @@ std::string joined(const VectorJ& v) {
 // Sensor seeds of drawn scenarios: far from the small seeds a user or the held-out set picks.
 constexpr std::uint64_t kDrawnSeedBase = 1'000'000;
 
+// Longest extra hold, and latest event in the hold [s].
+constexpr double kMaxHoldTime = 1e4;
+// Largest bump [N m].
+constexpr double kMaxBumpTorque = 1e6;
+
+void require_hold_time(double value, const std::string& key) {
+  require(std::isfinite(value) && value >= 0.0 && value <= kMaxHoldTime, key, "must be in [0, 1e4] s", value);
+}
+
+// An event `time` after the move's end must happen in the run, or it would silently not act.
+void require_in_run(double time, const LoopOptions& o, const std::string& key) {
+  require(!std::isnan(o.hold_start), key, "needs the loop's hold_start (the move's end) set", time);
+  const double hold = (o.steps - 1) * o.period - o.hold_start;  // from the move's end to the last cycle
+  require(time <= hold, key, "must fall within the run, which ends " + format_value(hold) + " s after the move", time);
+}
+
 }  // namespace
 
 void Interval::validate(const std::string& where, double lowest) const {
@@ -39,8 +55,32 @@ void ScenarioPerturbation::validate(int dof, const std::string& where) const {
   require(std::isfinite(ripple_phase), where + ".ripple_phase", "must be finite", ripple_phase);
   require(std::isfinite(ripple_frequency_scale) && ripple_frequency_scale > 0.0, where + ".ripple_frequency_scale",
           "must be finite and > 0", ripple_frequency_scale);
-  require(std::isfinite(extra_hold) && extra_hold >= 0.0 && extra_hold <= 1e4, where + ".extra_hold",
-          "must be in [0, 1e4] s", extra_hold);
+  require_hold_time(extra_hold, where + ".extra_hold");
+  if (bump) {
+    const std::string w = where + ".bump";
+    require_hold_time(bump->time, w + ".time");
+    require(std::isfinite(bump->duration) && bump->duration > 0.0 && bump->duration <= kMaxHoldTime, w + ".duration",
+            "must be in (0, 1e4] s", bump->duration);
+    require(bump->joint >= 0 && bump->joint < dof, w + ".joint", "must be in [0, " + std::to_string(dof) + ")",
+            bump->joint);
+    require(std::isfinite(bump->amplitude) && std::abs(bump->amplitude) <= kMaxBumpTorque, w + ".amplitude",
+            "must be finite with |amplitude| <= 1e6 N m", bump->amplitude);
+  }
+  if (payload_change) {
+    require_hold_time(payload_change->time, where + ".payload_change.time");
+    require_nonnegative(payload_change->mass, where + ".payload_change.mass");
+  }
+  if (encoder_counts) {
+    require(*encoder_counts >= kMinEncoderCounts && *encoder_counts <= kMaxEncoderCounts, where + ".encoder_counts",
+            "must be in [16, 2^31] counts per revolution", static_cast<double>(*encoder_counts));
+  }
+  if (delay_cycles) {  // the sensors' own bound, under this perturbation's key
+    SensorOptions delayed;
+    delayed.delay_cycles = *delay_cycles;
+    delayed.validate(where);
+  }
+  require(std::isfinite(noise_scale) && noise_scale >= 0.0 && noise_scale <= kMaxNoiseScale, where + ".noise_scale",
+          "must be in [0, 1e4]", noise_scale);
 }
 
 std::string ScenarioPerturbation::describe() const {
@@ -57,13 +97,25 @@ std::string ScenarioPerturbation::describe() const {
   if (ripple_frequency_scale != 1.0) out << " ripple frequency x" << format_value(ripple_frequency_scale);
   if (sensor_seed) out << " sensor seed " << *sensor_seed;
   if (extra_hold != 0.0) out << " hold +" << format_value(extra_hold) << " s";
+  if (bump) {
+    out << " bump " << format_value(bump->amplitude) << " N m on joint " << bump->joint << " at +"
+        << format_value(bump->time) << " s for " << format_value(bump->duration) << " s";
+  }
+  if (payload_change) {
+    out << " payload -> " << format_value(payload_change->mass) << " kg at +" << format_value(payload_change->time)
+        << " s";
+  }
+  if (encoder_counts) out << " encoders " << *encoder_counts << " counts/rev";
+  if (delay_cycles) out << " delay " << *delay_cycles << " cycles";
+  if (noise_scale != 1.0) out << " noise x" << format_value(noise_scale);
   if (out.str().size() == bare) out << " unchanged";
   return out.str();
 }
 
 PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, const ScenarioPerturbation& p) {
   const int n = model.dof();
-  p.validate(n, p.name.empty() ? "perturbation" : "perturbation '" + p.name + "'");
+  const std::string where = p.name.empty() ? "perturbation" : "perturbation '" + p.name + "'";
+  p.validate(n, where);
   std::vector<JointFlexibility> flexibility;
   for (int j = 0; j < n; ++j) {
     JointFlexibility f = model.links()[j].flexibility;
@@ -89,6 +141,25 @@ PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, c
     o.disturbances.seed = *p.sensor_seed + 1;
   }
   o.steps += static_cast<int>(std::llround(p.extra_hold / o.period));
+  if (p.bump) {
+    require_in_run(p.bump->time, o, where + ".bump.time");
+    TorqueDisturbance d;
+    d.kind = DisturbanceKind::Step;
+    d.side = DisturbanceSide::Link;
+    d.amplitude = p.bump->amplitude;
+    d.joint = p.bump->joint;
+    d.start = o.hold_start + p.bump->time;
+    d.stop = d.start + p.bump->duration;
+    o.disturbances.torques.push_back(d);
+  }
+  if (p.payload_change) {
+    require_in_run(p.payload_change->time, o, where + ".payload_change.time");
+    o.disturbances.payload_changes.push_back({o.hold_start + p.payload_change->time, p.payload_change->mass});
+  }
+  if (p.encoder_counts) o.sensors.quantization = 2.0 * M_PI / static_cast<double>(*p.encoder_counts);
+  if (p.delay_cycles) o.sensors.delay_cycles = *p.delay_cycles;
+  o.sensors.link_noise *= p.noise_scale;
+  o.sensors.motor_noise *= p.noise_scale;
   o.validate(n);
   return s;
 }
@@ -106,8 +177,7 @@ void ScenarioFamily::validate(int) const {
   ripple_scale.validate(w + "ripple_scale", 0.0);
   ripple_phase.validate(w + "ripple_phase", -1e3);
   ripple_frequency_scale.validate(w + "ripple_frequency_scale", 1e-3);
-  require(std::isfinite(extra_hold) && extra_hold >= 0.0 && extra_hold <= 1e4, w + "extra_hold",
-          "must be in [0, 1e4] s", extra_hold);
+  require_hold_time(extra_hold, w + "extra_hold");
 }
 
 std::vector<ScenarioPerturbation> ScenarioFamily::draw(int dof) const {
@@ -173,6 +243,20 @@ std::vector<ScenarioPerturbation> held_out_cases(int dof) {
     p.damping_scale = all(0.5);
     p.ripple_frequency_scale = 1.3;
   });
+  // The hold's disturbances. A bump and a swap come 0.5 s into a hold 1 s longer, so they fall in
+  // the run and leave time to settle after a plan's hold of any length.
+  const int bumped = std::min(2, dof - 1);
+  add("bump_j" + std::to_string(bumped) + "_hold", [&](ScenarioPerturbation& p) {
+    p.bump = TorquePulse{0.5, 0.05, bumped, 0.5};
+    p.extra_hold = 1.0;
+  });
+  add("instrument_swap", [](ScenarioPerturbation& p) {
+    p.payload_change = PayloadChange{0.5, 0.3};
+    p.extra_hold = 1.0;
+  });
+  add("quantized_4096", [](ScenarioPerturbation& p) { p.encoder_counts = 4096; });
+  add("delay_2", [](ScenarioPerturbation& p) { p.delay_cycles = 2; });
+  add("noise_x20", [](ScenarioPerturbation& p) { p.noise_scale = 20.0; });
   return cases;
 }
 
@@ -209,8 +293,11 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
   if (cases.empty()) throw InvalidInputError("robustness: cases: must list at least one case");
   require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "robustness: settle_band_mm", "must be finite and > 0",
           settle_band_mm);
+  // The hold's events count from the move's end: the loop's hold start, resolved as the loop does.
+  LoopOptions resolved = options;
+  if (std::isnan(resolved.hold_start)) resolved.hold_start = reference.duration();
   std::vector<PerturbedScenario> worlds;
-  for (const ScenarioPerturbation& c : cases) worlds.push_back(perturb(model, options, c));
+  for (const ScenarioPerturbation& c : cases) worlds.push_back(perturb(model, resolved, c));
   RobustnessReport report;
   report.cases.resize(cases.size());
   std::vector<std::string> errors(cases.size());

@@ -10,6 +10,9 @@
 
 namespace psofnn {
 
+//! Longest measurement delay SensorOptions accepts [cycles].
+constexpr int kMaxSensorDelayCycles = 100;
+
 //! Dual encoders (motor and link side) per joint; rigid joints have one, read as both.
 struct SensorOptions {
   double link_noise = 0.0;            //!< Gaussian noise sigma of the link encoders [rad]
@@ -17,6 +20,9 @@ struct SensorOptions {
   double quantization = 0.0;          //!< encoder resolution [rad per count]; 0 = continuous
   double velocity_cutoff_hz = 200.0;  //!< low-pass of the position difference giving speeds [Hz]
   std::uint64_t seed = 0;             //!< noise stream
+  //! Cycles between an encoder's sample and its arrival: the loop reads the samples of that many
+  //! cycles before [-], in [0, kMaxSensorDelayCycles]
+  int delay_cycles = 0;
 
   void validate(const std::string& where = "sensors") const;
 };
@@ -41,15 +47,16 @@ struct SensorFault {
   void validate(int dof, const std::string& where) const;
 };
 
-//! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the injected
-//! faults and low-passed speed estimates. Allocation-free after construction.
+//! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the measurement
+//! delay, the injected faults and low-passed speed estimates. Allocation-free after construction.
 class Sensors {
  public:
   //! `flexible` per joint: a rigid joint has one encoder, read as both.
   Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible,
           double period);
   //! Starts afresh at link angles q and motor angles theta [rad], at rest: noise stream reseeded,
-  //! speed filter and stuck values cleared.
+  //! speed filter and stuck values cleared, the delay line filled with q and theta (the first
+  //! delay_cycles readings).
   void reset(const VectorJ& q, const VectorJ& theta);
   //! Reads the encoders at t [s] of a plant at link angles q and motor angles theta [rad]. A value
   //! that did not arrive holds `last_valid`'s, with speed 0. Returns the cycle's SensorNan and
@@ -78,6 +85,9 @@ class Sensors {
   // libstdc++ caches a spare normal value between calls: reset() clears it.
   std::normal_distribution<double> normal_;
   std::vector<double> stuck_values_;  // per fault: the repeated value; NaN until the fault starts
+  // The delay line: per joint, the samples of the last delay_cycles cycles, delay_head_ the oldest.
+  Eigen::MatrixXd delayed_q_, delayed_theta_;
+  int delay_head_ = 0;
   VectorJ previous_q_, previous_theta_;
   JointFlags has_previous_q_, has_previous_theta_;  // the speed filter has a previous value
 };

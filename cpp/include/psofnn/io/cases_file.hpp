@@ -4,6 +4,10 @@
 //! number for all), e.g.
 //!   - {name: heavy, payload: 0.3, stiffness_scale: [0.8, 0.8, 0.7]}
 //!   - {name: long_hold, extra_hold: 100, sensor_seed: 5}
+//!   - {name: bump, bump: {time: 0.5, duration: 0.05, joint: 2, amplitude: 0.5}, extra_hold: 1}
+//!   - {name: swap, payload_change: {time: 0.5, mass: 0.3}}
+//!   - {name: coarse_slow_noisy, encoder_counts: 4096, delay_cycles: 2, noise_scale: 20}
+//! The times of bump and payload_change count from the move's end; bump.duration defaults to 0.05 s.
 //! Errors name the key path ("cases[1].payload: ...").
 #include <string>
 #include <string_view>

@@ -1,7 +1,8 @@
 #pragma once
 //! Perturbed worlds of one move: a ScenarioPerturbation changes the plant (payload, joint stiffness
-//! and damping, motor friction), the ripple (amplitude, phase, frequency), the sensor noise stream
-//! and the hold. The planner tunes over a ScenarioFamily drawn from a seed; a plan is judged on
+//! and damping, motor friction), the ripple (amplitude, phase, frequency), the encoders (noise
+//! stream and level, resolution, delay), the hold, and adds events in the hold (a bump, a payload
+//! change). The planner tunes over a ScenarioFamily drawn from a seed; a plan is judged on
 //! held-out perturbations outside that family (held_out_cases()).
 #include <cstdint>
 #include <functional>
@@ -23,7 +24,22 @@ struct Interval {
   void validate(const std::string& where, double lowest) const;
 };
 
-//! One perturbation of a plan's scenario. Unset or empty fields keep the scenario's value.
+//! A link-side torque pulse on one joint in the hold (a bump against the arm or the instrument).
+struct TorquePulse {
+  double time = 0.0;       //!< start after the move's end [s], in [0, 1e4]
+  double duration = 0.05;  //!< [s], in (0, 1e4]
+  int joint = 0;           //!< joint index
+  double amplitude = 0.0;  //!< torque on the link [N m], |amplitude| <= 1e6
+};
+
+//! Fewest and most encoder counts per revolution a perturbation accepts [-].
+constexpr std::int64_t kMinEncoderCounts = 16;
+constexpr std::int64_t kMaxEncoderCounts = std::int64_t{1} << 31;
+//! Largest factor on the encoder noise a perturbation accepts [-].
+constexpr double kMaxNoiseScale = 1e4;
+
+//! One perturbation of a plan's scenario. Unset or empty fields keep the scenario's value. The
+//! times of the hold's events count from the move's end (the loop's hold_start).
 struct ScenarioPerturbation {
   std::string name;                //!< label in reports
   std::optional<double> payload;   //!< tool payload [kg]
@@ -37,6 +53,16 @@ struct ScenarioPerturbation {
   //! Sensor noise stream (the disturbance stream takes sensor_seed + 1).
   std::optional<std::uint64_t> sensor_seed;
   double extra_hold = 0.0;         //!< added to the hold after the move [s]
+  std::optional<TorquePulse> bump;  //!< a link-side torque pulse in the hold
+  //! The payload becomes mass [kg] at time [s] after the move's end (an instrument swap); time in
+  //! [0, 1e4]
+  std::optional<PayloadChange> payload_change;
+  //! Encoder counts per revolution, every encoder (quantization = 2 pi / counts) [-], in
+  //! [kMinEncoderCounts, kMaxEncoderCounts]
+  std::optional<std::int64_t> encoder_counts;
+  //! Measurement delay [cycles], in [0, kMaxSensorDelayCycles]
+  std::optional<int> delay_cycles;
+  double noise_scale = 1.0;  //!< factor on the link and motor encoder noise sigma [-], in [0, kMaxNoiseScale]
 
   //! Throws InvalidInputError naming `where`.<field> for a wrong size or value.
   void validate(int dof, const std::string& where = "perturbation") const;
@@ -51,7 +77,8 @@ struct PerturbedScenario {
 };
 
 //! Applies p to the plant `model` and the loop options of a move (their sine disturbances are the
-//! ripple). Joints without flexibility ignore the stiffness and damping scales.
+//! ripple). Joints without flexibility ignore the stiffness and damping scales. A bump or payload
+//! change needs options.hold_start (the move's end) set and must start within the run.
 PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, const ScenarioPerturbation& p);
 
 //! Most scenarios a family holds (each multiplies every evaluation's simulated moves).
@@ -85,7 +112,11 @@ struct ScenarioFamily {
 //! The documented held-out set, disjoint from the default ScenarioFamily: payload 0 and 0.3 kg,
 //! stiffness x0.75 and x1.25, damping x0.5 and x2, ripple phase +pi/2 and +pi, ripple frequency x0.75
 //! and x1.3, ripple amplitude x2, motor Coulomb friction 0.01 N m, another sensor seed, a 60 s hold,
-//! and two combinations. See the README's robustness section.
+//! two combinations, then the hold's disturbances: a 0.5 N m, 50 ms link-side bump on joint 2 (the
+//! last joint of a smaller arm) and an instrument swap to 0.3 kg, each 0.5 s into a hold 1 s longer,
+//! 4096-count encoders, a 2-cycle measurement delay and 20 x the encoder noise. The first 16 keep
+//! their order, so results of the earlier set compare case by case. See the README's robustness
+//! section.
 std::vector<ScenarioPerturbation> held_out_cases(int dof);
 
 //! The outcome of one perturbed run.
