@@ -3,6 +3,9 @@ VENV    ?= .venv
 PY      := $(VENV)/bin/python
 BUILD   ?= build/cpp
 JOBS    ?= 2
+# ccache hashes the paths below this folder relative to the build folder, so build/cpp and build/py
+# share the core's objects (same flags) instead of compiling them twice.
+export CCACHE_BASEDIR ?= $(CURDIR)
 APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev iproute2
 
@@ -11,10 +14,15 @@ APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-de
 run: python
 	$(VENV)/bin/psofnn reproduce --out results
 
-test: cpp python wheel
+# The C++ is built once for the tests (build/cpp) and once as the wheel (build/py); pytest runs against
+# the repaired wheel installed in the venv.
+test: ctest pytest examples
+
+ctest: cpp
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
-	PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
-	$(MAKE) examples
+
+pytest: cpp python
+	PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest -n $(JOBS) --dist loadscope
 
 deps: .stamps/apt $(VENV)/.deps
 
@@ -32,22 +40,25 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
-	  cmake ninja pyyaml matplotlib tqdm pytest auditwheel patchelf
+	  cmake ninja pyyaml matplotlib tqdm pytest pytest-xdist auditwheel patchelf
 	@# Ray (the [ray] extra) has no wheel for every Python; without it only the Ray test is skipped.
 	$(PY) -m pip install -q 'ray>=2.52' || echo "warning: Ray could not be installed; tests/python/test_ray.py will be skipped"
 	touch $@
 
-python: deps
-	$(PY) -m pip install -q --no-build-isolation --no-deps .
+# The venv's psofnn is the repaired wheel, the one users install.
+python: wheel
+	$(PY) -m pip install -q --no-deps --force-reinstall dist/psofnn-*.whl
 
+# The benchmarks are built by `make bench` only (no test runs them).
 cpp: deps
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
-	  -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_BENCHMARKS=ON -DPSOFNN_BUILD_APPS=ON
+	  -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_APPS=ON $(CMAKE_ARGS)
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build $(BUILD) -j$(JOBS)
 
 # A wheel that installs without apt: auditwheel copies the libraries it links (KDL, urdfdom, yaml-cpp,
 # libgomp, ...) into psofnn.libs, points the extension's and psofnn_rt's RPATH at them and tags it manylinux.
-wheel: python
+# dist/raw keeps the wheel as pip builds it from the source tree (`pip install .` installs that one).
+wheel: deps
 	rm -rf dist
 	$(PY) -m pip wheel -q --no-build-isolation --no-deps -w dist/raw .
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/auditwheel repair -w dist dist/raw/psofnn-*.whl
@@ -57,12 +68,14 @@ examples: cpp python
 	$(BUILD)/examples/robot_basics
 	for example in examples/*.py; do echo "== $$example"; MPLBACKEND=Agg $(PY) $$example || exit 1; done
 
+# Every C++ test under ASan + UBSan: the tree builds only what ctest runs.
 sanitize: deps
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DPSOFNN_SANITIZE=ON -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_APPS=ON
+	  -DPSOFNN_SANITIZE=ON -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_APPS=ON -DPSOFNN_BUILD_EXAMPLES=OFF
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build build/asan -j$(JOBS)
 	ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j$(JOBS)
 
+bench: CMAKE_ARGS += -DPSOFNN_BUILD_BENCHMARKS=ON
 bench: cpp python
 	$(PY) benchmarks/run_all.py $(BUILD)
 

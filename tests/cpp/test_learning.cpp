@@ -103,31 +103,36 @@ std::vector<std::string> saved_plans() {
   return plans;
 }
 
+TEST(LearningRule, AtLeastTwoPsoNnPlansAreSaved) { EXPECT_GE(saved_plans().size(), 2u); }
+
 // Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s) without a fault, its network stays
 // in its box and does not drift further from its tuned values in the second half of the hold than in
-// the first (by more than a tenth of the box), and the tool stays at the goal.
-TEST(LearningRule, SavedPsoNnPlansHoldAMillionCyclesWithoutFaultOrGrowingParameters) {
-  const std::vector<std::string> plans = saved_plans();
-  ASSERT_GE(plans.size(), 2u);
-  for (const std::string& plan : plans) {
-    SCOPED_TRACE(plan);
-    io::LoopConfig config = holding(plan, 1'000'000);
-    std::unique_ptr<ControlLoop> loop = config.make_loop();
-    const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
-    const Eigen::VectorXd tuned = fnn.network().parameters();
-    const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
-    const auto drift = [&] { return ((fnn.network().parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
-    loop->run(500'000);
-    const double half = drift();
-    loop->run(500'000);
-    ASSERT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
-    EXPECT_LE(drift(), std::min(1.0, half + 0.1));
-    const LoopLog& log = loop->log();
-    double error = 0.0;
-    for (int k = log.size - 10'000; k < log.size; ++k) error = std::max(error, (log.q_ref.row(k) - log.q.row(k)).cwiseAbs().maxCoeff());
-    EXPECT_LT(error, 0.01) << "rad in the last 10 s";
-  }
+// the first (by more than a tenth of the box), and the tool stays at the goal. One test per plan, so
+// ctest runs the plans in parallel.
+class SavedPsoNnPlan : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SavedPsoNnPlan, HoldsAMillionCyclesWithoutFaultOrGrowingParameters) {
+  io::LoopConfig config = holding(GetParam(), 1'000'000);
+  std::unique_ptr<ControlLoop> loop = config.make_loop();
+  const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
+  const Eigen::VectorXd tuned = fnn.network().parameters();
+  const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
+  const auto drift = [&] { return ((fnn.network().parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
+  loop->run(500'000);
+  const double half = drift();
+  loop->run(500'000);
+  ASSERT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
+  EXPECT_LE(drift(), std::min(1.0, half + 0.1));
+  const LoopLog& log = loop->log();
+  double error = 0.0;
+  for (int k = log.size - 10'000; k < log.size; ++k) error = std::max(error, (log.q_ref.row(k) - log.q.row(k)).cwiseAbs().maxCoeff());
+  EXPECT_LT(error, 0.01) << "rad in the last 10 s";
 }
+
+INSTANTIATE_TEST_SUITE_P(LearningRule, SavedPsoNnPlan, ::testing::ValuesIn(saved_plans()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           return std::filesystem::path(info.param).stem().string();
+                         });
 
 // The same plans given a learning rate 100 x the PSO's largest keep their networks finite and in
 // their boxes. Two stay fault-free. The nominal plan's arm falls into a limit cycle at full torque:

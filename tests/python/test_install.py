@@ -1,10 +1,13 @@
 """What a user gets from `pip install .` in a fresh virtual environment: the psofnn command and the
-psofnn_rt executable it points to, on the environment's PATH."""
+psofnn_rt executable it points to, on the environment's PATH. `pip install .` builds the wheel that
+`pip wheel .` builds and installs it; the test installs the one `make wheel` built (dist/raw), so the
+extension is compiled once."""
 import os
 import pathlib
 import subprocess
 import sys
 
+import pytest
 import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -22,6 +25,14 @@ def run(command, **options):
     done = subprocess.run(command, capture_output=True, text=True, stdin=subprocess.DEVNULL, **options)
     assert done.returncode == 0, f"{command}: {done.stdout[-2000:]}{done.stderr[-2000:]}"
     return done.stdout
+
+
+def built_wheel(pattern):
+    """The newest wheel of `make wheel` under dist/ whose path matches pattern."""
+    wheels = sorted((ROOT / "dist").glob(pattern), key=os.path.getmtime)
+    if not wheels:
+        pytest.fail(f"no dist/{pattern}: run `make wheel` (make test does)")
+    return wheels[-1]
 
 
 def fresh_venv(path):
@@ -47,10 +58,9 @@ def plan_then_run(bin_dir, env, folder):
     return run(["psofnn_rt", str(folder / "plan.yaml"), "--csv", str(folder / "log.csv")], env=env, cwd=folder)
 
 
-# A real pip install: it builds the package in build/fresh (ccache keeps the core's objects cheap).
 def test_pip_install_puts_psofnn_rt_next_to_psofnn_and_the_plan_runs(tmp_path):
     bin_dir, env = fresh_venv(tmp_path / "venv")
-    run([str(bin_dir / "pip"), "install", "-q", str(ROOT), "-C", f"build-dir={ROOT / 'build' / 'fresh'}"], env=env)
+    run([str(bin_dir / "pip"), "install", "-q", str(built_wheel("raw/psofnn-*.whl"))], env=env)
     assert (bin_dir / "psofnn_rt").is_file()
     assert "psofnn_rt" in run(["psofnn_rt", "--help"], env=env)
     plan_then_run(bin_dir, env, tmp_path)  # exit status 0: ran without a fault

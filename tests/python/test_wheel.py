@@ -5,20 +5,12 @@ import os
 import pathlib
 import re
 import subprocess
-import pytest
 
-from test_install import PRESET_CONFIG, fresh_venv, run
+from test_install import PRESET_CONFIG, built_wheel, fresh_venv, run
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 # The libraries the wheel must carry (auditwheel grafts them as psofnn.libs/<name>-<hash>.so.*).
 CARRIED = ("liborocos-kdl", "liburdfdom", "libyaml-cpp", "libgomp")
-
-
-def repaired_wheel():
-    wheels = sorted((ROOT / "dist").glob("psofnn-*-manylinux*.whl"), key=os.path.getmtime)
-    if not wheels:
-        pytest.fail("no repaired wheel in dist/: run `make wheel` (make test does)")
-    return wheels[-1]
 
 
 def hidden_libraries(site):
@@ -41,7 +33,7 @@ def resolved(binary, env):
 
 
 def test_the_repaired_wheel_runs_with_the_debian_libraries_hidden(tmp_path):
-    wheel = repaired_wheel()
+    wheel = built_wheel("psofnn-*-manylinux*.whl")
     bin_dir, env = fresh_venv(tmp_path / "venv")
     run([str(bin_dir / "pip"), "install", "-q", str(wheel)], env=env)
     site = pathlib.Path(run([str(bin_dir / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['platlib'])"],
