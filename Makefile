@@ -21,8 +21,12 @@ test: ctest pytest examples
 ctest: cpp
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)
 
+# On $(JOBS) workers, one test module per worker (module fixtures are built once); then the tests
+# marked serial, alone.
+PYTEST := PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
 pytest: cpp python
-	PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest -n $(JOBS) --dist loadscope
+	$(PYTEST) -n $(JOBS) --dist loadscope -m "not serial"
+	$(PYTEST) -m serial
 
 deps: .stamps/apt $(VENV)/.deps
 
