@@ -19,7 +19,7 @@ NAMESPACE = ["unshare", "--net", "--pid", "--fork", "--mount-proc"]
 # Cells of about a second, so the killed worker dies inside one.
 SPEC = {"methods": ["pid", "computed_torque"], "seeds": [0, 1], "budgets": {"small": {"particles": 8, "iterations": 12}}}
 
-# serial: the Ray cluster takes both cores of the CI machine; beside another test its start times out.
+# serial: the Ray cluster is given both cores of the CI machine.
 pytestmark = [pytest.mark.skipif(importlib.util.find_spec("ray") is None,
                                  reason="Ray is not installed here (pip install 'psofnn[ray]')"),
               pytest.mark.serial]
