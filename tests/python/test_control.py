@@ -138,10 +138,11 @@ def test_the_safe_state_brakes_a_joint_left_without_trusted_encoder(monkeypatch,
     loop.run(499)
     assert not loop.plant.braked.any()
     loop.run()
-    assert loop.plant.braked.dtype == bool and loop.plant.braked.all()  # joint 1 at once, the rest after 1 s
-    assert loop.log.fault_cycle == 500 and np.abs(loop.log.qd[-500:]).max() < 0.01
+    # Joint 1 at once, the others once still after brake_delay; the links ring on their springs, in place.
+    assert loop.plant.braked.dtype == bool and loop.plant.braked.all()
+    assert loop.log.fault_cycle == 500 and np.ptp(loop.log.q[-500:], axis=0).max() < 0.01
     options = pf.LoopOptions()
-    assert options.safety.brake_delay == 1.0 and options.safety.monitor_angle == 0.25
+    assert options.safety.brake_delay == 2.0 and options.safety.monitor_angle == 0.25
     assert options.plant.brake_torque is None and options.plant.brake_frequency_hz == 50.0
     with pytest.raises(ValueError, match=r"safety.brake_delay: must be > 0 s \(inf: never\), got 0"):
         pf.ControlLoop.from_yaml(text + "safety: {brake_delay: 0}\n")

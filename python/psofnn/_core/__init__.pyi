@@ -516,11 +516,27 @@ class LimitViolation:
         """
 class PlantOptions:
     """
-    The simulated arm's payload, friction and integration.
+    The simulated arm's payload, friction, brakes and integration.
     """
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def brake_frequency_hz(self) -> float:
+        """
+        an engaged brake's compliance, critically damped [Hz]
+        """
+    @brake_frequency_hz.setter
+    def brake_frequency_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def brake_torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        rated holding torque of each joint's brake [N m], None = 2 tau_max
+        """
+    @brake_torque.setter
+    def brake_torque(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
     @property
     def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
@@ -572,11 +588,19 @@ class PlantOptions:
         ...
 class SensorOptions:
     """
-    The encoders: noise, resolution, speed estimates.
+    The encoders: noise, resolution, delay, speed estimates.
     """
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def delay_cycles(self) -> int:
+        """
+        the loop reads the samples of this many cycles before (0 to 100)
+        """
+    @delay_cycles.setter
+    def delay_cycles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def link_noise(self) -> float:
@@ -659,6 +683,14 @@ class SafetyOptions:
     def __repr__(self) -> str:
         ...
     @property
+    def brake_delay(self) -> float:
+        """
+        the hold hands every joint to its brake after this [s]
+        """
+    @brake_delay.setter
+    def brake_delay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def deflection_limit(self) -> float:
         """
         implausible deflection, x tau_max / K [-]
@@ -697,6 +729,22 @@ class SafetyOptions:
         """
     @mode.setter
     def mode(self, arg1: str) -> None:
+        ...
+    @property
+    def monitor_angle(self) -> float:
+        """
+        the hold brakes a joint leaving its target by this [rad]
+        """
+    @monitor_angle.setter
+    def monitor_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def monitor_speed(self) -> float:
+        """
+        ... or moving faster than this x qd_max [-]
+        """
+    @monitor_speed.setter
+    def monitor_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def saturation_time(self) -> float:
@@ -859,6 +907,10 @@ class Plant:
         """
         Total mechanical energy [J].
         """
+    def engage_brake(self, joint: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        Engage the joint's holding brake (until reset or set_state).
+        """
     def reset(self, q0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
         """
         Rest at link angles q0 [rad], springs deflected to carry gravity.
@@ -869,6 +921,11 @@ class Plant:
     def applied_torque(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         Last actuator torque after saturation [N m].
+        """
+    @property
+    def braked(self) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        Per joint: its brake is engaged (a copy).
         """
     @property
     def dof(self) -> int:
@@ -1210,6 +1267,11 @@ class ControlLoop:
     def period(self) -> float:
         ...
     @property
+    def plant(self) -> Plant:
+        """
+        The simulated arm the loop drives (its state and brakes).
+        """
+    @property
     def reference(self) -> Trajectory:
         ...
 class ScenarioPerturbation:
@@ -1223,6 +1285,14 @@ class ScenarioPerturbation:
     def __repr__(self) -> str:
         ...
     def validate(self, dof: typing.SupportsInt | typing.SupportsIndex, where: str = 'perturbation') -> None:
+        ...
+    @property
+    def bump(self) -> tuple[float, float, int, float] | None:
+        """
+        (time after the move's end [s], duration [s], joint, amplitude [N m]) of a link-side torque pulse, or None
+        """
+    @bump.setter
+    def bump(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex] | None) -> None:
         ...
     @property
     def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
@@ -1241,6 +1311,22 @@ class ScenarioPerturbation:
     def damping_scale(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
     @property
+    def delay_cycles(self) -> int | None:
+        """
+        measurement delay [cycles]
+        """
+    @delay_cycles.setter
+    def delay_cycles(self, arg0: typing.SupportsInt | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def encoder_counts(self) -> int | None:
+        """
+        encoder counts per revolution (quantization 2 pi / counts)
+        """
+    @encoder_counts.setter
+    def encoder_counts(self, arg0: typing.SupportsInt | typing.SupportsIndex | None) -> None:
+        ...
+    @property
     def extra_hold(self) -> float:
         """
         added to the hold [s]
@@ -1249,12 +1335,28 @@ class ScenarioPerturbation:
     def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def noise_scale(self) -> float:
+        """
+        factor on the encoder noise sigma
+        """
+    @noise_scale.setter
+    def noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def payload(self) -> float | None:
         """
         tool payload [kg]
         """
     @payload.setter
     def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def payload_change(self) -> tuple[float, float] | None:
+        """
+        (time after the move's end [s], mass [kg]): the payload from then on (an instrument swap), or None
+        """
+    @payload_change.setter
+    def payload_change(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex] | None) -> None:
         ...
     @property
     def ripple_frequency_scale(self) -> float:
