@@ -13,6 +13,9 @@ foreach(src ${PSOFNN_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE psofnn_test_support GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+if(PSOFNN_SANITIZE)
+  target_compile_definitions(test_safe_state PRIVATE PSOFNN_SANITIZED)
+endif()
 # The layering of cpp/CMakeLists.txt: no layer reaches a header above it; the umbrella has them all.
 add_test(NAME Layering.HeadersReachOnlyTheirLayerAndBelow
          COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSTAGES=${PROJECT_BINARY_DIR}/cpp/layers
