@@ -4,8 +4,11 @@ PY      := $(VENV)/bin/python
 BUILD   ?= build/cpp
 JOBS    ?= 2
 # ccache hashes the paths below this folder relative to the build folder, so build/cpp and build/py
-# share the core's objects (same flags) instead of compiling them twice.
+# share the core's objects (same flags) instead of compiling them twice. It also hashes the compiler's
+# name: every tree gets the one in CXX (make's default g++, the one scikit-build-core picks), not
+# CMake's default c++.
 export CCACHE_BASEDIR ?= $(CURDIR)
+export CXX
 APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
   libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev iproute2
 
