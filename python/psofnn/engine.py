@@ -10,14 +10,23 @@ Engines:
   ``fork``: a forked child of a process whose OpenMP pool is running can deadlock) and run one OpenMP
   thread each (``OMP_NUM_THREADS=1``), so ``workers`` processes use ``workers`` cores.
   ``ray``: Ray tasks (``pip install psofnn[ray]``), one CPU each. Without ``address`` Ray starts
-  in-process on this machine and stays on the loopback interface
-  (``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0`` is set before it starts); with ``address`` it joins a
-  running cluster (``ray start --head`` on the head node, ``ray start --address=HEAD:PORT`` on the others).
+  in-process on this machine, on the loopback interface only and with token authentication: before Ray
+  is imported ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0`` is set (Ray reads it once, at import, to choose
+  the node's address), the node is started on 127.0.0.1 without a dashboard under ``RAY_AUTH_MODE=token``
+  with a random token held in this process's environment only, and the run is refused (RuntimeError)
+  when Ray was imported before that or the started node reports any address but loopback. With
+  ``address`` it joins a running cluster (``ray start --head`` on the head node, ``ray start
+  --address=HEAD:PORT`` on the others) configured by whoever started it: every node of that cluster
+  runs the cells' code, and anyone who can reach its ports can run code on it unless its nodes were
+  started with ``RAY_AUTH_MODE=token`` (or listen on loopback only).
 """
 import concurrent.futures as cf
 import contextlib
+import ipaddress
 import multiprocessing
 import os
+import secrets
+import sys
 
 from tqdm import tqdm
 
@@ -138,7 +147,18 @@ def _stop(executor):
         process.join(timeout=5)
 
 
-def _ray():
+#: Set before Ray is imported when it starts in-process: Ray reads it once, at import, and otherwise
+#: registers the node under the machine's network address (its ports open to the network).
+LOOPBACK_ENV = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0"}
+#: Token authentication for a Ray started in-process; the token itself is drawn once per process.
+AUTH_ENV = {"RAY_AUTH_MODE": "token"}
+_auth_token = None
+
+
+def _ray(address=None):
+    """Ray, imported after LOOPBACK_ENV is set when it is to start in-process (``address`` None)."""
+    if address is None and "ray" not in sys.modules:
+        os.environ.update(LOOPBACK_ENV)
     try:
         import ray
     except ImportError as e:
@@ -146,35 +166,94 @@ def _ray():
     return ray
 
 
+def _local_environment():
+    """The environment of an in-process Ray: token authentication with this process's token."""
+    global _auth_token
+    if _auth_token is None:
+        _auth_token = secrets.token_hex(32)
+    return {**AUTH_ENV, "RAY_AUTH_TOKEN": _auth_token}
+
+
+def _check_local_ray(ray):
+    """Refuses an in-process start that could not stay on loopback (Ray imported before _ray set
+    LOOPBACK_ENV) or would not authenticate (a Ray without token authentication)."""
+    from ray._private import ray_constants
+
+    if ray_constants.ENABLE_RAY_CLUSTER:
+        raise RuntimeError("engine 'ray': Ray was imported before psofnn could keep an in-process Ray on the "
+                           "loopback interface (it would listen on the machine's network address); set "
+                           "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 before importing ray, or start a head yourself "
+                           "and pass its address")
+    try:
+        from ray._private.authentication import authentication_utils
+    except ImportError as e:
+        raise RuntimeError(f"engine 'ray': Ray {ray.__version__} has no token authentication; psofnn starts Ray "
+                           "in-process only with it (Ray >= 2.52)") from e
+    return authentication_utils
+
+
+def _node_addresses(ray):
+    """Every address the running Ray reports: its GCS, each node manager and this driver's node."""
+    addresses = {ray.get_runtime_context().gcs_address.rsplit(":", 1)[0]}
+    for node in ray.nodes():
+        addresses.add(node["NodeManagerAddress"])
+    addresses.add(ray._private.worker.global_worker.node.node_ip_address)
+    return addresses
+
+
+def _not_loopback(addresses):
+    """The addresses among ``addresses`` that are not loopback IPs (names count as not loopback)."""
+    wrong = []
+    for address in addresses:
+        try:
+            loopback = ipaddress.ip_address(str(address).strip("[]")).is_loopback
+        except ValueError:
+            loopback = address == "localhost"
+        if not loopback:
+            wrong.append(str(address))
+    return sorted(wrong)
+
+
 def _start_ray(ray, address, workers):
-    """Connects to ``address``, or starts Ray in-process bound to loopback; returns whether we started it."""
+    """Connects to ``address``, or starts Ray in-process on loopback with token authentication; returns
+    whether we started it (RuntimeError, Ray stopped, when the node is not on loopback only)."""
     if ray.is_initialized():
         return False
-    if address is None:
-        # Ray otherwise registers a one-machine run under the machine's network address (open ports).
-        os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
-        ray.init(num_cpus=workers or default_workers(), include_dashboard=False, log_to_driver=False,
-                 configure_logging=False)
-    else:
+    if address is not None:
         ray.init(address=address, log_to_driver=False, configure_logging=False)
+        return True
+    authentication = _check_local_ray(ray)
+    ray.init(num_cpus=workers or default_workers(), include_dashboard=False, log_to_driver=False,
+             configure_logging=False, _node_ip_address="127.0.0.1")
+    wrong = _not_loopback(_node_addresses(ray))
+    if wrong or not authentication.is_token_auth_enabled():
+        ray.shutdown()
+        raise RuntimeError(f"engine 'ray': the in-process Ray node reported addresses {wrong} (only loopback "
+                           "is allowed)" if wrong else "engine 'ray': the in-process Ray node started without "
+                           "token authentication")
     return True
 
 
 def _run_ray(fn, cells, address, workers):
-    ray = _ray()
-    started = _start_ray(ray, address, workers)
-    try:
-        task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(fn)
-        limit = workers or len(cells)
-        queue = list(range(len(cells)))
-        running = {}
-        while queue or running:
-            while queue and len(running) < limit:
-                i = queue.pop(0)
-                running[task.remote(cells[i])] = i
-            done, _ = ray.wait(list(running), num_returns=1)
-            for ref in done:
-                yield running.pop(ref), ray.get(ref)
-    finally:
-        if started:
-            ray.shutdown()
+    ray = _ray(address)
+    with _environment(_local_environment() if address is None else {}):
+        started = _start_ray(ray, address, workers)
+        try:
+            yield from _ray_tasks(ray, fn, cells, workers)
+        finally:
+            if started:
+                ray.shutdown()
+
+
+def _ray_tasks(ray, fn, cells, workers):
+    task = ray.remote(num_cpus=1, max_retries=MAX_RETRIES, retry_exceptions=False)(fn)
+    limit = workers or len(cells)
+    queue = list(range(len(cells)))
+    running = {}
+    while queue or running:
+        while queue and len(running) < limit:
+            i = queue.pop(0)
+            running[task.remote(cells[i])] = i
+        done, _ = ray.wait(list(running), num_returns=1)
+        for ref in done:
+            yield running.pop(ref), ray.get(ref)

@@ -47,8 +47,9 @@ def test_ray_sweeps_on_loopback_match_the_local_engine_bit_for_bit_and_survive_a
     sweeps.sweep(str(spec), str(tmp_path / "local"), workers=2, progress=False, echo=lambda *_: None)
     token = tmp_path / "ray_token"
     token.write_text(secrets.token_hex(32))
-    env = dict(os.environ, RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0", RAY_AUTH_MODE="token",
-               RAY_AUTH_TOKEN_PATH=str(token), RAY_USAGE_STATS_ENABLED="0")
+    # The head of `ray start` authenticates with this token; the engine configures an in-process Ray itself.
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_")}
+    env.update(RAY_AUTH_MODE="token", RAY_AUTH_TOKEN_PATH=str(token), RAY_USAGE_STATS_ENABLED="0")
     script = 'ip link set lo up && exec "$0" "$@"'
     done = subprocess.run([*NAMESPACE, "sh", "-c", script, sys.executable, HELPER, str(spec), str(tmp_path)],
                           env=env, stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=600)
