@@ -6,11 +6,12 @@ import os
 import sys
 
 import numpy as np
-import yaml
 
 from . import robots
 from ._core import Plan, Planner, Robot, load_perturbations
-from .planner import measure_planner, options_from_dict, plan_move
+from .planner import check_move, measure_planner, options_from_dict, plan_move
+from .sweeps import MAX_CELLS
+from .yaml_files import load_file
 
 PLAN_CONFIG_EXAMPLE = """\
 robot: paper3                  # a preset name or a robot file (relative to this file)
@@ -56,14 +57,21 @@ def reproduce(args) -> int:
 
 
 def plan(args) -> int:
-    with open(args.config) as f:
-        config = yaml.safe_load(f) or {}
+    config = load_file(args.config, "plan config")
+    config = {} if config is None else config
+    if not isinstance(config, dict):
+        raise ValueError(f"{args.config}: a plan config is a mapping, got {type(config).__name__}")
     unknown = set(config) - {"robot", "move", "options", "out"}
     if unknown:
-        raise ValueError(f"{args.config}: unknown keys {sorted(unknown)} (known: robot, move, options, out)")
+        raise ValueError(f"{args.config}: unknown keys {sorted(unknown, key=str)} (known: robot, move, options, out)")
+    for key, kind in (("robot", str), ("move", dict), ("options", dict), ("out", str)):
+        if config.get(key) is not None and not isinstance(config[key], kind):
+            raise ValueError(f"{args.config}: {key}: must be {'a mapping' if kind is dict else 'a name'}, "
+                             f"got {config[key]!r}")
     base_dir = os.path.dirname(os.path.abspath(args.config))
-    robot = _robot(str(config.get("robot", "paper3")), base_dir)
+    robot = _robot(config.get("robot") or "paper3", base_dir)
     move = dict(config.get("move") or {})
+    check_move(move, f"{args.config}: move")
     goal = np.asarray(_take(move, "goal_pose" if "goal_pose" in move else "q_goal", args.config), dtype=float)
     q_start, duration = _take(move, "q_start", args.config), _take(move, "duration", args.config)
     hold = _take(move, "hold", args.config, 0.0)
@@ -105,7 +113,7 @@ def sweep(args) -> int:
     from .sweeps import sweep as run
 
     run(args.spec, args.out, engine=args.engine, address=args.address, workers=args.workers,
-        progress=not args.no_progress)
+        progress=not args.no_progress, max_cells=args.max_cells)
     return 0
 
 
@@ -121,8 +129,10 @@ def show(args) -> int:
 def _engine_arguments(parser):
     parser.add_argument("--engine", choices=("local", "ray"), default="local",
                         help="local: a process pool on this machine (default); ray: Ray tasks (pip install psofnn[ray])")
-    parser.add_argument("--address", help="a running Ray cluster's head, e.g. 10.0.0.5:6379 (default: Ray started "
-                        "in-process on 127.0.0.1)")
+    parser.add_argument("--address", help="a running Ray cluster's head, e.g. 10.0.0.5:6379: every node of that "
+                        "cluster runs the cells, and whoever reaches its ports can run code on it unless it was "
+                        "started with RAY_AUTH_MODE=token (default: Ray started in-process on 127.0.0.1 only, "
+                        "no dashboard, token authentication)")
     parser.add_argument("--workers", type=int, help="parallel cells (default: this machine's cores)")
 
 
@@ -182,6 +192,8 @@ def main(argv=None) -> int:
     swp.add_argument("spec", help="sweep spec (YAML); see psofnn.sweeps")
     swp.add_argument("--out", required=True, help="output folder; a re-run with the same folder skips finished cells")
     _engine_arguments(swp)
+    swp.add_argument("--max-cells", type=int, default=MAX_CELLS,
+                     help=f"run a spec of up to this many cells (default {MAX_CELLS})")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")
     swp.set_defaults(func=sweep)
     shw = sub.add_parser("show", help="figures and a 3-D animation of a saved plan")

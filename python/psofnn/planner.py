@@ -10,7 +10,7 @@ import numpy as np
 from ._core import METHODS, Planner, PlannerOptions
 from .pso import TqdmProgress
 
-__all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "measure_planner"]
+__all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "check_move", "measure_planner"]
 
 #: The move of docs/design.md §5: q0 -> qf [rad] in 1.5 s, then a 1.5 s hold.
 PAPER3_MOVE = {"q_start": (0.0, 0.3, -0.6), "q_goal": (1.0, 0.9, -1.2), "duration": 1.5, "hold": 1.5}
@@ -34,6 +34,9 @@ def options_from_dict(values):
     sensors: {seed: 3}}``, ``weights: {...}``, ``family: {count: 4}``. Unknown keys raise ValueError
     naming their path; so does the ``scenario`` key of earlier versions, naming where its fields went."""
     values = dict(values or {})
+    for key in values:
+        if not isinstance(key, str):
+            raise ValueError(f"options: unknown option {key!r}")
     if "scenario" in values:
         raise ValueError("options.scenario: no longer a key; its fields moved: period, payload, substeps, "
                          "encoder_noise, velocity_cutoff_hz, seed and extra_disturbances to options.loop "
@@ -41,20 +44,52 @@ def options_from_dict(values):
                          "velocity_cutoff_hz, seed}, disturbances: {seed, torques}), flexible, ripple and "
                          "family to options")
     nested = {k: values.pop(k) for k in list(values) if isinstance(values[k], dict)}
-    options = PlannerOptions(**values)
+    try:
+        options = PlannerOptions(**values)
+    except TypeError:  # a value of the wrong type: find and name it
+        for key, value in values.items():
+            _typed(lambda: PlannerOptions(**{key: value}), f"options.{key}", value)
+        raise
     _set_nested(options, nested, "options")
     return options
+
+
+def _typed(set_value, path, value):
+    """``set_value()``; a TypeError (a value of the wrong type) becomes a ValueError naming path and value."""
+    try:
+        set_value()
+    except TypeError as e:
+        raise ValueError(f"{path}: {value!r} has the wrong type ({str(e).splitlines()[0]})") from None
 
 
 def _set_nested(target, values, path):
     """Sets each key of ``values`` on ``target``; a mapping for an options object recurses into it."""
     for key, value in values.items():
-        if key.startswith("_") or not hasattr(target, key):
-            raise ValueError(f"{path}: unknown option '{key}'")
+        if not isinstance(key, str) or key.startswith("_") or not hasattr(target, key):
+            raise ValueError(f"{path}: unknown option {key!r}" if not isinstance(key, str) else
+                             f"{path}: unknown option '{key}'")
         if isinstance(value, dict) and not isinstance(getattr(target, key), dict):
             _set_nested(getattr(target, key), value, f"{path}.{key}")
         else:
-            setattr(target, key, value)
+            _typed(lambda: setattr(target, key, value), f"{path}.{key}", value)
+
+
+def _is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def check_move(move, where):
+    """Refuses a move mapping whose joint lists, pose or times are not numbers (ValueError naming the key)."""
+    for key, value in move.items():
+        if key == "goal_pose":
+            ok, what = isinstance(value, list) and all(
+                isinstance(row, list) and all(map(_is_number, row)) for row in value), "rows of numbers"
+        elif key in ("q_start", "q_goal"):
+            ok, what = isinstance(value, (list, tuple)) and bool(value) and all(map(_is_number, value)), "a list of numbers"
+        else:
+            ok, what = _is_number(value), "a number"
+        if not ok:
+            raise ValueError(f"{where}.{key}: must be {what}, got {value!r}")
 
 
 def measure_planner(robot, method="pso_nn", particles=8, iterations=4, threads=(1, 2), repeats=3, move=None):

@@ -20,6 +20,12 @@ and each cell is one plan (``Planner.plan``) plus its held-out evaluation (``Pla
     held_out: default                 # the plan's evaluation: default (psofnn.held_out_cases), a cases
                                       # file (relative to the spec; see psofnn robustness) or none
 
+A spec file is read as strictly as psofnn's own files (psofnn.yaml_files: YAML 1.2 values, no duplicate
+keys, no tags, size limits); names must stay distinct in the cell ids, which keep letters, digits and
+``-_.`` and write any other character as ``_``; seeds are 0 to ``MAX_SEED`` (a plan carries them, and
+the disturbances' seed + 1, as psofnn's files do: at most 9e15); a spec of more than ``MAX_CELLS`` cells
+is refused unless ``max_cells`` (``--max-cells``) allows it.
+
 Each cell's result depends only on the spec and its seed: every cell plans on one thread, so the engine
 (``local`` or ``ray``) and the worker count change no number. ``DIR`` receives:
 
@@ -40,14 +46,15 @@ import socket
 import time
 
 import numpy as np
-import yaml
 
 from . import engine as engines
 from . import robots
 from ._core import Planner, PlannerOptions, Robot, parse_perturbations
-from .planner import METHODS, PAPER3_MOVE, options_from_dict
+from .planner import METHODS, PAPER3_MOVE, check_move, options_from_dict
+from .yaml_files import load_file, read_text
 
-__all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS"]
+__all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS", "MAX_CELLS",
+           "MAX_SEED"]
 
 #: The grid's axes in the order of a cell's id and of the tables.
 AXES = ("robot", "move", "method", "budget", "scenario", "robustness", "seed")
@@ -57,6 +64,10 @@ TIMING_COLUMNS = ("plan_seconds", "cell_seconds", "host", "pid")
 KEY_METRICS = ("cost_total", "tool_rms_mm", "jitter_peak_mm", "static_error_mm", "torque_rate_mean_mean",
                "held_out_faults", "held_out_mean_tool_rms_mm", "held_out_mean_jitter_peak_mm")
 
+#: Most cells a spec may have unless ``max_cells`` says otherwise (a small file must not mean unbounded work).
+MAX_CELLS = 10_000
+#: Largest seed: a plan carries it and the disturbances' seed (seed + 1), both read back up to 9e15.
+MAX_SEED = 9 * 10**15 - 1
 _DEFAULT_BUDGETS = {"quick": {"particles": 8, "iterations": 20}}
 _KNOWN_KEYS = {"robots", "moves", "methods", "seeds", "budgets", "scenarios", "robustness", "options", "held_out"}
 _MOVE_KEYS = {"q_start", "q_goal", "duration", "hold"}
@@ -66,8 +77,8 @@ def load_spec(source):
     """A spec from a YAML file path or a mapping; returns ``(spec, base_dir)`` with every axis filled in
     and checked (ValueError naming the key and the value)."""
     if isinstance(source, (str, os.PathLike)):
-        with open(source) as f:
-            spec, where, base_dir = yaml.safe_load(f) or {}, str(source), os.path.dirname(os.path.abspath(source))
+        spec, where = load_file(source, "sweep spec"), str(source)
+        spec, base_dir = {} if spec is None else spec, os.path.dirname(os.path.abspath(source))
     else:
         spec, where, base_dir = dict(source), "spec", os.getcwd()
     if not isinstance(spec, dict):
@@ -97,6 +108,7 @@ def load_spec(source):
         if missing or extra:
             raise ValueError(f"{where}: moves.{name}: missing {sorted(missing)}, unknown {sorted(extra)} "
                              f"(a move has {', '.join(sorted(_MOVE_KEYS))})")
+        check_move(move, f"{where}: moves.{name}")
     for name, budget in filled["budgets"].items():
         if set(budget) - {"particles", "iterations"}:
             raise ValueError(f"{where}: budgets.{name}: unknown keys {sorted(set(budget) - {'particles', 'iterations'})}"
@@ -106,15 +118,14 @@ def load_spec(source):
 
 def _held_out(value, base_dir, where):
     """``default``, ``none`` or a cases file's text (it travels with the cells to any worker)."""
-    if value in ("default", "none"):
-        return value
     if not isinstance(value, str):
         raise ValueError(f"{where}: default, none or a cases file, got {value!r}")
+    if value in ("default", "none"):
+        return value
     path = os.path.join(base_dir, value)
-    if not os.path.isfile(path):
+    if not os.path.lexists(path):
         raise ValueError(f"{where}: no cases file '{value}' (looked for {path})")
-    with open(path) as f:
-        return {"cases": f.read(), "source": value}
+    return {"cases": read_text(path, "cases file"), "source": value}
 
 
 def _mapping(value, where):
@@ -127,6 +138,10 @@ def _named(value, where):
     value = _mapping(value, where)
     if not value:
         raise ValueError(f"{where}: needs at least one entry")
+    for name in value:
+        if isinstance(name, bool) or not isinstance(name, (str, int)):
+            raise ValueError(f"{where}: a name must be a string or an integer, got {name!r}")
+    _distinct_ids(list(value), where)
     return {str(name): _mapping(entry if entry is not None else {}, f"{where}.{name}") for name, entry in value.items()}
 
 
@@ -135,16 +150,33 @@ def _names(value, where):
         raise ValueError(f"{where}: must be a non-empty list of names, got {value!r}")
     if len(set(value)) != len(value):
         raise ValueError(f"{where}: repeated names in {value!r}")
+    _distinct_ids(value, where)
     return value
+
+
+def _distinct_ids(names, where):
+    """Refuses two names that the cell ids would write alike ('a b' and 'a_b', 1 and '1')."""
+    seen = {}
+    for name in names:
+        text = _id_text(str(name))
+        if text in seen:
+            raise ValueError(f"{where}: the names {seen[text]!r} and {name!r} are the same in the cell ids "
+                             f"('{text}'); rename one")
+        seen[text] = name
 
 
 def _seeds(value, where):
-    if not isinstance(value, list) or not value or not all(
-            isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**63 for v in value):
-        raise ValueError(f"{where}: must be a non-empty list of non-negative integers, got {value!r}")
-    if len(set(value)) != len(value):
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"{where}: must be a non-empty list of integers 0 to {MAX_SEED}, got {value!r}")
+    seeds = []
+    for v in value:
+        whole = isinstance(v, float) and v.is_integer()  # 1e3 is the integer 1000, as in psofnn's files
+        if isinstance(v, bool) or not (isinstance(v, int) or whole) or not 0 <= v <= MAX_SEED:
+            raise ValueError(f"{where}: must be a non-empty list of integers 0 to {MAX_SEED}, got {v!r}")
+        seeds.append(int(v))
+    if len(set(seeds)) != len(seeds):
         raise ValueError(f"{where}: repeated seeds in {value!r}")
-    return value
+    return seeds
 
 
 def _merge(base, extra):
@@ -159,16 +191,22 @@ def _merge(base, extra):
 def _robot_source(name, base_dir):
     """A robot file's text (it travels with the cell to any worker), else a preset's name."""
     path = os.path.join(base_dir, name)
-    if os.path.isfile(path):
-        with open(path) as f:
-            return {"yaml": f.read()}
+    if os.path.lexists(path) and not os.path.isdir(path):
+        return {"yaml": read_text(path, "robot file")}
     robots.preset_path(name)  # unknown names fail here, before any cell runs
     return {"preset": name}
 
 
-def cells_of(spec, base_dir="."):
-    """The grid's cells in order: plain, picklable dicts that ``run_cell`` takes."""
-    cells = []
+def cells_of(spec, base_dir=".", max_cells=MAX_CELLS):
+    """The grid's cells in order: plain, picklable dicts that ``run_cell`` takes; ValueError when there
+    are more than ``max_cells``, when a cell's options are not valid PlannerOptions, or when two cells
+    would share an id."""
+    count = int(np.prod([len(spec[axis]) for axis in ("robots", "moves", "methods", "seeds", "budgets", "scenarios",
+                                                      "robustness")], dtype=object))
+    if count > max_cells:
+        raise ValueError(f"the spec has {count} cells, more than the limit of {max_cells} (allow more with "
+                         f"--max-cells / max_cells)")
+    cells, checked, ids = [], set(), {}
     for robot in spec["robots"]:
         source = _robot_source(robot, base_dir)
         for move, budget, scenario, robustness in (
@@ -185,9 +223,25 @@ def cells_of(spec, base_dir="."):
                             "robustness": robustness, "seed": seed}
                     cell = {"axes": axes, "robot": source, "move": dict(spec["moves"][move]), "options": options,
                             "held_out": spec["held_out"]}
+                    _check_options(options, axes, checked)
                     cell["id"] = _cell_id(cell)
+                    if cell["id"] in ids:
+                        raise ValueError(f"cells {ids[cell['id']]} and {axes} have the same id '{cell['id']}'")
+                    ids[cell["id"]] = axes
                     cells.append(cell)
     return cells
+
+
+def _check_options(options, axes, checked):
+    """Builds a cell's PlannerOptions once per combination of axes but the seed (a bad value fails here,
+    before any cell runs, naming the cell)."""
+    key = tuple(axes[axis] for axis in AXES if axis != "seed")
+    if key not in checked:
+        try:
+            options_from_dict(options)
+        except ValueError as e:
+            raise ValueError(f"cell {dict(zip(AXES, key))}: {e}") from None
+        checked.add(key)
 
 
 def _cell_id(cell):
@@ -195,8 +249,12 @@ def _cell_id(cell):
     a stale result under the same names."""
     digest = hashlib.sha256(json.dumps({k: cell[k] for k in ("robot", "move", "options", "held_out")}, sort_keys=True)
                             .encode()).hexdigest()[:10]
-    readable = "-".join(str(cell["axes"][axis]) for axis in AXES)
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in readable) + "-" + digest
+    return _id_text("-".join(str(cell["axes"][axis]) for axis in AXES)) + "-" + digest
+
+
+def _id_text(text):
+    """``text`` as the cell ids write it: letters, digits and -_. kept, any other character _."""
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in text)
 
 
 def _flat(prefix, values):
@@ -246,12 +304,13 @@ def _held_out_columns(plan, held_out):
     return columns
 
 
-def sweep(spec, out, *, engine="local", address=None, workers=None, progress=True, echo=print):
+def sweep(spec, out, *, engine="local", address=None, workers=None, progress=True, echo=print,
+          max_cells=MAX_CELLS):
     """Runs every cell of ``spec`` (a YAML path or a mapping) not yet finished in ``out``, then writes the
     tables, figures and sweep.json (see the module's docstring); returns the rows in grid order."""
     started = time.perf_counter()
     spec, base_dir = load_spec(spec)
-    cells = cells_of(spec, base_dir)
+    cells = cells_of(spec, base_dir, max_cells)
     for folder in ("cells", "plans", "figures"):
         os.makedirs(os.path.join(out, folder), exist_ok=True)
     todo = [c for c in cells if not os.path.isfile(_record_path(out, c))]

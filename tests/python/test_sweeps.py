@@ -94,7 +94,7 @@ def test_cells_plan_on_one_thread_with_the_seed_everywhere():
 @pytest.mark.parametrize("change, message", [
     ({"methods": ["pid", "magic"]}, "methods: unknown method 'magic'"),
     ({"methods": []}, "methods: must be a non-empty list of names"),
-    ({"seeds": [0, -1]}, "seeds: must be a non-empty list of non-negative integers"),
+    ({"seeds": [0, -1]}, "seeds: must be a non-empty list of integers 0 to 8999999999999999, got -1"),
     ({"seeds": [1, 1]}, "seeds: repeated seeds"),
     ({"budgets": {"b": {"particles": 4, "generations": 3}}}, r"budgets.b: unknown keys \['generations'\]"),
     ({"moves": {"m": {"q_start": [0, 0, 0]}}}, r"moves.m: missing \['duration', 'q_goal'\]"),
