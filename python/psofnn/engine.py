@@ -8,7 +8,9 @@ up to ``MAX_RETRIES`` times; an exception raised by ``fn`` itself is not retried
 Engines:
   ``local``: a process pool on this machine's cores. Workers are started with ``spawn`` (never
   ``fork``: a forked child of a process whose OpenMP pool is running can deadlock) and run one OpenMP
-  thread each (``OMP_NUM_THREADS=1``), so ``workers`` processes use ``workers`` cores.
+  thread each (``OMP_NUM_THREADS=1``), so ``workers`` processes use ``workers`` cores. They stay in
+  the caller's process group (Ctrl-C reaches them) and, on Linux, die with it: each asks for SIGKILL
+  when its parent dies (``PR_SET_PDEATHSIG``), so even a caller killed with SIGKILL leaves no worker.
   ``ray``: Ray tasks (``pip install psofnn[ray]``), one CPU each. Without ``address`` Ray starts
   in-process on this machine, on the loopback interface only and with token authentication: before Ray
   is imported ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0`` is set (Ray reads it once, at import, to choose
@@ -22,10 +24,12 @@ Engines:
 """
 import concurrent.futures as cf
 import contextlib
+import ctypes
 import ipaddress
 import multiprocessing
 import os
 import secrets
+import signal
 import sys
 
 from tqdm import tqdm
@@ -37,6 +41,7 @@ ENGINES = ("local", "ray")
 MAX_RETRIES = 3
 #: The environment of every local worker process: one OpenMP thread, the cores go to the workers.
 WORKER_ENV = {"OMP_NUM_THREADS": "1"}
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 def default_workers():
@@ -111,10 +116,21 @@ def _run_local(fn, cells, workers):
         pending = sorted(broken)
 
 
+def _die_with(parent):
+    """A local worker's first act: SIGKILL when its parent dies (Linux), and an exit now if it already has."""
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+
 def _local_round(fn, cells, pending, workers, context, deaths, broken):
     """Runs ``pending`` on one pool, yielding results; appends to ``broken`` the cells to run again
     because a worker died."""
-    executor = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    executor = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_die_with,
+                                      initargs=(os.getpid(),))
     try:
         with _environment(WORKER_ENV):  # workers are spawned on submit
             futures = {executor.submit(fn, cells[i]): i for i in pending}

@@ -37,9 +37,18 @@ Each cell's result depends only on the spec and its seed: every cell plans on on
     summary.csv/.md   per group of cells that differ only in their seed: n, median and IQR of every metric
     figures/*.png     each key metric across seeds, one box per group
     sweep.json        the spec, engine, workers, cells run and skipped, wall time, cells per minute
+    .sweep.lock       held (flock) while a sweep writes to DIR: a second sweep into it is refused
+
+Every file is written under a temporary name and renamed into place, a plan before its record, so a
+record names a finished cell whose plan is complete even when the sweep is killed (a re-run then
+runs only the cells without a record).
 """
+import contextlib
 import csv
+import fcntl
+import glob
 import hashlib
+import io
 import json
 import os
 import socket
@@ -68,6 +77,8 @@ KEY_METRICS = ("cost_total", "tool_rms_mm", "jitter_peak_mm", "static_error_mm",
 MAX_CELLS = 10_000
 #: Largest seed: a plan carries it and the disturbances' seed (seed + 1), both read back up to 9e15.
 MAX_SEED = 9 * 10**15 - 1
+#: The lock file a sweep holds in its output folder.
+LOCK_NAME = ".sweep.lock"
 _DEFAULT_BUDGETS = {"quick": {"particles": 8, "iterations": 20}}
 _KNOWN_KEYS = {"robots", "moves", "methods", "seeds", "budgets", "scenarios", "robustness", "options", "held_out"}
 _MOVE_KEYS = {"q_start", "q_goal", "duration", "hold"}
@@ -311,6 +322,31 @@ def sweep(spec, out, *, engine="local", address=None, workers=None, progress=Tru
     started = time.perf_counter()
     spec, base_dir = load_spec(spec)
     cells = cells_of(spec, base_dir, max_cells)
+    os.makedirs(out, exist_ok=True)
+    with _locked(out):
+        return _sweep_cells(spec, cells, out, started, engine, address, workers, progress, echo)
+
+
+@contextlib.contextmanager
+def _locked(out):
+    """Holds the folder's lock (RuntimeError when another sweep holds it); temporary files a killed
+    sweep left behind are removed once it is ours."""
+    path = os.path.join(out, LOCK_NAME)
+    fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RuntimeError(f"{out}: another sweep is writing to this folder (it holds {path}); wait for it to "
+                               "end or choose another --out") from None
+        for stale in glob.glob(os.path.join(glob.escape(out), "*", "*.tmp")):
+            os.remove(stale)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _sweep_cells(spec, cells, out, started, engine, address, workers, progress, echo):
     for folder in ("cells", "plans", "figures"):
         os.makedirs(os.path.join(out, folder), exist_ok=True)
     todo = [c for c in cells if not os.path.isfile(_record_path(out, c))]
@@ -326,8 +362,7 @@ def sweep(spec, out, *, engine="local", address=None, workers=None, progress=Tru
         engines.default_workers() if engine == "local" else None), "cells": len(cells), "ran": len(todo),
         "skipped": len(cells) - len(todo), "seconds": ran,
         "cells_per_minute": 60.0 * len(todo) / ran if todo else None, "files": files}
-    with open(os.path.join(out, "sweep.json"), "w") as f:
-        json.dump(info, f, indent=2)
+    _write(os.path.join(out, "sweep.json"), json.dumps(info, indent=2))
     echo(f"wrote {out}/ ({len(todo)} cells in {ran:.1f} s)")
     return rows
 
@@ -337,14 +372,29 @@ def _record_path(out, cell):
 
 
 def _keep(out, cell, row):
-    """Writes the plan, then the record (atomically: a record exists only for a finished cell)."""
+    """Writes the plan, then the record (each whole or not at all: a record exists only for a finished
+    cell whose plan is complete)."""
     row = dict(row)
-    with open(os.path.join(out, "plans", f"{cell['id']}.yaml"), "w") as f:
-        f.write(row.pop("plan_yaml"))
-    path = _record_path(out, cell)
-    with open(path + ".tmp", "w") as f:
-        json.dump(row, f)
-    os.replace(path + ".tmp", path)
+    _write(os.path.join(out, "plans", f"{cell['id']}.yaml"), row.pop("plan_yaml"))
+    _write(_record_path(out, cell), json.dumps(row))
+
+
+def _write(path, text):
+    """Writes ``text`` to a temporary file beside ``path``, then renames it to ``path``."""
+    temporary = f"{path}.{os.getpid()}.tmp"
+    with open(temporary, "w", newline="") as f:
+        f.write(text)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(temporary, path)
+
+
+def _csv_text(fieldnames, rows, **options):
+    text = io.StringIO()
+    writer = csv.DictWriter(text, fieldnames=fieldnames, **options)
+    writer.writeheader()
+    writer.writerows(rows)
+    return text.getvalue()
 
 
 def _load_record(out, cell):
@@ -372,10 +422,7 @@ def _write_results(out, rows):
     for row in rows:  # a robot with more joints adds columns
         columns += [k for k in row if k not in columns]
     ordered = [c for c in columns if c not in TIMING_COLUMNS] + list(TIMING_COLUMNS)
-    with open(files["table"], "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=ordered, restval="")
-        writer.writeheader()
-        writer.writerows(rows)
+    _write(files["table"], _csv_text(ordered, rows, restval=""))
     metrics, groups = _numeric(rows), _groups(rows)
     summary = []
     for key, members in groups.items():
@@ -385,12 +432,8 @@ def _write_results(out, rows):
             q25, median, q75 = _quartiles([r[metric] for r in members])
             entry[f"{metric}_median"], entry[f"{metric}_iqr"] = median, 0.0 if q75 == q25 else q75 - q25
         summary.append(entry)
-    with open(files["summary_csv"], "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(summary[0]))
-        writer.writeheader()
-        writer.writerows(summary)
-    with open(files["summary_md"], "w") as f:
-        f.write(_summary_markdown(summary, [m for m in KEY_METRICS if m in metrics]))
+    _write(files["summary_csv"], _csv_text(list(summary[0]), summary))
+    _write(files["summary_md"], _summary_markdown(summary, [m for m in KEY_METRICS if m in metrics]))
     files["figures"] = _figures(out, groups, [m for m in KEY_METRICS if m in metrics])
     return files
 
