@@ -572,11 +572,19 @@ class PlantOptions:
         ...
 class SensorOptions:
     """
-    The encoders: noise, resolution, speed estimates.
+    The encoders: noise, resolution, delay, speed estimates.
     """
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def delay_cycles(self) -> int:
+        """
+        the loop reads the samples of this many cycles before (0 to 100)
+        """
+    @delay_cycles.setter
+    def delay_cycles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def link_noise(self) -> float:
@@ -1225,6 +1233,14 @@ class ScenarioPerturbation:
     def validate(self, dof: typing.SupportsInt | typing.SupportsIndex, where: str = 'perturbation') -> None:
         ...
     @property
+    def bump(self) -> tuple[float, float, int, float] | None:
+        """
+        (time after the move's end [s], duration [s], joint, amplitude [N m]) of a link-side torque pulse, or None
+        """
+    @bump.setter
+    def bump(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex, typing.SupportsInt | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex] | None) -> None:
+        ...
+    @property
     def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
         motor-side Coulomb friction [N m]
@@ -1241,6 +1257,22 @@ class ScenarioPerturbation:
     def damping_scale(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
     @property
+    def delay_cycles(self) -> int | None:
+        """
+        measurement delay [cycles]
+        """
+    @delay_cycles.setter
+    def delay_cycles(self, arg0: typing.SupportsInt | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def encoder_counts(self) -> int | None:
+        """
+        encoder counts per revolution (quantization 2 pi / counts)
+        """
+    @encoder_counts.setter
+    def encoder_counts(self, arg0: typing.SupportsInt | typing.SupportsIndex | None) -> None:
+        ...
+    @property
     def extra_hold(self) -> float:
         """
         added to the hold [s]
@@ -1249,12 +1281,28 @@ class ScenarioPerturbation:
     def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def noise_scale(self) -> float:
+        """
+        factor on the encoder noise sigma
+        """
+    @noise_scale.setter
+    def noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def payload(self) -> float | None:
         """
         tool payload [kg]
         """
     @payload.setter
     def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def payload_change(self) -> tuple[float, float] | None:
+        """
+        (time after the move's end [s], mass [kg]): the payload from then on (an instrument swap), or None
+        """
+    @payload_change.setter
+    def payload_change(self, arg1: tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex] | None) -> None:
         ...
     @property
     def ripple_frequency_scale(self) -> float:
