@@ -376,10 +376,13 @@ LoopOptions loop_key_from(const char* key, const py::object& value, int dof) {
 py::list faults_list(const std::vector<SensorFault>& faults) {
   py::list out;
   for (const SensorFault& f : faults) {
-    out.append(py::dict(py::arg("type") = name_of(kSensorFaultKindNames, f.kind),
-                        py::arg("encoder") = f.motor_side ? "motor" : "link", py::arg("joint") = f.joint,
-                        py::arg("start") = f.start, py::arg("stop") = f.stop, py::arg("offset") = f.offset,
-                        py::arg("rate") = f.rate));
+    py::dict fault(py::arg("type") = name_of(kSensorFaultKindNames, f.kind),
+                   py::arg("encoder") = f.motor_side ? "motor" : "link", py::arg("joint") = f.joint,
+                   py::arg("start") = f.start, py::arg("stop") = f.stop);
+    // The loop config's keys: a jump's offset, a drift's rate.
+    if (f.kind == SensorFaultKind::Jump) fault["offset"] = f.offset;
+    if (f.kind == SensorFaultKind::Drift) fault["rate"] = f.rate;
+    out.append(fault);
   }
   return out;
 }
