@@ -1,10 +1,12 @@
 #include <pybind11/pybind11.h>
 
 #include <cstring>
+#include <filesystem>
 #include <new>
 
 #include "expose.hpp"
 #include "psofnn/common.hpp"
+#include "psofnn/io/loop_config.hpp"
 
 namespace py = pybind11;
 
@@ -22,6 +24,11 @@ void set_error(PyObject* type, const char* what) {
 }
 
 }  // namespace
+
+std::vector<std::string> preset_dirs(const std::vector<std::string>& first) {
+  const std::string init = py::module_::import("psofnn").attr("__file__").cast<std::string>();
+  return io::preset_search_path(first, {(std::filesystem::path(init).parent_path() / "data").string()});
+}
 
 void expose_common(py::module_& m) {
   m.attr("MAX_DOF") = kMaxDof;

@@ -13,6 +13,7 @@
 #include "options_binding.hpp"
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/plan_file.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
 
@@ -48,10 +49,6 @@ py::array view(const LoopLog::Rows& m, int rows, const py::handle& owner) {
 }
 
 
-std::vector<std::string> preset_dirs() {
-  const std::string init = py::module_::import("psofnn").attr("__file__").cast<std::string>();
-  return {(std::filesystem::path(init).parent_path() / "data").string()};
-}
 
 // The loop option keys (period, steps, plant, ...) of a dict, read by the same reader as configs.
 LoopOptions options_from_dict(const py::dict& options, int dof) {
@@ -62,9 +59,10 @@ std::unique_ptr<ControlLoop> loop_from_yaml(const std::string& source) {
   std::error_code error;
   // A one-line source naming anything on disk is a path: the file reader says why it cannot be read.
   if (source.find('\n') == std::string::npos && std::filesystem::exists(source, error)) {
-    return io::load_loop_config(source, preset_dirs()).make_loop();
+    return io::load_plan_config(source, preset_dirs({})).loop.make_loop();
   }
-  return io::parse_loop_config(source, std::filesystem::current_path().string(), preset_dirs()).make_loop();
+  return io::parse_plan_config(source, std::filesystem::current_path().string(), preset_dirs({}), "<string>")
+      .loop.make_loop();
 }
 
 TrajectorySample reference_sample(const DoubleArray& q, const DoubleArray& qd, const std::optional<DoubleArray>& qdd,
@@ -297,8 +295,20 @@ void expose_log(py::module_& m) {
   }
   log.def("to_csv", [](const LoopLog& l, const std::string& path) { io::save_log_csv(l, path, "LoopLog.to_csv"); },
           py::arg("path"), "Writes the log as CSV, the columns of psofnn_rt --csv (docs/file-formats.md); numbers read back exactly.")
-      .def_static("from_csv", &io::load_log_csv, py::arg("path"),
-                  "A log read back from such a CSV file (period from t; first fault from the faults column).")
+      .def_static(
+          "from_csv",
+          [](const std::string& path, bool drop_partial) {
+            std::string dropped;
+            LoopLog log = io::load_log_csv(path, drop_partial, &dropped);
+            if (!dropped.empty() && PyErr_WarnEx(PyExc_UserWarning, dropped.c_str(), 1) != 0) {
+              throw py::error_already_set();  // the warning was turned into an error
+            }
+            return log;
+          },
+          py::arg("path"), py::arg("drop_partial") = false,
+          "A log read back from such a CSV file, streamed (period from t; first fault from the faults column). "
+          "A last row cut short while the file was written (the writer was killed) is an error, or, with "
+          "drop_partial, left out with a UserWarning saying so.")
       .def("__repr__", [](const LoopLog& l) {
     return "<psofnn.LoopLog dof=" + std::to_string(l.dof) + " size=" + std::to_string(l.size) + "/" +
            std::to_string(l.capacity()) + " period=" + format_value(l.period) + " s first_fault=" +
@@ -334,7 +344,7 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def("step", &ControlLoop::step)
       .def("run",
            [](ControlLoop& loop, std::optional<int> steps) -> const LoopLog& {
-             run_interruptible(loop, steps ? *steps : loop.options().steps - loop.log().size, false);
+             run_interruptible(loop, steps ? *steps : loop.options().steps - loop.log().size);
              return loop.log();
            },
            py::arg("steps") = py::none(), py::return_value_policy::reference_internal,
@@ -464,7 +474,7 @@ the attributes, e.g. LoopOptions(period=2e-3); nested options change in place (o
       .def(keyword_init<LoopOptions>())
       .def_readwrite("period", &LoopOptions::period, "control period [s]")
       .def_readwrite("steps", &LoopOptions::steps, "log capacity (cycles)")
-      .def_readwrite("hold_start", &LoopOptions::hold_start, "metrics' hold window start [s]; NaN = reference duration")
+      .def_readwrite("hold_start", &LoopOptions::hold_start, "metrics' hold window start [s]; None: the reference's duration")
       .def_readwrite("plant", &LoopOptions::plant)
       .def_readwrite("sensors", &LoopOptions::sensors)
       .def_readwrite("disturbances", &LoopOptions::disturbances)

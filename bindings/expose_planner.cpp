@@ -222,7 +222,7 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
           "the PSO tunes the controller; False: its default initialization (fnn on the quintic only)")
       .def_readwrite("loop", &PlannerOptions::loop,
                      "period, plant, sensors, further disturbances, faults and safety of every move; steps "
-                     "and hold_start are the move's (leave them 0 and NaN)")
+                     "and hold_start are the move's (leave them 0 and None)")
       .def_readwrite("flexible", &PlannerOptions::flexible, "plant with the robot's joint flexibility")
       .def_readwrite("family", &PlannerOptions::family, "the randomized set the PSO tunes on (count 1: the loop only)")
       .def_readwrite("weights", &PlannerOptions::weights)
@@ -318,7 +318,7 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_property_readonly("q_goal", [](const Plan& p) { return to_array(p.q_goal()); })
       .def_property_readonly("duration", &Plan::duration, "[s]")
       .def_property_readonly("hold", &Plan::hold, "[s]")
-      .def_property_readonly("hold_start", [](const Plan& p) { return p.loop_options.hold_start; })
+      .def_property_readonly("hold_start", [](const Plan& p) { return p.loop_options.hold_start.value_or(p.duration()); }, "[s]")
       .def_property_readonly("period", [](const Plan& p) { return p.loop_options.period; })
       .def_property_readonly("steps", [](const Plan& p) { return p.loop_options.steps; })
       .def_property_readonly("disturbances",
@@ -380,9 +380,9 @@ jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) 
           [](const Plan& p, const py::object& disturbances) {
             const DisturbanceOptions d = disturbances.is_none() ? p.loop_options.disturbances
                                                                 : disturbances_from(disturbances, p.robot->dof());
-            const std::unique_ptr<ControlLoop> loop = p.make_loop(d);
-            run_interruptible(*loop, loop->options().steps, true);
-            return loop->log();
+            const std::function<bool()> keep_going = python_keep_going();
+            py::gil_scoped_release release;
+            return p.simulate(d, keep_going);
           },
           py::arg("disturbances") = py::none(), R"doc(
 Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
@@ -392,8 +392,17 @@ or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "st
 )doc")
       .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })
       .def("save", [](const Plan& p, const std::string& path) { io::save_plan(p, path); }, py::arg("path"), "writes the loop config psofnn_rt runs")
-      .def_static("load", &io::load_plan, py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
-                  "reads a saved plan (no PSO history; metrics re-simulated)")
+      .def_static(
+          "load",
+          [](const std::string& path, const std::vector<std::string>& dirs) {
+            const std::vector<std::string> search = preset_dirs(dirs);
+            const std::function<bool()> keep_going = python_keep_going();
+            py::gil_scoped_release release;
+            return io::load_plan(path, search, keep_going);
+          },
+          py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
+          "reads a saved plan (no PSO history; metrics re-simulated); robot presets are searched in "
+          "preset_dirs, $PSOFNN_DATA_DIR, then the package's, as psofnn_rt searches them")
       .def("__repr__", [](const Plan& p) { return repr_of(p); });
 }
 

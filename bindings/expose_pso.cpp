@@ -44,7 +44,7 @@ std::string describe(const BenchmarkFunction& f) {
 BenchmarkKind kind_named(const std::string& name) { return BenchmarkFunction::from_name(name).kind(); }
 
 // The Python side of a run: the user's callback (None, or progress -> False to stop) and Ctrl-C.
-// Without a callback the GIL is taken only every 50 ms, to look for a pending signal.
+// Without a callback the GIL is taken only every kSignalCheckIntervalMs, to look for a pending signal.
 class PythonCallback {
  public:
   explicit PythonCallback(py::object callback) : callback_(std::move(callback)) {}
@@ -52,7 +52,7 @@ class PythonCallback {
   bool operator()(const PsoProgress& progress) {
     const auto now = std::chrono::steady_clock::now();
     if (callback_.is_none() && now < next_signal_check_) return true;
-    next_signal_check_ = now + std::chrono::milliseconds(50);
+    next_signal_check_ = now + std::chrono::milliseconds(kSignalCheckIntervalMs);
     py::gil_scoped_acquire acquire;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     if (callback_.is_none()) return true;

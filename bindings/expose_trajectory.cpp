@@ -187,6 +187,7 @@ void expose_trajectory(py::module_& m) {
            py::arg("damping_ratio"))
       .def_property_readonly("amplitudes", &ShapedTrajectory::amplitudes, "Impulse amplitudes (sum 1).")
       .def_property_readonly("impulse_times", &ShapedTrajectory::impulse_times, "Impulse times [s].")
+      .def_property_readonly("depth", &ShapedTrajectory::depth, "shapers in this reference, itself included (at most 4)")
       .def("__repr__", [](const ShapedTrajectory& t) {
         const auto& a = t.amplitudes();
         return describe(t, "ShapedTrajectory", ", amplitudes=[" + format_value(a[0]) + ", " +

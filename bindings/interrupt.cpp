@@ -10,22 +10,13 @@ namespace py = pybind11;
 
 namespace psofnn::python {
 
-int run_interruptible(ControlLoop& loop, int steps, bool release_gil) {
-  require(steps >= 0, "steps", "must be >= 0", steps);
-  int done = 0;
-  while (done < steps) {
-    const int chunk = std::min(steps - done, kCyclesPerSignalCheck);
-    int ran = 0;
-    if (release_gil) {
-      py::gil_scoped_release release;
-      ran = loop.run(chunk);
-    } else {
-      ran = loop.run(chunk);
-    }
-    done += ran;
-    check_signals();
-    if (ran < chunk) break;
-  }
+int run_interruptible(ControlLoop& loop, int steps) {
+  bool interrupted = false;
+  const int done = loop.run(steps, [&] {
+    interrupted = PyErr_CheckSignals() != 0;
+    return !interrupted;
+  });
+  if (interrupted) throw py::error_already_set();
   return done;
 }
 
@@ -34,7 +25,7 @@ std::function<bool()> python_keep_going() {
   return [next_check] {
     const auto now = std::chrono::steady_clock::now();
     if (now < *next_check) return true;
-    *next_check = now + std::chrono::milliseconds(50);
+    *next_check = now + std::chrono::milliseconds(kSignalCheckIntervalMs);
     py::gil_scoped_acquire gil;
     if (PyErr_CheckSignals() == 0) return true;
     PyErr_Clear();  // raised again as KeyboardInterrupt from the InterruptedError

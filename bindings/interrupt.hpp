@@ -16,16 +16,18 @@ inline void check_signals() {
   if (PyErr_CheckSignals() != 0) throw pybind11::error_already_set();
 }
 
+//! Longest wait between two looks for Ctrl-C by python_keep_going [ms]. Asked after every cycle,
+//! it stops a run within this plus one cycle (docs/design.md: a cycle's cost is bounded).
+constexpr int kSignalCheckIntervalMs = 20;
+
 //! A keep-going hook for C++ code running without the GIL: false once Ctrl-C (a pending Python
-//! signal) arrived; takes the GIL at most every 50 ms. Call it on the thread that released the GIL.
+//! signal) arrived; takes the GIL at most every kSignalCheckIntervalMs. Call it on the thread that
+//! released the GIL.
 std::function<bool()> python_keep_going();
 
-//! Cycles between two looks for Ctrl-C (about 10 ms of simulation).
-constexpr int kCyclesPerSignalCheck = 1000;
-
-//! loop.run(steps) in chunks with Ctrl-C checked between them; without the GIL while a chunk runs
-//! when release_gil (the loop must then be owned by the caller alone). Returns the cycles run.
-int run_interruptible(ControlLoop& loop, int steps, bool release_gil);
+//! loop.run(steps) with the GIL held, Ctrl-C looked for after every cycle (raised as
+//! KeyboardInterrupt; the log keeps the cycles run). Returns the cycles run.
+int run_interruptible(ControlLoop& loop, int steps);
 
 //! Marks `object` busy for the guard's lifetime. A second thread using it meanwhile gets
 //! RuntimeError("<what>: already in use by another thread; ...") instead of corrupting it.

@@ -1,5 +1,6 @@
 // psofnn_rt: runs a loop config (YAML) with no Python, optionally paced in real time, prints
-// cycle-time statistics and writes the log as CSV.
+// cycle-time statistics and streams the log as CSV (flushed every 100 ms, so a killed run keeps
+// all but its last 100 ms).
 // Exit status: 0 ran without fault, 1 ran but the loop recorded a fault, 2 bad usage or config,
 // 130 stopped by SIGINT or SIGTERM (after the current cycle; statistics and CSV cover the cycles run).
 #include <sched.h>
@@ -15,11 +16,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/plan_file.hpp"
 
 namespace {
 
@@ -68,8 +71,9 @@ struct Timing {
   int overruns = 0;              // cycles that ended after their deadline
 };
 
-// Runs until the log is full or the plant halts; paced to absolute deadlines when realtime.
-Timing run(psofnn::ControlLoop& loop, bool realtime) {
+// Runs until the log is full or the plant halts; paced to absolute deadlines when realtime. Each
+// cycle's row is handed to the CSV stream, if any (an atomic store).
+Timing run(psofnn::ControlLoop& loop, bool realtime, psofnn::io::LogCsvStream* csv) {
   Timing timing;
   timing.cycle_us.reserve(loop.options().steps);
   const auto period_ns = static_cast<std::int64_t>(loop.options().period * 1e9);
@@ -79,6 +83,7 @@ Timing run(psofnn::ControlLoop& loop, bool realtime) {
     const psofnn::LoopStatus status = loop.step();
     const std::int64_t end = now_ns();
     if (status == psofnn::LoopStatus::LogFull) break;
+    if (csv != nullptr) csv->publish(loop.log().size);
     timing.cycle_us.push_back(1e-3 * static_cast<double>(end - start));
     deadline += period_ns;
     if (end > (realtime ? deadline : start + period_ns)) ++timing.overruns;
@@ -131,14 +136,13 @@ void add_installed_preset_dirs(std::vector<std::string>& dirs) {
 // --data-dir, $PSOFNN_DATA_DIR, the installed package's presets, the source tree's data/ (a build-tree
 // executable; an installed one must not depend on the machine it was built on).
 std::vector<std::string> preset_dirs(const std::string& data_dir) {
-  std::vector<std::string> dirs;
-  if (!data_dir.empty()) dirs.push_back(data_dir);
-  if (const char* env = std::getenv("PSOFNN_DATA_DIR")) dirs.emplace_back(env);
-  add_installed_preset_dirs(dirs);
+  std::vector<std::string> installed;
+  add_installed_preset_dirs(installed);
 #ifdef PSOFNN_DATA
-  dirs.emplace_back(PSOFNN_DATA);
+  installed.emplace_back(PSOFNN_DATA);
 #endif
-  return dirs;
+  return psofnn::io::preset_search_path(data_dir.empty() ? std::vector<std::string>{} : std::vector{data_dir},
+                                        installed);
 }
 
 }  // namespace
@@ -152,7 +156,7 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "cycles to run (default: the config's steps)")
       ->check(CLI::Range(1, psofnn::kMaxLoopSteps));
   app.add_flag("--realtime", realtime, "pace cycles to the period (absolute deadlines, SCHED_FIFO, locked memory)");
-  app.add_option("--csv", csv_path, "write the log to this CSV file");
+  app.add_option("--csv", csv_path, "stream the log to this CSV file (flushed every 100 ms)");
   app.add_option("--data-dir", data_dir,
                  "folder of robot presets (<name>.yaml); searched before $PSOFNN_DATA_DIR and the installed "
                  "package's presets");
@@ -163,14 +167,18 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    psofnn::io::LoopConfig config = psofnn::io::load_loop_config(config_path, preset_dirs(data_dir));
+    // Read as Plan.load reads it: a saved plan's `plan:` map is checked too.
+    psofnn::io::LoopConfig config = psofnn::io::load_plan_config(config_path, preset_dirs(data_dir)).loop;
     if (steps > 0) config.options.steps = steps;
     auto loop = config.make_loop();
+    // Started before SCHED_FIFO is entered, so the writer thread keeps the normal scheduler.
+    std::unique_ptr<psofnn::io::LogCsvStream> csv;
+    if (!csv_path.empty()) csv = std::make_unique<psofnn::io::LogCsvStream>(loop->log(), csv_path, 0.1, "--csv");
     install_stop_handlers();
     if (realtime) enter_realtime();
-    print_statistics(run(*loop, realtime), realtime);
+    print_statistics(run(*loop, realtime, csv.get()), realtime);
     const LoopLog& log = loop->log();
-    if (!csv_path.empty()) psofnn::io::save_log_csv(log, csv_path, "--csv");
+    if (csv) csv->finish();
     if (stop_signal != 0) {
       std::printf("stopped by %s after %d cycles\n", stop_signal == SIGINT ? "SIGINT" : "SIGTERM", log.size);
     }

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 
 #include <yaml-cpp/yaml.h>
@@ -94,6 +97,20 @@ std::size_t allocation_count() { return g_allocations.load(std::memory_order_rel
 std::string data_path(const std::string& name) { return std::string(PSOFNN_TEST_DATA) + "/" + name; }
 
 std::string preset_dir() { return PSOFNN_PRESETS; }
+
+std::string temp_path(const std::string& name) {
+  struct Folder {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("psofnn_test_" + std::to_string(::getpid()));
+    Folder() { std::filesystem::create_directories(path); }
+    ~Folder() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Folder folder;
+  return (folder.path / name).string();
+}
 
 std::string preset_path(const std::string& name) { return preset_dir() + "/" + name + ".yaml"; }
 

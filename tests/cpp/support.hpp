@@ -31,6 +31,9 @@ std::string preset_dir();
 //! Absolute path of the robot file of preset `name` ("paper3", "arm7").
 std::string preset_path(const std::string& name);
 
+//! A path `name` in a folder of this test process under the system's temporary folder, removed when
+//! the process exits.
+std::string temp_path(const std::string& name);
 //! Expects `call` to throw an InvalidInputError whose message contains `fragment`.
 void expect_invalid(const std::function<void()>& call, const std::string& fragment);
 //! Whether two logs hold the same rows, bit for bit.

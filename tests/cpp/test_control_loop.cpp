@@ -39,6 +39,20 @@ TEST(ControlLoop, BitForBitDeterministicAcrossLoopsAndResets) {
   EXPECT_FALSE(same_log(first, c2->log()));
 }
 
+// keep_going is asked before every cycle, so a caller stops a run within one cycle of asking; the
+// cycles run are those of run(), bit for bit.
+TEST(ControlLoop, KeepGoingIsAskedEveryCycle) {
+  const io::LoopConfig c = config("paper3_pid.yaml");
+  auto loop = c.make_loop();
+  int asked = 0;
+  EXPECT_EQ(loop->run(3000, [&] { return ++asked <= 123; }), 123);
+  EXPECT_EQ(asked, 124);
+  EXPECT_EQ(loop->run(3000, [] { return true; }), 3000 - 123);
+  auto whole = c.make_loop();
+  whole->run(3000);
+  EXPECT_TRUE(same_log(whole->log(), loop->log()));
+}
+
 TEST(ControlLoop, HundredThousandStepsAllocateNothing) {
   io::LoopConfig c = config("paper3_fnn.yaml");
   c.options.steps = 100000;

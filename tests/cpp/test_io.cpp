@@ -15,6 +15,7 @@
 #include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/io/fnn_file.hpp"
 #include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/plan_file.hpp"
 #include "psofnn/io/robot_file.hpp"
 #include "psofnn/io/yaml.hpp"
 #include "psofnn/trajectory/trajectory.hpp"
@@ -185,6 +186,61 @@ TEST(Io, LoopConfigSensorDelayRoundTripsAndNamesBadValues) {
             "sensors.delay_cycles: must be in [0, 100] cycles, got -1");
   EXPECT_ERROR(io::parse_loop_config(with_delay("1.5"), dir), "sensors.delay_cycles: ");
   EXPECT_ERROR(io::parse_loop_config(with_delay("two"), dir), "sensors.delay_cycles: ");
+}
+
+// hold_start is unset or a finite number: NaN is refused, never read as "unset", and an unset
+// hold_start is written as no key.
+TEST(Io, HoldStartIsUnsetOrFinite) {
+  const std::string pid = io::read_file(psofnn::testing::data_path("control/paper3_pid.yaml"), "loop config");
+  const std::string dir = psofnn::testing::data_path("control");
+  EXPECT_FALSE(io::parse_loop_config(pid, dir).options.hold_start.has_value());
+  EXPECT_EQ(io::parse_loop_config(pid + "hold_start: 1.25\n", dir).options.hold_start, 1.25);
+  EXPECT_EQ(error_of([&] { io::parse_loop_config(pid + "hold_start: .nan\n", dir); }),
+            "hold_start: must be finite, got nan");
+  EXPECT_ERROR(io::parse_loop_config(pid + "hold_start: .inf\n", dir), "hold_start: must be finite");
+  LoopOptions nan;
+  nan.hold_start = std::nan("");
+  EXPECT_ERROR(nan.validate(3), "hold_start: must be finite");
+  YAML::Node root(YAML::NodeType::Map);
+  io::write_loop_options(root, LoopOptions(), true);
+  EXPECT_FALSE(root["hold_start"]);
+}
+
+// Loading a plan re-simulates it; keep_going stops that within a cycle (Ctrl-C in Plan.load).
+TEST(Io, LoadPlanStopsWhenKeepGoingSaysSo) {
+  const std::string plan = psofnn::testing::data_path("plans/pso_nn_30x60_k4.yaml");
+  int asked = 0;
+  EXPECT_THROW(io::load_plan(plan, {}, [&] { return ++asked < 100; }), InterruptedError);
+  EXPECT_EQ(asked, 100);
+  EXPECT_GT(io::load_plan(plan).loop_options.steps, 100);
+}
+
+// Shapers nest at most kMaxShapingDepth deep, in the API and in every file.
+TEST(Io, ShapedReferencesNestBoundedly) {
+  std::string nested = "{type: quintic, q0: [0, 0, 0], qf: [0.1, 0.1, 0.1], duration: 1}";
+  for (int depth = 1; depth <= kMaxShapingDepth + 1; ++depth) {
+    nested = "{type: shaped, frequency_hz: 5, base: " + nested + "}";
+    const std::string text = "robot: " + psofnn::testing::preset_path("paper3") +
+                             "\ncontroller: {type: pid, kp: 40, kd: 1}\nreference: " + nested + "\n";
+    if (depth <= kMaxShapingDepth) {
+      EXPECT_EQ(static_cast<const ShapedTrajectory&>(*io::parse_loop_config(text).reference).depth(), depth);
+    } else {
+      EXPECT_EQ(error_of([&] { io::parse_loop_config(text); }),
+                "reference: ShapedTrajectory: shapers: must nest at most 4 deep (each triples a cycle's reference "
+                "samples), got 5");
+    }
+  }
+}
+
+// Presets: first the caller's folders, then $PSOFNN_DATA_DIR when set and not empty, then the installed ones.
+TEST(Io, PresetSearchPathPutsTheEnvironmentBetween) {
+  unsetenv("PSOFNN_DATA_DIR");
+  EXPECT_EQ(io::preset_search_path({"first"}, {"installed"}), (std::vector<std::string>{"first", "installed"}));
+  setenv("PSOFNN_DATA_DIR", "env", 1);
+  EXPECT_EQ(io::preset_search_path({"first"}, {"installed"}), (std::vector<std::string>{"first", "env", "installed"}));
+  setenv("PSOFNN_DATA_DIR", "", 1);
+  EXPECT_EQ(io::preset_search_path({}, {"installed"}), (std::vector<std::string>{"installed"}));
+  unsetenv("PSOFNN_DATA_DIR");
 }
 
 TEST(Io, NetworkFileSizesAreBounded) {

@@ -99,5 +99,65 @@ TEST(LogCsv, ErrorsNameTheLineAndTheColumn) {
             "--csv: cannot write '/nonexistent/log.csv'");
 }
 
+
+// A row cut short by a killed writer: refused, naming the line, or left out when asked, with a note.
+TEST(LogCsv, PartialLastRowIsReportedOrDropped) {
+  const std::string text = csv_of(run_pid(5));
+  const std::string cut = text.substr(0, text.size() - 7);
+  EXPECT_EQ(invalid_input([&] { io::parse_log_csv(cut, "a.csv"); }),
+            "a.csv: line 6: the last row has no line end: it was cut short while the log was written "
+            "(drop_partial=true reads the rows before it)");
+  std::string dropped;
+  const LoopLog back = io::parse_log_csv(cut, "a.csv", true, &dropped);
+  EXPECT_EQ(back.size, 4);
+  EXPECT_EQ(dropped, "a.csv: line 6: the last row has no line end: it was cut short while the log was written; left out");
+  const std::string path = testing::temp_path("cut.csv");
+  io::write_file(path, cut, "test");
+  EXPECT_NE(invalid_input([&] { io::load_log_csv(path); }).find("line 6: the last row has no line end"),
+            std::string::npos);
+  dropped.clear();
+  EXPECT_TRUE(testing::same_log(io::load_log_csv(path, true, &dropped), back));
+  EXPECT_NE(dropped.find("left out"), std::string::npos);
+}
+
+// The file reader streams: the same log as the text reader, for logs far beyond the 64 MiB a text
+// file may have (shown on the line bound here; a whole line of every column is within it).
+TEST(LogCsv, FileReaderStreamsAndBoundsItsLines) {
+  const LoopLog log = run_pid(3000);
+  const std::string path = testing::temp_path("log.csv");
+  io::save_log_csv(log, path);
+  EXPECT_TRUE(testing::same_log(io::load_log_csv(path), io::parse_log_csv(csv_of(log))));
+  EXPECT_TRUE(testing::same_log(io::load_log_csv(path), log));
+  const std::string header = csv_of(LoopLog(1, 1, 1e-3));
+  io::write_file(path, header + std::string(200000, '1') + "\n", "test");
+  EXPECT_NE(invalid_input([&] { io::load_log_csv(path); }).find("line 2: longer than"), std::string::npos);
+  io::write_file(path, header.substr(0, header.size() - 1), "test");  // a header without its line end
+  EXPECT_EQ(io::load_log_csv(path).size, 0);
+  io::write_file(path, "", "test");
+  EXPECT_NE(invalid_input([&] { io::load_log_csv(path); }).find("empty"), std::string::npos);
+}
+
+// The stream writes the file save_log_csv writes, byte for byte, whatever the order of publishing.
+TEST(LogCsv, StreamWritesWhatSaveWrites) {
+  io::LoopConfig config = io::load_loop_config(testing::data_path("control/paper3_pid.yaml"));
+  auto loop = config.make_loop();
+  const std::string streamed = testing::temp_path("streamed.csv"), saved = testing::temp_path("saved.csv");
+  {
+    io::LogCsvStream stream(loop->log(), streamed, 0.001);
+    for (int k = 0; k < 3000; ++k) {
+      loop->step();
+      stream.publish(loop->log().size);
+    }
+    stream.finish();
+    stream.finish();
+  }
+  io::save_log_csv(loop->log(), saved);
+  EXPECT_EQ(io::read_file(streamed, "streamed"), io::read_file(saved, "saved"));
+  EXPECT_EQ(invalid_input([&] { io::LogCsvStream(loop->log(), "/nonexistent/log.csv", 0.1, "--csv"); }),
+            "--csv: cannot write '/nonexistent/log.csv'");
+  EXPECT_EQ(invalid_input([&] { io::LogCsvStream(loop->log(), streamed, 0.0, "--csv"); }),
+            "--csv: flush_interval: must be in (0, 60] s, got 0");
+}
+
 }  // namespace
 }  // namespace psofnn

@@ -509,7 +509,7 @@ TEST(PlannerOptions, MoveFieldsOfTheLoopAreRefused) {
   o.loop.steps = 0;
   o.loop.hold_start = 1.0;
   EXPECT_EQ(testing::invalid_input([&] { o.validate(3); }),
-            "loop.hold_start: is the move's duration: leave it unset (NaN), got 1");
+            "loop.hold_start: is the move's duration: leave it unset, got 1");
 }
 
 }  // namespace

@@ -1,15 +1,19 @@
 // psofnn_rt against the library: the same config gives the same log, bit for bit; bad configs
 // give a message naming the key and exit status 2.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
+#include "psofnn/io/plan_file.hpp"
 #include "support.hpp"
 
 namespace psofnn {
@@ -39,6 +43,7 @@ class RtApp : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!fs::exists(rt_path())) GTEST_SKIP() << "psofnn_rt not built (PSOFNN_BUILD_APPS=OFF)";
+    unsetenv("PSOFNN_DATA_DIR");  // the preset search below is the one each test sets
     dir_ = fs::temp_directory_path() / ("psofnn_rt_test_" + std::to_string(getpid()));
     fs::create_directories(dir_);
   }
@@ -90,6 +95,70 @@ TEST_F(RtApp, BadConfigNamesTheKeyAndExitsWithTwo) {
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(run_rt("").status, 2);
   EXPECT_EQ(run_rt(testing::data_path("control/paper3_pid.yaml") + " --steps -5").status, 2);
+}
+
+// psofnn_rt reads a file as Plan.load reads it: a bad `plan:` map or a NaN hold_start is refused by
+// both with the same message (before, psofnn_rt ignored `plan:` and took NaN for "unset").
+TEST_F(RtApp, RefusesWhatPlanLoadRefuses) {
+  const std::string parts = "robot: " + testing::preset_path("paper3") +
+                            "\ncontroller: {type: pid, kp: 40, kd: 1}\n"
+                            "reference: {type: quintic, q0: [0, 0, 0], qf: [1, 1, 1], duration: 1}\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"plan: {controller: pid, reference: quintic, tuned: maybe}\n", "plan.tuned"},
+      {"plan: {controller: pid, reference: quintic}\n", "plan.tuned"},
+      {"plan: {controller: pid, reference: quintic, tuned: true, tuning_scenarios: [{payload: -1}]}\n",
+       "plan.tuning_scenarios[0]"},
+      {"plan: {method: no_such_method}\n", "plan.method"},
+      {"hold_start: .nan\n", "hold_start: must be finite, got nan"}};
+  for (const auto& [extra, key] : cases) {
+    SCOPED_TRACE(extra);
+    const fs::path file = dir_ / "plan.yaml";
+    std::ofstream(file) << parts << extra;
+    const Result r = run_rt(file.string() + " --steps 5");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+    try {
+      io::load_plan(file.string());
+      ADD_FAILURE() << "load_plan accepted it";
+    } catch (const InvalidInputError& e) {
+      EXPECT_NE(r.output.find(e.what()), std::string::npos) << r.output << "\nload_plan: " << e.what();
+    }
+  }
+}
+
+// --csv streams: a run killed with SIGKILL leaves the rows flushed before it, bit for bit the
+// library's (before, the CSV was written only at the end, so nothing was left).
+TEST_F(RtApp, KilledRunKeepsItsStreamedRows) {
+  const std::string config = testing::data_path("control/paper3_pid.yaml");
+  const fs::path csv = dir_ / "killed.csv";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string exe = rt_path().string(), out = csv.string();
+    execl(exe.c_str(), exe.c_str(), config.c_str(), "--realtime", "--steps", "60000", "--csv", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Paced at 1 kHz: wait until at least 500 rows are on disk, then kill it mid-run.
+  std::size_t lines = 0;
+  for (int waited = 0; waited < 300 && lines < 501; ++waited) {
+    usleep(100000);
+    std::ifstream in(csv);
+    lines = static_cast<std::size_t>(std::count(std::istreambuf_iterator<char>(in), {}, '\n'));
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "psofnn_rt ended before it was killed";
+  ASSERT_GE(lines, 501u) << "fewer than 500 rows were written within 30 s";
+  const LoopLog kept = io::load_log_csv(csv.string(), true);
+  EXPECT_GE(kept.size, 500);
+  EXPECT_LT(kept.size, 60000);
+  io::LoopConfig whole = io::load_loop_config(config);
+  whole.options.steps = kept.size;
+  auto loop = whole.make_loop();
+  loop->run(kept.size);
+  EXPECT_TRUE(testing::same_log(loop->log(), kept));
 }
 
 TEST_F(RtApp, RobotPathIsRelativeToTheConfigAndPresetsResolve) {

@@ -183,7 +183,7 @@ TEST(ScenarioPerturbation, HoldFamiliesSetTheLoopsEventsAndEncoders) {
             "delay 2 cycles noise x20");
   // An event must act: it needs the move's end, and must start before the run ends.
   LoopOptions unset = o;
-  unset.hold_start = std::numeric_limits<double>::quiet_NaN();
+  unset.hold_start = std::nullopt;
   testing::expect_invalid([&] { perturb(robot, unset, p); },
                           "perturbation 'x'.bump.time: needs the loop's hold_start (the move's end) set, got 0.25");
   p.bump->time = 1.5;

@@ -80,6 +80,18 @@ def test_log_csv_reads_back_bit_for_bit_and_names_a_bad_header(control_config, t
         pf.LoopLog.from_csv(str(path))
 
 
+def test_a_cut_last_row_is_an_error_or_dropped_with_a_warning(control_config, tmp_path, assert_same_log):
+    log = pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(50)
+    path = tmp_path / "log.csv"
+    log.to_csv(str(path))
+    path.write_bytes(path.read_bytes()[:-9])  # killed while the 50th row was written
+    with pytest.raises(ValueError, match="line 51: the last row has no line end"):
+        pf.LoopLog.from_csv(str(path))
+    with pytest.warns(UserWarning, match="line 51: .* left out"):
+        back = pf.LoopLog.from_csv(str(path), drop_partial=True)
+    assert_same_log(back, pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(49))
+
+
 def test_evaluate_matches_the_loop_and_hand_checks(robot, control_config):
     pid_config = control_config("paper3_pid")
     loop = pf.ControlLoop.from_yaml(str(pid_config))

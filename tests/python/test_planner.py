@@ -1,4 +1,5 @@
 import re
+from importlib import resources
 import signal
 import subprocess
 
@@ -146,6 +147,55 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
 
 
+PARTS = ("controller: {type: pid, kp: 40, kd: 1}\n"
+         "reference: {type: quintic, q0: [0, 0, 0], qf: [1, 1, 1], duration: 1}\nsteps: 5\n")
+
+
+def test_plan_load_finds_presets_as_psofnn_rt_does(tmp_path, monkeypatch, psofnn_rt):
+    """A bare robot name is a preset: the package's, or one in preset_dirs or $PSOFNN_DATA_DIR first."""
+    monkeypatch.delenv("PSOFNN_DATA_DIR", raising=False)
+    path = tmp_path / "plan.yaml"
+    path.write_text("robot: paper3\n" + PARTS)
+    assert pf.Plan.load(str(path)).robot.dof == 3
+    own = tmp_path / "presets"
+    own.mkdir()
+    (own / "mine.yaml").write_text((resources.files("psofnn") / "data" / "paper3.yaml").read_text())
+    path.write_text("robot: mine\n" + PARTS)
+    with pytest.raises(ValueError, match="robot: no robot file or preset named 'mine'"):
+        pf.Plan.load(str(path))
+    assert pf.Plan.load(str(path), preset_dirs=[str(own)]).robot.dof == 3
+    monkeypatch.setenv("PSOFNN_DATA_DIR", str(own))
+    assert pf.Plan.load(str(path)).robot.dof == 3
+    assert pf.ControlLoop.from_yaml(str(path)).run(5).size == 5
+    done = subprocess.run([str(psofnn_rt), str(path)], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.parametrize("extra, key", [
+    ("plan: {controller: pid, reference: quintic, tuned: maybe}\n", "plan.tuned"),
+    ("plan: {method: no_such_method}\n", "plan.method"),
+    ("hold_start: .nan\n", "hold_start: must be finite, got nan"),
+])
+def test_every_reader_refuses_what_plan_load_refuses(tmp_path, robot, psofnn_rt, extra, key):
+    path = tmp_path / "plan.yaml"
+    path.write_text("robot: paper3\n" + PARTS + extra)
+    with pytest.raises(ValueError, match=re.escape(key)):
+        pf.Plan.load(str(path))
+    with pytest.raises(ValueError, match=re.escape(key)):
+        pf.ControlLoop.from_yaml(str(path))
+    with pytest.raises(ValueError, match=re.escape(key)):
+        pf.ControlLoop.from_yaml(path.read_text())
+    done = subprocess.run([str(psofnn_rt), str(path)], capture_output=True, text=True, check=False)
+    assert done.returncode == 2 and key in done.stderr, done.stderr
+
+
+def test_nan_hold_start_is_refused_not_unset():
+    assert pf.LoopOptions().hold_start is None
+    assert pf.LoopOptions(hold_start=1.5).hold_start == 1.5
+    with pytest.raises(ValueError, match="hold_start: must be finite"):
+        pf.LoopOptions(hold_start=float("nan")).validate(3)
+
+
 @pytest.mark.parametrize("integral", [False, True])
 def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log, integral):
     p = plan(robot, "pso_nn", fnn_integral=integral)
@@ -237,7 +287,7 @@ def test_loop_options_disturbances_and_ripple_round_trip():
 def test_loop_defaults_are_the_paper3_scenario():
     loop = pf.PlannerOptions().loop
     assert (loop.period, loop.steps, loop.plant.payload, loop.plant.substeps) == (1e-3, 0, 0.1, 1)
-    assert np.isnan(loop.hold_start) and loop.faults == [] and loop.disturbances.torques == []
+    assert loop.hold_start is None and loop.faults == [] and loop.disturbances.torques == []
     s = loop.sensors
     assert (s.link_noise, s.motor_noise, s.quantization, s.velocity_cutoff_hz, s.seed) == (2e-5, 2e-5, 0.0, 200.0, 1)
     assert loop.disturbances.seed == 2 and pf.PlannerOptions().ripple == [(0.05, 3.0), (0.02, 7.0)]

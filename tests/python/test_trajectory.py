@@ -5,6 +5,7 @@ import re
 
 import numpy as np
 import pytest
+import yaml
 
 import psofnn as pf
 
@@ -181,6 +182,22 @@ def test_zvd_shaped_step_leaves_far_less_residual_vibration():
     unshaped = residual_vibration(step, f, zeta, shaped.duration)
     assert unshaped > 0.5
     assert residual_vibration(shaped, f, zeta, shaped.duration) < 1e-3 * unshaped
+
+
+def test_shapers_nest_at_most_four_deep_so_a_cycle_costs_at_most_81_base_samples():
+    """Each shaper samples its base three times: without a bound a loop config could make one cycle cost 3^depth."""
+    traj = pf.QuinticTrajectory([0.0], [1.0], 1.0)
+    for depth in range(1, 5):
+        traj = pf.ShapedTrajectory(traj, 5.0 + depth, 0.02)
+    assert traj.depth == 4
+    with pytest.raises(ValueError, match=r"ShapedTrajectory: shapers: must nest at most 4 deep .*got 5"):
+        pf.ShapedTrajectory(traj, 10.0, 0.02)
+    nested = {"type": "quintic", "q0": [0, 0, 0], "qf": [0.1, 0.1, 0.1], "duration": 1}
+    for _ in range(5):
+        nested = {"type": "shaped", "frequency_hz": 5, "base": nested}
+    config = {"robot": "paper3", "controller": {"type": "pid", "kp": 40, "kd": 1}, "reference": nested}
+    with pytest.raises(ValueError, match=r"reference: ShapedTrajectory: shapers: must nest at most 4 deep"):
+        pf.ControlLoop.from_yaml(yaml.safe_dump(config, default_flow_style=False))
 
 
 def test_clone_is_an_independent_copy_of_the_same_class():

@@ -70,7 +70,7 @@ void LoopOptions::validate(int dof, const std::string& prefix) const {
               " GB, more than the 4 GiB limit (kMaxLogBytes: at most " +
               std::to_string(static_cast<long long>(kMaxLogBytes / LoopLog::bytes(dof, 1))) + " cycles)",
           steps);
-  require(std::isnan(hold_start) || std::isfinite(hold_start), prefix + "hold_start", "must be finite", hold_start);
+  if (hold_start) require(std::isfinite(*hold_start), prefix + "hold_start", "must be finite", *hold_start);
   plant.validate(dof, prefix + "plant");
   sensors.validate(prefix + "sensors");
   disturbances.validate(dof, prefix + "disturbances");
@@ -110,7 +110,7 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   require(reference.dof() == n_, "reference.dof", "must match the robot's dof " + std::to_string(n_), reference.dof());
   require(controller.dof() == n_, "controller.dof", "must match the robot's dof " + std::to_string(n_),
           controller.dof());
-  hold_start_ = std::isnan(options_.hold_start) ? reference.duration() : options_.hold_start;
+  hold_start_ = options_.hold_start.value_or(reference.duration());
   std::stable_sort(options_.disturbances.payload_changes.begin(), options_.disturbances.payload_changes.end(),
                    [](const PayloadChange& a, const PayloadChange& b) { return a.time < b.time; });
   for (const PayloadChange& change : options_.disturbances.payload_changes) {
@@ -418,10 +418,10 @@ LoopStatus ControlLoop::step() {
   return safe_ ? LoopStatus::Safe : LoopStatus::Ok;
 }
 
-int ControlLoop::run_cycles(int steps, bool stop_at_fault) {
+int ControlLoop::run_cycles(int steps, bool stop_at_fault, const std::function<bool()>* keep_going) {
   require(steps >= 0, "steps", "must be >= 0", steps);
   int done = 0;
-  while (done < steps) {
+  while (done < steps && (keep_going == nullptr || (*keep_going)())) {
     const LoopStatus status = step();
     if (status == LoopStatus::LogFull) break;
     ++done;
@@ -431,6 +431,10 @@ int ControlLoop::run_cycles(int steps, bool stop_at_fault) {
 }
 
 int ControlLoop::run(int steps) { return run_cycles(steps, false); }
+
+int ControlLoop::run(int steps, const std::function<bool()>& keep_going) {
+  return run_cycles(steps, false, &keep_going);
+}
 
 int ControlLoop::run_until_fault(int steps) { return run_cycles(steps, true); }
 

@@ -1,11 +1,14 @@
 #include "psofnn/io/log_csv.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
+#include <cstring>
 #include <limits>
+#include <optional>
 
+#include "psofnn/control/control_loop.hpp"
 #include "psofnn/io/yaml.hpp"
 
 namespace psofnn::io {
@@ -55,6 +58,108 @@ int header_dof(std::string_view header, const std::string& where) {
                           std::to_string(kMaxDof) + " joints), got '" + printable(header) + "'");
 }
 
+// Longest line a log can have: every column a number of at most 31 characters and its comma.
+constexpr std::size_t kMaxLineBytes = (9 * kMaxDof + kFixedColumns) * 32;
+
+std::string header_line(int dof) {
+  std::string line;
+  for (const std::string& name : log_csv_columns(dof)) line += (line.empty() ? "" : ",") + name;
+  return line + '\n';
+}
+
+void append_row(const LoopLog& log, int k, std::string& out) {
+  out += format_number(log.t[k]);
+  for (const LoopLog::Rows* m : matrices(log)) {
+    for (Eigen::Index j = 0; j < m->cols(); ++j) {
+      out += ',';
+      out += format_number((*m)(k, j));
+    }
+  }
+  out += ',';
+  out += format_number(log.faults[k]);
+  out += '\n';
+}
+
+// A last row without its line end: refused, or left out with a note in `dropped`.
+void cut_row(const std::string& where, std::int64_t line, bool drop_partial, std::string* dropped) {
+  const std::string message = where + "line " + std::to_string(line) +
+                              ": the last row has no line end: it was cut short while the log was written";
+  if (!drop_partial) throw InvalidInputError(message + " (drop_partial=true reads the rows before it)");
+  if (dropped != nullptr) *dropped = message + "; left out";
+}
+
+// A log built line by line: the header, then its rows into a log allocated for all of them.
+class LogBuilder {
+ public:
+  explicit LogBuilder(std::string where) : where_(std::move(where)) {}
+
+  void header(std::string_view line, std::int64_t rows) {
+    dof_ = header_dof(line, where_);
+    names_ = log_csv_columns(dof_);
+    if (rows > kMaxLoopSteps) {
+      throw InvalidInputError(where_ + "holds " + std::to_string(rows) + " rows, more than any loop writes (" +
+                              std::to_string(kMaxLoopSteps) + ", kMaxLoopSteps)");
+    }
+    const int capacity = std::max(static_cast<int>(rows), 1);
+    if (LoopLog::bytes(dof_, capacity) > kMaxLogBytes) {
+      throw InvalidInputError(where_ + "a " + std::to_string(dof_) + "-joint log of " + std::to_string(rows) +
+                              " rows is larger than the 4 GiB a loop may log (kMaxLogBytes)");
+    }
+    log_.emplace(dof_, capacity, 0.0);
+  }
+
+  void row(std::string_view text) {
+    LoopLog& log = *log_;
+    const int k = log.size;
+    const std::string line = "line " + std::to_string(k + 2);
+    const std::vector<std::string_view> cells = split(text);
+    if (cells.size() != names_.size()) {
+      throw InvalidInputError(where_ + line + ": expected " + std::to_string(names_.size()) + " values, got " +
+                              std::to_string(cells.size()));
+    }
+    std::size_t c = 0;
+    const auto next = [&] {
+      const std::optional<double> value = parse_number(cells[c]);
+      if (!value) {
+        throw InvalidInputError(where_ + line + ": " + names_[c] + ": not a number, got '" + printable(cells[c]) +
+                                "'");
+      }
+      ++c;
+      return *value;
+    };
+    log.t[k] = next();
+    for (LoopLog::Rows* m : matrices(log)) {
+      for (Eigen::Index j = 0; j < m->cols(); ++j) (*m)(k, j) = next();
+    }
+    const double faults = next();
+    if (!(faults >= 0 && faults <= std::numeric_limits<std::int32_t>::max() && faults == std::floor(faults))) {
+      throw InvalidInputError(where_ + line + ": faults: not a set of fault bits, got '" + printable(cells[c - 1]) +
+                              "'");
+    }
+    log.faults[k] = static_cast<std::int32_t>(faults);
+    if (log.faults[k] != 0 && log.fault_cycle < 0) {
+      log.first_fault = static_cast<FaultCode>(log.faults[k] & -log.faults[k]);
+      log.fault_cycle = k;
+    }
+    ++log.size;
+  }
+
+  bool started() const { return log_.has_value(); }
+  int rows() const { return log_ ? log_->size : 0; }
+
+  LoopLog finish() {
+    LoopLog& log = *log_;
+    log.period = log.size >= 2 ? log.t[1] : 0.0;
+    return std::move(log);
+  }
+
+ private:
+  std::string where_;
+  int dof_ = 0;
+  std::vector<std::string> names_;
+  std::optional<LoopLog> log_;
+};
+
 }  // namespace
 
 std::vector<std::string> log_csv_columns(int dof) {
@@ -71,15 +176,12 @@ std::vector<std::string> log_csv_columns(int dof) {
 }
 
 void write_log_csv(const LoopLog& log, std::ostream& out) {
-  const std::vector<std::string> names = log_csv_columns(log.dof);
-  for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
-  out << '\n';
+  out << header_line(log.dof);
+  std::string line;
   for (int k = 0; k < log.size; ++k) {
-    out << format_number(log.t[k]);
-    for (const LoopLog::Rows* m : matrices(log)) {
-      for (Eigen::Index j = 0; j < m->cols(); ++j) out << ',' << format_number((*m)(k, j));
-    }
-    out << ',' << format_number(log.faults[k]) << '\n';
+    line.clear();
+    append_row(log, k, line);
+    out << line;
   }
 }
 
@@ -91,50 +193,136 @@ void save_log_csv(const LoopLog& log, const std::string& path, std::string_view 
   if (!out.flush()) throw InvalidInputError(where + " (the write failed)");
 }
 
-LoopLog parse_log_csv(std::string_view text, std::string_view source) {
+LoopLog parse_log_csv(std::string_view text, std::string_view source, bool drop_partial, std::string* dropped) {
   const std::string where = printable(source) + ": ";
   const std::vector<std::string_view> lines = lines_of(text);
   if (lines.empty()) throw InvalidInputError(where + "empty, expected a header line");
-  const int dof = header_dof(lines[0], where);
-  const std::vector<std::string> names = log_csv_columns(dof);
-  const int rows = static_cast<int>(lines.size()) - 1;
-  LoopLog log(dof, std::max(rows, 1), 0.0);
-  for (int k = 0; k < rows; ++k) {
-    const std::string line = "line " + std::to_string(k + 2);
-    const std::vector<std::string_view> cells = split(lines[k + 1]);
-    if (cells.size() != names.size()) {
-      throw InvalidInputError(where + line + ": expected " + std::to_string(names.size()) + " values, got " +
-                              std::to_string(cells.size()));
-    }
-    std::size_t c = 0;
-    const auto next = [&] {
-      const std::optional<double> value = parse_number(cells[c]);
-      if (!value) {
-        throw InvalidInputError(where + line + ": " + names[c] + ": not a number, got '" + printable(cells[c]) + "'");
-      }
-      ++c;
-      return *value;
-    };
-    log.t[k] = next();
-    for (LoopLog::Rows* m : matrices(log)) {
-      for (Eigen::Index j = 0; j < m->cols(); ++j) (*m)(k, j) = next();
-    }
-    const double faults = next();
-    if (!(faults >= 0 && faults <= std::numeric_limits<std::int32_t>::max() && faults == std::floor(faults))) {
-      throw InvalidInputError(where + line + ": faults: not a set of fault bits, got '" + printable(cells[c - 1]) +
-                              "'");
-    }
-    log.faults[k] = static_cast<std::int32_t>(faults);
-    if (log.faults[k] != 0 && log.fault_cycle < 0) {
-      log.first_fault = static_cast<FaultCode>(log.faults[k] & -log.faults[k]);
-      log.fault_cycle = k;
-    }
+  std::int64_t rows = static_cast<std::int64_t>(lines.size()) - 1;
+  if (rows > 0 && text.back() != '\n') {
+    cut_row(where, rows + 1, drop_partial, dropped);
+    --rows;
   }
-  log.size = rows;
-  log.period = rows >= 2 ? log.t[1] : 0.0;
-  return log;
+  LogBuilder builder(where);
+  builder.header(lines[0], rows);
+  for (std::int64_t k = 0; k < rows; ++k) builder.row(lines[static_cast<std::size_t>(k) + 1]);
+  return builder.finish();
 }
 
-LoopLog load_log_csv(const std::string& path) { return parse_log_csv(read_file(path, "log"), path); }
+LoopLog load_log_csv(const std::string& path, bool drop_partial, std::string* dropped) {
+  const std::string where = printable(path) + ": ";
+  // First pass: the lines, each bounded, so the log is allocated once for all rows.
+  std::int64_t line_ends = 0;
+  std::size_t line_bytes = 0;
+  bool any = false;
+  read_file_chunks(path, "log", [&](std::string_view chunk) {
+    any = true;
+    for (std::size_t at = 0; at < chunk.size();) {
+      const void* end = std::memchr(chunk.data() + at, '\n', chunk.size() - at);
+      const std::size_t stop = end ? static_cast<std::size_t>(static_cast<const char*>(end) - chunk.data()) : chunk.size();
+      line_bytes += stop - at;
+      if (line_bytes > kMaxLineBytes) {
+        throw InvalidInputError(where + "line " + std::to_string(line_ends + 1) + ": longer than " +
+                                std::to_string(kMaxLineBytes) + " bytes, longer than any log line");
+      }
+      if (end == nullptr) break;
+      ++line_ends;
+      line_bytes = 0;
+      at = stop + 1;
+    }
+  });
+  if (!any) throw InvalidInputError(where + "empty, expected a header line");
+  const bool cut = line_bytes > 0;
+  std::int64_t rows = line_ends + (cut ? 1 : 0) - 1;
+  if (cut && rows > 0) {
+    cut_row(where, rows + 1, drop_partial, dropped);
+    --rows;
+  }
+  // Second pass: the header and the rows counted above (a file that grew since is read as it was).
+  LogBuilder builder(where);
+  std::string pending;
+  const auto line = [&](std::string_view text) {
+    if (!builder.started()) {
+      builder.header(text, rows);
+    } else if (builder.rows() < rows) {
+      builder.row(text);
+    }
+  };
+  read_file_chunks(path, "log", [&](std::string_view chunk) {
+    for (std::size_t at = 0; at < chunk.size() && (!builder.started() || builder.rows() < rows);) {
+      const std::size_t end = chunk.find('\n', at);
+      if (end == std::string_view::npos) {
+        pending.append(chunk.substr(at));
+        return;
+      }
+      if (pending.empty()) {
+        line(chunk.substr(at, end - at));
+      } else {
+        pending.append(chunk.substr(at, end - at));
+        line(pending);
+        pending.clear();
+      }
+      at = end + 1;
+    }
+  });
+  if (!builder.started() && !pending.empty()) builder.header(pending, 0);  // a header without its line end
+  if (!builder.started() || builder.rows() < rows) {
+    throw InvalidInputError(where + "changed while it was read (fewer lines the second time)");
+  }
+  return builder.finish();
+}
+
+LogCsvStream::LogCsvStream(const LoopLog& log, const std::string& path, double flush_interval, std::string_view what)
+    : log_(log),
+      where_(std::string(what) + ": cannot write '" + printable(path) + "'"),
+      interval_(flush_interval) {
+  require(std::isfinite(flush_interval) && flush_interval > 0.0 && flush_interval <= 60.0,
+          std::string(what) + ": flush_interval", "must be in (0, 60] s", flush_interval);
+  if (path.find('\0') != std::string::npos) throw InvalidInputError(where_ + " (the path contains a NUL byte)");
+  out_.open(path, std::ios::binary);
+  if (!out_) throw InvalidInputError(where_);
+  out_ << header_line(log.dof);
+  if (!out_.flush()) throw InvalidInputError(where_ + " (the write failed)");
+  thread_ = std::thread([this] { write_loop(); });
+}
+
+LogCsvStream::~LogCsvStream() {
+  try {
+    finish();
+  } catch (const InvalidInputError&) {  // a destructor must not throw; finish() reports it when called
+  }
+}
+
+void LogCsvStream::finish() {
+  if (!thread_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+  }
+  wake_.notify_one();
+  thread_.join();
+  if (failed_) throw InvalidInputError(where_ + " (the write failed)");
+}
+
+void LogCsvStream::write_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    const bool done = wake_.wait_for(lock, interval_, [this] { return done_; });
+    lock.unlock();
+    if (!failed_) failed_ = !write_published();
+    if (done) return;
+    lock.lock();
+  }
+}
+
+// The rows published since the last call, written in pieces of about 1 MiB, then flushed.
+bool LogCsvStream::write_published() {
+  const int rows = std::min(published_.load(std::memory_order_acquire), log_.capacity());
+  while (written_ < rows) {
+    buffer_.clear();
+    for (; written_ < rows && buffer_.size() < (std::size_t{1} << 20); ++written_) append_row(log_, written_, buffer_);
+    if (!out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()))) return false;
+  }
+  return static_cast<bool>(out_.flush());
+}
 
 }  // namespace psofnn::io

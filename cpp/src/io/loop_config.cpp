@@ -1,6 +1,7 @@
 #include "psofnn/io/loop_config.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include "psofnn/io/fnn_file.hpp"
@@ -159,7 +160,7 @@ LoopOptions read_option_keys(const Key& root, int dof) {
   LoopOptions o;
   o.period = root.number_or("period", o.period);
   if (root.has("steps")) o.steps = root["steps"].small_integer();
-  o.hold_start = root.number_or("hold_start", o.hold_start);
+  if (root.has("hold_start")) o.hold_start = root["hold_start"].number();
   o.plant = read_plant(root["plant"], dof);
   o.sensors = read_sensors_map(root["sensors"]);
   o.disturbances = read_disturbance_map(root["disturbances"]);
@@ -353,6 +354,13 @@ LoopConfig parse_loop_config(std::string_view text, const std::string& base_dir,
   return read_loop_config(root, base_dir, preset_dirs);
 }
 
+std::vector<std::string> preset_search_path(std::vector<std::string> first, const std::vector<std::string>& installed) {
+  const char* env = std::getenv("PSOFNN_DATA_DIR");
+  if (env != nullptr && *env != '\0') first.emplace_back(env);
+  first.insert(first.end(), installed.begin(), installed.end());
+  return first;
+}
+
 LoopConfig load_loop_config(const std::string& path, const std::vector<std::string>& preset_dirs) {
   const std::string text = read_file(path, "loop config");
   const fs::path dir = fs::path(path).parent_path();
@@ -460,7 +468,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   root["safety"] = safety;
   root["period"] = number_node(o.period);
   root["steps"] = o.steps;
-  root["hold_start"] = number_node(o.hold_start);
+  if (o.hold_start) root["hold_start"] = number_node(*o.hold_start);
 }
 
 YAML::Node write_reference(const Trajectory& reference, const RobotModel& model) {

@@ -73,32 +73,42 @@ std::string plan_to_yaml(const Plan& plan) {
 
 void save_plan(const Plan& plan, const std::string& path) { write_file(path, plan_to_yaml(plan), "plan.save"); }
 
-Plan load_plan(const std::string& path, const std::vector<std::string>& preset_dirs) {
-  const std::string text = read_file(path, "plan");
-  const YAML::Node root = parse_yaml(text, path);
-  if (!root.IsMap()) throw InvalidInputError(printable(path) + ": a plan must be a YAML mapping");
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+PlanConfig parse_plan_config(std::string_view text, const std::string& base_dir,
+                             const std::vector<std::string>& preset_dirs, std::string_view source) {
+  const YAML::Node root = parse_yaml(text, source);
+  if (!root.IsMap()) throw InvalidInputError(printable(source) + ": a loop config must be a YAML mapping");
   const Key top(root, "");
-  LoopConfig config = located(printable(path), [&] {
-    return read_loop_config(top, dir.empty() ? "." : dir.string(), preset_dirs);
+  return located(printable(source), [&] {
+    PlanConfig config{read_loop_config(top, base_dir, preset_dirs), {}, {}};
+    const ReferenceKind reference = reference_kind(*config.loop.reference);
+    config.method = top.has("plan") ? read_method(top["plan"], reference)
+                                    : inferred_method(*config.loop.controller, reference);
+    if (top.has("plan") && top["plan"].has("tuning_scenarios")) {
+      config.tuning_scenarios = read_perturbations(top["plan"]["tuning_scenarios"], config.loop.robot->dof());
+    }
+    return config;
   });
+}
+
+PlanConfig load_plan_config(const std::string& path, const std::vector<std::string>& preset_dirs) {
+  const std::string text = read_file(path, "loop config");
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  return parse_plan_config(text, dir.empty() ? "." : dir.string(), preset_dirs, path);
+}
+
+Plan load_plan(const std::string& path, const std::vector<std::string>& preset_dirs,
+               const std::function<bool()>& keep_going) {
+  PlanConfig config = load_plan_config(path, preset_dirs);
   Plan plan;
-  plan.method = located(printable(path), [&] {
-    const ReferenceKind reference = reference_kind(*config.reference);
-    return top.has("plan") ? read_method(top["plan"], reference) : inferred_method(*config.controller, reference);
-  });
-  if (top.has("plan") && top["plan"].has("tuning_scenarios")) {
-    plan.scenarios = located(printable(path), [&] {
-      return read_perturbations(top["plan"]["tuning_scenarios"], config.robot->dof());
-    });
-  }
-  plan.robot = std::move(config.robot);
-  plan.trajectory = std::move(config.reference);
-  plan.controller = std::move(config.controller);
-  plan.loop_options = config.options;
-  if (std::isnan(plan.loop_options.hold_start)) plan.loop_options.hold_start = plan.duration();
-  const LoopLog log = plan.simulate();
-  plan.metrics = evaluate(log, *plan.robot, plan.loop_options.hold_start);
+  plan.method = config.method;
+  plan.scenarios = std::move(config.tuning_scenarios);
+  plan.robot = std::move(config.loop.robot);
+  plan.trajectory = std::move(config.loop.reference);
+  plan.controller = std::move(config.loop.controller);
+  plan.loop_options = config.loop.options;
+  if (!plan.loop_options.hold_start) plan.loop_options.hold_start = plan.duration();
+  const LoopLog log = plan.simulate(plan.loop_options.disturbances, keep_going);
+  plan.metrics = evaluate(log, *plan.robot, *plan.loop_options.hold_start);
   return plan;
 }
 

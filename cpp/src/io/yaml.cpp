@@ -62,8 +62,17 @@ std::string printable(std::string_view text) {
   return out;
 }
 
-std::string read_file(const std::string& path, std::string_view what) {
-  const std::string where = std::string(what) + " '" + printable(path) + "'";
+namespace {
+
+std::string file_where(const std::string& path, std::string_view what) {
+  return std::string(what) + " '" + printable(path) + "'";
+}
+
+// Reads a regular file in chunks, passing each to `chunk`; `info` is the file's stat before the first.
+void read_regular_file(const std::string& path, std::string_view what,
+                       const std::function<void(const struct stat& info)>& opened,
+                       const std::function<void(std::string_view)>& chunk) {
+  const std::string where = file_where(path, what);
   if (path.find('\0') != std::string::npos) throw InvalidInputError(where + ": the path contains a NUL byte");
   if (path.empty()) throw InvalidInputError(std::string(what) + ": the path is empty");
   // Non-blocking open, so that a FIFO without a writer cannot hang us before the type check.
@@ -85,10 +94,7 @@ std::string read_file(const std::string& path, std::string_view what) {
                                                       : "not a file") +
                             ")");
   }
-  const std::string too_large =
-      where + ": is larger than the limit of " + std::to_string(kMaxFileBytes >> 20) + " MiB";
-  if (static_cast<std::uintmax_t>(info.st_size) > kMaxFileBytes) throw InvalidInputError(too_large);
-  std::string text;
+  opened(info);
   char buffer[1 << 16];
   for (;;) {
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
@@ -96,11 +102,32 @@ std::string read_file(const std::string& path, std::string_view what) {
       if (errno == EINTR) continue;
       throw InvalidInputError(where + ": cannot be read (" + std::strerror(errno) + ")");
     }
-    if (n == 0) break;
-    if (text.size() + static_cast<std::size_t>(n) > kMaxFileBytes) throw InvalidInputError(too_large);
-    text.append(buffer, static_cast<std::size_t>(n));
+    if (n == 0) return;
+    chunk(std::string_view(buffer, static_cast<std::size_t>(n)));
   }
+}
+
+}  // namespace
+
+std::string read_file(const std::string& path, std::string_view what) {
+  const std::string too_large =
+      file_where(path, what) + ": is larger than the limit of " + std::to_string(kMaxFileBytes >> 20) + " MiB";
+  std::string text;
+  read_regular_file(
+      path, what,
+      [&](const struct stat& info) {
+        if (static_cast<std::uintmax_t>(info.st_size) > kMaxFileBytes) throw InvalidInputError(too_large);
+      },
+      [&](std::string_view chunk) {
+        if (text.size() + chunk.size() > kMaxFileBytes) throw InvalidInputError(too_large);
+        text.append(chunk);
+      });
   return text;
+}
+
+void read_file_chunks(const std::string& path, std::string_view what,
+                      const std::function<void(std::string_view)>& chunk) {
+  read_regular_file(path, what, [](const struct stat&) {}, chunk);
 }
 
 void write_file(const std::string& path, std::string_view text, std::string_view what) {

@@ -35,8 +35,17 @@ double Plan::hold() const { return std::max(0.0, (loop_options.steps - 1) * loop
 LoopLog Plan::simulate() const { return simulate(loop_options.disturbances); }
 
 LoopLog Plan::simulate(const DisturbanceOptions& disturbances) const {
+  return simulate(disturbances, [] { return true; });
+}
+
+LoopLog Plan::simulate(const DisturbanceOptions& disturbances, const std::function<bool()>& keep_going) const {
   const std::unique_ptr<ControlLoop> loop = make_loop(disturbances);
-  loop->run(loop->options().steps);
+  bool stopped = false;
+  loop->run(loop->options().steps, [&] {
+    stopped = !keep_going();
+    return !stopped;
+  });
+  if (stopped) throw InterruptedError("simulate: stopped");
   return loop->log();
 }
 

@@ -27,8 +27,8 @@ void require_gains(const VectorJ& gains, int dof, const std::string& where) {
 void validate_move_loop(const LoopOptions& loop, int dof) {
   require(loop.steps == 0, "loop.steps", "is the move's ((duration + hold) / period + 1 cycles): leave it 0",
           loop.steps);
-  require(std::isnan(loop.hold_start), "loop.hold_start", "is the move's duration: leave it unset (NaN)",
-          loop.hold_start);
+  require(!loop.hold_start, "loop.hold_start", "is the move's duration: leave it unset",
+          loop.hold_start.value_or(0.0));
   LoopOptions checked = loop;
   checked.steps = 1;
   checked.validate(dof, "loop.");

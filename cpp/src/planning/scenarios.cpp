@@ -33,8 +33,8 @@ void require_hold_time(double value, const std::string& key) {
 
 // An event `time` after the move's end must happen in the run, or it would silently not act.
 void require_in_run(double time, const LoopOptions& o, const std::string& key) {
-  require(!std::isnan(o.hold_start), key, "needs the loop's hold_start (the move's end) set", time);
-  const double hold = (o.steps - 1) * o.period - o.hold_start;  // from the move's end to the last cycle
+  require(o.hold_start.has_value(), key, "needs the loop's hold_start (the move's end) set", time);
+  const double hold = (o.steps - 1) * o.period - *o.hold_start;  // from the move's end to the last cycle
   require(time <= hold, key, "must fall within the run, which ends " + format_value(hold) + " s after the move", time);
 }
 
@@ -148,13 +148,13 @@ PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, c
     d.side = DisturbanceSide::Link;
     d.amplitude = p.bump->amplitude;
     d.joint = p.bump->joint;
-    d.start = o.hold_start + p.bump->time;
+    d.start = *o.hold_start + p.bump->time;
     d.stop = d.start + p.bump->duration;
     o.disturbances.torques.push_back(d);
   }
   if (p.payload_change) {
     require_in_run(p.payload_change->time, o, where + ".payload_change.time");
-    o.disturbances.payload_changes.push_back({o.hold_start + p.payload_change->time, p.payload_change->mass});
+    o.disturbances.payload_changes.push_back({*o.hold_start + p.payload_change->time, p.payload_change->mass});
   }
   if (p.encoder_counts) o.sensors.quantization = 2.0 * M_PI / static_cast<double>(*p.encoder_counts);
   if (p.delay_cycles) o.sensors.delay_cycles = *p.delay_cycles;
@@ -295,7 +295,7 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
           settle_band_mm);
   // The hold's events count from the move's end: the loop's hold start, resolved as the loop does.
   LoopOptions resolved = options;
-  if (std::isnan(resolved.hold_start)) resolved.hold_start = reference.duration();
+  if (!resolved.hold_start) resolved.hold_start = reference.duration();
   std::vector<PerturbedScenario> worlds;
   for (const ScenarioPerturbation& c : cases) worlds.push_back(perturb(model, resolved, c));
   RobustnessReport report;
@@ -307,11 +307,12 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
   for (int i = 0; i < count; ++i) {
     try {
       ControlLoop loop(worlds[i].model, reference, controller, worlds[i].options);
-      // In chunks: the calling thread (OpenMP's thread 0) asks keep_going between them.
-      for (int done = 0; done < worlds[i].options.steps && !stopped; done += 1000) {
-        loop.run(std::min(1000, worlds[i].options.steps - done));
-        if (keep_going && omp_get_thread_num() == 0 && !keep_going()) stopped = true;
-      }
+      // The calling thread (OpenMP's thread 0) asks keep_going after each cycle; the others see its answer.
+      const bool asks = keep_going && omp_get_thread_num() == 0;
+      loop.run(worlds[i].options.steps, [&] {
+        if (asks && !stopped && !keep_going()) stopped = true;
+        return !stopped.load();
+      });
       if (stopped) continue;
       CaseResult& r = report.cases[i];
       r.perturbation = cases[i];

@@ -48,7 +48,13 @@ std::unique_ptr<Trajectory> QuinticTrajectory::clone() const {
 
 // ---------------------------------------------------------------------------------------------
 ShapedTrajectory::ShapedTrajectory(const Trajectory& base, double frequency_hz, double damping_ratio)
-    : base_(base.clone()), frequency_hz_(frequency_hz), damping_ratio_(damping_ratio) {
+    : frequency_hz_(frequency_hz), damping_ratio_(damping_ratio) {
+  const auto* inner = dynamic_cast<const ShapedTrajectory*>(&base);
+  depth_ = inner != nullptr ? inner->depth() + 1 : 1;
+  require(depth_ <= kMaxShapingDepth, "ShapedTrajectory: shapers",
+          "must nest at most " + std::to_string(kMaxShapingDepth) + " deep (each triples a cycle's reference samples)",
+          depth_);
+  base_ = base.clone();
   require(std::isfinite(frequency_hz) && frequency_hz > 0.0, "ShapedTrajectory: frequency_hz",
           "must be positive and finite [Hz]", frequency_hz);
   require(std::isfinite(damping_ratio) && damping_ratio >= 0.0 && damping_ratio < 1.0,

@@ -479,6 +479,11 @@ class ShapedTrajectory(Trajectory):
         Impulse amplitudes (sum 1).
         """
     @property
+    def depth(self) -> int:
+        """
+        shapers in this reference, itself included (at most 4)
+        """
+    @property
     def impulse_times(self) -> typing.Annotated[list[float], "FixedSize(3)"]:
         """
         Impulse times [s].
@@ -818,12 +823,12 @@ class LoopOptions:
     def faults(self, arg1: list) -> None:
         ...
     @property
-    def hold_start(self) -> float:
+    def hold_start(self) -> float | None:
         """
-        metrics' hold window start [s]; NaN = reference duration
+        metrics' hold window start [s]; None: the reference's duration
         """
     @hold_start.setter
-    def hold_start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def hold_start(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
         ...
     @property
     def period(self) -> float:
@@ -1095,9 +1100,9 @@ class LoopLog:
     The loop's record, one row per cycle, as numpy views.
     """
     @staticmethod
-    def from_csv(path: str) -> LoopLog:
+    def from_csv(path: str, drop_partial: bool = False) -> LoopLog:
         """
-        A log read back from such a CSV file (period from t; first fault from the faults column).
+        A log read back from such a CSV file, streamed (period from t; first fault from the faults column). A last row cut short while the file was written (the writer was killed) is an error, or, with drop_partial, left out with a UserWarning saying so.
         """
     def __repr__(self) -> str:
         ...
@@ -1810,7 +1815,7 @@ class PlannerOptions:
     @property
     def loop(self) -> LoopOptions:
         """
-        period, plant, sensors, further disturbances, faults and safety of every move; steps and hold_start are the move's (leave them 0 and NaN)
+        period, plant, sensors, further disturbances, faults and safety of every move; steps and hold_start are the move's (leave them 0 and None)
         """
     @loop.setter
     def loop(self, arg0: LoopOptions) -> None:
@@ -1955,7 +1960,7 @@ class Plan:
     @staticmethod
     def load(path: str, preset_dirs: collections.abc.Sequence[str] = []) -> Plan:
         """
-        reads a saved plan (no PSO history; metrics re-simulated)
+        reads a saved plan (no PSO history; metrics re-simulated); robot presets are searched in preset_dirs, $PSOFNN_DATA_DIR, then the package's, as psofnn_rt searches them
         """
     def __repr__(self) -> str:
         ...
@@ -2043,7 +2048,9 @@ class Plan:
         """
     @property
     def hold_start(self) -> float:
-        ...
+        """
+        [s]
+        """
     @property
     def iterations(self) -> int:
         """

@@ -2,8 +2,10 @@
 //! The deterministic fixed-period control cycle: reference -> sensors -> controller -> safety ->
 //! actuator -> plant, with disturbances, injected sensor faults and a preallocated log.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "psofnn/control/controller.hpp"
@@ -66,7 +68,7 @@ constexpr double kMaxLogBytes = 4294967296.0;
 struct LoopOptions {
   double period = 1e-3;  //!< control period [s]
   int steps = 3000;      //!< log capacity (cycles)
-  double hold_start = std::numeric_limits<double>::quiet_NaN();  //!< metrics' hold window start [s]; NaN = reference duration
+  std::optional<double> hold_start;  //!< metrics' hold window start [s]; unset: the reference's duration
   PlantOptions plant;
   SensorOptions sensors;
   DisturbanceOptions disturbances;
@@ -109,6 +111,9 @@ class ControlLoop {
   //! Up to `steps` cycles; stops early when the log is full or the plant halted. Returns the
   //! number of cycles run.
   int run(int steps);
+  //! As run(), asking keep_going after every cycle and stopping when it returns false, so a caller
+  //! can stop a long run within one cycle (keep_going must be cheap: e.g. a clock against a deadline).
+  int run(int steps, const std::function<bool()>& keep_going);
   //! As run(), but stops after the cycle that faults: the cycles after it do not concern the
   //! controller (the safe state runs them), so a search need not simulate them.
   int run_until_fault(int steps);
@@ -142,7 +147,7 @@ class ControlLoop {
   void safe_torque();
   HoldOutcome hold_joint(int j);
   void record(double t, std::int32_t faults);
-  int run_cycles(int steps, bool stop_at_fault);
+  int run_cycles(int steps, bool stop_at_fault, const std::function<bool()>* keep_going = nullptr);
 
   int n_;
   LoopOptions options_;

@@ -65,6 +65,10 @@ LoopConfig read_loop_config(const Key& root, const std::string& base_dir = ".",
 LoopConfig parse_loop_config(std::string_view text, const std::string& base_dir = ".",
                              const std::vector<std::string>& preset_dirs = {},
                              std::string_view source = "<string>");
+//! The folders searched for robot presets, in order: `first` (e.g. psofnn_rt's --data-dir), then
+//! $PSOFNN_DATA_DIR when set and not empty, then `installed` (the package's presets). psofnn_rt and
+//! the Python package search alike.
+std::vector<std::string> preset_search_path(std::vector<std::string> first, const std::vector<std::string>& installed);
 //! Reads a config file; relative robot paths start at its folder.
 LoopConfig load_loop_config(const std::string& path, const std::vector<std::string>& preset_dirs = {});
 

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -24,6 +25,10 @@ constexpr std::size_t kMaxFileBytes = std::size_t{64} << 20;
 //! path holds a NUL byte, does not name a regular file (directory, FIFO, device, ...), cannot be
 //! read or is larger than kMaxFileBytes.
 std::string read_file(const std::string& path, std::string_view what);
+//! A regular file read in chunks, each passed to `chunk`, with read_file's checks but no size limit
+//! (for readers that stream, and bound what they keep themselves).
+void read_file_chunks(const std::string& path, std::string_view what,
+                      const std::function<void(std::string_view)>& chunk);
 
 //! Writes text to path; throws InvalidInputError naming `what` when it cannot.
 void write_file(const std::string& path, std::string_view text, std::string_view what);

@@ -51,6 +51,8 @@ struct Plan {
   LoopLog simulate() const;
   //! The same run under other disturbances.
   LoopLog simulate(const DisturbanceOptions& disturbances) const;
+  //! The same, asking keep_going after every cycle; throws InterruptedError when it returns false.
+  LoopLog simulate(const DisturbanceOptions& disturbances, const std::function<bool()>& keep_going) const;
   //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); keep_going as
   //! for evaluate_robustness.
   RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,

@@ -169,10 +169,14 @@ class SCurveTrajectory final : public Trajectory {
 //! 0, Td/2 and Td, Td = 1 / (f sqrt(1 - zeta^2)) the damped period. It cancels the residual
 //! vibration of a mode of natural frequency f and damping ratio zeta, and its first derivative with
 //! respect to f, so it tolerates a model error. Duration = base duration + Td.
+//! Shapers that may nest (one per mode): a sample of a shaped reference samples its base three
+//! times, so the nesting bounds one control cycle's reference cost at 3^4 = 81 base samples.
+constexpr int kMaxShapingDepth = 4;
+
 class ShapedTrajectory final : public Trajectory {
  public:
-  //! base: copied (cloned); frequency_hz > 0: undamped natural frequency of the mode [Hz];
-  //! damping_ratio in [0, 1) [-].
+  //! base: copied (cloned), itself shaped at most kMaxShapingDepth - 1 times; frequency_hz > 0:
+  //! undamped natural frequency of the mode [Hz]; damping_ratio in [0, 1) [-].
   ShapedTrajectory(const Trajectory& base, double frequency_hz, double damping_ratio);
 
   //! Impulse amplitudes (sum 1) [-].
@@ -183,6 +187,7 @@ class ShapedTrajectory final : public Trajectory {
   const Trajectory& base() const { return *base_; }
   double frequency_hz() const { return frequency_hz_; }    //!< the mode's natural frequency [Hz]
   double damping_ratio() const { return damping_ratio_; }  //!< the mode's damping ratio [-]
+  int depth() const { return depth_; }                     //!< shapers in this reference, itself included
   std::string type() const override { return "shaped"; }
   void sample(double t, TrajectorySample& out) const override;
   std::unique_ptr<Trajectory> clone() const override;
@@ -191,6 +196,7 @@ class ShapedTrajectory final : public Trajectory {
   std::unique_ptr<Trajectory> base_;
   double frequency_hz_;
   double damping_ratio_;
+  int depth_;
   std::array<double, 3> amplitudes_{};
   std::array<double, 3> times_{};
 };
