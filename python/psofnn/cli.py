@@ -56,30 +56,40 @@ def reproduce(args) -> int:
     return 0
 
 
-def plan(args) -> int:
-    config = load_file(args.config, "plan config")
+def read_plan_config(path):
+    """The checked parts of a ``psofnn plan`` config: ``(planner, move, out)``, ``move`` the keyword
+    arguments of plan_move (q_start, goal, duration, hold) and ``out`` the plan's path; ValueError
+    naming the file and the key."""
+    config = load_file(path, "plan config")
     config = {} if config is None else config
     if not isinstance(config, dict):
-        raise ValueError(f"{args.config}: a plan config is a mapping, got {type(config).__name__}")
+        raise ValueError(f"{path}: a plan config is a mapping, got {type(config).__name__}")
     unknown = set(config) - {"robot", "move", "options", "out"}
     if unknown:
-        raise ValueError(f"{args.config}: unknown keys {sorted(unknown, key=str)} (known: robot, move, options, out)")
+        raise ValueError(f"{path}: unknown keys {sorted(unknown, key=str)} (known: robot, move, options, out)")
     for key, kind in (("robot", str), ("move", dict), ("options", dict), ("out", str)):
         if config.get(key) is not None and not isinstance(config[key], kind):
-            raise ValueError(f"{args.config}: {key}: must be {'a mapping' if kind is dict else 'a name'}, "
+            raise ValueError(f"{path}: {key}: must be {'a mapping' if kind is dict else 'a name'}, "
                              f"got {config[key]!r}")
-    base_dir = os.path.dirname(os.path.abspath(args.config))
+    base_dir = os.path.dirname(os.path.abspath(path))
     robot = _robot(config.get("robot") or "paper3", base_dir)
     move = dict(config.get("move") or {})
-    check_move(move, f"{args.config}: move")
-    goal = np.asarray(_take(move, "goal_pose" if "goal_pose" in move else "q_goal", args.config), dtype=float)
-    q_start, duration = _take(move, "q_start", args.config), _take(move, "duration", args.config)
-    hold = _take(move, "hold", args.config, 0.0)
+    check_move(move, f"{path}: move")
+    goal = np.asarray(_take(move, "goal_pose" if "goal_pose" in move else "q_goal", path), dtype=float)
+    q_start, duration = _take(move, "q_start", path), _take(move, "duration", path)
+    hold = _take(move, "hold", path, 0.0)
     if move:
-        raise ValueError(f"{args.config}: move: unknown keys {sorted(move)}")
+        raise ValueError(f"{path}: move: unknown keys {sorted(move)}")
     planner = Planner(robot, options_from_dict(config.get("options")))
-    result = plan_move(planner, q_start, goal, duration, hold, progress=not args.no_progress)
-    out = args.out or os.path.join(base_dir, config.get("out", "plan.yaml"))
+    out = os.path.join(base_dir, config.get("out") or "plan.yaml")
+    return planner, {"q_start": q_start, "goal": goal, "duration": duration, "hold": hold}, out
+
+
+def plan(args) -> int:
+    planner, move, out = read_plan_config(args.config)
+    result = plan_move(planner, move["q_start"], move["goal"], move["duration"], move["hold"],
+                       progress=not args.no_progress)
+    out = args.out or out
     result.save(out)
     print(f"{result!r}\n{_metrics_text(result.metrics)}\nwrote {out} (run it with: psofnn_rt {out})")
     return 0
