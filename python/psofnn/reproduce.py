@@ -380,11 +380,15 @@ def _held_out_ratios(by_key, rows_by_key):
 
 def _held_out_goals(ratios, rows_by_key):
     """HELD_OUT_GOALS for the proposed method, its variants and the per-case best, on their held-out
-    ratios; None without ratios (no reference)."""
+    ratios. Without ratios (no reference) only the first goal, no held-out fault, is judged: a plan with a
+    fault has not met the goals (met False), one without is not judged (met None)."""
+    tuned = [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")]
     if ratios is None:
-        return None
+        faults = {k: sum(r["held_out_faults"] > 0 for r in rows_by_key[k]) for k in tuned}
+        return {"references": None, "entries": [{"key": k, "plans_faulted": faults[k], "goals": {},
+                                                 "met": False if faults[k] else None} for k in tuned]}
     entries = []
-    for key in [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")] + ["per_case_best"]:
+    for key in tuned + ["per_case_best"]:
         r = ratios["methods"][key]
         goals = {}
         for mkey, skey, factor in HELD_OUT_GOALS:
@@ -422,8 +426,13 @@ def _ratios_markdown(ratios, labels):
 
 
 def _goals_markdown(goals, labels, ratios):
-    if goals is None:
-        return []
+    if ratios is None:
+        lines = ["", "## Held-out goals", "",
+                 "Every PID variant faults on a held-out case, so the ratio goals have no reference and are not "
+                 "judged; the first goal, no held-out fault, is judged alone: a plan with a fault has not met the "
+                 "goals.", "", "| plan | plans with a held-out fault | goals met |", "|---|---|---|"]
+        return lines + [f"| {labels[e['key']]} | {e['plans_faulted']} | "
+                        f"{'no' if e['met'] is False else 'not judged'} |" for e in goals["entries"]]
     metric = {k: n for k, n, _ in HELD_OUT_METRICS}
     statistic = dict(HELD_OUT_STATISTICS)
     names = [f"{statistic[s]} {metric[m]} ratio at most {f:g} x" for m, s, f in HELD_OUT_GOALS]

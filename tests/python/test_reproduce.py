@@ -253,8 +253,15 @@ def test_the_held_out_ratios_need_a_pid_variant_without_a_fault():
     for key in ("pid", "scurve", "zvd"):
         methods[key] = _held_out([[(1.0, 1.0)] * 3] * 10, fault_seeds=(0,))
     ratios, goals = _ratios_and_goals(methods)
-    assert ratios is None and goals is None
+    assert ratios is None and goals["references"] is None
     assert "no reference" in "\n".join(reproduce._ratios_markdown(None, reproduce.LABELS))
+    # without a reference only "no held-out fault" is judged: a plan with a fault has missed the goals
+    nn, integral = goals["entries"]
+    assert (nn["key"], nn["plans_faulted"], nn["met"]) == ("pso_nn", 0, None)
+    assert (integral["plans_faulted"], integral["met"]) == (1, False)
+    text = "\n".join(reproduce._goals_markdown(goals, reproduce.LABELS, None))
+    assert f"| {reproduce.LABELS['pso_nn']} | 0 | not judged |" in text
+    assert f"| {reproduce.LABELS['pso_nn_integral']} | 1 | no |" in text
 
 
 def test_the_held_out_ratios_are_guarded():
