@@ -75,9 +75,11 @@ examples: cpp python
 	$(BUILD)/examples/robot_basics
 	for example in examples/*.py; do echo "== $$example"; MPLBACKEND=Agg $(PY) $$example || exit 1; done
 
-# Every C++ test under ASan + UBSan: the tree builds only what ctest runs.
+# Every C++ test under ASan + UBSan: the tree builds only what ctest runs. -O1 -g1 as the sanitizers'
+# authors advise (line tables name the line of each report): half the compile time of -O2 -g.
 sanitize: deps
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
 	  -DPSOFNN_SANITIZE=ON -DPSOFNN_BUILD_TESTS=ON -DPSOFNN_BUILD_APPS=ON -DPSOFNN_BUILD_EXAMPLES=OFF
 	PATH=$(abspath $(VENV))/bin:$$PATH cmake --build build/asan -j$(JOBS)
 	ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build/asan --output-on-failure -j$(JOBS)

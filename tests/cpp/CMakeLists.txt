@@ -1,7 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The tests' own code is compiled at -O1, which halves its compile time; the library they test keeps the
+# build's flags.
+set(PSOFNN_TEST_OPTIMIZATION -O1)
 # Shared support (allocation counter, test robots) compiled once, linked into every binary.
 add_library(psofnn_test_support OBJECT support.cpp robots.cpp)
+target_compile_options(psofnn_test_support PRIVATE ${PSOFNN_TEST_OPTIMIZATION})
 target_link_libraries(psofnn_test_support PUBLIC psofnn::core GTest::gtest yaml-cpp)
 target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
                                                   PSOFNN_PRESETS="${PROJECT_SOURCE_DIR}/data")
@@ -11,6 +15,7 @@ foreach(src ${PSOFNN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE psofnn_test_support GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${PSOFNN_TEST_OPTIMIZATION})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 if(PSOFNN_SANITIZE)
@@ -50,6 +55,7 @@ foreach(page ${PSOFNN_DOC_PAGES})
     configure_file(${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp COPYONLY)
     add_executable(${name} ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
     target_link_libraries(${name} PRIVATE psofnn::core)
+    target_compile_options(${name} PRIVATE ${PSOFNN_TEST_OPTIMIZATION})
     add_test(NAME Docs.${stem}_cpp_block_${index}
              COMMAND ${name} ${PROJECT_SOURCE_DIR}/tests/data/plans/pso_nn_30x60_k4.yaml
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/data)
