@@ -19,7 +19,7 @@ foreach(src ${PSOFNN_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 if(PSOFNN_SANITIZE)
-  target_compile_definitions(test_safe_state PRIVATE PSOFNN_SANITIZED)
+  target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_SANITIZED)
 endif()
 # The layering of cpp/CMakeLists.txt: no layer reaches a header above it; the umbrella has them all.
 add_test(NAME Layering.HeadersReachOnlyTheirLayerAndBelow

@@ -24,6 +24,15 @@ class AllocationCounter {
   std::size_t start_;
 };
 
+//! Whether this is the sanitizer build (PSOFNN_SANITIZE), about ten times slower: the longest tests
+//! run the same code paths on fewer cases or cycles there, since what the sanitizers look for is in
+//! the paths, not in the repetitions.
+#ifdef PSOFNN_SANITIZED
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 //! Absolute path of a file in tests/data.
 std::string data_path(const std::string& name);
 //! The folder of the robot presets (data/ at the top of the repository).

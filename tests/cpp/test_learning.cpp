@@ -105,22 +105,23 @@ std::vector<std::string> saved_plans() {
 
 TEST(LearningRule, AtLeastTwoPsoNnPlansAreSaved) { EXPECT_GE(saved_plans().size(), 2u); }
 
-// Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s) without a fault, its network stays
-// in its box and does not drift further from its tuned values in the second half of the hold than in
-// the first (by more than a tenth of the box), and the tool stays at the goal. One test per plan, so
-// ctest runs the plans in parallel.
+// Every saved PSO-NN plan holds its goal for 10^6 cycles (1,000 s; 10^5 under the sanitizers) without a
+// fault, its network stays in its box and does not drift further from its tuned values in the second
+// half of the hold than in the first (by more than a tenth of the box), and the tool stays at the goal.
+// One test per plan, so ctest runs the plans in parallel.
 class SavedPsoNnPlan : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(SavedPsoNnPlan, HoldsAMillionCyclesWithoutFaultOrGrowingParameters) {
-  io::LoopConfig config = holding(GetParam(), 1'000'000);
+TEST_P(SavedPsoNnPlan, HoldsLongWithoutFaultOrGrowingParameters) {
+  const int half_hold = testing::kSanitized ? 50'000 : 500'000;
+  io::LoopConfig config = holding(GetParam(), 2 * half_hold);
   std::unique_ptr<ControlLoop> loop = config.make_loop();
   const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
   const Eigen::VectorXd tuned = fnn.network().parameters();
   const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
   const auto drift = [&] { return ((fnn.network().parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
-  loop->run(500'000);
+  loop->run(half_hold);
   const double half = drift();
-  loop->run(500'000);
+  loop->run(half_hold);
   ASSERT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
   EXPECT_LE(drift(), std::min(1.0, half + 0.1));
   const LoopLog& log = loop->log();

@@ -89,6 +89,10 @@ SensorFault fault(SensorFaultKind kind, bool motor, int joint, double start) {
 // what it moves a joint held on a drifting motor encoder within the 0.05 rad goal (0.02 rad/s x 2 s).
 constexpr double kDriftRate = 0.02;
 
+// Under the sanitizers each combination of the other dimensions runs on one joint, the joint turning
+// with the combination: every kind, encoder, time and joint still runs, in a third of the cases.
+bool runs_on(int joint, int combination, int dof) { return !testing::kSanitized || joint == combination % dof; }
+
 std::vector<Case> sensor_cases(const RobotModel& model) {
   const SafetyOptions safety;
   const JointSprings springs = model.springs();
@@ -102,10 +106,14 @@ std::vector<Case> sensor_cases(const RobotModel& model) {
   for (int j = 0; j < model.dof(); ++j) {
     for (bool motor : {false, true}) {
       // A rigid joint has one encoder: a jump or a drift of it is a plausible motion, seen by nothing.
-      for (const auto& [kind, name] : kinds) {
+      for (std::size_t k = 0; k < std::size(kinds); ++k) {
+        const auto& [kind, name] = kinds[k];
         const bool redundant = springs.flexible[j];
         if (!redundant && (motor || kind == SensorFaultKind::Jump || kind == SensorFaultKind::Drift)) continue;
-        for (double start : {0.0, 0.75, 2.0}) {
+        const double starts[] = {0.0, 0.75, 2.0};
+        for (int t = 0; t < 3; ++t) {
+          if (!runs_on(j, static_cast<int>(motor) + static_cast<int>(k) + t, model.dof())) continue;
+          const double start = starts[t];
           Case c;
           c.kind = std::string(motor ? "motor " : "link ") + name;
           c.label = c.kind + " joint " + std::to_string(j) + " at " + std::to_string(start) + " s";
@@ -146,10 +154,12 @@ std::vector<Case> bump_cases(const RobotModel& model) {
   std::vector<Case> cases;
   const VectorJ tau_max = model.tau_max();
   for (int j = 0; j < model.dof(); ++j) {
-    for (double scale : {0.5, 1.0, 1.5}) {
-      for (double sign : {1.0, -1.0}) {
-        for (double duration : {0.05, 0.1}) {
-          for (double start : {0.75, 2.0}) {
+    for (int s = 0; s < 3; ++s) {
+      const double scale = 0.5 * (s + 1);
+      for (const double sign : {1.0, -1.0}) {
+        for (const double duration : {0.05, 0.1}) {
+          for (const double start : {0.75, 2.0}) {
+            if (!runs_on(j, s + (sign < 0) + (duration > 0.07) + (start > 1.0), model.dof())) continue;
             Case c;
             c.kind = scale <= 1.0 ? "bump up to tau_max" : "bump 1.5 tau_max";
             c.label = "bump " + std::to_string(sign * scale) + " tau_max on joint " + std::to_string(j) + " for " +
@@ -244,7 +254,7 @@ TEST_P(SafeStateMatrix, DivergingControllers) {
   EXPECT_TRUE(run_case(GetParam(), cases.front()).faulted) << cases.front().label << " does diverge";
 }
 
-// Under the sanitizers (ten times slower) the matrix runs on one loop: what they look for is in the
+// Under the sanitizers the matrix runs on one loop (and thinned, runs_on): what they look for is in the
 // code paths, which paper3's PID loop takes as well.
 #ifdef PSOFNN_SANITIZED
 INSTANTIATE_TEST_SUITE_P(Loops, SafeStateMatrix, ::testing::Values("paper3_pid.yaml"),
