@@ -53,7 +53,8 @@ target_compile_definitions(psofnn_core PUBLIC PSOFNN_VERSION="${PROJECT_VERSION}
 # The FNN's kernels are cloned for wider vector units; without contraction every clone rounds alike.
 set_source_files_properties(src/learning/fnn.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(PSOFNN_SANITIZE)
-  # GCC 12 takes 230 s for this file under ASan + UBSan at -O1 (23 s under ASan alone, 62 s under UBSan
-  # alone: both instrument its inlined Eigen blocks); without inlining 17 s, its tests 5 % slower.
-  set_source_files_properties(src/algorithm/dynamics.cpp PROPERTIES COMPILE_OPTIONS -fno-inline)
+  # GCC 12 takes 230 s for this file under ASan + UBSan at -O1, 23 s under ASan alone and 62 s under
+  # UBSan alone (both instrument its inlined Eigen blocks; without inlining the tests run 4 x slower):
+  # the floating-point dynamics get ASan only, every other file both.
+  set_source_files_properties(src/algorithm/dynamics.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=undefined)
 endif()
