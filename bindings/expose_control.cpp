@@ -75,8 +75,10 @@ TrajectorySample reference_sample(const DoubleArray& q, const DoubleArray& qd, c
   return s;
 }
 
-std::string repr_controller(const Controller& c) {
-  return "<psofnn." + std::string(c.type() == "pid" ? "Pid" : c.type() == "fnn" ? "FnnController" : "ComputedTorque") +
+// "<psofnn.Pid dof=3 parameters=9>": the Python class names the controller.
+std::string repr_controller(const py::object& self) {
+  const Controller& c = self.cast<const Controller&>();
+  return "<psofnn." + py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() +
          " dof=" + std::to_string(c.dof()) + " parameters=" + std::to_string(c.parameters().size()) + ">";
 }
 
@@ -154,17 +156,10 @@ void expose_plant(py::module_& m) {
 void expose_controllers(py::module_& m) {
   py::class_<Controller>(m, "Controller", "Torque controller; its tunable numbers form one flat vector.")
       .def_property_readonly("dof", &Controller::dof)
-      .def_property_readonly("type", &Controller::type)
       .def_property_readonly("parameters", [](const Controller& c) { return Eigen::VectorXd(c.parameters()); },
                              "The decision vector (a copy).")
       .def("set_parameters", [](Controller& c, const Eigen::VectorXd& p) { c.set_parameters(p); }, py::arg("p"))
       .def_property_readonly("parameter_names", &Controller::parameter_names)
-      .def("parameter_bounds",
-           [](const Controller& c) {
-             const ParameterBounds b = c.parameter_bounds();
-             return py::make_tuple(b.lower, b.upper);
-           },
-           "(lower, upper): a search box around the current parameters.")
       .def("reset", &Controller::reset)
       .def("to_yaml", [](const Controller& c) { return io::emit_yaml(io::write_controller(c)); },
            "The `controller:` map of a loop config.")

@@ -151,7 +151,6 @@ class FaultyController final : public Controller {
   FaultyController(const FaultyController& other)
       : inner_(other.inner_->clone()), cycle_(other.cycle_), count_(other.count_), value_(other.value_) {}
   int dof() const override { return 3; }
-  std::string type() const override { return "faulty"; }
   void reset() override {
     count_ = 0;
     inner_->reset();
@@ -164,7 +163,6 @@ class FaultyController final : public Controller {
   const Eigen::VectorXd& parameters() const override { return parameters_; }
   void set_parameters(const Eigen::Ref<const Eigen::VectorXd>&) override {}
   std::vector<ParameterBlock> parameter_blocks() const override { return {}; }
-  ParameterBounds parameter_bounds() const override { return {}; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FaultyController>(*this); }
 
  private:

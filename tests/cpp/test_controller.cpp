@@ -275,11 +275,17 @@ TEST(Controllers, ParametersRoundTripNamesAndBounds) {
   EXPECT_EQ(controllers[3]->parameter_names()[9], "learning_rate");
   EXPECT_EQ(controllers[3]->parameters()[9], 0.01);
   for (auto& c : controllers) {
-    SCOPED_TRACE(c->type());
+    SCOPED_TRACE(c->parameter_names().front() + " of " + std::to_string(c->parameters().size()));
     const Eigen::VectorXd p = c->parameters();
     EXPECT_EQ(c->parameter_names().size(), static_cast<std::size_t>(p.size()));
-    const ParameterBounds b = c->parameter_bounds();
-    EXPECT_TRUE((b.lower.array() <= p.array()).all() && (p.array() <= b.upper.array()).all());
+    // The blocks tile the parameters, each scale one magnitude per entry (none for a learning rate).
+    Eigen::Index total = 0;
+    for (const ParameterBlock& b : c->parameter_blocks()) {
+      total += b.size();
+      EXPECT_EQ(b.scale.size(), b.kind == ParameterKind::LearningRate ? 0 : b.size()) << b.name;
+      EXPECT_TRUE((b.scale.array() >= 0.0).all()) << b.name;
+    }
+    EXPECT_EQ(total, p.size());
     Eigen::VectorXd q = p;
     q[1] *= 1.5;
     c->set_parameters(q);

@@ -200,8 +200,6 @@ def test_controllers_parameters_and_yaml_round_trip(monkeypatch, robot, control_
     for c in controllers:
         p = c.parameters
         assert len(c.parameter_names) == len(p)
-        lower, upper = c.parameter_bounds()
-        assert (lower <= p).all() and (p <= upper).all()
         p[0] = 12.5
         c.set_parameters(p)
         assert np.array_equal(c.parameters, p)

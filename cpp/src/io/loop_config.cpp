@@ -197,60 +197,165 @@ FuzzyNeuralNetwork read_network(const Key& key, int dof) {
   });
 }
 
-std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal) {
-  const int n = nominal.dof();
-  const std::string type = key.required("type").text();
-  if (type == "pid") {
-    key.map({"type", "kp", "ki", "kd", "link_kp", "link_kd", "derivative_cutoff_hz", "gravity_feedforward"});
-    PidOptions o;
-    o.kp = key.required("kp").joints(n);
-    o.ki = key.joints_or("ki", n, VectorJ::Zero(n));
-    o.kd = key.required("kd").joints(n);
-    if (key.has("link_kp") || key.has("link_kd")) {
-      o.link_kp = key.joints_or("link_kp", n, VectorJ::Zero(n));
-      o.link_kd = key.joints_or("link_kd", n, VectorJ::Zero(n));
-    }
-    o.derivative_cutoff_hz = key.number_or("derivative_cutoff_hz", o.derivative_cutoff_hz);
-    if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
-    o.validate(n, key.path());
-    return std::make_unique<Pid>(nominal, o);
-  }
-  if (type == "computed_torque") {
-    key.map({"type", "kp", "kd", "motor_kp", "motor_kd"});
-    ComputedTorqueOptions o;
-    o.kp = key.required("kp").joints(n);
-    o.kd = key.required("kd").joints(n);
-    if (nominal.is_flexible()) {
-      o.motor_kp = key.required("motor_kp").joints(n);
-      o.motor_kd = key.required("motor_kd").joints(n);
-    }
-    o.validate(n, nominal.is_flexible(), key.path());
-    return std::make_unique<ComputedTorque>(nominal, o);
-  }
-  if (type == "fnn") {
-    key.map({"type", "kp", "kd", "ki", "learning_rate", "gravity_feedforward", "learning", "network"});
-    FnnControllerOptions o;
-    o.kp = key.required("kp").joints(n);
-    o.kd = key.required("kd").joints(n);
-    if (key.has("ki")) o.ki = key["ki"].joints(n);
-    o.learning_rate = key.number_or("learning_rate", o.learning_rate);
-    if (key.has("gravity_feedforward")) o.gravity_feedforward = key["gravity_feedforward"].boolean();
-    if (key.has("learning")) {
-      const Key rule = key["learning"];
-      rule.map({"leakage", "normalized", "dead_zone", "memberships", "projection", "weight_range"});
-      o.learning.leakage = rule.number_or("leakage", o.learning.leakage);
-      if (rule.has("normalized")) o.learning.normalized = rule["normalized"].boolean();
-      o.learning.dead_zone = rule.number_or("dead_zone", o.learning.dead_zone);
-      if (rule.has("memberships")) o.learning.memberships = rule["memberships"].boolean();
-      if (rule.has("projection")) o.projection = rule["projection"].boolean();
-      o.projection_weight_range = rule.number_or("weight_range", o.projection_weight_range);
-    }
-    o.validate(n, key.path());
-    const Key network = key.has("network") ? key["network"] : Key(YAML::Node(YAML::NodeType::Map), key.path() + ".network");
-    return std::make_unique<FnnController>(nominal, read_network(network, n), o);
-  }
-  key["type"].fail("must be one of pid, computed_torque, fnn, got '" + type + "'");
+namespace {
+
+// An option field's key split at its dot: the map it lies in ("" for the controller's own) and its name.
+std::pair<std::string_view, std::string_view> split_key(std::string_view key) {
+  const std::size_t dot = key.find('.');
+  if (dot == std::string_view::npos) return {{}, key};
+  return {key.substr(0, dot), key.substr(dot + 1)};
 }
+
+// The keys of a spec's map: `type`, the first part of every field key, then `extra`; and the keys of each
+// nested map. Key::map checks them.
+template <typename Options>
+void check_keys(const Key& key, std::vector<std::string_view> extra) {
+  std::vector<std::string_view> own = {"type"};
+  std::vector<std::pair<std::string_view, std::vector<std::string_view>>> maps;
+  for (const OptionField<Options>& f : Options::fields()) {
+    const auto [map, name] = split_key(f.key);
+    if (map.empty()) {
+      own.push_back(name);
+      continue;
+    }
+    if (maps.empty() || maps.back().first != map) {
+      own.push_back(map);
+      maps.push_back({map, {}});
+    }
+    maps.back().second.push_back(name);
+  }
+  own.insert(own.end(), extra.begin(), extra.end());
+  key.map(own);
+  for (const auto& [map, names] : maps) {
+    if (key.has(map)) key[map].map(names);
+  }
+}
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// The fields of Options from `key` (of a dof-joint controller) into `options`, as its table says.
+template <typename Options>
+void read_fields(const Key& key, int dof, Options& options) {
+  using Field = OptionField<Options>;
+  for (const Field& f : Options::fields()) {
+    const auto [map, name] = split_key(f.key);
+    const Key where = map.empty() ? key : key[map];
+    if (!where.has(name)) {
+      if (f.absent == Absent::Required) where.required(name);
+      if (const auto* joints = std::get_if<typename Field::Joints>(&f.value)) {
+        if (f.absent == Absent::Zeros) (*joints)(options) = VectorJ::Zero(dof);
+        if (f.absent == Absent::Empty) (*joints)(options).resize(0);
+      }
+      continue;
+    }
+    const Key value = where[name];
+    std::visit(Overloaded{[&](typename Field::Joints get) { get(options) = value.joints(dof); },
+                          [&](typename Field::Number get) { get(options) = value.number(); },
+                          [&](typename Field::Flag get) { get(options) = value.boolean(); }},
+               f.value);
+  }
+}
+
+// The fields of `options` into `node` in the table's order (nested maps flow-style); an empty
+// optional vector is left out.
+template <typename Options>
+void write_fields(YAML::Node& node, Options options) {
+  using Field = OptionField<Options>;
+  for (const Field& f : Options::fields()) {
+    const auto [map, name] = split_key(f.key);
+    const std::string map_key(map);
+    if (!map.empty() && !node[map_key]) {
+      YAML::Node nested(YAML::NodeType::Map);
+      nested.SetStyle(YAML::EmitterStyle::Flow);
+      node[map_key] = nested;
+    }
+    // Initialized, never assigned: assigning a YAML::Node replaces the node it refers to.
+    YAML::Node target = map.empty() ? node : node[map_key];
+    const std::string key(name);
+    std::visit(Overloaded{[&](typename Field::Joints get) {
+                            if (get(options).size() > 0 || f.absent != Absent::Empty) target[key] = list_node(get(options));
+                          },
+                          [&](typename Field::Number get) { target[key] = number_node(get(options)); },
+                          [&](typename Field::Flag get) { target[key] = get(options); }},
+               f.value);
+  }
+}
+
+// A spec read from its map: its fields, then (the FNN's) the network.
+template <typename Spec>
+Spec read_spec(const Key& key, const RobotModel& nominal) {
+  check_keys<Spec>(key, {});
+  Spec spec;
+  read_fields(key, nominal.dof(), spec);
+  spec.validate(nominal, key.path());
+  return spec;
+}
+
+template <>
+FnnControllerSpec read_spec<FnnControllerSpec>(const Key& key, const RobotModel& nominal) {
+  const int n = nominal.dof();
+  check_keys<FnnControllerOptions>(key, {"network"});
+  FnnControllerOptions options;
+  read_fields(key, n, options);
+  options.validate(n, key.path());
+  const Key network = key.has("network") ? key["network"] : Key(YAML::Node(YAML::NodeType::Map), key.path() + ".network");
+  FnnControllerSpec spec{options, read_network(network, n)};
+  spec.validate(nominal, key.path());
+  return spec;
+}
+
+template <typename Spec>
+void write_spec(YAML::Node& node, const Spec& spec) {
+  write_fields(node, spec);
+}
+
+void write_spec(YAML::Node& node, const FnnControllerSpec& spec) {
+  write_fields(node, spec.options);
+  node["network"] = write_fnn(spec.network);
+}
+
+using SpecVariant = ControllerSpec::variant;
+
+// The spec whose kType is `type`: the only place a controller's name is compared.
+template <std::size_t I = 0>
+ControllerSpec read_tagged(const Key& key, const std::string& type, const RobotModel& nominal,
+                           std::string known = "") {
+  if constexpr (I == std::variant_size_v<SpecVariant>) {
+    key["type"].fail("must be one of " + known + ", got '" + printable(type) + "'");
+  } else {
+    using Spec = std::variant_alternative_t<I, SpecVariant>;
+    if (type == Spec::kType) return read_spec<Spec>(key, nominal);
+    return read_tagged<I + 1>(key, type, nominal, known + (I == 0 ? "" : ", ") + Spec::kType);
+  }
+}
+
+}  // namespace
+
+ControllerSpec read_controller_spec(const Key& key, const RobotModel& nominal) {
+  return read_tagged(key, key.required("type").text(), nominal);
+}
+
+std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal) {
+  return make_controller(read_controller_spec(key, nominal), nominal);
+}
+
+YAML::Node write_controller_spec(const ControllerSpec& spec) {
+  YAML::Node node(YAML::NodeType::Map);
+  std::visit(
+      [&](const auto& s) {
+        node["type"] = s.kType;
+        write_spec(node, s);
+      },
+      spec);
+  return node;
+}
+
+YAML::Node write_controller(const Controller& controller) { return write_controller_spec(controller.spec()); }
 
 namespace {
 
@@ -502,55 +607,6 @@ YAML::Node write_reference(const Trajectory& reference, const RobotModel& model)
       const VectorJ& value = (scurve.*limit.value)();
       if (value != model.limit(limit.model)) node[limit.key] = list_node(value);
     }
-  }
-  return node;
-}
-
-namespace {
-
-// The parameter blocks of the controller's own keys (kp, ki, ..., learning_rate), in their order;
-// a dotted name (network.centre) lies in a map that has its own writer.
-void write_gain_blocks(YAML::Node& node, const Controller& controller) {
-  Eigen::Index at = 0;
-  for (const ParameterBlock& b : controller.parameter_blocks()) {
-    const auto values = controller.parameters().segment(at, b.size());
-    at += b.size();
-    if (b.name.find('.') == std::string::npos) node[b.name] = b.rows == 0 ? number_node(values[0]) : list_node(values);
-  }
-}
-
-}  // namespace
-
-YAML::Node write_controller(const Controller& controller) {
-  const std::string type = controller.type();
-  if (type != "pid" && type != "computed_torque" && type != "fnn") {
-    throw FailureError("controller '" + type + "' cannot be written to a loop config");
-  }
-  YAML::Node node(YAML::NodeType::Map);
-  node["type"] = type;
-  write_gain_blocks(node, controller);
-  // The type names the class, and so the options the format writes besides the gains.
-  if (type == "pid") {
-    const PidOptions& o = static_cast<const Pid&>(controller).options();
-    node["derivative_cutoff_hz"] = number_node(o.derivative_cutoff_hz);
-    node["gravity_feedforward"] = o.gravity_feedforward;
-  } else if (type == "fnn") {
-    const auto& fnn = static_cast<const FnnController&>(controller);
-    const FnnControllerOptions& o = fnn.options();
-    node["gravity_feedforward"] = o.gravity_feedforward;
-    YAML::Node rule(YAML::NodeType::Map);
-    rule.SetStyle(YAML::EmitterStyle::Flow);
-    rule["leakage"] = number_node(o.learning.leakage);
-    rule["normalized"] = o.learning.normalized;
-    rule["dead_zone"] = number_node(o.learning.dead_zone);
-    rule["memberships"] = o.learning.memberships;
-    rule["projection"] = o.projection;
-    rule["weight_range"] = number_node(o.projection_weight_range);
-    node["learning"] = rule;
-    // The configured network (before online learning).
-    FuzzyNeuralNetwork configured = fnn.network();
-    configured.set_parameters(fnn.parameters().tail(configured.parameter_count()));
-    node["network"] = write_fnn(configured);
   }
   return node;
 }

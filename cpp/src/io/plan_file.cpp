@@ -41,12 +41,24 @@ PlanMethod read_method(const Key& plan, ReferenceKind reference) {
 }
 
 // The method of a loop config without `plan:`: its controller and reference, tuned but for the FNN
-// on the quintic (the untuned fnn preset, as before the parts were written).
+// on the quintic (the untuned fnn preset).
 PlanMethod inferred_method(const Controller& controller, ReferenceKind reference) {
-  const std::string type = controller.type();
-  const bool link = type == "pid" && static_cast<const Pid&>(controller).options().link_feedback();
   PlanMethod method;
-  method.controller = link ? ControllerKind::PidLink : value_of(kControllerKindNames, type, "controller.type");
+  method.controller = std::visit(
+      [](const auto& spec) -> ControllerKind {
+        using Spec = std::decay_t<decltype(spec)>;
+        if constexpr (std::is_same_v<Spec, PidOptions>) {
+          return spec.link_feedback() ? ControllerKind::PidLink : ControllerKind::Pid;
+        } else if constexpr (std::is_same_v<Spec, ComputedTorqueOptions>) {
+          return ControllerKind::ComputedTorque;
+        } else if constexpr (std::is_same_v<Spec, FnnControllerSpec>) {
+          return ControllerKind::Fnn;
+        } else {
+          throw InvalidInputError(std::string("controller.type: '") + Spec::kType +
+                                  "' is not a controller the planner builds; add `plan:` to say the method");
+        }
+      },
+      controller.spec());
   method.reference = reference;
   method.tuned = method.controller != ControllerKind::Fnn || method.reference != ReferenceKind::Quintic;
   return method;

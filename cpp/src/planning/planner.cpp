@@ -60,16 +60,16 @@ PidOptions Planner::default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_sta
   return o;
 }
 
-std::unique_ptr<Controller> Planner::pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const {
+PidOptions Planner::pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const {
   PidOptions o = default_gains(q_start);
   if (link_feedback) {
     o.link_kp.setZero(model_->dof());
     o.link_kd.setZero(model_->dof());
   }
-  return std::make_unique<Pid>(*model_, o);
+  return o;
 }
 
-std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
+ControllerSpec Planner::initial_spec(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
   const int n = model_->dof();
   const PidOptions gains = default_gains(q_start);
   const ControllerKind kind = options_.method.controller;
@@ -84,10 +84,8 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
     o.learning.dead_zone = options_.fnn_learning.dead_zone;
     o.learning.memberships = options_.fnn_learning.memberships;
     o.projection = options_.fnn_projection;
-    o.validate(n, "controller");
-    return std::make_unique<FnnController>(
-        *model_, make_controller_network(n, options_.rules, options_.fnn_seed, options_.error_range, options_.rate_range),
-        o);
+    return FnnControllerSpec{
+        o, make_controller_network(n, options_.rules, options_.fnn_seed, options_.error_range, options_.rate_range)};
   }
   if (kind == ControllerKind::ComputedTorque) {
     ComputedTorqueOptions o;
@@ -97,9 +95,13 @@ std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const E
     o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 2.0 * options_.damping_ratio * w));
     o.motor_kp = gains.kp;
     o.motor_kd = gains.kd;
-    return std::make_unique<ComputedTorque>(*model_, o);
+    return o;
   }
   return pid(q_start, kind == ControllerKind::PidLink);
+}
+
+std::unique_ptr<Controller> Planner::initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
+  return make_controller(initial_spec(q_start), *model_);
 }
 
 std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::VectorXd>& q0,
@@ -188,7 +190,7 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   // The untuned PID on the quintic: every method's cost is normalized by it, scenario by scenario.
   const std::unique_ptr<Trajectory> base = quintic(p->q0, p->qf, duration);
   require_within_limits(*base, *model_, p->loop.period);
-  const std::unique_ptr<Controller> untuned = pid(p->q0, false);
+  const std::unique_ptr<Controller> untuned = make_controller(pid(p->q0, false), *model_);
   const std::vector<bool> moving = moving_links(*model_, *base);
   p->perturbations = options_.family.draw(n);
   std::vector<CostBreakdown> baseline_costs;
@@ -224,27 +226,11 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->layout.parameters = p->tunes ? searched_parameters(*p->controller, options_.fnn_search) : 0;
   p->layout.interior_points = shaping ? options_.interior_points : 0;
   p->layout.dof = n;
-  const ParameterBounds bounds = search_box(*p->controller, options_);
-  const std::vector<std::string> names = p->controller->parameter_names();
-  const int size = p->layout.size();
-  p->lower.resize(size);
-  p->upper.resize(size);
-  p->guess.resize(size);
-  const int na = p->layout.parameters;
-  p->lower.head(na) = bounds.lower.head(na);
-  p->upper.head(na) = bounds.upper.head(na);
-  p->guess.head(na) = p->controller->parameters().head(na).cwiseMax(bounds.lower.head(na)).cwiseMin(bounds.upper.head(na));
-  p->names.assign(names.begin(), names.begin() + na);
-  for (int r = 0; r < p->layout.interior_points; ++r) {
-    for (int j = 0; j < n; ++j) {
-      const double range = std::max(options_.interior_range * std::abs(p->qf[j] - p->q0[j]), 0.01);
-      const int i = na + r * n + j;
-      p->guess[i] = p->quintic_interior(r, j);
-      p->lower[i] = p->guess[i] - range;
-      p->upper[i] = p->guess[i] + range;
-      p->names.push_back("interior[" + std::to_string(r) + "][" + std::to_string(j) + "]");
-    }
-  }
+  SearchSpace space = search_space(*p->controller, p->layout, p->q0, p->qf, p->quintic_interior, options_);
+  p->lower = std::move(space.lower);
+  p->upper = std::move(space.upper);
+  p->guess = std::move(space.guess);
+  p->names = std::move(space.names);
   PlanProblem problem(std::move(p));
   problem.set_workers(1);
   return problem;

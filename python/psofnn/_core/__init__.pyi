@@ -962,10 +962,6 @@ class Controller:
         """
         One torque command [N m] (theta defaults to q: a rigid arm).
         """
-    def parameter_bounds(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
-        """
-        (lower, upper): a search box around the current parameters.
-        """
     def reset(self) -> None:
         ...
     def set_parameters(self, p: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
@@ -985,9 +981,6 @@ class Controller:
         """
         The decision vector (a copy).
         """
-    @property
-    def type(self) -> str:
-        ...
 class Pid(Controller):
     """
     Per-joint PID: motor-side P and D, link-side I, optional link-side PD, anti-windup.

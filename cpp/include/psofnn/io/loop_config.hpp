@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "psofnn/control/control_loop.hpp"
+#include "psofnn/control/controller_spec.hpp"
 #include "psofnn/io/yaml.hpp"
 
 namespace psofnn::io {
@@ -78,7 +79,10 @@ LoopConfig load_loop_config(const std::string& path, const std::vector<std::stri
 LoopOptions read_loop_options(const Key& root, int dof);
 //! The `disturbances:` map alone.
 DisturbanceOptions read_disturbances(const Key& key);
-//! A controller from the map of `controller:` for the nominal model.
+//! The spec of the map of `controller:` (its `type:` tag names the alternative, its keys the fields of
+//! the alternative's table), validated for the nominal model.
+ControllerSpec read_controller_spec(const Key& key, const RobotModel& nominal);
+//! make_controller of read_controller_spec.
 std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal);
 //! A reference from the map of `reference:` (scurve limits default to the model's).
 std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model);
@@ -92,7 +96,9 @@ FuzzyNeuralNetwork read_network(const Key& key, int dof);
 void write_loop_options(YAML::Node& root, const LoopOptions& options, bool flexible);
 //! The map of `disturbances:`.
 YAML::Node write_disturbances(const DisturbanceOptions& disturbances);
-//! The map of `controller:` that read_controller reads back to this controller.
+//! The map of `controller:` that read_controller_spec reads back to this spec.
+YAML::Node write_controller_spec(const ControllerSpec& spec);
+//! write_controller_spec of the controller's spec().
 YAML::Node write_controller(const Controller& controller);
 
 }  // namespace psofnn::io

@@ -26,8 +26,7 @@ namespace psofnn {
 //! - Decision vector: the controller's parameters() entries the method searches (all of them for PID
 //!   and computed torque; for the FNN controller per FnnSearch: gains, learning rate and the network,
 //!   which then keeps learning online from the PSO's values), then the B-spline interior points when
-//!   shaping. The box is the controller's parameter_bounds(), with the FNN output weights narrowed to
-//!   fnn_weight_range of it, and interior points within interior_range of the quintic's. Particle 0
+//!   shaping, in the box of search_space() (planning/decision_layout.hpp). Particle 0
 //!   starts at the untuned controller and the quintic, so the result is never worse than them.
 //! - References: the quintic (pid, computed_torque, fnn; the B-spline starts as it), the double-S
 //!   profile at the model's limits stretched to the duration, and a ZVD-shaped quintic for the first
@@ -61,7 +60,9 @@ class Planner {
   //! options().loop for a move of `duration` followed by `hold`: its steps and hold window, the
   //! ripple (stopping at `duration`) ahead of the loop's own torques.
   LoopOptions loop_options(double duration, double hold) const;
-  //! The method's untuned controller for a move from q_start (the PSO's initial guess).
+  //! The spec of the method's untuned controller for a move from q_start (the PSO's initial guess).
+  ControllerSpec initial_spec(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;
+  //! make_controller of initial_spec(q_start).
   std::unique_ptr<Controller> initial_controller(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;
   //! The motor-side PID gains at q_start (the options' gains where given, else derived).
   PidOptions default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_start) const;
@@ -72,7 +73,7 @@ class Planner {
  private:
   void check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start, const Eigen::Ref<const Eigen::VectorXd>& q_goal,
                   double duration, double hold) const;
-  std::unique_ptr<Controller> pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const;
+  PidOptions pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const;
   // The B-spline reference's interior points on the quintic from q0 to qf; none for other references.
   Eigen::MatrixXd reference_interior(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) const;
 

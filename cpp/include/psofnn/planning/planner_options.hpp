@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "psofnn/control/control_loop.hpp"
+#include "psofnn/control/controller_spec.hpp"
 #include "psofnn/learning/pso.hpp"
 #include "psofnn/planning/cost.hpp"
 #include "psofnn/planning/scenarios.hpp"

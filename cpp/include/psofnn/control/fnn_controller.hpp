@@ -1,0 +1,110 @@
+#pragma once
+//! The paper's controller: a collocated PD plus a fuzzy neural network's torque, learning online.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "psofnn/control/collocated_pd.hpp"
+#include "psofnn/control/controller.hpp"
+#include "psofnn/control/option_fields.hpp"
+#include "psofnn/learning/fnn.hpp"
+
+namespace psofnn {
+
+//! FNN controller gains and learning options.
+struct FnnControllerOptions {
+  VectorJ kp;                  //!< motor-side PD [N m/rad]
+  VectorJ kd;                  //!< [N m s/rad]
+  double learning_rate = 0.0;  //!< feedback-error learning rate (0: no online learning) [-]
+  bool gravity_feedforward = true;  //!< add g_nom(q_ref) and its spring deflection
+  //! Leakage, normalized rate and dead zone of the online learning [-, -, N m] (defaults chosen by
+  //! the hold and large-rate measurements of docs/decisions.md, "The online learning rule").
+  LearningRule learning = [] {
+    LearningRule r;
+    r.leakage = 0.01;
+    r.normalized = true;
+    r.dead_zone = 0.0;
+    r.memberships = false;
+    return r;
+  }();
+  //! Project the learned network onto the box around its configured parameters: centres within
+  //! kMembershipReach widths, widths within 1/kMembershipReach^2 to kMembershipReach^2 times, each
+  //! rule weight within projection_weight_range x tau_max (10 N m where unlimited) of its configured value.
+  bool projection = true;
+  double projection_weight_range = 0.2;  //!< [-]
+  //! Link-side integral gains, integrated as the Pid's [N m/(rad s)]; empty: no integral action.
+  VectorJ ki;
+
+  void validate(int dof, const std::string& where = "controller") const;
+  bool integral() const { return ki.size() > 0; }
+  //! The options' keys, in the order a loop config writes them (the network is written after them).
+  static const std::vector<OptionField<FnnControllerOptions>>& fields();
+};
+
+//! An FNN controller's options and its configured network (2 dof inputs, dof outputs).
+struct FnnControllerSpec {
+  static constexpr const char* kType = "fnn";  //!< the spec's name (controller.type)
+
+  FnnControllerOptions options;  //!< gains and learning
+  FuzzyNeuralNetwork network;    //!< the network before online learning
+
+  //! Throws InvalidInputError naming where + ".<key>" unless options and network suit the nominal model.
+  void validate(const RobotModel& nominal, const std::string& where = "controller") const;
+};
+
+//! Torque scale of an output weight whose joint has no torque limit [N m].
+inline constexpr double kUnlimitedWeightScale = 10.0;
+
+//! The collocated PD of CollocatedPd plus the FNN's torque y(x), fed forward through the spring.
+//! x = (q_ref - q, qd_ref - qd): link-side errors and rates of every joint (2 dof inputs), dof outputs.
+//! Feedback-error learning: each cycle the network takes one step with dE/dy = -tau_feedback, so
+//! y moves towards y + tau_feedback and takes over the feedback's job, under options().learning and
+//! the projection, so the network stays bounded whatever the learning rate.
+//! With options().ki the link-side integral of the Pid adds to the command: the network's torque
+//! is a function of the current errors, and the leakage pulls it back to its tuned values, so
+//! alone it leaves a static error under a load it was not tuned for.
+//! parameters(): kp[0..n), kd[0..n), ki[0..n) when configured, learning_rate, then the network's.
+class FnnController final : public Controller {
+ public:
+  //! The network needs 2 dof inputs and dof outputs; it is copied.
+  FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network, const FnnControllerOptions& options);
+  int dof() const override { return n_; }
+  void reset() override;
+  const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<ParameterBlock> parameter_blocks() const override;
+  ControllerSpec spec() const override;
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<FnnController>(*this); }
+  const FnnControllerOptions& options() const { return options_; }
+  //! The live network (parameters change while learning).
+  const FuzzyNeuralNetwork& network() const { return network_; }
+  //! The network's last output [N m].
+  const VectorJ& fnn_torque() const { return fnn_torque_; }
+
+ private:
+  void set_projection();
+  // Entries of parameters() before the network's.
+  int head() const { return (options_.integral() ? 3 : 2) * n_ + 1; }
+  // Torque scale of output k's weights [N m].
+  double weight_scale(int k) const;
+
+  int n_;
+  FnnControllerOptions options_;
+  FuzzyNeuralNetwork network_;
+  Eigen::VectorXd parameters_;
+  CollocatedPd pd_;
+  Eigen::VectorXd x_, output_error_, box_lower_, box_upper_;
+  VectorJ tau_max_, fnn_torque_, tau_, integral_;
+};
+
+//! The controller of a spec (make_controller of controller_spec.hpp dispatches here).
+std::unique_ptr<Controller> make_controller(const FnnControllerSpec& spec, const RobotModel& nominal);
+
+//! The FNN controller's network: 2 dof inputs (errors, rates), dof outputs, `rules` rules whose
+//! centres fill the box |error| <= error_range [rad], |rate| <= rate_range [rad/s].
+FuzzyNeuralNetwork make_controller_network(int dof, int rules, std::uint64_t seed, double error_range = 0.05,
+                                           double rate_range = 0.5);
+
+}  // namespace psofnn

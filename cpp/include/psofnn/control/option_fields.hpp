@@ -1,0 +1,31 @@
+#pragma once
+//! A spec's options as one table of named fields: io reads, writes and lists the valid keys of every
+//! controller from its table, so a new controller brings a table, not a parser.
+#include <variant>
+
+#include "psofnn/common.hpp"
+
+namespace psofnn {
+
+//! What a field holds when its key is absent.
+enum class Absent {
+  Required,  //!< the key must be given
+  Default,   //!< the spec's default
+  Zeros,     //!< a joint vector of zeros
+  Empty,     //!< an empty joint vector: the feature is off (a writer leaves the key out)
+};
+
+//! One field of a spec: its key (a dotted key "a.b" lies in the map `a`), where its value lives and
+//! what it holds when absent.
+template <typename Spec>
+struct OptionField {
+  using Joints = VectorJ& (*)(Spec&);  //!< one number per joint
+  using Number = double& (*)(Spec&);
+  using Flag = bool& (*)(Spec&);
+
+  const char* key;                           //!< "kp", "learning.leakage", ...
+  std::variant<Joints, Number, Flag> value;  //!< the field's value in a spec
+  Absent absent = Absent::Default;           //!< what an absent key reads as
+};
+
+}  // namespace psofnn
