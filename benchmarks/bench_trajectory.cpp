@@ -1,7 +1,7 @@
 // Reference sampling cost per call for each trajectory family (paper3 move, 3 joints).
 #include <benchmark/benchmark.h>
 
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 
 using namespace psofnn;
 

@@ -6,7 +6,8 @@
 #include <sstream>
 
 #include "expose.hpp"
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/limits.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "robot_binding.hpp"
 
 namespace py = pybind11;

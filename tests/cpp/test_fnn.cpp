@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "psofnn/algorithm/dynamics.hpp"
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

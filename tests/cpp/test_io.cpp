@@ -18,7 +18,7 @@
 #include "psofnn/io/plan_file.hpp"
 #include "psofnn/io/robot_file.hpp"
 #include "psofnn/io/yaml.hpp"
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -327,7 +327,7 @@ TEST(Io, ReferenceWriterRoundTripsEveryTypeBitForBit) {
   for (const auto& reference : references) {
     const std::string text = io::emit_yaml(io::write_reference(*reference, model));
     const std::unique_ptr<Trajectory> back = written_and_read(*reference, model);
-    EXPECT_EQ(back->type(), reference->type()) << text;
+    EXPECT_EQ(back->spec().index(), reference->spec().index()) << text;
     EXPECT_EQ(back->duration(), reference->duration()) << text;
     EXPECT_TRUE(same_samples(*back, *reference)) << text;
     EXPECT_EQ(io::emit_yaml(io::write_reference(*back, model)), text);

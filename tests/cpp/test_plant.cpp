@@ -3,7 +3,7 @@
 #include <random>
 
 #include "psofnn/control/plant.hpp"
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 

@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/limits.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "robots.hpp"
 #include "support.hpp"
 
@@ -90,7 +91,8 @@ TEST(Trajectory, HoldsStartBeforeZeroAndGoalAfterDurationExactly) {
       SCOPED_TRACE(c.name);
       EXPECT_EQ(Eigen::VectorXd(c.traj->start()), c.q0);
       EXPECT_EQ(Eigen::VectorXd(c.traj->goal()), c.qf);
-      EXPECT_EQ(c.traj->type(), c.name.substr(0, c.name.find('_')));
+      EXPECT_EQ(std::visit([](const auto& s) { return std::string(s.kType); }, c.traj->spec()),
+                c.name.substr(0, c.name.find('_')));
       TrajectorySample s;
       for (double t : {-std::numeric_limits<double>::infinity(), -1.0, 0.0}) {
         c.traj->sample(t, s);

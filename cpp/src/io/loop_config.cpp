@@ -288,7 +288,7 @@ void write_fields(YAML::Node& node, Options options) {
 
 // A spec read from its map: its fields, then (the FNN's) the network.
 template <typename Spec>
-Spec read_spec(const Key& key, const RobotModel& nominal) {
+Spec read_spec(const Key& key, const RobotModel& nominal, std::in_place_type_t<Spec>) {
   check_keys<Spec>(key, {});
   Spec spec;
   read_fields(key, nominal.dof(), spec);
@@ -296,8 +296,7 @@ Spec read_spec(const Key& key, const RobotModel& nominal) {
   return spec;
 }
 
-template <>
-FnnControllerSpec read_spec<FnnControllerSpec>(const Key& key, const RobotModel& nominal) {
+FnnControllerSpec read_spec(const Key& key, const RobotModel& nominal, std::in_place_type_t<FnnControllerSpec>) {
   const int n = nominal.dof();
   check_keys<FnnControllerOptions>(key, {"network"});
   FnnControllerOptions options;
@@ -319,25 +318,26 @@ void write_spec(YAML::Node& node, const FnnControllerSpec& spec) {
   node["network"] = write_fnn(spec.network);
 }
 
-using SpecVariant = ControllerSpec::variant;
-
-// The spec whose kType is `type`: the only place a controller's name is compared.
-template <std::size_t I = 0>
-ControllerSpec read_tagged(const Key& key, const std::string& type, const RobotModel& nominal,
-                           std::string known = "") {
-  if constexpr (I == std::variant_size_v<SpecVariant>) {
+// The alternative of Spec whose kType is key's `type:`, read by read(std::in_place_type<Alternative>):
+// the only place a controller's or a reference's name is compared.
+template <typename Spec, typename Read, std::size_t I = 0>
+Spec read_tagged(const Key& key, const std::string& type, const Read& read, const std::string& known = "") {
+  using Alternatives = typename Spec::variant;
+  if constexpr (I == std::variant_size_v<Alternatives>) {
     key["type"].fail("must be one of " + known + ", got '" + printable(type) + "'");
   } else {
-    using Spec = std::variant_alternative_t<I, SpecVariant>;
-    if (type == Spec::kType) return read_spec<Spec>(key, nominal);
-    return read_tagged<I + 1>(key, type, nominal, known + (I == 0 ? "" : ", ") + Spec::kType);
+    using Alternative = std::variant_alternative_t<I, Alternatives>;
+    if (type == Alternative::kType) return read(std::in_place_type<Alternative>);
+    return read_tagged<Spec, Read, I + 1>(key, type, read, known + (I == 0 ? "" : ", ") + Alternative::kType);
   }
 }
 
 }  // namespace
 
 ControllerSpec read_controller_spec(const Key& key, const RobotModel& nominal) {
-  return read_tagged(key, key.required("type").text(), nominal);
+  return read_tagged<ControllerSpec>(key, key.required("type").text(), [&](auto alternative) -> ControllerSpec {
+    return read_spec(key, nominal, alternative);
+  });
 }
 
 std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal) {
@@ -365,71 +365,116 @@ Eigen::VectorXd read_end(const Key& key, const std::string& name, int dof) {
   return v;
 }
 
-Eigen::VectorXd limit_or(const Key& key, const std::string& name, const VectorJ& fallback) {
-  return key.has(name) ? Eigen::VectorXd(key[name].joints(static_cast<int>(fallback.size()))) : Eigen::VectorXd(fallback);
-}
-
 // The S-curve's limits, read and written under these keys; each defaults to the model's.
 struct SCurveLimit {
   const char* key;
-  const VectorJ& (SCurveTrajectory::*value)() const;
+  Eigen::VectorXd SCurveSpec::*value;
   double JointLimits::*model;
 };
-constexpr SCurveLimit kSCurveLimits[] = {{"qd_max", &SCurveTrajectory::qd_max, &JointLimits::qd_max},
-                                         {"qdd_max", &SCurveTrajectory::qdd_max, &JointLimits::qdd_max},
-                                         {"jerk_max", &SCurveTrajectory::jerk_max, &JointLimits::jerk_max}};
+const SCurveLimit kSCurveLimits[] = {{"qd_max", &SCurveSpec::qd_max, &JointLimits::qd_max},
+                                     {"qdd_max", &SCurveSpec::qdd_max, &JointLimits::qdd_max},
+                                     {"jerk_max", &SCurveSpec::jerk_max, &JointLimits::jerk_max}};
+
+QuinticSpec read_reference_fields(const Key& key, const RobotModel& model, std::in_place_type_t<QuinticSpec>) {
+  key.map({"type", "q0", "qf", "duration"});
+  const int n = model.dof();
+  return {read_end(key, "q0", n), read_end(key, "qf", n), key.required("duration").number()};
+}
+
+BSplineSpec read_reference_fields(const Key& key, const RobotModel& model, std::in_place_type_t<BSplineSpec>) {
+  key.map({"type", "q0", "qf", "duration", "interior"});
+  const int n = model.dof();
+  BSplineSpec spec{read_end(key, "q0", n), read_end(key, "qf", n), key.required("duration").number(),
+                   Eigen::MatrixXd(0, n)};
+  if (key.has("interior")) {
+    const Key rows = key["interior"];
+    rows.sequence();
+    spec.interior.resize(static_cast<Eigen::Index>(rows.size()), n);
+    for (std::size_t i = 0; i < rows.size(); ++i) spec.interior.row(i) = rows.at(i).joints(n).transpose();
+  }
+  return spec;
+}
+
+SCurveSpec read_reference_fields(const Key& key, const RobotModel& model, std::in_place_type_t<SCurveSpec>) {
+  key.map({"type", "q0", "qf", "duration", "qd_max", "qdd_max", "jerk_max"});
+  const int n = model.dof();
+  SCurveSpec spec;
+  spec.q0 = read_end(key, "q0", n);
+  spec.qf = read_end(key, "qf", n);
+  for (const SCurveLimit& limit : kSCurveLimits) {
+    spec.*limit.value = key.joints_or(limit.key, n, model.limit(limit.model));
+  }
+  if (key.has("duration")) spec.duration = key["duration"].number();
+  return spec;
+}
+
+ShapedSpec read_reference_fields(const Key& key, const RobotModel& model, std::in_place_type_t<ShapedSpec>) {
+  key.map({"type", "base", "frequency_hz", "damping_ratio"});
+  auto base = std::make_shared<const ReferenceSpec>(read_reference_spec(key.required("base"), model));
+  return {std::move(base), key.required("frequency_hz").number(), key.number_or("damping_ratio", 0.0)};
+}
+
+void write_reference_fields(YAML::Node& node, const QuinticSpec& spec, const RobotModel&) {
+  node["q0"] = list_node(spec.q0);
+  node["qf"] = list_node(spec.qf);
+  node["duration"] = number_node(spec.duration);
+}
+
+void write_reference_fields(YAML::Node& node, const BSplineSpec& spec, const RobotModel&) {
+  node["q0"] = list_node(spec.q0);
+  node["qf"] = list_node(spec.qf);
+  node["duration"] = number_node(spec.duration);
+  YAML::Node rows(YAML::NodeType::Sequence);
+  rows.SetStyle(spec.interior.rows() > 0 ? YAML::EmitterStyle::Block : YAML::EmitterStyle::Flow);
+  for (Eigen::Index r = 0; r < spec.interior.rows(); ++r) rows.push_back(list_node(spec.interior.row(r).transpose()));
+  node["interior"] = rows;
+}
+
+void write_reference_fields(YAML::Node& node, const SCurveSpec& spec, const RobotModel& model) {
+  node["q0"] = list_node(spec.q0);
+  node["qf"] = list_node(spec.qf);
+  if (spec.duration) node["duration"] = number_node(*spec.duration);
+  // The model's limits stay implicit, as the reader defaults to them.
+  for (const SCurveLimit& limit : kSCurveLimits) {
+    const Eigen::VectorXd& value = spec.*limit.value;
+    if (value != Eigen::VectorXd(model.limit(limit.model))) node[limit.key] = list_node(value);
+  }
+}
+
+void write_reference_fields(YAML::Node& node, const ShapedSpec& spec, const RobotModel& model) {
+  node["frequency_hz"] = number_node(spec.frequency_hz);
+  node["damping_ratio"] = number_node(spec.damping_ratio);
+  node["base"] = write_reference_spec(*spec.base, model);
+}
 
 }  // namespace
 
+ReferenceSpec read_reference_spec(const Key& key, const RobotModel& model) {
+  ReferenceSpec spec = read_tagged<ReferenceSpec>(key, key.required("type").text(), [&](auto alternative) -> ReferenceSpec {
+    return read_reference_fields(key, model, alternative);
+  });
+  // Built once here so that an invalid part is named by its own key path (a shaped reference's base).
+  located(key.path(), [&] { return make_reference(spec); });
+  return spec;
+}
+
 std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model) {
-  const int n = model.dof();
-  const std::string type = key.required("type").text();
-  if (type == "shaped") {
-    key.map({"type", "base", "frequency_hz", "damping_ratio"});
-    const auto base = read_reference(key.required("base"), model);
-    const double f = key.required("frequency_hz").number();
-    const double zeta = key.number_or("damping_ratio", 0.0);
-    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
-      return std::make_unique<ShapedTrajectory>(*base, f, zeta);
-    });
-  }
-  if (type == "quintic") {
-    key.map({"type", "q0", "qf", "duration"});
-    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
-    const double duration = key.required("duration").number();
-    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
-      return std::make_unique<QuinticTrajectory>(q0, qf, duration);
-    });
-  }
-  if (type == "bspline") {
-    key.map({"type", "q0", "qf", "duration", "interior"});
-    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
-    const double duration = key.required("duration").number();
-    Eigen::MatrixXd interior(0, n);
-    if (key.has("interior")) {
-      const Key rows = key["interior"];
-      rows.sequence();
-      interior.resize(static_cast<Eigen::Index>(rows.size()), n);
-      for (std::size_t i = 0; i < rows.size(); ++i) interior.row(i) = rows.at(i).joints(n).transpose();
-    }
-    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
-      return std::make_unique<BSplineTrajectory>(q0, qf, duration, interior);
-    });
-  }
-  if (type == "scurve") {
-    key.map({"type", "q0", "qf", "duration", "qd_max", "qdd_max", "jerk_max"});
-    const Eigen::VectorXd q0 = read_end(key, "q0", n), qf = read_end(key, "qf", n);
-    Eigen::VectorXd limits[3];
-    for (int i = 0; i < 3; ++i) {
-      limits[i] = limit_or(key, kSCurveLimits[i].key, model.limit(kSCurveLimits[i].model));
-    }
-    const auto& [v, a, j] = limits;
-    return located(key.path(), [&]() -> std::unique_ptr<Trajectory> {
-      if (key.has("duration")) return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j, key["duration"].number());
-      return std::make_unique<SCurveTrajectory>(q0, qf, v, a, j);
-    });
-  }
-  key["type"].fail("must be one of quintic, bspline, scurve, shaped, got '" + type + "'");
+  return make_reference(read_reference_spec(key, model));
+}
+
+YAML::Node write_reference_spec(const ReferenceSpec& spec, const RobotModel& model) {
+  YAML::Node node(YAML::NodeType::Map);
+  std::visit(
+      [&](const auto& s) {
+        node["type"] = s.kType;
+        write_reference_fields(node, s, model);
+      },
+      spec);
+  return node;
+}
+
+YAML::Node write_reference(const Trajectory& reference, const RobotModel& model) {
+  return write_reference_spec(reference.spec(), model);
 }
 
 std::unique_ptr<ControlLoop> LoopConfig::make_loop() const {
@@ -574,41 +619,6 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   root["period"] = number_node(o.period);
   root["steps"] = o.steps;
   if (o.hold_start) root["hold_start"] = number_node(*o.hold_start);
-}
-
-YAML::Node write_reference(const Trajectory& reference, const RobotModel& model) {
-  YAML::Node node(YAML::NodeType::Map);
-  const std::string type = reference.type();
-  node["type"] = type;
-  // The type names the class, and so what the format writes.
-  if (type == "shaped") {
-    const auto& shaped = static_cast<const ShapedTrajectory&>(reference);
-    node["frequency_hz"] = number_node(shaped.frequency_hz());
-    node["damping_ratio"] = number_node(shaped.damping_ratio());
-    node["base"] = write_reference(shaped.base(), model);
-    return node;
-  }
-  if (type != "quintic" && type != "bspline" && type != "scurve") {
-    throw FailureError("reference '" + type + "' cannot be written to a loop config");
-  }
-  node["q0"] = list_node(reference.start());
-  node["qf"] = list_node(reference.goal());
-  node["duration"] = number_node(reference.duration());
-  if (type == "bspline") {
-    const Eigen::MatrixXd interior = static_cast<const BSplineTrajectory&>(reference).interior();
-    YAML::Node rows = empty_list();
-    for (Eigen::Index r = 0; r < interior.rows(); ++r) rows.push_back(list_node(interior.row(r).transpose()));
-    if (interior.rows() > 0) rows.SetStyle(YAML::EmitterStyle::Block);
-    node["interior"] = rows;
-  } else if (type == "scurve") {
-    const auto& scurve = static_cast<const SCurveTrajectory&>(reference);
-    // The model's limits stay implicit, as read_reference defaults to them.
-    for (const SCurveLimit& limit : kSCurveLimits) {
-      const VectorJ& value = (scurve.*limit.value)();
-      if (value != model.limit(limit.model)) node[limit.key] = list_node(value);
-    }
-  }
-  return node;
 }
 
 }  // namespace psofnn::io

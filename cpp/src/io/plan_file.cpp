@@ -13,8 +13,17 @@ namespace {
 
 // The kind of a loaded reference (a shaped one is the ZVD's).
 ReferenceKind reference_kind(const Trajectory& reference) {
-  const std::string type = reference.type();
-  return type == "shaped" ? ReferenceKind::Zvd : value_of(kReferenceKindNames, type, "reference.type");
+  return std::visit(
+      [](const auto& spec) -> ReferenceKind {
+        using Spec = std::decay_t<decltype(spec)>;
+        if constexpr (std::is_same_v<Spec, QuinticSpec>) return ReferenceKind::Quintic;
+        if constexpr (std::is_same_v<Spec, BSplineSpec>) return ReferenceKind::BSpline;
+        if constexpr (std::is_same_v<Spec, SCurveSpec>) return ReferenceKind::SCurve;
+        if constexpr (std::is_same_v<Spec, ShapedSpec>) return ReferenceKind::Zvd;
+        throw InvalidInputError(std::string("reference.type: '") + Spec::kType +
+                                "' is not a reference the planner builds; add `plan:` to say the method");
+      },
+      reference.spec());
 }
 
 // The method of a saved plan's `plan:` map: controller, reference and tuned, or (as written before

@@ -1,6 +1,7 @@
 #include "psofnn/planning/plan_problem.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "plan_problem_impl.hpp"
 
@@ -29,7 +30,13 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
 
 Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Controller& c) const {
   Worker w;
-  for (const Scenario& s : scenarios) w.loops.push_back(std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop));
+  for (const Scenario& s : scenarios) {
+    w.loops.push_back(std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop));
+    w.splines.push_back(dynamic_cast<BSplineTrajectory*>(&w.loops.back()->mutable_reference()));
+    if (layout.interior_points > 0 && w.splines.back() == nullptr) {
+      throw std::logic_error("PlanProblem: interior points are searched on a reference that is no B-spline");
+    }
+  }
   w.parameters = c.parameters();
   w.interior = quintic_interior;
   w.sample.q.setZero(model->dof());
@@ -73,9 +80,9 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
   if (x.size() != dimension()) require_size(x.size(), dimension(), "decision");
   Worker& w = p.workers[worker];
   unpack(p.layout, x, w.parameters, w.interior);
-  for (const std::unique_ptr<ControlLoop>& loop : w.loops) {
-    loop->controller().set_parameters(w.parameters);
-    if (p.layout.interior_points > 0) loop->mutable_reference().set_interior(w.interior);
+  for (std::size_t k = 0; k < w.loops.size(); ++k) {
+    w.loops[k]->controller().set_parameters(w.parameters);
+    if (p.layout.interior_points > 0) w.splines[k]->set_interior(w.interior);
   }
   p.evaluate(w);
   return w.total.total;

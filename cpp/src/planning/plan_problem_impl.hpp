@@ -26,6 +26,7 @@ struct Scenario {
 // One PSO worker: a whole control loop per scenario and the buffers its evaluation fills.
 struct Worker {
   std::vector<std::unique_ptr<ControlLoop>> loops;  // one per scenario
+  std::vector<BSplineTrajectory*> splines;          // each loop's reference when it is shaped, else null
   Eigen::VectorXd parameters;
   Eigen::MatrixXd interior;
   TrajectorySample sample;

@@ -5,7 +5,8 @@
 
 #include "psofnn/algorithm/modes.hpp"
 #include "psofnn/model/robot_model.hpp"
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/limits.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 
 namespace psofnn::planning_detail {
 

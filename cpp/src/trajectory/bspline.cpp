@@ -1,10 +1,11 @@
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/bspline.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <utility>
 
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "sampling.hpp"
 
 namespace psofnn {
@@ -194,6 +195,12 @@ void BSplineTrajectory::sample(double t, TrajectorySample& out) const {
 
 std::unique_ptr<Trajectory> BSplineTrajectory::clone() const {
   return std::make_unique<BSplineTrajectory>(*this);
+}
+
+ReferenceSpec BSplineTrajectory::spec() const { return BSplineSpec{q0_, qf_, duration_, interior()}; }
+
+std::unique_ptr<Trajectory> make_reference(const BSplineSpec& spec) {
+  return std::make_unique<BSplineTrajectory>(spec.q0, spec.qf, spec.duration, spec.interior);
 }
 
 }  // namespace psofnn

@@ -1,4 +1,4 @@
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/limits.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,8 +1,9 @@
-#include "psofnn/trajectory/trajectory.hpp"
+#include "psofnn/trajectory/scurve.hpp"
 
 #include <algorithm>
 #include <cmath>
 
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "sampling.hpp"
 
 namespace psofnn {
@@ -157,6 +158,18 @@ void SCurveTrajectory::sample(double t, TrajectorySample& out) const {
 
 std::unique_ptr<Trajectory> SCurveTrajectory::clone() const {
   return std::make_unique<SCurveTrajectory>(*this);
+}
+
+ReferenceSpec SCurveTrajectory::spec() const {
+  return SCurveSpec{q0_, qf_, qd_max_, qdd_max_, jerk_max_, duration_};
+}
+
+std::unique_ptr<Trajectory> make_reference(const SCurveSpec& spec) {
+  if (spec.duration) {
+    return std::make_unique<SCurveTrajectory>(spec.q0, spec.qf, spec.qd_max, spec.qdd_max, spec.jerk_max,
+                                              *spec.duration);
+  }
+  return std::make_unique<SCurveTrajectory>(spec.q0, spec.qf, spec.qd_max, spec.qdd_max, spec.jerk_max);
 }
 
 }  // namespace psofnn

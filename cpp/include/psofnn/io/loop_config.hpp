@@ -43,6 +43,7 @@
 
 #include "psofnn/control/control_loop.hpp"
 #include "psofnn/control/controller_spec.hpp"
+#include "psofnn/trajectory/reference_spec.hpp"
 #include "psofnn/io/yaml.hpp"
 
 namespace psofnn::io {
@@ -84,10 +85,14 @@ DisturbanceOptions read_disturbances(const Key& key);
 ControllerSpec read_controller_spec(const Key& key, const RobotModel& nominal);
 //! make_controller of read_controller_spec.
 std::unique_ptr<Controller> read_controller(const Key& key, const RobotModel& nominal);
-//! A reference from the map of `reference:` (scurve limits default to the model's).
+//! The spec of the map of `reference:` (scurve limits default to the model's), checked by building it.
+ReferenceSpec read_reference_spec(const Key& key, const RobotModel& model);
+//! make_reference of read_reference_spec.
 std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& model);
-//! The map of `reference:` that read_reference reads back to this reference, bit for bit, on
+//! The map of `reference:` that read_reference_spec reads back to this spec, bit for bit, on
 //! `model` (S-curve limits equal to the model's are left out).
+YAML::Node write_reference_spec(const ReferenceSpec& spec, const RobotModel& model);
+//! write_reference_spec of the reference's spec().
 YAML::Node write_reference(const Trajectory& reference, const RobotModel& model);
 //! The network of `controller.network`: a saved network or rules/seed/error_range/rate_range.
 FuzzyNeuralNetwork read_network(const Key& key, int dof);
