@@ -29,7 +29,6 @@ frame 1 never moves and its end displacement error is zero by construction. The 
 first and second joints" are therefore compared with the ends of links 2 and 3 (the elbow and the tool).
 """
 import collections
-import csv
 import json
 import math
 import os
@@ -43,6 +42,7 @@ from . import engine as engines
 from . import plots, robots, robustness
 from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__
 from .planner import PAPER3_MOVE
+from .tables import fmt, quartiles, write_csv
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
            "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SIGNIFICANCE", "SETTLING_RULE",
@@ -182,14 +182,6 @@ def _row(key, seed, plan):
 
 # ---- statistics ----------------------------------------------------------------------------------
 
-def _quartiles(values):
-    """q25, median, q75 (linear interpolation; the nearest rank when a value is infinite, e.g. a
-    settling time that never came)."""
-    v = np.asarray(values, dtype=float)
-    method = "linear" if np.all(np.isfinite(v)) else "nearest"
-    return tuple(float(q) for q in np.percentile(v, (25, 50, 75), method=method))
-
-
 def _column(rows, name):
     return [r[name] for r in rows]
 
@@ -200,7 +192,7 @@ def _statistics(rows_by_key):
     for key, rows in rows_by_key.items():
         numeric = [k for k, v in rows[0].items() if isinstance(v, (int, float)) and not isinstance(v, bool)
                    and k != "seed"]
-        stats[key] = {name: dict(zip(("q25", "median", "q75"), _quartiles(_column(rows, name)))) for name in numeric}
+        stats[key] = {name: dict(zip(("q25", "median", "q75"), quartiles(_column(rows, name)))) for name in numeric}
     return stats
 
 
@@ -372,7 +364,7 @@ def _held_out_ratios(by_key, rows_by_key):
             for skey, _ in HELD_OUT_STATISTICS:
                 reference = cases[references[mkey][skey]][0][metric]
                 per_seed = _seed_statistic(values[metric], reference, faulted, skey)
-                entry[mkey][skey] = dict(zip(("q25", "median", "q75"), _quartiles(per_seed)),
+                entry[mkey][skey] = dict(zip(("q25", "median", "q75"), quartiles(per_seed)),
                                          per_seed=per_seed.tolist())
         methods[key] = entry
     return {"references": references, "methods_without_fault": clean, "seeds": n, "methods": methods}
@@ -446,9 +438,9 @@ def _goals_markdown(goals, labels, ratios):
                         for m, s, f in HELD_OUT_GOALS)
              + " | goals met |", "|" + "---|" * (3 + len(HELD_OUT_GOALS))]
     for e in goals["entries"]:
-        cells = [f"{_spread(g)} x ({g['wins']}/{g['seeds']}, p = {_fmt(g['p'], 2)})" for g in e["goals"].values()]
+        cells = [f"{_spread(g)} x ({g['wins']}/{g['seeds']}, p = {fmt(g['p'], 2)})" for g in e["goals"].values()]
         lines.append(f"| {_held_out_label(e['key'], labels, ratios)} | {e['plans_faulted']} | " + " | ".join(cells) +
-                     f" | {_fmt(e['met'])} |")
+                     f" | {fmt(e['met'])} |")
     return lines
 
 
@@ -461,26 +453,16 @@ def _write_ratios(path, ratios):
             row.update({f"{m}_{s}": r[m][s]["per_seed"][seed]
                         for m, _, _ in HELD_OUT_METRICS for s, _ in HELD_OUT_STATISTICS})
             rows.append(row)
-    _write_csv(path, rows)
+    write_csv(path, rows)
 
 
 # ---- report --------------------------------------------------------------------------------------
 
-def _fmt(value, digits=3):
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, (float, np.floating)):
-        return "inf" if np.isinf(value) else "nan" if np.isnan(value) else f"{value:.{digits}g}"
-    return str(value)
-
-
 def _spread(stat):
     """'median (q25-q75)'."""
     if stat["q25"] == stat["q75"]:
-        return _fmt(stat["median"])
-    return f"{_fmt(stat['median'])} ({_fmt(stat['q25'])}–{_fmt(stat['q75'])})"
+        return fmt(stat["median"])
+    return f"{fmt(stat['median'])} ({fmt(stat['q25'])}–{fmt(stat['q75'])})"
 
 
 def _joined(stats, name, count):
@@ -516,13 +498,13 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, 
             _spread(s["tool_peak_mm"]), _spread(s["jitter_peak_mm"]), _spread(s["jitter_rms_mm"]),
             _spread(s["oscillation_pp_mm"]), _spread(s["drift_mm"]), _spread(s["static_error_mm"]),
             _joined(s, "torque_rate_mean", dof), _joined(s, "torque_peak", dof), f"{faulted}/{len(rows)}",
-            _fmt(s["evaluations"]["median"])]) + " |")
+            fmt(s["evaluations"]["median"])]) + " |")
     lines += ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE, _rule_at(len(seeds)),
               "Each cell: change of the median [%], seeds where PSO-NN is lower / N, sign test p, verdict.", ""]
     others = [k for k in rows_by_key if k != "pso_nn"]
     lines += ["| quantity | " + " | ".join(labels[k] for k in others) + " |", "|---|" + "---|" * len(others)]
     for c in comparison:
-        cells = [f"{_fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}, p = {_fmt(v['p'], 2)}) {v['verdict']}"
+        cells = [f"{fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}, p = {fmt(v['p'], 2)}) {v['verdict']}"
                  for v in (c["against"][k] for k in others)]
         lines.append(f"| {c['quantity']} | " + " | ".join(cells) + " |")
     lines += ["", "## The paper's claims (PSO-NN against the PSO-tuned PID)", "",
@@ -532,10 +514,10 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, 
         if c["paper_percent"] is None:
             continue
         pid = c["against"]["pid"]
-        lines.append(f"| {c['quantity']} | {_fmt(c['paper_percent'], 4)} % | {_spread(stats['pso_nn'][c['column']])} | "
-                     f"{_spread(stats['pid'][c['column']])} | {_fmt(pid['change_percent'], 3)} % | "
-                     f"{pid['wins']}/{pid['seeds']} | {_fmt(pid['p'], 2)} | {pid['verdict']} | "
-                     f"{_fmt(c['paper_met'])} |")
+        lines.append(f"| {c['quantity']} | {fmt(c['paper_percent'], 4)} % | {_spread(stats['pso_nn'][c['column']])} | "
+                     f"{_spread(stats['pid'][c['column']])} | {fmt(pid['change_percent'], 3)} % | "
+                     f"{pid['wins']}/{pid['seeds']} | {fmt(pid['p'], 2)} | {pid['verdict']} | "
+                     f"{fmt(c['paper_met'])} |")
     lines += ["", "## Tuned parameters on a bound of their search box", "",
               "Counted over the seeds (within 0.1 % of the box width). A gain at its lower bound is 0: the "
               "search switched that term off; an upper bound means the box binds.", ""]
@@ -565,8 +547,8 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, 
               "|---|---|---|"]
     for key, c in curves.items():
         m, n = c["median"], len(c["median"])
-        lines.append(f"| {labels[key]} | {_fmt(m[max(0, n // 4 - 1)])} / {_fmt(m[max(0, n // 2 - 1)])} / "
-                     f"{_fmt(m[-1])} | {c['settled_iteration']} of {n} |")
+        lines.append(f"| {labels[key]} | {fmt(m[max(0, n // 4 - 1)])} / {fmt(m[max(0, n // 2 - 1)])} / "
+                     f"{fmt(m[-1])} | {c['settled_iteration']} of {n} |")
     if curves:
         lines += ["", f"Settled budget of this run: {_settled_budget(curves)} of "
                       f"{max(len(c['median']) for c in curves.values())} iterations."]
@@ -609,25 +591,17 @@ def _cost_curves(histories_by_key, particles):
 
 
 def _write_curves(path, curves):
-    keys = list(curves)
+    """cost_vs_budget.csv: one row per iteration, a curve that ended early keeping its last value."""
     length = max(len(c["median"]) for c in curves.values())
-    with open(path, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["iteration", "evaluations"] + [f"{k}_{s}" for k in keys for s in ("q25", "median", "q75")])
-        for i in range(length):
-            row = [i + 1, curves[keys[0]]["evaluations"][0] * (i + 1)]
-            for k in keys:
-                c = curves[k]
-                j = min(i, len(c["median"]) - 1)
-                row += [c["q25"][j], c["median"][j], c["q75"][j]]
-            writer.writerow(row)
-
-
-def _write_csv(path, rows):
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    particles = next(iter(curves.values()))["evaluations"][0]
+    rows = []
+    for i in range(length):
+        row = {"iteration": i + 1, "evaluations": particles * (i + 1)}
+        for k, c in curves.items():
+            j = min(i, len(c["median"]) - 1)
+            row.update({f"{k}_{s}": c[s][j] for s in ("q25", "median", "q75")})
+        rows.append(row)
+    write_csv(path, rows)
 
 
 def _run(plan, robot, history):
@@ -754,14 +728,13 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
         f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
             robustness.case_table(by_key[k][_median_seed(rows_by_key[k])]["held_out"], labels[k]) for k in keys))
     files["robustness_csv"] = os.path.join(out, "robustness.csv")
-    robustness.write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case)
-                                                   for k in keys for r in by_key[k]
-                                                   for case in robustness.case_rows(r["held_out"])])
+    write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case) for k in keys for r in by_key[k]
+                                        for case in robustness.case_rows(r["held_out"])])
     files["table_md"] = os.path.join(out, "results.md")
     with open(files["table_md"], "w") as f:
         f.write(table)
     files["table_csv"] = os.path.join(out, "results.csv")
-    _write_csv(files["table_csv"], [row for k in keys for row in rows_by_key[k]])
+    write_csv(files["table_csv"], [row for k in keys for row in rows_by_key[k]])
     summary = {
         "version": __version__, "scenario": scenario, "seeds": seed_list, "budget": budget, "quick": quick,
         "engine": engine, "move": {k: list(v) if isinstance(v, tuple) else v

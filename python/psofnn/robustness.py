@@ -3,16 +3,12 @@
 A report is the dict ``Plan.robustness()`` returns: one entry per perturbed case (fault or not and
 the section 6 metrics), the number of faulted cases, and the mean and worst over the cases.
 """
-import csv
+from .tables import fmt, write_csv  # write_csv: for the rows of case_rows
 
 __all__ = ["case_rows", "case_table", "summary_row", "write_csv", "SUMMARY_COLUMNS"]
 
 #: Scalar columns of a case and of the mean / worst rows.
 SUMMARY_COLUMNS = ("tool_rms_mm", "tool_peak_mm", "jitter_peak_mm", "jitter_rms_mm", "static_error_mm")
-
-
-def _fmt(value):
-    return f"{value:.3g}" if isinstance(value, float) else str(value)
 
 
 def case_rows(report):
@@ -35,12 +31,12 @@ def case_table(report, title=None):
               "static error [mm] | worst joint RMS [mrad] |", "|" + "---|" * 8]
     for row in case_rows(report):
         fault = f"**{row['first_fault']}** at {row['fault_time_s']:.3g} s" if row["faulted"] else "no"
-        lines.append("| " + " | ".join([row["case"], fault] + [_fmt(row[k]) for k in SUMMARY_COLUMNS] +
-                                       [_fmt(row["max_rms_error_mrad"])]) + " |")
+        lines.append("| " + " | ".join([row["case"], fault] + [fmt(row[k]) for k in SUMMARY_COLUMNS] +
+                                       [fmt(row["max_rms_error_mrad"])]) + " |")
     for label in ("mean", "worst"):
         s = report[label]
         lines.append("| " + " | ".join([f"**{label}**", f"{report['faults']} faulted" if label == "mean" else ""] +
-                                       [_fmt(s[k]) for k in SUMMARY_COLUMNS] + [_fmt(1e3 * s["max_rms_error"])]) + " |")
+                                       [fmt(s[k]) for k in SUMMARY_COLUMNS] + [fmt(1e3 * s["max_rms_error"])]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -51,11 +47,3 @@ def summary_row(method, report):
         for key in SUMMARY_COLUMNS:
             row[f"{label}_{key}"] = float(report[label][key])
     return row
-
-
-def write_csv(path, rows):
-    """Rows of dicts sharing their keys."""
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)

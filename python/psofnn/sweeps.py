@@ -35,6 +35,7 @@ Each cell's result depends only on the spec and its seed: every cell plans on on
                       the held-out faults, mean and worst (held_out_*), the PSO's counts, then where
                       and how long it ran (TIMING_COLUMNS)
     summary.csv/.md   per group of cells that differ only in their seed: n, median and IQR of every metric
+                      (psofnn.tables.quartiles)
     figures/*.png     each key metric across seeds, one box per group
     sweep.json        the spec, engine, workers, cells run and skipped, wall time, cells per minute
     .sweep.lock       held (flock) while a sweep writes to DIR: a second sweep into it is refused
@@ -44,11 +45,9 @@ record names a finished cell whose plan is complete even when the sweep is kille
 runs only the cells without a record).
 """
 import contextlib
-import csv
 import fcntl
 import glob
 import hashlib
-import io
 import json
 import os
 import socket
@@ -60,6 +59,7 @@ from . import engine as engines
 from . import robots
 from ._core import Planner, PlannerOptions, Robot, parse_perturbations
 from .planner import METHODS, PAPER3_MOVE, check_move, options_from_dict
+from .tables import csv_text, quartiles
 from .yaml_files import load_file, read_text
 
 __all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS", "MAX_CELLS",
@@ -389,14 +389,6 @@ def _write(path, text):
     os.replace(temporary, path)
 
 
-def _csv_text(fieldnames, rows, **options):
-    text = io.StringIO()
-    writer = csv.DictWriter(text, fieldnames=fieldnames, **options)
-    writer.writeheader()
-    writer.writerows(rows)
-    return text.getvalue()
-
-
 def _load_record(out, cell):
     with open(_record_path(out, cell)) as f:
         return json.load(f)
@@ -422,33 +414,20 @@ def _write_results(out, rows):
     for row in rows:  # a robot with more joints adds columns
         columns += [k for k in row if k not in columns]
     ordered = [c for c in columns if c not in TIMING_COLUMNS] + list(TIMING_COLUMNS)
-    _write(files["table"], _csv_text(ordered, rows, restval=""))
+    _write(files["table"], csv_text(rows, ordered, restval=""))
     metrics, groups = _numeric(rows), _groups(rows)
     summary = []
     for key, members in groups.items():
         entry = dict(zip([a for a in AXES if a != "seed"], key))
         entry["n"] = len(members)
         for metric in metrics:
-            q25, median, q75 = _quartiles([r[metric] for r in members])
+            q25, median, q75 = quartiles([r[metric] for r in members])
             entry[f"{metric}_median"], entry[f"{metric}_iqr"] = median, 0.0 if q75 == q25 else q75 - q25
         summary.append(entry)
-    _write(files["summary_csv"], _csv_text(list(summary[0]), summary))
+    _write(files["summary_csv"], csv_text(summary))
     _write(files["summary_md"], _summary_markdown(summary, [m for m in KEY_METRICS if m in metrics]))
     files["figures"] = _figures(out, groups, [m for m in KEY_METRICS if m in metrics])
     return files
-
-
-def _quartiles(values):
-    """25th, 50th and 75th percentiles (linear, as numpy's default) that stay exact with infinite values
-    (a move that never settles): interpolating between equal values or at a sample takes that value."""
-    v = sorted(float(x) for x in values)
-    quartiles = []
-    for q in (0.25, 0.5, 0.75):
-        position = q * (len(v) - 1)
-        low, frac = int(position), position - int(position)
-        high = min(low + 1, len(v) - 1)
-        quartiles.append(v[low] if frac == 0.0 or v[low] == v[high] else v[low] + (v[high] - v[low]) * frac)
-    return quartiles
 
 
 def _summary_markdown(summary, metrics):

@@ -270,8 +270,6 @@ def test_the_held_out_ratios_are_guarded():
     assert r.tolist() == [1.0, math.inf, 0.5, math.inf]
     g = reproduce._geomean(np.array([[1.0, 4.0], [0.0, 4.0], [math.inf, 0.0], [2.0, 8.0]]))
     assert g.tolist() == pytest.approx([2.0, 0.0, math.inf, 4.0])
-    # quartiles over seeds with an inf take the nearest rank
-    assert reproduce._quartiles([1.0, 2.0, math.inf]) == (1.0, 2.0, math.inf)
     # a held-out value that is not finite is an error naming it
     methods = _study_of_ten()
     methods["zvd"][0][3]["held_out"]["cases"][2]["metrics"]["jitter_peak_mm"] = math.nan
