@@ -29,6 +29,7 @@ frame 1 never moves and its end displacement error is zero by construction. The 
 first and second joints" are therefore compared with the ends of links 2 and 3 (the elbow and the tool).
 """
 import collections
+import dataclasses
 import json
 import math
 import os
@@ -469,48 +470,72 @@ def _joined(stats, name, count):
     return " / ".join(_spread(stats[f"{name}_{j + 1}"]) for j in range(count))
 
 
-def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, goals, curves, cases, dof, budget,
-              seeds, baseline, quick, tuning_scenarios):
-    ends = SCENARIOS[scenario]["ends"]
-    tuned_on = ("the nominal scenario" if tuning_scenarios == 1 else
-                f"{tuning_scenarios} scenarios (the nominal one and {tuning_scenarios - 1} drawn from the default "
-                "ScenarioFamily, the same for every method)")
-    lines = [f"# {scenario}: {len(seeds)} PSO seeds x PSO {budget['particles']} particles x "
-             f"{budget['iterations']} iterations per tuned method", "", f"Every tuned method is tuned on {tuned_on}.",
-             ""]
-    if quick:
+def _markdown(study):
+    """results.md."""
+    lines = (_methods_markdown(study) + _comparison_markdown(study) + _claims_markdown(study)
+             + _bounds_markdown(study) + _held_out_markdown(study) + _ratios_markdown(study.ratios, study.labels)
+             + _goals_markdown(study.goals, study.labels, study.ratios) + _curves_markdown(study))
+    first, second = SCENARIOS[study.setup.scenario]["ends"]
+    lines += ["", f"The paper's first and second link ends are compared with frames {first + 1} and {second + 1} "
+              "(frames that never move are left out)."]
+    return "\n".join(lines) + "\n"
+
+
+def _methods_markdown(study):
+    setup, dof = study.setup, study.dof
+    k = setup.tuning_scenarios
+    tuned_on = ("the nominal scenario" if k == 1 else
+                f"{k} scenarios (the nominal one and {k - 1} drawn from the default ScenarioFamily, the same for "
+                "every method)")
+    lines = [f"# {setup.scenario}: {len(setup.seeds)} PSO seeds x PSO {setup.budget['particles']} particles x "
+             f"{setup.budget['iterations']} iterations per tuned method", "",
+             f"Every tuned method is tuned on {tuned_on}.", ""]
+    if setup.quick:
         lines += ["**--quick: a smoke test. This budget is far too small to compare methods; nothing below says "
                   "which method is better.**", ""]
-    lines += [f"Scenario: {SCENARIOS[scenario]['description']}. Each entry: median over the seeds (interquartile "
-              "range q25–q75); per-joint values joint 1 / joint 2 / ...; the untuned FNN has no PSO and runs once.",
-              f"Cost: the PSO's objective; every quality term is 1 for the untuned PID (its total: {baseline:.3g}). "
-              "Vibration: the tool position minus its 1 s local linear trend in the hold window (docs/design.md §6).",
+    lines += [f"Scenario: {SCENARIOS[setup.scenario]['description']}. Each entry: median over the seeds "
+              "(interquartile range q25–q75); per-joint values joint 1 / joint 2 / ...; the untuned FNN has no PSO "
+              "and runs once.",
+              f"Cost: the PSO's objective; every quality term is 1 for the untuned PID (its total: "
+              f"{study.baseline:.3g}). Vibration: the tool position minus its 1 s local linear trend in the hold "
+              "window (docs/design.md §6).",
               "",
               "| method | cost | RMS joint error [mrad] | RMS link end error [mm] | tool peak [mm] | "
               "vibration peak [mm] | vibration RMS [mm] | osc. p-p 0.5 s [mm] | drift [mm] | static error [mm] | "
               "mean abs dtau/dt [N m/s] | peak abs tau [N m] | faulted seeds | evaluations |",
               "|" + "---|" * 14]
-    for key, rows in rows_by_key.items():
-        s = stats[key]
+    for key, rows in study.rows_by_key.items():
+        s = study.stats[key]
         faulted = sum(r["faulted"] for r in rows)
         lines.append("| " + " | ".join([
-            labels[key], _spread(s["cost"]), _joined(s, "rms_error_mrad", dof), _joined(s, "link_rms_mm", dof),
+            study.labels[key], _spread(s["cost"]), _joined(s, "rms_error_mrad", dof), _joined(s, "link_rms_mm", dof),
             _spread(s["tool_peak_mm"]), _spread(s["jitter_peak_mm"]), _spread(s["jitter_rms_mm"]),
             _spread(s["oscillation_pp_mm"]), _spread(s["drift_mm"]), _spread(s["static_error_mm"]),
             _joined(s, "torque_rate_mean", dof), _joined(s, "torque_peak", dof), f"{faulted}/{len(rows)}",
             fmt(s["evaluations"]["median"])]) + " |")
-    lines += ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE, _rule_at(len(seeds)),
-              "Each cell: change of the median [%], seeds where PSO-NN is lower / N, sign test p, verdict.", ""]
-    others = [k for k in rows_by_key if k != "pso_nn"]
-    lines += ["| quantity | " + " | ".join(labels[k] for k in others) + " |", "|---|" + "---|" * len(others)]
-    for c in comparison:
+    return lines
+
+
+def _comparison_markdown(study):
+    labels = study.labels
+    others = [k for k in study.rows_by_key if k != "pso_nn"]
+    lines = ["", "## PSO-NN against every baseline, paired by seed", "", COMPARISON_RULE,
+             _rule_at(len(study.setup.seeds)),
+             "Each cell: change of the median [%], seeds where PSO-NN is lower / N, sign test p, verdict.", "",
+             "| quantity | " + " | ".join(labels[k] for k in others) + " |", "|---|" + "---|" * len(others)]
+    for c in study.comparison:
         cells = [f"{fmt(v['change_percent'], 3)} % ({v['wins']}/{v['seeds']}, p = {fmt(v['p'], 2)}) {v['verdict']}"
                  for v in (c["against"][k] for k in others)]
         lines.append(f"| {c['quantity']} | " + " | ".join(cells) + " |")
-    lines += ["", "## The paper's claims (PSO-NN against the PSO-tuned PID)", "",
-              "| quantity | paper | PSO-NN: median (q25–q75) | PID: median (q25–q75) | ours (median change) | "
-              "seeds lower | sign test p | verdict | claim met |", "|" + "---|" * 9]
-    for c in comparison:
+    return lines
+
+
+def _claims_markdown(study):
+    stats = study.stats
+    lines = ["", "## The paper's claims (PSO-NN against the PSO-tuned PID)", "",
+             "| quantity | paper | PSO-NN: median (q25–q75) | PID: median (q25–q75) | ours (median change) | "
+             "seeds lower | sign test p | verdict | claim met |", "|" + "---|" * 9]
+    for c in study.comparison:
         if c["paper_percent"] is None:
             continue
         pid = c["against"]["pid"]
@@ -518,44 +543,57 @@ def _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, 
                      f"{_spread(stats['pid'][c['column']])} | {fmt(pid['change_percent'], 3)} % | "
                      f"{pid['wins']}/{pid['seeds']} | {fmt(pid['p'], 2)} | {pid['verdict']} | "
                      f"{fmt(c['paper_met'])} |")
-    lines += ["", "## Tuned parameters on a bound of their search box", "",
-              "Counted over the seeds (within 0.1 % of the box width). A gain at its lower bound is 0: the "
-              "search switched that term off; an upper bound means the box binds.", ""]
-    for key, found in bounds.items():
-        upper = collections.Counter(n for per_seed in found for n, side in per_seed if side == "upper")
-        lower = collections.Counter(n for per_seed in found for n, side in per_seed if side == "lower")
-        text = "; ".join([f"upper: " + ", ".join(f"{n} ({c}/{len(found)})" for n, c in sorted(upper.items()))]
-                         * bool(upper) + [f"zero/lower: " + ", ".join(f"{n} ({c}/{len(found)})"
-                                                                      for n, c in sorted(lower.items()))] * bool(lower))
-        lines.append(f"- {labels[key]}: {text or 'none'}")
-    lines += ["", "## Held-out robustness", "",
-              f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
-              "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
-              "mean over the cases; faults summed over the seeds.", "",
-              "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
-              "mean vibration peak [mm] |", "|" + "---|" * 5]
-    for key, rows in rows_by_key.items():
-        s = stats[key]
+    return lines
+
+
+def _bound_counts(found, side):
+    """'name (seeds/N), ...' of the decision entries on one side of their box, counted over the seeds."""
+    counts = collections.Counter(n for per_seed in found for n, s in per_seed if s == side)
+    return ", ".join(f"{n} ({c}/{len(found)})" for n, c in sorted(counts.items()))
+
+
+def _bounds_markdown(study):
+    lines = ["", "## Tuned parameters on a bound of their search box", "",
+             "Counted over the seeds (within 0.1 % of the box width). A gain at its lower bound is 0: the "
+             "search switched that term off; an upper bound means the box binds.", ""]
+    for key, found in study.bounds.items():
+        sides = (("upper", _bound_counts(found, "upper")), ("zero/lower", _bound_counts(found, "lower")))
+        lines.append(f"- {study.labels[key]}: " + ("; ".join(f"{name}: {text}" for name, text in sides if text)
+                                                    or "none"))
+    return lines
+
+
+def _held_out_markdown(study):
+    cases = study.cases
+    lines = ["", "## Held-out robustness", "",
+             f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
+             "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
+             "mean over the cases; faults summed over the seeds.", "",
+             "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
+             "mean vibration peak [mm] |", "|" + "---|" * 5]
+    for key, rows in study.rows_by_key.items():
+        s = study.stats[key]
         faulted = sum(r["held_out_faults"] > 0 for r in rows)
         total = sum(r["held_out_faults"] for r in rows)
-        lines.append(f"| {labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
+        lines.append(f"| {study.labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
                      f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
-    lines += _ratios_markdown(ratios, labels) + _goals_markdown(goals, labels, ratios)
-    lines += ["", "## Cost against budget", "",
-              f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. {SETTLING_RULE}", "",
-              "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
-              "|---|---|---|"]
+    return lines
+
+
+def _curves_markdown(study):
+    curves = study.curves
+    lines = ["", "## Cost against budget", "",
+             f"Median best cost over the seeds after each PSO iteration: cost_vs_budget.csv. {SETTLING_RULE}", "",
+             "| method | median cost at 25 % / 50 % / 100 % of the iterations | settled at iteration |",
+             "|---|---|---|"]
     for key, c in curves.items():
         m, n = c["median"], len(c["median"])
-        lines.append(f"| {labels[key]} | {fmt(m[max(0, n // 4 - 1)])} / {fmt(m[max(0, n // 2 - 1)])} / "
+        lines.append(f"| {study.labels[key]} | {fmt(m[max(0, n // 4 - 1)])} / {fmt(m[max(0, n // 2 - 1)])} / "
                      f"{fmt(m[-1])} | {c['settled_iteration']} of {n} |")
     if curves:
         lines += ["", f"Settled budget of this run: {_settled_budget(curves)} of "
                       f"{max(len(c['median']) for c in curves.values())} iterations."]
-    first, second = ends
-    lines += ["", f"The paper's first and second link ends are compared with frames {first + 1} and {second + 1} "
-              "(frames that never move are left out)."]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 #: A method's median best cost has settled at the first iteration from which it stays within this
@@ -634,12 +672,192 @@ def _figures(labels, out, runs, ends):
     return paths
 
 
+# ---- the study -----------------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class _Setup:
+    """reproduce's arguments, checked."""
+    scenario: str
+    quick: bool
+    budget: dict
+    seeds: list
+    tuning_scenarios: int
+    stall: dict
+    keys: list  # the methods run, in the order of STUDY
+
+    @property
+    def tuned(self):
+        return [k for k in self.keys if _BY_KEY[k].role != "ablation"]
+
+    def cells(self):
+        """One cell per method and seed; the untuned ablation runs once."""
+        return [dict(scenario=self.scenario, key=k, seed=s, tuning_scenarios=self.tuning_scenarios, **self.budget,
+                     **self.stall) for k in self.keys for s in (self.seeds if k in self.tuned else self.seeds[:1])]
+
+
+def _setup(quick, seeds, scenario, methods, particles, iterations, stall_iterations, stall_tolerance,
+           tuning_scenarios):
+    """The _Setup of reproduce's arguments (ValueError naming a bad one)."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario: unknown scenario '{scenario}' (known: {', '.join(SCENARIOS)})")
+    budget = dict(QUICK_BUDGET if quick else DEFAULT_BUDGET)
+    budget.update({k: v for k, v in (("particles", particles), ("iterations", iterations)) if v is not None})
+    count = _counted("seeds", seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS)
+    tuning_scenarios = _counted("tuning_scenarios", DEFAULT_TUNING_SCENARIOS if tuning_scenarios is None
+                                else tuning_scenarios, ScenarioFamily.MAX_COUNT)
+    return _Setup(scenario, quick, budget, list(range(count)), tuning_scenarios,
+                  {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}, _method_keys(methods))
+
+
 def _counted(name, value, largest=None):
     """value when it is an integer from 1 to largest (any when None), else a ValueError naming name."""
     if isinstance(value, bool) or not isinstance(value, int) or value < 1 or (largest and value > largest):
         bound = f"an integer in [1, {largest}]" if largest else "a positive integer"
         raise ValueError(f"{name}: must be {bound}, got {value!r}")
     return value
+
+
+def _method_keys(methods):
+    """The keys of STUDY to run: methods (None: all) and always pso_nn and pid."""
+    keys = [m.key for m in STUDY]
+    if methods is None:
+        return keys
+    unknown = sorted(set(methods) - set(keys))
+    if unknown:
+        raise ValueError(f"methods: unknown {unknown} (known: {', '.join(keys)})")
+    return [k for k in keys if k in set(methods) | {"pso_nn", "pid"}]
+
+
+def _announce(setup, cells, engine, echo):
+    budget, tuned = setup.budget, setup.tuned
+    echo(f"psofnn reproduce: {setup.scenario}, PSO seeds {setup.seeds[0]}..{setup.seeds[-1]}, budget "
+         f"{budget['particles']} particles x {budget['iterations']} iterations = "
+         f"{budget['particles'] * budget['iterations']} simulated evaluations per seed for each of {len(tuned)} tuned "
+         f"methods ({', '.join(tuned)}), each simulating {setup.tuning_scenarios} tuning scenario(s); {len(cells)} "
+         f"cells on engine '{engine}'")
+    if setup.quick:
+        echo("--quick: a smoke test; its budget is far too small to compare methods.")
+
+
+def _collect(out, cells, results):
+    """The cells' results per method in seed order, each plan written to plans/ (its text replaced by the
+    file's path)."""
+    by_key = collections.defaultdict(list)
+    for cell, result in zip(cells, results):
+        result["path"] = _plan_path(out, cell["key"], cell["seed"])
+        with open(result["path"], "w") as f:
+            f.write(result.pop("plan_yaml"))
+        by_key[cell["key"]].append(result)
+    return by_key
+
+
+def _labels(rows_by_key):
+    """LABELS, where a method's plan faults on a held-out case for some seed saying so (in its rows too)."""
+    labels = dict(LABELS)
+    for k, rows in rows_by_key.items():
+        faulted = sum(r["held_out_faults"] > 0 for r in rows)
+        if faulted:
+            labels[k] = f"{_BY_KEY[k].label} (FAULTS on held-out cases: {faulted} of {len(rows)} plans)"
+            for r in rows:
+                r["label"] = labels[k]
+    return labels
+
+
+@dataclasses.dataclass(frozen=True)
+class _Study:
+    """A study's setup, its cells' results and what its tables and summary show of them."""
+    setup: _Setup
+    by_key: dict  # per method, the cells' results in seed order
+    rows_by_key: dict  # per method, its rows of results.csv
+    labels: dict
+    stats: dict
+    comparison: list
+    bounds: dict
+    curves: dict
+    ratios: dict  # None without a reference (HELD_OUT_RULE)
+    goals: dict
+    cases: int  # held-out cases of every plan
+    baseline: float  # the untuned PID's total cost
+    dof: int
+
+    def median_result(self, key):
+        """The result of the method's seed with the median cost."""
+        return self.by_key[key][_median_seed(self.rows_by_key[key])]
+
+
+def _study(setup, by_key, dof):
+    """The _Study of the cells' results (by_key, as _collect returns them)."""
+    rows_by_key = {k: [r["row"] for r in by_key[k]] for k in setup.keys}
+    ratios = _held_out_ratios(by_key, rows_by_key)
+    pid = by_key["pid"][0]
+    return _Study(setup, by_key, rows_by_key, _labels(rows_by_key), stats=_statistics(rows_by_key),
+                  comparison=_comparison(rows_by_key, SCENARIOS[setup.scenario]["ends"]),
+                  bounds={k: [r["bounds"] for r in by_key[k]] for k in setup.tuned},
+                  curves=_cost_curves({k: [r["history"] for r in by_key[k]] for k in setup.tuned},
+                                      setup.budget["particles"]),
+                  ratios=ratios, goals=_held_out_goals(ratios, rows_by_key), cases=len(pid["held_out"]["cases"]),
+                  baseline=pid["baseline_cost"], dof=dof)
+
+
+def _write_plans_and_figures(out, study, robot):
+    """plan_<method>.yaml, the plan of each method's median seed, and the figures of their runs."""
+    plans, runs = {}, {}
+    for k in study.setup.keys:
+        chosen = study.median_result(k)
+        plans[k] = os.path.join(out, f"plan_{k}.yaml")
+        shutil.copyfile(chosen["path"], plans[k])
+        runs[k] = _run(Plan.load(chosen["path"]), robot, chosen["history"])
+    return {"plans": plans, "figures": _figures(study.labels, out, runs, SCENARIOS[study.setup.scenario]["ends"])}
+
+
+def _write_tables(out, study, table, files):
+    """The CSV files, robustness.md and results.md (``table``), each added to ``files``."""
+    keys, by_key = study.setup.keys, study.by_key
+    files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
+    _write_curves(files["cost_vs_budget"], study.curves)
+    if study.ratios is not None:
+        files["held_out_ratios"] = os.path.join(out, "held_out_ratios.csv")
+        _write_ratios(files["held_out_ratios"], study.ratios)
+    files["robustness_md"] = os.path.join(out, "robustness.md")
+    _write_text(files["robustness_md"], "# Held-out robustness of every plan (the seed with the median cost)\n\n" +
+                "\n".join(robustness.case_table(study.median_result(k)["held_out"], study.labels[k]) for k in keys))
+    files["robustness_csv"] = os.path.join(out, "robustness.csv")
+    write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case) for k in keys for r in by_key[k]
+                                        for case in robustness.case_rows(r["held_out"])])
+    files["table_md"] = os.path.join(out, "results.md")
+    _write_text(files["table_md"], table)
+    files["table_csv"] = os.path.join(out, "results.csv")
+    write_csv(files["table_csv"], [row for k in keys for row in study.rows_by_key[k]])
+
+
+def _write_text(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def _summary(study, engine, files):
+    """summary.json but its wall time."""
+    setup, rows_by_key = study.setup, study.rows_by_key
+    return {
+        "version": __version__, "scenario": setup.scenario, "seeds": setup.seeds, "budget": setup.budget,
+        "quick": setup.quick, "engine": engine, "move": {k: list(v) if isinstance(v, tuple) else v
+                                                         for k, v in SCENARIOS[setup.scenario]["move"].items()},
+        "rule": COMPARISON_RULE, "sign_test_threshold": _sign_test_threshold(len(setup.seeds)),
+        "held_out_rule": HELD_OUT_RULE,
+        "methods": {k: {"label": study.labels[k], "role": _BY_KEY[k].role,
+                        "median_seed": study.median_result(k)["row"]["seed"],
+                        "seconds": _column(rows_by_key[k], "seconds"),
+                        "evaluations": _column(rows_by_key[k], "evaluations"),
+                        "pso_stop": _column(rows_by_key[k], "pso_stop"),
+                        "cost": _column(rows_by_key[k], "cost"), "scenarios": study.by_key[k][0]["scenarios"],
+                        "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
+                        "statistics": study.stats[k]} for k in setup.keys},
+        "comparison": study.comparison, "bounds": study.bounds, "held_out_ratios": study.ratios,
+        "held_out_goals": study.goals, "cost_vs_budget": study.curves,
+        "settled_budget": _settled_budget(study.curves) if study.curves else None, "stall": setup.stall,
+        "tuning_scenarios": setup.tuning_scenarios, "files": files,
+        "cpu_count": os.cpu_count(), "python": platform.python_version(),
+    }
 
 
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
@@ -656,104 +874,19 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
-    if scenario not in SCENARIOS:
-        raise ValueError(f"scenario: unknown scenario '{scenario}' (known: {', '.join(SCENARIOS)})")
-    budget = dict(QUICK_BUDGET if quick else DEFAULT_BUDGET)
-    budget.update({k: v for k, v in (("particles", particles), ("iterations", iterations)) if v is not None})
-    count = _counted("seeds", seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS)
-    tuning_scenarios = _counted("tuning_scenarios", DEFAULT_TUNING_SCENARIOS if tuning_scenarios is None
-                                else tuning_scenarios, ScenarioFamily.MAX_COUNT)
-    keys = [m.key for m in STUDY]
-    if methods is not None:
-        unknown = sorted(set(methods) - set(keys))
-        if unknown:
-            raise ValueError(f"methods: unknown {unknown} (known: {', '.join(keys)})")
-        keys = [k for k in keys if k in set(methods) | {"pso_nn", "pid"}]
-    seed_list = list(range(count))
+    setup = _setup(quick, seeds, scenario, methods, particles, iterations, stall_iterations, stall_tolerance,
+                   tuning_scenarios)
     os.makedirs(os.path.join(out, "plans"), exist_ok=True)
-    stall = {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}
-    cells = [dict(scenario=scenario, key=k, seed=s, tuning_scenarios=tuning_scenarios, **budget, **stall)
-             for k in keys for s in (seed_list if _BY_KEY[k].role != "ablation" else seed_list[:1])]
-    tuned = [k for k in keys if _BY_KEY[k].role != "ablation"]
-    echo(f"psofnn reproduce: {scenario}, PSO seeds {seed_list[0]}..{seed_list[-1]}, budget {budget['particles']} "
-         f"particles x {budget['iterations']} iterations = {budget['particles'] * budget['iterations']} simulated "
-         f"evaluations per seed for each of {len(tuned)} tuned methods ({', '.join(tuned)}), each simulating "
-         f"{tuning_scenarios} tuning scenario(s); {len(cells)} cells on engine '{engine}'")
-    if quick:
-        echo("--quick: a smoke test; its budget is far too small to compare methods.")
+    cells = setup.cells()
+    _announce(setup, cells, engine, echo)
     results = engines.run_cells(_plan_cell, cells, engine=engine, address=address, workers=workers,
                                 progress=progress, desc="plans")
-    by_key = collections.defaultdict(list)
-    for cell, result in zip(cells, results):
-        result["path"] = _plan_path(out, cell["key"], cell["seed"])
-        with open(result["path"], "w") as f:
-            f.write(result.pop("plan_yaml"))
-        by_key[cell["key"]].append(result)
-    rows_by_key = {k: [r["row"] for r in by_key[k]] for k in keys}
-    labels = dict(LABELS)
-    for k, rows in rows_by_key.items():
-        faulted = sum(r["held_out_faults"] > 0 for r in rows)
-        if faulted:
-            labels[k] = f"{_BY_KEY[k].label} (FAULTS on held-out cases: {faulted} of {len(rows)} plans)"
-            for r in rows:
-                r["label"] = labels[k]
-    stats = _statistics(rows_by_key)
-    ends = SCENARIOS[scenario]["ends"]
-    comparison = _comparison(rows_by_key, ends)
-    bounds = {k: [r["bounds"] for r in by_key[k]] for k in keys if _BY_KEY[k].role != "ablation"}
-
     robot = _robot(scenario)
-    files = {"plans": {}}
-    runs = {}
-    for k in keys:
-        chosen = by_key[k][_median_seed(rows_by_key[k])]
-        files["plans"][k] = os.path.join(out, f"plan_{k}.yaml")
-        shutil.copyfile(chosen["path"], files["plans"][k])
-        runs[k] = _run(Plan.load(chosen["path"]), robot, chosen["history"])
-    files["figures"] = _figures(labels, out, runs, ends)
-    baseline = by_key["pid"][0]["baseline_cost"]
-    curves = _cost_curves({k: [r["history"] for r in by_key[k]] for k in tuned}, budget["particles"])
-    files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
-    _write_curves(files["cost_vs_budget"], curves)
-    cases = len(by_key["pid"][0]["held_out"]["cases"])
-    ratios = _held_out_ratios(by_key, rows_by_key)
-    goals = _held_out_goals(ratios, rows_by_key)
-    if ratios is not None:
-        files["held_out_ratios"] = os.path.join(out, "held_out_ratios.csv")
-        _write_ratios(files["held_out_ratios"], ratios)
-    table = _markdown(labels, scenario, rows_by_key, stats, comparison, bounds, ratios, goals, curves, cases, robot.dof,
-                      budget, seed_list, baseline, quick, tuning_scenarios)
-    files["robustness_md"] = os.path.join(out, "robustness.md")
-    with open(files["robustness_md"], "w") as f:
-        f.write("# Held-out robustness of every plan (the seed with the median cost)\n\n" + "\n".join(
-            robustness.case_table(by_key[k][_median_seed(rows_by_key[k])]["held_out"], labels[k]) for k in keys))
-    files["robustness_csv"] = os.path.join(out, "robustness.csv")
-    write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case) for k in keys for r in by_key[k]
-                                        for case in robustness.case_rows(r["held_out"])])
-    files["table_md"] = os.path.join(out, "results.md")
-    with open(files["table_md"], "w") as f:
-        f.write(table)
-    files["table_csv"] = os.path.join(out, "results.csv")
-    write_csv(files["table_csv"], [row for k in keys for row in rows_by_key[k]])
-    summary = {
-        "version": __version__, "scenario": scenario, "seeds": seed_list, "budget": budget, "quick": quick,
-        "engine": engine, "move": {k: list(v) if isinstance(v, tuple) else v
-                                   for k, v in SCENARIOS[scenario]["move"].items()},
-        "rule": COMPARISON_RULE, "sign_test_threshold": _sign_test_threshold(count), "held_out_rule": HELD_OUT_RULE,
-        "methods": {k: {"label": labels[k], "role": _BY_KEY[k].role,
-                        "median_seed": rows_by_key[k][_median_seed(rows_by_key[k])]["seed"],
-                        "seconds": _column(rows_by_key[k], "seconds"),
-                        "evaluations": _column(rows_by_key[k], "evaluations"),
-                        "pso_stop": _column(rows_by_key[k], "pso_stop"),
-                        "cost": _column(rows_by_key[k], "cost"), "scenarios": by_key[k][0]["scenarios"],
-                        "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
-                        "statistics": stats[k]} for k in keys},
-        "comparison": comparison, "bounds": bounds, "held_out_ratios": ratios, "held_out_goals": goals,
-        "cost_vs_budget": curves,
-        "settled_budget": _settled_budget(curves) if curves else None, "stall": stall,
-        "tuning_scenarios": tuning_scenarios, "files": files,
-        "cpu_count": os.cpu_count(), "python": platform.python_version(),
-    }
+    study = _study(setup, _collect(out, cells, results), robot.dof)
+    files = _write_plans_and_figures(out, study, robot)
+    table = _markdown(study)
+    _write_tables(out, study, table, files)
+    summary = _summary(study, engine, files)
     summary["seconds"] = time.perf_counter() - started
     files["summary"] = os.path.join(out, "summary.json")
     with open(files["summary"], "w") as f:
