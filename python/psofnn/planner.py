@@ -32,17 +32,11 @@ def options_from_dict(values):
     """PlannerOptions from a plain mapping (a config file's ``options:``). A nested mapping changes the
     nested options in place, keeping the defaults it does not name: ``loop: {plant: {payload: 0.1},
     sensors: {seed: 3}}``, ``weights: {...}``, ``family: {count: 4}``. Unknown keys raise ValueError
-    naming their path; so does the ``scenario`` key of earlier versions, naming where its fields went."""
+    naming their path."""
     values = dict(values or {})
     for key in values:
         if not isinstance(key, str):
             raise ValueError(f"options: unknown option {key!r}")
-    if "scenario" in values:
-        raise ValueError("options.scenario: no longer a key; its fields moved: period, payload, substeps, "
-                         "encoder_noise, velocity_cutoff_hz, seed and extra_disturbances to options.loop "
-                         "(period, plant: {payload, substeps}, sensors: {link_noise, motor_noise, "
-                         "velocity_cutoff_hz, seed}, disturbances: {seed, torques}), flexible, ripple and "
-                         "family to options")
     nested = {k: values.pop(k) for k in list(values) if isinstance(values[k], dict)}
     try:
         options = PlannerOptions(**values)

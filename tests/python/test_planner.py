@@ -312,7 +312,7 @@ def test_the_moves_loop_fields_are_refused_not_overwritten(robot):
         pf.Planner(robot, options_from_dict({"loop": {"hold_start": 1.0}}))
 
 
-def test_options_from_dict_sets_nested_options_in_place_and_names_the_old_scenario_key():
+def test_options_from_dict_sets_nested_options_in_place_and_names_unknown_keys():
     options = options_from_dict({"method": "pid", "loop": {"plant": {"payload": 0.05}, "sensors": {"seed": 4}},
                                  "family": {"count": 3}, "weights": {"jitter_peak": 2.0}})
     assert (options.method, options.loop.plant.payload, options.loop.sensors.seed) == ("pid", 0.05, 4)
@@ -320,8 +320,8 @@ def test_options_from_dict_sets_nested_options_in_place_and_names_the_old_scenar
     assert options.family.count == 3 and options.weights.jitter_peak == 2.0
     with pytest.raises(ValueError, match=re.escape("options.loop.plant: unknown option 'mass'")):
         options_from_dict({"loop": {"plant": {"mass": 1.0}}})
-    with pytest.raises(ValueError, match=re.escape("options.scenario: no longer a key") + ".*options.loop"):
-        options_from_dict({"scenario": {"payload": 0.1}})
+    with pytest.raises(ValueError, match=re.escape("options: unknown option 'plant'")):  # plant belongs in loop
+        options_from_dict({"plant": {"payload": 0.1}})
 
 
 def test_ctrl_c_stops_a_long_simulation(robot, tmp_path, interrupt_after):
