@@ -63,10 +63,9 @@ TEST(PlanMethod, EveryValidMethodsNameReadsBack) {
     }
   }
   EXPECT_EQ(valid, 11);
-  // Composites are named by their parts; "quintic", the PID on the quintic before, still reads.
+  // Composites are named by their parts.
   EXPECT_EQ(plan_method_from_string("pid+bspline").name(), "pid+bspline");
   EXPECT_EQ((PlanMethod{ControllerKind::Fnn, ReferenceKind::Quintic, true}).name(), "fnn+quintic");
-  EXPECT_EQ(plan_method_from_string("quintic").name(), "pid");
   EXPECT_EQ(PlanMethod().name(), "pso_nn");
 }
 
@@ -195,22 +194,10 @@ TEST(Planner, AnEmptyPlanSaysSoInsteadOfReadingNothing) {
 }
 
 TEST(Planner, LoadedPlanSavesToTheSameBytes) {
-  // Plans saved by psofnn reproduce --quick: a ZVD-shaped quintic and a PSO-shaped B-spline; written
-  // before the method had its parts, as `plan: {method: NAME}`, they read as the same plans.
-  const std::string parts = "  controller: pid\n  reference: ", tuned = "  tuned: true\n";
-  for (const auto& [name, preset] : {std::pair{"control/paper3_zvd_plan.yaml", "zvd"},
-                                     std::pair{"control/paper3_shaped_plan.yaml", "pid"}}) {
+  // Plans saved by psofnn reproduce --quick: a ZVD-shaped quintic and a PSO-shaped B-spline.
+  for (const char* name : {"control/paper3_zvd_plan.yaml", "control/paper3_shaped_plan.yaml"}) {
     const std::string path = testing::data_path(name);
-    const std::string text = io::read_file(path, "plan");
-    EXPECT_EQ(io::plan_to_yaml(io::load_plan(path)), text) << name;
-    std::string old = text;
-    const std::size_t start = old.find(parts), end = old.find(tuned);
-    ASSERT_TRUE(start != std::string::npos && end != std::string::npos) << name;
-    old.replace(start, end + tuned.size() - start, "  method: " + std::string(preset) + "\n");
-    const std::string old_path = ::testing::TempDir() + "old_" + preset + ".yaml";
-    io::write_file(old_path, old, "test");
-    EXPECT_EQ(io::plan_to_yaml(io::load_plan(old_path)), text) << name;
-    std::remove(old_path.c_str());
+    EXPECT_EQ(io::plan_to_yaml(io::load_plan(path)), io::read_file(path, "plan")) << name;
   }
 }
 

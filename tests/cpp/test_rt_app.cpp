@@ -108,7 +108,7 @@ TEST_F(RtApp, RefusesWhatPlanLoadRefuses) {
       {"plan: {controller: pid, reference: quintic}\n", "plan.tuned"},
       {"plan: {controller: pid, reference: quintic, tuned: true, tuning_scenarios: [{payload: -1}]}\n",
        "plan.tuning_scenarios[0]"},
-      {"plan: {method: no_such_method}\n", "plan.method"},
+      {"plan: {controller: lqr, reference: quintic, tuned: true}\n", "plan.controller"},
       {"hold_start: .nan\n", "hold_start: must be finite, got nan"}};
   for (const auto& [extra, key] : cases) {
     SCOPED_TRACE(extra);

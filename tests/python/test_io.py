@@ -84,27 +84,17 @@ def test_saved_plan_stores_its_method_under_its_keys(tmp_path):
 
 
 def without_tuning_scenarios(text):
-    """A plan's text as written before plans listed the scenarios they were tuned on."""
+    """A plan's text without the scenarios it was tuned on, as a hand-written loop config is."""
     return re.sub(r"(?m)^  tuning_scenarios:\n(    - .*\n)+", "", text)
 
 
-def test_plans_written_before_the_method_had_its_parts_read_back(tmp_path):
+def test_a_loop_config_without_plan_reads_its_method_from_its_parts(tmp_path):
     planner = pf.Planner(robot(), pf.PlannerOptions(method="pid", reference="bspline", particles=4, iterations=1,
                                                     threads=1))
     text = without_tuning_scenarios(planner.plan(Q0, QF, 1.5, 0.2).to_yaml())
     parts = "plan:\n  controller: pid\n  reference: bspline\n  tuned: true\n"
     assert parts in text
     path = tmp_path / "plan.yaml"
-    # `plan: {method: NAME}` named the preset; a B-spline reference replaced its reference when shaped.
-    for name in ("pid", "quintic"):
-        path.write_text(text.replace(parts, f"plan:\n  method: {name}\n"))
-        assert pf.Plan.load(str(path)).method == "pid+bspline"
-    path.write_text(text.replace(parts, "plan:\n  method: lqr\n"))
-    with pytest.raises(ValueError, match=r"plan\.method: must be one of"):
-        pf.Plan.load(str(path))
-    path.write_text(text.replace(parts, "plan:\n  method: pid\n  tuned: true\n"))
-    with pytest.raises(ValueError, match=r"plan: holds either method"):
-        pf.Plan.load(str(path))
     # Without `plan:` the method follows from the controller and the reference (untuned: the fnn preset).
     path.write_text(text.replace(parts, ""))
     assert pf.Plan.load(str(path)).method == "pid+bspline"

@@ -92,7 +92,6 @@ def test_method_is_a_preset_or_its_parts():
     assert pf.PlannerOptions(method=shaped.method).reference == "bspline"
     # Keywords apply in order: the parts after a preset change it.
     assert pf.PlannerOptions(method="pso_nn", reference="quintic").method == "fnn+quintic"
-    assert pf.PlannerOptions(method="quintic").method == "pid"  # the name older inputs used
     for keywords, match in (({"controller": "lqr"}, "controller: must be one of fnn, pid"),
                             ({"reference": "spline"}, "reference: must be one of quintic, bspline"),
                             ({"method": "pid+spline"}, "reference: must be one of")):
@@ -173,7 +172,7 @@ def test_plan_load_finds_presets_as_psofnn_rt_does(tmp_path, monkeypatch, psofnn
 
 @pytest.mark.parametrize("extra, key", [
     ("plan: {controller: pid, reference: quintic, tuned: maybe}\n", "plan.tuned"),
-    ("plan: {method: no_such_method}\n", "plan.method"),
+    ("plan: {controller: lqr, reference: quintic, tuned: true}\n", "plan.controller"),
     ("hold_start: .nan\n", "hold_start: must be finite, got nan"),
 ])
 def test_every_reader_refuses_what_plan_load_refuses(tmp_path, robot, psofnn_rt, extra, key):

@@ -165,7 +165,7 @@ def test_a_fifo_is_refused_at_once(tmp_path, command):
 
 def test_more_cells_than_the_cap_need_the_override(capsys, tmp_path):
     many = tmp_path / "many.yaml"
-    many.write_text("methods: [pid, zvd, quintic]\nseeds: [" + ", ".join(map(str, range(1000))) + "]\n"
+    many.write_text("methods: [pid, zvd, fnn]\nseeds: [" + ", ".join(map(str, range(1000))) + "]\n"
                     "scenarios: {" + ", ".join(f"s{k}: {{}}" for k in range(350)) + "}\n")
     assert os.path.getsize(many) < 10_000
     err = cli_error(capsys, "sweep", str(many), "--out", str(tmp_path / "out"))

@@ -26,23 +26,9 @@ ReferenceKind reference_kind(const Trajectory& reference) {
       reference.spec());
 }
 
-// The method of a saved plan's `plan:` map: controller, reference and tuned, or (as written before
-// they were separate) a preset name under `method`, whose reference could be replaced by a B-spline:
-// the reference is then the file's.
-PlanMethod read_method(const Key& plan, ReferenceKind reference) {
-  plan.map({"method", "controller", "reference", "tuned", "tuning_scenarios"});
-  if (plan.has("method")) {
-    if (plan.has("controller") || plan.has("reference") || plan.has("tuned")) {
-      plan.fail("holds either method (a preset name) or controller, reference and tuned");
-    }
-    try {
-      PlanMethod method = plan_method_from_string(plan["method"].text());
-      method.reference = reference;
-      return method;
-    } catch (const InvalidInputError& e) {
-      throw InvalidInputError(plan.path() + "." + e.what());
-    }
-  }
+// The method of a saved plan's `plan:` map: controller, reference and tuned.
+PlanMethod read_method(const Key& plan) {
+  plan.map({"controller", "reference", "tuned", "tuning_scenarios"});
   const PlanMethod method{plan.required("controller").choice(kControllerKindNames),
                           plan.required("reference").choice(kReferenceKindNames), plan.required("tuned").boolean()};
   method.validate(plan.path() + ".");
@@ -101,9 +87,8 @@ PlanConfig parse_plan_config(std::string_view text, const std::string& base_dir,
   const Key top(root, "");
   return located(printable(source), [&] {
     PlanConfig config{read_loop_config(top, base_dir, preset_dirs), {}, {}};
-    const ReferenceKind reference = reference_kind(*config.loop.reference);
-    config.method = top.has("plan") ? read_method(top["plan"], reference)
-                                    : inferred_method(*config.loop.controller, reference);
+    config.method = top.has("plan") ? read_method(top["plan"])
+                                    : inferred_method(*config.loop.controller, reference_kind(*config.loop.reference));
     if (top.has("plan") && top["plan"].has("tuning_scenarios")) {
       config.tuning_scenarios = read_perturbations(top["plan"]["tuning_scenarios"], config.loop.robot->dof());
     }

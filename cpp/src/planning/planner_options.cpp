@@ -69,8 +69,6 @@ void PlanMethod::validate(const std::string& prefix) const {
 }
 
 PlanMethod plan_method_from_string(const std::string& name) {
-  // Before the reference was a choice of its own, "quintic" named the tuned PID on the quintic.
-  if (name == "quintic") return {ControllerKind::Pid, ReferenceKind::Quintic, true};
   const std::size_t plus = name.find('+');
   if (plus == std::string::npos) return value_of(kPresets, name, "method");
   return {controller_kind_from_string(name.substr(0, plus)), reference_kind_from_string(name.substr(plus + 1)), true};

@@ -96,4 +96,4 @@ steps: 3000
 faults:
 - {type: sensor_nan, encoder: link, joint: 1, start: 0.05, stop: 0.06}
 safety: {mode: hold, kp: 20, kd: 1}
-plan: {method: pid}
+plan: {controller: pid, reference: quintic, tuned: true}

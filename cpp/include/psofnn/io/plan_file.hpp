@@ -31,9 +31,8 @@ PlanConfig parse_plan_config(std::string_view text, const std::string& base_dir,
 PlanConfig load_plan_config(const std::string& path, const std::vector<std::string>& preset_dirs = {});
 //! Reads a loop config back as a plan: robot, reference, controller, scenario and the tuning
 //! scenarios when the file lists them; metrics re-simulated, no PSO history or scenario costs.
-//! `plan: {method: NAME}` (a preset name, as written before) still reads; without `plan:` the
-//! method follows from the controller and the reference. keep_going: as for Plan::simulate (the
-//! re-simulation of a long plan can take seconds).
+//! Without `plan:` (a hand-written loop config) the method follows from the controller and the
+//! reference. keep_going: as for Plan::simulate (the re-simulation of a long plan can take seconds).
 Plan load_plan(const std::string& path, const std::vector<std::string>& preset_dirs = {},
                const std::function<bool()>& keep_going = [] { return true; });
 

@@ -66,8 +66,8 @@ struct PlanMethod {
   bool operator!=(const PlanMethod& other) const { return !(*this == other); }
 };
 
-//! A preset name (pso_nn, pid, pid_link, computed_torque, fnn, scurve, zvd; quintic, written by older
-//! versions for pid, still reads) or "<controller>+<reference>", tuned; InvalidInputError otherwise.
+//! A preset name (pso_nn, pid, pid_link, computed_torque, fnn, scurve, zvd) or
+//! "<controller>+<reference>", tuned; InvalidInputError otherwise.
 PlanMethod plan_method_from_string(const std::string& name);
 //! The preset names, the proposed method first.
 std::vector<std::string> plan_method_presets();
