@@ -8,9 +8,9 @@
 #include "enum_binding.hpp"
 #include "expose.hpp"
 #include "interrupt.hpp"
-#include "metrics_binding.hpp"
 #include "numpy.hpp"
 #include "options_binding.hpp"
+#include "results_binding.hpp"
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
@@ -312,11 +312,11 @@ void expose_log(py::module_& m) {
 
   m.def("evaluate",
         [](const LoopLog& log, const PyRobot& robot, double hold_start, double band, double cutoff) {
-          return metrics_dict(evaluate(log, robot.model(), hold_start, band, cutoff));
+          return evaluate(log, robot.model(), hold_start, band, cutoff);
         },
         py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = 0.1,
         py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
-        "Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).");
+        "Every docs/design.md §6 metric of a log (lengths in mm, times in s).");
 }
 
 void expose_loop(py::module_& m) {
@@ -348,7 +348,7 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def("reset", &ControlLoop::reset)
       .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
       .def("evaluate",
-           [](ControlLoop& loop, double band, double cutoff) { return metrics_dict(loop.evaluate(band, cutoff)); },
+           [](ControlLoop& loop, double band, double cutoff) { return Metrics(loop.evaluate(band, cutoff)); },
            py::arg("settle_band_mm") = 0.1, py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
            "Metrics of the log so far (hold window from hold_start).")
       .def_property_readonly("controller", py::overload_cast<>(&ControlLoop::controller),
@@ -368,14 +368,6 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
                " s cycle=" + std::to_string(l.cycle()) + "/" + std::to_string(l.options().steps) +
                (l.in_safe_state() ? " SAFE" : "") + ">";
       });
-}
-
-// The loop options of one config key (given as a Python value), read by the loop config reader for
-// up to kMaxDof joints; the owner's validate() checks them against its robot.
-LoopOptions loop_key_from(const char* key, const py::object& value, int dof) {
-  YAML::Node options(YAML::NodeType::Map);
-  options[key] = to_node(value, key);
-  return io::read_loop_options(io::Key(options, ""), dof);
 }
 
 py::list faults_list(const std::vector<SensorFault>& faults) {
@@ -484,85 +476,8 @@ the attributes, e.g. LoopOptions(period=2e-3); nested options change in place (o
 
 }  // namespace
 
-void set_keywords(py::object self, const py::kwargs& kwargs) {
-  for (const auto& [key, value] : kwargs) {
-    const std::string name = py::str(key);
-    if (!py::hasattr(self, name.c_str()) || name.rfind("_", 0) == 0) {
-      throw InvalidInputError(std::string(py::str(py::type::of(self).attr("__name__"))) + ": unknown option '" + name + "'");
-    }
-    self.attr(name.c_str()) = value;
-  }
-}
-
-std::string properties_repr(const py::object& self) {
-  const py::object property = py::module_::import("builtins").attr("property");
-  std::string out = py::str(py::type::of(self).attr("__name__"));
-  const char* separator = "(";
-  for (const auto& [name, value] : py::dict(py::type::of(self).attr("__dict__"))) {
-    if (!py::isinstance(value, property)) continue;
-    const std::string key = py::str(name);
-    out += separator + key + "=" + std::string(py::repr(self.attr(key.c_str())));
-    separator = ", ";
-  }
-  return out + ")";
-}
-
-std::optional<VectorJ> optional_vector(const VectorJ& v) {
-  if (v.size() == 0) return std::nullopt;
-  return v;
-}
-
-VectorJ vector_from(const std::optional<Eigen::VectorXd>& v, const std::string& name) {
-  if (!v) return VectorJ();
-  require(v->size() >= 1 && v->size() <= kMaxDof, name, "must have 1 to 12 entries (one per joint)",
-          static_cast<double>(v->size()));
-  return *v;
-}
-
-py::list torques_list(const std::vector<TorqueDisturbance>& torques) {
-  py::list out;
-  for (const TorqueDisturbance& t : torques) {
-    py::dict d;
-    d["type"] = name_of(kDisturbanceKindNames, t.kind);
-    d["amplitude"] = t.amplitude;
-    d["frequency_hz"] = t.frequency_hz;
-    d["phase"] = t.phase;
-    d["joint"] = t.joint < 0 ? py::object(py::str("all")) : py::object(py::int_(t.joint));
-    d["start"] = t.start;
-    d["stop"] = t.stop;
-    d["side"] = name_of(kDisturbanceSideNames, t.side);
-    out.append(d);
-  }
-  return out;
-}
-
-DisturbanceOptions disturbances_from(const py::object& value, int dof) {
-  return loop_key_from("disturbances", value, dof).disturbances;
-}
-
-py::dict metrics_dict(const Metrics& m) {
-  py::dict d;
-  d["rms_error"] = to_array(m.rms_error);
-  d["peak_error"] = to_array(m.peak_error);
-  d["link_rms_mm"] = to_array(m.link_rms_mm);
-  d["link_peak_mm"] = to_array(m.link_peak_mm);
-  d["tool_rms_mm"] = m.tool_rms_mm;
-  d["tool_peak_mm"] = m.tool_peak_mm;
-  d["jitter_peak_mm"] = m.jitter_peak_mm;
-  d["jitter_rms_mm"] = m.jitter_rms_mm;
-  d["oscillation_pp_mm"] = m.oscillation_pp_mm;
-  d["drift_mm"] = m.drift_mm;
-  d["static_error_mm"] = m.static_error_mm;
-  d["settled"] = m.settled;
-  d["settling_time"] = m.settling_time;
-  d["torque_rate_mean"] = to_array(m.torque_rate_mean);
-  d["torque_peak"] = to_array(m.torque_peak);
-  d["samples"] = m.samples;
-  d["hold_samples"] = m.hold_samples;
-  return d;
-}
-
 void expose_control(py::module_& m) {
+  expose_metrics(m);
   expose_loop_options(m);
   expose_plant(m);
   expose_controllers(m);

@@ -5,7 +5,7 @@
 
 #include "expose.hpp"
 #include "interrupt.hpp"
-#include "metrics_binding.hpp"
+#include "results_binding.hpp"
 #include "numpy.hpp"
 #include "options_binding.hpp"
 #include "psofnn/io/cases_file.hpp"
@@ -21,16 +21,6 @@ namespace py = pybind11;
 namespace psofnn::python {
 
 namespace {
-
-py::dict cost_dict(const CostBreakdown& c) {
-  static const Field<CostBreakdown, double> fields[] = {
-      {"tracking", &CostBreakdown::tracking},       {"end_displacement", &CostBreakdown::end_displacement},
-      {"jitter_peak", &CostBreakdown::jitter_peak}, {"jitter_rms", &CostBreakdown::jitter_rms},
-      {"static_error", &CostBreakdown::static_error}, {"torque_smoothness", &CostBreakdown::torque_smoothness},
-      {"limit", &CostBreakdown::limit},             {"saturation", &CostBreakdown::saturation},
-      {"fault", &CostBreakdown::fault},             {"total", &CostBreakdown::total}};
-  return fields_dict(c, fields);
-}
 
 std::string repr_of(const CostWeights& w) {
   std::ostringstream out;
@@ -147,31 +137,6 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
         }, py::arg("text"), py::arg("dof"), py::arg("source") = "cases", "perturbations from the YAML list of a cases file");
   m.def("load_perturbations", &io::load_perturbations, py::arg("path"), py::arg("dof"), "reads a cases file");
   m.def("perturbations_to_yaml", &io::perturbations_to_yaml, py::arg("cases"), "the cases file text");
-}
-
-const Field<RobustnessSummary, double> kSummaryFields[] = {
-    {"tool_rms_mm", &RobustnessSummary::tool_rms_mm},         {"tool_peak_mm", &RobustnessSummary::tool_peak_mm},
-    {"jitter_peak_mm", &RobustnessSummary::jitter_peak_mm},   {"jitter_rms_mm", &RobustnessSummary::jitter_rms_mm},
-    {"static_error_mm", &RobustnessSummary::static_error_mm}, {"max_rms_error", &RobustnessSummary::max_rms_error}};
-
-py::dict report_dict(const RobustnessReport& r) {
-  py::list cases;
-  for (const CaseResult& c : r.cases) {
-    py::dict d;
-    d["name"] = c.perturbation.name;
-    d["description"] = c.perturbation.describe();
-    d["faulted"] = c.faulted;
-    d["first_fault"] = fault_name(c.first_fault);
-    d["fault_time"] = c.fault_time;
-    d["metrics"] = metrics_dict(c.metrics);
-    cases.append(d);
-  }
-  py::dict d;
-  d["cases"] = cases;
-  d["faults"] = r.faults;
-  d["mean"] = fields_dict(r.mean, kSummaryFields);
-  d["worst"] = fields_dict(r.worst, kSummaryFields);
-  return d;
 }
 
 void expose_weights(py::module_& m) {
@@ -343,19 +308,12 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_property_readonly("pso_stop", [](const Plan& p) { return to_string(p.pso.stop); },
                              "why the PSO ended: iterations, target, stall or callback")
       .def_readonly("seconds", &Plan::seconds, "wall time of the planning [s]")
-      .def_property_readonly("metrics", [](const Plan& p) { return metrics_dict(p.metrics); })
-      .def_property_readonly("baseline", [](const Plan& p) { return metrics_dict(p.baseline); },
-                             "the untuned PID's metrics, which normalize the cost")
-      .def_property_readonly("cost", [](const Plan& p) { return cost_dict(p.cost); })
-      .def_property_readonly("baseline_cost", [](const Plan& p) { return cost_dict(p.baseline_cost); },
-                             "the untuned PID's cost: each quality term equals its weight")
+      .def_readonly("metrics", &Plan::metrics, "the plan's metrics in its own scenario")
+      .def_readonly("baseline", &Plan::baseline, "the untuned PID's metrics, which normalize the cost")
+      .def_readonly("cost", &Plan::cost, "the plan's cost and its terms")
+      .def_readonly("baseline_cost", &Plan::baseline_cost, "the untuned PID's cost: each quality term equals its weight")
       .def_readonly("scenarios", &Plan::scenarios, "the tuning scenarios, nominal first (read back by load)")
-      .def_property_readonly("scenario_costs",
-                             [](const Plan& p) {
-                               py::list out;
-                               for (const CostBreakdown& c : p.scenario_costs) out.append(cost_dict(c));
-                               return out;
-                             }, "the plan's cost in each tuning scenario")
+      .def_readonly("scenario_costs", &Plan::scenario_costs, "the plan's cost in each tuning scenario")
       .def(
           "robustness",
           [](const Plan& p, const std::optional<std::vector<ScenarioPerturbation>>& cases, double settle_band_mm,
@@ -366,14 +324,15 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
               report = p.robustness(cases.value_or(std::vector<ScenarioPerturbation>{}), settle_band_mm,
                                     vibration_cutoff_hz, python_keep_going());
             }
-            return report_dict(*report);
+            return *report;
           },
           py::arg("cases") = py::none(), py::arg("settle_band_mm") = 0.1,
           py::arg("vibration_cutoff_hz") = kVibrationCutoffHz, R"doc(
-Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns
-{"cases": [{"name", "description", "faulted", "first_fault", "fault_time", "metrics"}], "faults",
-"mean", "worst"}; mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
-jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad].
+Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns a
+RobustnessReport: its cases (name, description, faulted, first_fault, fault_time, metrics), faults,
+and the mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
+jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad]; to_dict() for
+plain dicts.
 )doc")
       .def(
           "simulate",
@@ -514,6 +473,7 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 void expose_planner(py::module_& m) {
   m.attr("METHODS") = py::tuple(py::cast(plan_method_presets()));  // the preset names, the proposed one first
   expose_perturbation(m);
+  expose_planning_results(m);
   expose_family(m);
   expose_weights(m);
   expose_options(m);

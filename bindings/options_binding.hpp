@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "psofnn/control/control_loop.hpp"
 #include "psofnn/control/disturbances.hpp"
 
 namespace psofnn::python {
@@ -115,6 +116,9 @@ void def_joint_vectors(pybind11::class_<Class>& c, const DocField<Class, VectorJ
   for (const auto& [name, member, doc] : table) def_joint_vector(c, name, member, doc);
 }
 
+//! The loop options of one config key given as a Python value (e.g. "faults", a list), read by the
+//! loop config reader for up to kMaxDof joints; the owner's validate() checks them against its robot.
+LoopOptions loop_key_from(const char* key, const pybind11::object& value, int dof);
 //! Torque disturbances as dicts with the loop config's keys (type, amplitude, ..., side).
 pybind11::list torques_list(const std::vector<TorqueDisturbance>& torques);
 //! A Python mapping in the loop config's `disturbances:` format, read and validated by the loop

@@ -36,14 +36,14 @@ def _take(move, key, source, default=None):
     return move.pop(key, default)
 
 
-def _metrics_text(metrics):
-    mrad = ", ".join(f"{1e3 * v:.3g}" for v in metrics["rms_error"])
-    links = ", ".join(f"{v:.3g}" for v in metrics["link_rms_mm"])
-    settled = f"{metrics['settling_time']:.3g} s" if metrics["settled"] else "not settled"
+def _metrics_text(m):
+    mrad = ", ".join(f"{1e3 * v:.3g}" for v in m.rms_error)
+    links = ", ".join(f"{v:.3g}" for v in m.link_rms_mm)
+    settled = f"{m.settling_time:.3g} s" if m.settled else "not settled"
     return (f"RMS joint error [mrad]: {mrad}\nRMS link end error [mm]: {links}\n"
-            f"jitter peak/RMS [mm]: {metrics['jitter_peak_mm']:.3g} / {metrics['jitter_rms_mm']:.3g}; "
-            f"static tool error {metrics['static_error_mm']:.3g} mm; settling {settled}\n"
-            f"mean |dtau/dt| [N m/s]: {', '.join(f'{v:.3g}' for v in metrics['torque_rate_mean'])}")
+            f"jitter peak/RMS [mm]: {m.jitter_peak_mm:.3g} / {m.jitter_rms_mm:.3g}; "
+            f"static tool error {m.static_error_mm:.3g} mm; settling {settled}\n"
+            f"mean |dtau/dt| [N m/s]: {', '.join(f'{v:.3g}' for v in m.torque_rate_mean)}")
 
 
 def reproduce(args) -> int:
@@ -110,7 +110,7 @@ def robustness(args) -> int:
 
     saved = Plan.load(args.plan)
     cases = load_perturbations(args.cases, saved.robot.dof) if args.cases else None
-    report = saved.robustness(cases)
+    report = saved.robustness(cases).to_dict()
     title = f"{args.plan}: {len(report['cases'])} perturbed cases"
     print(f"{saved!r}\n{case_table(report, title)}")
     if args.csv:

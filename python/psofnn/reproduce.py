@@ -153,16 +153,16 @@ def _plan_cell(cell):
     plan = planner.plan(**scenario["move"])
     report = plan.robustness()
     row = _row(cell["key"], cell["seed"], plan)
-    row["held_out_faults"] = report["faults"]
+    row["held_out_faults"] = report.faults
     for key in ("tool_rms_mm", "jitter_peak_mm"):
-        row[f"held_out_mean_{key}"] = float(report["mean"][key])
+        row[f"held_out_mean_{key}"] = float(getattr(report.mean, key))
     return {"row": row, "history": [float(h) for h in plan.history], "bounds": _on_bounds(plan),
-            "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost["total"], "held_out": report, "scenarios": len(plan.scenarios)}
+            "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost.total, "held_out": report.to_dict(), "scenarios": len(plan.scenarios)}
 
 
 def _row(key, seed, plan):
-    m = plan.metrics
-    row = {"method": key, "label": LABELS[key], "seed": seed, "cost": plan.cost["total"]}
+    m = plan.metrics.to_dict()
+    row = {"method": key, "label": LABELS[key], "seed": seed, "cost": plan.cost.total}
     per_joint = {"rms_error_mrad": (m["rms_error"], 1e3), "peak_error_mrad": (m["peak_error"], 1e3),
                  "link_rms_mm": (m["link_rms_mm"], 1.0), "link_peak_mm": (m["link_peak_mm"], 1.0),
                  "torque_rate_mean": (m["torque_rate_mean"], 1.0), "torque_peak": (m["torque_peak"], 1.0)}
@@ -175,7 +175,7 @@ def _row(key, seed, plan):
         row[name] = float(m[name])
     row["settled"] = bool(m["settled"])
     row["settling_time_s"] = float(m["settling_time"])
-    row["faulted"] = plan.cost["fault"] > 0.0
+    row["faulted"] = plan.cost.fault > 0.0
     row.update(evaluations=plan.evaluations, iterations=plan.iterations, converged_iteration=plan.converged_iteration,
                pso_stop=plan.pso_stop if plan.iterations else "no PSO", seconds=plan.seconds)
     return row

@@ -1,6 +1,6 @@
 """Held-out robustness of plans: tables of ``Plan.robustness`` reports (the simulations are C++).
 
-A report is the dict ``Plan.robustness()`` returns: one entry per perturbed case (fault or not and
+A report is ``Plan.robustness().to_dict()``, plain data that crosses processes: one entry per perturbed case (fault or not and
 the section 6 metrics), the number of faulted cases, and the mean and worst over the cases.
 """
 from .tables import fmt, write_csv  # write_csv: for the rows of case_rows

@@ -292,8 +292,8 @@ def run_cell(cell):
     planner = Planner(robot, options_from_dict(cell["options"]))
     plan = planner.plan(move["q_start"], move["q_goal"], move["duration"], move.get("hold", 0.0))
     row = {"id": cell["id"], **cell["axes"]}
-    row.update(_flat("cost_", plan.cost))
-    row.update(_flat("", plan.metrics))
+    row.update(_flat("cost_", plan.cost.to_dict()))
+    row.update(_flat("", plan.metrics.to_dict()))
     row.update(_held_out_columns(plan, cell["held_out"]))
     row.update(evaluations=plan.evaluations, iterations=plan.iterations,
                converged_iteration=plan.converged_iteration, stopped_early=plan.stopped_early)
@@ -308,7 +308,7 @@ def _held_out_columns(plan, held_out):
         return {}
     cases = None if held_out == "default" else parse_perturbations(held_out["cases"], plan.robot.dof,
                                                                     held_out["source"])
-    report = plan.robustness(cases)
+    report = plan.robustness(cases).to_dict()
     columns = {"held_out_cases": len(report["cases"]), "held_out_faults": report["faults"]}
     columns.update(_flat("held_out_mean_", report["mean"]))
     columns.update(_flat("held_out_worst_", report["worst"]))

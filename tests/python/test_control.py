@@ -53,7 +53,7 @@ def test_fnn_integral_action_removes_the_static_error_of_an_unmodelled_payload(r
         fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1.0, 1.0, 0.3], ki=ki)
         loop = pf.ControlLoop(robot, reference, fnn, plant={"payload": 0.3}, period=1e-3, steps=4500)
         loop.run()
-        return loop.evaluate()["static_error_mm"]
+        return loop.evaluate().static_error_mm
 
     without, with_integral = static_error_mm(None), static_error_mm([80, 80, 20])
     assert without > 1.0 and with_integral < 0.01 * without
@@ -96,10 +96,11 @@ def test_evaluate_matches_the_loop_and_hand_checks(robot, control_config):
     pid_config = control_config("paper3_pid")
     loop = pf.ControlLoop.from_yaml(str(pid_config))
     log = loop.run()
-    metrics = pf.evaluate(log, robot, loop.hold_start)
-    assert metrics.keys() == loop.evaluate().keys()
-    for key, value in loop.evaluate().items():
+    metrics = pf.evaluate(log, robot, loop.hold_start).to_dict()
+    assert metrics.keys() == loop.evaluate().to_dict().keys()
+    for key, value in loop.evaluate().to_dict().items():
         assert np.array_equal(metrics[key], value), key
+        assert np.array_equal(getattr(loop.evaluate(), key), value), key
     error = log.q_ref - log.q
     assert np.allclose(metrics["rms_error"], np.sqrt(np.mean(error ** 2, axis=0)), rtol=1e-12)
     assert np.allclose(metrics["peak_error"], np.abs(error).max(axis=0), rtol=1e-12)

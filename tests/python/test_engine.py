@@ -42,7 +42,7 @@ def plan_cost(seed):
 
     planner = pf.Planner(pf.robots.paper3(), method="pid", particles=4, iterations=2, pso_seed=seed)
     plan = planner.plan(**pf.PAPER3_MOVE)
-    return plan.cost["total"], plan.decision.tolist()
+    return plan.cost.total, plan.decision.tolist()
 
 
 @pytest.fixture(autouse=True)

@@ -27,12 +27,12 @@ def test_plan_gives_history_metrics_cost_and_a_numpy_log(robot):
     p = plan(robot, "pso_nn")
     assert p.method == "pso_nn" and p.evaluations == 12 and p.iterations == 3
     assert p.history.shape == (3,) and np.all(np.diff(p.history) <= 0)
-    assert p.cost["total"] == pytest.approx(sum(v for k, v in p.cost.items() if k != "total"))
+    assert p.cost.total == pytest.approx(sum(v for k, v in p.cost.to_dict().items() if k != "total"))
     assert p.decision.size == len(p.decision_names) and "interior[0][0]" in p.decision_names
     log = p.simulate()
     assert log.q.shape == (p.steps, 3) and log.links.shape == (p.steps, 3, 3)
     again = pf.evaluate(log, p.robot, p.hold_start)
-    np.testing.assert_array_equal(again["rms_error"], p.metrics["rms_error"])
+    np.testing.assert_array_equal(again.rms_error, p.metrics.rms_error)
     assert isinstance(p.controller, pf.FnnController) and isinstance(p.trajectory, pf.BSplineTrajectory)
     assert "method='pso_nn'" in repr(p)
 
@@ -246,7 +246,7 @@ def test_ctrl_c_stops_cleanly_with_the_best_plan_so_far(robot, how, sigint_raise
         return True
 
     p = small(robot, iterations=8).plan(MOVE["q_start"], MOVE["q_goal"], 1.5, 1.5, progress=progress)
-    assert p.stopped_early and p.iterations in (2, 3) and p.cost["total"] <= p.history[0]
+    assert p.stopped_early and p.iterations in (2, 3) and p.cost.total <= p.history[0]
 
 
 def test_progress_errors_are_raised_after_planning(robot):

@@ -67,7 +67,7 @@ def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     with open(quick / "results.csv") as f:
         row = next(r for r in csv.DictReader(f)
                    if r["method"] == "pid_link" and int(r["seed"]) == summary["methods"]["pid_link"]["median_seed"])
-    assert plan.metrics["rms_error"] == pytest.approx([1e-3 * float(row[f"rms_error_mrad_{j}"]) for j in (1, 2, 3)],
+    assert plan.metrics.rms_error == pytest.approx([1e-3 * float(row[f"rms_error_mrad_{j}"]) for j in (1, 2, 3)],
                                                       rel=1e-12)
 
 

@@ -33,7 +33,7 @@ def test_family_draws_the_same_tuning_set_for_every_method(robot):
     assert [s.payload for s in plans[0].scenarios] == [s.payload for s in plans[1].scenarios]
     assert 0.05 <= plans[0].scenarios[1].payload <= 0.15
     assert len(plans[0].scenario_costs) == 3
-    assert plans[0].cost["total"] == pytest.approx(sum(v for k, v in plans[0].cost.items() if k != "total"))
+    assert plans[0].cost.total == pytest.approx(sum(v for k, v in plans[0].cost.to_dict().items() if k != "total"))
     assert "count=3" in repr(options.family)
 
 
@@ -72,15 +72,18 @@ def test_family_options_name_bad_values(robot):
 def test_robustness_reports_each_case_and_the_mean_and_worst(pid_plan):
     heavy = pf.ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale=[0.8, 0.8, 0.8])
     report = pid_plan.robustness([pf.ScenarioPerturbation(name="same"), heavy])
-    same, changed = report["cases"]
-    assert same["name"] == "same" and not same["faulted"] and same["first_fault"] == "none"
-    assert same["metrics"]["tool_rms_mm"] == pid_plan.metrics["tool_rms_mm"]
-    assert changed["metrics"]["tool_rms_mm"] > same["metrics"]["tool_rms_mm"]
-    assert report["worst"]["tool_rms_mm"] == changed["metrics"]["tool_rms_mm"]
-    assert report["mean"]["tool_rms_mm"] == pytest.approx(
-        0.5 * (same["metrics"]["tool_rms_mm"] + changed["metrics"]["tool_rms_mm"]))
-    assert report["faults"] == 0
-    assert len(pid_plan.robustness()["cases"]) == len(pf.held_out_cases(3))
+    same, changed = report.cases
+    assert same.name == "same" and not same.faulted and same.first_fault == "none"
+    assert same.metrics.tool_rms_mm == pid_plan.metrics.tool_rms_mm
+    assert changed.metrics.tool_rms_mm > same.metrics.tool_rms_mm
+    assert report.worst.tool_rms_mm == changed.metrics.tool_rms_mm
+    assert report.mean.tool_rms_mm == pytest.approx(0.5 * (same.metrics.tool_rms_mm + changed.metrics.tool_rms_mm))
+    assert report.faults == 0
+    # to_dict(): the same numbers as plain data (what crosses processes and feeds the tables).
+    plain = report.to_dict()
+    assert plain["cases"][1]["metrics"]["tool_rms_mm"] == changed.metrics.tool_rms_mm
+    assert plain["mean"] == report.mean.to_dict() and plain["faults"] == 0
+    assert len(pid_plan.robustness().cases) == len(pf.held_out_cases(3))
     with pytest.raises(ValueError, match="stiffness_scale"):
         pid_plan.robustness([pf.ScenarioPerturbation(name="bad", stiffness_scale=[1.0, -1.0, 1.0])])
 

@@ -113,7 +113,7 @@ def test_a_second_sweep_into_a_folder_in_use_is_refused_and_the_first_completes(
     for cell in cells:
         record = json.loads((out / "cells" / f"{cell['id']}.json").read_text())
         plan = pf.Plan.load(str(out / "plans" / f"{cell['id']}.yaml"))
-        assert record["tool_rms_mm"] == plan.metrics["tool_rms_mm"]
+        assert record["tool_rms_mm"] == plan.metrics.tool_rms_mm
     again = sweep_process(spec, out)
     err = finish(again, 120)
     assert again.returncode == 0, err

@@ -37,7 +37,7 @@ def test_one_row_per_cell_in_grid_order_with_every_metric(swept):
         (s, m, str(seed)) for s in ("nominal", "heavy") for m in ("pid", "zvd") for seed in (0, 1)]
     plan = pf.Plan.load(str(out / "plans" / f"{rows[0]['id']}.yaml"))
     assert plan.method == "pid"
-    for key, value in plan.metrics.items():  # re-simulated from the saved plan: the same numbers
+    for key, value in plan.metrics.to_dict().items():  # re-simulated from the saved plan: the same numbers
         if key in ("settled", "samples", "hold_samples"):
             continue
         values = [value] if isinstance(value, float) else list(value)
@@ -118,7 +118,7 @@ def test_each_cell_is_evaluated_on_the_held_out_set(swept):
     _, out = swept
     rows = read_rows(out / "sweep.csv")
     plan = pf.Plan.load(str(out / "plans" / f"{rows[0]['id']}.yaml"))
-    report = plan.robustness()
+    report = plan.robustness().to_dict()
     assert int(rows[0]["held_out_cases"]) == len(pf.held_out_cases(3)) == len(report["cases"])
     assert int(rows[0]["held_out_faults"]) == report["faults"]
     assert float(rows[0]["held_out_mean_tool_rms_mm"]) == report["mean"]["tool_rms_mm"]

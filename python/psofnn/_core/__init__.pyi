@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class LearningRule:
     """
     What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
@@ -518,6 +518,101 @@ class LimitViolation:
     def value(self) -> float:
         """
         Sampled value there.
+        """
+class Metrics:
+    """
+    Every docs/design.md §6 metric of one run (lengths in mm, times in s).
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        {name: value} of every metric (arrays as copies).
+        """
+    @property
+    def drift_mm(self) -> typing.Any:
+        """
+        largest slow creep of the tool in the hold window [mm]
+        """
+    @property
+    def hold_samples(self) -> typing.Any:
+        """
+        rows in the hold window
+        """
+    @property
+    def jitter_peak_mm(self) -> typing.Any:
+        """
+        peak hold-window vibration [mm]; inf when the hold is empty
+        """
+    @property
+    def jitter_rms_mm(self) -> typing.Any:
+        """
+        RMS hold-window vibration [mm]
+        """
+    @property
+    def link_peak_mm(self) -> typing.Any:
+        """
+        peak end displacement error of each link [mm]
+        """
+    @property
+    def link_rms_mm(self) -> typing.Any:
+        """
+        RMS end displacement error of each link [mm]
+        """
+    @property
+    def oscillation_pp_mm(self) -> typing.Any:
+        """
+        peak-to-peak vibration in the hold's first 0.5 s [mm]
+        """
+    @property
+    def peak_error(self) -> typing.Any:
+        """
+        peak |q_ref - q| per joint [rad]
+        """
+    @property
+    def rms_error(self) -> typing.Any:
+        """
+        RMS of q_ref - q per joint [rad]
+        """
+    @property
+    def samples(self) -> typing.Any:
+        """
+        rows evaluated
+        """
+    @property
+    def settled(self) -> typing.Any:
+        """
+        the tool stayed in the settling band until the end
+        """
+    @property
+    def settling_time(self) -> typing.Any:
+        """
+        after hold_start [s]; inf when not settled
+        """
+    @property
+    def static_error_mm(self) -> typing.Any:
+        """
+        the trend's final offset from the goal [mm]
+        """
+    @property
+    def tool_peak_mm(self) -> typing.Any:
+        """
+        peak tool displacement error [mm]
+        """
+    @property
+    def tool_rms_mm(self) -> typing.Any:
+        """
+        RMS tool displacement error [mm]
+        """
+    @property
+    def torque_peak(self) -> typing.Any:
+        """
+        peak |tau| per joint [N m]
+        """
+    @property
+    def torque_rate_mean(self) -> typing.Any:
+        """
+        mean |d tau / dt| per joint [N m/s]
         """
 class PlantOptions:
     """
@@ -1225,7 +1320,7 @@ class ControlLoop:
         ...
     def __repr__(self) -> str:
         ...
-    def evaluate(self, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
+    def evaluate(self, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Metrics:
         """
         Metrics of the log so far (hold window from hold_start).
         """
@@ -1404,6 +1499,173 @@ class ScenarioPerturbation:
     @viscous_friction.setter
     def viscous_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
+class CostBreakdown:
+    """
+    The PSO cost of one run and its weighted terms.
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    @property
+    def end_displacement(self) -> float:
+        """
+        [-]
+        """
+    @property
+    def fault(self) -> float:
+        """
+        fault penalty [-]
+        """
+    @property
+    def jitter_peak(self) -> float:
+        """
+        [-]
+        """
+    @property
+    def jitter_rms(self) -> float:
+        """
+        [-]
+        """
+    @property
+    def limit(self) -> float:
+        """
+        joint-limit penalty [-]
+        """
+    @property
+    def saturation(self) -> float:
+        """
+        torque-saturation penalty [-]
+        """
+    @property
+    def static_error(self) -> float:
+        """
+        [-]
+        """
+    @property
+    def torque_smoothness(self) -> float:
+        """
+        [-]
+        """
+    @property
+    def total(self) -> float:
+        """
+        the PSO's cost [-]
+        """
+    @property
+    def tracking(self) -> float:
+        """
+        weighted normalized tracking term [-]
+        """
+class RobustnessSummary:
+    """
+    Mean or worst over the cases of the tool metrics.
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        ...
+    @property
+    def jitter_peak_mm(self) -> float:
+        """
+        [mm]
+        """
+    @property
+    def jitter_rms_mm(self) -> float:
+        """
+        [mm]
+        """
+    @property
+    def max_rms_error(self) -> float:
+        """
+        largest per-joint RMS tracking error [rad]
+        """
+    @property
+    def static_error_mm(self) -> float:
+        """
+        [mm]
+        """
+    @property
+    def tool_peak_mm(self) -> float:
+        """
+        [mm]
+        """
+    @property
+    def tool_rms_mm(self) -> float:
+        """
+        [mm]
+        """
+class CaseResult:
+    """
+    One perturbed case of a robustness evaluation.
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        name, description, faulted, first_fault, fault_time and metrics as a dict
+        """
+    @property
+    def description(self) -> str:
+        ...
+    @property
+    def fault_time(self) -> float:
+        """
+        its time [s]; -1 when none
+        """
+    @property
+    def faulted(self) -> bool:
+        """
+        the loop entered its safe state
+        """
+    @property
+    def first_fault(self) -> str:
+        """
+        the fault that did it ('none' when none)
+        """
+    @property
+    def metrics(self) -> Metrics:
+        """
+        the metrics of the whole run
+        """
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def perturbation(self) -> ScenarioPerturbation:
+        """
+        what was changed
+        """
+class RobustnessReport:
+    """
+    A plan's robustness evaluation: its cases, faults, mean and worst.
+    """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        cases (each CaseResult.to_dict()), faults, mean and worst as plain dicts
+        """
+    @property
+    def cases(self) -> list[CaseResult]:
+        """
+        one result per case, in the order given
+        """
+    @property
+    def faults(self) -> int:
+        """
+        cases that faulted
+        """
+    @property
+    def mean(self) -> RobustnessSummary:
+        """
+        over every case (faulted ones included)
+        """
+    @property
+    def worst(self) -> RobustnessSummary:
+        """
+        the largest value of each field
+        """
 class ScenarioFamily:
     """
     The randomized scenario set a plan is tuned on: count scenarios, the nominal first, the others drawn
@@ -1957,12 +2219,13 @@ class Plan:
         """
     def __repr__(self) -> str:
         ...
-    def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
+    def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> RobustnessReport:
         """
-        Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns
-        {"cases": [{"name", "description", "faulted", "first_fault", "fault_time", "metrics"}], "faults",
-        "mean", "worst"}; mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
-        jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad].
+        Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns a
+        RobustnessReport: its cases (name, description, faulted, first_fault, fault_time, metrics), faults,
+        and the mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
+        jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad]; to_dict() for
+        plain dicts.
         """
     def save(self, path: str) -> None:
         """
@@ -1978,12 +2241,12 @@ class Plan:
     def to_yaml(self) -> str:
         ...
     @property
-    def baseline(self) -> dict:
+    def baseline(self) -> Metrics:
         """
         the untuned PID's metrics, which normalize the cost
         """
     @property
-    def baseline_cost(self) -> dict:
+    def baseline_cost(self) -> CostBreakdown:
         """
         the untuned PID's cost: each quality term equals its weight
         """
@@ -1998,8 +2261,10 @@ class Plan:
         first iteration (1-based) whose best is within 1 % of the final best
         """
     @property
-    def cost(self) -> dict:
-        ...
+    def cost(self) -> CostBreakdown:
+        """
+        the plan's cost and its terms
+        """
     @property
     def decision(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
@@ -2053,8 +2318,10 @@ class Plan:
     def method(self) -> str:
         ...
     @property
-    def metrics(self) -> dict:
-        ...
+    def metrics(self) -> Metrics:
+        """
+        the plan's metrics in its own scenario
+        """
     @property
     def period(self) -> float:
         ...
@@ -2073,7 +2340,7 @@ class Plan:
     def robot(self) -> Robot:
         ...
     @property
-    def scenario_costs(self) -> list:
+    def scenario_costs(self) -> list[CostBreakdown]:
         """
         the plan's cost in each tuning scenario
         """
@@ -2146,9 +2413,9 @@ def check_limits(trajectory: Trajectory, limits: dict, dt: typing.SupportsFloat 
     """
     First violation per joint and quantity (q, qd, qdd, jerk) sampling every dt [s]; limits is a Robot or a dict of arrays q_min, q_max, qd_max, qdd_max, jerk_max (missing = unlimited; tau_max is accepted, as in Robot.limits, and not checked: a trajectory has no torque).
     """
-def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> dict:
+def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typing.SupportsIndex, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Metrics:
     """
-    Every docs/design.md §6 metric of a log as a dict (lengths in mm, times in s).
+    Every docs/design.md §6 metric of a log (lengths in mm, times in s).
     """
 def held_out_cases(dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
     """
