@@ -153,6 +153,52 @@ void expose_plant(py::module_& m) {
       });
 }
 
+// The controllers' options as Python classes (the planner's nested options): keywords set the
+// attributes, a joint vector is None (empty: off, or derived by the planner) or values.
+void expose_controller_options(py::module_& m) {
+  const DocField<PidOptions, double> pid_numbers[] = {
+      {"derivative_cutoff_hz", &PidOptions::derivative_cutoff_hz, "filter on the error derivative [Hz]"}};
+  auto pid = options_class(m, "PidOptions", "The PID's gains and options.", pid_numbers);
+  const DocField<PidOptions, VectorJ> pid_gains[] = {
+      {"kp", &PidOptions::kp, "motor-side proportional gain [N m/rad]"},
+      {"ki", &PidOptions::ki, "integral gain on the link-side error [N m/(rad s)]"},
+      {"kd", &PidOptions::kd, "motor-side derivative gain [N m s/rad]"},
+      {"link_kp", &PidOptions::link_kp, "link-side proportional gain [N m/rad]; None: no link-side PD"},
+      {"link_kd", &PidOptions::link_kd, "link-side derivative gain [N m s/rad]; with link_kp"}};
+  def_joint_vectors(pid, pid_gains);
+  pid.def_readwrite("gravity_feedforward", &PidOptions::gravity_feedforward, "add g_nom(q_ref) and its deflection");
+
+  py::class_<ComputedTorqueOptions> ct(m, "ComputedTorqueOptions", "The computed torque's gains.");
+  ct.def(keyword_init<ComputedTorqueOptions>()).def("__repr__", &properties_repr);
+  const DocField<ComputedTorqueOptions, VectorJ> ct_gains[] = {
+      {"kp", &ComputedTorqueOptions::kp, "outer-loop stiffness [1/s^2]"},
+      {"kd", &ComputedTorqueOptions::kd, "outer-loop damping [1/s]"},
+      {"motor_kp", &ComputedTorqueOptions::motor_kp, "motor-side PD of flexible joints [N m/rad]"},
+      {"motor_kd", &ComputedTorqueOptions::motor_kd, "[N m s/rad]"}};
+  def_joint_vectors(ct, ct_gains);
+
+  const DocField<FnnControllerOptions, double> fnn_numbers[] = {
+      {"learning_rate", &FnnControllerOptions::learning_rate, "feedback-error learning rate (0: none)"},
+      {"projection_weight_range", &FnnControllerOptions::projection_weight_range,
+       "a learned weight stays within this x tau_max of its configured value"}};
+  auto fnn = options_class(m, "FnnControllerOptions", "The FNN controller's gains and learning.", fnn_numbers);
+  const DocField<FnnControllerOptions, VectorJ> fnn_gains[] = {
+      {"kp", &FnnControllerOptions::kp, "motor-side PD [N m/rad]"},
+      {"kd", &FnnControllerOptions::kd, "[N m s/rad]"},
+      {"ki", &FnnControllerOptions::ki, "link-side integral gains [N m/(rad s)]; None: no integral action"}};
+  def_joint_vectors(fnn, fnn_gains);
+  fnn.def_readwrite("gravity_feedforward", &FnnControllerOptions::gravity_feedforward)
+      .def_readwrite("learning", &FnnControllerOptions::learning, "leakage, normalized rate, dead zone")
+      .def_readwrite("projection", &FnnControllerOptions::projection, "project the learned network onto its box");
+
+  const DocField<FnnNetworkOptions, double> network_numbers[] = {
+      {"error_range", &FnnNetworkOptions::error_range, "centres span +-error_range on the angle errors [rad]"},
+      {"rate_range", &FnnNetworkOptions::rate_range, "and +-rate_range on the rate errors [rad/s]"}};
+  options_class(m, "FnnNetworkOptions", "How the FNN controller's network starts.", network_numbers)
+      .def_readwrite("rules", &FnnNetworkOptions::rules, "fuzzy rules")
+      .def_readwrite("seed", &FnnNetworkOptions::seed, "the Latin hypercube's stream");
+}
+
 void expose_controllers(py::module_& m) {
   py::class_<Controller>(m, "Controller", "Torque controller; its tunable numbers form one flat vector.")
       .def_property_readonly("dof", &Controller::dof)
@@ -199,8 +245,9 @@ void expose_controllers(py::module_& m) {
              }
              return std::make_unique<Pid>(robot.model(), o);
            }),
-           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("ki") = 0.0, py::arg("derivative_cutoff_hz") = 100.0,
-           py::arg("gravity_feedforward") = true, py::arg("link_kp") = py::none(), py::arg("link_kd") = py::none());
+           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("ki") = 0.0,
+           py::arg("derivative_cutoff_hz") = PidOptions().derivative_cutoff_hz,
+           py::arg("gravity_feedforward") = PidOptions().gravity_feedforward, py::arg("link_kp") = py::none(), py::arg("link_kd") = py::none());
 
   py::class_<ComputedTorque, Controller>(m, "ComputedTorque",
                                          "Computed torque on the nominal model, through the motor when flexible.")
@@ -234,11 +281,14 @@ void expose_controllers(py::module_& m) {
                return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
              }
              return std::make_unique<FnnController>(
-                 robot.model(), make_controller_network(n, rules, seed, error_range, rate_range), o);
+                 robot.model(), make_controller_network(n, FnnNetworkOptions{rules, seed, error_range, rate_range}), o);
            }),
-           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = 0.0, py::arg("network") = py::none(),
-           py::arg("rules") = 15, py::arg("seed") = 0, py::arg("error_range") = 0.05, py::arg("rate_range") = 0.5,
-           py::arg("gravity_feedforward") = true, py::arg("learning") = py::none(), py::arg("projection") = true,
+           py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = FnnControllerOptions().learning_rate,
+           py::arg("network") = py::none(),
+           py::arg("rules") = FnnNetworkOptions().rules, py::arg("seed") = FnnNetworkOptions().seed,
+           py::arg("error_range") = FnnNetworkOptions().error_range, py::arg("rate_range") = FnnNetworkOptions().rate_range,
+           py::arg("gravity_feedforward") = FnnControllerOptions().gravity_feedforward, py::arg("learning") = py::none(),
+           py::arg("projection") = FnnControllerOptions().projection,
            py::arg("ki") = py::none(),
            "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
            "ki: link-side integral gains [N m/(rad s)] (None: no integral action)")
@@ -314,7 +364,7 @@ void expose_log(py::module_& m) {
         [](const LoopLog& log, const PyRobot& robot, double hold_start, double band, double cutoff) {
           return evaluate(log, robot.model(), hold_start, band, cutoff);
         },
-        py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = 0.1,
+        py::arg("log"), py::arg("robot"), py::arg("hold_start"), py::arg("settle_band_mm") = kSettleBandMm,
         py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
         "Every docs/design.md §6 metric of a log (lengths in mm, times in s).");
 }
@@ -349,7 +399,7 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
       .def("evaluate",
            [](ControlLoop& loop, double band, double cutoff) { return Metrics(loop.evaluate(band, cutoff)); },
-           py::arg("settle_band_mm") = 0.1, py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
+           py::arg("settle_band_mm") = kSettleBandMm, py::arg("vibration_cutoff_hz") = kVibrationCutoffHz,
            "Metrics of the log so far (hold window from hold_start).")
       .def_property_readonly("controller", py::overload_cast<>(&ControlLoop::controller),
                              py::return_value_policy::reference_internal)
@@ -478,6 +528,7 @@ the attributes, e.g. LoopOptions(period=2e-3); nested options change in place (o
 
 void expose_control(py::module_& m) {
   expose_metrics(m);
+  expose_controller_options(m);
   expose_loop_options(m);
   expose_plant(m);
   expose_controllers(m);

@@ -163,9 +163,11 @@ void pso_field(py::class_<PlannerOptions>& c, const char* name, Get get, Set set
 void expose_options(py::module_& m) {
   py::class_<PlannerOptions> c(m, "PlannerOptions", R"doc(
 Everything a Planner does. Keywords set the attributes of the same name, e.g.
-PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
-from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
-kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
+PlannerOptions(method="pid", particles=10, iterations=20); a dict for a nested option sets its
+fields (psofnn.options_from_dict). The controllers' options are nested (pid, computed_torque, fnn,
+network); their empty gains (None) are derived per joint from the inertia J = M_jj(q_start) + rotor
+inertia and w = 2 pi bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time;
+the computed torque's kp = w^2, kd = 2 damping_ratio w.
 )doc");
   c.def(keyword_init<PlannerOptions>())
       .def_property(
@@ -200,13 +202,11 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
           "all, membership or gains: the FNN parameters the PSO searches")
       .def_readwrite("fnn_weight_range", &PlannerOptions::fnn_weight_range,
                      "FNN output weights box, fraction of the controller's +-tau_max")
-      .def_readwrite("rules", &PlannerOptions::rules)
-      .def_readwrite("fnn_seed", &PlannerOptions::fnn_seed)
-      .def_readwrite("error_range", &PlannerOptions::error_range, "[rad]")
-      .def_readwrite("rate_range", &PlannerOptions::rate_range, "[rad/s]")
-      .def_readwrite("fnn_learning_rate", &PlannerOptions::fnn_learning_rate)
-      .def_readwrite("fnn_learning", &PlannerOptions::fnn_learning, "leakage, normalized rate, dead zone")
-      .def_readwrite("fnn_projection", &PlannerOptions::fnn_projection, "project the learned network onto its box")
+      .def_readwrite("pid", &PlannerOptions::pid, "the PID's options (empty gains derived)")
+      .def_readwrite("computed_torque", &PlannerOptions::computed_torque,
+                     "the computed torque's options (empty gains derived)")
+      .def_readwrite("fnn", &PlannerOptions::fnn, "the FNN controller's options (empty gains: the PID's)")
+      .def_readwrite("network", &PlannerOptions::network, "the FNN's default initialization")
       .def_readwrite("fnn_integral", &PlannerOptions::fnn_integral,
                      "the FNN controller gets the PID's link-side integral action (ki)")
       .def_readwrite("settle_band_mm", &PlannerOptions::settle_band_mm)
@@ -218,10 +218,6 @@ kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
                      "search box of the PID's integral gains: [0, integral_range x default]")
       .def_readwrite("vibration_cutoff_hz", &PlannerOptions::vibration_cutoff_hz,
                      "drift/vibration cut-off of the hold metrics [Hz]; 0: linear detrend");
-  const std::pair<const char*, VectorJ PlannerOptions::*> gains[] = {
-      {"kp", &PlannerOptions::kp}, {"ki", &PlannerOptions::ki}, {"kd", &PlannerOptions::kd},
-      {"ct_kp", &PlannerOptions::ct_kp}, {"ct_kd", &PlannerOptions::ct_kd}};
-  def_joint_vectors(c, gains, "per-joint gains, None = derived from the torque limits");
   def_pair_list(c, "ripple", &PlannerOptions::ripple, &RippleTerm::amplitude, &RippleTerm::frequency_hz,
                 "(amplitude [N m], frequency [Hz]) sines on every joint while moving (they stop at the duration)");
   pso_field(c, "particles", [](const PlannerOptions& o) { return o.pso.particles; },
@@ -326,7 +322,7 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
             }
             return *report;
           },
-          py::arg("cases") = py::none(), py::arg("settle_band_mm") = 0.1,
+          py::arg("cases") = py::none(), py::arg("settle_band_mm") = kSettleBandMm,
           py::arg("vibration_cutoff_hz") = kVibrationCutoffHz, R"doc(
 Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns a
 RobustnessReport: its cases (name, description, faulted, first_fault, fault_time, metrics), faults,

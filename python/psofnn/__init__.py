@@ -7,12 +7,15 @@ from ._core import (  # noqa: F401
 from ._core import (  # noqa: F401
     Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
     FaultCode, evaluate, LoopOptions, PlantOptions, SensorOptions, DisturbanceOptions, SafetyOptions,
+    PidOptions, ComputedTorqueOptions, FnnControllerOptions, FnnNetworkOptions, Metrics,
 )
 from ._core import (  # noqa: F401
     FuzzyNeuralNetwork, LearningRule, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
 )
 from .pso import TqdmProgress  # noqa: F401
-from ._core import Planner, PlannerOptions, Plan, CostWeights  # noqa: F401
+from ._core import (  # noqa: F401
+    Planner, PlannerOptions, Plan, CostWeights, CostBreakdown, RobustnessReport, RobustnessSummary, CaseResult,
+)
 from ._core import (  # noqa: F401
     ScenarioFamily, ScenarioPerturbation, held_out_cases, load_perturbations, parse_perturbations,
     perturbations_to_yaml,
@@ -27,10 +30,12 @@ __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTraje
             "ShapedTrajectory", "LimitViolation", "check_limits"]
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
             "LoopStatus", "LoopLog", "FaultCode", "evaluate", "LoopOptions", "PlantOptions", "SensorOptions",
-            "DisturbanceOptions", "SafetyOptions"]
+            "DisturbanceOptions", "SafetyOptions", "PidOptions", "ComputedTorqueOptions", "FnnControllerOptions",
+            "FnnNetworkOptions", "Metrics"]
 __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
-__all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "PAPER3_MOVE", "METHODS", "plan_move"]
+__all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "CostBreakdown", "RobustnessReport",
+            "RobustnessSummary", "CaseResult", "PAPER3_MOVE", "METHODS", "plan_move"]
 __all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",
             "perturbations_to_yaml"]
 __all__ += ["run_cells", "sweep"]

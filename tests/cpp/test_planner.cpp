@@ -310,8 +310,8 @@ TEST(Planner, RejectsBadInputNamingTheValue) {
   o.interior_points = 0;
   EXPECT_NE(options_error(o, robot).find("interior_points"), std::string::npos);
   o = small("pid");
-  o.kp = VectorJ::Constant(2, 10.0);
-  EXPECT_NE(options_error(o, robot).find("kp"), std::string::npos);
+  o.pid.kp = VectorJ::Constant(2, 10.0);
+  EXPECT_NE(options_error(o, robot).find("pid.kp"), std::string::npos);
   o = small("pid");
   o.loop.plant.payload = nan;
   EXPECT_NE(options_error(o, robot).find("loop.plant.payload"), std::string::npos);

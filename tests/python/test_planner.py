@@ -60,15 +60,31 @@ def test_search_box_widens_the_integral_gains_and_scales_computed_torque_by_the_
         pf.Planner(robot, integral_range=0.0)
 
 
+def options_from_network_rules(rules):
+    options = pf.PlannerOptions()
+    options.network.rules = rules
+    return options
+
+
 def test_options_keywords_nested_settings_and_repr(robot):
-    options = pf.PlannerOptions(method="zvd", particles=5, iterations=7, inertia="paper", kp=[30.0, 30.0, 8.0])
+    options = pf.PlannerOptions(method="zvd", particles=5, iterations=7, inertia="paper",
+                                pid=pf.PidOptions(kp=[30.0, 30.0, 8.0]))
     options.loop.plant.payload = 0.2
+    options.network.rules = 9
+    assert "PidOptions(derivative_cutoff_hz=100.0, kp=array([30., 30.,  8.])" in repr(options.pid)
     options.weights.jitter_peak = 2.0
     assert "method='zvd'" in repr(options) and "particles=5" in repr(options) and "payload=0.2" in repr(options)
     assert "jitter_peak=2" in repr(options.weights)
-    np.testing.assert_array_equal(options.kp, [30.0, 30.0, 8.0])
+    np.testing.assert_array_equal(options.pid.kp, [30.0, 30.0, 8.0])
+    # A dict sets the nested options' fields, keeping the defaults it does not name.
+    nested = options_from_dict({"pid": {"ki": [1.0, 1.0, 0.5]}, "fnn": {"learning_rate": 0.02},
+                                   "network": {"rules": 7}})
+    assert nested.pid.kp is None and list(nested.pid.ki) == [1.0, 1.0, 0.5] and nested.fnn.learning_rate == 0.02
+    assert nested.network.rules == 7 and nested.network.error_range == 0.05 and nested.fnn.projection
+    with pytest.raises(ValueError, match=r"network: rules: must be in \[1, 10000\], got 0|network.rules: must be in"):
+        pf.Planner(robot, options_from_network_rules(0))
     assert pf.Planner(robot, options).options.loop.plant.payload == 0.2
-    assert (options.controller, options.reference, options.tuned) == ("pid", "zvd", True) and options.ki is None
+    assert (options.controller, options.reference, options.tuned) == ("pid", "zvd", True) and options.pid.ki is None
     with pytest.raises(ValueError, match="unknown option 'particle'"):
         pf.PlannerOptions(particle=3)
     with pytest.raises(ValueError, match="method"):

@@ -172,14 +172,18 @@ std::unique_ptr<Controller> make_controller(const FnnControllerSpec& spec, const
   return std::make_unique<FnnController>(nominal, spec.network, spec.options);
 }
 
-FuzzyNeuralNetwork make_controller_network(int dof, int rules, std::uint64_t seed, double error_range,
-                                           double rate_range) {
-  require(rules >= 1 && rules <= 10000, "rules", "must be in [1, 10000]", rules);
-  require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
-  require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
-  FuzzyNeuralNetwork network(2 * dof, rules, dof, seed);
+void FnnNetworkOptions::validate(const std::string& where) const {
+  require(rules >= 1 && rules <= 10000, where + ".rules", "must be in [1, 10000]", rules);
+  require(std::isfinite(error_range) && error_range > 0.0, where + ".error_range", "must be finite and > 0",
+          error_range);
+  require(std::isfinite(rate_range) && rate_range > 0.0, where + ".rate_range", "must be finite and > 0", rate_range);
+}
+
+FuzzyNeuralNetwork make_controller_network(int dof, const FnnNetworkOptions& options) {
+  options.validate();
+  FuzzyNeuralNetwork network(2 * dof, options.rules, dof, options.seed);
   Eigen::VectorXd upper(2 * dof);
-  upper << Eigen::VectorXd::Constant(dof, error_range), Eigen::VectorXd::Constant(dof, rate_range);
+  upper << Eigen::VectorXd::Constant(dof, options.error_range), Eigen::VectorXd::Constant(dof, options.rate_range);
   network.initialize_from_ranges(-upper, upper);
   return network;
 }

@@ -183,18 +183,13 @@ FuzzyNeuralNetwork read_network(const Key& key, int dof) {
     return network;
   }
   key.map({"rules", "seed", "error_range", "rate_range"});
-  const long long rules = key.has("rules") ? key["rules"].integer() : 15;
-  if (rules < 1 || rules > 10000) key["rules"].fail("must be in [1, 10000], got " + std::to_string(rules));
-  const std::uint64_t seed = key.has("seed") ? key["seed"].seed() : 0;
-  const double error_range = key.number_or("error_range", 0.05);
-  const double rate_range = key.number_or("rate_range", 0.5);
-  require(std::isfinite(error_range) && error_range > 0.0, key["error_range"].path(), "must be finite and > 0",
-          error_range);
-  require(std::isfinite(rate_range) && rate_range > 0.0, key["rate_range"].path(), "must be finite and > 0",
-          rate_range);
-  return located(key.path(), [&] {
-    return make_controller_network(dof, static_cast<int>(rules), seed, error_range, rate_range);
-  });
+  FnnNetworkOptions o;
+  if (key.has("rules")) o.rules = key["rules"].small_integer();
+  if (key.has("seed")) o.seed = key["seed"].seed();
+  o.error_range = key.number_or("error_range", o.error_range);
+  o.rate_range = key.number_or("rate_range", o.rate_range);
+  o.validate(key.path());
+  return make_controller_network(dof, o);
 }
 
 namespace {

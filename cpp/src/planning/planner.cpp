@@ -45,24 +45,27 @@ PidOptions Planner::default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_sta
   Dynamics dynamics(*model_);
   const MatrixJ& mass = dynamics.mass_matrix(VectorJ(q_start));
   const double w = 2.0 * M_PI * options_.bandwidth_hz;
-  PidOptions o;
-  o.kp.resize(n);
-  o.kd.resize(n);
+  PidOptions o = options_.pid;
+  VectorJ kp(n), kd(n);
   for (int j = 0; j < n; ++j) {
     const double inertia = mass(j, j) + model_->links()[j].flexibility.rotor_inertia;
-    o.kp[j] = inertia * w * w;
-    o.kd[j] = 2.0 * options_.damping_ratio * inertia * w;
+    kp[j] = inertia * w * w;
+    kd[j] = 2.0 * options_.damping_ratio * inertia * w;
   }
-  o.ki = o.kp / options_.integral_time;
-  if (options_.kp.size()) o.kp = options_.kp;
-  if (options_.ki.size()) o.ki = options_.ki;
-  if (options_.kd.size()) o.kd = options_.kd;
+  const VectorJ ki = kp / options_.integral_time;
+  if (!o.kp.size()) o.kp = kp;
+  if (!o.ki.size()) o.ki = ki;
+  if (!o.kd.size()) o.kd = kd;
   return o;
 }
 
 PidOptions Planner::pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const {
   PidOptions o = default_gains(q_start);
-  if (link_feedback) {
+  // The method decides on the link-side PD: pid_link's starts at the options' gains or at zero.
+  if (!link_feedback) {
+    o.link_kp.resize(0);
+    o.link_kd.resize(0);
+  } else if (!o.link_kp.size()) {
     o.link_kp.setZero(model_->dof());
     o.link_kd.setZero(model_->dof());
   }
@@ -74,27 +77,20 @@ ControllerSpec Planner::initial_spec(const Eigen::Ref<const Eigen::VectorXd>& q_
   const PidOptions gains = default_gains(q_start);
   const ControllerKind kind = options_.method.controller;
   if (kind == ControllerKind::Fnn) {
-    FnnControllerOptions o;
-    o.kp = gains.kp;
-    o.kd = gains.kd;
-    o.learning_rate = options_.fnn_learning_rate;
-    if (options_.fnn_integral) o.ki = gains.ki;
-    o.learning.leakage = options_.fnn_learning.leakage;
-    o.learning.normalized = options_.fnn_learning.normalized;
-    o.learning.dead_zone = options_.fnn_learning.dead_zone;
-    o.learning.memberships = options_.fnn_learning.memberships;
-    o.projection = options_.fnn_projection;
-    return FnnControllerSpec{
-        o, make_controller_network(n, options_.rules, options_.fnn_seed, options_.error_range, options_.rate_range)};
+    FnnControllerOptions o = options_.fnn;
+    if (!o.kp.size()) o.kp = gains.kp;
+    if (!o.kd.size()) o.kd = gains.kd;
+    if (options_.fnn_integral && !o.ki.size()) o.ki = gains.ki;
+    return FnnControllerSpec{o, make_controller_network(n, options_.network)};
   }
   if (kind == ControllerKind::ComputedTorque) {
-    ComputedTorqueOptions o;
+    ComputedTorqueOptions o = options_.computed_torque;
     // The outer loop shapes the error dynamics directly (unit inertia): the same bandwidth as the PID.
     const double w = 2.0 * M_PI * options_.bandwidth_hz;
-    o.kp = options_.ct_kp.size() ? options_.ct_kp : VectorJ(VectorJ::Constant(n, w * w));
-    o.kd = options_.ct_kd.size() ? options_.ct_kd : VectorJ(VectorJ::Constant(n, 2.0 * options_.damping_ratio * w));
-    o.motor_kp = gains.kp;
-    o.motor_kd = gains.kd;
+    if (!o.kp.size()) o.kp = VectorJ::Constant(n, w * w);
+    if (!o.kd.size()) o.kd = VectorJ::Constant(n, 2.0 * options_.damping_ratio * w);
+    if (!o.motor_kp.size()) o.motor_kp = gains.kp;
+    if (!o.motor_kd.size()) o.motor_kd = gains.kd;
     return o;
   }
   return pid(q_start, kind == ControllerKind::PidLink);

@@ -99,16 +99,22 @@ void PlannerOptions::validate(int dof) const {
           interior_range);
   require(std::isfinite(fnn_weight_range) && fnn_weight_range > 0.0 && fnn_weight_range <= 1.0, "fnn_weight_range",
           "must be in (0, 1]", fnn_weight_range);
-  require(rules >= 1 && rules <= 1000, "rules", "must be in [1, 1000]", rules);
-  require(std::isfinite(error_range) && error_range > 0.0, "error_range", "must be finite and > 0", error_range);
-  require(std::isfinite(rate_range) && rate_range > 0.0, "rate_range", "must be finite and > 0", rate_range);
-  require_nonnegative(fnn_learning_rate, "fnn_learning_rate");
-  fnn_learning.validate("fnn_learning");
-  require_gains(kp, dof, "kp");
-  require_gains(ki, dof, "ki");
-  require_gains(kd, dof, "kd");
-  require_gains(ct_kp, dof, "ct_kp");
-  require_gains(ct_kd, dof, "ct_kd");
+  network.validate("network");
+  require_nonnegative(fnn.learning_rate, "fnn.learning_rate");
+  fnn.learning.validate("fnn.learning");
+  require(std::isfinite(fnn.projection_weight_range) && fnn.projection_weight_range > 0.0,
+          "fnn.learning.weight_range", "must be finite and > 0", fnn.projection_weight_range);
+  for (const auto& [gains, name] : {std::pair{&pid.kp, "pid.kp"}, std::pair{&pid.ki, "pid.ki"},
+                                    std::pair{&pid.kd, "pid.kd"}, std::pair{&pid.link_kp, "pid.link_kp"},
+                                    std::pair{&pid.link_kd, "pid.link_kd"}, std::pair{&computed_torque.kp, "computed_torque.kp"},
+                                    std::pair{&computed_torque.kd, "computed_torque.kd"},
+                                    std::pair{&computed_torque.motor_kp, "computed_torque.motor_kp"},
+                                    std::pair{&computed_torque.motor_kd, "computed_torque.motor_kd"},
+                                    std::pair{&fnn.kp, "fnn.kp"}, std::pair{&fnn.kd, "fnn.kd"}, std::pair{&fnn.ki, "fnn.ki"}}) {
+    require_gains(*gains, dof, name);
+  }
+  require(std::isfinite(pid.derivative_cutoff_hz) && pid.derivative_cutoff_hz > 0.0, "pid.derivative_cutoff_hz",
+          "must be finite and > 0", pid.derivative_cutoff_hz);
   for (const auto& [value, name] : {std::pair{bandwidth_hz, "bandwidth_hz"}, std::pair{damping_ratio, "damping_ratio"},
                                     std::pair{integral_time, "integral_time"}, std::pair{gain_range, "gain_range"},
                                     std::pair{integral_range, "integral_range"}}) {
@@ -125,8 +131,8 @@ std::string PlannerOptions::describe() const {
   out << "method='" << method.name() << "', particles=" << pso.particles << ", iterations=" << pso.iterations
       << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
       << ", interior_points=" << interior_points
-      << ", fnn_search='" << to_string(fnn_search) << "', rules=" << rules
-      << ", fnn_learning_rate=" << format_value(fnn_learning_rate)
+      << ", fnn_search='" << to_string(fnn_search) << "', network.rules=" << network.rules
+      << ", fnn.learning_rate=" << format_value(fnn.learning_rate)
       << ", fnn_integral=" << (fnn_integral ? "True" : "False") << ", payload=" << format_value(loop.plant.payload)
       << ", flexible=" << (flexible ? "True" : "False") << ", sensor_seed=" << loop.sensors.seed
       << ", bandwidth_hz=" << format_value(bandwidth_hz) << ", gain_range=" << format_value(gain_range)

@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'Pid', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'Pid', 'PidOptions', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class LearningRule:
     """
     What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
@@ -614,6 +614,215 @@ class Metrics:
         """
         mean |d tau / dt| per joint [N m/s]
         """
+class PidOptions:
+    """
+    The PID's gains and options.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def derivative_cutoff_hz(self) -> float:
+        """
+        filter on the error derivative [Hz]
+        """
+    @derivative_cutoff_hz.setter
+    def derivative_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity_feedforward(self) -> bool:
+        """
+        add g_nom(q_ref) and its deflection
+        """
+    @gravity_feedforward.setter
+    def gravity_feedforward(self, arg0: bool) -> None:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side derivative gain [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def ki(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        integral gain on the link-side error [N m/(rad s)]
+        """
+    @ki.setter
+    def ki(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side proportional gain [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def link_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        link-side derivative gain [N m s/rad]; with link_kp
+        """
+    @link_kd.setter
+    def link_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def link_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        link-side proportional gain [N m/rad]; None: no link-side PD
+        """
+    @link_kp.setter
+    def link_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+class ComputedTorqueOptions:
+    """
+    The computed torque's gains.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        outer-loop damping [1/s]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        outer-loop stiffness [1/s^2]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def motor_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        [N m s/rad]
+        """
+    @motor_kd.setter
+    def motor_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def motor_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side PD of flexible joints [N m/rad]
+        """
+    @motor_kp.setter
+    def motor_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+class FnnControllerOptions:
+    """
+    The FNN controller's gains and learning.
+    """
+    gravity_feedforward: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        [N m s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def ki(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        link-side integral gains [N m/(rad s)]; None: no integral action
+        """
+    @ki.setter
+    def ki(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        motor-side PD [N m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def learning(self) -> LearningRule:
+        """
+        leakage, normalized rate, dead zone
+        """
+    @learning.setter
+    def learning(self, arg0: LearningRule) -> None:
+        ...
+    @property
+    def learning_rate(self) -> float:
+        """
+        feedback-error learning rate (0: none)
+        """
+    @learning_rate.setter
+    def learning_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def projection(self) -> bool:
+        """
+        project the learned network onto its box
+        """
+    @projection.setter
+    def projection(self, arg0: bool) -> None:
+        ...
+    @property
+    def projection_weight_range(self) -> float:
+        """
+        a learned weight stays within this x tau_max of its configured value
+        """
+    @projection_weight_range.setter
+    def projection_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FnnNetworkOptions:
+    """
+    How the FNN controller's network starts.
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def error_range(self) -> float:
+        """
+        centres span +-error_range on the angle errors [rad]
+        """
+    @error_range.setter
+    def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_range(self) -> float:
+        """
+        and +-rate_range on the rate errors [rad/s]
+        """
+    @rate_range.setter
+    def rate_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rules(self) -> int:
+        """
+        fuzzy rules
+        """
+    @rules.setter
+    def rules(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        the Latin hypercube's stream
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class PlantOptions:
     """
     The simulated arm's payload, friction, brakes and integration.
@@ -1838,9 +2047,11 @@ class CostWeights:
 class PlannerOptions:
     """
     Everything a Planner does. Keywords set the attributes of the same name, e.g.
-    PlannerOptions(method="pid", particles=10, iterations=20). Empty gains (None) are derived per joint
-    from the inertia J = M_jj(q_start) + rotor inertia and w = 2 pi bandwidth_hz: kp = J w^2,
-    kd = 2 damping_ratio J w, ki = kp / integral_time; ct_kp = 100, ct_kd = 20.
+    PlannerOptions(method="pid", particles=10, iterations=20); a dict for a nested option sets its
+    fields (psofnn.options_from_dict). The controllers' options are nested (pid, computed_torque, fnn,
+    network); their empty gains (None) are derived per joint from the inertia J = M_jj(q_start) + rotor
+    inertia and w = 2 pi bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time;
+    the computed torque's kp = w^2, kd = 2 damping_ratio w.
     """
     weights: CostWeights
     def __init__(self, **kwargs) -> None:
@@ -1882,6 +2093,14 @@ class PlannerOptions:
     def c2(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def computed_torque(self) -> ComputedTorqueOptions:
+        """
+        the computed torque's options (empty gains derived)
+        """
+    @computed_torque.setter
+    def computed_torque(self, arg0: ComputedTorqueOptions) -> None:
+        ...
+    @property
     def controller(self) -> str:
         """
         fnn, pid, pid_link or computed_torque
@@ -1890,36 +2109,12 @@ class PlannerOptions:
     def controller(self, arg1: str) -> None:
         ...
     @property
-    def ct_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
-        """
-        per-joint gains, None = derived from the torque limits
-        """
-    @ct_kd.setter
-    def ct_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
-        ...
-    @property
-    def ct_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
-        """
-        per-joint gains, None = derived from the torque limits
-        """
-    @ct_kp.setter
-    def ct_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
-        ...
-    @property
     def damping_ratio(self) -> float:
         """
         damping ratio of the default gains
         """
     @damping_ratio.setter
     def damping_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def error_range(self) -> float:
-        """
-        [rad]
-        """
-    @error_range.setter
-    def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def family(self) -> ScenarioFamily:
@@ -1938,6 +2133,14 @@ class PlannerOptions:
     def flexible(self, arg0: bool) -> None:
         ...
     @property
+    def fnn(self) -> FnnControllerOptions:
+        """
+        the FNN controller's options (empty gains: the PID's)
+        """
+    @fnn.setter
+    def fnn(self, arg0: FnnControllerOptions) -> None:
+        ...
+    @property
     def fnn_integral(self) -> bool:
         """
         the FNN controller gets the PID's link-side integral action (ki)
@@ -1946,40 +2149,12 @@ class PlannerOptions:
     def fnn_integral(self, arg0: bool) -> None:
         ...
     @property
-    def fnn_learning(self) -> LearningRule:
-        """
-        leakage, normalized rate, dead zone
-        """
-    @fnn_learning.setter
-    def fnn_learning(self, arg0: LearningRule) -> None:
-        ...
-    @property
-    def fnn_learning_rate(self) -> float:
-        ...
-    @fnn_learning_rate.setter
-    def fnn_learning_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def fnn_projection(self) -> bool:
-        """
-        project the learned network onto its box
-        """
-    @fnn_projection.setter
-    def fnn_projection(self, arg0: bool) -> None:
-        ...
-    @property
     def fnn_search(self) -> str:
         """
         all, membership or gains: the FNN parameters the PSO searches
         """
     @fnn_search.setter
     def fnn_search(self, arg1: str) -> None:
-        ...
-    @property
-    def fnn_seed(self) -> int:
-        ...
-    @fnn_seed.setter
-    def fnn_seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def fnn_weight_range(self) -> float:
@@ -2044,30 +2219,6 @@ class PlannerOptions:
     def iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
-        """
-        per-joint gains, None = derived from the torque limits
-        """
-    @kd.setter
-    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
-        ...
-    @property
-    def ki(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
-        """
-        per-joint gains, None = derived from the torque limits
-        """
-    @ki.setter
-    def ki(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
-        ...
-    @property
-    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
-        """
-        per-joint gains, None = derived from the torque limits
-        """
-    @kp.setter
-    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
-        ...
-    @property
     def loop(self) -> LoopOptions:
         """
         period, plant, sensors, further disturbances, faults and safety of every move; steps and hold_start are the move's (leave them 0 and None)
@@ -2084,6 +2235,14 @@ class PlannerOptions:
     def method(self, arg1: str) -> None:
         ...
     @property
+    def network(self) -> FnnNetworkOptions:
+        """
+        the FNN's default initialization
+        """
+    @network.setter
+    def network(self, arg0: FnnNetworkOptions) -> None:
+        ...
+    @property
     def particles(self) -> int:
         """
         PSO swarm size
@@ -2092,20 +2251,20 @@ class PlannerOptions:
     def particles(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def pid(self) -> PidOptions:
+        """
+        the PID's options (empty gains derived)
+        """
+    @pid.setter
+    def pid(self, arg0: PidOptions) -> None:
+        ...
+    @property
     def pso_seed(self) -> int:
         """
         PSO seed
         """
     @pso_seed.setter
     def pso_seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rate_range(self) -> float:
-        """
-        [rad/s]
-        """
-    @rate_range.setter
-    def rate_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def reference(self) -> str:
@@ -2122,12 +2281,6 @@ class PlannerOptions:
         """
     @ripple.setter
     def ripple(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
-        ...
-    @property
-    def rules(self) -> int:
-        ...
-    @rules.setter
-    def rules(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def settle_band_mm(self) -> float:

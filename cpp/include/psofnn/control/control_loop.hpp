@@ -118,10 +118,10 @@ class ControlLoop {
   //! controller (the safe state runs them), so a search need not simulate them.
   int run_until_fault(int steps);
   //! Metrics of the log so far with the hold window at options().hold_start. Allocation-free.
-  const Metrics& evaluate(double settle_band_mm = 0.1, double vibration_cutoff_hz = kVibrationCutoffHz);
+  const Metrics& evaluate(double settle_band_mm = kSettleBandMm, double vibration_cutoff_hz = kVibrationCutoffHz);
   //! Metrics of the cycles before the first fault (all of them without one); throws when the loop
   //! faulted in its first cycle. Allocation-free.
-  const Metrics& evaluate_before_fault(double settle_band_mm = 0.1, double vibration_cutoff_hz = kVibrationCutoffHz);
+  const Metrics& evaluate_before_fault(double settle_band_mm = kSettleBandMm, double vibration_cutoff_hz = kVibrationCutoffHz);
   //! Hold window start used by evaluate() [s].
   double hold_start() const { return hold_start_; }
 

@@ -102,9 +102,19 @@ class FnnController final : public Controller {
 //! The controller of a spec (make_controller of controller_spec.hpp dispatches here).
 std::unique_ptr<Controller> make_controller(const FnnControllerSpec& spec, const RobotModel& nominal);
 
-//! The FNN controller's network: 2 dof inputs (errors, rates), dof outputs, `rules` rules whose
-//! centres fill the box |error| <= error_range [rad], |rate| <= rate_range [rad/s].
-FuzzyNeuralNetwork make_controller_network(int dof, int rules, std::uint64_t seed, double error_range = 0.05,
-                                           double rate_range = 0.5);
+//! How the FNN controller's network starts: `rules` rules whose centres fill the box
+//! |error| <= error_range, |rate| <= rate_range by a Latin hypercube of this seed.
+struct FnnNetworkOptions {
+  int rules = 15;              //!< fuzzy rules, in [1, 10000] [-]
+  std::uint64_t seed = 0;      //!< the Latin hypercube's stream [-]
+  double error_range = 0.05;   //!< centres span +-error_range on the angle errors [rad]
+  double rate_range = 0.5;     //!< and +-rate_range on the rate errors [rad/s]
+
+  //! Throws InvalidInputError naming where + ".<key>" for a value out of range.
+  void validate(const std::string& where = "network") const;
+};
+
+//! The FNN controller's network: 2 dof inputs (errors, rates), dof outputs, initialized as `options` say.
+FuzzyNeuralNetwork make_controller_network(int dof, const FnnNetworkOptions& options = {});
 
 }  // namespace psofnn

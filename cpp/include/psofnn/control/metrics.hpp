@@ -32,6 +32,8 @@ struct Metrics {
 
 //! Default cut-off between slow drift and vibration [Hz].
 inline constexpr double kVibrationCutoffHz = 1.0;
+//! Default settling band of the tool around its goal [mm].
+inline constexpr double kSettleBandMm = 0.1;
 //! Length of the hold's first part whose peak-to-peak oscillation is reported [s].
 inline constexpr double kOscillationWindow = 0.5;
 
@@ -51,7 +53,7 @@ class MetricsEvaluator {
   explicit MetricsEvaluator(const RobotModel& model);
   //! hold_start [s]: start of the hold window; settle_band_mm > 0; vibration_cutoff_hz >= 0 (0: linear
   //! detrend over the whole hold window). Throws for an empty log.
-  const Metrics& evaluate(const LoopLog& log, double hold_start, double settle_band_mm = 0.1,
+  const Metrics& evaluate(const LoopLog& log, double hold_start, double settle_band_mm = kSettleBandMm,
                           double vibration_cutoff_hz = kVibrationCutoffHz);
   Metrics metrics;  //!< last result
 
@@ -66,7 +68,7 @@ class MetricsEvaluator {
 };
 
 //! One-shot evaluation (allocates a workspace).
-Metrics evaluate(const LoopLog& log, const RobotModel& model, double hold_start, double settle_band_mm = 0.1,
+Metrics evaluate(const LoopLog& log, const RobotModel& model, double hold_start, double settle_band_mm = kSettleBandMm,
                  double vibration_cutoff_hz = kVibrationCutoffHz);
 
 }  // namespace psofnn

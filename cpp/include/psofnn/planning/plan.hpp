@@ -55,7 +55,7 @@ struct Plan {
   LoopLog simulate(const DisturbanceOptions& disturbances, const std::function<bool()>& keep_going) const;
   //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); keep_going as
   //! for evaluate_robustness.
-  RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = 0.1,
+  RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = kSettleBandMm,
                               double vibration_cutoff_hz = kVibrationCutoffHz,
                               const std::function<bool()>& keep_going = {}) const;
   //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).

@@ -90,7 +90,8 @@ struct RippleTerm {
   double frequency_hz = 0.0;  //!< [Hz]
 };
 
-//! Everything a planner does, with safe defaults. Empty gain vectors are derived per joint from the
+//! Everything a planner does, with safe defaults. Empty gain vectors of the controllers' options are
+//! derived per joint from the
 //! inertia the joint's motor drives at the start pose, J_j = M_jj(q_start) + B_j (link-side mass
 //! matrix of the nominal model plus the rotor inertia), and one closed-loop bandwidth w = 2 pi
 //! bandwidth_hz: kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. So the untuned
@@ -134,23 +135,24 @@ struct PlannerOptions {
   //! Search box of the FNN output weights, as a fraction of the controller's own box (+-tau_max):
   //! a rule's weight is a torque, and a random particle should not apply the full actuator range [-].
   double fnn_weight_range = 0.1;
-  int rules = 15;                   //!< fuzzy rules of the FNN
-  std::uint64_t fnn_seed = 0;       //!< default initialization's Latin-hypercube stream
-  double error_range = 0.05;        //!< default centres span +-error_range on the angle errors [rad]
-  double rate_range = 0.5;          //!< and +-rate_range on the rate errors [rad/s]
-  double fnn_learning_rate = 1e-3;  //!< online learning rate of the default FNN [-]
-  //! Leakage, normalized rate and dead zone of the FNN's online learning (FnnControllerOptions').
-  LearningRule fnn_learning = FnnControllerOptions().learning;
-  bool fnn_projection = true;  //!< project the learned network onto its box (FnnControllerOptions)
+  //! The PID's options (pid, pid_link, and the PID of scurve and zvd); empty gains are derived:
+  //! kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. pid_link adds zero link gains.
+  PidOptions pid;
+  //! The computed torque's options; empty kp, kd: w^2, 2 damping_ratio w (unit inertia: the PID's
+  //! bandwidth); empty motor gains: the PID's kp and kd.
+  ComputedTorqueOptions computed_torque;
+  //! The FNN controller's options; empty kp, kd: the PID's (and ki, when fnn_integral). It learns
+  //! online at 1e-3 unless told otherwise.
+  FnnControllerOptions fnn = [] {
+    FnnControllerOptions o;
+    o.learning_rate = 1e-3;
+    return o;
+  }();
+  FnnNetworkOptions network;  //!< the FNN's default initialization
   //! Give the FNN controller the PID's link-side integral action (ki, started at the PID's default
   //! and searched in its box). false (the paper's controller): the network and the motor PD alone,
   //! which leave a static error under a load the plan was not tuned for.
   bool fnn_integral = false;
-  VectorJ kp;     //!< motor-side PD stiffness of pid/fnn/pso_nn [N m/rad]; empty: J w^2
-  VectorJ ki;     //!< pid/fnn integral gain on the link-side error [N m/(rad s)]; empty: kp / integral_time
-  VectorJ kd;     //!< motor-side PD damping [N m s/rad]; empty: 2 damping_ratio J w
-  VectorJ ct_kp;  //!< computed-torque outer stiffness [1/s^2]; empty: w^2
-  VectorJ ct_kd;  //!< computed-torque outer damping [1/s]; empty: 2 damping_ratio w
   double bandwidth_hz = 6.0;    //!< closed-loop bandwidth of the default gains [Hz]
   double damping_ratio = 0.6;   //!< damping ratio of the default gains [-]
   double integral_time = 2.0;   //!< integral time of the default PID [s]
@@ -160,7 +162,7 @@ struct PlannerOptions {
   //! Search box of the PID's integral gains: [0, integral_range x their default]. Wider than
   //! gain_range because the default integral time is long: at 16 x the tuned ki rested on the bound [-].
   double integral_range = 64.0;
-  double settle_band_mm = 0.1;  //!< settling band of the metrics [mm]
+  double settle_band_mm = kSettleBandMm;  //!< settling band of the metrics [mm]
   //! Cut-off between slow drift and vibration of the hold-window metrics (0: linear detrend) [Hz].
   double vibration_cutoff_hz = kVibrationCutoffHz;
 

@@ -152,7 +152,7 @@ struct RobustnessReport {
 //! false the evaluation stops and throws InterruptedError.
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
-                                     double settle_band_mm = 0.1,
+                                     double settle_band_mm = kSettleBandMm,
                                      double vibration_cutoff_hz = kVibrationCutoffHz,
                                      const std::function<bool()>& keep_going = {});
 
