@@ -1,6 +1,7 @@
 #pragma once
 //! Umbrella header: every public header of psofnn, layer by layer (docs/design.md §2).
 #include "psofnn/common.hpp"
+#include "psofnn/model/kdl_frames.hpp"
 #include "psofnn/model/robot_model.hpp"
 #include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/algorithm/kinematics.hpp"

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "psofnn/model/kdl_frames.hpp"
+
 namespace psofnn {
 
 namespace {
@@ -39,11 +41,6 @@ void require_within(const Eigen::Ref<const Eigen::MatrixXd>& values, double limi
 
 Eigen::Matrix3d rot_x(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
 Eigen::Matrix3d rot_z(double angle) { return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-
-KDL::Frame to_kdl(const Eigen::Matrix3d& r, const Eigen::Vector3d& p) {
-  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
-                    KDL::Vector(p.x(), p.y(), p.z()));
-}
 
 JointGeometry dh_geometry(const DhRow& row, DhConvention convention) {
   JointGeometry g;
