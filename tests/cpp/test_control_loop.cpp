@@ -300,8 +300,8 @@ TEST(LoopConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(replaced("period: 0.001", "period: fast"), "period: must be a number, got 'fast'");
   EXPECT_EQ(replaced("payload: 0.1", "payload: -0.1"), "plant.payload: must be finite and >= 0, got -0.1");
   EXPECT_EQ(replaced("substeps: 1", "substep: 1"),
-            "plant.substep: unknown key (known: flexible, payload, viscous_friction, coulomb_friction, "
-            "coulomb_velocity, substeps, velocity_limit, brake_torque, brake_frequency_hz)");
+            "plant.substep: unknown key (known: flexible, payload, coulomb_velocity, substeps, velocity_limit, "
+            "viscous_friction, coulomb_friction, brake_torque, brake_frequency_hz)");
   EXPECT_EQ(replaced("robot: ../../../data/paper3.yaml", "robot: nowhere.yaml"), "robot: no robot file or preset named 'nowhere.yaml'");
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1"), replaced("duration: 1.5", "duration: -1"));
   EXPECT_EQ(replaced("duration: 1.5", "duration: -1").rfind("reference: ", 0), 0u);

@@ -41,6 +41,25 @@ const char* status_name(LoopStatus status) { return name_of(kLoopStatusNames, st
 
 // ---- option validation --------------------------------------------------------------------------
 
+const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
+  using O = SafetyOptions;
+  static const std::vector<OptionField<O>> table = {
+      {"torque_tolerance", [](O& o) -> double& { return o.torque_tolerance; }},
+      {"joint_limit_margin", [](O& o) -> double& { return o.joint_limit_margin; }},
+      {"deflection_limit", [](O& o) -> double& { return o.deflection_limit; }},
+      {"stuck_time", [](O& o) -> double& { return o.stuck_time; }},
+      {"stuck_torque", [](O& o) -> double& { return o.stuck_torque; }},
+      {"speed_limit", [](O& o) -> double& { return o.speed_limit; }},
+      {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }},
+      {"saturation_time", [](O& o) -> double& { return o.saturation_time; }},
+      {"monitor_angle", [](O& o) -> double& { return o.monitor_angle; }},
+      {"monitor_speed", [](O& o) -> double& { return o.monitor_speed; }},
+      {"brake_delay", [](O& o) -> double& { return o.brake_delay; }},
+      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Empty},
+      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Empty}};
+  return table;
+}
+
 void SafetyOptions::validate(int dof, const std::string& where) const {
   require_nonnegative_joints(kp, dof, where + ".kp", true);
   require_nonnegative_joints(kd, dof, where + ".kd", true);

@@ -17,6 +17,20 @@ VectorJ or_zero(const VectorJ& values, int dof) { return values.size() == 0 ? Ve
 
 }  // namespace
 
+const std::vector<OptionField<PlantOptions>>& PlantOptions::fields() {
+  using O = PlantOptions;
+  static const std::vector<OptionField<O>> table = {
+      {"payload", [](O& o) -> double& { return o.payload; }},
+      {"coulomb_velocity", [](O& o) -> double& { return o.coulomb_velocity; }},
+      {"substeps", [](O& o) -> int& { return o.substeps; }},
+      {"velocity_limit", [](O& o) -> double& { return o.velocity_limit; }},
+      {"viscous_friction", [](O& o) -> VectorJ& { return o.viscous_friction; }, Absent::Empty},
+      {"coulomb_friction", [](O& o) -> VectorJ& { return o.coulomb_friction; }, Absent::Empty},
+      {"brake_torque", [](O& o) -> VectorJ& { return o.brake_torque; }, Absent::Empty},
+      {"brake_frequency_hz", [](O& o) -> double& { return o.brake_frequency_hz; }}};
+  return table;
+}
+
 void PlantOptions::validate(int dof, const std::string& where) const {
   require_nonnegative(payload, where + ".payload");
   require_nonnegative_joints(viscous_friction, dof, where + ".viscous_friction", true);

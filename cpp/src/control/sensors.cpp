@@ -10,6 +10,18 @@ namespace psofnn {
 using control_detail::active;
 using control_detail::bit;
 
+const std::vector<OptionField<SensorOptions>>& SensorOptions::fields() {
+  using O = SensorOptions;
+  static const std::vector<OptionField<O>> table = {
+      {"link_noise", [](O& o) -> double& { return o.link_noise; }},
+      {"motor_noise", [](O& o) -> double& { return o.motor_noise; }},
+      {"quantization", [](O& o) -> double& { return o.quantization; }},
+      {"velocity_cutoff_hz", [](O& o) -> double& { return o.velocity_cutoff_hz; }},
+      {"seed", [](O& o) -> std::uint64_t& { return o.seed; }},
+      {"delay_cycles", [](O& o) -> int& { return o.delay_cycles; }, Absent::Quiet}};
+  return table;
+}
+
 void SensorOptions::validate(const std::string& where) const {
   require_nonnegative(link_noise, where + ".link_noise");
   require_nonnegative(motor_noise, where + ".motor_noise");

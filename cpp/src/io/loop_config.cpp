@@ -13,17 +13,108 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// An option field's key split at its dot: the map it lies in ("" for the controller's own) and its name.
+std::pair<std::string_view, std::string_view> split_key(std::string_view key) {
+  const std::size_t dot = key.find('.');
+  if (dot == std::string_view::npos) return {{}, key};
+  return {key.substr(0, dot), key.substr(dot + 1)};
+}
+
+// The keys of an options map: `leading`, the first part of every field key, then `extra`; and the
+// keys of each nested map. Key::map checks them.
+template <typename Options>
+void check_keys(const Key& key, std::vector<std::string_view> leading, std::vector<std::string_view> extra = {}) {
+  std::vector<std::string_view> own = std::move(leading);
+  std::vector<std::pair<std::string_view, std::vector<std::string_view>>> maps;
+  for (const OptionField<Options>& f : Options::fields()) {
+    const auto [map, name] = split_key(f.key);
+    if (map.empty()) {
+      own.push_back(name);
+      continue;
+    }
+    if (maps.empty() || maps.back().first != map) {
+      own.push_back(map);
+      maps.push_back({map, {}});
+    }
+    maps.back().second.push_back(name);
+  }
+  own.insert(own.end(), extra.begin(), extra.end());
+  key.map(own);
+  for (const auto& [map, names] : maps) {
+    if (key.has(map)) key[map].map(names);
+  }
+}
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// The fields of Options from `key` (of a dof-joint controller) into `options`, as its table says.
+template <typename Options>
+void read_fields(const Key& key, int dof, Options& options) {
+  using Field = OptionField<Options>;
+  for (const Field& f : Options::fields()) {
+    const auto [map, name] = split_key(f.key);
+    const Key where = map.empty() ? key : key[map];
+    if (!where.has(name)) {
+      if (f.absent == Absent::Required) where.required(name);
+      if (const auto* joints = std::get_if<typename Field::Joints>(&f.value)) {
+        if (f.absent == Absent::Zeros) (*joints)(options) = VectorJ::Zero(dof);
+        if (f.absent == Absent::Empty) (*joints)(options).resize(0);
+      }
+      continue;
+    }
+    const Key value = where[name];
+    std::visit(Overloaded{[&](typename Field::Joints get) { get(options) = value.joints(dof); },
+                          [&](typename Field::Number get) { get(options) = value.number(); },
+                          [&](typename Field::Flag get) { get(options) = value.boolean(); },
+                          [&](typename Field::Integer get) { get(options) = value.small_integer(); },
+                          [&](typename Field::Seed get) { get(options) = value.seed(); }},
+               f.value);
+  }
+}
+
+template <typename T>
+bool same(const T& a, const T& b) {
+  return a == b;
+}
+bool same(const VectorJ& a, const VectorJ& b) { return a.size() == b.size() && a == b; }
+
+// The fields of `options` into `node` in the table's order (nested maps flow-style); an empty
+// optional vector and a quiet field at its default are left out.
+template <typename Options>
+void write_fields(YAML::Node& node, Options options) {
+  using Field = OptionField<Options>;
+  Options defaults{};
+  for (const Field& f : Options::fields()) {
+    if (f.absent == Absent::Quiet && std::visit([&](auto get) { return same(get(options), get(defaults)); }, f.value)) {
+      continue;
+    }
+    const auto [map, name] = split_key(f.key);
+    const std::string map_key(map);
+    if (!map.empty() && !node[map_key]) {
+      YAML::Node nested(YAML::NodeType::Map);
+      nested.SetStyle(YAML::EmitterStyle::Flow);
+      node[map_key] = nested;
+    }
+    // Initialized, never assigned: assigning a YAML::Node replaces the node it refers to.
+    YAML::Node target = map.empty() ? node : node[map_key];
+    const std::string key(name);
+    std::visit(Overloaded{[&](typename Field::Joints get) {
+                            if (get(options).size() > 0 || f.absent != Absent::Empty) target[key] = list_node(get(options));
+                          },
+                          [&](typename Field::Number get) { target[key] = number_node(get(options)); },
+                          [&](auto get) { target[key] = get(options); }},
+               f.value);
+  }
+}
+
+
 // SensorFault::motor_side as the file spells it.
 constexpr Named<bool> kEncoders[] = {{"link", false}, {"motor", true}};
-// The safety thresholds, read and written under these keys.
-const std::vector<std::pair<std::string_view, double SafetyOptions::*>> kSafetyNumbers = {
-    {"torque_tolerance", &SafetyOptions::torque_tolerance}, {"joint_limit_margin", &SafetyOptions::joint_limit_margin},
-    {"deflection_limit", &SafetyOptions::deflection_limit}, {"stuck_time", &SafetyOptions::stuck_time},
-    {"stuck_torque", &SafetyOptions::stuck_torque},         {"speed_limit", &SafetyOptions::speed_limit},
-    {"tracking_limit", &SafetyOptions::tracking_limit},     {"saturation_time", &SafetyOptions::saturation_time},
-    {"monitor_angle", &SafetyOptions::monitor_angle},       {"monitor_speed", &SafetyOptions::monitor_speed},
-    {"brake_delay", &SafetyOptions::brake_delay}};
-
 RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
   if (key.is_map()) return read_robot(key);
   const std::string name = key.text();
@@ -47,30 +138,18 @@ RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const s
 PlantOptions read_plant(const Key& key, int dof) {
   PlantOptions p;
   if (!key.defined()) return p;
-  key.map({"flexible", "payload", "viscous_friction", "coulomb_friction", "coulomb_velocity", "substeps",
-           "velocity_limit", "brake_torque", "brake_frequency_hz"});
-  p.payload = key.number_or("payload", p.payload);
-  p.viscous_friction = key.joints_or("viscous_friction", dof, p.viscous_friction);
-  p.coulomb_friction = key.joints_or("coulomb_friction", dof, p.coulomb_friction);
-  p.coulomb_velocity = key.number_or("coulomb_velocity", p.coulomb_velocity);
-  if (key.has("substeps")) p.substeps = key["substeps"].small_integer();
-  p.velocity_limit = key.number_or("velocity_limit", p.velocity_limit);
-  p.brake_torque = key.joints_or("brake_torque", dof, p.brake_torque);
-  p.brake_frequency_hz = key.number_or("brake_frequency_hz", p.brake_frequency_hz);
+  check_keys<PlantOptions>(key, {"flexible"});
+  read_fields(key, dof, p);
   return p;
 }
 
 SensorOptions read_sensors_map(const Key& key) {
   SensorOptions s;
   if (!key.defined()) return s;
-  key.map({"noise", "link_noise", "motor_noise", "quantization", "velocity_cutoff_hz", "seed", "delay_cycles"});
+  check_keys<SensorOptions>(key, {"noise"});
+  // `noise` sets both sigmas; link_noise and motor_noise override it.
   s.link_noise = s.motor_noise = key.number_or("noise", 0.0);
-  s.link_noise = key.number_or("link_noise", s.link_noise);
-  s.motor_noise = key.number_or("motor_noise", s.motor_noise);
-  s.quantization = key.number_or("quantization", s.quantization);
-  s.velocity_cutoff_hz = key.number_or("velocity_cutoff_hz", s.velocity_cutoff_hz);
-  if (key.has("seed")) s.seed = key["seed"].seed();
-  if (key.has("delay_cycles")) s.delay_cycles = key["delay_cycles"].small_integer();
+  read_fields(key, 0, s);
   return s;
 }
 
@@ -140,15 +219,9 @@ std::vector<SensorFault> read_faults(const Key& key) {
 SafetyOptions read_safety(const Key& key, int dof) {
   SafetyOptions s;
   if (!key.defined()) return s;
-  std::vector<std::string_view> keys = {"mode", "kp", "kd"};
-  for (const auto& [name, field] : kSafetyNumbers) keys.push_back(name);
-  key.map(keys);
-  if (key.has("mode")) {
-    s.mode = key["mode"].choice(kSafeModeNames);
-  }
-  s.kp = key.joints_or("kp", dof, s.kp);
-  s.kd = key.joints_or("kd", dof, s.kd);
-  for (const auto& [name, field] : kSafetyNumbers) s.*field = key.number_or(name, s.*field);
+  check_keys<SafetyOptions>(key, {"mode"});
+  if (key.has("mode")) s.mode = key["mode"].choice(kSafeModeNames);
+  read_fields(key, dof, s);
   return s;
 }
 
@@ -194,97 +267,10 @@ FuzzyNeuralNetwork read_network(const Key& key, int dof) {
 
 namespace {
 
-// An option field's key split at its dot: the map it lies in ("" for the controller's own) and its name.
-std::pair<std::string_view, std::string_view> split_key(std::string_view key) {
-  const std::size_t dot = key.find('.');
-  if (dot == std::string_view::npos) return {{}, key};
-  return {key.substr(0, dot), key.substr(dot + 1)};
-}
-
-// The keys of a spec's map: `type`, the first part of every field key, then `extra`; and the keys of each
-// nested map. Key::map checks them.
-template <typename Options>
-void check_keys(const Key& key, std::vector<std::string_view> extra) {
-  std::vector<std::string_view> own = {"type"};
-  std::vector<std::pair<std::string_view, std::vector<std::string_view>>> maps;
-  for (const OptionField<Options>& f : Options::fields()) {
-    const auto [map, name] = split_key(f.key);
-    if (map.empty()) {
-      own.push_back(name);
-      continue;
-    }
-    if (maps.empty() || maps.back().first != map) {
-      own.push_back(map);
-      maps.push_back({map, {}});
-    }
-    maps.back().second.push_back(name);
-  }
-  own.insert(own.end(), extra.begin(), extra.end());
-  key.map(own);
-  for (const auto& [map, names] : maps) {
-    if (key.has(map)) key[map].map(names);
-  }
-}
-
-template <class... F>
-struct Overloaded : F... {
-  using F::operator()...;
-};
-template <class... F>
-Overloaded(F...) -> Overloaded<F...>;
-
-// The fields of Options from `key` (of a dof-joint controller) into `options`, as its table says.
-template <typename Options>
-void read_fields(const Key& key, int dof, Options& options) {
-  using Field = OptionField<Options>;
-  for (const Field& f : Options::fields()) {
-    const auto [map, name] = split_key(f.key);
-    const Key where = map.empty() ? key : key[map];
-    if (!where.has(name)) {
-      if (f.absent == Absent::Required) where.required(name);
-      if (const auto* joints = std::get_if<typename Field::Joints>(&f.value)) {
-        if (f.absent == Absent::Zeros) (*joints)(options) = VectorJ::Zero(dof);
-        if (f.absent == Absent::Empty) (*joints)(options).resize(0);
-      }
-      continue;
-    }
-    const Key value = where[name];
-    std::visit(Overloaded{[&](typename Field::Joints get) { get(options) = value.joints(dof); },
-                          [&](typename Field::Number get) { get(options) = value.number(); },
-                          [&](typename Field::Flag get) { get(options) = value.boolean(); }},
-               f.value);
-  }
-}
-
-// The fields of `options` into `node` in the table's order (nested maps flow-style); an empty
-// optional vector is left out.
-template <typename Options>
-void write_fields(YAML::Node& node, Options options) {
-  using Field = OptionField<Options>;
-  for (const Field& f : Options::fields()) {
-    const auto [map, name] = split_key(f.key);
-    const std::string map_key(map);
-    if (!map.empty() && !node[map_key]) {
-      YAML::Node nested(YAML::NodeType::Map);
-      nested.SetStyle(YAML::EmitterStyle::Flow);
-      node[map_key] = nested;
-    }
-    // Initialized, never assigned: assigning a YAML::Node replaces the node it refers to.
-    YAML::Node target = map.empty() ? node : node[map_key];
-    const std::string key(name);
-    std::visit(Overloaded{[&](typename Field::Joints get) {
-                            if (get(options).size() > 0 || f.absent != Absent::Empty) target[key] = list_node(get(options));
-                          },
-                          [&](typename Field::Number get) { target[key] = number_node(get(options)); },
-                          [&](typename Field::Flag get) { target[key] = get(options); }},
-               f.value);
-  }
-}
-
 // A spec read from its map: its fields, then (the FNN's) the network.
 template <typename Spec>
 Spec read_spec(const Key& key, const RobotModel& nominal, std::in_place_type_t<Spec>) {
-  check_keys<Spec>(key, {});
+  check_keys<Spec>(key, {"type"});
   Spec spec;
   read_fields(key, nominal.dof(), spec);
   spec.validate(nominal, key.path());
@@ -293,7 +279,7 @@ Spec read_spec(const Key& key, const RobotModel& nominal, std::in_place_type_t<S
 
 FnnControllerSpec read_spec(const Key& key, const RobotModel& nominal, std::in_place_type_t<FnnControllerSpec>) {
   const int n = nominal.dof();
-  check_keys<FnnControllerOptions>(key, {"network"});
+  check_keys<FnnControllerOptions>(key, {"type"}, {"network"});
   FnnControllerOptions options;
   read_fields(key, n, options);
   options.validate(n, key.path());
@@ -572,23 +558,10 @@ YAML::Node write_disturbances(const DisturbanceOptions& disturbances) {
 void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   YAML::Node plant(YAML::NodeType::Map);
   plant["flexible"] = flexible;
-  plant["payload"] = number_node(o.plant.payload);
-  plant["coulomb_velocity"] = number_node(o.plant.coulomb_velocity);
-  plant["substeps"] = o.plant.substeps;
-  plant["velocity_limit"] = number_node(o.plant.velocity_limit);
-  if (o.plant.viscous_friction.size()) plant["viscous_friction"] = list_node(o.plant.viscous_friction);
-  if (o.plant.coulomb_friction.size()) plant["coulomb_friction"] = list_node(o.plant.coulomb_friction);
-  if (o.plant.brake_torque.size()) plant["brake_torque"] = list_node(o.plant.brake_torque);
-  plant["brake_frequency_hz"] = number_node(o.plant.brake_frequency_hz);
+  write_fields(plant, o.plant);
   root["plant"] = plant;
   YAML::Node sensors(YAML::NodeType::Map);
-  sensors["link_noise"] = number_node(o.sensors.link_noise);
-  sensors["motor_noise"] = number_node(o.sensors.motor_noise);
-  sensors["quantization"] = number_node(o.sensors.quantization);
-  sensors["velocity_cutoff_hz"] = number_node(o.sensors.velocity_cutoff_hz);
-  sensors["seed"] = o.sensors.seed;
-  // Absent reads as 0: files of loops without a delay stay as they were.
-  if (o.sensors.delay_cycles != 0) sensors["delay_cycles"] = o.sensors.delay_cycles;
+  write_fields(sensors, o.sensors);
   root["sensors"] = sensors;
   root["disturbances"] = write_disturbances(o.disturbances);
   YAML::Node faults = empty_list();
@@ -607,9 +580,7 @@ void write_loop_options(YAML::Node& root, const LoopOptions& o, bool flexible) {
   root["faults"] = faults;
   YAML::Node safety(YAML::NodeType::Map);
   safety["mode"] = name_of(kSafeModeNames, o.safety.mode);
-  for (const auto& [name, field] : kSafetyNumbers) safety[std::string(name)] = number_node(o.safety.*field);
-  if (o.safety.kp.size()) safety["kp"] = list_node(o.safety.kp);
-  if (o.safety.kd.size()) safety["kd"] = list_node(o.safety.kd);
+  write_fields(safety, o.safety);
   root["safety"] = safety;
   root["period"] = number_node(o.period);
   root["steps"] = o.steps;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "psofnn/io/cases_file.hpp"
 #include "psofnn/io/loop_config.hpp"
@@ -11,19 +12,33 @@ namespace psofnn::io {
 
 namespace {
 
-// The kind of a loaded reference (a shaped one is the ZVD's).
-ReferenceKind reference_kind(const Trajectory& reference) {
+// The kind of a loaded reference (a shaped one is the ZVD's); none for a reference the planner does not build.
+std::optional<ReferenceKind> reference_kind(const Trajectory& reference) {
   return std::visit(
-      [](const auto& spec) -> ReferenceKind {
+      [](const auto& spec) -> std::optional<ReferenceKind> {
         using Spec = std::decay_t<decltype(spec)>;
         if constexpr (std::is_same_v<Spec, QuinticSpec>) return ReferenceKind::Quintic;
         if constexpr (std::is_same_v<Spec, BSplineSpec>) return ReferenceKind::BSpline;
         if constexpr (std::is_same_v<Spec, SCurveSpec>) return ReferenceKind::SCurve;
         if constexpr (std::is_same_v<Spec, ShapedSpec>) return ReferenceKind::Zvd;
-        throw InvalidInputError(std::string("reference.type: '") + Spec::kType +
-                                "' is not a reference the planner builds; add `plan:` to say the method");
+        return std::nullopt;
       },
       reference.spec());
+}
+
+// The kind of a loaded controller; none for a controller the planner does not build.
+std::optional<ControllerKind> controller_kind(const Controller& controller) {
+  return std::visit(
+      [](const auto& spec) -> std::optional<ControllerKind> {
+        using Spec = std::decay_t<decltype(spec)>;
+        if constexpr (std::is_same_v<Spec, PidOptions>) {
+          return spec.link_feedback() ? ControllerKind::PidLink : ControllerKind::Pid;
+        }
+        if constexpr (std::is_same_v<Spec, ComputedTorqueOptions>) return ControllerKind::ComputedTorque;
+        if constexpr (std::is_same_v<Spec, FnnControllerSpec>) return ControllerKind::Fnn;
+        return std::nullopt;
+      },
+      controller.spec());
 }
 
 // The method of a saved plan's `plan:` map: controller, reference and tuned.
@@ -36,27 +51,12 @@ PlanMethod read_method(const Key& plan) {
 }
 
 // The method of a loop config without `plan:`: its controller and reference, tuned but for the FNN
-// on the quintic (the untuned fnn preset).
-PlanMethod inferred_method(const Controller& controller, ReferenceKind reference) {
-  PlanMethod method;
-  method.controller = std::visit(
-      [](const auto& spec) -> ControllerKind {
-        using Spec = std::decay_t<decltype(spec)>;
-        if constexpr (std::is_same_v<Spec, PidOptions>) {
-          return spec.link_feedback() ? ControllerKind::PidLink : ControllerKind::Pid;
-        } else if constexpr (std::is_same_v<Spec, ComputedTorqueOptions>) {
-          return ControllerKind::ComputedTorque;
-        } else if constexpr (std::is_same_v<Spec, FnnControllerSpec>) {
-          return ControllerKind::Fnn;
-        } else {
-          throw InvalidInputError(std::string("controller.type: '") + Spec::kType +
-                                  "' is not a controller the planner builds; add `plan:` to say the method");
-        }
-      },
-      controller.spec());
-  method.reference = reference;
-  method.tuned = method.controller != ControllerKind::Fnn || method.reference != ReferenceKind::Quintic;
-  return method;
+// on the quintic (the untuned fnn preset); none when the planner does not build one of them.
+std::optional<PlanMethod> inferred_method(const Controller& controller, const Trajectory& reference) {
+  const std::optional<ControllerKind> c = controller_kind(controller);
+  const std::optional<ReferenceKind> r = reference_kind(reference);
+  if (!c || !r) return std::nullopt;
+  return PlanMethod{*c, *r, *c != ControllerKind::Fnn || *r != ReferenceKind::Quintic};
 }
 
 }  // namespace
@@ -88,7 +88,7 @@ PlanConfig parse_plan_config(std::string_view text, const std::string& base_dir,
   return located(printable(source), [&] {
     PlanConfig config{read_loop_config(top, base_dir, preset_dirs), {}, {}};
     config.method = top.has("plan") ? read_method(top["plan"])
-                                    : inferred_method(*config.loop.controller, reference_kind(*config.loop.reference));
+                                    : inferred_method(*config.loop.controller, *config.loop.reference);
     if (top.has("plan") && top["plan"].has("tuning_scenarios")) {
       config.tuning_scenarios = read_perturbations(top["plan"]["tuning_scenarios"], config.loop.robot->dof());
     }
@@ -106,7 +106,11 @@ Plan load_plan(const std::string& path, const std::vector<std::string>& preset_d
                const std::function<bool()>& keep_going) {
   PlanConfig config = load_plan_config(path, preset_dirs);
   Plan plan;
-  plan.method = config.method;
+  if (!config.method) {
+    throw InvalidInputError(path + ": names no method the planner builds (its controller or reference is none of "
+                            "the planner's); add `plan:` or run it as a loop config");
+  }
+  plan.method = *config.method;
   plan.scenarios = std::move(config.tuning_scenarios);
   plan.robot = std::move(config.loop.robot);
   plan.trajectory = std::move(config.loop.reference);

@@ -11,6 +11,7 @@
 #include "psofnn/control/controller.hpp"
 #include "psofnn/control/disturbances.hpp"
 #include "psofnn/control/metrics.hpp"
+#include "psofnn/control/option_fields.hpp"
 #include "psofnn/control/plant.hpp"
 #include "psofnn/control/sensors.hpp"
 
@@ -57,6 +58,8 @@ struct SafetyOptions {
   double brake_delay = 2.0;
 
   void validate(int dof, const std::string& where = "safety") const;
+  //! The options' keys but `mode`, in the order a loop config writes them.
+  static const std::vector<OptionField<SafetyOptions>>& fields();
 };
 
 //! Largest log a loop preallocates (about 2.8 h at 1 ms).

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/control/option_fields.hpp"
 #include "psofnn/model/robot_model.hpp"
 
 namespace psofnn {
@@ -23,6 +24,8 @@ struct PlantOptions {
 
   //! Throws InvalidInputError naming `where`.<field>[joint] for an invalid value.
   void validate(int dof, const std::string& where = "plant") const;
+  //! The options' keys, in the order a loop config writes them.
+  static const std::vector<OptionField<PlantOptions>>& fields();
 };
 
 //! Outcome of Plant::advance.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "psofnn/control/controller.hpp"
+#include "psofnn/control/option_fields.hpp"
 
 namespace psofnn {
 
@@ -25,6 +26,8 @@ struct SensorOptions {
   int delay_cycles = 0;
 
   void validate(const std::string& where = "sensors") const;
+  //! The options' keys, in the order a loop config writes them (`noise`, both sigmas at once, is io's).
+  static const std::vector<OptionField<SensorOptions>>& fields();
 };
 
 enum class SensorFaultKind {

@@ -3,6 +3,7 @@
 //! `plan: {controller: .., reference: .., tuned: .., tuning_scenarios: [..]}`, the last the
 //! scenarios it was tuned on (a cases-file list, nominal first).
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,7 +22,9 @@ void save_plan(const Plan& plan, const std::string& path);
 //! saved plan (load_plan, psofnn_rt, ControlLoop.from_yaml) accepts and refuses the same files.
 struct PlanConfig {
   LoopConfig loop;                                   //!< robot, reference, controller, loop options
-  PlanMethod method;                                 //!< `plan:`'s method, or inferred from the parts
+  //! `plan:`'s method, or inferred from the parts; unset when they are not ones the planner builds
+  //! (the config still runs as a loop, in psofnn_rt or ControlLoop.from_yaml; load_plan refuses it).
+  std::optional<PlanMethod> method;
   std::vector<ScenarioPerturbation> tuning_scenarios;  //!< `plan.tuning_scenarios`, nominal first (may be empty)
 };
 //! The PlanConfig of config text; relative robot paths start at base_dir, errors start with `source`.
