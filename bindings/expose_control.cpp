@@ -156,41 +156,14 @@ void expose_plant(py::module_& m) {
 // The controllers' options as Python classes (the planner's nested options): keywords set the
 // attributes, a joint vector is None (empty: off, or derived by the planner) or values.
 void expose_controller_options(py::module_& m) {
-  const DocField<PidOptions, double> pid_numbers[] = {
-      {"derivative_cutoff_hz", &PidOptions::derivative_cutoff_hz, "filter on the error derivative [Hz]"}};
-  auto pid = options_class(m, "PidOptions", "The PID's gains and options.", pid_numbers);
-  const DocField<PidOptions, VectorJ> pid_gains[] = {
-      {"kp", &PidOptions::kp, "motor-side proportional gain [N m/rad]"},
-      {"ki", &PidOptions::ki, "integral gain on the link-side error [N m/(rad s)]"},
-      {"kd", &PidOptions::kd, "motor-side derivative gain [N m s/rad]"},
-      {"link_kp", &PidOptions::link_kp, "link-side proportional gain [N m/rad]; None: no link-side PD"},
-      {"link_kd", &PidOptions::link_kd, "link-side derivative gain [N m s/rad]; with link_kp"}};
-  def_joint_vectors(pid, pid_gains);
-  pid.def_readwrite("gravity_feedforward", &PidOptions::gravity_feedforward, "add g_nom(q_ref) and its deflection");
-
-  py::class_<ComputedTorqueOptions> ct(m, "ComputedTorqueOptions", "The computed torque's gains.");
-  ct.def(keyword_init<ComputedTorqueOptions>()).def("__repr__", &properties_repr);
-  const DocField<ComputedTorqueOptions, VectorJ> ct_gains[] = {
-      {"kp", &ComputedTorqueOptions::kp, "outer-loop stiffness [1/s^2]"},
-      {"kd", &ComputedTorqueOptions::kd, "outer-loop damping [1/s]"},
-      {"motor_kp", &ComputedTorqueOptions::motor_kp, "motor-side PD of flexible joints [N m/rad]"},
-      {"motor_kd", &ComputedTorqueOptions::motor_kd, "[N m s/rad]"}};
-  def_joint_vectors(ct, ct_gains);
-
-  const DocField<FnnControllerOptions, double> fnn_numbers[] = {
-      {"learning_rate", &FnnControllerOptions::learning_rate, "feedback-error learning rate (0: none)"},
-      {"projection_weight_range", &FnnControllerOptions::projection_weight_range,
-       "a learned weight stays within this x tau_max of its configured value"}};
-  auto fnn = options_class(m, "FnnControllerOptions", "The FNN controller's gains and learning.", fnn_numbers);
-  const DocField<FnnControllerOptions, VectorJ> fnn_gains[] = {
-      {"kp", &FnnControllerOptions::kp, "motor-side PD [N m/rad]"},
-      {"kd", &FnnControllerOptions::kd, "[N m s/rad]"},
-      {"ki", &FnnControllerOptions::ki, "link-side integral gains [N m/(rad s)]; None: no integral action"}};
-  def_joint_vectors(fnn, fnn_gains);
-  fnn.def_readwrite("gravity_feedforward", &FnnControllerOptions::gravity_feedforward)
-      .def_readwrite("learning", &FnnControllerOptions::learning, "leakage, normalized rate, dead zone")
-      .def_readwrite("projection", &FnnControllerOptions::projection, "project the learned network onto its box");
-
+  fields_class<PidOptions>(m, "PidOptions", "The PID's gains and options.");
+  fields_class<ComputedTorqueOptions>(m, "ComputedTorqueOptions", "The computed torque's gains.");
+  // The learning rule's keys are dotted in a loop config (learning.leakage): here a LearningRule.
+  fields_class<FnnControllerOptions>(m, "FnnControllerOptions", "The FNN controller's gains and learning.")
+      .def_readwrite("learning", &FnnControllerOptions::learning, "leakage, normalized rate, dead zone, memberships")
+      .def_readwrite("projection", &FnnControllerOptions::projection, "project the learned network onto its box")
+      .def_readwrite("projection_weight_range", &FnnControllerOptions::projection_weight_range,
+                     "a learned weight stays within this x tau_max of its configured value [-]");
   const DocField<FnnNetworkOptions, double> network_numbers[] = {
       {"error_range", &FnnNetworkOptions::error_range, "centres span +-error_range on the angle errors [rad]"},
       {"rate_range", &FnnNetworkOptions::rate_range, "and +-rate_range on the rate errors [rad/s]"}};
@@ -435,30 +408,11 @@ py::list faults_list(const std::vector<SensorFault>& faults) {
 }
 
 void expose_plant_options(py::module_& m) {
-  const DocField<PlantOptions, double> numbers[] = {
-      {"payload", &PlantOptions::payload, "point mass at the tool point [kg]"},
-      {"coulomb_velocity", &PlantOptions::coulomb_velocity, "tanh smoothing speed of the Coulomb term [rad/s]"},
-      {"velocity_limit", &PlantOptions::velocity_limit, "|speed| beyond which the plant counts as diverged [rad/s]"},
-      {"brake_frequency_hz", &PlantOptions::brake_frequency_hz, "an engaged brake's compliance, critically damped [Hz]"}};
-  auto plant = options_class(m, "PlantOptions", "The simulated arm's payload, friction, brakes and integration.", numbers);
-  plant.def_readwrite("substeps", &PlantOptions::substeps, "RK4 steps per control period");
-  const std::pair<const char*, VectorJ PlantOptions::*> friction[] = {
-      {"viscous_friction", &PlantOptions::viscous_friction}, {"coulomb_friction", &PlantOptions::coulomb_friction}};
-  def_joint_vectors(plant, friction, "motor-side friction per joint [N m s/rad, N m], None = none");
-  const std::pair<const char*, VectorJ PlantOptions::*> brakes[] = {{"brake_torque", &PlantOptions::brake_torque}};
-  def_joint_vectors(plant, brakes, "rated holding torque of each joint's brake [N m], None = 2 tau_max");
+  fields_class<PlantOptions>(m, "PlantOptions", "The simulated arm's payload, friction, brakes and integration.");
 }
 
 void expose_sensor_options(py::module_& m) {
-  const DocField<SensorOptions, double> numbers[] = {
-      {"link_noise", &SensorOptions::link_noise, "noise sigma of the link encoders [rad]"},
-      {"motor_noise", &SensorOptions::motor_noise, "noise sigma of the motor encoders [rad]"},
-      {"quantization", &SensorOptions::quantization, "encoder resolution [rad per count]; 0 = continuous"},
-      {"velocity_cutoff_hz", &SensorOptions::velocity_cutoff_hz, "low-pass of the speed estimates [Hz]"}};
-  options_class(m, "SensorOptions", "The encoders: noise, resolution, delay, speed estimates.", numbers)
-      .def_readwrite("seed", &SensorOptions::seed, "noise stream")
-      .def_readwrite("delay_cycles", &SensorOptions::delay_cycles,
-                     "the loop reads the samples of this many cycles before (0 to 100)");
+  fields_class<SensorOptions>(m, "SensorOptions", "The encoders: noise, resolution, delay, speed estimates.");
 }
 
 void expose_disturbance_options(py::module_& m) {
@@ -477,26 +431,11 @@ void expose_disturbance_options(py::module_& m) {
 }
 
 void expose_safety_options(py::module_& m) {
-  const DocField<SafetyOptions, double> thresholds[] = {
-      {"torque_tolerance", &SafetyOptions::torque_tolerance, "slack before a command counts as beyond tau_max [-]"},
-      {"joint_limit_margin", &SafetyOptions::joint_limit_margin, "slack beyond the joint limits [rad]"},
-      {"deflection_limit", &SafetyOptions::deflection_limit, "implausible deflection, x tau_max / K [-]"},
-      {"stuck_time", &SafetyOptions::stuck_time, "an encoder repeating its value this long is stuck [s]"},
-      {"stuck_torque", &SafetyOptions::stuck_torque, "... while |tau| beyond gravity >= this x tau_max [-]"},
-      {"speed_limit", &SafetyOptions::speed_limit, "over-speed, x qd_max [-]"},
-      {"tracking_limit", &SafetyOptions::tracking_limit, "tracking error fault [rad]"},
-      {"saturation_time", &SafetyOptions::saturation_time, "saturation fault after this long at +-tau_max [s]"},
-      {"monitor_angle", &SafetyOptions::monitor_angle, "the hold brakes a joint leaving its target by this [rad]"},
-      {"monitor_speed", &SafetyOptions::monitor_speed, "... or moving faster than this x qd_max [-]"},
-      {"brake_delay", &SafetyOptions::brake_delay, "the hold hands every joint to its brake after this [s]"}};
-  auto safety = options_class(m, "SafetyOptions", "What the loop watches and does after a fault.", thresholds);
-  safety.def_property(
-      "mode", [](const SafetyOptions& o) { return name_of(kSafeModeNames, o.mode); },
-      [](SafetyOptions& o, const std::string& s) { o.mode = value_of(kSafeModeNames, s, "safety.mode"); },
-      "hold or zero_torque");
-  const std::pair<const char*, VectorJ SafetyOptions::*> hold_gains[] = {{"kp", &SafetyOptions::kp},
-                                                                         {"kd", &SafetyOptions::kd}};
-  def_joint_vectors(safety, hold_gains, "hold gains per joint [N m/rad, N m s/rad], None = 20 and 1");
+  fields_class<SafetyOptions>(m, "SafetyOptions", "What the loop watches and does after a fault.")
+      .def_property(
+          "mode", [](const SafetyOptions& o) { return name_of(kSafeModeNames, o.mode); },
+          [](SafetyOptions& o, const std::string& s) { o.mode = value_of(kSafeModeNames, s, "safety.mode"); },
+          "hold or zero_torque");
 }
 
 void expose_loop_options(py::module_& m) {

@@ -8,11 +8,14 @@
 #include <optional>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "psofnn/control/control_loop.hpp"
 #include "psofnn/control/disturbances.hpp"
+#include "psofnn/control/option_fields.hpp"
 
 namespace psofnn::python {
 
@@ -103,11 +106,39 @@ void def_joint_vector(pybind11::class_<Class>& c, const char* name, VectorJ Clas
       [member, label](Class& o, const std::optional<Eigen::VectorXd>& v) { o.*member = vector_from(v, label); }, doc);
 }
 
-//! Joint-vector members of `table` as properties taking None or values, sharing one docstring.
-template <typename Class, std::size_t N>
-void def_joint_vectors(pybind11::class_<Class>& c, const std::pair<const char*, VectorJ Class::*> (&table)[N],
-                       const char* doc) {
-  for (const auto& [name, member] : table) def_joint_vector(c, name, member, doc);
+//! One property per field of T::fields() whose key is a name (dotted keys lie in nested objects that
+//! bind themselves): a joint vector takes None or values; the doc is the field's.
+template <typename T>
+void def_fields(pybind11::class_<T>& c) {
+  for (const OptionField<T>& f : T::fields()) {
+    const std::string key = f.key;
+    if (key.find('.') != std::string::npos) continue;
+    std::visit(
+        [&](auto get) {
+          // The accessors take a mutable options object; a getter only reads through it.
+          const auto read = [get](const T& o) -> decltype(auto) { return get(const_cast<T&>(o)); };
+          using Value = std::decay_t<decltype(get(std::declval<T&>()))>;
+          if constexpr (std::is_same_v<Value, VectorJ>) {
+            c.def_property(
+                f.key, [read](const T& o) { return optional_vector(read(o)); },
+                [get, key](T& o, const std::optional<Eigen::VectorXd>& v) { get(o) = vector_from(v, key); }, f.doc);
+          } else {
+            c.def_property(
+                f.key, [read](const T& o) { return read(o); }, [get](T& o, Value v) { get(o) = v; }, f.doc);
+          }
+        },
+        f.value);
+  }
+}
+
+//! The Python class of an options struct with a field table: keywords set its attributes, one
+//! property per field, and its repr shows every property.
+template <typename T>
+pybind11::class_<T> fields_class(pybind11::module_& m, const char* name, const char* doc) {
+  pybind11::class_<T> c(m, name, doc);
+  c.def(keyword_init<T>()).def("__repr__", &properties_repr);
+  def_fields(c);
+  return c;
 }
 
 //! Joint-vector members of `table` as properties taking None or values, each with its docstring.

@@ -71,7 +71,7 @@ def test_options_keywords_nested_settings_and_repr(robot):
                                 pid=pf.PidOptions(kp=[30.0, 30.0, 8.0]))
     options.loop.plant.payload = 0.2
     options.network.rules = 9
-    assert "PidOptions(derivative_cutoff_hz=100.0, kp=array([30., 30.,  8.])" in repr(options.pid)
+    assert repr(options.pid).startswith("PidOptions(kp=array([30., 30.,  8.]), ki=None")
     options.weights.jitter_peak = 2.0
     assert "method='zvd'" in repr(options) and "particles=5" in repr(options) and "payload=0.2" in repr(options)
     assert "jitter_peak=2" in repr(options.weights)

@@ -44,10 +44,12 @@ void ComputedTorqueOptions::validate(const RobotModel& nominal, const std::strin
 const std::vector<OptionField<ComputedTorqueOptions>>& ComputedTorqueOptions::fields() {
   using O = ComputedTorqueOptions;
   static const std::vector<OptionField<O>> table = {
-      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required},
-      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required},
-      {"motor_kp", [](O& o) -> VectorJ& { return o.motor_kp; }, Absent::Empty},
-      {"motor_kd", [](O& o) -> VectorJ& { return o.motor_kd; }, Absent::Empty}};
+      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required, "outer-loop stiffness [1/s^2]"},
+      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required, "outer-loop damping [1/s]"},
+      {"motor_kp", [](O& o) -> VectorJ& { return o.motor_kp; }, Absent::Empty,
+       "motor-side PD of flexible joints [N m/rad]"},
+      {"motor_kd", [](O& o) -> VectorJ& { return o.motor_kd; }, Absent::Empty,
+       "motor-side PD of flexible joints [N m s/rad]"}};
   return table;
 }
 

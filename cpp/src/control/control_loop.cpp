@@ -44,19 +44,29 @@ const char* status_name(LoopStatus status) { return name_of(kLoopStatusNames, st
 const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
   using O = SafetyOptions;
   static const std::vector<OptionField<O>> table = {
-      {"torque_tolerance", [](O& o) -> double& { return o.torque_tolerance; }},
-      {"joint_limit_margin", [](O& o) -> double& { return o.joint_limit_margin; }},
-      {"deflection_limit", [](O& o) -> double& { return o.deflection_limit; }},
-      {"stuck_time", [](O& o) -> double& { return o.stuck_time; }},
-      {"stuck_torque", [](O& o) -> double& { return o.stuck_torque; }},
-      {"speed_limit", [](O& o) -> double& { return o.speed_limit; }},
-      {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }},
-      {"saturation_time", [](O& o) -> double& { return o.saturation_time; }},
-      {"monitor_angle", [](O& o) -> double& { return o.monitor_angle; }},
-      {"monitor_speed", [](O& o) -> double& { return o.monitor_speed; }},
-      {"brake_delay", [](O& o) -> double& { return o.brake_delay; }},
-      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Empty},
-      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Empty}};
+      {"torque_tolerance", [](O& o) -> double& { return o.torque_tolerance; }, Absent::Default,
+       "slack before a command counts as beyond tau_max [-]"},
+      {"joint_limit_margin", [](O& o) -> double& { return o.joint_limit_margin; }, Absent::Default,
+       "slack beyond the joint limits [rad]"},
+      {"deflection_limit", [](O& o) -> double& { return o.deflection_limit; }, Absent::Default,
+       "implausible deflection, x tau_max / K [-]"},
+      {"stuck_time", [](O& o) -> double& { return o.stuck_time; }, Absent::Default,
+       "an encoder repeating its value this long is stuck [s]"},
+      {"stuck_torque", [](O& o) -> double& { return o.stuck_torque; }, Absent::Default,
+       "... while |tau| beyond gravity >= this x tau_max [-]"},
+      {"speed_limit", [](O& o) -> double& { return o.speed_limit; }, Absent::Default, "over-speed, x qd_max [-]"},
+      {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }, Absent::Default,
+       "tracking error fault [rad]"},
+      {"saturation_time", [](O& o) -> double& { return o.saturation_time; }, Absent::Default,
+       "saturation fault after this long at +-tau_max [s]"},
+      {"monitor_angle", [](O& o) -> double& { return o.monitor_angle; }, Absent::Default,
+       "the hold brakes a joint leaving its target by this [rad]"},
+      {"monitor_speed", [](O& o) -> double& { return o.monitor_speed; }, Absent::Default,
+       "... or moving faster than this x qd_max [-]"},
+      {"brake_delay", [](O& o) -> double& { return o.brake_delay; }, Absent::Default,
+       "the hold hands every joint to its brake after this [s]"},
+      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Empty, "hold stiffness per joint [N m/rad]; None: 20"},
+      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Empty, "hold damping per joint [N m s/rad]; None: 1"}};
   return table;
 }
 

@@ -26,17 +26,26 @@ void FnnControllerOptions::validate(int dof, const std::string& where) const {
 const std::vector<OptionField<FnnControllerOptions>>& FnnControllerOptions::fields() {
   using O = FnnControllerOptions;
   static const std::vector<OptionField<O>> table = {
-      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required},
-      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required},
-      {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Empty},
-      {"learning_rate", [](O& o) -> double& { return o.learning_rate; }},
-      {"gravity_feedforward", [](O& o) -> bool& { return o.gravity_feedforward; }},
-      {"learning.leakage", [](O& o) -> double& { return o.learning.leakage; }},
-      {"learning.normalized", [](O& o) -> bool& { return o.learning.normalized; }},
-      {"learning.dead_zone", [](O& o) -> double& { return o.learning.dead_zone; }},
-      {"learning.memberships", [](O& o) -> bool& { return o.learning.memberships; }},
-      {"learning.projection", [](O& o) -> bool& { return o.projection; }},
-      {"learning.weight_range", [](O& o) -> double& { return o.projection_weight_range; }}};
+      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required, "motor-side PD [N m/rad]"},
+      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required, "motor-side PD [N m s/rad]"},
+      {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Empty,
+       "link-side integral gains [N m/(rad s)]; None: no integral action"},
+      {"learning_rate", [](O& o) -> double& { return o.learning_rate; }, Absent::Default,
+       "feedback-error learning rate (0: none) [-]"},
+      {"gravity_feedforward", [](O& o) -> bool& { return o.gravity_feedforward; }, Absent::Default,
+       "add g_nom(q_ref) and its spring deflection"},
+      {"learning.leakage", [](O& o) -> double& { return o.learning.leakage; }, Absent::Default,
+       "pull towards the configured parameters [-]"},
+      {"learning.normalized", [](O& o) -> bool& { return o.learning.normalized; }, Absent::Default,
+       "normalized rate"},
+      {"learning.dead_zone", [](O& o) -> double& { return o.learning.dead_zone; }, Absent::Default,
+       "output errors below this do not train [N m]"},
+      {"learning.memberships", [](O& o) -> bool& { return o.learning.memberships; }, Absent::Default,
+       "steps move centres and widths too"},
+      {"learning.projection", [](O& o) -> bool& { return o.projection; }, Absent::Default,
+       "project the learned network onto its box"},
+      {"learning.weight_range", [](O& o) -> double& { return o.projection_weight_range; }, Absent::Default,
+       "a learned weight stays within this x tau_max of its configured value [-]"}};
   return table;
 }
 

@@ -46,13 +46,18 @@ void PidOptions::validate(const RobotModel& nominal, const std::string& where) c
 const std::vector<OptionField<PidOptions>>& PidOptions::fields() {
   using O = PidOptions;
   static const std::vector<OptionField<O>> table = {
-      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required},
-      {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Zeros},
-      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required},
-      {"link_kp", [](O& o) -> VectorJ& { return o.link_kp; }, Absent::Empty},
-      {"link_kd", [](O& o) -> VectorJ& { return o.link_kd; }, Absent::Empty},
-      {"derivative_cutoff_hz", [](O& o) -> double& { return o.derivative_cutoff_hz; }},
-      {"gravity_feedforward", [](O& o) -> bool& { return o.gravity_feedforward; }}};
+      {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required, "motor-side proportional gain [N m/rad]"},
+      {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Zeros,
+       "integral gain on the link-side error [N m/(rad s)]"},
+      {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required, "motor-side derivative gain [N m s/rad]"},
+      {"link_kp", [](O& o) -> VectorJ& { return o.link_kp; }, Absent::Empty,
+       "link-side proportional gain [N m/rad]; None: no link-side PD"},
+      {"link_kd", [](O& o) -> VectorJ& { return o.link_kd; }, Absent::Empty,
+       "link-side derivative gain [N m s/rad]; given with link_kp"},
+      {"derivative_cutoff_hz", [](O& o) -> double& { return o.derivative_cutoff_hz; }, Absent::Default,
+       "filter on the error derivative [Hz]"},
+      {"gravity_feedforward", [](O& o) -> bool& { return o.gravity_feedforward; }, Absent::Default,
+       "add g_nom(q_ref) and its spring deflection"}};
   return table;
 }
 

@@ -20,14 +20,20 @@ VectorJ or_zero(const VectorJ& values, int dof) { return values.size() == 0 ? Ve
 const std::vector<OptionField<PlantOptions>>& PlantOptions::fields() {
   using O = PlantOptions;
   static const std::vector<OptionField<O>> table = {
-      {"payload", [](O& o) -> double& { return o.payload; }},
-      {"coulomb_velocity", [](O& o) -> double& { return o.coulomb_velocity; }},
-      {"substeps", [](O& o) -> int& { return o.substeps; }},
-      {"velocity_limit", [](O& o) -> double& { return o.velocity_limit; }},
-      {"viscous_friction", [](O& o) -> VectorJ& { return o.viscous_friction; }, Absent::Empty},
-      {"coulomb_friction", [](O& o) -> VectorJ& { return o.coulomb_friction; }, Absent::Empty},
-      {"brake_torque", [](O& o) -> VectorJ& { return o.brake_torque; }, Absent::Empty},
-      {"brake_frequency_hz", [](O& o) -> double& { return o.brake_frequency_hz; }}};
+      {"payload", [](O& o) -> double& { return o.payload; }, Absent::Default, "point mass at the tool point [kg]"},
+      {"coulomb_velocity", [](O& o) -> double& { return o.coulomb_velocity; }, Absent::Default,
+       "tanh smoothing speed of the Coulomb term [rad/s]"},
+      {"substeps", [](O& o) -> int& { return o.substeps; }, Absent::Default, "RK4 steps per control period"},
+      {"velocity_limit", [](O& o) -> double& { return o.velocity_limit; }, Absent::Default,
+       "|speed| beyond which the plant counts as diverged [rad/s]"},
+      {"viscous_friction", [](O& o) -> VectorJ& { return o.viscous_friction; }, Absent::Empty,
+       "motor-side viscous friction per joint [N m s/rad]; None: none"},
+      {"coulomb_friction", [](O& o) -> VectorJ& { return o.coulomb_friction; }, Absent::Empty,
+       "motor-side Coulomb friction per joint [N m]; None: none"},
+      {"brake_torque", [](O& o) -> VectorJ& { return o.brake_torque; }, Absent::Empty,
+       "rated holding torque of each joint's brake [N m]; None: 2 tau_max"},
+      {"brake_frequency_hz", [](O& o) -> double& { return o.brake_frequency_hz; }, Absent::Default,
+       "an engaged brake's compliance, critically damped [Hz]"}};
   return table;
 }
 

@@ -13,12 +13,17 @@ using control_detail::bit;
 const std::vector<OptionField<SensorOptions>>& SensorOptions::fields() {
   using O = SensorOptions;
   static const std::vector<OptionField<O>> table = {
-      {"link_noise", [](O& o) -> double& { return o.link_noise; }},
-      {"motor_noise", [](O& o) -> double& { return o.motor_noise; }},
-      {"quantization", [](O& o) -> double& { return o.quantization; }},
-      {"velocity_cutoff_hz", [](O& o) -> double& { return o.velocity_cutoff_hz; }},
-      {"seed", [](O& o) -> std::uint64_t& { return o.seed; }},
-      {"delay_cycles", [](O& o) -> int& { return o.delay_cycles; }, Absent::Quiet}};
+      {"link_noise", [](O& o) -> double& { return o.link_noise; }, Absent::Default,
+       "noise sigma of the link encoders [rad]"},
+      {"motor_noise", [](O& o) -> double& { return o.motor_noise; }, Absent::Default,
+       "noise sigma of the motor encoders [rad]"},
+      {"quantization", [](O& o) -> double& { return o.quantization; }, Absent::Default,
+       "encoder resolution [rad per count]; 0: continuous"},
+      {"velocity_cutoff_hz", [](O& o) -> double& { return o.velocity_cutoff_hz; }, Absent::Default,
+       "low-pass of the speed estimates [Hz]"},
+      {"seed", [](O& o) -> std::uint64_t& { return o.seed; }, Absent::Default, "noise stream"},
+      {"delay_cycles", [](O& o) -> int& { return o.delay_cycles; }, Absent::Quiet,
+       "the loop reads the samples of this many cycles before (0 to 100)"}};
   return table;
 }
 

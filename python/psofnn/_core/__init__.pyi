@@ -628,15 +628,15 @@ class PidOptions:
         filter on the error derivative [Hz]
         """
     @derivative_cutoff_hz.setter
-    def derivative_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def derivative_cutoff_hz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gravity_feedforward(self) -> bool:
         """
-        add g_nom(q_ref) and its deflection
+        add g_nom(q_ref) and its spring deflection
         """
     @gravity_feedforward.setter
-    def gravity_feedforward(self, arg0: bool) -> None:
+    def gravity_feedforward(self, arg1: bool) -> None:
         ...
     @property
     def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
@@ -665,7 +665,7 @@ class PidOptions:
     @property
     def link_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        link-side derivative gain [N m s/rad]; with link_kp
+        link-side derivative gain [N m s/rad]; given with link_kp
         """
     @link_kd.setter
     def link_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -705,7 +705,7 @@ class ComputedTorqueOptions:
     @property
     def motor_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        [N m s/rad]
+        motor-side PD of flexible joints [N m s/rad]
         """
     @motor_kd.setter
     def motor_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -722,15 +722,22 @@ class FnnControllerOptions:
     """
     The FNN controller's gains and learning.
     """
-    gravity_feedforward: bool
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
         ...
     @property
+    def gravity_feedforward(self) -> bool:
+        """
+        add g_nom(q_ref) and its spring deflection
+        """
+    @gravity_feedforward.setter
+    def gravity_feedforward(self, arg1: bool) -> None:
+        ...
+    @property
     def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        [N m s/rad]
+        motor-side PD [N m s/rad]
         """
     @kd.setter
     def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -754,7 +761,7 @@ class FnnControllerOptions:
     @property
     def learning(self) -> LearningRule:
         """
-        leakage, normalized rate, dead zone
+        leakage, normalized rate, dead zone, memberships
         """
     @learning.setter
     def learning(self, arg0: LearningRule) -> None:
@@ -762,10 +769,10 @@ class FnnControllerOptions:
     @property
     def learning_rate(self) -> float:
         """
-        feedback-error learning rate (0: none)
+        feedback-error learning rate (0: none) [-]
         """
     @learning_rate.setter
-    def learning_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def learning_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def projection(self) -> bool:
@@ -778,7 +785,7 @@ class FnnControllerOptions:
     @property
     def projection_weight_range(self) -> float:
         """
-        a learned weight stays within this x tau_max of its configured value
+        a learned weight stays within this x tau_max of its configured value [-]
         """
     @projection_weight_range.setter
     def projection_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -837,12 +844,12 @@ class PlantOptions:
         an engaged brake's compliance, critically damped [Hz]
         """
     @brake_frequency_hz.setter
-    def brake_frequency_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def brake_frequency_hz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def brake_torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        rated holding torque of each joint's brake [N m], None = 2 tau_max
+        rated holding torque of each joint's brake [N m]; None: 2 tau_max
         """
     @brake_torque.setter
     def brake_torque(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -850,7 +857,7 @@ class PlantOptions:
     @property
     def coulomb_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        motor-side friction per joint [N m s/rad, N m], None = none
+        motor-side Coulomb friction per joint [N m]; None: none
         """
     @coulomb_friction.setter
     def coulomb_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -861,7 +868,7 @@ class PlantOptions:
         tanh smoothing speed of the Coulomb term [rad/s]
         """
     @coulomb_velocity.setter
-    def coulomb_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def coulomb_velocity(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def payload(self) -> float:
@@ -869,7 +876,7 @@ class PlantOptions:
         point mass at the tool point [kg]
         """
     @payload.setter
-    def payload(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def payload(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def substeps(self) -> int:
@@ -877,7 +884,7 @@ class PlantOptions:
         RK4 steps per control period
         """
     @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def substeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def velocity_limit(self) -> float:
@@ -885,12 +892,12 @@ class PlantOptions:
         |speed| beyond which the plant counts as diverged [rad/s]
         """
     @velocity_limit.setter
-    def velocity_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def velocity_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def viscous_friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        motor-side friction per joint [N m s/rad, N m], None = none
+        motor-side viscous friction per joint [N m s/rad]; None: none
         """
     @viscous_friction.setter
     def viscous_friction(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -909,7 +916,7 @@ class SensorOptions:
         the loop reads the samples of this many cycles before (0 to 100)
         """
     @delay_cycles.setter
-    def delay_cycles(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def delay_cycles(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def link_noise(self) -> float:
@@ -917,7 +924,7 @@ class SensorOptions:
         noise sigma of the link encoders [rad]
         """
     @link_noise.setter
-    def link_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def link_noise(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def motor_noise(self) -> float:
@@ -925,15 +932,15 @@ class SensorOptions:
         noise sigma of the motor encoders [rad]
         """
     @motor_noise.setter
-    def motor_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def motor_noise(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def quantization(self) -> float:
         """
-        encoder resolution [rad per count]; 0 = continuous
+        encoder resolution [rad per count]; 0: continuous
         """
     @quantization.setter
-    def quantization(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def quantization(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -941,7 +948,7 @@ class SensorOptions:
         noise stream
         """
     @seed.setter
-    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def velocity_cutoff_hz(self) -> float:
@@ -949,7 +956,7 @@ class SensorOptions:
         low-pass of the speed estimates [Hz]
         """
     @velocity_cutoff_hz.setter
-    def velocity_cutoff_hz(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def velocity_cutoff_hz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class DisturbanceOptions:
     """
@@ -997,7 +1004,7 @@ class SafetyOptions:
         the hold hands every joint to its brake after this [s]
         """
     @brake_delay.setter
-    def brake_delay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def brake_delay(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def deflection_limit(self) -> float:
@@ -1005,7 +1012,7 @@ class SafetyOptions:
         implausible deflection, x tau_max / K [-]
         """
     @deflection_limit.setter
-    def deflection_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def deflection_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def joint_limit_margin(self) -> float:
@@ -1013,12 +1020,12 @@ class SafetyOptions:
         slack beyond the joint limits [rad]
         """
     @joint_limit_margin.setter
-    def joint_limit_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def joint_limit_margin(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        hold gains per joint [N m/rad, N m s/rad], None = 20 and 1
+        hold damping per joint [N m s/rad]; None: 1
         """
     @kd.setter
     def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -1026,7 +1033,7 @@ class SafetyOptions:
     @property
     def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
-        hold gains per joint [N m/rad, N m s/rad], None = 20 and 1
+        hold stiffness per joint [N m/rad]; None: 20
         """
     @kp.setter
     def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
@@ -1045,7 +1052,7 @@ class SafetyOptions:
         the hold brakes a joint leaving its target by this [rad]
         """
     @monitor_angle.setter
-    def monitor_angle(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def monitor_angle(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def monitor_speed(self) -> float:
@@ -1053,7 +1060,7 @@ class SafetyOptions:
         ... or moving faster than this x qd_max [-]
         """
     @monitor_speed.setter
-    def monitor_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def monitor_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def saturation_time(self) -> float:
@@ -1061,7 +1068,7 @@ class SafetyOptions:
         saturation fault after this long at +-tau_max [s]
         """
     @saturation_time.setter
-    def saturation_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def saturation_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def speed_limit(self) -> float:
@@ -1069,7 +1076,7 @@ class SafetyOptions:
         over-speed, x qd_max [-]
         """
     @speed_limit.setter
-    def speed_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def speed_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def stuck_time(self) -> float:
@@ -1077,7 +1084,7 @@ class SafetyOptions:
         an encoder repeating its value this long is stuck [s]
         """
     @stuck_time.setter
-    def stuck_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def stuck_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def stuck_torque(self) -> float:
@@ -1085,7 +1092,7 @@ class SafetyOptions:
         ... while |tau| beyond gravity >= this x tau_max [-]
         """
     @stuck_torque.setter
-    def stuck_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def stuck_torque(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def torque_tolerance(self) -> float:
@@ -1093,7 +1100,7 @@ class SafetyOptions:
         slack before a command counts as beyond tau_max [-]
         """
     @torque_tolerance.setter
-    def torque_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def torque_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def tracking_limit(self) -> float:
@@ -1101,7 +1108,7 @@ class SafetyOptions:
         tracking error fault [rad]
         """
     @tracking_limit.setter
-    def tracking_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def tracking_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class LoopOptions:
     """

@@ -18,8 +18,8 @@ enum class Absent {
   Quiet,     //!< the spec's default, which a writer leaves out (a rarely used key)
 };
 
-//! One field of a spec: its key (a dotted key "a.b" lies in the map `a`), where its value lives and
-//! what it holds when absent.
+//! One field of a spec: its key (a dotted key "a.b" lies in the map `a`), where its value lives,
+//! what it holds when absent, and its one-line description with units (the Python attribute's doc).
 template <typename Spec>
 struct OptionField {
   using Joints = VectorJ& (*)(Spec&);  //!< one number per joint
@@ -31,6 +31,7 @@ struct OptionField {
   const char* key;                                          //!< "kp", "learning.leakage", ...
   std::variant<Joints, Number, Flag, Integer, Seed> value;  //!< the field's value in a spec
   Absent absent = Absent::Default;           //!< what an absent key reads as
+  const char* doc = "";                      //!< "motor-side proportional gain [N m/rad]", ...
 };
 
 }  // namespace psofnn
