@@ -101,7 +101,7 @@ struct PlannerOptions {
   //! Period, plant, sensors, further disturbances, faults and safety of every simulated move; the
   //! defaults are the paper3 scenario of docs/design.md §5 (period 1 ms, one RK4 step, speed cut-off
   //! 200 Hz: LoopOptions'). steps and hold_start belong to the move ((duration + hold) / period + 1
-  //! cycles, hold window from the duration): they must stay 0 and NaN (InvalidInputError otherwise).
+  //! cycles, hold window from the duration): they must stay 0 and unset (InvalidInputError otherwise).
   LoopOptions loop = [] {
     LoopOptions o;
     o.steps = 0;
@@ -136,7 +136,8 @@ struct PlannerOptions {
   //! a rule's weight is a torque, and a random particle should not apply the full actuator range [-].
   double fnn_weight_range = 0.1;
   //! The PID's options (pid, pid_link, and the PID of scurve and zvd); empty gains are derived:
-  //! kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. pid_link adds zero link gains.
+  //! kp = J w^2, kd = 2 damping_ratio J w, ki = kp / integral_time. pid_link starts its link-side
+  //! PD at link_kp, link_kd (zero when empty); the other methods leave it out.
   PidOptions pid;
   //! The computed torque's options; empty kp, kd: w^2, 2 damping_ratio w (unit inertia: the PID's
   //! bandwidth); empty motor gains: the PID's kp and kd.
