@@ -55,13 +55,22 @@ LoopOptions options_from_dict(const py::dict& options, int dof) {
   return io::read_loop_options(to_key(options, ""), dof);
 }
 
-std::unique_ptr<ControlLoop> loop_from_yaml(const std::string& source) {
+// source: a path (str or os.PathLike) or YAML text.
+std::unique_ptr<ControlLoop> loop_from_yaml(const py::object& source) {
+  if (!py::isinstance<py::str>(source)) {
+    if (!py::isinstance(source, py::module_::import("os").attr("PathLike"))) {
+      throw py::type_error("ControlLoop.from_yaml: source must be a path (str or os.PathLike) or YAML text, got " +
+                           std::string(py::str(py::type::of(source).attr("__name__"))));
+    }
+    return io::load_plan_config(source.cast<std::filesystem::path>().string(), preset_dirs({})).loop.make_loop();
+  }
+  const std::string text = source.cast<std::string>();
   std::error_code error;
   // A one-line source naming anything on disk is a path: the file reader says why it cannot be read.
-  if (source.find('\n') == std::string::npos && std::filesystem::exists(source, error)) {
-    return io::load_plan_config(source, preset_dirs({})).loop.make_loop();
+  if (text.find('\n') == std::string::npos && std::filesystem::exists(text, error)) {
+    return io::load_plan_config(text, preset_dirs({})).loop.make_loop();
   }
-  return io::parse_plan_config(source, std::filesystem::current_path().string(), preset_dirs({}), "<string>")
+  return io::parse_plan_config(text, std::filesystem::current_path().string(), preset_dirs({}), "<string>")
       .loop.make_loop();
 }
 
@@ -311,13 +320,13 @@ void expose_log(py::module_& m) {
       return view(l.*field, l.size, self);
     });
   }
-  log.def("to_csv", [](const LoopLog& l, const std::string& path) { io::save_log_csv(l, path, "LoopLog.to_csv"); },
+  log.def("to_csv", [](const LoopLog& l, const Path& path) { io::save_log_csv(l, path_string(path), "LoopLog.to_csv"); },
           py::arg("path"), "Writes the log as CSV, the columns of psofnn_rt --csv (docs/file-formats.md); numbers read back exactly.")
       .def_static(
           "from_csv",
-          [](const std::string& path, bool drop_partial) {
+          [](const Path& path, bool drop_partial) {
             std::string dropped;
-            LoopLog log = io::load_log_csv(path, drop_partial, &dropped);
+            LoopLog log = io::load_log_csv(path_string(path), drop_partial, &dropped);
             if (!dropped.empty() && PyErr_WarnEx(PyExc_UserWarning, dropped.c_str(), 1) != 0) {
               throw py::error_already_set();  // the warning was turned into an error
             }

@@ -135,7 +135,8 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
   m.def("parse_perturbations", [](const std::string& text, int dof, const std::string& source) {
           return io::parse_perturbations(text, dof, source);
         }, py::arg("text"), py::arg("dof"), py::arg("source") = "cases", "perturbations from the YAML list of a cases file");
-  m.def("load_perturbations", &io::load_perturbations, py::arg("path"), py::arg("dof"), "reads a cases file");
+  m.def("load_perturbations", [](const Path& path, int dof) { return io::load_perturbations(path_string(path), dof); },
+        py::arg("path"), py::arg("dof"), "reads a cases file");
   m.def("perturbations_to_yaml", &io::perturbations_to_yaml, py::arg("cases"), "the cases file text");
 }
 
@@ -346,14 +347,15 @@ or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "st
 "joint": 1, "start": 2.0}]}. Ctrl-C stops it (KeyboardInterrupt).
 )doc")
       .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })
-      .def("save", [](const Plan& p, const std::string& path) { io::save_plan(p, path); }, py::arg("path"), "writes the loop config psofnn_rt runs")
+      .def("save", [](const Plan& p, const Path& path) { io::save_plan(p, path_string(path)); }, py::arg("path"),
+           "writes the loop config psofnn_rt runs")
       .def_static(
           "load",
-          [](const std::string& path, const std::vector<std::string>& dirs) {
+          [](const Path& path, const std::vector<std::string>& dirs) {
             const std::vector<std::string> search = preset_dirs(dirs);
             const std::function<bool()> keep_going = python_keep_going();
             py::gil_scoped_release release;
-            return io::load_plan(path, search, keep_going);
+            return io::load_plan(path_string(path), search, keep_going);
           },
           py::arg("path"), py::arg("preset_dirs") = std::vector<std::string>{},
           "reads a saved plan (no PSO history; metrics re-simulated); robot presets are searched in "

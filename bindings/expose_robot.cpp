@@ -111,7 +111,7 @@ Robot.from_yaml, Robot.from_dict, Robot.from_urdf or a preset from psofnn.robots
 one state (1-D arrays) or a batch (k x dof arrays, one state per row) and returns numpy arrays.
 )doc");
   robot
-      .def_static("from_yaml", [](const std::string& path) { return PyRobot(io::load_robot(path)); },
+      .def_static("from_yaml", [](const Path& path) { return PyRobot(io::load_robot(path_string(path))); },
                   py::arg("path"), "Robot file (YAML, docs/design.md §4 keys).")
       .def_static("from_yaml_string",
                   [](const std::string& text) { return PyRobot(io::parse_robot(text)); },
@@ -120,8 +120,8 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
                   "Robot from a dict with the robot file's keys (lists or numpy arrays).")
       .def_static(
           "from_urdf",
-          [](const std::string& path, const std::string& base, const std::string& tip) {
-            return PyRobot(io::load_urdf(path, base, tip));
+          [](const Path& path, const std::string& base, const std::string& tip) {
+            return PyRobot(io::load_urdf(path_string(path), base, tip));
           },
           py::arg("path"), py::arg("base"), py::arg("tip"),
           "Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.")

@@ -149,6 +149,7 @@ std::vector<std::string> preset_dirs(const std::string& data_dir) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Runs a psofnn loop config (robot, plant, controller, reference) with no Python."};
+  app.set_version_flag("--version", std::string("psofnn_rt ") + PSOFNN_VERSION);
   std::string config_path, csv_path, data_dir;
   int steps = 0;
   bool realtime = false;

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from . import robots
-from ._core import Plan, Planner, Robot, load_perturbations
+from ._core import Plan, Planner, Robot, __version__, load_perturbations
 from .planner import check_move, measure_planner, options_from_dict, plan_move
 from .sweeps import MAX_CELLS
 from .yaml_files import load_file
@@ -158,6 +158,7 @@ def bench(args) -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="psofnn", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"psofnn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="run the paper3 study over PSO seeds: tables, figures, plans")
     rep.add_argument("--quick", action="store_true",

@@ -2,6 +2,8 @@
 import os
 import pathlib
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -138,3 +140,26 @@ def test_non_utf8_bytes_in_a_file_give_a_readable_error(tmp_path):
     path.write_bytes((ROOT / "data" / "paper3.yaml").read_bytes().replace(b"type: revolute", b"type: rev\xff\xfe", 1))
     with pytest.raises(ValueError, match=r"links\[0\]\.type: .*rev\\xff\\xfe"):
         pf.Robot.from_yaml(str(path))
+
+
+def test_file_functions_take_a_pathlib_path(tmp_path, control_config, psofnn_rt):
+    robot = pf.Robot.from_yaml(ROOT / "data" / "paper3.yaml")
+    assert robot.dof == 3
+    plan = pf.Planner(robot, method="pid", particles=2, iterations=1, threads=1).plan(Q0, QF, 1.5, 0.1)
+    path = tmp_path / "plan.yaml"
+    plan.save(path)
+    loaded = pf.Plan.load(path)
+    assert loaded.to_yaml() == plan.to_yaml()
+    log = pf.ControlLoop.from_yaml(path).run()
+    log.to_csv(tmp_path / "log.csv")
+    assert pf.LoopLog.from_csv(tmp_path / "log.csv").size == log.size
+    cases = tmp_path / "cases.yaml"
+    cases.write_text(pf.perturbations_to_yaml([pf.ScenarioPerturbation(name="heavy", payload=0.3)]))
+    assert [c.name for c in pf.load_perturbations(cases, 3)] == ["heavy"]
+    with pytest.raises(TypeError):
+        pf.Robot.from_yaml(3)
+    done = subprocess.run([str(psofnn_rt), "--version"], capture_output=True, text=True, check=False)
+    assert done.returncode == 0 and done.stdout.strip() == f"psofnn_rt {pf.__version__}"
+    done = subprocess.run([sys.executable, "-m", "psofnn.cli", "--version"], capture_output=True, text=True,
+                          check=False)
+    assert done.returncode == 0 and done.stdout.strip() == f"psofnn {pf.__version__}"

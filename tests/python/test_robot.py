@@ -171,7 +171,7 @@ def test_urdf_import(tmp_path):
 <joint name="jt" type="fixed"><parent link="b"/><child link="tool"/><origin xyz="0.02 0 0"/></joint>
 </robot>"""
     )
-    robot = pf.Robot.from_urdf(str(urdf), "base", "tool")
+    robot = pf.Robot.from_urdf(urdf, "base", "tool")  # a pathlib.Path or a str
     assert robot.dof == 2
     np.testing.assert_allclose(robot.fk(np.array([0.0, 0.1]))[:3, 3], [0.22, 0, 0], atol=1e-15)
     np.testing.assert_array_equal(robot.limits["q_max"], [2.0, 0.2])

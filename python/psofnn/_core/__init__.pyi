@@ -5,6 +5,7 @@ from __future__ import annotations
 import collections.abc
 import numpy
 import numpy.typing
+import os
 import typing
 from . import benchmarks
 __all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'Pid', 'PidOptions', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
@@ -280,7 +281,7 @@ class Robot:
         Robot from a dict with the robot file's keys (lists or numpy arrays).
         """
     @staticmethod
-    def from_urdf(path: str, base: str, tip: str) -> Robot:
+    def from_urdf(path: str | os.PathLike | str | bytes, base: str, tip: str) -> Robot:
         """
         Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.
         """
@@ -288,7 +289,7 @@ class Robot:
     def from_urdf_string(xml: str, base: str, tip: str) -> Robot:
         ...
     @staticmethod
-    def from_yaml(path: str) -> Robot:
+    def from_yaml(path: str | os.PathLike | str | bytes) -> Robot:
         """
         Robot file (YAML, docs/design.md §4 keys).
         """
@@ -1404,13 +1405,13 @@ class LoopLog:
     The loop's record, one row per cycle, as numpy views.
     """
     @staticmethod
-    def from_csv(path: str, drop_partial: bool = False) -> LoopLog:
+    def from_csv(path: str | os.PathLike | str | bytes, drop_partial: bool = False) -> LoopLog:
         """
         A log read back from such a CSV file, streamed (period from t; first fault from the faults column). A last row cut short while the file was written (the writer was killed) is an error, or, with drop_partial, left out with a UserWarning saying so.
         """
     def __repr__(self) -> str:
         ...
-    def to_csv(self, path: str) -> None:
+    def to_csv(self, path: str | os.PathLike | str | bytes) -> None:
         """
         Writes the log as CSV, the columns of psofnn_rt --csv (docs/file-formats.md); numbers read back exactly.
         """
@@ -1528,7 +1529,7 @@ class ControlLoop:
     (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain dicts/lists.
     """
     @staticmethod
-    def from_yaml(source: str) -> ControlLoop:
+    def from_yaml(source: typing.Any) -> ControlLoop:
         """
         A loop from a config file path or YAML text (relative robot paths from its folder).
         """
@@ -2373,7 +2374,7 @@ class Plan:
     simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt runs, bit for bit the same.
     """
     @staticmethod
-    def load(path: str, preset_dirs: collections.abc.Sequence[str] = []) -> Plan:
+    def load(path: str | os.PathLike | str | bytes, preset_dirs: collections.abc.Sequence[str] = []) -> Plan:
         """
         reads a saved plan (no PSO history; metrics re-simulated); robot presets are searched in preset_dirs, $PSOFNN_DATA_DIR, then the package's, as psofnn_rt searches them
         """
@@ -2387,7 +2388,7 @@ class Plan:
         jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad]; to_dict() for
         plain dicts.
         """
-    def save(self, path: str) -> None:
+    def save(self, path: str | os.PathLike | str | bytes) -> None:
         """
         writes the loop config psofnn_rt runs
         """
@@ -2581,7 +2582,7 @@ def held_out_cases(dof: typing.SupportsInt | typing.SupportsIndex) -> list[Scena
     """
     the documented held-out perturbation set (disjoint from the default ScenarioFamily)
     """
-def load_perturbations(path: str, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
+def load_perturbations(path: str | os.PathLike | str | bytes, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
     """
     reads a cases file
     """
