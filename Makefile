@@ -27,7 +27,7 @@ ctest: cpp
 # On $(JOBS) workers, one test module per worker (module fixtures are built once); then the tests
 # marked serial, alone.
 PYTEST := PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
-pytest: cpp python
+pytest: cpp python $(VENV)/.ray
 	$(PYTEST) -n $(JOBS) --dist loadscope -m "not serial"
 	$(PYTEST) -m serial
 
@@ -48,7 +48,11 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q scikit-build-core==1.2.0 pybind11==3.1.0 pybind11-stubgen==3.0.0 numpy==2.4.6 \
 	  cmake ninja pyyaml matplotlib tqdm pytest pytest-xdist auditwheel patchelf
-	@# Ray (the [ray] extra) has no wheel for every Python; without it only the Ray test is skipped.
+	touch $@
+
+# Ray (the [ray] extra) only for the tests of the Ray engine: the wheel and `make run` do not need it.
+# It has no wheel for every Python; without it only the Ray tests are skipped.
+$(VENV)/.ray: $(VENV)/.deps
 	$(PY) -m pip install -q 'ray>=2.52' || echo "warning: Ray could not be installed; tests/python/test_ray.py will be skipped"
 	touch $@
 
