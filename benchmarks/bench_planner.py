@@ -44,9 +44,9 @@ def design_table(robot, seeds, particles, iterations):
     rows = []
     for label, overrides in VARIANTS:
         plans = [plan_cost(robot, seed, particles, iterations, **overrides) for seed in seeds]
-        costs = [p.cost["total"] for p in plans]
+        costs = [p.cost.total for p in plans]
         rows.append({"variant": label, "median_cost": statistics.median(costs), "costs": costs,
-                     "median_rms_mrad": statistics.median(1e3 * float(p.metrics["rms_error"].mean()) for p in plans)})
+                     "median_rms_mrad": statistics.median(1e3 * float(p.metrics.rms_error.mean()) for p in plans)})
         print(f"  {label}: costs {', '.join(f'{c:.3f}' for c in costs)}", flush=True)
     return rows
 

@@ -239,7 +239,7 @@ def planner(args):
             options = dict(method="pso_nn", particles=args.particles, iterations=args.iterations, pso_seed=seed)
             plan = pf.Planner(robot, **options, **overrides).plan(move["q_start"], move["q_goal"], move["duration"],
                                                                   move["hold"])
-            costs.append(plan.cost["total"])
+            costs.append(plan.cost.total)
         rows.append({"variant": label, "costs": costs, "median": median(costs)})
         print(f"| {label} | {median(costs):.4g} | {', '.join(f'{c:.4g}' for c in costs)} |", flush=True)
     lines = [f"PSO-NN, paper3 move, {args.particles} particles x {args.iterations} iterations, seeds "
