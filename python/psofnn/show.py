@@ -24,7 +24,8 @@ plt = plots.plt
 def _run(plan):
     log = plan.simulate()
     run = {name: np.array(getattr(log, name)) for name in ("t", "q_ref", "q", "tau", "tool", "links")}
-    run["links_ref"] = np.asarray(plan.robot.link_positions(run["q_ref"]))
+    # The reference of the tool point, not of the last link frame: they differ by the tool offset.
+    run["tool_ref"] = np.asarray(plan.robot.fk(run["q_ref"]))[:, :3, 3]
     run["first_fault"] = log.first_fault.name.lower()
     return run
 
@@ -36,7 +37,7 @@ def _tracking(plan, run, path):
         joints.plot(run["t"], 1e3 * (run["q_ref"][:, j] - run["q"][:, j]), lw=0.9, label=f"joint {j + 1}")
     joints.set_ylabel("q_ref - q [mrad]")
     joints.legend(loc="upper right", fontsize=8)
-    error = 1e3 * np.linalg.norm(run["tool"] - run["links_ref"][:, -1, :], axis=1)
+    error = 1e3 * np.linalg.norm(run["tool"] - run["tool_ref"], axis=1)
     tool.plot(run["t"], error, color="k", lw=0.9)
     tool.set_ylabel("tool to its reference [mm]")
     tool.set_xlabel("t [s]")
@@ -96,13 +97,14 @@ def _animation(plan, run, path, fps=15):
 
     step = max(1, int(round(1.0 / (fps * plan.period))))
     frames = range(0, run["t"].size, step)
-    chain = np.concatenate([np.zeros((run["t"].size, 1, 3)), run["links"]], axis=1)  # base origin first
+    # Base origin, the link ends, then the tool point.
+    chain = np.concatenate([np.zeros((run["t"].size, 1, 3)), run["links"], run["tool"][:, None, :]], axis=1)
     fig = plt.figure(figsize=(5, 5))
     ax = fig.add_subplot(projection="3d")
     reach = float(np.max(np.abs(chain))) * 1.1 or 1.0
     ax.set(xlim=(-reach, reach), ylim=(-reach, reach), zlim=(-reach, reach), xlabel="x [m]", ylabel="y [m]",
            zlabel="z [m]")
-    goal = run["links_ref"][:, -1, :]
+    goal = run["tool_ref"]
     ax.plot(goal[:, 0], goal[:, 1], goal[:, 2], "k--", lw=0.8, label="reference tool path")
     (arm,) = ax.plot([], [], [], "o-", color="tab:blue", lw=3, label="arm")
     (trace,) = ax.plot([], [], [], color="tab:orange", lw=1, label="tool")

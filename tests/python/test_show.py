@@ -1,8 +1,13 @@
+import pathlib
+
+import numpy as np
 import pytest
 from PIL import Image
 
 import psofnn as pf
 from psofnn import cli, show
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
@@ -27,3 +32,13 @@ def test_show_writes_the_figures_and_an_animation_of_the_whole_run(saved_plan, t
 def test_show_names_a_missing_plan(tmp_path, capsys):
     assert cli.main(["show", str(tmp_path / "nothing.yaml"), "--out", str(tmp_path)]) == 2
     assert "nothing.yaml" in capsys.readouterr().err
+
+
+def test_the_tool_is_compared_with_the_reference_of_the_tool_point_not_of_the_flange(tmp_path):
+    text = (ROOT / "data" / "paper3.yaml").read_text().replace("tool: [0.0, 0.0, 0.0]", "tool: [0.107, 0.0, 0.0]")
+    robot = pf.Robot.from_yaml_string(text)
+    plan = pf.Planner(robot, method="pid", particles=2, iterations=1, threads=1).plan(**pf.PAPER3_MOVE)
+    run = show._run(plan)
+    # At rest at the start the tool is on its reference; the flange is 107 mm away from it.
+    assert np.linalg.norm(run["tool"][0] - run["tool_ref"][0]) < 1e-9
+    assert np.linalg.norm(run["tool_ref"][0] - run["links"][0, -1]) == pytest.approx(0.107)
