@@ -12,6 +12,16 @@ def square_with_env(cell):
     return cell * cell, os.environ.get("OMP_NUM_THREADS"), os.getpid()
 
 
+def square_once_both_workers_run(cell):
+    """square_with_env after both workers have checked in: one fast worker cannot take every cell."""
+    value, folder = cell
+    open(os.path.join(folder, str(os.getpid())), "w").close()
+    deadline = time.monotonic() + 60.0
+    while len(os.listdir(folder)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.005)
+    return square_with_env(value)
+
+
 def die_once(cell):
     """Kills its own worker the first time it sees a cell with a marker path."""
     value, marker = cell
@@ -50,8 +60,9 @@ def no_thread_setting(monkeypatch):
     monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
 
 
-def test_local_results_come_back_in_cell_order_from_one_thread_workers():
-    results = engine.run_cells(square_with_env, range(7), workers=2, progress=False)
+def test_local_results_come_back_in_cell_order_from_one_thread_workers(tmp_path):
+    results = engine.run_cells(square_once_both_workers_run, [(c, str(tmp_path)) for c in range(7)], workers=2,
+                               progress=False)
     assert [r[0] for r in results] == [c * c for c in range(7)]
     assert {r[1] for r in results} == {"1"}
     assert len({r[2] for r in results}) == 2 and os.getpid() not in {r[2] for r in results}
