@@ -81,6 +81,7 @@ TrajectorySample reference_sample(const DoubleArray& q, const DoubleArray& qd, c
   s.qd = joint_vector(qd, n, "qd_ref");
   s.qdd = qdd ? joint_vector(*qdd, n, "qdd_ref") : VectorJ(VectorJ::Zero(n));
   s.jerk = VectorJ::Zero(n);
+  s.snap = VectorJ::Zero(n);
   return s;
 }
 

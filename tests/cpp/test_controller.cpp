@@ -21,6 +21,7 @@ TrajectorySample sample(const VectorJ& q, const VectorJ& qd, const VectorJ& qdd)
   s.qd = qd;
   s.qdd = qdd;
   s.jerk = VectorJ::Zero(q.size());
+  s.snap = VectorJ::Zero(q.size());
   return s;
 }
 

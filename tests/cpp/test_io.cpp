@@ -291,7 +291,7 @@ bool same_samples(const Trajectory& a, const Trajectory& b) {
     const double t = a.duration() * k / 1000.0;
     a.sample(t, sa);
     b.sample(t, sb);
-    if (sa.q != sb.q || sa.qd != sb.qd || sa.qdd != sb.qdd || sa.jerk != sb.jerk) return false;
+    if (sa.q != sb.q || sa.qd != sb.qd || sa.qdd != sb.qdd || sa.jerk != sb.jerk || sa.snap != sb.snap) return false;
   }
   return true;
 }

@@ -68,7 +68,8 @@ const std::vector<Getter>& derivative_getters() {
       [](const TrajectorySample& s) -> const VectorJ& { return s.q; },
       [](const TrajectorySample& s) -> const VectorJ& { return s.qd; },
       [](const TrajectorySample& s) -> const VectorJ& { return s.qdd; },
-      [](const TrajectorySample& s) -> const VectorJ& { return s.jerk; }};
+      [](const TrajectorySample& s) -> const VectorJ& { return s.jerk; },
+      [](const TrajectorySample& s) -> const VectorJ& { return s.snap; }};
   return getters;
 }
 
@@ -130,7 +131,7 @@ TEST(Trajectory, StartsAndStopsAtRestWithContinuousAcceleration) {
   }
 }
 
-// Each derivative agrees with the central difference (step h = 1e-5 T) of the one below it to
+// Each derivative up to the snap agrees with the central difference (step h = 1e-5 T) of the one below it to
 // 1e-6 of its peak; points where the derivative itself is not smooth (S-curve phase switches,
 // the shaped quintic's jerk steps) are detected by a large second difference and skipped, at most
 // 3 % of them.
@@ -142,8 +143,9 @@ TEST(Trajectory, AnalyticDerivativesMatchCentralFiniteDifferences) {
       const double h = 1e-5 * duration;
       std::mt19937_64 rng(seed);
       std::uniform_real_distribution<double> time(2 * h, duration - 2 * h);
-      for (int k = 1; k <= 3; ++k) {
+      for (int k = 1; k <= 4; ++k) {
         const Eigen::VectorXd scale = peak(*c.traj, k).cwiseMax(1e-9);
+        const Eigen::VectorXd lower_scale = peak(*c.traj, k - 1).cwiseMax(1e-9);
         const Getter& lower = derivative_getters()[k - 1];
         const Getter& upper = derivative_getters()[k];
         int checked = 0;
@@ -156,7 +158,8 @@ TEST(Trajectory, AnalyticDerivativesMatchCentralFiniteDifferences) {
           c.traj->sample(t + h, after);
           for (int i = 0; i < c.traj->dof(); ++i) {
             const double bend = upper(after)[i] - 2 * upper(at)[i] + upper(before)[i];
-            if (std::abs(bend) > 1e-6 * scale[i]) {
+            const double lower_bend = lower(after)[i] - 2 * lower(at)[i] + lower(before)[i];
+            if (std::abs(bend) > 1e-6 * scale[i] || std::abs(lower_bend) > 1e-6 * lower_scale[i]) {
               ++skipped;
               continue;
             }

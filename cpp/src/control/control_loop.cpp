@@ -160,7 +160,7 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   brake_cycles_ = cycles(options_.safety.brake_delay, options_.period);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_}) f->setConstant(n_, false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
-  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &tau_, &hold_q_, &hold_theta_, &hold_gravity_,
+  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_, &hold_q_, &hold_theta_, &hold_gravity_,
                      &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &rigid_inertia_}) {
     v->setZero(n_);
   }

@@ -25,7 +25,8 @@ void FnnControllerOptions::validate(int dof, const std::string& where) const {
 
 const std::vector<OptionField<FnnControllerOptions>>& FnnControllerOptions::fields() {
   using O = FnnControllerOptions;
-  static const std::vector<OptionField<O>> table = {
+  static const std::vector<OptionField<O>> table = [] {
+    std::vector<OptionField<O>> t = {
       {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required, "motor-side PD [N m/rad]"},
       {"kd", [](O& o) -> VectorJ& { return o.kd; }, Absent::Required, "motor-side PD [N m s/rad]"},
       {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Empty,
@@ -46,28 +47,44 @@ const std::vector<OptionField<FnnControllerOptions>>& FnnControllerOptions::fiel
        "project the learned network onto its box"},
       {"learning.weight_range", [](O& o) -> double& { return o.projection_weight_range; }, Absent::Default,
        "a learned weight stays within this x tau_max of its configured value [-]"}};
+    CollocatedOptions::append_fields(t);
+    return t;
+  }();
   return table;
 }
 
 void FnnControllerSpec::validate(const RobotModel& nominal, const std::string& where) const {
   const int n = nominal.dof();
   options.validate(n, where);
+  options.collocated.validate(nominal, where);
+  require(options.gravity_feedforward || !options.collocated.flatness_feedforward, where + ".flatness_feedforward",
+          "needs gravity_feedforward", 1.0);
   require(network.inputs() == 2 * n, where + ".network.inputs", "must be 2 x dof = " + std::to_string(2 * n),
           network.inputs());
   require(network.outputs() == n, where + ".network.outputs", "must be dof = " + std::to_string(n),
           network.outputs());
 }
 
+namespace {
+
+// The model, once the spec is valid for it: the members built from the spec come after the check.
+const RobotModel& validated(const FnnControllerSpec& spec, const RobotModel& nominal) {
+  spec.validate(nominal);
+  return nominal;
+}
+
+}  // namespace
+
 FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network,
                              const FnnControllerOptions& options)
     : n_(nominal.dof()),
       options_(options),
       network_(network),
-      pd_(nominal, options.gravity_feedforward) {
-  FnnControllerSpec{options_, network}.validate(nominal);
+      pd_(validated(FnnControllerSpec{options, network}, nominal), options.gravity_feedforward, options.collocated) {
   parameters_.resize(head() + network.parameter_count());
   parameters_.head(2 * n_) << options_.kp, options_.kd;
   if (options_.integral()) parameters_.segment(2 * n_, n_) = options_.ki;
+  pd_.get_parameters(parameters_.segment(gains(), pd_.parameter_count()));
   parameters_[head() - 1] = options_.learning_rate;
   parameters_.tail(network.parameter_count()) = network.parameters();
   integral_.setZero(n_);
@@ -113,6 +130,7 @@ void FnnController::set_projection() {
 }
 
 void FnnController::reset() {
+  pd_.reset();
   network_.set_parameters(parameters_.tail(network_.parameter_count()));
   fnn_torque_.setZero();
   tau_.setZero();
@@ -123,7 +141,7 @@ const VectorJ& FnnController::compute(const TrajectorySample& reference, const M
   x_.head(n_) = reference.q - measured.q;
   x_.tail(n_) = reference.qd - measured.qd;
   fnn_torque_ = network_.forward(x_);
-  pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_);
+  pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_, dt);
   tau_ = pd_.feedforward + fnn_torque_ + pd_.feedback;
   if (options_.integral()) {
     for (int j = 0; j < n_; ++j) {
@@ -147,6 +165,8 @@ void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
   options_.kp = p.segment(0, n_);
   options_.kd = p.segment(n_, n_);
   if (options_.integral()) options_.ki = p.segment(2 * n_, n_);
+  pd_.set_parameters(p.segment(gains(), pd_.parameter_count()));
+  options_.collocated = pd_.options();
   options_.learning_rate = p[head() - 1];
   set_projection();
 }
@@ -157,6 +177,7 @@ std::vector<ParameterBlock> FnnController::parameter_blocks() const {
   std::vector<ParameterBlock> blocks = {{"kp", ParameterKind::Gain, n_, 0, options_.kp},
                                         {"kd", ParameterKind::Gain, n_, 0, options_.kd}};
   if (options_.integral()) blocks.push_back({"ki", ParameterKind::IntegralGain, n_, 0, options_.ki});
+  for (ParameterBlock& b : pd_.parameter_blocks()) blocks.push_back(std::move(b));
   Eigen::VectorXd weight_scales(rules * n_);
   for (int r = 0; r < rules; ++r) {
     for (int k = 0; k < n_; ++k) weight_scales[r * n_ + k] = weight_scale(k);

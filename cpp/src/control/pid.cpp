@@ -14,8 +14,13 @@ using controller_detail::saturate;
 namespace {
 
 // kp, ki, kd, then link_kp and link_kd (searched around the motor-side gains) when configured.
-using Field = GainController<PidOptions>::Field;
-const Field kGains[] = {{"kp", &PidOptions::kp, ParameterKind::Gain, &PidOptions::kp},
+struct Gains {
+  const char* name;
+  VectorJ PidOptions::*gains;
+  ParameterKind kind;
+  VectorJ PidOptions::*scale;  // sizes the search box
+};
+const Gains kGains[] = {{"kp", &PidOptions::kp, ParameterKind::Gain, &PidOptions::kp},
                         {"ki", &PidOptions::ki, ParameterKind::IntegralGain, &PidOptions::ki},
                         {"kd", &PidOptions::kd, ParameterKind::Gain, &PidOptions::kd},
                         {"link_kp", &PidOptions::link_kp, ParameterKind::Gain, &PidOptions::kp},
@@ -41,11 +46,15 @@ void PidOptions::validate(const RobotModel& nominal, const std::string& where) c
   }
   require(std::isfinite(derivative_cutoff_hz) && derivative_cutoff_hz > 0.0, where + ".derivative_cutoff_hz",
           "must be finite and > 0", derivative_cutoff_hz);
+  collocated.validate(nominal, where);
+  require(gravity_feedforward || !collocated.flatness_feedforward, where + ".flatness_feedforward",
+          "needs gravity_feedforward", 1.0);
 }
 
 const std::vector<OptionField<PidOptions>>& PidOptions::fields() {
   using O = PidOptions;
-  static const std::vector<OptionField<O>> table = {
+  static const std::vector<OptionField<O>> table = [] {
+    std::vector<OptionField<O>> t = {
       {"kp", [](O& o) -> VectorJ& { return o.kp; }, Absent::Required, "motor-side proportional gain [N m/rad]"},
       {"ki", [](O& o) -> VectorJ& { return o.ki; }, Absent::Zeros,
        "integral gain on the link-side error [N m/(rad s)]"},
@@ -58,12 +67,19 @@ const std::vector<OptionField<PidOptions>>& PidOptions::fields() {
        "filter on the error derivative [Hz]"},
       {"gravity_feedforward", [](O& o) -> bool& { return o.gravity_feedforward; }, Absent::Default,
        "add g_nom(q_ref) and its spring deflection"}};
+    CollocatedOptions::append_fields(t);
+    return t;
+  }();
   return table;
 }
 
 Pid::Pid(const RobotModel& nominal, const PidOptions& options)
-    : GainController(nominal.dof(), validated(options, nominal), {kGains, kGains + (options.link_feedback() ? 5 : 3)}),
-      pd_(nominal, options.gravity_feedforward) {
+    : n_(nominal.dof()),
+      options_(validated(options, nominal)),
+      pd_(nominal, options.gravity_feedforward, options.collocated) {
+  parameters_.resize(gains() + pd_.parameter_count());
+  for (int i = 0; i * n_ < gains(); ++i) parameters_.segment(i * n_, n_) = options_.*kGains[i].gains;
+  pd_.get_parameters(parameters_.tail(pd_.parameter_count()));
   tau_max_ = nominal.tau_max();
   zero_.setZero(n_);
   integral_.setZero(n_);
@@ -72,7 +88,25 @@ Pid::Pid(const RobotModel& nominal, const PidOptions& options)
   tau_.setZero(n_);
 }
 
+void Pid::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
+  check_parameters(p, parameters_.size());
+  parameters_ = p;
+  for (int i = 0; i * n_ < gains(); ++i) options_.*kGains[i].gains = p.segment(i * n_, n_);
+  pd_.set_parameters(p.tail(pd_.parameter_count()));
+  options_.collocated = pd_.options();
+}
+
+std::vector<ParameterBlock> Pid::parameter_blocks() const {
+  std::vector<ParameterBlock> blocks;
+  for (int i = 0; i * n_ < gains(); ++i) {
+    blocks.push_back({kGains[i].name, kGains[i].kind, n_, 0, options_.*kGains[i].scale});
+  }
+  for (ParameterBlock& b : pd_.parameter_blocks()) blocks.push_back(std::move(b));
+  return blocks;
+}
+
 void Pid::reset() {
+  pd_.reset();
   integral_.setZero();
   derivative_.setZero();
   previous_error_.setZero();
@@ -81,7 +115,7 @@ void Pid::reset() {
 }
 
 const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
-  pd_.compute(reference, measured, options_.kp, zero_, zero_);
+  pd_.compute(reference, measured, options_.kp, zero_, zero_, dt);
   // The derivative of the motor-side error, filtered: y += a (raw - y), a = 1 - exp(-2 pi fc dt).
   if (dt != filter_dt_) {  // the period is fixed in a loop: no exp() per cycle
     filter_dt_ = dt;

@@ -181,16 +181,19 @@ void BSplineTrajectory::sample(double t, TrajectorySample& out) const {
   out.qd = kDegree * c.col(kDegree);
   out.qdd = (kDegree * (kDegree - 1)) * c.col(kDegree);
   out.jerk = (kDegree * (kDegree - 1) * (kDegree - 2)) * c.col(kDegree);
+  out.snap = (kDegree * (kDegree - 1) * (kDegree - 2) * (kDegree - 3)) * c.col(kDegree);
   for (int m = kDegree - 1; m >= 0; --m) {
     out.q = out.q * x + c.col(m);
     if (m >= 1) out.qd = out.qd * x + m * c.col(m);
     if (m >= 2) out.qdd = out.qdd * x + (m * (m - 1)) * c.col(m);
     if (m >= 3) out.jerk = out.jerk * x + (m * (m - 1) * (m - 2)) * c.col(m);
+    if (m >= 4) out.snap = out.snap * x + (m * (m - 1) * (m - 2) * (m - 3)) * c.col(m);
   }
   const double inv_t = 1.0 / duration_;
   out.qd *= inv_t;
   out.qdd *= inv_t * inv_t;
   out.jerk *= inv_t * inv_t * inv_t;
+  out.snap *= inv_t * inv_t * inv_t * inv_t;
 }
 
 std::unique_ptr<Trajectory> BSplineTrajectory::clone() const {

@@ -29,6 +29,7 @@ void QuinticTrajectory::sample(double t, TrajectorySample& out) const {
   out.qd = shape_d * (qf_ - q0_);
   out.qdd = shape_dd * (qf_ - q0_);
   out.jerk = shape_ddd * (qf_ - q0_);
+  out.snap = (360.0 * (2.0 * s - 1.0) * inv_t * inv_t * inv_t * inv_t) * (qf_ - q0_);
 }
 
 std::unique_ptr<Trajectory> QuinticTrajectory::clone() const {

@@ -25,6 +25,7 @@ inline void set_zero_derivatives(TrajectorySample& out, int dof) {
   out.qd.setZero(dof);
   out.qdd.setZero(dof);
   out.jerk.setZero(dof);
+  out.snap.setZero(dof);
 }
 
 // Writes the held end point outside (0, duration); returns whether t lies there.
@@ -42,6 +43,7 @@ inline void resize_sample(TrajectorySample& out, int dof) {
   out.qd.resize(dof);
   out.qdd.resize(dof);
   out.jerk.resize(dof);
+  out.snap.resize(dof);
 }
 
 }  // namespace psofnn::trajectory_detail

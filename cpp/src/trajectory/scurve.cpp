@@ -153,6 +153,7 @@ void SCurveTrajectory::sample(double t, TrajectorySample& out) const {
     out.qd[i] = p.direction * s.qd * c;
     out.qdd[i] = p.direction * s.qdd * c * c;
     out.jerk[i] = p.direction * s.jerk * c * c * c;
+    out.snap[i] = 0.0;  // the jerk is piecewise constant
   }
 }
 

@@ -49,6 +49,7 @@ void ShapedTrajectory::sample(double t, TrajectorySample& out) const {
     out.qd += amplitudes_[i] * delayed.qd;
     out.qdd += amplitudes_[i] * delayed.qdd;
     out.jerk += amplitudes_[i] * delayed.jerk;
+    out.snap += amplitudes_[i] * delayed.snap;
   }
 }
 

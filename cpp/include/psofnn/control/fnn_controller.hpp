@@ -35,6 +35,7 @@ struct FnnControllerOptions {
   double projection_weight_range = 0.2;  //!< [-]
   //! Link-side integral gains, integrated as the Pid's [N m/(rad s)]; empty: no integral action.
   VectorJ ki;
+  CollocatedOptions collocated;  //!< flatness feed-forward, joint-torque feedback, payload estimate
 
   void validate(int dof, const std::string& where = "controller") const;
   bool integral() const { return ki.size() > 0; }
@@ -64,7 +65,9 @@ inline constexpr double kUnlimitedWeightScale = 10.0;
 //! With options().ki the link-side integral of the Pid adds to the command: the network's torque
 //! is a function of the current errors, and the leakage pulls it back to its tuned values, so
 //! alone it leaves a static error under a load it was not tuned for.
-//! parameters(): kp[0..n), kd[0..n), ki[0..n) when configured, learning_rate, then the network's.
+//! options().collocated adds what CollocatedPd describes.
+//! parameters(): kp[0..n), kd[0..n), ki[0..n) when configured, CollocatedPd's (torque_kp,
+//! torque_kd, payload_rate) when configured, learning_rate, then the network's.
 class FnnController final : public Controller {
  public:
   //! The network needs 2 dof inputs and dof outputs; it is copied.
@@ -82,11 +85,14 @@ class FnnController final : public Controller {
   const FuzzyNeuralNetwork& network() const { return network_; }
   //! The network's last output [N m].
   const VectorJ& fnn_torque() const { return fnn_torque_; }
+  //! The payload estimate [kg] (0 without an estimator).
+  double payload() const { return pd_.payload(); }
 
  private:
   void set_projection();
-  // Entries of parameters() before the network's.
-  int head() const { return (options_.integral() ? 3 : 2) * n_ + 1; }
+  // Entries of parameters() before CollocatedPd's, and before the network's.
+  int gains() const { return (options_.integral() ? 3 : 2) * n_; }
+  int head() const { return gains() + pd_.parameter_count() + 1; }
   // Torque scale of output k's weights [N m].
   double weight_scale(int k) const;
 

@@ -22,6 +22,7 @@ struct PidOptions {
   VectorJ link_kd;  //!< link-side derivative gain on qd_ref - qd [N m s/rad]; empty with link_kp
   double derivative_cutoff_hz = 100.0;  //!< first-order filter on the error derivative [Hz]
   bool gravity_feedforward = true;      //!< add g_nom(q_ref) and its spring deflection
+  CollocatedOptions collocated;  //!< flatness feed-forward, joint-torque feedback, payload estimate
 
   //! Throws InvalidInputError naming where + ".<key>" unless the options suit the nominal model.
   void validate(const RobotModel& nominal, const std::string& where = "controller") const;
@@ -38,16 +39,32 @@ struct PidOptions {
 //! through a first-order low-pass. Anti-windup by conditional integration: the integrator stops
 //! while the output is saturated at tau_max and the error would drive it further out.
 //! The optional link-side PD sees what the FNN controller sees (link-side error and rate).
-//! parameters(): kp[0..n), ki[0..n), kd[0..n), then link_kp, link_kd when configured.
-class Pid final : public GainController<PidOptions> {
+//! options.collocated adds what CollocatedPd describes (with the flatness feed-forward, the
+//! feed-forward above is the motor torque of the reference's whole dynamics).
+//! parameters(): kp[0..n), ki[0..n), kd[0..n), then link_kp, link_kd when configured, then
+//! CollocatedPd's (torque_kp, torque_kd, payload_rate) when configured.
+class Pid final : public Controller {
  public:
   Pid(const RobotModel& nominal, const PidOptions& options);
+  int dof() const override { return n_; }
   void reset() override;
   const VectorJ& compute(const TrajectorySample& reference, const Measurement& measured, double dt) override;
+  const Eigen::VectorXd& parameters() const override { return parameters_; }
+  void set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) override;
+  std::vector<ParameterBlock> parameter_blocks() const override;
   ControllerSpec spec() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<Pid>(*this); }
+  const PidOptions& options() const { return options_; }
+  //! The payload estimate [kg] (0 without an estimator).
+  double payload() const { return pd_.payload(); }
 
  private:
+  // Entries of parameters() before CollocatedPd's.
+  int gains() const { return (options_.link_feedback() ? 5 : 3) * n_; }
+
+  int n_;
+  PidOptions options_;
+  Eigen::VectorXd parameters_;
   CollocatedPd pd_;
   VectorJ tau_max_, zero_, integral_, derivative_, previous_error_, tau_;
   bool first_ = true;

@@ -20,6 +20,7 @@ struct TrajectorySample {
   VectorJ qd;    //!< velocity [rad/s]
   VectorJ qdd;   //!< acceleration [rad/s^2]
   VectorJ jerk;  //!< jerk [rad/s^3]
+  VectorJ snap;  //!< snap, the fourth derivative (0 where the jerk is piecewise constant) [rad/s^4]
 };
 
 //! Base of every reference: a rest-to-rest move from start() to goal() over duration(). Before t = 0
