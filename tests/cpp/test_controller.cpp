@@ -335,9 +335,25 @@ TEST(Controllers, OptionValidationNamesTheKey) {
   EXPECT_THROW(FnnController(model, network(3), fnn_options(0.0, vec({1, 1}))), InvalidInputError);
 }
 
+// Every addition of the motor-side law on.
+CollocatedOptions collocated_all() {
+  CollocatedOptions c;
+  c.flatness_feedforward = true;
+  c.torque_kp = vec({0.5, 0.5, 0.5});
+  c.torque_kd = vec({0.01, 0.01, 0.005});
+  c.payload_estimate = true;
+  return c;
+}
+
 TEST(Controllers, ComputeAllocatesNothing) {
   const RobotModel model = paper3();
   Pid pid(model, pid_options());
+  PidOptions all = pid_options();
+  all.collocated = collocated_all();
+  Pid pid_all(model, all);
+  FnnControllerOptions fnn_all_options = fnn_options(0.01, vec({20, 20, 5}));
+  fnn_all_options.collocated = collocated_all();
+  FnnController fnn_all(model, network(3), fnn_all_options);
   ComputedTorque ct(model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})});
   FnnController fnn(model, network(3), fnn_options(0.01));
   FnnController fnn_i(model, network(3), fnn_options(0.01, vec({20, 20, 5})));
@@ -351,7 +367,13 @@ TEST(Controllers, ComputeAllocatesNothing) {
     ct.compute(ref, m, 1e-3);
     fnn.compute(ref, m, 1e-3);
     fnn_i.compute(ref, m, 1e-3);
+    pid_all.compute(ref, m, 1e-3);
+    fnn_all.compute(ref, m, 1e-3);
   }
+  pid_all.set_parameters(pid_all.parameters());
+  pid_all.reset();
+  fnn_all.set_parameters(fnn_all.parameters());
+  fnn_all.reset();
   fnn.set_parameters(p);
   fnn.reset();
   fnn_i.set_parameters(p_i);

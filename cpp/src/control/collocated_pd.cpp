@@ -46,14 +46,18 @@ CollocatedPd::CollocatedPd(const RobotModel& nominal, bool gravity_feedforward, 
   if (options.flatness_feedforward) flatness_.emplace(nominal);
   if (options.payload_estimate) estimator_.emplace(nominal, options.payload_rate, options.payload_max);
   stiffness_.resize(n);
+  damping_.resize(n);
   rotor_.resize(n);
   for (int j = 0; j < n; ++j) {
     stiffness_[j] = nominal.links()[j].flexibility.stiffness;
+    damping_[j] = nominal.links()[j].flexibility.damping;
     rotor_[j] = nominal.links()[j].flexibility.rotor_inertia;
   }
   feedforward.setZero(n);
   feedback.setZero(n);
   motor_error.setZero(n);
+  torque_error_.setZero(n);
+  torque_rate_error_.setZero(n);
 }
 
 void CollocatedPd::reset() {
@@ -84,11 +88,15 @@ void CollocatedPd::compute(const TrajectorySample& reference, const Measurement&
     }
     motor_error[j] = theta_ref - measured.theta[j];
     feedback[j] = kp[j] * motor_error[j] + kd[j] * (thetad_ref - measured.thetad[j]);
-    if (options_.torque_feedback() && k > 0.0) {
-      feedback[j] += options_.torque_kp[j] * k * (deflection - (measured.theta[j] - measured.q[j])) +
-                     options_.torque_kd[j] * k * (deflection_rate - (measured.thetad[j] - measured.qd[j]));
-    }
+    const double rate_error = deflection_rate - (measured.thetad[j] - measured.qd[j]);
+    torque_error_[j] = k * (deflection - (measured.theta[j] - measured.q[j])) + damping_[j] * rate_error;
+    torque_rate_error_[j] = k * rate_error;
   }
+}
+
+double CollocatedPd::torque_feedback(int j, double feedback_torque) const {
+  if (!options_.torque_feedback()) return 0.0;
+  return options_.torque_kp[j] * (feedback_torque + torque_error_[j]) + options_.torque_kd[j] * torque_rate_error_[j];
 }
 
 std::vector<ParameterBlock> CollocatedPd::parameter_blocks() const {

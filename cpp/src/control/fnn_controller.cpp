@@ -143,6 +143,9 @@ const VectorJ& FnnController::compute(const TrajectorySample& reference, const M
   fnn_torque_ = network_.forward(x_);
   pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_, dt);
   tau_ = pd_.feedforward + fnn_torque_ + pd_.feedback;
+  if (pd_.options().torque_feedback()) {
+    for (int j = 0; j < n_; ++j) tau_[j] += pd_.torque_feedback(j, pd_.feedback[j]);
+  }
   if (options_.integral()) {
     for (int j = 0; j < n_; ++j) {
       tau_[j] += integral_term(tau_[j], options_.ki[j], tau_max_[j], x_[j], dt, integral_[j]);

@@ -132,6 +132,7 @@ const VectorJ& Pid::compute(const TrajectorySample& reference, const Measurement
     if (options_.link_feedback()) {
       fixed += options_.link_kp[j] * link_error + options_.link_kd[j] * (reference.qd[j] - measured.qd[j]);
     }
+    fixed += pd_.torque_feedback(j, fixed - pd_.feedforward[j]);
     tau_[j] = fixed + integral_term(fixed, options_.ki[j], tau_max_[j], link_error, dt, integral_[j]);
   }
   tau_ = saturate(tau_, tau_max_);

@@ -37,11 +37,15 @@ struct CollocatedOptions {
 //! rigid one), with tau_ff = g(q_ref) or, with flatness_feedforward, the deflection of
 //! FlatnessFeedforward; the command's parts
 //!   feedforward = g(q_ref), or FlatnessFeedforward's motor torque,
-//!   feedback    = kp (theta_ref - theta) + kd (thetad_ref - thetad)
-//!                 [+ torque_kp (K (theta_ref - q_ref) - K (theta - q))
-//!                  + torque_kd (K (thetad_ref - qd_ref) - K (thetad - qd))],
+//!   feedback    = kp (theta_ref - theta) + kd (thetad_ref - thetad),
 //! thetad_ref = qd_ref (+ the deflection's rate with flatness_feedforward), and the model's tool mass
-//! the payload estimate when configured. Its own searched parameters are torque_kp, torque_kd and
+//! the payload estimate when configured. Joint-torque feedback closes a torque loop around the
+//! spring whose demand is the spring torque the reference needs plus the owner's feedback torque:
+//!   torque_feedback = torque_kp (feedback_torque + tau_J(theta_ref - q_ref) - tau_J(theta - q))
+//!                     + torque_kd (K (thetad_ref - qd_ref) - K (thetad - qd)),
+//! tau_J(delta) = K delta + D delta' the spring's torque,
+//! which makes the rotor look 1 + torque_kp times lighter to the feedback (the DLR joint-torque loop)
+//! while the feedback keeps its gains. Its own searched parameters are torque_kp, torque_kd and
 //! payload_rate, when configured.
 class CollocatedPd {
  public:
@@ -52,6 +56,9 @@ class CollocatedPd {
   //! Fills the members for this cycle, with `extra` [N m] fed through the spring; dt [s].
   void compute(const TrajectorySample& reference, const Measurement& measured, const VectorJ& kp,
                const VectorJ& kd, const VectorJ& extra, double dt);
+  //! The torque loop's share of joint j's command after compute(), given the feedback torque the
+  //! owner adds besides `feedforward` and `extra` [N m]; 0 without torque feedback.
+  double torque_feedback(int j, double feedback_torque) const;
   const CollocatedOptions& options() const { return options_; }
   //! The payload estimate [kg] (0 without an estimator).
   double payload() const { return estimator_ ? estimator_->mass() : 0.0; }
@@ -74,7 +81,8 @@ class CollocatedPd {
   PayloadDynamics dynamics_;
   std::optional<FlatnessFeedforward> flatness_;
   std::optional<PayloadEstimator> estimator_;
-  VectorJ stiffness_, rotor_;  // 0 for rigid joints
+  VectorJ stiffness_, damping_, rotor_;  // 0 for rigid joints
+  VectorJ torque_error_, torque_rate_error_;  // the spring torque's error and K times the deflection rate's [N m, N m/s]
 };
 
 template <typename O>
