@@ -35,6 +35,38 @@ VectorJ gains(const py::object& value, int n, const std::string& name) {
   return joint_vector(value.cast<DoubleArray>(), n, name);
 }
 
+// The motor-side law's additions from a PID's or FNN controller's keywords, named as in a loop config;
+// another keyword is a TypeError naming it.
+CollocatedOptions collocated_from(const py::kwargs& kwargs, int n) {
+  CollocatedOptions c;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = key.cast<std::string>();
+    if (name == "flatness_feedforward") {
+      c.flatness_feedforward = value.cast<bool>();
+    } else if (name == "torque_kp") {
+      c.torque_kp = gains(py::reinterpret_borrow<py::object>(value), n, name);
+    } else if (name == "torque_kd") {
+      c.torque_kd = gains(py::reinterpret_borrow<py::object>(value), n, name);
+    } else if (name == "payload_estimate") {
+      c.payload_estimate = value.cast<bool>();
+    } else if (name == "payload_rate") {
+      c.payload_rate = value.cast<double>();
+    } else if (name == "payload_max") {
+      c.payload_max = value.cast<double>();
+    } else {
+      throw py::type_error("unexpected keyword argument '" + name +
+                           "' (the motor-side law takes flatness_feedforward, torque_kp, torque_kd, payload_estimate, "
+                           "payload_rate, payload_max)");
+    }
+  }
+  return c;
+}
+
+constexpr const char* kCollocatedDoc =
+    "Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the "
+    "spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], "
+    "payload_max [kg] (an online tool payload estimate for the feed-forward).";
+
 // The log's buffers belong to the loop: Python sees them read-only (np.array(view) for a copy).
 py::array read_only(py::array a) {
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
@@ -214,9 +246,11 @@ void expose_controllers(py::module_& m) {
   py::class_<Pid, Controller>(m, "Pid",
                               "Per-joint PID: motor-side P and D, link-side I, optional link-side PD, anti-windup.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, const py::object& ki,
-                       double cutoff, bool gravity, const py::object& link_kp, const py::object& link_kd) {
+                       double cutoff, bool gravity, const py::object& link_kp, const py::object& link_kd,
+                       const py::kwargs& collocated) {
              const int n = robot.model().dof();
              PidOptions o;
+             o.collocated = collocated_from(collocated, n);
              o.kp = gains(kp, n, "kp");
              o.ki = gains(ki, n, "ki");
              o.kd = gains(kd, n, "kd");
@@ -230,7 +264,9 @@ void expose_controllers(py::module_& m) {
            }),
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("ki") = 0.0,
            py::arg("derivative_cutoff_hz") = PidOptions().derivative_cutoff_hz,
-           py::arg("gravity_feedforward") = PidOptions().gravity_feedforward, py::arg("link_kp") = py::none(), py::arg("link_kd") = py::none());
+           py::arg("gravity_feedforward") = PidOptions().gravity_feedforward, py::arg("link_kp") = py::none(),
+           py::arg("link_kd") = py::none(), kCollocatedDoc)
+      .def_property_readonly("payload", &Pid::payload, "The payload estimate [kg] (0 without an estimator).");
 
   py::class_<ComputedTorque, Controller>(m, "ComputedTorque",
                                          "Computed torque on the nominal model, through the motor when flexible.")
@@ -245,14 +281,18 @@ void expose_controllers(py::module_& m) {
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("motor_kp") = py::none(),
            py::arg("motor_kd") = py::none());
 
+  static const std::string fnn_doc =
+      "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
+      "ki: link-side integral gains [N m/(rad s)] (None: no integral action). " + std::string(kCollocatedDoc);
   py::class_<FnnController, Controller>(m, "FnnController",
                                         "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
                        const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
                        bool gravity, const std::optional<LearningRule>& learning, bool projection,
-                       const py::object& ki) {
+                       const py::object& ki, const py::kwargs& collocated) {
              const int n = robot.model().dof();
              FnnControllerOptions o;
+             o.collocated = collocated_from(collocated, n);
              o.kp = gains(kp, n, "kp");
              o.kd = gains(kd, n, "kd");
              o.learning_rate = learning_rate;
@@ -272,9 +312,8 @@ void expose_controllers(py::module_& m) {
            py::arg("error_range") = FnnNetworkOptions().error_range, py::arg("rate_range") = FnnNetworkOptions().rate_range,
            py::arg("gravity_feedforward") = FnnControllerOptions().gravity_feedforward, py::arg("learning") = py::none(),
            py::arg("projection") = FnnControllerOptions().projection,
-           py::arg("ki") = py::none(),
-           "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
-           "ki: link-side integral gains [N m/(rad s)] (None: no integral action)")
+           py::arg("ki") = py::none(), fnn_doc.c_str())
+      .def_property_readonly("payload", &FnnController::payload, "The payload estimate [kg] (0 without an estimator).")
       .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
                              "The network's last output [N m].")
       .def_property_readonly("network_parameters",

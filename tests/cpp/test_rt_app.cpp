@@ -52,7 +52,7 @@ class RtApp : public ::testing::Test {
 };
 
 TEST_F(RtApp, SameLogAsTheLibraryBitForBit) {
-  for (const std::string name : {"paper3_fnn.yaml", "paper3_ct.yaml"}) {
+  for (const std::string name : {"paper3_fnn.yaml", "paper3_ct.yaml", "paper3_fnn_model.yaml"}) {
     SCOPED_TRACE(name);
     const std::string config = testing::data_path("control/" + name);
     const fs::path csv = dir_ / "log.csv";

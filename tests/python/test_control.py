@@ -1,5 +1,6 @@
 """Control layer from Python: loops, zero-copy logs, metrics, faults, psofnn_rt parity, bad input."""
 import math
+import re
 import signal
 import subprocess
 import time
@@ -60,7 +61,7 @@ def test_fnn_integral_action_removes_the_static_error_of_an_unmodelled_payload(r
 
 
 def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_config, assert_same_log):
-    for config in (control_config("paper3_fnn"), control_config("paper3_ct")):
+    for config in (control_config("paper3_fnn"), control_config("paper3_ct"), control_config("paper3_fnn_model")):
         csv = tmp_path / "log.csv"
         done = subprocess.run([str(psofnn_rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
         assert done.returncode == 0, done.stderr
@@ -305,3 +306,21 @@ def test_psofnn_rt_steps_bounds_and_halt_message(control_config, psofnn_rt, tmp_
     done = subprocess.run([str(psofnn_rt), str(config)], capture_output=True, text=True, check=False)
     assert done.returncode == 1, done.stderr
     assert "plant_diverged" in done.stdout and "halted" in done.stdout and "ran on" not in done.stdout
+
+
+def test_the_motor_side_laws_keywords_build_its_additions_and_name_a_bad_one(robot):
+    pid = pf.Pid(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], flatness_feedforward=True, torque_kp=0.5,
+                 torque_kd=[0.01, 0.01, 0.005], payload_estimate=True, payload_rate=3.0)
+    assert pid.parameter_names[-7:] == ["torque_kp[0]", "torque_kp[1]", "torque_kp[2]", "torque_kd[0]",
+                                        "torque_kd[1]", "torque_kd[2]", "payload_rate"]
+    assert pid.parameters[-1] == 3.0 and pid.payload == 0.0
+    fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], payload_estimate=True)
+    assert fnn.parameter_names[6] == "payload_rate"
+    with pytest.raises(TypeError, match="unexpected keyword argument 'torque_k'"):
+        pf.Pid(robot, kp=1.0, kd=0.1, torque_k=1.0)
+    with pytest.raises(ValueError, match=re.escape("controller.torque_kd: must be given together with torque_kp")):
+        pf.Pid(robot, kp=1.0, kd=0.1, torque_kp=1.0)
+    with pytest.raises(ValueError, match=re.escape("controller.payload_max: must be finite and > 0 [kg], got -1")):
+        pf.FnnController(robot, kp=1.0, kd=0.1, payload_estimate=True, payload_max=-1.0)
+    options = pf.PidOptions(flatness_feedforward=True, payload_rate=4.0)
+    assert options.flatness_feedforward and options.payload_rate == 4.0 and options.torque_kp is None

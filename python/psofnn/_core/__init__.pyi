@@ -632,6 +632,14 @@ class PidOptions:
     def derivative_cutoff_hz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def flatness_feedforward(self) -> bool:
+        """
+        feed the reference's inverse dynamics through the spring
+        """
+    @flatness_feedforward.setter
+    def flatness_feedforward(self, arg1: bool) -> None:
+        ...
+    @property
     def gravity_feedforward(self) -> bool:
         """
         add g_nom(q_ref) and its spring deflection
@@ -678,6 +686,46 @@ class PidOptions:
         """
     @link_kp.setter
     def link_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def payload_estimate(self) -> bool:
+        """
+        estimate a tool payload online for the feed-forward
+        """
+    @payload_estimate.setter
+    def payload_estimate(self, arg1: bool) -> None:
+        ...
+    @property
+    def payload_max(self) -> float:
+        """
+        the payload estimate's upper bound [kg]
+        """
+    @payload_max.setter
+    def payload_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload_rate(self) -> float:
+        """
+        the payload estimator's bandwidth [1/s]
+        """
+    @payload_rate.setter
+    def payload_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint-torque rate feedback gain [s]; given with torque_kp
+        """
+    @torque_kd.setter
+    def torque_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def torque_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint-torque feedback gain [-]; None: none
+        """
+    @torque_kp.setter
+    def torque_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
 class ComputedTorqueOptions:
     """
@@ -728,6 +776,14 @@ class FnnControllerOptions:
     def __repr__(self) -> str:
         ...
     @property
+    def flatness_feedforward(self) -> bool:
+        """
+        feed the reference's inverse dynamics through the spring
+        """
+    @flatness_feedforward.setter
+    def flatness_feedforward(self, arg1: bool) -> None:
+        ...
+    @property
     def gravity_feedforward(self) -> bool:
         """
         add g_nom(q_ref) and its spring deflection
@@ -776,6 +832,30 @@ class FnnControllerOptions:
     def learning_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def payload_estimate(self) -> bool:
+        """
+        estimate a tool payload online for the feed-forward
+        """
+    @payload_estimate.setter
+    def payload_estimate(self, arg1: bool) -> None:
+        ...
+    @property
+    def payload_max(self) -> float:
+        """
+        the payload estimate's upper bound [kg]
+        """
+    @payload_max.setter
+    def payload_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def payload_rate(self) -> float:
+        """
+        the payload estimator's bandwidth [1/s]
+        """
+    @payload_rate.setter
+    def payload_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def projection(self) -> bool:
         """
         project the learned network onto its box
@@ -790,6 +870,22 @@ class FnnControllerOptions:
         """
     @projection_weight_range.setter
     def projection_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint-torque rate feedback gain [s]; given with torque_kp
+        """
+    @torque_kd.setter
+    def torque_kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def torque_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint-torque feedback gain [-]; None: none
+        """
+    @torque_kp.setter
+    def torque_kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
         ...
 class FnnNetworkOptions:
     """
@@ -1297,8 +1393,15 @@ class Pid(Controller):
     """
     Per-joint PID: motor-side P and D, link-side I, optional link-side PD, anti-windup.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, ki: typing.Any = 0.0, derivative_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 100.0, gravity_feedforward: bool = True, link_kp: typing.Any = None, link_kd: typing.Any = None) -> None:
-        ...
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, ki: typing.Any = 0.0, derivative_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 100.0, gravity_feedforward: bool = True, link_kp: typing.Any = None, link_kd: typing.Any = None, **kwargs) -> None:
+        """
+        Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
+        """
+    @property
+    def payload(self) -> float:
+        """
+        The payload estimate [kg] (0 without an estimator).
+        """
 class ComputedTorque(Controller):
     """
     Computed torque on the nominal model, through the motor when flexible.
@@ -1309,9 +1412,9 @@ class FnnController(Controller):
     """
     Collocated PD plus the FNN's torque, learning by feedback-error learning.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None) -> None:
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None, **kwargs) -> None:
         """
-        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action)
+        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action). Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
         """
     @property
     def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -1322,6 +1425,11 @@ class FnnController(Controller):
     def network_parameters(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The live (learned) network parameters.
+        """
+    @property
+    def payload(self) -> float:
+        """
+        The payload estimate [kg] (0 without an estimator).
         """
 class FaultCode:
     """
