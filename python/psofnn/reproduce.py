@@ -78,8 +78,17 @@ COMPARISON_RULE = ("PSO-NN is better than a baseline on a quantity when its medi
                    "claim or goal can be met.")
 
 Method = collections.namedtuple("Method", "key method label role options", defaults=((),))
+#: The motor-side law's additions (CollocatedPd): the flatness feed-forward through the spring,
+#: joint-torque feedback whose gains start at 0, and the payload estimate, for controller `owner`
+#: (the PlannerOptions field "pid" or "fnn"); the PSO searches the torque gains and the estimator's rate.
+def _model_based(owner):
+    return ((f"{owner}.flatness_feedforward", True), (f"{owner}.torque_kp", 0.0), (f"{owner}.torque_kd", 0.0),
+            (f"{owner}.payload_estimate", True))
+
+
 #: Every method of the study: (key, PlannerOptions.method: a preset or controller+reference, label, role,
-#: other PlannerOptions as (name, value) pairs).
+#: other PlannerOptions as (name, value) pairs; a dotted name sets a field of a nested option, and a
+#: number for a joint vector stands for every joint).
 STUDY = (
     Method("pso_nn", "pso_nn", "PSO-NN (FNN + B-spline shaping)", "proposed"),
     Method("pso_nn_integral", "pso_nn", "PSO-NN + link-side integral", "variant", (("fnn_integral", True),)),
@@ -90,6 +99,10 @@ STUDY = (
     Method("computed_torque_shaped", "computed_torque+bspline", "computed torque + B-spline shaping", "baseline"),
     Method("scurve", "scurve", "S-curve + PID", "baseline"),
     Method("zvd", "zvd", "ZVD-shaped quintic + PID", "baseline"),
+    Method("pid_model", "pid", "PID + model: flatness feed-forward, torque feedback, payload estimate", "baseline",
+           _model_based("pid")),
+    Method("pso_nn_model", "pso_nn", "PSO-NN + model: flatness feed-forward, torque feedback, payload estimate",
+           "variant", _model_based("fnn")),
     Method("fnn", "fnn", "ablation: FNN without PSO (untuned)", "ablation"),
 )
 LABELS = {m.key: m.label for m in STUDY}
@@ -119,9 +132,19 @@ def _robot(scenario):
 
 def _options(cell):
     m = _BY_KEY[cell["key"]]
+    flat = {name: value for name, value in m.options if "." not in name}
     options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
                              pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
-                             stall_tolerance=cell["stall_tolerance"], **dict(m.options))
+                             stall_tolerance=cell["stall_tolerance"], **flat)
+    dof = len(SCENARIOS[cell["scenario"]]["move"]["q_start"])
+    for name, value in m.options:
+        if "." in name:
+            owner, field = name.split(".")
+            nested = getattr(options, owner)
+            current = getattr(nested, field)
+            if isinstance(value, float) and (current is None or isinstance(current, np.ndarray)):  # a joint vector
+                value = [value] * dof
+            setattr(nested, field, value)
     # The untuned ablation has no search, so a tuning set would only multiply its one run.
     if m.role != "ablation":
         options.family.count = cell["tuning_scenarios"]

@@ -142,17 +142,17 @@ TEST(PayloadEstimator, StaysBoundedUnderFailedSensors) {
   const VectorJ g = Dynamics(model.with_tool_payload(0.2)).gravity_torques(q);
   Measurement m{q, zero, q, zero};
   for (int j = 0; j < 3; ++j) m.theta[j] += g[j] / model.links()[j].flexibility.stiffness;
-  for (int k = 0; k < 2000; ++k) estimator.update(m, zero, 1e-3);
+  for (int k = 0; k < 2000; ++k) estimator.update(m, 1e-3);
   EXPECT_NEAR(estimator.mass(), 0.2, 1e-9);
   Measurement bad = m;
   bad.theta[1] = std::nan("");
-  for (int k = 0; k < 100; ++k) EXPECT_EQ(estimator.update(bad, zero, 1e-3), estimator.mass());
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(estimator.update(bad, 1e-3), estimator.mass());
   EXPECT_NEAR(estimator.mass(), 0.2, 1e-9);
   // A stuck motor encoder far from the link: the estimate runs to a bound and stays there.
   for (double offset : {1.0, -1.0}) {
     bad = m;
     bad.theta[1] += offset;
-    for (int k = 0; k < 2000; ++k) estimator.update(bad, zero, 1e-3);
+    for (int k = 0; k < 2000; ++k) estimator.update(bad, 1e-3);
     EXPECT_EQ(estimator.mass(), offset > 0 ? 0.5 : 0.0);
   }
   estimator.reset();

@@ -62,6 +62,11 @@ def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     controllers = {key: yaml.safe_load((quick / f"plan_{key}.yaml").read_text())["controller"]
                    for key in ("pso_nn", "pso_nn_integral")}
     assert "ki" not in controllers["pso_nn"] and len(controllers["pso_nn_integral"]["ki"]) == 3
+    # The model-based methods' plans carry the motor-side law's additions, with searched torque gains.
+    for key in ("pid_model", "pso_nn_model"):
+        c = yaml.safe_load((quick / f"plan_{key}.yaml").read_text())["controller"]
+        assert c["flatness_feedforward"] and c["payload_estimate"] and len(c["torque_kp"]) == 3, c
+        assert "payload_rate" in c and "flatness_feedforward" not in controllers["pso_nn"]
     plan = pf.Plan.load(str(quick / "plan_pid_link.yaml"))
     assert plan.method == "pid_link"
     with open(quick / "results.csv") as f:
@@ -421,3 +426,14 @@ def test_cli_bench_times_one_and_two_threads(capsys):
     assert cli.main(["bench", "--particles", "2", "--iterations", "1", "--repeats", "1"]) == 0
     out = capsys.readouterr().out
     assert '"evaluations_per_s"' in out and "the speed of 1" in out
+
+
+def test_model_based_methods_turn_on_the_motor_side_laws_additions_for_every_arm():
+    for scenario, dof in (("paper3", 3), ("arm7_flex", 7)):
+        cell = {"key": "pso_nn_model", "particles": 2, "iterations": 1, "seed": 0, "stall_iterations": 0,
+                "stall_tolerance": 0.0, "tuning_scenarios": 1, "scenario": scenario}
+        fnn = reproduce._options(cell).fnn
+        assert fnn.flatness_feedforward and fnn.payload_estimate
+        assert list(fnn.torque_kp) == list(fnn.torque_kd) == [0.0] * dof
+        assert fnn.learning_rate == pf.PlannerOptions().fnn.learning_rate  # the other fields keep their defaults
+        assert not reproduce._options(dict(cell, key="pso_nn")).fnn.flatness_feedforward

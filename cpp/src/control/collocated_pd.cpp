@@ -66,7 +66,7 @@ void CollocatedPd::reset() {
 
 void CollocatedPd::compute(const TrajectorySample& reference, const Measurement& measured, const VectorJ& kp,
                            const VectorJ& kd, const VectorJ& extra, double dt) {
-  const double mass = estimator_ ? estimator_->update(measured, reference.qdd, dt) : 0.0;
+  const double mass = estimator_ ? estimator_->update(measured, dt) : 0.0;
   if (flatness_) {
     flatness_->compute(reference, mass);
     feedforward = flatness_->motor_torque;
@@ -95,7 +95,7 @@ void CollocatedPd::compute(const TrajectorySample& reference, const Measurement&
 }
 
 double CollocatedPd::torque_feedback(int j, double feedback_torque) const {
-  if (!options_.torque_feedback()) return 0.0;
+  if (!options_.torque_feedback() || stiffness_[j] <= 0.0) return 0.0;
   return options_.torque_kp[j] * (feedback_torque + torque_error_[j]) + options_.torque_kd[j] * torque_rate_error_[j];
 }
 
@@ -103,9 +103,13 @@ std::vector<ParameterBlock> CollocatedPd::parameter_blocks() const {
   std::vector<ParameterBlock> blocks;
   const int n = dof();
   if (options_.torque_feedback()) {
-    VectorJ period(n);
-    for (int j = 0; j < n; ++j) period[j] = stiffness_[j] > 0.0 ? std::sqrt(rotor_[j] / stiffness_[j]) : 0.0;
-    blocks.push_back({"torque_kp", ParameterKind::Gain, n, 0, VectorJ::Constant(n, kTorqueGainScale)});
+    // A rigid joint has no spring: its box is [0, 0].
+    VectorJ flexible(n), period(n);
+    for (int j = 0; j < n; ++j) {
+      flexible[j] = stiffness_[j] > 0.0 ? 1.0 : 0.0;
+      period[j] = stiffness_[j] > 0.0 ? std::sqrt(rotor_[j] / stiffness_[j]) : 0.0;
+    }
+    blocks.push_back({"torque_kp", ParameterKind::Gain, n, 0, kTorqueGainScale * flexible});
     blocks.push_back({"torque_kd", ParameterKind::Gain, n, 0, kTorqueGainScale * period});
   }
   if (estimator_) blocks.push_back({"payload_rate", ParameterKind::Gain, 0, 0, Eigen::VectorXd::Constant(1, options_.payload_rate)});

@@ -36,6 +36,9 @@ Planner::Planner(const RobotModel& robot, PlannerOptions options)
     : model_(std::make_shared<const RobotModel>(options.flexible ? robot : robot.rigid())),
       options_(std::move(options)) {
   options_.validate(model_->dof());
+  // The motor-side law's additions depend on the model (a flexible joint to measure through).
+  options_.pid.collocated.validate(*model_, "pid");
+  options_.fnn.collocated.validate(*model_, "fnn");
 }
 
 PidOptions Planner::default_gains(const Eigen::Ref<const Eigen::VectorXd>& q_start) const {
