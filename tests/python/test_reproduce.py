@@ -66,7 +66,8 @@ def test_reproduce_writes_runnable_plans_and_a_summary(quick):
     for key in ("pid_model", "pso_nn_model"):
         c = yaml.safe_load((quick / f"plan_{key}.yaml").read_text())["controller"]
         assert c["flatness_feedforward"] and c["payload_estimate"] and len(c["torque_kp"]) == 3, c
-        assert "payload_rate" in c and "flatness_feedforward" not in controllers["pso_nn"]
+        assert "flatness_feedforward" not in controllers["pso_nn"]
+        assert "payload_rate" in pf.Plan.load(str(quick / f"plan_{key}.yaml")).controller.parameter_names
     plan = pf.Plan.load(str(quick / "plan_pid_link.yaml"))
     assert plan.method == "pid_link"
     with open(quick / "results.csv") as f:
@@ -138,8 +139,8 @@ def test_reproduce_reports_the_held_out_ratios_recomputed_from_its_csv(quick):
         assert methods[method][mkey][skey]["per_seed"][seed] == pytest.approx(value, rel=1e-9)
     # the goals' medians are those of the recomputed ratios; at two seeds no goal and no claim is met
     entries = summary["held_out_goals"]["entries"]
-    assert [e["key"] for e in entries] == ["pso_nn", "pso_nn_integral", "per_case_best"]
-    for e in entries[:2]:
+    assert [e["key"] for e in entries] == ["pso_nn", "pso_nn_integral", "pso_nn_model", "per_case_best"]
+    for e in entries[:3]:
         for mkey, skey, factor in reproduce.HELD_OUT_GOALS:
             goal = e["goals"][f"{mkey}_{skey}"]
             values = [recomputed[e["key"], seed, mkey, skey] for seed in summary["seeds"]]
