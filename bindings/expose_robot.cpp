@@ -1,6 +1,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <utility>
@@ -101,6 +102,36 @@ const Field<JointSprings, VectorJ> kSpringFields[] = {{"stiffness", &JointSpring
                                                       {"damping", &JointSprings::damping},
                                                       {"rotor_inertia", &JointSprings::rotor_inertia}};
 
+const Field<JointFlexibility, double> kFlexibilityFields[] = {{"stiffness", &JointFlexibility::stiffness},
+                                                              {"damping", &JointFlexibility::damping},
+                                                              {"rotor_inertia", &JointFlexibility::rotor_inertia}};
+
+// Each joint's `Part` (its flexibility or limits) with the keywords' fields replaced: a number stands for
+// every joint, an array holds one value per joint; the robot's values stay where a keyword is absent.
+// Another keyword is a TypeError naming it; the model's checks name the joint and the field.
+template <typename Part, std::size_t N>
+std::vector<Part> replaced(const RobotModel& model, Part LinkSpec::*part, const Field<Part, double> (&fields)[N],
+                           const py::kwargs& kwargs) {
+  std::vector<Part> parts;
+  for (const LinkSpec& link : model.links()) parts.push_back(link.*part);
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::cast<std::string>(key);
+    const auto field = std::find_if(std::begin(fields), std::end(fields),
+                                    [&](const auto& f) { return name == f.first; });
+    if (field == std::end(fields)) {
+      std::string known;
+      for (const auto& f : fields) known += std::string(known.empty() ? "" : ", ") + f.first;
+      throw py::type_error("unexpected keyword argument '" + name + "' (known: " + known + ")");
+    }
+    const int n = model.dof();
+    const VectorJ values = py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)
+                               ? VectorJ(VectorJ::Constant(n, py::cast<double>(value)))
+                               : joint_vector(py::cast<DoubleArray>(value), n, name);
+    for (int j = 0; j < n; ++j) parts[j].*(field->second) = values[j];
+  }
+  return parts;
+}
+
 }  // namespace
 
 void expose_robot(py::module_& m) {
@@ -152,6 +183,22 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def("with_payload", [](const PyRobot& r, double mass) { return PyRobot(r.model().with_tool_payload(mass)); },
            py::arg("mass"), "A copy with a point mass [kg] at the tool point.")
       .def("rigid", [](const PyRobot& r) { return PyRobot(r.model().rigid()); }, "A copy without joint flexibility.")
+      .def(
+          "with_flexibility",
+          [](const PyRobot& r, const py::kwargs& kwargs) {
+            return PyRobot(r.model().with_flexibility(
+                replaced(r.model(), &LinkSpec::flexibility, kFlexibilityFields, kwargs)));
+          },
+          "A copy with joint flexibility replaced: stiffness [N m/rad], damping [N m s/rad], rotor_inertia "
+          "[kg m^2], each a number for every joint or one value per joint (absent: the robot's). A stiffness of "
+          "0 makes a joint rigid; a flexible joint needs a rotor inertia > 0.")
+      .def(
+          "with_limits",
+          [](const PyRobot& r, const py::kwargs& kwargs) {
+            return PyRobot(r.model().with_limits(replaced(r.model(), &LinkSpec::limits, kLimitFields, kwargs)));
+          },
+          "A copy with joint limits replaced: q_min, q_max, qd_max, qdd_max, jerk_max, tau_max, each a number "
+          "for every joint or one value per joint (absent: the robot's; inf: unlimited).")
       .def(
           "link_pose",
           [](PyRobot& r, const DoubleArray& q, int i) {

@@ -35,19 +35,21 @@ Eigen::MatrixXd matrix_arg(const std::optional<DoubleArray>& array, Eigen::Index
   return rows_of(*array);
 }
 
-py::dict named(py::array q, py::array qd, py::array qdd, py::array jerk) {
-  py::dict out;
-  out["q"] = q;
-  out["qd"] = qd;
-  out["qdd"] = qdd;
-  out["jerk"] = jerk;
-  return out;
+// The derivatives of a sample, in TrajectorySample's order.
+constexpr const char* kDerivatives[] = {"q", "qd", "qdd", "jerk", "snap"};
+constexpr int kParts = 5;
+
+const VectorJ* part(const TrajectorySample& s, int p) {
+  const VectorJ* parts[kParts] = {&s.q, &s.qd, &s.qdd, &s.jerk, &s.snap};
+  return parts[p];
 }
 
 py::dict sample_dict(const Trajectory& traj, double t) {
   TrajectorySample s;
   traj.sample(t, s);
-  return named(to_array(s.q), to_array(s.qd), to_array(s.qdd), to_array(s.jerk));
+  py::dict out;
+  for (int p = 0; p < kParts; ++p) out[kDerivatives[p]] = to_array(*part(s, p));
+  return out;
 }
 
 py::dict sample_many(const Trajectory& traj, const DoubleArray& times) {
@@ -59,16 +61,20 @@ py::dict sample_many(const Trajectory& traj, const DoubleArray& times) {
   }
   const auto k = static_cast<py::ssize_t>(t.size());
   const int n = traj.dof();
-  py::array_t<double> q({k, py::ssize_t{n}}), qd({k, py::ssize_t{n}}), qdd({k, py::ssize_t{n}}),
-      jerk({k, py::ssize_t{n}});
-  double* rows[4] = {q.mutable_data(), qd.mutable_data(), qdd.mutable_data(), jerk.mutable_data()};
+  std::vector<py::array_t<double>> arrays;
+  std::vector<double*> rows;
+  for (int p = 0; p < kParts; ++p) {
+    arrays.emplace_back(std::vector<py::ssize_t>{k, py::ssize_t{n}});
+    rows.push_back(arrays.back().mutable_data());
+  }
   TrajectorySample s;
   for (py::ssize_t i = 0; i < k; ++i) {
     traj.sample(t[i], s);
-    const VectorJ* parts[4] = {&s.q, &s.qd, &s.qdd, &s.jerk};
-    for (int p = 0; p < 4; ++p) rows[p] = std::copy(parts[p]->data(), parts[p]->data() + n, rows[p]);
+    for (int p = 0; p < kParts; ++p) rows[p] = std::copy(part(s, p)->data(), part(s, p)->data() + n, rows[p]);
   }
-  return named(q, qd, qdd, jerk);
+  py::dict out;
+  for (int p = 0; p < kParts; ++p) out[kDerivatives[p]] = arrays[p];
+  return out;
 }
 
 std::string format_vector(const VectorJ& v) {
@@ -118,9 +124,9 @@ void expose_trajectory(py::module_& m) {
       .def_property_readonly("dof", &Trajectory::dof)
       .def_property_readonly("duration", &Trajectory::duration, "Move duration [s].")
       .def("sample", &sample_dict, py::arg("t"),
-           "Sample at time t [s]: dict of q, qd, qdd, jerk arrays (length dof).")
+           "Sample at time t [s]: dict of q, qd, qdd, jerk, snap arrays (length dof).")
       .def("sample_many", &sample_many, py::arg("times"),
-           "Sample at each of k times [s]: dict of q, qd, qdd, jerk arrays (k x dof).")
+           "Sample at each of k times [s]: dict of q, qd, qdd, jerk, snap arrays (k x dof).")
       .def("clone", &Trajectory::clone, "Independent copy.");
 
   py::class_<QuinticTrajectory, Trajectory>(m, "QuinticTrajectory",

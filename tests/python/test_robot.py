@@ -227,3 +227,23 @@ def test_error_messages_with_bytes_that_are_not_utf8(tmp_path):
     path.write_bytes(b"name: x\n\xff\xfe: 1\n")
     with pytest.raises(ValueError, match=r"\\xff\\xfe: unknown key"):
         pf.Robot.from_yaml(str(path))
+
+
+def test_with_flexibility_and_with_limits_replace_what_they_name_and_check_it():
+    robot = pf.robots.paper3()
+    flexible = robot.rigid().with_flexibility(stiffness=[40.0, 30.0, 0.0], damping=0.01, rotor_inertia=0.01)
+    assert list(flexible.flexibility["stiffness"]) == [40.0, 30.0, 0.0] and flexible.is_flexible
+    assert list(flexible.flexibility["damping"]) == [0.01] * 3
+    limited = robot.with_limits(qdd_max=10.0, jerk_max=[100.0, 200.0, 300.0])
+    assert list(limited.limits["jerk_max"]) == [100.0, 200.0, 300.0] and list(limited.limits["qdd_max"]) == [10.0] * 3
+    np.testing.assert_array_equal(limited.limits["tau_max"], robot.limits["tau_max"])  # the rest stays
+    with pytest.raises(TypeError, match="unexpected keyword argument 'stifness' \\(known: stiffness, damping"):
+        robot.with_flexibility(stifness=1.0)
+    with pytest.raises(ValueError, match=r"links\[1\].*stiffness.*must be >= 0"):
+        robot.with_flexibility(stiffness=[40.0, -1.0, 8.0])
+    with pytest.raises(ValueError, match="rotor_inertia"):
+        robot.rigid().with_flexibility(stiffness=10.0)
+    with pytest.raises(ValueError, match="q_min: must not exceed q_max"):
+        robot.with_limits(q_min=1.0, q_max=0.0)
+    with pytest.raises(ValueError, match="jerk_max"):
+        robot.with_limits(jerk_max=[1.0, 2.0])

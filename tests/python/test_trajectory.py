@@ -32,7 +32,7 @@ def family():
 def test_sample_gives_dof_arrays_and_sample_many_matches_it():
     for traj in family().values():
         one = traj.sample(0.4)
-        assert sorted(one) == ["jerk", "q", "qd", "qdd"]
+        assert sorted(one) == ["jerk", "q", "qd", "qdd", "snap"]
         assert all(v.shape == (3,) and v.dtype == np.float64 for v in one.values())
         times = np.linspace(-0.5, traj.duration + 0.5, 41)
         many = traj.sample_many(times)
@@ -46,14 +46,14 @@ def test_holds_start_before_zero_and_goal_after_duration():
     for traj in family().values():
         many = traj.sample_many(np.array([-1.0, 0.0, traj.duration, traj.duration + 1.0]))
         np.testing.assert_array_equal(many["q"], [Q0, Q0, QF, QF])
-        for key in ("qd", "qdd", "jerk"):
+        for key in ("qd", "qdd", "jerk", "snap"):
             assert not many[key].any()
 
 
 def test_derivatives_match_central_differences():
-    # Step h = 1e-5 T; tolerance 1e-6 of each derivative's peak; points where the derivative
-    # itself has a kink or a step (S-curve phase switches, shaped quintic jerk) are skipped.
-    names = ["q", "qd", "qdd", "jerk"]
+    # Step h = 1e-5 T; tolerance 1e-6 of each derivative's peak, up to the snap; points where a
+    # derivative has a kink or a step (S-curve phase switches, shaped quintic jerk) are skipped.
+    names = ["q", "qd", "qdd", "jerk", "snap"]
     rng = np.random.default_rng(3)
     for name, traj in family().items():
         h = 1e-5 * traj.duration
@@ -62,7 +62,10 @@ def test_derivatives_match_central_differences():
         grid = traj.sample_many(np.linspace(0.0, traj.duration, 20001))
         for lower, upper in zip(names, names[1:]):
             scale = np.maximum(np.abs(grid[upper]).max(axis=0), 1e-9)
-            smooth = np.abs(after[upper] - 2 * at[upper] + before[upper]) <= 1e-6 * scale
+            lower_scale = np.maximum(np.abs(grid[lower]).max(axis=0), 1e-9)
+            # A step of the lower derivative (the S-curve's jerk, whose snap is 0) is not smooth either.
+            smooth = ((np.abs(after[upper] - 2 * at[upper] + before[upper]) <= 1e-6 * scale)
+                      & (np.abs(after[lower] - 2 * at[lower] + before[lower]) <= 1e-6 * lower_scale))
             assert smooth.mean() > 0.97, (name, upper)
             difference = (after[lower] - before[lower]) / (2 * h)
             error = np.abs(difference - at[upper])[smooth]

@@ -358,6 +358,14 @@ class Robot:
         """
         Robot file text (DH robots).
         """
+    def with_flexibility(self, **kwargs) -> Robot:
+        """
+        A copy with joint flexibility replaced: stiffness [N m/rad], damping [N m s/rad], rotor_inertia [kg m^2], each a number for every joint or one value per joint (absent: the robot's). A stiffness of 0 makes a joint rigid; a flexible joint needs a rotor inertia > 0.
+        """
+    def with_limits(self, **kwargs) -> Robot:
+        """
+        A copy with joint limits replaced: q_min, q_max, qd_max, qdd_max, jerk_max, tau_max, each a number for every joint or one value per joint (absent: the robot's; inf: unlimited).
+        """
     def with_payload(self, mass: typing.SupportsFloat | typing.SupportsIndex) -> Robot:
         """
         A copy with a point mass [kg] at the tool point.
@@ -406,11 +414,11 @@ class Trajectory:
         """
     def sample(self, t: typing.SupportsFloat | typing.SupportsIndex) -> dict:
         """
-        Sample at time t [s]: dict of q, qd, qdd, jerk arrays (length dof).
+        Sample at time t [s]: dict of q, qd, qdd, jerk, snap arrays (length dof).
         """
     def sample_many(self, times: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> dict:
         """
-        Sample at each of k times [s]: dict of q, qd, qdd, jerk arrays (k x dof).
+        Sample at each of k times [s]: dict of q, qd, qdd, jerk, snap arrays (k x dof).
         """
     @property
     def dof(self) -> int:
