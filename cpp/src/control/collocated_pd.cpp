@@ -41,18 +41,10 @@ void CollocatedOptions::validate(const RobotModel& nominal, const std::string& w
 }
 
 CollocatedPd::CollocatedPd(const RobotModel& nominal, bool gravity_feedforward, const CollocatedOptions& options)
-    : gravity_feedforward_(gravity_feedforward), options_(options), dynamics_(nominal) {
+    : gravity_feedforward_(gravity_feedforward), options_(options), dynamics_(nominal), springs_(nominal.springs()) {
   const int n = nominal.dof();
   if (options.flatness_feedforward) flatness_.emplace(nominal);
   if (options.payload_estimate) estimator_.emplace(nominal, options.payload_rate, options.payload_max);
-  stiffness_.resize(n);
-  damping_.resize(n);
-  rotor_.resize(n);
-  for (int j = 0; j < n; ++j) {
-    stiffness_[j] = nominal.links()[j].flexibility.stiffness;
-    damping_[j] = nominal.links()[j].flexibility.damping;
-    rotor_[j] = nominal.links()[j].flexibility.rotor_inertia;
-  }
   feedforward.setZero(n);
   feedback.setZero(n);
   motor_error.setZero(n);
@@ -76,9 +68,9 @@ void CollocatedPd::compute(const TrajectorySample& reference, const Measurement&
     feedforward.setZero();
   }
   for (int j = 0; j < dof(); ++j) {
-    const double k = stiffness_[j];
+    const double k = springs_.stiffness[j];
     double theta_ref = reference.q[j], thetad_ref = reference.qd[j], deflection = 0.0, deflection_rate = 0.0;
-    if (k > 0.0) {
+    if (springs_.flexible[j]) {
       deflection = flatness_ ? flatness_->deflection[j] + extra[j] / k : (feedforward[j] + extra[j]) / k;
       theta_ref += deflection;
       if (flatness_) {
@@ -88,14 +80,16 @@ void CollocatedPd::compute(const TrajectorySample& reference, const Measurement&
     }
     motor_error[j] = theta_ref - measured.theta[j];
     feedback[j] = kp[j] * motor_error[j] + kd[j] * (thetad_ref - measured.thetad[j]);
-    const double rate_error = deflection_rate - (measured.thetad[j] - measured.qd[j]);
-    torque_error_[j] = k * (deflection - (measured.theta[j] - measured.q[j])) + damping_[j] * rate_error;
-    torque_rate_error_[j] = k * rate_error;
+    if (options_.torque_feedback()) {
+      const double rate_error = deflection_rate - (measured.thetad[j] - measured.qd[j]);
+      torque_error_[j] = k * (deflection - (measured.theta[j] - measured.q[j])) + springs_.damping[j] * rate_error;
+      torque_rate_error_[j] = k * rate_error;
+    }
   }
 }
 
 double CollocatedPd::torque_feedback(int j, double feedback_torque) const {
-  if (!options_.torque_feedback() || stiffness_[j] <= 0.0) return 0.0;
+  if (!options_.torque_feedback() || !springs_.flexible[j]) return 0.0;
   return options_.torque_kp[j] * (feedback_torque + torque_error_[j]) + options_.torque_kd[j] * torque_rate_error_[j];
 }
 
@@ -106,8 +100,8 @@ std::vector<ParameterBlock> CollocatedPd::parameter_blocks() const {
     // A rigid joint has no spring: its box is [0, 0].
     VectorJ flexible(n), period(n);
     for (int j = 0; j < n; ++j) {
-      flexible[j] = stiffness_[j] > 0.0 ? 1.0 : 0.0;
-      period[j] = stiffness_[j] > 0.0 ? std::sqrt(rotor_[j] / stiffness_[j]) : 0.0;
+      flexible[j] = springs_.flexible[j] ? 1.0 : 0.0;
+      period[j] = springs_.flexible[j] ? std::sqrt(springs_.rotor_inertia[j] / springs_.stiffness[j]) : 0.0;
     }
     blocks.push_back({"torque_kp", ParameterKind::Gain, n, 0, kTorqueGainScale * flexible});
     blocks.push_back({"torque_kd", ParameterKind::Gain, n, 0, kTorqueGainScale * period});

@@ -2,16 +2,9 @@
 
 namespace psofnn {
 
-FlatnessFeedforward::FlatnessFeedforward(const RobotModel& nominal) : dynamics_(nominal) {
+FlatnessFeedforward::FlatnessFeedforward(const RobotModel& nominal)
+    : dynamics_(nominal), springs_(nominal.springs()) {
   const int n = nominal.dof();
-  stiffness_.resize(n);
-  damping_.resize(n);
-  rotor_.resize(n);
-  for (int j = 0; j < n; ++j) {
-    stiffness_[j] = nominal.links()[j].flexibility.stiffness;
-    damping_[j] = nominal.links()[j].flexibility.damping;
-    rotor_[j] = nominal.links()[j].flexibility.rotor_inertia;
-  }
   for (VectorJ* v : {&link_torque, &deflection, &deflection_rate, &motor_torque, &q_, &qd_, &qdd_, &before_, &after_}) {
     v->setZero(n);
   }
@@ -31,16 +24,16 @@ void FlatnessFeedforward::compute(const TrajectorySample& r, double mass) {
   for (int j = 0; j < dof(); ++j) {
     const double rate = (after_[j] - before_[j]) / (2.0 * kStep);
     const double curvature = (after_[j] - 2.0 * link_torque[j] + before_[j]) / (kStep * kStep);
-    const double k = stiffness_[j];
-    if (k <= 0.0) {
+    const double k = springs_.stiffness[j], b = springs_.rotor_inertia[j];
+    if (!springs_.flexible[j]) {
       deflection[j] = deflection_rate[j] = 0.0;
-      motor_torque[j] = link_torque[j] + rotor_[j] * r.qdd[j];
+      motor_torque[j] = link_torque[j] + b * r.qdd[j];
       continue;
     }
-    const double d = damping_[j];
+    const double d = springs_.damping[j];
     deflection[j] = (link_torque[j] - d * rate / k) / k;
     deflection_rate[j] = (rate - d * curvature / k) / k;
-    motor_torque[j] = rotor_[j] * (r.qdd[j] + curvature / k) + k * deflection[j] + d * deflection_rate[j];
+    motor_torque[j] = b * (r.qdd[j] + curvature / k) + k * deflection[j] + d * deflection_rate[j];
   }
 }
 

@@ -6,17 +6,11 @@
 namespace psofnn {
 
 PayloadEstimator::PayloadEstimator(const RobotModel& nominal, double rate, double mass_max)
-    : dynamics_(nominal), rate_(0.0), mass_max_(mass_max) {
+    : dynamics_(nominal), springs_(nominal.springs()), rate_(0.0), mass_max_(mass_max) {
   require(nominal.is_flexible(), "payload_estimate", "needs a flexible joint to measure the joint torque", 0.0);
   require_positive(mass_max, "payload_max");
   set_rate(rate);
   const int n = nominal.dof();
-  stiffness_.resize(n);
-  damping_.resize(n);
-  for (int j = 0; j < n; ++j) {
-    stiffness_[j] = nominal.links()[j].flexibility.stiffness;
-    damping_[j] = nominal.links()[j].flexibility.damping;
-  }
   for (VectorJ* v : {&previous_qd_, &qdd_, &joint_torque_, &next_qdd_, &next_torque_}) v->setZero(n);
 }
 
@@ -34,8 +28,8 @@ double PayloadEstimator::update(const Measurement& measured, double dt) {
   }
   const int n = dynamics_.dof();
   for (int j = 0; j < n; ++j) {
-    const double torque = stiffness_[j] * (measured.theta[j] - measured.q[j]) +
-                          damping_[j] * (measured.thetad[j] - measured.qd[j]);
+    const double torque = springs_.stiffness[j] * (measured.theta[j] - measured.q[j]) +
+                          springs_.damping[j] * (measured.thetad[j] - measured.qd[j]);
     if (!started_) {
       next_qdd_[j] = 0.0;
       next_torque_[j] = torque;
@@ -52,7 +46,7 @@ double PayloadEstimator::update(const Measurement& measured, double dt) {
   dynamics_.split(measured.q, measured.qd, qdd_);
   double correlation = 0.0, energy = kRegressorFloor;
   for (int j = 0; j < n; ++j) {
-    if (stiffness_[j] <= 0.0) continue;
+    if (!springs_.flexible[j]) continue;
     const double y = dynamics_.regressor[j];
     correlation += y * (joint_torque_[j] - dynamics_.tau[j] - mass_ * y);
     energy += y * y;

@@ -50,7 +50,7 @@ struct CollocatedOptions {
 class CollocatedPd {
  public:
   CollocatedPd(const RobotModel& nominal, bool gravity_feedforward, const CollocatedOptions& options);
-  int dof() const { return static_cast<int>(stiffness_.size()); }
+  int dof() const { return dynamics_.dof(); }
   //! Clears the payload estimate.
   void reset();
   //! Fills the members for this cycle, with `extra` [N m] fed through the spring; dt [s].
@@ -81,7 +81,7 @@ class CollocatedPd {
   PayloadDynamics dynamics_;
   std::optional<FlatnessFeedforward> flatness_;
   std::optional<PayloadEstimator> estimator_;
-  VectorJ stiffness_, damping_, rotor_;  // 0 for rigid joints
+  JointSprings springs_;
   VectorJ torque_error_, torque_rate_error_;  // the spring torque's error and K times the deflection rate's [N m, N m/s]
 };
 

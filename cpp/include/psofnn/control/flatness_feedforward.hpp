@@ -18,7 +18,7 @@ namespace psofnn {
 class FlatnessFeedforward {
  public:
   explicit FlatnessFeedforward(const RobotModel& nominal);
-  int dof() const { return static_cast<int>(stiffness_.size()); }
+  int dof() const { return dynamics_.dof(); }
   //! Fills every member for the reference sample and a tool mass [kg].
   void compute(const TrajectorySample& reference, double mass);
 
@@ -32,7 +32,8 @@ class FlatnessFeedforward {
 
  private:
   PayloadDynamics dynamics_;
-  VectorJ stiffness_, damping_, rotor_, q_, qd_, qdd_, before_, after_;
+  JointSprings springs_;
+  VectorJ q_, qd_, qdd_, before_, after_;
 };
 
 }  // namespace psofnn

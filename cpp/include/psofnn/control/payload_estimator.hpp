@@ -40,7 +40,7 @@ class PayloadEstimator {
 
  private:
   PayloadDynamics dynamics_;
-  VectorJ stiffness_, damping_;
+  JointSprings springs_;
   VectorJ previous_qd_, qdd_, joint_torque_, next_qdd_, next_torque_;  // F state, and its candidate update
   bool started_ = false;
   double rate_, mass_max_, mass_ = 0.0;
