@@ -211,7 +211,9 @@ void expose_controller_options(py::module_& m) {
       {"rate_range", &FnnNetworkOptions::rate_range, "and +-rate_range on the rate errors [rad/s]"}};
   options_class(m, "FnnNetworkOptions", "How the FNN controller's network starts.", network_numbers)
       .def_readwrite("rules", &FnnNetworkOptions::rules, "fuzzy rules")
-      .def_readwrite("seed", &FnnNetworkOptions::seed, "the Latin hypercube's stream");
+      .def_readwrite("seed", &FnnNetworkOptions::seed, "the Latin hypercube's stream")
+      .def_readwrite("per_joint", &FnnNetworkOptions::per_joint,
+                     "one network per joint (its error and rate in, its torque out); false: the paper's coupled network");
 }
 
 void expose_controllers(py::module_& m) {
@@ -282,13 +284,15 @@ void expose_controllers(py::module_& m) {
            py::arg("motor_kd") = py::none());
 
   static const std::string fnn_doc =
+      "network: a FuzzyNeuralNetwork (2 dof inputs, dof outputs), a list of one per joint (2 inputs, 1 output), or "
+      "None: rules, seed, error_range, rate_range and per_joint make it; "
       "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
       "ki: link-side integral gains [N m/(rad s)] (None: no integral action). " + std::string(kCollocatedDoc);
   py::class_<FnnController, Controller>(m, "FnnController",
                                         "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
                        const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
-                       bool gravity, const std::optional<LearningRule>& learning, bool projection,
+                       bool per_joint, bool gravity, const std::optional<LearningRule>& learning, bool projection,
                        const py::object& ki, const py::kwargs& collocated) {
              const int n = robot.model().dof();
              FnnControllerOptions o;
@@ -300,25 +304,31 @@ void expose_controllers(py::module_& m) {
              if (!ki.is_none()) o.ki = gains(ki, n, "ki");
              if (learning) o.learning = *learning;
              o.projection = projection;
-             if (!network.is_none()) {
+             if (py::isinstance<FuzzyNeuralNetwork>(network)) {
                return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
              }
+             if (!network.is_none()) {
+               return std::make_unique<FnnController>(robot.model(), network.cast<std::vector<FuzzyNeuralNetwork>>(), o);
+             }
              return std::make_unique<FnnController>(
-                 robot.model(), make_controller_network(n, FnnNetworkOptions{rules, seed, error_range, rate_range}), o);
+                 robot.model(),
+                 make_controller_networks(n, FnnNetworkOptions{rules, seed, error_range, rate_range, per_joint}), o);
            }),
            py::arg("robot"), py::arg("kp"), py::arg("kd"), py::arg("learning_rate") = FnnControllerOptions().learning_rate,
            py::arg("network") = py::none(),
            py::arg("rules") = FnnNetworkOptions().rules, py::arg("seed") = FnnNetworkOptions().seed,
            py::arg("error_range") = FnnNetworkOptions().error_range, py::arg("rate_range") = FnnNetworkOptions().rate_range,
+           py::arg("per_joint") = FnnNetworkOptions().per_joint,
            py::arg("gravity_feedforward") = FnnControllerOptions().gravity_feedforward, py::arg("learning") = py::none(),
            py::arg("projection") = FnnControllerOptions().projection,
            py::arg("ki") = py::none(), fnn_doc.c_str())
       .def_property_readonly("payload", &FnnController::payload, "The payload estimate [kg] (0 without an estimator).")
       .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
                              "The network's last output [N m].")
-      .def_property_readonly("network_parameters",
-                             [](const FnnController& c) { return Eigen::VectorXd(c.network().parameters()); },
-                             "The live (learned) network parameters.");
+      .def_property_readonly("network_parameters", &FnnController::network_parameters,
+                             "The live (learned) networks' parameters, in the layout of parameters' network part.")
+      .def_property_readonly("networks", &FnnController::networks,
+                             "Copies of the live networks: one coupled network, or one per joint.");
 }
 
 void expose_log(py::module_& m) {

@@ -108,8 +108,13 @@ STUDY = (
 LABELS = {m.key: m.label for m in STUDY}
 _BY_KEY = {m.key: m for m in STUDY}
 
-#: Scenarios of `--scenario NAME`: a robot preset, its move, and the link frames compared with the
-#: paper's "first" and "second" link ends (0-based frame indices).
+#: The FNN of the arm7_flex study, chosen by measurement (docs/decisions.md, "The FNN on seven
+#: joints"): one network of 5 rules per joint instead of the paper's coupled network of 15 rules.
+ARM7_NETWORK = (("network.per_joint", True), ("network.rules", 5))
+
+#: Scenarios of `--scenario NAME`: a robot preset, its move, the link frames compared with the
+#: paper's "first" and "second" link ends (0-based frame indices), and PlannerOptions every method
+#: of the scenario takes (as a Method's options; paper3 keeps the paper's network).
 SCENARIOS = {
     "paper3": {"robot": "paper3", "move": PAPER3_MOVE, "ends": (1, 2),
                "description": "the paper's 3-joint arm and move (docs/design.md §5)"},
@@ -120,9 +125,11 @@ SCENARIOS = {
     "arm7_flex": {"robot": "arm7_flex", "ends": (2, 6),
                   "move": {"q_start": (0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0),
                            "q_goal": (0.6, 0.8, 0.3, -0.8, 0.3, 0.5, 0.4), "duration": 1.5, "hold": 1.5},
+                  "options": ARM7_NETWORK,
                   "description": "the 7-joint arm with harmonic-drive-like elastic joints 1-5 (arm7_flex); "
                                  "frames 1 and 2 sit on the base axes, so the elbow (frame 3) and the flange "
-                                 "(frame 7) stand for the paper's link ends"},
+                                 "(frame 7) stand for the paper's link ends; its FNN methods have one network "
+                                 "of 5 rules per joint"},
 }
 
 
@@ -132,12 +139,14 @@ def _robot(scenario):
 
 def _options(cell):
     m = _BY_KEY[cell["key"]]
-    flat = {name: value for name, value in m.options if "." not in name}
+    scenario = SCENARIOS[cell["scenario"]]
+    settings = scenario.get("options", ()) + m.options
+    flat = {name: value for name, value in settings if "." not in name}
     options = PlannerOptions(method=m.method, particles=cell["particles"], iterations=cell["iterations"],
                              pso_seed=cell["seed"], threads=1, stall_iterations=cell["stall_iterations"],
                              stall_tolerance=cell["stall_tolerance"], **flat)
-    dof = len(SCENARIOS[cell["scenario"]]["move"]["q_start"])
-    for name, value in m.options:
+    dof = len(scenario["move"]["q_start"])
+    for name, value in settings:
         if "." in name:
             owner, field = name.split(".")
             nested = getattr(options, owner)
@@ -199,7 +208,8 @@ def _row(key, seed, plan):
     row["settled"] = bool(m["settled"])
     row["settling_time_s"] = float(m["settling_time"])
     row["faulted"] = plan.cost.fault > 0.0
-    row.update(evaluations=plan.evaluations, iterations=plan.iterations, converged_iteration=plan.converged_iteration,
+    row.update(searched=len(plan.decision), evaluations=plan.evaluations, iterations=plan.iterations,
+               converged_iteration=plan.converged_iteration,
                pso_stop=plan.pso_stop if plan.iterations else "no PSO", seconds=plan.seconds)
     return row
 
@@ -525,8 +535,8 @@ def _methods_markdown(study):
               "",
               "| method | cost | RMS joint error [mrad] | RMS link end error [mm] | tool peak [mm] | "
               "vibration peak [mm] | vibration RMS [mm] | osc. p-p 0.5 s [mm] | drift [mm] | static error [mm] | "
-              "mean abs dtau/dt [N m/s] | peak abs tau [N m] | faulted seeds | evaluations |",
-              "|" + "---|" * 14]
+              "mean abs dtau/dt [N m/s] | peak abs tau [N m] | faulted seeds | evaluations | searched parameters |",
+              "|" + "---|" * 15]
     for key, rows in study.rows_by_key.items():
         s = study.stats[key]
         faulted = sum(r["faulted"] for r in rows)
@@ -535,7 +545,7 @@ def _methods_markdown(study):
             _spread(s["tool_peak_mm"]), _spread(s["jitter_peak_mm"]), _spread(s["jitter_rms_mm"]),
             _spread(s["oscillation_pp_mm"]), _spread(s["drift_mm"]), _spread(s["static_error_mm"]),
             _joined(s, "torque_rate_mean", dof), _joined(s, "torque_peak", dof), f"{faulted}/{len(rows)}",
-            fmt(s["evaluations"]["median"])]) + " |")
+            fmt(s["evaluations"]["median"]), str(rows[0]["searched"])]) + " |")
     return lines
 
 

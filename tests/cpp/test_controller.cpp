@@ -155,6 +155,22 @@ FuzzyNeuralNetwork network(int dof, std::uint64_t seed = 4) {
   return net;
 }
 
+// One network per joint (2 inputs, 5 rules, 1 output) with non-zero weights.
+std::vector<FuzzyNeuralNetwork> per_joint_networks(int dof) {
+  FnnNetworkOptions o;
+  o.rules = 5;
+  o.per_joint = true;
+  std::vector<FuzzyNeuralNetwork> networks = make_controller_networks(dof, o);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, 0.2);
+  for (FuzzyNeuralNetwork& net : networks) {
+    Eigen::VectorXd p = net.parameters();
+    for (Eigen::Index i = p.size() - 5; i < p.size(); ++i) p[i] = n(rng);
+    net.set_parameters(p);
+  }
+  return networks;
+}
+
 // The FNN controller's gains of these tests, gravity fed forward.
 FnnControllerOptions fnn_options(double learning_rate, const VectorJ& ki = VectorJ()) {
   FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), learning_rate, true};
@@ -184,22 +200,111 @@ TEST(FnnController, PdPlusNetworkTorque) {
   EXPECT_LT((fnn.fnn_torque() - y).norm(), 1e-15);
 }
 
+TEST(FnnController, APerJointNetworkSeesOnlyItsJointsErrorAndRate) {
+  const RobotModel model = paper3();
+  std::vector<FuzzyNeuralNetwork> nets = per_joint_networks(3);
+  FnnController fnn(model, nets, fnn_options(0.0));
+  // 5 n M parameters: linear in the joints at a fixed number of rules per joint's plane.
+  EXPECT_EQ(fnn.parameters().size(), 6 + 1 + 3 * (2 * 2 * 5 + 5));
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
+  Measurement m = on_reference(model, ref, VectorJ::Zero(3));
+  m.q += vec({0.01, -0.02, 0.005});
+  m.qd += vec({-0.1, 0.05, 0.2});
+  fnn.compute(ref, m, 1e-3);
+  const VectorJ y = fnn.fnn_torque();
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector2d x(ref.q[j] - m.q[j], ref.qd[j] - m.qd[j]);
+    EXPECT_EQ(y[j], nets[j].forward(x)[0]) << j;
+  }
+  // Another joint's error moves only that joint's network torque.
+  m.q[1] += 0.03;
+  m.qd[1] -= 0.2;
+  fnn.compute(ref, m, 1e-3);
+  EXPECT_EQ(fnn.fnn_torque()[0], y[0]);
+  EXPECT_EQ(fnn.fnn_torque()[2], y[2]);
+  EXPECT_NE(fnn.fnn_torque()[1], y[1]);
+}
+
+TEST(FnnController, PerJointParametersRunByKindAndRoundTripThroughTheSpecAndTheFile) {
+  const RobotModel model = paper3();
+  FnnController fnn(model, per_joint_networks(3), fnn_options(0.01));
+  const std::vector<std::string> names = fnn.parameter_names();
+  EXPECT_EQ(names[7], "network[0].centre[0][0]");
+  EXPECT_EQ(names[7 + 10], "network[1].centre[0][0]");
+  EXPECT_EQ(names[7 + 30], "network[0].width[0][0]");
+  EXPECT_EQ(names[7 + 60], "network[0].weight[0][0]");
+  EXPECT_EQ(names.back(), "network[2].weight[4][0]");
+  // The network part scatters to each network's own layout and back.
+  Eigen::VectorXd p = fnn.parameters();
+  for (Eigen::Index i = 7; i < p.size(); ++i) p[i] += i >= 37 && i < 67 ? 1e-3 : 1e-2;
+  fnn.set_parameters(p);
+  EXPECT_EQ(fnn.parameters(), p);
+  EXPECT_EQ(fnn.network_parameters(), p.tail(p.size() - 7));
+  EXPECT_EQ(fnn.networks()[1].parameters()[0], p[7 + 10]);
+  EXPECT_EQ(fnn.networks()[1].parameters()[10], p[7 + 40]);
+  EXPECT_EQ(fnn.networks()[1].parameters()[20], p[7 + 65]);
+  EXPECT_EQ(make_controller(fnn.spec(), model)->parameters(), p);
+  const YAML::Node file = io::write_controller(fnn);
+  ASSERT_TRUE(file["network"].IsSequence());
+  EXPECT_EQ(file["network"].size(), 3u);
+  const auto back = io::read_controller(io::Key(file, "controller"), model);
+  EXPECT_EQ(back->parameters(), p);
+  EXPECT_EQ(io::emit_yaml(io::write_controller(*back)), io::emit_yaml(file));
+  // A width <= 0 is refused naming its entry, and nothing changes.
+  Eigen::VectorXd bad = p;
+  bad[7 + 45] = 0.0;
+  try {
+    fnn.set_parameters(bad);
+    ADD_FAILURE();
+  } catch (const InvalidInputError& e) {
+    EXPECT_STREQ(e.what(), "FnnController.set_parameters[52] (network[1].width[2][1]): must be > 0, got 0");
+  }
+  EXPECT_EQ(fnn.parameters(), p);
+  EXPECT_EQ(fnn.network_parameters(), p.tail(p.size() - 7));
+}
+
+TEST(FnnController, PerJointNetworksOfTheWrongCountOrShapeAreRefusedNamingTheNetwork) {
+  const RobotModel model = paper3();
+  std::vector<FuzzyNeuralNetwork> nets = per_joint_networks(3);
+  nets.pop_back();
+  testing::expect_invalid([&] { (void)FnnController(model, nets, fnn_options(0.0)); },
+                          "controller.network: must be one network or one per joint (3), got this many, got 2");
+  nets.push_back(FuzzyNeuralNetwork(3, 5, 1));
+  testing::expect_invalid([&] { (void)FnnController(model, nets, fnn_options(0.0)); },
+                          "controller.network[2].inputs: must be 2, got 3");
+  nets.back() = FuzzyNeuralNetwork(2, 5, 2);
+  testing::expect_invalid([&] { (void)FnnController(model, nets, fnn_options(0.0)); },
+                          "controller.network[2].outputs: must be 1, got 2");
+  // The file names the same keys.
+  YAML::Node file = io::write_controller(FnnController(model, per_joint_networks(3), fnn_options(0.0)));
+  file["network"][1]["inputs"] = 4;
+  testing::expect_invalid([&] { (void)io::read_controller(io::Key(file, "controller"), model); },
+                          "controller.network[1]");
+}
+
 TEST(FnnController, FeedbackErrorLearningTakesOverTheFeedback) {
   const RobotModel model = paper3().rigid();
   FnnControllerOptions o{vec({40, 40, 10}), vec({1, 1, 0.3}), 0.05, false};
-  FnnController fnn(model, network(3), o);
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), VectorJ::Zero(3), VectorJ::Zero(3));
   Measurement m{ref.q - vec({0.01, 0.02, -0.01}), VectorJ::Zero(3), ref.q - vec({0.01, 0.02, -0.01}), VectorJ::Zero(3)};
   const VectorJ feedback = vec({0.4, 0.8, -0.1});  // kp times the motor error
-  fnn.compute(ref, m, 1e-3);
-  const VectorJ y0 = fnn.fnn_torque();
-  for (int k = 0; k < 400; ++k) fnn.compute(ref, m, 1e-3);
-  // The network output moved along the feedback torque it learns from.
-  EXPECT_GT((fnn.fnn_torque() - y0).dot(feedback), 0.05);
-  // reset() restores the configured network.
-  fnn.reset();
-  fnn.compute(ref, m, 1e-3);
-  EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
+  for (const bool per_joint : {false, true}) {
+    SCOPED_TRACE(per_joint ? "per joint" : "coupled");
+    FnnController fnn = per_joint ? FnnController(model, per_joint_networks(3), o) : FnnController(model, network(3), o);
+    fnn.compute(ref, m, 1e-3);
+    const VectorJ y0 = fnn.fnn_torque();
+    for (int k = 0; k < 400; ++k) fnn.compute(ref, m, 1e-3);
+    // The network output moved along the feedback torque it learns from; a per-joint network along
+    // its own joint's.
+    EXPECT_GT((fnn.fnn_torque() - y0).dot(feedback), 0.05);
+    if (per_joint) {
+      for (int j = 0; j < 3; ++j) EXPECT_GT((fnn.fnn_torque()[j] - y0[j]) * feedback[j], 1e-3) << j;
+    }
+    // reset() restores the configured networks.
+    fnn.reset();
+    fnn.compute(ref, m, 1e-3);
+    EXPECT_LT((fnn.fnn_torque() - y0).norm(), 1e-15);
+  }
 }
 
 TEST(FnnController, IntegralActionAddsTheIntegratedLinkErrorAndStopsWhenSaturated) {
@@ -272,6 +377,7 @@ TEST(Controllers, ParametersRoundTripNamesAndBounds) {
   controllers.push_back(
       std::make_unique<FnnController>(model, network(3), fnn_options(0.01)));
   controllers.push_back(std::make_unique<FnnController>(model, network(3), fnn_options(0.01, vec({20, 20, 5}))));
+  controllers.push_back(std::make_unique<FnnController>(model, per_joint_networks(3), fnn_options(0.01)));
   EXPECT_EQ(controllers[3]->parameter_names()[6], "ki[0]");
   EXPECT_EQ(controllers[3]->parameter_names()[9], "learning_rate");
   EXPECT_EQ(controllers[3]->parameters()[9], 0.01);
@@ -357,6 +463,7 @@ TEST(Controllers, ComputeAllocatesNothing) {
   ComputedTorque ct(model, ComputedTorqueOptions{vec({400, 400, 400}), vec({40, 40, 40}), vec({40, 40, 10}), vec({1, 1, 0.3})});
   FnnController fnn(model, network(3), fnn_options(0.01));
   FnnController fnn_i(model, network(3), fnn_options(0.01, vec({20, 20, 5})));
+  FnnController fnn_joint(model, per_joint_networks(3), fnn_all_options);
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), vec({0.1, 0.1, 0.1}));
   Measurement m = on_reference(model, ref, VectorJ::Zero(3));
   m.q[0] += 0.01;
@@ -369,7 +476,10 @@ TEST(Controllers, ComputeAllocatesNothing) {
     fnn_i.compute(ref, m, 1e-3);
     pid_all.compute(ref, m, 1e-3);
     fnn_all.compute(ref, m, 1e-3);
+    fnn_joint.compute(ref, m, 1e-3);
   }
+  fnn_joint.set_parameters(fnn_joint.parameters());
+  fnn_joint.reset();
   pid_all.set_parameters(pid_all.parameters());
   pid_all.reset();
   fnn_all.set_parameters(fnn_all.parameters());

@@ -116,9 +116,9 @@ TEST_P(SavedPsoNnPlan, HoldsLongWithoutFaultOrGrowingParameters) {
   io::LoopConfig config = holding(GetParam(), 2 * half_hold);
   std::unique_ptr<ControlLoop> loop = config.make_loop();
   const auto& fnn = dynamic_cast<const FnnController&>(loop->controller());
-  const Eigen::VectorXd tuned = fnn.network().parameters();
-  const Eigen::VectorXd box = fnn.network().learning_upper() - fnn.network().learning_lower();
-  const auto drift = [&] { return ((fnn.network().parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
+  const Eigen::VectorXd tuned = fnn.networks()[0].parameters();
+  const Eigen::VectorXd box = fnn.networks()[0].learning_upper() - fnn.networks()[0].learning_lower();
+  const auto drift = [&] { return ((fnn.networks()[0].parameters() - tuned).cwiseAbs().array() / box.array()).maxCoeff(); };
   loop->run(half_hold);
   const double half = drift();
   loop->run(half_hold);
@@ -145,7 +145,7 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
     io::LoopConfig config = holding(plan, 20'000, 10.0);
     std::unique_ptr<ControlLoop> loop = config.make_loop();
     loop->run(20'000);
-    const auto& net = dynamic_cast<const FnnController&>(loop->controller()).network();
+    const auto& net = dynamic_cast<const FnnController&>(loop->controller()).networks()[0];
     EXPECT_TRUE(net.parameters().allFinite());
     EXPECT_TRUE(((net.parameters() - net.learning_lower()).array() >= 0.0).all());
     EXPECT_TRUE(((net.learning_upper() - net.parameters()).array() >= 0.0).all());

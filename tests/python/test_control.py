@@ -308,6 +308,18 @@ def test_psofnn_rt_steps_bounds_and_halt_message(control_config, psofnn_rt, tmp_
     assert "plant_diverged" in done.stdout and "halted" in done.stdout and "ran on" not in done.stdout
 
 
+def test_per_joint_networks_from_keywords_or_a_list_and_a_wrong_count_named(robot):
+    fnn = pf.FnnController(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], rules=5, per_joint=True)
+    assert [(n.inputs, n.rules, n.outputs) for n in fnn.networks] == [(2, 5, 1)] * 3
+    assert fnn.parameter_names[7] == "network[0].centre[0][0]" and len(fnn.network_parameters) == 3 * 25
+    again = pf.FnnController(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], network=fnn.networks)
+    np.testing.assert_array_equal(again.parameters, fnn.parameters)
+    coupled = pf.FnnController(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], rules=5)
+    assert [(n.inputs, n.outputs) for n in coupled.networks] == [(6, 3)]
+    with pytest.raises(ValueError, match=re.escape("controller.network: must be one network or one per joint (3)")):
+        pf.FnnController(robot, kp=1.0, kd=0.1, network=fnn.networks[:2])
+
+
 def test_the_motor_side_laws_keywords_build_its_additions_and_name_a_bad_one(robot):
     pid = pf.Pid(robot, kp=[40, 40, 10], kd=[1, 1, 0.3], flatness_feedforward=True, torque_kp=0.5,
                  torque_kd=[0.01, 0.01, 0.005], payload_estimate=True, payload_rate=3.0)

@@ -211,10 +211,12 @@ def test_nan_hold_start_is_refused_not_unset():
         pf.LoopOptions(hold_start=float("nan")).validate(3)
 
 
-@pytest.mark.parametrize("integral", [False, True])
-def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log, integral):
-    p = plan(robot, "pso_nn", fnn_integral=integral)
+@pytest.mark.parametrize("integral,per_joint", [(False, False), (True, False), (False, True)])
+def test_saved_plan_runs_in_psofnn_rt_with_the_same_log(robot, tmp_path, psofnn_rt, assert_same_log, integral,
+                                                        per_joint):
+    p = plan(robot, "pso_nn", fnn_integral=integral, network=pf.FnnNetworkOptions(rules=5, per_joint=per_joint))
     assert ("ki[0]" in p.controller.parameter_names) == integral
+    assert ("network[2].weight[4][0]" in p.controller.parameter_names) == per_joint
     path, csv = tmp_path / "plan.yaml", tmp_path / "log.csv"
     p.save(str(path))
     done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)

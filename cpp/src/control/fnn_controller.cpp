@@ -59,10 +59,17 @@ void FnnControllerSpec::validate(const RobotModel& nominal, const std::string& w
   options.collocated.validate(nominal, where);
   require(options.gravity_feedforward || !options.collocated.flatness_feedforward, where + ".flatness_feedforward",
           "needs gravity_feedforward", 1.0);
-  require(network.inputs() == 2 * n, where + ".network.inputs", "must be 2 x dof = " + std::to_string(2 * n),
-          network.inputs());
-  require(network.outputs() == n, where + ".network.outputs", "must be dof = " + std::to_string(n),
-          network.outputs());
+  const int count = static_cast<int>(networks.size());
+  require(count == 1 || count == n, where + ".network",
+          "must be one network or one per joint (" + std::to_string(n) + "), got this many", count);
+  const int inputs = count == 1 ? 2 * n : 2, outputs = count == 1 ? n : 1;
+  for (int k = 0; k < count; ++k) {
+    const std::string name = where + (count == 1 ? std::string(".network") : ".network[" + std::to_string(k) + "]");
+    require(networks[k].inputs() == inputs, name + ".inputs", "must be " + std::to_string(inputs),
+            networks[k].inputs());
+    require(networks[k].outputs() == outputs, name + ".outputs", "must be " + std::to_string(outputs),
+            networks[k].outputs());
+  }
 }
 
 namespace {
@@ -75,63 +82,118 @@ const RobotModel& validated(const FnnControllerSpec& spec, const RobotModel& nom
 
 }  // namespace
 
-FnnController::FnnController(const RobotModel& nominal, const FuzzyNeuralNetwork& network,
+FnnController::FnnController(const RobotModel& nominal, std::vector<FuzzyNeuralNetwork> networks,
                              const FnnControllerOptions& options)
     : n_(nominal.dof()),
       options_(options),
-      network_(network),
-      pd_(validated(FnnControllerSpec{options, network}, nominal), options.gravity_feedforward, options.collocated) {
-  parameters_.resize(head() + network.parameter_count());
+      networks_(std::move(networks)),
+      pd_(validated(FnnControllerSpec{options, networks_}, nominal), options.gravity_feedforward, options.collocated) {
+  int centres = 0, weights = 0;
+  for (const FuzzyNeuralNetwork& net : networks_) {
+    offsets_.push_back({centres, 0, weights});
+    centres += net.inputs() * net.rules();
+    weights += net.rules() * net.outputs();
+  }
+  for (Offsets& o : offsets_) {
+    o.width = centres + o.centre;
+    o.weight += 2 * centres;
+  }
+  network_size_ = 2 * centres + weights;
+  parameters_.resize(head() + network_size_);
   parameters_.head(2 * n_) << options_.kp, options_.kd;
   if (options_.integral()) parameters_.segment(2 * n_, n_) = options_.ki;
   pd_.get_parameters(parameters_.segment(gains(), pd_.parameter_count()));
   parameters_[head() - 1] = options_.learning_rate;
-  parameters_.tail(network.parameter_count()) = network.parameters();
+  for (const FuzzyNeuralNetwork& net : networks_) {
+    inputs_.push_back(Eigen::VectorXd::Zero(net.inputs()));
+    errors_.push_back(Eigen::VectorXd::Zero(net.outputs()));
+    own_.push_back(net.parameters());
+    box_lower_.push_back(Eigen::VectorXd(net.parameter_count()));
+    box_upper_.push_back(Eigen::VectorXd(net.parameter_count()));
+  }
+  for (int k = 0; k < static_cast<int>(networks_.size()); ++k) {
+    scatter(k, networks_[k].parameters(), parameters_.tail(network_size_));
+    networks_[k].set_learning_rule(options_.learning);
+  }
   integral_.setZero(n_);
   x_.setZero(2 * n_);
-  output_error_.setZero(n_);
   tau_max_ = nominal.tau_max();
   fnn_torque_.setZero(n_);
   tau_.setZero(n_);
-  network_.set_learning_rule(options_.learning);
-  box_lower_.resize(network.parameter_count());
-  box_upper_.resize(network.parameter_count());
   set_projection();
 }
 
-double FnnController::weight_scale(int k) const {
-  return std::isfinite(tau_max_[k]) ? tau_max_[k] : kUnlimitedWeightScale;
+void FnnController::gather(int k, const Eigen::Ref<const Eigen::VectorXd>& p, Eigen::Ref<Eigen::VectorXd> own) const {
+  const int nm = networks_[k].inputs() * networks_[k].rules(), mk = networks_[k].rules() * networks_[k].outputs();
+  own.head(nm) = p.segment(offsets_[k].centre, nm);
+  own.segment(nm, nm) = p.segment(offsets_[k].width, nm);
+  own.tail(mk) = p.segment(offsets_[k].weight, mk);
 }
 
-// The learning box around the configured network, or none; allocation-free.
+void FnnController::scatter(int k, const Eigen::Ref<const Eigen::VectorXd>& own, Eigen::Ref<Eigen::VectorXd> p) const {
+  const int nm = networks_[k].inputs() * networks_[k].rules(), mk = networks_[k].rules() * networks_[k].outputs();
+  p.segment(offsets_[k].centre, nm) = own.head(nm);
+  p.segment(offsets_[k].width, nm) = own.segment(nm, nm);
+  p.segment(offsets_[k].weight, mk) = own.tail(mk);
+}
+
+double FnnController::weight_scale(int j) const {
+  return std::isfinite(tau_max_[j]) ? tau_max_[j] : kUnlimitedWeightScale;
+}
+
+std::string FnnController::block_name(int k, const char* kind) const {
+  return (per_joint() ? "network[" + std::to_string(k) + "]." : std::string("network.")) + kind;
+}
+
+Eigen::VectorXd FnnController::network_parameters() const {
+  Eigen::VectorXd p(network_size_);
+  for (int k = 0; k < static_cast<int>(networks_.size()); ++k) scatter(k, networks_[k].parameters(), p);
+  return p;
+}
+
+// Every network's learning box around its configured parameters, or none; allocation-free.
 void FnnController::set_projection() {
-  if (!options_.projection) {
-    box_lower_.setConstant(-std::numeric_limits<double>::infinity());
-    box_upper_.setConstant(std::numeric_limits<double>::infinity());
-    network_.set_learning_bounds(box_lower_, box_upper_);
-    return;
-  }
-  const auto p = parameters_.tail(network_.parameter_count());
-  const int nm = network_.inputs() * network_.rules();
-  const auto centres = p.head(nm), widths = p.segment(nm, nm);
-  box_lower_.head(nm) = centres - kMembershipReach * widths;
-  box_upper_.head(nm) = centres + kMembershipReach * widths;
-  box_lower_.segment(nm, nm) = (widths / (kMembershipReach * kMembershipReach)).cwiseMax(network_.width_floor());
-  box_upper_.segment(nm, nm) = (kMembershipReach * kMembershipReach) * widths;
-  for (int r = 0; r < network_.rules(); ++r) {
-    for (int k = 0; k < n_; ++k) {
-      const int i = 2 * nm + r * n_ + k;
-      const double half = options_.projection_weight_range * weight_scale(k);
-      box_lower_[i] = p[i] - half;
-      box_upper_[i] = p[i] + half;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < static_cast<int>(networks_.size()); ++k) {
+    FuzzyNeuralNetwork& net = networks_[k];
+    Eigen::VectorXd &lower = box_lower_[k], &upper = box_upper_[k];
+    if (!options_.projection) {
+      lower.setConstant(-kInf);
+      upper.setConstant(kInf);
+      net.set_learning_bounds(lower, upper);
+      continue;
     }
+    gather(k, parameters_.tail(network_size_), own_[k]);
+    const Eigen::VectorXd& p = own_[k];
+    const int nm = net.inputs() * net.rules(), outputs = net.outputs();
+    const auto centres = p.head(nm), widths = p.segment(nm, nm);
+    lower.head(nm) = centres - kMembershipReach * widths;
+    upper.head(nm) = centres + kMembershipReach * widths;
+    lower.segment(nm, nm) = (widths / (kMembershipReach * kMembershipReach)).cwiseMax(net.width_floor());
+    upper.segment(nm, nm) = (kMembershipReach * kMembershipReach) * widths;
+    for (int r = 0; r < net.rules(); ++r) {
+      for (int o = 0; o < outputs; ++o) {
+        const int i = 2 * nm + r * outputs + o;
+        const double half = options_.projection_weight_range * weight_scale(per_joint() ? k : o);
+        lower[i] = p[i] - half;
+        upper[i] = p[i] + half;
+      }
+    }
+    net.set_learning_bounds(lower, upper);
   }
-  network_.set_learning_bounds(box_lower_, box_upper_);
+}
+
+// The networks back at their configured parameters (their anchors too); allocation-free.
+void FnnController::configure_networks() {
+  for (int k = 0; k < static_cast<int>(networks_.size()); ++k) {
+    gather(k, parameters_.tail(network_size_), own_[k]);
+    networks_[k].set_parameters(own_[k]);
+  }
 }
 
 void FnnController::reset() {
   pd_.reset();
-  network_.set_parameters(parameters_.tail(network_.parameter_count()));
+  configure_networks();
   fnn_torque_.setZero();
   tau_.setZero();
   integral_.setZero();
@@ -140,7 +202,14 @@ void FnnController::reset() {
 const VectorJ& FnnController::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
   x_.head(n_) = reference.q - measured.q;
   x_.tail(n_) = reference.qd - measured.qd;
-  fnn_torque_ = network_.forward(x_);
+  if (per_joint()) {
+    for (int j = 0; j < n_; ++j) {
+      inputs_[j] << x_[j], x_[n_ + j];
+      fnn_torque_[j] = networks_[j].forward(inputs_[j])[0];
+    }
+  } else {
+    fnn_torque_ = networks_[0].forward(x_);
+  }
   pd_.compute(reference, measured, options_.kp, options_.kd, fnn_torque_, dt);
   tau_ = pd_.feedforward + fnn_torque_ + pd_.feedback;
   if (pd_.options().torque_feedback()) {
@@ -153,17 +222,33 @@ const VectorJ& FnnController::compute(const TrajectorySample& reference, const M
   }
   tau_ = saturate(tau_, tau_max_);
   // A non-finite command is the loop's fault to handle; learning from it would only spread it.
-  if (options_.learning_rate > 0.0 && pd_.feedback.allFinite()) {
-    output_error_ = -pd_.feedback;
-    network_.train_with_output_error(x_, output_error_, options_.learning_rate);
-  }
+  if (options_.learning_rate > 0.0 && pd_.feedback.allFinite()) learn();
   return tau_;
+}
+
+// Feedback-error learning: every network steps towards taking over its joints' feedback torque.
+void FnnController::learn() {
+  if (!per_joint()) {
+    errors_[0] = -pd_.feedback;
+    networks_[0].train_with_output_error(x_, errors_[0], options_.learning_rate);
+    return;
+  }
+  for (int j = 0; j < n_; ++j) {
+    errors_[j][0] = -pd_.feedback[j];
+    networks_[j].train_with_output_error(inputs_[j], errors_[j], options_.learning_rate);
+  }
 }
 
 void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
   check_parameters(p, head());
-  // The network validates its own block (widths > 0) before anything changes.
-  network_.set_parameters(p.tail(network_.parameter_count()));
+  // Every width (one run over the networks) before anything changes, so a bad one leaves all as they were.
+  const auto widths = p.tail(network_size_).segment(offsets_[0].width, offsets_[0].weight - offsets_[0].width);
+  Eigen::Index index = 0;
+  if (widths.minCoeff(&index) <= 0.0) {
+    const Eigen::Index entry = head() + offsets_[0].width + index;
+    require(false, "FnnController.set_parameters[" + std::to_string(entry) + "] (" + parameter_names()[entry] + ")",
+            "must be > 0", p[entry]);
+  }
   parameters_ = p;
   options_.kp = p.segment(0, n_);
   options_.kd = p.segment(n_, n_);
@@ -171,38 +256,53 @@ void FnnController::set_parameters(const Eigen::Ref<const Eigen::VectorXd>& p) {
   pd_.set_parameters(p.segment(gains(), pd_.parameter_count()));
   options_.collocated = pd_.options();
   options_.learning_rate = p[head() - 1];
+  configure_networks();
   set_projection();
 }
 
 std::vector<ParameterBlock> FnnController::parameter_blocks() const {
-  const int rules = network_.rules(), inputs = network_.inputs(), nm = rules * inputs;
-  const auto network = parameters_.tail(network_.parameter_count());
+  const auto network = parameters_.tail(network_size_);
+  const int count = static_cast<int>(networks_.size());
   std::vector<ParameterBlock> blocks = {{"kp", ParameterKind::Gain, n_, 0, options_.kp},
                                         {"kd", ParameterKind::Gain, n_, 0, options_.kd}};
   if (options_.integral()) blocks.push_back({"ki", ParameterKind::IntegralGain, n_, 0, options_.ki});
   for (ParameterBlock& b : pd_.parameter_blocks()) blocks.push_back(std::move(b));
-  Eigen::VectorXd weight_scales(rules * n_);
-  for (int r = 0; r < rules; ++r) {
-    for (int k = 0; k < n_; ++k) weight_scales[r * n_ + k] = weight_scale(k);
+  blocks.push_back({"learning_rate", ParameterKind::LearningRate, 0, 0, {}});
+  for (int k = 0; k < count; ++k) {
+    const FuzzyNeuralNetwork& net = networks_[k];
+    blocks.push_back({block_name(k, "centre"), ParameterKind::Centre, net.rules(), net.inputs(),
+                      network.segment(offsets_[k].width, net.rules() * net.inputs())});
   }
-  blocks.insert(blocks.end(),
-                {{"learning_rate", ParameterKind::LearningRate, 0, 0, {}},
-                 {"network.centre", ParameterKind::Centre, rules, inputs, network.segment(nm, nm)},
-                 {"network.width", ParameterKind::Width, rules, inputs,
-                  Eigen::VectorXd::Constant(nm, network_.width_floor())},
-                 {"network.weight", ParameterKind::Weight, rules, network_.outputs(), weight_scales}});
+  for (int k = 0; k < count; ++k) {
+    const FuzzyNeuralNetwork& net = networks_[k];
+    blocks.push_back({block_name(k, "width"), ParameterKind::Width, net.rules(), net.inputs(),
+                      Eigen::VectorXd::Constant(net.rules() * net.inputs(), net.width_floor())});
+  }
+  for (int k = 0; k < count; ++k) {
+    const FuzzyNeuralNetwork& net = networks_[k];
+    Eigen::VectorXd scales(net.rules() * net.outputs());
+    for (int r = 0; r < net.rules(); ++r) {
+      for (int o = 0; o < net.outputs(); ++o) scales[r * net.outputs() + o] = weight_scale(per_joint() ? k : o);
+    }
+    blocks.push_back({block_name(k, "weight"), ParameterKind::Weight, net.rules(), net.outputs(), scales});
+  }
   return blocks;
 }
 
 ControllerSpec FnnController::spec() const {
-  // The configured network (before online learning).
-  FuzzyNeuralNetwork configured = network_;
-  configured.set_parameters(parameters_.tail(configured.parameter_count()));
-  return FnnControllerSpec{options_, configured};
+  // The configured networks (before online learning).
+  std::vector<FuzzyNeuralNetwork> configured = networks_;
+  Eigen::VectorXd own;
+  for (int k = 0; k < static_cast<int>(configured.size()); ++k) {
+    own.resize(configured[k].parameter_count());
+    gather(k, parameters_.tail(network_size_), own);
+    configured[k].set_parameters(own);
+  }
+  return FnnControllerSpec{options_, std::move(configured)};
 }
 
 std::unique_ptr<Controller> make_controller(const FnnControllerSpec& spec, const RobotModel& nominal) {
-  return std::make_unique<FnnController>(nominal, spec.network, spec.options);
+  return std::make_unique<FnnController>(nominal, spec.networks, spec.options);
 }
 
 void FnnNetworkOptions::validate(const std::string& where) const {
@@ -212,13 +312,18 @@ void FnnNetworkOptions::validate(const std::string& where) const {
   require(std::isfinite(rate_range) && rate_range > 0.0, where + ".rate_range", "must be finite and > 0", rate_range);
 }
 
-FuzzyNeuralNetwork make_controller_network(int dof, const FnnNetworkOptions& options) {
+std::vector<FuzzyNeuralNetwork> make_controller_networks(int dof, const FnnNetworkOptions& options) {
   options.validate();
-  FuzzyNeuralNetwork network(2 * dof, options.rules, dof, options.seed);
-  Eigen::VectorXd upper(2 * dof);
-  upper << Eigen::VectorXd::Constant(dof, options.error_range), Eigen::VectorXd::Constant(dof, options.rate_range);
-  network.initialize_from_ranges(-upper, upper);
-  return network;
+  const int count = options.per_joint ? dof : 1, joints = options.per_joint ? 1 : dof;
+  Eigen::VectorXd upper(2 * joints);
+  upper << Eigen::VectorXd::Constant(joints, options.error_range), Eigen::VectorXd::Constant(joints, options.rate_range);
+  std::vector<FuzzyNeuralNetwork> networks;
+  for (int k = 0; k < count; ++k) {
+    const std::uint64_t seed = options.per_joint ? options.seed * static_cast<std::uint64_t>(dof) + k : options.seed;
+    networks.emplace_back(2 * joints, options.rules, joints, seed);
+    networks.back().initialize_from_ranges(-upper, upper);
+  }
+  return networks;
 }
 
 }  // namespace psofnn

@@ -147,24 +147,23 @@ LoopOptions read_option_keys(const Key& root, int dof) {
 
 }  // namespace
 
-FuzzyNeuralNetwork read_network(const Key& key, int dof) {
-  if (key.has("centres") || key.has("inputs")) {
-    FuzzyNeuralNetwork network = read_fnn(key);
-    if (network.inputs() != 2 * dof || network.outputs() != dof) {
-      key.fail("a " + std::to_string(dof) + "-joint controller needs a network with " + std::to_string(2 * dof) +
-               " inputs and " + std::to_string(dof) + " outputs, got " + std::to_string(network.inputs()) + " and " +
-               std::to_string(network.outputs()));
-    }
-    return network;
+std::vector<FuzzyNeuralNetwork> read_networks(const Key& key, int dof) {
+  if (key.defined() && key.node().IsSequence()) {
+    // One saved network per joint; the spec checks their count and shapes.
+    std::vector<FuzzyNeuralNetwork> networks;
+    for (std::size_t k = 0; k < key.size(); ++k) networks.push_back(read_fnn(key.at(k)));
+    return networks;
   }
-  key.map({"rules", "seed", "error_range", "rate_range"});
+  if (key.has("centres") || key.has("inputs")) return {read_fnn(key)};
+  key.map({"rules", "seed", "error_range", "rate_range", "per_joint"});
   FnnNetworkOptions o;
   if (key.has("rules")) o.rules = key["rules"].small_integer();
   if (key.has("seed")) o.seed = key["seed"].seed();
   o.error_range = key.number_or("error_range", o.error_range);
   o.rate_range = key.number_or("rate_range", o.rate_range);
+  if (key.has("per_joint")) o.per_joint = key["per_joint"].boolean();
   o.validate(key.path());
-  return make_controller_network(dof, o);
+  return make_controller_networks(dof, o);
 }
 
 namespace {
@@ -186,7 +185,7 @@ FnnControllerSpec read_spec(const Key& key, const RobotModel& nominal, std::in_p
   read_fields(key, n, options);
   options.validate(n, key.path());
   const Key network = key.has("network") ? key["network"] : Key(YAML::Node(YAML::NodeType::Map), key.path() + ".network");
-  FnnControllerSpec spec{options, read_network(network, n)};
+  FnnControllerSpec spec{options, read_networks(network, n)};
   spec.validate(nominal, key.path());
   return spec;
 }
@@ -198,7 +197,13 @@ void write_spec(YAML::Node& node, const Spec& spec) {
 
 void write_spec(YAML::Node& node, const FnnControllerSpec& spec) {
   write_fields(node, spec.options);
-  node["network"] = write_fnn(spec.network);
+  if (spec.networks.size() == 1) {
+    node["network"] = write_fnn(spec.networks[0]);
+    return;
+  }
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const FuzzyNeuralNetwork& net : spec.networks) list.push_back(write_fnn(net));
+  node["network"] = list;
 }
 
 // The alternative of Spec whose kType is key's `type:`, read by read(std::in_place_type<Alternative>):

@@ -84,7 +84,7 @@ ControllerSpec Planner::initial_spec(const Eigen::Ref<const Eigen::VectorXd>& q_
     if (!o.kp.size()) o.kp = gains.kp;
     if (!o.kd.size()) o.kd = gains.kd;
     if (options_.fnn_integral && !o.ki.size()) o.ki = gains.ki;
-    return FnnControllerSpec{o, make_controller_network(n, options_.network)};
+    return FnnControllerSpec{o, make_controller_networks(n, options_.network)};
   }
   if (kind == ControllerKind::ComputedTorque) {
     ComputedTorqueOptions o = options_.computed_torque;

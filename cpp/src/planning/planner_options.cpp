@@ -132,6 +132,7 @@ std::string PlannerOptions::describe() const {
       << ", inertia='" << to_string(pso.inertia) << "', pso_seed=" << pso.seed << ", threads=" << pso.threads
       << ", interior_points=" << interior_points
       << ", fnn_search='" << to_string(fnn_search) << "', network.rules=" << network.rules
+      << ", network.per_joint=" << (network.per_joint ? "True" : "False")
       << ", fnn.learning_rate=" << format_value(fnn.learning_rate)
       << ", fnn_integral=" << (fnn_integral ? "True" : "False") << ", payload=" << format_value(loop.plant.payload)
       << ", flexible=" << (flexible ? "True" : "False") << ", sensor_seed=" << loop.sensors.seed

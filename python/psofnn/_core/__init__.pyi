@@ -912,6 +912,14 @@ class FnnNetworkOptions:
     def error_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def per_joint(self) -> bool:
+        """
+        one network per joint (its error and rate in, its torque out); false: the paper's coupled network
+        """
+    @per_joint.setter
+    def per_joint(self, arg0: bool) -> None:
+        ...
+    @property
     def rate_range(self) -> float:
         """
         and +-rate_range on the rate errors [rad/s]
@@ -1420,9 +1428,9 @@ class FnnController(Controller):
     """
     Collocated PD plus the FNN's torque, learning by feedback-error learning.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None, **kwargs) -> None:
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, per_joint: bool = False, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None, **kwargs) -> None:
         """
-        learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action). Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
+        network: a FuzzyNeuralNetwork (2 dof inputs, dof outputs), a list of one per joint (2 inputs, 1 output), or None: rules, seed, error_range, rate_range and per_joint make it; learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action). Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
         """
     @property
     def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -1432,7 +1440,12 @@ class FnnController(Controller):
     @property
     def network_parameters(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        The live (learned) network parameters.
+        The live (learned) networks' parameters, in the layout of parameters' network part.
+        """
+    @property
+    def networks(self) -> list[FuzzyNeuralNetwork]:
+        """
+        Copies of the live networks: one coupled network, or one per joint.
         """
     @property
     def payload(self) -> float:

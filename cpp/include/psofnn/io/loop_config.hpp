@@ -25,7 +25,8 @@
 //!     learning_rate: 0.01
 //!     learning: {leakage: 0.01, normalized: true, dead_zone: 0, memberships: false, projection: true,
 //!                weight_range: 0.2}       # the defaults
-//!     network: {...}              # FuzzyNeuralNetwork::to_yaml, or rules/seed/error_range/rate_range
+//!     network: {...}              # FuzzyNeuralNetwork::to_yaml, a list of them (one per joint),
+//!                                 # or rules/seed/error_range/rate_range/per_joint
 //!   reference:                    # type quintic | bspline | scurve | shaped
 //!     {type: quintic, q0: [0, 0.3, -0.6], qf: [1.0, 0.9, -1.2], duration: 1.5}
 //!   period: 0.001
@@ -94,8 +95,9 @@ std::unique_ptr<Trajectory> read_reference(const Key& key, const RobotModel& mod
 YAML::Node write_reference_spec(const ReferenceSpec& spec, const RobotModel& model);
 //! write_reference_spec of the reference's spec().
 YAML::Node write_reference(const Trajectory& reference, const RobotModel& model);
-//! The network of `controller.network`: a saved network or rules/seed/error_range/rate_range.
-FuzzyNeuralNetwork read_network(const Key& key, int dof);
+//! The networks of `controller.network`: a saved network, a list of saved networks (one per joint),
+//! or rules/seed/error_range/rate_range/per_joint.
+std::vector<FuzzyNeuralNetwork> read_networks(const Key& key, int dof);
 
 //! The loop option keys of `options` added to `root` (plant.flexible from `flexible`).
 void write_loop_options(YAML::Node& root, const LoopOptions& options, bool flexible);
