@@ -21,6 +21,9 @@ inline std::string path_string(const Path& path) {
 }
 //! The robot preset folders the package searches: `first`, $PSOFNN_DATA_DIR, the package's data/.
 std::vector<std::string> preset_dirs(const std::vector<std::string>& first);
+//! warnings.warn(message, psofnn.<category>) for the Python line that called into the module;
+//! raises (error_already_set) when the warning filters turn it into an error.
+void warn(const char* category, const std::string& message);
 void expose_common(pybind11::module_& m);
 void expose_robot(pybind11::module_& m);
 void expose_trajectory(pybind11::module_& m);

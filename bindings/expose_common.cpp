@@ -30,8 +30,20 @@ std::vector<std::string> preset_dirs(const std::vector<std::string>& first) {
   return io::preset_search_path(first, {(std::filesystem::path(init).parent_path() / "data").string()});
 }
 
+void warn(const char* category, const std::string& message) {
+  const py::object type = py::module_::import("psofnn._core").attr(category);
+  if (PyErr_WarnEx(type.ptr(), message.c_str(), 1) != 0) throw py::error_already_set();
+}
+
 void expose_common(py::module_& m) {
   m.attr("MAX_DOF") = kMaxDof;
+  // The package's warning categories, so that a caller can filter each.
+  for (const auto& [name, doc] : {std::pair{"PlanWarning", "A plan came back, with something its user should know."},
+                                  std::pair{"ModelWarning", "A robot was built, with something left out."}}) {
+    const std::string qualified = std::string("psofnn._core.") + name;
+    m.attr(name) = py::reinterpret_steal<py::object>(
+        PyErr_NewExceptionWithDoc(qualified.c_str(), doc, PyExc_UserWarning, nullptr));
+  }
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -311,6 +311,9 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
       .def_readonly("baseline_cost", &Plan::baseline_cost, "the untuned PID's cost: each quality term equals its weight")
       .def_readonly("scenarios", &Plan::scenarios, "the tuning scenarios, nominal first (read back by load)")
       .def_readonly("scenario_costs", &Plan::scenario_costs, "the plan's cost in each tuning scenario")
+      .def_readonly("warnings", &Plan::warnings,
+                    "what the planner found wrong with the plan, one sentence each (Planner.plan also "
+                    "issues each as a PlanWarning); not saved: a loaded plan has none")
       .def(
           "robustness",
           [](const Plan& p, const std::optional<std::vector<ScenarioPerturbation>>& cases, double settle_band_mm,
@@ -415,6 +418,7 @@ Plan run_plan(const Planner& planner, const DoubleArray& q_start, const DoubleAr
     plan = planner.plan(q0, qf, duration, hold, c);
   }
   callback.rethrow();
+  for (const std::string& w : plan.warnings) warn("PlanWarning", w);
   return plan;
 }
 

@@ -9,6 +9,7 @@
 #include "expose.hpp"
 #include "interrupt.hpp"
 #include "psofnn/io/robot_file.hpp"
+#include "psofnn/io/yaml.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
 
@@ -132,6 +133,18 @@ std::vector<Part> replaced(const RobotModel& model, Part LinkSpec::*part, const 
   return parts;
 }
 
+// The ModelWarning naming the links a URDF import left out, if any.
+void warn_dropped(const std::string& source, const std::string& base, const std::string& tip,
+                  const std::vector<std::string>& dropped) {
+  if (dropped.empty()) return;
+  std::string names;
+  for (const std::string& name : dropped) names += (names.empty() ? "'" : ", '") + io::printable(name) + "'";
+  const bool one = dropped.size() == 1;
+  warn("ModelWarning", io::printable(source) + ": " + std::to_string(dropped.size()) + (one ? " link" : " links") +
+                           " branching off the chain from '" + io::printable(base) + "' to '" + io::printable(tip) +
+                           (one ? "' is left out with its mass: " : "' are left out with their mass: ") + names);
+}
+
 }  // namespace
 
 void expose_robot(py::module_& m) {
@@ -152,14 +165,21 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
       .def_static(
           "from_urdf",
           [](const Path& path, const std::string& base, const std::string& tip) {
-            return PyRobot(io::load_urdf(path_string(path), base, tip));
+            std::vector<std::string> dropped;
+            RobotModel model = io::load_urdf(path_string(path), base, tip, &dropped);
+            warn_dropped(path_string(path), base, tip, dropped);
+            return PyRobot(std::move(model));
           },
           py::arg("path"), py::arg("base"), py::arg("tip"),
-          "Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.")
+          "Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent. "
+          "Links branching off the chain are left out with their mass, with a ModelWarning naming them.")
       .def_static(
           "from_urdf_string",
           [](const std::string& xml, const std::string& base, const std::string& tip) {
-            return PyRobot(io::parse_urdf(xml, base, tip));
+            std::vector<std::string> dropped;
+            RobotModel model = io::parse_urdf(xml, base, tip, "<string>", &dropped);
+            warn_dropped("<string>", base, tip, dropped);
+            return PyRobot(std::move(model));
           },
           py::arg("xml"), py::arg("base"), py::arg("tip"))
       .def_property_readonly("dof", [](const PyRobot& r) { return r.model().dof(); }, "Number of joints.")

@@ -1,5 +1,5 @@
 """psofnn: jitter-suppressed trajectory planning and tracking for medical manipulators."""
-from ._core import __version__, MAX_DOF, Robot  # noqa: F401
+from ._core import __version__, MAX_DOF, Robot, ModelWarning, PlanWarning  # noqa: F401
 from ._core import (  # noqa: F401
     Trajectory, QuinticTrajectory, BSplineTrajectory, SCurveTrajectory, ShapedTrajectory,
     LimitViolation, check_limits,
@@ -25,7 +25,7 @@ from . import robots  # noqa: F401
 from .engine import run_cells  # noqa: F401
 from .sweeps import sweep  # noqa: F401
 
-__all__ = ["__version__", "MAX_DOF", "Robot", "robots"]
+__all__ = ["__version__", "MAX_DOF", "Robot", "robots", "ModelWarning", "PlanWarning"]
 __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTrajectory",
             "ShapedTrajectory", "LimitViolation", "check_limits"]
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",

@@ -4,13 +4,14 @@ The planner itself is C++ (``psofnn.Planner``, ``psofnn.PlannerOptions``, ``psof
 helpers only add what belongs to an interactive session.
 """
 import time
+import warnings
 
 import numpy as np
 
-from ._core import METHODS, Planner, PlannerOptions
+from ._core import METHODS, Planner, PlannerOptions, PlanWarning
 from .pso import TqdmProgress
 
-__all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "options_from_dict", "check_move", "measure_planner"]
+__all__ = ["PAPER3_MOVE", "METHODS", "plan_move", "quiet_plan", "options_from_dict", "check_move", "measure_planner"]
 
 #: The move of docs/design.md §5: q0 -> qf [rad] in 1.5 s, then a 1.5 s hold.
 PAPER3_MOVE = {"q_start": (0.0, 0.3, -0.6), "q_goal": (1.0, 0.9, -1.2), "duration": 1.5, "hold": 1.5}
@@ -26,6 +27,14 @@ def plan_move(planner, q_start, q_goal, duration, hold, progress=True, desc=None
     label = desc or options.method
     with TqdmProgress(options.iterations, desc=label, leave=False) as bar:
         return planner.plan(q_start, q_goal, duration, hold, progress=bar)
+
+
+def quiet_plan(planner, q_start, q_goal, duration, hold):
+    """``planner.plan`` without issuing its PlanWarnings: a batch of plans records ``plan.warnings``
+    in its results instead of printing one line per plan."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PlanWarning)
+        return planner.plan(q_start, q_goal, duration, hold)
 
 
 def options_from_dict(values):
@@ -97,7 +106,7 @@ def measure_planner(robot, method="pso_nn", particles=8, iterations=4, threads=(
         times = []
         for _ in range(repeats):
             start = time.perf_counter()
-            plan = planner.plan(move["q_start"], move["q_goal"], move["duration"], move["hold"])
+            plan = quiet_plan(planner, move["q_start"], move["q_goal"], move["duration"], move["hold"])
             times.append(time.perf_counter() - start)
         median = float(np.median(times))
         results["threads"][count] = {"median_s": median, "evaluations_per_s": plan.evaluations / median}

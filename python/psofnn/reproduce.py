@@ -42,7 +42,7 @@ import numpy as np
 from . import engine as engines
 from . import plots, robots, robustness
 from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__
-from .planner import PAPER3_MOVE
+from .planner import PAPER3_MOVE, quiet_plan
 from .tables import fmt, quartiles, write_csv
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
@@ -182,7 +182,7 @@ def _plan_cell(cell):
     driver writes the files: on a cluster the cell runs on another machine)."""
     scenario = SCENARIOS[cell["scenario"]]
     planner = Planner(_robot(cell["scenario"]), _options(cell))
-    plan = planner.plan(**scenario["move"])
+    plan = quiet_plan(planner, **scenario["move"])
     report = plan.robustness()
     row = _row(cell["key"], cell["seed"], plan)
     row["held_out_faults"] = report.faults
@@ -208,8 +208,8 @@ def _row(key, seed, plan):
     row["settled"] = bool(m["settled"])
     row["settling_time_s"] = float(m["settling_time"])
     row["faulted"] = plan.cost.fault > 0.0
-    row.update(searched=len(plan.decision), evaluations=plan.evaluations, iterations=plan.iterations,
-               converged_iteration=plan.converged_iteration,
+    row.update(warnings=" | ".join(plan.warnings), searched=len(plan.decision), evaluations=plan.evaluations,
+               iterations=plan.iterations, converged_iteration=plan.converged_iteration,
                pso_stop=plan.pso_stop if plan.iterations else "no PSO", seconds=plan.seconds)
     return row
 

@@ -58,7 +58,7 @@ import numpy as np
 from . import engine as engines
 from . import robots
 from ._core import Planner, PlannerOptions, Robot, parse_perturbations
-from .planner import METHODS, PAPER3_MOVE, check_move, options_from_dict
+from .planner import METHODS, PAPER3_MOVE, check_move, options_from_dict, quiet_plan
 from .tables import csv_text, quartiles
 from .yaml_files import load_file, read_text
 
@@ -290,13 +290,14 @@ def run_cell(cell):
         robots.preset_path(source["preset"]))
     move = dict(cell["move"])
     planner = Planner(robot, options_from_dict(cell["options"]))
-    plan = planner.plan(move["q_start"], move["q_goal"], move["duration"], move.get("hold", 0.0))
+    plan = quiet_plan(planner, move["q_start"], move["q_goal"], move["duration"], move.get("hold", 0.0))
     row = {"id": cell["id"], **cell["axes"]}
     row.update(_flat("cost_", plan.cost.to_dict()))
     row.update(_flat("", plan.metrics.to_dict()))
     row.update(_held_out_columns(plan, cell["held_out"]))
     row.update(evaluations=plan.evaluations, iterations=plan.iterations,
-               converged_iteration=plan.converged_iteration, stopped_early=plan.stopped_early)
+               converged_iteration=plan.converged_iteration, stopped_early=plan.stopped_early,
+               warnings=" | ".join(plan.warnings))
     row.update(plan_seconds=plan.seconds, cell_seconds=time.perf_counter() - started, host=socket.gethostname(),
                pid=os.getpid())
     row["plan_yaml"] = plan.to_yaml()

@@ -96,6 +96,24 @@ TEST(Planner, SameSeedSamePlanWithOneOrTwoThreads) {
   EXPECT_NE(plan("pid", 4, 3, 2, 8).decision, plan("pid", 4, 3, 2, 7).decision);
 }
 
+TEST(Planner, WarningsNameACostAboveTheUntunedPidsALimitAndAFaultWithTheirScenarios) {
+  Plan plan;
+  plan.baseline_cost.total = 3.75;
+  plan.cost.total = 3.5;
+  plan.scenario_costs.assign(4, CostBreakdown());
+  EXPECT_TRUE(plan_warnings(plan).empty());
+  plan.cost.total = 3.987;
+  plan.scenario_costs[1].limit = 100.0;
+  plan.scenario_costs[2].fault = 5.0;
+  plan.scenario_costs[3].fault = 5.0;
+  EXPECT_EQ(plan_warnings(plan),
+            (std::vector<std::string>{"the plan's cost 3.987 is above the untuned PID's 3.75 on the same scenarios: "
+                                      "more particles or iterations, or another method, may do better",
+                                      "the plan's reference leaves a joint limit (q, qd, qdd or jerk) in 1 of 4 "
+                                      "tuning scenarios",
+                                      "the plan's loop faults (enters its safe state) in 2 of 4 tuning scenarios"}));
+}
+
 TEST(Planner, CostEvaluationAllocatesNothing) {
   std::mt19937_64 rng(3);
   for (const char* method : {"pso_nn", "pid", "computed_torque", "zvd"}) {

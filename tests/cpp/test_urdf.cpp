@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <sstream>
 
 #include "psofnn/algorithm/dynamics.hpp"
@@ -73,6 +74,13 @@ std::string two_links(const std::string& type) {
   return s.replace(s.find("JOINT_TYPE"), 10, type);
 }
 
+// The two links with link b given a mass, so that b can end a chain.
+std::string with_mass_on_b(std::string xml) {
+  return xml.replace(xml.find("<link name=\"b\"/>"), 16,
+                     "<link name=\"b\"><inertial><mass value=\"0.5\"/><inertia ixx=\"1e-4\" ixy=\"0\" ixz=\"0\" "
+                     "iyy=\"1e-4\" iyz=\"0\" izz=\"1e-4\"/></inertial></link>");
+}
+
 void expect_error(const std::string& xml, const std::string& base, const std::string& tip, const std::string& fragment) {
   try {
     io::parse_urdf(xml, base, tip, "arm.urdf");
@@ -111,12 +119,34 @@ TEST(Urdf, MatchesTheModifiedDhModel) {
   }
 }
 
+TEST(Urdf, BranchesOffTheChainAreNamedWithTheirSubtrees) {
+  // A gripper on link a (two fingers, one with a pad below it) and a camera on the fixed base.
+  const std::string inertial =
+      R"(<inertial><mass value="0.1"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>)";
+  std::string xml = with_mass_on_b(two_links("revolute"));
+  const std::string extra =
+      "<link name=\"left\">" + inertial + "</link><link name=\"right\">" + inertial + "</link><link name=\"pad\">" +
+      inertial + "</link><link name=\"camera\">" + inertial + "</link>" +
+      R"(<joint name="jl" type="prismatic"><parent link="a"/><child link="left"/><axis xyz="1 0 0"/><limit lower="0" upper="0.04" effort="1" velocity="1"/></joint>
+<joint name="jr" type="fixed"><parent link="a"/><child link="right"/></joint>
+<joint name="jp" type="fixed"><parent link="left"/><child link="pad"/></joint>
+<joint name="jc" type="fixed"><parent link="base"/><child link="camera"/></joint>
+)";
+  xml.insert(xml.find("</robot>"), extra);
+  std::vector<std::string> dropped;
+  const RobotModel m = io::parse_urdf(xml, "base", "b", "arm.urdf", &dropped);
+  EXPECT_EQ(m.dof(), 2);
+  std::sort(dropped.begin(), dropped.end());
+  EXPECT_EQ(dropped, (std::vector<std::string>{"left", "pad", "right"}));
+  // Their mass is left out: link a keeps its own.
+  EXPECT_DOUBLE_EQ(m.links()[0].inertia.mass, 1.0);
+  // A chain without branches drops nothing.
+  io::parse_urdf(with_mass_on_b(two_links("revolute")), "base", "b", "arm.urdf", &dropped);
+  EXPECT_TRUE(dropped.empty());
+}
+
 TEST(Urdf, ArbitraryAxesAndContinuousJoints) {
-  std::string xml = two_links("continuous");
-  xml.replace(xml.find("<link name=\"b\"/>"), 16,
-              "<link name=\"b\"><inertial><mass value=\"0.5\"/><inertia ixx=\"1e-4\" ixy=\"0\" ixz=\"0\" "
-              "iyy=\"1e-4\" iyz=\"0\" izz=\"1e-4\"/></inertial></link>");
-  const RobotModel m = io::parse_urdf(xml, "base", "b");
+  const RobotModel m = io::parse_urdf(with_mass_on_b(two_links("continuous")), "base", "b");
   EXPECT_EQ(m.dof(), 2);
   EXPECT_TRUE(std::isinf(m.links()[1].limits.q_max));
   // Joint a turns about base y: a quarter turn carries link b's origin from +x to -z.

@@ -2,6 +2,7 @@ import re
 from importlib import resources
 import signal
 import subprocess
+import warnings
 
 import numpy as np
 import pytest
@@ -160,6 +161,25 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     with pytest.raises(ValueError, match="cannot write"):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
+
+
+def test_a_plan_warns_when_its_cost_is_above_the_untuned_pids_or_its_loop_faults(robot, tmp_path):
+    with pytest.warns(pf.PlanWarning, match=r"the plan's cost .* is above the untuned PID's .* on the same scenarios"):
+        untuned = small(robot, "fnn").plan(**MOVE)
+    assert any("above the untuned PID's" in w for w in untuned.warnings)
+    # The PID starts from the untuned PID: its cost cannot end above it.
+    assert plan(robot, "pid").warnings == []
+    # The goal 1e-5 rad below joint 1's upper limit: the PID's overshoot (5.6e-5 rad) faults.
+    near = robot.with_limits(q_max=[MOVE["q_goal"][0] + 1e-5, 3.0, 3.0])
+    with pytest.warns(pf.PlanWarning, match=re.escape("the plan's loop faults (enters its safe state) in 1 of 1")):
+        faulting = small(near, "pid").plan(**MOVE)
+    path = tmp_path / "plan.yaml"
+    faulting.save(path)
+    assert pf.Plan.load(path).warnings == []
+    # A batch records them instead.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pf.PlanWarning)
+        assert pf.planner.quiet_plan(small(near, "pid"), **MOVE).warnings == faulting.warnings
 
 
 PARTS = ("controller: {type: pid, kp: 40, kd: 1}\n"

@@ -177,6 +177,13 @@ def test_urdf_import(tmp_path):
     np.testing.assert_array_equal(robot.limits["q_max"], [2.0, 0.2])
     with pytest.raises(ValueError, match="not found"):
         pf.Robot.from_urdf(str(urdf), "base", "nowhere")
+    # A gripper finger on link a branches off the chain: left out, and said so.
+    text = urdf.read_text().replace("</robot>", """<link name="finger"><inertial><mass value="0.1"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial></link>
+<joint name="jf" type="fixed"><parent link="a"/><child link="finger"/></joint></robot>""")
+    with pytest.warns(pf.ModelWarning, match=r"<string>: 1 link branching off the chain from 'base' to 'tool' "
+                                               r"is left out with its mass: 'finger'"):
+        branched = pf.Robot.from_urdf_string(text, "base", "tool")
+    np.testing.assert_array_equal(branched.mass_matrix([0.3, 0.1]), robot.mass_matrix([0.3, 0.1]))
 
 
 QUERIES = {"fk": ((4, 4), 1), "link_positions": ((3, 3), 1), "jacobian": ((6, 3), 1), "mass_matrix": ((3, 3), 1),

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace psofnn::io {
 
@@ -309,7 +310,35 @@ void require_finite_inertials(std::string_view xml, const std::string& where) {
 
 }  // namespace
 
-RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::string& tip, std::string_view source) {
+namespace {
+
+// The links below the chain's moving links that are not on it: each branch's root, then its subtree.
+std::vector<std::string> off_chain(const std::vector<urdf::LinkConstSharedPtr>& path) {
+  std::set<std::string> on_chain;
+  for (const auto& link : path) on_chain.insert(link->name);
+  std::vector<urdf::LinkConstSharedPtr> branches;
+  for (const auto& link : path) {
+    for (const auto& child : link->child_links) {
+      if (child && !on_chain.count(child->name)) branches.push_back(child);
+    }
+  }
+  std::vector<std::string> dropped;
+  for (const auto& root : branches) {
+    std::vector<urdf::LinkConstSharedPtr> subtree{root};  // grows while it is walked
+    for (std::size_t i = 0; i < subtree.size(); ++i) {
+      dropped.push_back(subtree[i]->name);
+      for (const auto& child : subtree[i]->child_links) {
+        if (child) subtree.push_back(child);
+      }
+    }
+  }
+  return dropped;
+}
+
+}  // namespace
+
+RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::string& tip, std::string_view source,
+                      std::vector<std::string>* dropped) {
   const std::string where = printable(source);
   if (xml_depth(xml) > kMaxUrdfDepth) {
     throw InvalidInputError(where + ": XML elements nested deeper than " + std::to_string(kMaxUrdfDepth) + " levels");
@@ -333,6 +362,7 @@ RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::
                             printable(base) + "'");
   }
   std::reverse(path.begin(), path.end());
+  if (dropped) *dropped = off_chain(path);
 
   std::vector<JointGeometry> joints;
   std::vector<LinkSpec> links;
@@ -403,8 +433,9 @@ RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::
   return located(where, [&] { return RobotModel::from_joints(urdf->getName(), joints, links, pending.translation()); });
 }
 
-RobotModel load_urdf(const std::string& path, const std::string& base, const std::string& tip) {
-  return parse_urdf(read_file(path, "URDF file"), base, tip, path);
+RobotModel load_urdf(const std::string& path, const std::string& base, const std::string& tip,
+                     std::vector<std::string>* dropped) {
+  return parse_urdf(read_file(path, "URDF file"), base, tip, path, dropped);
 }
 
 }  // namespace psofnn::io

@@ -1,6 +1,7 @@
 #include "psofnn/planning/plan_problem.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 #include "plan_problem_impl.hpp"
@@ -9,6 +10,39 @@ namespace psofnn {
 
 using planning_detail::Scenario;
 using planning_detail::Worker;
+
+namespace {
+
+// How many of the scenario costs have term `term` above zero.
+int scenarios_with(const std::vector<CostBreakdown>& costs, double CostBreakdown::*term) {
+  return static_cast<int>(std::count_if(costs.begin(), costs.end(), [&](const CostBreakdown& c) { return c.*term > 0.0; }));
+}
+
+// Four significant digits: enough for a sentence.
+std::string short_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", value);
+  return text;
+}
+
+}  // namespace
+
+std::vector<std::string> plan_warnings(const Plan& plan) {
+  std::vector<std::string> out;
+  const std::string of = " of " + std::to_string(plan.scenario_costs.size()) + " tuning scenarios";
+  if (plan.cost.total > plan.baseline_cost.total) {
+    out.push_back("the plan's cost " + short_number(plan.cost.total) + " is above the untuned PID's " +
+                  short_number(plan.baseline_cost.total) +
+                  " on the same scenarios: more particles or iterations, or another method, may do better");
+  }
+  if (const int n = scenarios_with(plan.scenario_costs, &CostBreakdown::limit); n > 0) {
+    out.push_back("the plan's reference leaves a joint limit (q, qd, qdd or jerk) in " + std::to_string(n) + of);
+  }
+  if (const int n = scenarios_with(plan.scenario_costs, &CostBreakdown::fault); n > 0) {
+    out.push_back("the plan's loop faults (enters its safe state) in " + std::to_string(n) + of);
+  }
+  return out;
+}
 
 void PlanProblem::Impl::evaluate(Worker& w) const {
   // Every scenario runs the same reference at the same period (the family perturbs the robot and
@@ -124,6 +158,7 @@ Plan PlanProblem::make_plan(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   plan.cost = w.total;
   plan.scenarios = p.perturbations;
   plan.scenario_costs = w.costs;
+  plan.warnings = plan_warnings(plan);
   return plan;
 }
 

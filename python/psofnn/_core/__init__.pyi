@@ -8,7 +8,15 @@ import numpy.typing
 import os
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'Pid', 'PidOptions', 'Plan', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+class PlanWarning(UserWarning):
+    """
+    A plan came back, with something its user should know.
+    """
+class ModelWarning(UserWarning):
+    """
+    A robot was built, with something left out.
+    """
 class LearningRule:
     """
     What keeps online learning bounded: leakage (sigma-modification towards the parameters last set),
@@ -283,7 +291,7 @@ class Robot:
     @staticmethod
     def from_urdf(path: str | os.PathLike | str | bytes, base: str, tip: str) -> Robot:
         """
-        Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent.
+        Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent. Links branching off the chain are left out with their mass, with a ModelWarning naming them.
         """
     @staticmethod
     def from_urdf_string(xml: str, base: str, tip: str) -> Robot:
@@ -2654,6 +2662,11 @@ class Plan:
     def trajectory(self) -> Trajectory:
         """
         the reference (a copy)
+        """
+    @property
+    def warnings(self) -> list[str]:
+        """
+        what the planner found wrong with the plan, one sentence each (Planner.plan also issues each as a PlanWarning); not saved: a loaded plan has none
         """
 class Planner:
     """

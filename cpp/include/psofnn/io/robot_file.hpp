@@ -29,9 +29,12 @@ constexpr int kMaxUrdfDepth = 64;
 
 //! The URDF chain from link `base` to link `tip`, fixed joints merged into their parent link (mass,
 //! centre of mass and rotational inertia, also of massless links); fixed joints after the last
-//! movable one place the tool point.
+//! movable one place the tool point. Links that branch off the chain below the base (a gripper's
+//! fingers, a second arm on a moving link) are left out with their mass; `dropped`, when given,
+//! receives their names, each branch's root first.
 RobotModel parse_urdf(std::string_view xml, const std::string& base, const std::string& tip,
-                      std::string_view source = "<string>");
-RobotModel load_urdf(const std::string& path, const std::string& base, const std::string& tip);
+                      std::string_view source = "<string>", std::vector<std::string>* dropped = nullptr);
+RobotModel load_urdf(const std::string& path, const std::string& base, const std::string& tip,
+                     std::vector<std::string>* dropped = nullptr);
 
 }  // namespace psofnn::io

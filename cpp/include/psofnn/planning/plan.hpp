@@ -37,6 +37,9 @@ struct Plan {
   std::vector<ScenarioPerturbation> scenarios;       //!< the tuning set (nominal first); load() reads it back
   std::vector<CostBreakdown> scenario_costs;         //!< the plan's cost in each tuning scenario
   double seconds = 0.0;                              //!< wall time of plan() [s]
+  //! What a user should know before running the plan (plan_warnings()), one sentence each; not
+  //! saved: a loaded plan has none.
+  std::vector<std::string> warnings;
 
   //! Where the move starts: the trajectory's start [rad].
   Eigen::VectorXd q_start() const;
@@ -61,5 +64,10 @@ struct Plan {
   //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).
   std::unique_ptr<ControlLoop> make_loop(const DisturbanceOptions& disturbances) const;
 };  // saved and loaded by psofnn/io/plan_file.hpp
+
+//! What the planner says about a planned move, from its costs: a cost above the untuned PID's, a
+//! reference that leaves a joint limit, a loop that faults (a measured angle beyond its limit is a
+//! fault), each with the number of tuning scenarios.
+std::vector<std::string> plan_warnings(const Plan& plan);
 
 }  // namespace psofnn
