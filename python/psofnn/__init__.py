@@ -1,4 +1,8 @@
 """psofnn: jitter-suppressed trajectory planning and tracking for medical manipulators."""
+import logging
+
+# The package logs through "psofnn.*" and leaves the handlers to the application (`psofnn --log-level`).
+logging.getLogger(__name__).addHandler(logging.NullHandler())
 from ._core import __version__, MAX_DOF, Robot, ModelWarning, PlanWarning  # noqa: F401
 from ._core import (  # noqa: F401
     Trajectory, QuinticTrajectory, BSplineTrajectory, SCurveTrajectory, ShapedTrajectory,

@@ -2,6 +2,7 @@
 plan, evaluate its robustness on held-out perturbations, or benchmark the planner."""
 import argparse
 import json
+import logging
 import os
 import sys
 
@@ -156,9 +157,26 @@ def bench(args) -> int:
     return 0
 
 
+#: Levels of --log-level.
+LOG_LEVELS = ("debug", "info", "warning", "error")
+
+
+def _configure_logging(level):
+    """The package's log records to stderr at `level` and above (the application's choice, not the
+    library's: a caller of main() that has set up logging keeps its own handlers)."""
+    logger = logging.getLogger("psofnn")
+    logger.setLevel(level.upper())
+    if not logging.getLogger().handlers and not any(not isinstance(h, logging.NullHandler) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("psofnn %(levelname)s %(name)s: %(message)s"))
+        logger.addHandler(handler)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="psofnn", description=__doc__)
     parser.add_argument("--version", action="version", version=f"psofnn {__version__}")
+    parser.add_argument("--log-level", choices=LOG_LEVELS, default="warning",
+                        help="what the package logs to stderr (default: warning: each plan's warnings)")
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="run the paper3 study over PSO seeds: tables, figures, plans")
     rep.add_argument("--quick", action="store_true",
@@ -221,6 +239,7 @@ def main(argv=None) -> int:
     ben.add_argument("--repeats", type=int, default=3)
     ben.set_defaults(func=bench)
     args = parser.parse_args(argv)
+    _configure_logging(args.log_level)
     try:
         return args.func(args)
     except (ValueError, RuntimeError, OSError) as e:

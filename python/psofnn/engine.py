@@ -26,6 +26,7 @@ import concurrent.futures as cf
 import contextlib
 import ctypes
 import ipaddress
+import logging
 import multiprocessing
 import os
 import secrets
@@ -33,6 +34,8 @@ import signal
 import sys
 
 from tqdm import tqdm
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["ENGINES", "MAX_RETRIES", "run_cells", "iter_cells", "default_workers"]
 
@@ -82,12 +85,15 @@ def iter_cells(fn, cells, *, engine="local", address=None, workers=None, progres
     cells = list(cells)
     if not cells:
         return
+    _log.info("%d cells on engine '%s'%s", len(cells), engine,
+              f" with {workers or default_workers()} workers" if engine == "local" else "")
     runner = _run_local(fn, cells, workers or default_workers()) if engine == "local" else \
         _run_ray(fn, cells, address, workers)
     with tqdm(total=len(cells), desc=desc or "cells", unit="cell", disable=not progress) as bar, \
             contextlib.closing(runner):
-        for i, result in runner:
+        for done, (i, result) in enumerate(runner, 1):
             bar.update(1)
+            _log.debug("cell %d finished (%d of %d)", i, done, len(cells))
             yield i, result
 
 
@@ -143,6 +149,8 @@ def _local_round(fn, cells, pending, workers, context, deaths, broken):
                 if deaths[i] > MAX_RETRIES:
                     raise RuntimeError(f"cell {i}: a worker died (killed, out of memory or crashed) {deaths[i]} "
                                        f"times while it was pending; giving up") from e
+                _log.warning("cell %d: a worker died while it was pending; running it again (%d of %d retries)",
+                             i, deaths[i], MAX_RETRIES)
                 broken.append(i)
                 continue
             yield i, result
@@ -236,8 +244,10 @@ def _start_ray(ray, address, workers):
     if ray.is_initialized():
         return False
     if address is not None:
+        _log.info("Ray: connecting to the cluster at %s", address)
         ray.init(address=address, log_to_driver=False, configure_logging=False)
         return True
+    _log.info("Ray: starting in this process on 127.0.0.1 with token authentication")
     authentication = _check_local_ray(ray)
     ray.init(num_cpus=workers or default_workers(), include_dashboard=False, log_to_driver=False,
              configure_logging=False, _node_ip_address="127.0.0.1")

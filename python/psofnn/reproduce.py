@@ -31,6 +31,7 @@ first and second joints" are therefore compared with the ends of links 2 and 3 (
 import collections
 import dataclasses
 import json
+import logging
 import math
 import os
 import platform
@@ -44,6 +45,8 @@ from . import plots, robots, robustness
 from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__
 from .planner import PAPER3_MOVE, quiet_plan
 from .tables import fmt, quartiles, write_csv
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["DEFAULT_BUDGET", "QUICK_BUDGET", "PAPER_BUDGET", "DEFAULT_SEEDS", "QUICK_SEEDS", "DEFAULT_TUNING_SCENARIOS",
            "PAPER", "STUDY", "LABELS", "SCENARIOS", "COMPARISON_RULE", "SIGNIFICANCE", "SETTLING_RULE",
@@ -188,7 +191,8 @@ def _plan_cell(cell):
     row["held_out_faults"] = report.faults
     for key in ("tool_rms_mm", "jitter_peak_mm"):
         row[f"held_out_mean_{key}"] = float(getattr(report.mean, key))
-    return {"row": row, "history": [float(h) for h in plan.history], "bounds": _on_bounds(plan),
+    return {"row": row, "warnings": list(plan.warnings), "history": [float(h) for h in plan.history],
+            "bounds": _on_bounds(plan),
             "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost.total, "held_out": report.to_dict(), "scenarios": len(plan.scenarios)}
 
 
@@ -777,6 +781,8 @@ def _collect(out, cells, results):
     file's path)."""
     by_key = collections.defaultdict(list)
     for cell, result in zip(cells, results):
+        for warning in result["warnings"]:
+            _log.warning("%s, seed %d: %s", cell["key"], cell["seed"], warning)
         result["path"] = _plan_path(out, cell["key"], cell["seed"])
         with open(result["path"], "w") as f:
             f.write(result.pop("plan_yaml"))
@@ -921,6 +927,7 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     _write_tables(out, study, table, files)
     summary = _summary(study, engine, files)
     summary["seconds"] = time.perf_counter() - started
+    _log.info("study %s: %d cells in %.1f s, written to %s", scenario, len(cells), summary["seconds"], out)
     files["summary"] = os.path.join(out, "summary.json")
     with open(files["summary"], "w") as f:
         json.dump(summary, f, indent=2)

@@ -49,6 +49,7 @@ import fcntl
 import glob
 import hashlib
 import json
+import logging
 import os
 import socket
 import time
@@ -61,6 +62,8 @@ from ._core import Planner, PlannerOptions, Robot, parse_perturbations
 from .planner import METHODS, PAPER3_MOVE, check_move, options_from_dict, quiet_plan
 from .tables import csv_text, quartiles
 from .yaml_files import load_file, read_text
+
+_log = logging.getLogger(__name__)
 
 __all__ = ["sweep", "load_spec", "cells_of", "run_cell", "AXES", "TIMING_COLUMNS", "KEY_METRICS", "MAX_CELLS",
            "MAX_SEED"]
@@ -355,6 +358,8 @@ def _sweep_cells(spec, cells, out, started, engine, address, workers, progress, 
          f"on engine {engine} ({workers or 'all'} workers)")
     for i, row in engines.iter_cells(run_cell, todo, engine=engine, address=address, workers=workers,
                                      progress=progress, desc="sweep"):
+        if row["warnings"]:
+            _log.warning("cell %s: %s", row["id"], row["warnings"])
         _keep(out, todo[i], row)
     ran = time.perf_counter() - started
     rows = [_load_record(out, c) for c in cells]

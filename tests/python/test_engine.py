@@ -1,3 +1,4 @@
+import logging
 import multiprocessing
 import os
 import signal
@@ -69,10 +70,16 @@ def test_local_results_come_back_in_cell_order_from_one_thread_workers(tmp_path)
     assert "OMP_NUM_THREADS" not in os.environ  # set for the workers only
 
 
-def test_a_killed_worker_is_replaced_and_its_cell_run_again(tmp_path):
+def test_a_killed_worker_is_replaced_and_its_cell_run_again(tmp_path, caplog):
     cells = [(i, str(tmp_path / "killed") if i == 2 else None) for i in range(6)]
-    assert engine.run_cells(die_once, cells, workers=2, progress=False) == [0, 10, 20, 30, 40, 50]
+    with caplog.at_level(logging.DEBUG, logger="psofnn.engine"):
+        assert engine.run_cells(die_once, cells, workers=2, progress=False) == [0, 10, 20, 30, 40, 50]
     assert (tmp_path / "killed").exists()
+    messages = [(r.levelname, r.getMessage()) for r in caplog.records]
+    assert messages[0] == ("INFO", "6 cells on engine 'local' with 2 workers")
+    assert any(level == "WARNING" and "a worker died while it was pending; running it again" in text
+               for level, text in messages)
+    assert sum(text.startswith("cell ") and " finished (" in text for _, text in messages) == 6
 
 
 def test_a_cell_that_always_kills_its_worker_fails_with_a_clear_error():

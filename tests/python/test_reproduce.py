@@ -1,6 +1,7 @@
 import collections
 import csv
 import json
+import logging
 import math
 
 import numpy as np
@@ -193,6 +194,38 @@ def _study_of_ten(nn_outside=1):
         "pso_nn_integral": _held_out(ten([(0.01, 0.01)] * 3), fault_seeds=(0,)),
         "fnn": _held_out([[(9.0, 9.0)] * 3]),                            # the ablation runs once
     }
+
+
+def test_each_plans_warnings_are_logged_with_its_method_and_seed(tmp_path, caplog):
+    (tmp_path / "plans").mkdir()
+    cells = [{"key": "pso_nn", "seed": 3}, {"key": "pid", "seed": 3}]
+    results = [{"warnings": ["the plan's cost 4.2 is above the untuned PID's 3.75"], "plan_yaml": "a"},
+               {"warnings": [], "plan_yaml": "b"}]
+    with caplog.at_level(logging.WARNING, logger="psofnn.reproduce"):
+        reproduce._collect(str(tmp_path), cells, results)
+    assert [r.getMessage() for r in caplog.records] == ["pso_nn, seed 3: the plan's cost 4.2 is above the untuned "
+                                                        "PID's 3.75"]
+
+
+def test_cli_log_level_sets_what_the_package_logs(monkeypatch, capsys):
+    seen = []
+
+    def command(args):
+        seen.append(logging.getLogger("psofnn").getEffectiveLevel())
+        return 0
+
+    monkeypatch.setattr(cli, "reproduce", command)
+    logger = logging.getLogger("psofnn")
+    before = logger.level
+    try:
+        assert cli.main(["--log-level", "info", "reproduce"]) == 0
+        assert cli.main(["reproduce"]) == 0
+    finally:
+        logger.setLevel(before)
+    assert seen == [logging.INFO, logging.WARNING]
+    with pytest.raises(SystemExit):
+        cli.main(["--log-level", "loud", "reproduce"])
+    assert "invalid choice: 'loud'" in capsys.readouterr().err
 
 
 def test_the_held_out_reference_is_chosen_per_metric_and_statistic():
