@@ -46,7 +46,8 @@ std::string repr_of(const ScenarioFamily& f) {
   interval("ripple_scale", f.ripple_scale);
   interval("ripple_phase", f.ripple_phase);
   interval("ripple_frequency_scale", f.ripple_frequency_scale);
-  out << ", extra_hold=" << format_value(f.extra_hold) << ")";
+  out << ", extra_hold=" << format_value(f.extra_hold) << ", moves=" << f.moves
+      << ", move_spread=" << format_value(f.move_spread) << ")";
   return out.str();
 }
 
@@ -61,7 +62,11 @@ over the set, each penalty (limits, saturation, faults) its worst scenario.
       .def_readwrite("count", &ScenarioFamily::count, "scenarios K, the nominal one included")
       .def_readwrite("seed", &ScenarioFamily::seed, "stream of the draws")
       .def_readwrite("worst_weight", &ScenarioFamily::worst_weight, "weight of the worst scenario in the aggregate")
-      .def_readwrite("extra_hold", &ScenarioFamily::extra_hold, "longer hold of every drawn scenario [s]");
+      .def_readwrite("extra_hold", &ScenarioFamily::extra_hold, "longer hold of every drawn scenario [s]")
+      .def_readwrite("moves", &ScenarioFamily::moves,
+                     "drawn scenarios tuning_1 .. tuning_<moves> also make another move (0 .. count - 1)")
+      .def_readwrite("move_spread", &ScenarioFamily::move_spread,
+                     "how far a drawn move reaches beyond the planned move's span [rad]");
   const std::pair<const char*, Interval ScenarioFamily::*> ranges[] = {
       {"payload", &ScenarioFamily::payload},
       {"stiffness_scale", &ScenarioFamily::stiffness_scale},
@@ -78,8 +83,28 @@ over the set, each penalty (limits, saturation, faults) its worst scenario.
   }
   c.attr("MAX_COUNT") = kMaxTuningScenarios;
   c.def("validate", &ScenarioFamily::validate, py::arg("dof"))
-      .def("draw", &ScenarioFamily::draw, py::arg("dof"), "the scenario set (nominal first)")
+      .def(
+          "draw",
+          [](const ScenarioFamily& f, const PyRobot& robot, const Move& planned) {
+            return f.draw(robot.model(), planned);
+          },
+          py::arg("robot"), py::arg("planned"), "the scenario set (nominal first) of a plan of `planned`")
       .def("__repr__", [](const ScenarioFamily& f) { return repr_of(f); });
+}
+
+void expose_move(py::module_& m) {
+  py::class_<Move> c(m, "Move", R"doc(
+A rest-to-rest joint move, e.g. Move(q_start=[0, 0.3, -0.6], q_goal=[1, 0.9, -1.2], duration=1.5).
+)doc");
+  const DocField<Move, VectorJ> vectors[] = {{"q_start", &Move::q_start, "joint positions at the start [rad or m]"},
+                                             {"q_goal", &Move::q_goal, "joint positions at the goal [rad or m]"}};
+  def_joint_vectors(c, vectors);
+  c.def(keyword_init<Move>())
+      .def_readwrite("duration", &Move::duration, "time from start to goal [s]")
+      .def(
+          "validate", [](const Move& move, const PyRobot& robot) { move.validate(robot.model()); }, py::arg("robot"),
+          "raises ValueError naming the field unless the move is finite and within the robot's joint limits")
+      .def("__repr__", [](const Move& move) { return "<Move " + move.describe() + ">"; });
 }
 
 void expose_perturbation(py::module_& m) {
@@ -128,10 +153,19 @@ attributes, e.g. ScenarioPerturbation(name="heavy", payload=0.3, stiffness_scale
                      "encoder counts per revolution (quantization 2 pi / counts)")
       .def_readwrite("delay_cycles", &ScenarioPerturbation::delay_cycles, "measurement delay [cycles]")
       .def_readwrite("noise_scale", &ScenarioPerturbation::noise_scale, "factor on the encoder noise sigma")
+      .def_readwrite("move", &ScenarioPerturbation::move,
+                     "another move in place of the plan's (its reference by the plan's method), or None")
       .def("validate", &ScenarioPerturbation::validate, py::arg("dof"), py::arg("where") = "perturbation")
       .def("__repr__", [](const ScenarioPerturbation& p) { return "<ScenarioPerturbation " + p.describe() + ">"; });
   m.def("held_out_cases", &held_out_cases, py::arg("dof"),
         "the documented held-out perturbation set (disjoint from the default ScenarioFamily)");
+  m.def(
+      "held_out_moves",
+      [](const PyRobot& robot, const Move& planned, int count, std::uint64_t seed, double spread) {
+        return held_out_moves(robot.model(), planned, count, seed, spread);
+      },
+      py::arg("robot"), py::arg("planned"), py::arg("count") = 5, py::arg("seed") = 1, py::arg("spread") = 0.3,
+      "count other moves around `planned` (move_1, ...), from a stream no tuning family draws from");
   m.def("parse_perturbations", [](const std::string& text, int dof, const std::string& source) {
           return io::parse_perturbations(text, dof, source);
         }, py::arg("text"), py::arg("dof"), py::arg("source") = "cases", "perturbations from the YAML list of a cases file");
@@ -273,6 +307,9 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
   plan.def_property_readonly("method", [](const Plan& p) { return p.method.name(); })
       .def_property_readonly("trajectory", [](const Plan& p) { return p.trajectory->clone(); },
                              "the reference (a copy)")
+      .def("reference_for", &Plan::reference_for, py::arg("move"),
+           "the reference the plan's method makes for another move (a B-spline keeps its tuned offsets, "
+           "scaled per joint by the travels; the other references are made afresh)")
       .def_property_readonly("controller", [](const Plan& p) { return p.controller->clone(); },
                              "the tuned controller (a copy, before online learning)")
       .def_property_readonly("robot", [](const Plan& p) { return PyRobot(*p.robot); })
@@ -328,7 +365,8 @@ simulate() reruns it (numpy log); save(path) writes the loop config psofnn_rt ru
           },
           py::arg("cases") = py::none(), py::arg("settle_band_mm") = kSettleBandMm,
           py::arg("vibration_cutoff_hz") = kVibrationCutoffHz, R"doc(
-Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns a
+Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()); a case
+with a move (held_out_moves()) tracks reference_for(move). Returns a
 RobustnessReport: its cases (name, description, faulted, first_fault, fault_time, metrics), faults,
 and the mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
 jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad]; to_dict() for
@@ -474,6 +512,7 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 
 void expose_planner(py::module_& m) {
   m.attr("METHODS") = py::tuple(py::cast(plan_method_presets()));  // the preset names, the proposed one first
+  expose_move(m);
   expose_perturbation(m);
   expose_planning_results(m);
   expose_family(m);

@@ -65,6 +65,12 @@ std::string format_value(double value) {
   return out.str();
 }
 
+std::string format_joints(const VectorJ& values) {
+  std::string out;
+  for (Eigen::Index j = 0; j < values.size(); ++j) out += (j ? "/" : "") + format_value(values[j]);
+  return out;
+}
+
 void throw_out_of_memory(std::string_view what, double bytes) {
   std::ostringstream out;
   out.precision(3);

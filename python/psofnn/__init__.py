@@ -21,8 +21,8 @@ from ._core import (  # noqa: F401
     Planner, PlannerOptions, Plan, CostWeights, CostBreakdown, RobustnessReport, RobustnessSummary, CaseResult,
 )
 from ._core import (  # noqa: F401
-    ScenarioFamily, ScenarioPerturbation, held_out_cases, load_perturbations, parse_perturbations,
-    perturbations_to_yaml,
+    Move, ScenarioFamily, ScenarioPerturbation, held_out_cases, held_out_moves, load_perturbations,
+    parse_perturbations, perturbations_to_yaml,
 )
 from .planner import PAPER3_MOVE, METHODS, plan_move  # noqa: F401
 from . import robots  # noqa: F401
@@ -40,6 +40,6 @@ __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "P
             "TqdmProgress"]
 __all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "CostBreakdown", "RobustnessReport",
             "RobustnessSummary", "CaseResult", "PAPER3_MOVE", "METHODS", "plan_move"]
-__all__ += ["ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "load_perturbations", "parse_perturbations",
-            "perturbations_to_yaml"]
+__all__ += ["Move", "ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "held_out_moves",
+            "load_perturbations", "parse_perturbations", "perturbations_to_yaml"]
 __all__ += ["run_cells", "sweep"]

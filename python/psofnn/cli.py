@@ -53,7 +53,8 @@ def reproduce(args) -> int:
     run(out=args.out, quick=args.quick, seeds=args.seeds, scenario=args.scenario, methods=args.methods,
         engine=args.engine, address=args.address, workers=args.workers, progress=not args.no_progress,
         particles=args.particles, iterations=args.iterations, stall_iterations=args.stall_iterations,
-        stall_tolerance=args.stall_tolerance, tuning_scenarios=args.tuning_scenarios)
+        stall_tolerance=args.stall_tolerance, tuning_scenarios=args.tuning_scenarios,
+        tuning_moves=args.tuning_moves)
     return 0
 
 
@@ -199,6 +200,9 @@ def main(argv=None) -> int:
                      help="tune every method on K scenarios: the nominal one and K-1 drawn from the default "
                           "scenario family (default: psofnn.reproduce.DEFAULT_TUNING_SCENARIOS, 4; 1: the nominal "
                           "scenario only)")
+    rep.add_argument("--tuning-moves", type=int, default=0, metavar="M",
+                     help="of the K - 1 drawn tuning scenarios, M also make another move drawn around the "
+                          "scenario's (family.moves; default 0: every tuning scenario makes the scenario's move)")
     rep.add_argument("--no-progress", action="store_true", help="no progress bars")
     rep.set_defaults(func=reproduce)
     pln = sub.add_parser("plan", help="plan a move described by a YAML config", description=PLAN_CONFIG_EXAMPLE,

@@ -42,7 +42,7 @@ import numpy as np
 
 from . import engine as engines
 from . import plots, robots, robustness
-from ._core import Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__
+from ._core import Move, Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__, held_out_moves
 from .planner import PAPER3_MOVE, quiet_plan
 from .tables import fmt, quartiles, write_csv
 
@@ -160,6 +160,7 @@ def _options(cell):
     # The untuned ablation has no search, so a tuning set would only multiply its one run.
     if m.role != "ablation":
         options.family.count = cell["tuning_scenarios"]
+        options.family.moves = cell["tuning_moves"]
     return options
 
 
@@ -187,13 +188,16 @@ def _plan_cell(cell):
     planner = Planner(_robot(cell["scenario"]), _options(cell))
     plan = quiet_plan(planner, **scenario["move"])
     report = plan.robustness()
+    planned = Move(q_start=plan.q_start, q_goal=plan.q_goal, duration=plan.duration)
+    moves = plan.robustness(held_out_moves(plan.robot, planned, HELD_OUT_MOVES))
     row = _row(cell["key"], cell["seed"], plan)
-    row["held_out_faults"] = report.faults
-    for key in ("tool_rms_mm", "jitter_peak_mm"):
-        row[f"held_out_mean_{key}"] = float(getattr(report.mean, key))
+    for prefix, r in (("held_out", report), ("held_out_moves", moves)):
+        row[f"{prefix}_faults"] = r.faults
+        for key in ("tool_rms_mm", "jitter_peak_mm"):
+            row[f"{prefix}_mean_{key}"] = float(getattr(r.mean, key))
     return {"row": row, "warnings": list(plan.warnings), "history": [float(h) for h in plan.history],
-            "bounds": _on_bounds(plan),
-            "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost.total, "held_out": report.to_dict(), "scenarios": len(plan.scenarios)}
+            "bounds": _on_bounds(plan), "plan_yaml": plan.to_yaml(), "baseline_cost": plan.baseline_cost.total,
+            "held_out": report.to_dict(), "held_out_moves": moves.to_dict(), "scenarios": len(plan.scenarios)}
 
 
 def _row(key, seed, plan):
@@ -326,14 +330,18 @@ HELD_OUT_RULE = ("Per method and seed, each held-out case's value divided by the
                  "which the plan faults has the ratio inf (worse than any goal); a reference value of 0 gives 1 "
                  "when the plan's is 0 too, else inf; the geometric mean is inf when a ratio is inf, 0 when one is "
                  "0.")
+#: Held-out moves of every plan (psofnn.held_out_moves around the scenario's move): each method's
+#: controller, unchanged, on its reference rule's reference of each move.
+HELD_OUT_MOVES = 5
 #: Controllers that make a baseline a "PID variant".
 _PID_CONTROLLERS = ("pid", "pid_link")
 
 
-def _case_values(key, results):
-    """A method's held-out cases: per HELD_OUT_METRICS metric the seeds x cases values, and the seeds x
-    cases fault flags; a value that is not finite and >= 0 is a ValueError naming it."""
-    seeds = [robustness.case_rows(r["held_out"]) for r in results]
+def _case_values(key, results, held_out="held_out"):
+    """A method's held-out cases (of set ``held_out``): per HELD_OUT_METRICS metric the seeds x cases
+    values, and the seeds x cases fault flags; a value that is not finite and >= 0 is a ValueError
+    naming it."""
+    seeds = [robustness.case_rows(r[held_out]) for r in results]
     for seed, cases in enumerate(seeds):
         for case in cases:
             for _, _, metric in HELD_OUT_METRICS:
@@ -370,18 +378,20 @@ def _paired(array, n):
     return array[np.arange(n) % len(array)]
 
 
-def _held_out_ratios(by_key, rows_by_key):
-    """Every method's held-out ratios (HELD_OUT_STATISTICS of HELD_OUT_METRICS) to the reference chosen
-    per metric and statistic (HELD_OUT_RULE), and those of "per_case_best", which takes each case, seed by
-    seed, from whichever method without a held-out fault did best there: no single plan, but how far the
-    compared controllers reach together. None when every PID variant has a held-out fault."""
+def _held_out_ratios(by_key, rows_by_key, held_out="held_out"):
+    """Every method's held-out ratios (HELD_OUT_STATISTICS of HELD_OUT_METRICS) on the set ``held_out``
+    (the perturbation cases "held_out" or the moves "held_out_moves") to the reference chosen per metric and statistic (HELD_OUT_RULE), and those of
+    "per_case_best", which takes each case, seed by seed, from whichever method without a held-out fault
+    did best there: no single plan, but how far the compared controllers reach together. None when every
+    PID variant has a held-out fault."""
+    faults = f"{held_out}_faults"
     clean = [k for k, rows in rows_by_key.items()
-             if _BY_KEY[k].role != "ablation" and not any(r["held_out_faults"] for r in rows)]
+             if _BY_KEY[k].role != "ablation" and not any(r[faults] for r in rows)]
     pid_variants = [k for k in clean if _BY_KEY[k].role == "baseline"
                     and PlannerOptions(method=_BY_KEY[k].method).controller in _PID_CONTROLLERS]
     if not pid_variants:
         return None
-    cases = {k: _case_values(k, by_key[k]) for k in rows_by_key}
+    cases = {k: _case_values(k, by_key[k], held_out) for k in rows_by_key}
     n = max(len(values[HELD_OUT_METRICS[0][2]]) for values, _ in cases.values())
     cases = {k: ({m: _paired(v, n) for m, v in values.items()}, _paired(faulted, n))
              for k, (values, faulted) in cases.items()}
@@ -395,7 +405,7 @@ def _held_out_ratios(by_key, rows_by_key):
                                                       cases[k][1], skey))) for k in pid_variants}
             references[mkey][skey] = min(pid_variants, key=own.get)
     for key, (values, faulted) in cases.items():
-        entry = {"plans_faulted": sum(r["held_out_faults"] > 0 for r in rows_by_key.get(key, ())),
+        entry = {"plans_faulted": sum(r[faults] > 0 for r in rows_by_key.get(key, ())),
                  "faulted_cases": faulted.sum(axis=1).tolist()}
         for mkey, _, metric in HELD_OUT_METRICS:
             entry[mkey] = {}
@@ -408,13 +418,13 @@ def _held_out_ratios(by_key, rows_by_key):
     return {"references": references, "methods_without_fault": clean, "seeds": n, "methods": methods}
 
 
-def _held_out_goals(ratios, rows_by_key):
+def _held_out_goals(ratios, rows_by_key, held_out="held_out"):
     """HELD_OUT_GOALS for the proposed method, its variants and the per-case best, on their held-out
-    ratios. Without ratios (no reference) only the first goal, no held-out fault, is judged: a plan with a
-    fault has not met the goals (met False), one without is not judged (met None)."""
+    ratios of set ``held_out``. Without ratios (no reference) only the first goal, no held-out fault, is
+    judged: a plan with a fault has not met the goals (met False), one without is not judged (met None)."""
     tuned = [k for k in rows_by_key if _BY_KEY[k].role in ("proposed", "variant")]
     if ratios is None:
-        faults = {k: sum(r["held_out_faults"] > 0 for r in rows_by_key[k]) for k in tuned}
+        faults = {k: sum(r[f"{held_out}_faults"] > 0 for r in rows_by_key[k]) for k in tuned}
         return {"references": None, "entries": [{"key": k, "plans_faulted": faults[k], "goals": {},
                                                  "met": False if faults[k] else None} for k in tuned]}
     entries = []
@@ -436,14 +446,15 @@ def _held_out_label(key, labels, ratios):
     return labels.get(key, f"per-case best of {len(ratios['methods_without_fault'])} methods without a fault")
 
 
-def _ratios_markdown(ratios, labels):
+def _ratios_markdown(ratios, labels, on=""):
+    """The ratios table; ``on``: the held-out set's words in the titles (the perturbation cases: none)."""
     if ratios is None:
-        return ["", "## Held-out ratios", "", "Every PID variant faults on a held-out case: no reference for the "
+        return ["", f"## Held-out ratios{on}", "", "Every PID variant faults on a held-out case: no reference for the "
                 "ratios and the goals."]
     names = {k: n for k, n, _ in HELD_OUT_METRICS}
     chosen = "; ".join(f"{names[m]} (" + "; ".join(f"{name}: {labels[by_stat[s]]}" for s, name in HELD_OUT_STATISTICS)
                        + ")" for m, by_stat in ratios["references"].items())
-    lines = ["", "## Held-out ratios to the best classical baseline", "", HELD_OUT_RULE, f"References: {chosen}.",
+    lines = ["", f"## Held-out ratios{on} to the best classical baseline", "", HELD_OUT_RULE, f"References: {chosen}.",
              "Each cell: median over the seeds (q25–q75); per seed: held_out_ratios.csv.", "",
              "| method | faulted cases (summed over the seeds) | " +
              " | ".join(f"{names[m]}: {name}" for m, _, _ in HELD_OUT_METRICS for _, name in HELD_OUT_STATISTICS) +
@@ -455,9 +466,9 @@ def _ratios_markdown(ratios, labels):
     return lines
 
 
-def _goals_markdown(goals, labels, ratios):
+def _goals_markdown(goals, labels, ratios, on=""):
     if ratios is None:
-        lines = ["", "## Held-out goals", "",
+        lines = ["", f"## Held-out goals{on}", "",
                  "Every PID variant faults on a held-out case, so the ratio goals have no reference and are not "
                  "judged; the first goal, no held-out fault, is judged alone: a plan with a fault has not met the "
                  "goals.", "", "| plan | plans with a held-out fault | goals met |", "|---|---|---|"]
@@ -466,7 +477,7 @@ def _goals_markdown(goals, labels, ratios):
     metric = {k: n for k, n, _ in HELD_OUT_METRICS}
     statistic = dict(HELD_OUT_STATISTICS)
     names = [f"{statistic[s]} {metric[m]} ratio at most {f:g} x" for m, s, f in HELD_OUT_GOALS]
-    lines = ["", "## Held-out goals", "",
+    lines = ["", f"## Held-out goals{on}", "",
              f"Goals of a robust plan: no held-out fault, {', '.join(names)} (the ratios above). A goal is met when "
              "the plan is better than its factor by the comparison rule, the seeds' ratios paired with the factor. "
              "The last row takes every case, seed by seed, from whichever method without a held-out fault did best "
@@ -511,7 +522,8 @@ def _markdown(study):
     """results.md."""
     lines = (_methods_markdown(study) + _comparison_markdown(study) + _claims_markdown(study)
              + _bounds_markdown(study) + _held_out_markdown(study) + _ratios_markdown(study.ratios, study.labels)
-             + _goals_markdown(study.goals, study.labels, study.ratios) + _curves_markdown(study))
+             + _goals_markdown(study.goals, study.labels, study.ratios) + _moves_markdown(study)
+             + _curves_markdown(study))
     first, second = SCENARIOS[study.setup.scenario]["ends"]
     lines += ["", f"The paper's first and second link ends are compared with frames {first + 1} and {second + 1} "
               "(frames that never move are left out)."]
@@ -521,9 +533,11 @@ def _markdown(study):
 def _methods_markdown(study):
     setup, dof = study.setup, study.dof
     k = setup.tuning_scenarios
+    moves = (f", {setup.tuning_moves} of them also on another move drawn around the scenario's (family.moves)"
+             if setup.tuning_moves else "")
     tuned_on = ("the nominal scenario" if k == 1 else
-                f"{k} scenarios (the nominal one and {k - 1} drawn from the default ScenarioFamily, the same for "
-                "every method)")
+                f"{k} scenarios (the nominal one and {k - 1} drawn from the default ScenarioFamily{moves}, the same "
+                "for every method)")
     lines = [f"# {setup.scenario}: {len(setup.seeds)} PSO seeds x PSO {setup.budget['particles']} particles x "
              f"{setup.budget['iterations']} iterations per tuned method", "",
              f"Every tuned method is tuned on {tuned_on}.", ""]
@@ -600,21 +614,40 @@ def _bounds_markdown(study):
     return lines
 
 
-def _held_out_markdown(study):
-    cases = study.cases
-    lines = ["", "## Held-out robustness", "",
-             f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
-             "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
-             "mean over the cases; faults summed over the seeds.", "",
-             "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
-             "mean vibration peak [mm] |", "|" + "---|" * 5]
+def _held_out_rows(study, held_out, count):
+    """The rows of a held-out table (set ``held_out`` of ``count`` cases): per method, plans with a fault,
+    faults, and the median over the seeds of the mean tool RMS and vibration peak over the cases."""
+    lines = []
     for key, rows in study.rows_by_key.items():
         s = study.stats[key]
-        faulted = sum(r["held_out_faults"] > 0 for r in rows)
-        total = sum(r["held_out_faults"] for r in rows)
-        lines.append(f"| {study.labels[key]} | {faulted}/{len(rows)} | {total}/{cases * len(rows)} | "
-                     f"{_spread(s['held_out_mean_tool_rms_mm'])} | {_spread(s['held_out_mean_jitter_peak_mm'])} |")
+        faulted = sum(r[f"{held_out}_faults"] > 0 for r in rows)
+        total = sum(r[f"{held_out}_faults"] for r in rows)
+        lines.append(f"| {study.labels[key]} | {faulted}/{len(rows)} | {total}/{count * len(rows)} | "
+                     f"{_spread(s[f'{held_out}_mean_tool_rms_mm'])} | {_spread(s[f'{held_out}_mean_jitter_peak_mm'])} |")
     return lines
+
+
+def _held_out_markdown(study):
+    cases = study.cases
+    return ["", "## Held-out robustness", "",
+            f"Every plan re-simulated unchanged on {cases} perturbed scenarios outside its tuning set "
+            "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
+            "mean over the cases; faults summed over the seeds.", "",
+            "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
+            "mean vibration peak [mm] |", "|" + "---|" * 5] + _held_out_rows(study, "held_out", cases)
+
+
+def _moves_markdown(study):
+    lines = ["", "## Held-out moves", "",
+             f"Every plan's controller, unchanged, on {HELD_OUT_MOVES} other rest-to-rest moves around its own "
+             "(psofnn.held_out_moves: ends within the joint limits, durations that keep a quintic within the speed, "
+             "acceleration and jerk limits), each on the reference its method makes for that move (Plan.reference_for: "
+             "a B-spline keeps its tuned offsets, scaled per joint by the travels; an S-curve, ZVD or quintic is made "
+             "afresh); per move: robustness_moves.csv. Median over the seeds of the mean over the moves.", "",
+             "| method | plans with a fault on a move | faults (moves x seeds) | mean tool RMS [mm] | "
+             "mean vibration peak [mm] |", "|" + "---|" * 5] + _held_out_rows(study, "held_out_moves", HELD_OUT_MOVES)
+    return (lines + _ratios_markdown(study.move_ratios, study.labels, " on other moves")
+            + _goals_markdown(study.move_goals, study.labels, study.move_ratios, " on other moves"))
 
 
 def _curves_markdown(study):
@@ -719,6 +752,7 @@ class _Setup:
     budget: dict
     seeds: list
     tuning_scenarios: int
+    tuning_moves: int  # of the drawn tuning scenarios, how many also make another move
     stall: dict
     keys: list  # the methods run, in the order of STUDY
 
@@ -728,12 +762,13 @@ class _Setup:
 
     def cells(self):
         """One cell per method and seed; the untuned ablation runs once."""
-        return [dict(scenario=self.scenario, key=k, seed=s, tuning_scenarios=self.tuning_scenarios, **self.budget,
+        return [dict(scenario=self.scenario, key=k, seed=s, tuning_scenarios=self.tuning_scenarios,
+                     tuning_moves=self.tuning_moves, **self.budget,
                      **self.stall) for k in self.keys for s in (self.seeds if k in self.tuned else self.seeds[:1])]
 
 
 def _setup(quick, seeds, scenario, methods, particles, iterations, stall_iterations, stall_tolerance,
-           tuning_scenarios):
+           tuning_scenarios, tuning_moves):
     """The _Setup of reproduce's arguments (ValueError naming a bad one)."""
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario: unknown scenario '{scenario}' (known: {', '.join(SCENARIOS)})")
@@ -742,7 +777,10 @@ def _setup(quick, seeds, scenario, methods, particles, iterations, stall_iterati
     count = _counted("seeds", seeds if seeds is not None else QUICK_SEEDS if quick else DEFAULT_SEEDS)
     tuning_scenarios = _counted("tuning_scenarios", DEFAULT_TUNING_SCENARIOS if tuning_scenarios is None
                                 else tuning_scenarios, ScenarioFamily.MAX_COUNT)
-    return _Setup(scenario, quick, budget, list(range(count)), tuning_scenarios,
+    if isinstance(tuning_moves, bool) or not isinstance(tuning_moves, int) or not 0 <= tuning_moves < tuning_scenarios:
+        raise ValueError(f"tuning_moves: must be an integer in [0, tuning_scenarios - 1 = {tuning_scenarios - 1}], "
+                         f"got {tuning_moves!r}")
+    return _Setup(scenario, quick, budget, list(range(count)), tuning_scenarios, tuning_moves,
                   {"stall_iterations": stall_iterations, "stall_tolerance": stall_tolerance}, _method_keys(methods))
 
 
@@ -815,6 +853,8 @@ class _Study:
     curves: dict
     ratios: dict  # None without a reference (HELD_OUT_RULE)
     goals: dict
+    move_ratios: dict  # the same on the held-out moves
+    move_goals: dict
     cases: int  # held-out cases of every plan
     baseline: float  # the untuned PID's total cost
     dof: int
@@ -828,13 +868,16 @@ def _study(setup, by_key, dof):
     """The _Study of the cells' results (by_key, as _collect returns them)."""
     rows_by_key = {k: [r["row"] for r in by_key[k]] for k in setup.keys}
     ratios = _held_out_ratios(by_key, rows_by_key)
+    move_ratios = _held_out_ratios(by_key, rows_by_key, "held_out_moves")
     pid = by_key["pid"][0]
     return _Study(setup, by_key, rows_by_key, _labels(rows_by_key), stats=_statistics(rows_by_key),
                   comparison=_comparison(rows_by_key, SCENARIOS[setup.scenario]["ends"]),
                   bounds={k: [r["bounds"] for r in by_key[k]] for k in setup.tuned},
                   curves=_cost_curves({k: [r["history"] for r in by_key[k]] for k in setup.tuned},
                                       setup.budget["particles"]),
-                  ratios=ratios, goals=_held_out_goals(ratios, rows_by_key), cases=len(pid["held_out"]["cases"]),
+                  ratios=ratios, goals=_held_out_goals(ratios, rows_by_key), move_ratios=move_ratios,
+                  move_goals=_held_out_goals(move_ratios, rows_by_key, "held_out_moves"),
+                  cases=len(pid["held_out"]["cases"]),
                   baseline=pid["baseline_cost"], dof=dof)
 
 
@@ -854,15 +897,17 @@ def _write_tables(out, study, table, files):
     keys, by_key = study.setup.keys, study.by_key
     files["cost_vs_budget"] = os.path.join(out, "cost_vs_budget.csv")
     _write_curves(files["cost_vs_budget"], study.curves)
-    if study.ratios is not None:
-        files["held_out_ratios"] = os.path.join(out, "held_out_ratios.csv")
-        _write_ratios(files["held_out_ratios"], study.ratios)
+    for name, ratios in (("held_out_ratios", study.ratios), ("held_out_move_ratios", study.move_ratios)):
+        if ratios is not None:
+            files[name] = os.path.join(out, f"{name}.csv")
+            _write_ratios(files[name], ratios)
     files["robustness_md"] = os.path.join(out, "robustness.md")
     _write_text(files["robustness_md"], "# Held-out robustness of every plan (the seed with the median cost)\n\n" +
                 "\n".join(robustness.case_table(study.median_result(k)["held_out"], study.labels[k]) for k in keys))
-    files["robustness_csv"] = os.path.join(out, "robustness.csv")
-    write_csv(files["robustness_csv"], [dict(method=k, seed=r["row"]["seed"], **case) for k in keys for r in by_key[k]
-                                        for case in robustness.case_rows(r["held_out"])])
+    for name, held_out in (("robustness_csv", "held_out"), ("robustness_moves_csv", "held_out_moves")):
+        files[name] = os.path.join(out, name.replace("_csv", ".csv"))
+        write_csv(files[name], [dict(method=k, seed=r["row"]["seed"], **case) for k in keys for r in by_key[k]
+                                for case in robustness.case_rows(r[held_out])])
     files["table_md"] = os.path.join(out, "results.md")
     _write_text(files["table_md"], table)
     files["table_csv"] = os.path.join(out, "results.csv")
@@ -890,18 +935,20 @@ def _summary(study, engine, files):
                         "pso_stop": _column(rows_by_key[k], "pso_stop"),
                         "cost": _column(rows_by_key[k], "cost"), "scenarios": study.by_key[k][0]["scenarios"],
                         "held_out_faults": _column(rows_by_key[k], "held_out_faults"),
+                        "held_out_move_faults": _column(rows_by_key[k], "held_out_moves_faults"),
                         "statistics": study.stats[k]} for k in setup.keys},
         "comparison": study.comparison, "bounds": study.bounds, "held_out_ratios": study.ratios,
-        "held_out_goals": study.goals, "cost_vs_budget": study.curves,
+        "held_out_goals": study.goals, "held_out_move_ratios": study.move_ratios,
+        "held_out_move_goals": study.move_goals, "cost_vs_budget": study.curves,
         "settled_budget": _settled_budget(study.curves) if study.curves else None, "stall": setup.stall,
-        "tuning_scenarios": setup.tuning_scenarios, "files": files,
+        "tuning_scenarios": setup.tuning_scenarios, "tuning_moves": setup.tuning_moves, "files": files,
         "cpu_count": os.cpu_count(), "python": platform.python_version(),
     }
 
 
 def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods=None, progress=True,
               particles=None, iterations=None, stall_iterations=0, stall_tolerance=0.0, tuning_scenarios=None,
-              engine="local", address=None, workers=None, echo=print):
+              tuning_moves=0, engine="local", address=None, workers=None, echo=print):
     """Runs the study and writes every file into ``out``; returns the summary (also in summary.json).
 
     quick: QUICK_BUDGET and QUICK_SEEDS instead of DEFAULT_BUDGET and DEFAULT_SEEDS; seeds (a count
@@ -909,12 +956,13 @@ def reproduce(out="results", quick=False, seeds=None, scenario="paper3", methods
     all; pso_nn and pid are always run). stall_iterations and stall_tolerance: the PSO's optional stall
     termination. tuning_scenarios: K, every tuned method's scenario family (the nominal scenario and
     K - 1 drawn from ScenarioFamily's default ranges and seed, the same set for every method; 1: the
-    nominal scenario only; default DEFAULT_TUNING_SCENARIOS, --quick included). engine, address,
+    nominal scenario only; default DEFAULT_TUNING_SCENARIOS, --quick included). tuning_moves: M in
+    [0, K - 1], the drawn scenarios that also make another move (family.moves). engine, address,
     workers: how the cells run (psofnn.engine.run_cells).
     """
     started = time.perf_counter()
     setup = _setup(quick, seeds, scenario, methods, particles, iterations, stall_iterations, stall_tolerance,
-                   tuning_scenarios)
+                   tuning_scenarios, tuning_moves)
     os.makedirs(os.path.join(out, "plans"), exist_ok=True)
     cells = setup.cells()
     _announce(setup, cells, engine, echo)

@@ -14,6 +14,7 @@ namespace {
 
 const Eigen::Vector3d kStart(0.0, 0.3, -0.6);
 const Eigen::Vector3d kGoal(1.0, 0.9, -1.2);
+const Move kPlanned{kStart, kGoal, 1.5};
 
 PlannerOptions small(const std::string& method, int scenarios) {
   PlannerOptions o;
@@ -28,7 +29,8 @@ PlannerOptions small(const std::string& method, int scenarios) {
 TEST(ScenarioFamily, DrawsTheNominalFirstThenTheSameSetForTheSameSeed) {
   ScenarioFamily family;
   family.count = 5;
-  const std::vector<ScenarioPerturbation> a = family.draw(3), b = family.draw(3);
+  const RobotModel robot = testing::paper3();
+  const std::vector<ScenarioPerturbation> a = family.draw(robot, kPlanned), b = family.draw(robot, kPlanned);
   ASSERT_EQ(a.size(), 5u);
   EXPECT_EQ(a[0].name, "nominal");
   EXPECT_FALSE(a[0].payload.has_value());
@@ -50,7 +52,7 @@ TEST(ScenarioFamily, DrawsTheNominalFirstThenTheSameSetForTheSameSeed) {
   }
   EXPECT_NE(*a[1].payload, *a[2].payload);
   family.seed += 1;
-  EXPECT_NE(*family.draw(3)[1].payload, *a[1].payload);
+  EXPECT_NE(*family.draw(robot, kPlanned)[1].payload, *a[1].payload);
 }
 
 // The held-out set lies outside the default tuning ranges wherever a range exists.
@@ -410,7 +412,7 @@ TEST(ScenarioFamily, HeldOutCasesKeepTheFirstSixteenThenAddTheHoldFamilies) {
   // None of the tuning family's draws holds these: the family stays as it was.
   ScenarioFamily family;
   family.count = 8;
-  for (const ScenarioPerturbation& d : family.draw(3)) {
+  for (const ScenarioPerturbation& d : family.draw(testing::paper3(), kPlanned)) {
     EXPECT_FALSE(d.bump || d.payload_change || d.encoder_counts || d.delay_cycles);
     EXPECT_EQ(d.noise_scale, 1.0);
   }

@@ -94,6 +94,17 @@ def test_reproduce_reports_the_held_out_robustness_of_every_plan(quick):
         # a method whose plan faults on a held-out case says so wherever it is listed
         assert ("FAULTS on held-out cases" in method["label"]) == (sum(method["held_out_faults"]) > 0)
     assert "### PSO-NN" in (quick / "robustness.md").read_text()
+    # the other moves, per plan
+    with open(quick / "robustness_moves.csv") as f:
+        moves = list(csv.DictReader(f))
+    assert len(moves) == reproduce.HELD_OUT_MOVES * len(results)
+    assert {m["case"] for m in moves} == {f"move_{k}" for k in range(1, reproduce.HELD_OUT_MOVES + 1)}
+    for r in results:
+        faults = sum(c["faulted"] == "True" for c in moves if (c["method"], c["seed"]) == (r["method"], r["seed"]))
+        assert int(r["held_out_moves_faults"]) == faults
+    table = (quick / "results.md").read_text()
+    assert "## Held-out moves" in table and "Held-out goals on other moves" in table
+    assert "held_out_move_goals" in summary and summary["tuning_moves"] == 0
 
 
 def _recomputed_ratios(rows, references, seeds):
@@ -381,6 +392,8 @@ def test_cli_reproduce_passes_the_engine_on(monkeypatch):
     assert (seen["engine"], seen["address"], seen["workers"]) == ("local", None, None)
     assert seen["tuning_scenarios"] is None  # the study's default
     assert cli.main(["reproduce", "--tuning-scenarios", "1"]) == 0 and seen["tuning_scenarios"] == 1
+    assert seen["tuning_moves"] == 0
+    assert cli.main(["reproduce", "--tuning-scenarios", "4", "--tuning-moves", "3"]) == 0 and seen["tuning_moves"] == 3
 
 
 def test_cli_reproduce_help_gives_the_default_tuning_set_and_seeds(capsys):
@@ -410,16 +423,24 @@ def test_reproduce_rejects_bad_arguments(tmp_path):
     for bad in (0, 2.0, True, 257, 10**11):
         with pytest.raises(ValueError, match=rf"tuning_scenarios: must be an integer in \[1, 256\], got {bad!r}"):
             reproduce.reproduce(out=str(tmp_path), tuning_scenarios=bad)
+    for bad in (-1, 4, 1.0):
+        with pytest.raises(ValueError, match=rf"tuning_moves: must be an integer in \[0, tuning_scenarios - 1 = 3\], "
+                                             rf"got {bad!r}"):
+            reproduce.reproduce(out=str(tmp_path), tuning_moves=bad)
     assert pf.ScenarioFamily.MAX_COUNT == 256
 
 
 def test_reproduce_tunes_every_method_on_the_same_scenario_family(tmp_path):
     assert cli.main(["reproduce", "--out", str(tmp_path), "--no-progress", "--seeds", "1", "--particles", "2",
-                     "--iterations", "1", "--methods", "pid", "fnn", "--tuning-scenarios", "3"]) == 0
+                     "--iterations", "1", "--methods", "pid", "fnn", "--tuning-scenarios", "3", "--tuning-moves", "1"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["tuning_scenarios"] == 3
     assert {k: m["scenarios"] for k, m in summary["methods"].items()} == {"pso_nn": 3, "pid": 3, "fnn": 1}
     assert "tuned on 3 scenarios" in (tmp_path / "results.md").read_text()
+    assert "1 of them also on another move" in (tmp_path / "results.md").read_text()
+    assert summary["tuning_moves"] == 1
+    plan = pf.Plan.load(str(tmp_path / "plan_pid.yaml"))
+    assert [s.move is not None for s in plan.scenarios] == [False, True, False]
 
 
 def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
@@ -465,7 +486,7 @@ def test_cli_bench_times_one_and_two_threads(capsys):
 def test_model_based_methods_turn_on_the_motor_side_laws_additions_for_every_arm():
     for scenario, dof in (("paper3", 3), ("arm7_flex", 7)):
         cell = {"key": "pso_nn_model", "particles": 2, "iterations": 1, "seed": 0, "stall_iterations": 0,
-                "stall_tolerance": 0.0, "tuning_scenarios": 1, "scenario": scenario}
+                "stall_tolerance": 0.0, "tuning_scenarios": 1, "tuning_moves": 0, "scenario": scenario}
         fnn = reproduce._options(cell).fnn
         assert fnn.flatness_feedforward and fnn.payload_estimate
         assert list(fnn.torque_kp) == list(fnn.torque_kd) == [0.0] * dof

@@ -179,3 +179,47 @@ def test_sensor_delay_is_a_loop_option_validated_with_its_key():
     assert not (runs[0].q == runs[1].q).all()
     with pytest.raises(ValueError, match=r"sensors\.delay_cycles: must be in \[0, 100\] cycles, got 101"):
         pf.ControlLoop(robot, reference, controller, sensors={"delay_cycles": 101})
+
+
+def test_held_out_moves_run_on_each_methods_reference_rule(robot):
+    planned = pf.Move(q_start=MOVE["q_start"], q_goal=MOVE["q_goal"], duration=MOVE["duration"])
+    assert repr(planned) == "<Move 0/0.3/-0.6 -> 1/0.9/-1.2 rad in 1.5 s>"
+    moves = pf.held_out_moves(robot, planned, count=3)
+    assert [c.name for c in moves] == ["move_1", "move_2", "move_3"]
+    assert [repr(c.move) for c in moves] == [repr(c.move) for c in pf.held_out_moves(robot, planned, count=3)]
+    for c in moves:
+        c.move.validate(robot)
+        assert c.move.duration >= planned.duration
+    plan = pf.Planner(robot, method="pso_nn", particles=3, iterations=1).plan(**MOVE)
+    same = pf.ScenarioPerturbation(name="same", move=planned)
+    report = plan.robustness(moves + [same])
+    assert [c.name for c in report.cases] == ["move_1", "move_2", "move_3", "same"]
+    assert report.cases[3].metrics.tool_rms_mm == plan.metrics.tool_rms_mm
+    reference = plan.reference_for(moves[0].move)
+    assert list(reference.sample(reference.duration)["q"]) == pytest.approx(list(moves[0].move.q_goal), abs=1e-12)
+    assert isinstance(reference, pf.BSplineTrajectory) and reference.duration == moves[0].move.duration
+    # the cases file carries the move
+    back = pf.parse_perturbations(pf.perturbations_to_yaml(moves), 3)
+    assert [list(c.move.q_goal) for c in back] == [list(c.move.q_goal) for c in moves]
+    with pytest.raises(ValueError, match=r"move\.q_goal\[0\]: must lie within the joint limits"):
+        plan.reference_for(pf.Move(q_start=[0, 0, 0], q_goal=[4, 0, 0], duration=1.0))
+    with pytest.raises(ValueError, match="held_out_moves: count"):
+        pf.held_out_moves(robot, planned, count=0)
+
+
+def test_a_family_tunes_over_moves_and_a_saved_plan_keeps_them(robot, tmp_path):
+    options = pf.PlannerOptions(method="pso_nn", particles=2, iterations=1)
+    options.family = pf.ScenarioFamily(count=3, moves=2)
+    assert "moves=2, move_spread=0.3" in repr(options.family)
+    planned = pf.Move(q_start=MOVE["q_start"], q_goal=MOVE["q_goal"], duration=MOVE["duration"])
+    drawn = options.family.draw(robot, planned)
+    assert drawn[0].move is None and drawn[1].move is not None and drawn[2].move is not None
+    plan = pf.Planner(robot, options).plan(**MOVE)
+    assert [repr(s.move) for s in plan.scenarios] == [repr(s.move) for s in drawn]
+    path = tmp_path / "plan.yaml"
+    plan.save(str(path))
+    back = pf.Plan.load(str(path))
+    assert back.to_yaml() == plan.to_yaml()
+    options.family.moves = 3
+    with pytest.raises(ValueError, match=r"family\.moves: must be in \[0, count - 1 = 2\], got 3"):
+        pf.Planner(robot, options)

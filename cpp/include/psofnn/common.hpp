@@ -85,6 +85,9 @@ std::string format_number(double value);
 //! Formats a double the way error messages quote values.
 std::string format_value(double value);
 
+//! A joint vector the way descriptions print it, e.g. "0/0.3/-0.6".
+std::string format_joints(const VectorJ& values);
+
 //! Throws InvalidInputError("<where>: <what>, got <value>") unless ok. Nothing is allocated when ok.
 void require(bool ok, std::string_view where, std::string_view what, double value);
 

@@ -35,6 +35,7 @@
 #include "psofnn/control/sensors.hpp"
 #include "psofnn/planning/cost.hpp"
 #include "psofnn/planning/decision_layout.hpp"
+#include "psofnn/planning/move.hpp"
 #include "psofnn/planning/plan.hpp"
 #include "psofnn/planning/plan_problem.hpp"
 #include "psofnn/planning/planner.hpp"

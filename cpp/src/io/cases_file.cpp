@@ -19,10 +19,15 @@ PayloadChange read_payload_change(const Key& key) {
   return {key.required("time").number(), key.required("mass").number()};
 }
 
+Move read_move(const Key& key, int dof) {
+  key.map({"q_start", "q_goal", "duration"});
+  return {key.required("q_start").joints(dof), key.required("q_goal").joints(dof), key.required("duration").number()};
+}
+
 ScenarioPerturbation read_perturbation(const Key& key, int dof) {
   key.map({"name", "payload", "stiffness_scale", "damping_scale", "viscous_friction", "coulomb_friction",
            "ripple_scale", "ripple_phase", "ripple_frequency_scale", "sensor_seed", "extra_hold", "bump",
-           "payload_change", "encoder_counts", "delay_cycles", "noise_scale"});
+           "payload_change", "encoder_counts", "delay_cycles", "noise_scale", "move"});
   ScenarioPerturbation p;
   p.name = key.required("name").text();
   if (key.has("payload")) p.payload = key["payload"].number();
@@ -40,6 +45,7 @@ ScenarioPerturbation read_perturbation(const Key& key, int dof) {
   if (key.has("encoder_counts")) p.encoder_counts = key["encoder_counts"].integer();
   if (key.has("delay_cycles")) p.delay_cycles = key["delay_cycles"].small_integer();
   p.noise_scale = key.number_or("noise_scale", p.noise_scale);
+  if (key.has("move")) p.move = read_move(key["move"], dof);
   p.validate(dof, key.path());
   return p;
 }
@@ -99,6 +105,13 @@ YAML::Node write_perturbations(const std::vector<ScenarioPerturbation>& cases) {
     if (p.encoder_counts) item["encoder_counts"] = *p.encoder_counts;
     if (p.delay_cycles) item["delay_cycles"] = *p.delay_cycles;
     if (p.noise_scale != 1.0) item["noise_scale"] = number_node(p.noise_scale);
+    if (p.move) {
+      YAML::Node m(YAML::NodeType::Map);
+      m["q_start"] = list_node(p.move->q_start);
+      m["q_goal"] = list_node(p.move->q_goal);
+      m["duration"] = number_node(p.move->duration);
+      item["move"] = m;
+    }
     list.push_back(item);
   }
   return list;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "reference.hpp"
+
 namespace psofnn {
 
 namespace {
@@ -61,7 +63,13 @@ RobustnessReport Plan::robustness(const std::vector<ScenarioPerturbation>& cases
   require_move(*this);
   return evaluate_robustness(*robot, *trajectory, *controller, loop_options,
                              cases.empty() ? held_out_cases(robot->dof()) : cases, settle_band_mm, vibration_cutoff_hz,
-                             keep_going);
+                             keep_going, [this](const Move& move) { return reference_for(move); });
+}
+
+std::unique_ptr<Trajectory> Plan::reference_for(const Move& move) const {
+  require_move(*this);
+  move.validate(*robot, "move");
+  return planning_detail::reference_for_move(*robot, method.reference, *trajectory, move);
 }
 
 }  // namespace psofnn

@@ -45,19 +45,23 @@ std::vector<std::string> plan_warnings(const Plan& plan) {
 }
 
 void PlanProblem::Impl::evaluate(Worker& w) const {
-  // Every scenario runs the same reference at the same period (the family perturbs the robot and
-  // the disturbances, not the move or the limits): check it once per plan, or once per
-  // evaluation when the PSO shapes it.
+  // Scenarios on the planned move share its reference at the same period (the family perturbs the
+  // robot and the disturbances, not the limits); a scenario with a move of its own has its own.
+  // Each is checked once per plan, or once per evaluation when the PSO shapes it.
   if (layout.interior_points > 0 || !w.reference_checked) {
-    scenarios.front().cost->reference_limits(w.loops.front()->reference(), scenarios.front().loop.period,
-                                             w.sample, w.reference_out);
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      if (k > 0 && !scenarios[k].move) continue;
+      scenarios[k].cost->reference_limits(w.loops[k]->reference(), scenarios[k].loop.period, w.sample,
+                                          w.reference_out[k]);
+    }
     w.reference_checked = true;
   }
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
     ControlLoop& loop = *w.loops[k];
     loop.reset();
     loop.run_until_fault(scenarios[k].loop.steps);
-    w.costs[k] = run_cost(loop, *scenarios[k].cost, w.reference_out, options.settle_band_mm, options.vibration_cutoff_hz);
+    const std::vector<std::uint8_t>& out = w.reference_out[scenarios[k].move ? k : 0];
+    w.costs[k] = run_cost(loop, *scenarios[k].cost, out, options.settle_band_mm, options.vibration_cutoff_hz);
   }
   aggregate(w.costs, options.family.worst_weight, w.total);
 }
@@ -65,7 +69,9 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
 Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Controller& c) const {
   Worker w;
   for (const Scenario& s : scenarios) {
-    w.loops.push_back(std::make_unique<ControlLoop>(*s.model, trajectory, c, s.loop));
+    const std::unique_ptr<Trajectory> own =
+        s.move ? planning_detail::reference_for_move(*model, options.method.reference, trajectory, *s.move) : nullptr;
+    w.loops.push_back(std::make_unique<ControlLoop>(*s.model, own ? *own : trajectory, c, s.loop));
     w.splines.push_back(dynamic_cast<BSplineTrajectory*>(&w.loops.back()->mutable_reference()));
     if (layout.interior_points > 0 && w.splines.back() == nullptr) {
       throw std::logic_error("PlanProblem: interior points are searched on a reference that is no B-spline");
@@ -74,9 +80,14 @@ Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Contro
   w.parameters = c.parameters();
   w.interior = quintic_interior;
   w.sample.q.setZero(model->dof());
-  int cycles = 0;
-  for (const Scenario& s : scenarios) cycles = std::max(cycles, s.loop.steps);
-  w.reference_out.assign(cycles, 0);
+  w.interiors.resize(scenarios.size());
+  w.reference_out.resize(scenarios.size());
+  for (std::size_t k = 0; k < scenarios.size(); ++k) {
+    // [0] serves every scenario on the planned move, each as long as its own run.
+    std::vector<std::uint8_t>& out = w.reference_out[scenarios[k].move ? k : 0];
+    out.resize(std::max(out.size(), static_cast<std::size_t>(scenarios[k].loop.steps)));
+    w.interiors[k] = scenarios[k].quintic_interior;
+  }
   w.costs.assign(scenarios.size(), CostBreakdown());
   return w;
 }
@@ -116,7 +127,13 @@ double PlanProblem::cost(const Eigen::Ref<const Eigen::VectorXd>& x, int worker)
   unpack(p.layout, x, w.parameters, w.interior);
   for (std::size_t k = 0; k < w.loops.size(); ++k) {
     w.loops[k]->controller().set_parameters(w.parameters);
-    if (p.layout.interior_points > 0) w.splines[k]->set_interior(w.interior);
+    if (p.layout.interior_points == 0) continue;
+    const Scenario& s = p.scenarios[k];
+    if (s.move) {
+      planning_detail::transfer_interior(w.interior, p.quintic_interior, s.quintic_interior, s.travel_scale,
+                                         w.interiors[k]);
+    }
+    w.splines[k]->set_interior(s.move ? w.interiors[k] : w.interior);
   }
   p.evaluate(w);
   return w.total.total;

@@ -2,6 +2,7 @@
 // The state of a PlanProblem, which Planner::problem() builds (private to the planning layer).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,10 +15,13 @@ namespace psofnn {
 
 namespace planning_detail {
 
-// One tuning scenario: its plant, loop options and cost normalized by the untuned PID in it.
+// One tuning scenario: its plant, loop options, move and cost normalized by the untuned PID in it.
 struct Scenario {
   std::shared_ptr<const RobotModel> model;
   LoopOptions loop;
+  std::optional<Move> move;          // its own move (else the planned one), on the method's reference rule
+  Eigen::MatrixXd quintic_interior;  // when shaping its own move: the quintic's interior of that move
+  Eigen::VectorXd travel_scale;      // and the factors carrying the planned offsets to it
   std::unique_ptr<CostModel> cost;
   Metrics baseline;
   CostBreakdown baseline_cost;
@@ -28,10 +32,13 @@ struct Worker {
   std::vector<std::unique_ptr<ControlLoop>> loops;  // one per scenario
   std::vector<BSplineTrajectory*> splines;          // each loop's reference when it is shaped, else null
   Eigen::VectorXd parameters;
-  Eigen::MatrixXd interior;
+  Eigen::MatrixXd interior;                // of the planned move
+  std::vector<Eigen::MatrixXd> interiors;  // per scenario with its own move: the transferred interior
   TrajectorySample sample;
-  std::vector<std::uint8_t> reference_out;  // CostModel::reference_limits of the worker's reference
-  bool reference_checked = false;           // reference_out holds the current reference's verdicts
+  // CostModel::reference_limits of the worker's references: [0] the planned move's, [k] scenario k's
+  // own move's (empty for the others, which share [0])
+  std::vector<std::vector<std::uint8_t>> reference_out;
+  bool reference_checked = false;  // reference_out holds the current references' verdicts
   std::vector<CostBreakdown> costs;  // per scenario
   CostBreakdown total;
 };

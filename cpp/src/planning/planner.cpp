@@ -8,29 +8,10 @@
 
 namespace psofnn {
 
-using planning_detail::bspline;
+using planning_detail::method_reference;
 using planning_detail::quintic;
 using planning_detail::require_within_limits;
 using planning_detail::Scenario;
-using planning_detail::scurve;
-using planning_detail::zvd;
-
-namespace {
-
-// The reference of `kind` from q0 to qf; interior: the B-spline's control points (unused otherwise).
-std::unique_ptr<Trajectory> method_reference(const RobotModel& model, ReferenceKind kind, const Eigen::VectorXd& q0,
-                                             const Eigen::VectorXd& qf, double duration,
-                                             const Eigen::MatrixXd& interior) {
-  switch (kind) {
-    case ReferenceKind::BSpline: return bspline(q0, qf, duration, interior);
-    case ReferenceKind::SCurve: return scurve(model, q0, qf, duration);
-    case ReferenceKind::Zvd: return zvd(q0, qf, duration, first_mode(model, qf));
-    case ReferenceKind::Quintic: break;
-  }
-  return quintic(q0, qf, duration);
-}
-
-}  // namespace
 
 Planner::Planner(const RobotModel& robot, PlannerOptions options)
     : model_(std::make_shared<const RobotModel>(options.flexible ? robot : robot.rigid())),
@@ -135,18 +116,10 @@ LoopOptions Planner::loop_options(double duration, double hold) const {
 
 void Planner::check_move(const Eigen::Ref<const Eigen::VectorXd>& q_start,
                          const Eigen::Ref<const Eigen::VectorXd>& q_goal, double duration, double hold) const {
-  const int n = model_->dof();
-  for (const auto& [q, name] : {std::pair{&q_start, "q_start"}, std::pair{&q_goal, "q_goal"}}) {
-    require_size(q->size(), n, name);
-    require_finite(*q, name);
-    for (int j = 0; j < n; ++j) {
-      const JointLimits& l = model_->links()[j].limits;
-      require(!l.position_beyond((*q)[j]), std::string(name) + "[" + std::to_string(j) + "]",
-              "must lie within the joint limits [" + format_value(l.q_min) + ", " + format_value(l.q_max) + "] rad",
-              (*q)[j]);
-    }
-  }
-  require(std::isfinite(duration) && duration > 0.0, "duration", "must be finite and > 0 s", duration);
+  // Sized before they become joint vectors, which hold at most kMaxDof.
+  require_size(q_start.size(), model_->dof(), "q_start");
+  require_size(q_goal.size(), model_->dof(), "q_goal");
+  Move{q_start, q_goal, duration}.validate(*model_, "");
   require(std::isfinite(hold) && hold >= 0.0, "hold", "must be finite and >= 0 s", hold);
   const double cycles = (duration + hold) / options_.loop.period;
   require(cycles <= 1e7, "duration + hold", "must be at most 1e7 control periods", duration + hold);
@@ -186,18 +159,28 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->duration = duration;
   p->loop = loop_options(duration, hold);
 
-  // The untuned PID on the quintic: every method's cost is normalized by it, scenario by scenario.
-  const std::unique_ptr<Trajectory> base = quintic(p->q0, p->qf, duration);
-  require_within_limits(*base, *model_, p->loop.period);
+  // The untuned PID on the quintic of each scenario's move: every method's cost is normalized by
+  // it, scenario by scenario.
   const std::unique_ptr<Controller> untuned = make_controller(pid(p->q0, false), *model_);
-  const std::vector<bool> moving = moving_links(*model_, *base);
-  p->perturbations = options_.family.draw(n);
+  const Move planned{p->q0, p->qf, duration};
+  const bool shaping = options_.method.reference == ReferenceKind::BSpline;
+  p->quintic_interior = reference_interior(p->q0, p->qf);
+  p->perturbations = options_.family.draw(*model_, planned);
   std::vector<CostBreakdown> baseline_costs;
   for (const ScenarioPerturbation& perturbation : p->perturbations) {
     PerturbedScenario world = perturb(*model_, p->loop, perturbation);
     Scenario s;
     s.model = p->scenarios.empty() ? model_ : std::make_shared<const RobotModel>(std::move(world.model));
     s.loop = std::move(world.options);
+    s.move = perturbation.move;
+    const Move& move = s.move ? *s.move : planned;
+    const std::unique_ptr<Trajectory> base = quintic(move.q_start, move.q_goal, move.duration);
+    require_within_limits(*base, *model_, p->loop.period);
+    const std::vector<bool> moving = moving_links(*model_, *base);
+    if (s.move && shaping) {
+      s.quintic_interior = reference_interior(move.q_start, move.q_goal);
+      s.travel_scale = planning_detail::travel_scale(p->q0, p->qf, move);
+    }
     ControlLoop baseline_loop(*s.model, *base, *untuned, s.loop);
     baseline_loop.run(s.loop.steps);
     // The scales, like every cost, come from the cycles before a fault.
@@ -215,8 +198,6 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->baseline = p->scenarios.front().baseline;
   aggregate(baseline_costs, options_.family.worst_weight, p->baseline_cost);
 
-  const bool shaping = options_.method.reference == ReferenceKind::BSpline;
-  p->quintic_interior = reference_interior(p->q0, p->qf);
   p->reference = method_reference(*model_, options_.method.reference, p->q0, p->qf, duration, p->quintic_interior);
   if (!shaping) require_within_limits(*p->reference, *model_, p->loop.period);
   p->controller = initial_controller(p->q0);

@@ -13,12 +13,6 @@ namespace psofnn {
 
 namespace {
 
-std::string joined(const VectorJ& v) {
-  std::ostringstream out;
-  for (Eigen::Index j = 0; j < v.size(); ++j) out << (j ? "/" : "") << format_value(v[j]);
-  return out.str();
-}
-
 // Sensor seeds of drawn scenarios: far from the small seeds a user or the held-out set picks.
 constexpr std::uint64_t kDrawnSeedBase = 1'000'000;
 
@@ -36,6 +30,31 @@ void require_in_run(double time, const LoopOptions& o, const std::string& key) {
   require(o.hold_start.has_value(), key, "needs the loop's hold_start (the move's end) set", time);
   const double hold = (o.steps - 1) * o.period - *o.hold_start;  // from the move's end to the last cycle
   require(time <= hold, key, "must fall within the run, which ends " + format_value(hold) + " s after the move", time);
+}
+
+// Another move in the loop: the hold keeps its cycles, the ripple (the sines that stopped at the old
+// move's end) stops at the new one's.
+void move_to(const Move& move, const RobotModel& model, LoopOptions& o, const std::string& key) {
+  move.validate(model, key);
+  require(o.hold_start.has_value(), key, "needs the loop's hold_start (the move's end) set", move.duration);
+  require(move.duration / o.period <= 1e7, key + ".duration", "must be at most 1e7 control periods", move.duration);
+  const double end = *o.hold_start;
+  const int hold_cycles = o.steps - static_cast<int>(std::llround(end / o.period));
+  o.steps = static_cast<int>(std::llround(move.duration / o.period)) + hold_cycles;
+  for (TorqueDisturbance& d : o.disturbances.torques) {
+    if (d.kind == DisturbanceKind::Sine && d.stop == end) d.stop = move.duration;
+  }
+  o.hold_start = move.duration;
+}
+
+// Streams of the drawn moves, apart from the family's other draws.
+constexpr std::uint64_t kTuningMoveStream = 1;
+constexpr std::uint64_t kHeldOutMoveStream = 2;
+
+std::mt19937_64 move_stream(std::uint64_t seed, std::uint64_t stream) {
+  std::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                         static_cast<std::uint32_t>(stream)};
+  return std::mt19937_64(sequence);
 }
 
 }  // namespace
@@ -81,6 +100,7 @@ void ScenarioPerturbation::validate(int dof, const std::string& where) const {
   }
   require(std::isfinite(noise_scale) && noise_scale >= 0.0 && noise_scale <= kMaxNoiseScale, where + ".noise_scale",
           "must be in [0, 1e4]", noise_scale);
+  if (move) move->validate(dof, where + ".move");
 }
 
 std::string ScenarioPerturbation::describe() const {
@@ -88,10 +108,10 @@ std::string ScenarioPerturbation::describe() const {
   out << (name.empty() ? "unnamed" : name) << ":";
   const std::size_t bare = out.str().size();
   if (payload) out << " payload=" << format_value(*payload) << " kg";
-  if (stiffness_scale.size()) out << " stiffness x" << joined(stiffness_scale);
-  if (damping_scale.size()) out << " damping x" << joined(damping_scale);
-  if (viscous_friction.size()) out << " viscous=" << joined(viscous_friction) << " N m s/rad";
-  if (coulomb_friction.size()) out << " coulomb=" << joined(coulomb_friction) << " N m";
+  if (stiffness_scale.size()) out << " stiffness x" << format_joints(stiffness_scale);
+  if (damping_scale.size()) out << " damping x" << format_joints(damping_scale);
+  if (viscous_friction.size()) out << " viscous=" << format_joints(viscous_friction) << " N m s/rad";
+  if (coulomb_friction.size()) out << " coulomb=" << format_joints(coulomb_friction) << " N m";
   if (ripple_scale != 1.0) out << " ripple x" << format_value(ripple_scale);
   if (ripple_phase != 0.0) out << " ripple phase +" << format_value(ripple_phase) << " rad";
   if (ripple_frequency_scale != 1.0) out << " ripple frequency x" << format_value(ripple_frequency_scale);
@@ -108,6 +128,7 @@ std::string ScenarioPerturbation::describe() const {
   if (encoder_counts) out << " encoders " << *encoder_counts << " counts/rev";
   if (delay_cycles) out << " delay " << *delay_cycles << " cycles";
   if (noise_scale != 1.0) out << " noise x" << format_value(noise_scale);
+  if (move) out << " move " << move->describe();
   if (out.str().size() == bare) out << " unchanged";
   return out.str();
 }
@@ -136,6 +157,7 @@ PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, c
     d.phase += p.ripple_phase;
     d.frequency_hz *= p.ripple_frequency_scale;
   }
+  if (p.move) move_to(*p.move, model, o, where + ".move");
   if (p.sensor_seed) {
     o.sensors.seed = *p.sensor_seed;
     o.disturbances.seed = *p.sensor_seed + 1;
@@ -178,10 +200,17 @@ void ScenarioFamily::validate(int) const {
   ripple_phase.validate(w + "ripple_phase", -1e3);
   ripple_frequency_scale.validate(w + "ripple_frequency_scale", 1e-3);
   require_hold_time(extra_hold, w + "extra_hold");
+  require(moves >= 0 && moves <= count - 1, w + "moves", "must be in [0, count - 1 = " + std::to_string(count - 1) + "]",
+          moves);
+  require(std::isfinite(move_spread) && move_spread >= 0.0, w + "move_spread", "must be finite and >= 0 rad",
+          move_spread);
 }
 
-std::vector<ScenarioPerturbation> ScenarioFamily::draw(int dof) const {
+std::vector<ScenarioPerturbation> ScenarioFamily::draw(const RobotModel& model, const Move& planned) const {
+  const int dof = model.dof();
   validate(dof);
+  planned.validate(model, "planned move");
+  std::mt19937_64 move_rng = move_stream(seed, kTuningMoveStream);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const auto in = [&](const Interval& i) { return i.min + (i.max - i.min) * unit(rng); };
@@ -204,6 +233,7 @@ std::vector<ScenarioPerturbation> ScenarioFamily::draw(int dof) const {
     p.ripple_frequency_scale = in(ripple_frequency_scale);
     p.sensor_seed = kDrawnSeedBase + rng() % 1'000'000'000;
     p.extra_hold = extra_hold;
+    if (k <= moves) p.move = draw_move(model, planned, move_spread, move_rng);
     set.push_back(std::move(p));
   }
   return set;
@@ -260,6 +290,19 @@ std::vector<ScenarioPerturbation> held_out_cases(int dof) {
   return cases;
 }
 
+std::vector<ScenarioPerturbation> held_out_moves(const RobotModel& model, const Move& planned, int count,
+                                                 std::uint64_t seed, double spread) {
+  require(count >= 1 && count <= kMaxTuningScenarios, "held_out_moves: count",
+          "must be in [1, " + std::to_string(kMaxTuningScenarios) + "]", count);
+  std::mt19937_64 rng = move_stream(seed, kHeldOutMoveStream);
+  std::vector<ScenarioPerturbation> cases(count);
+  for (int k = 0; k < count; ++k) {
+    cases[k].name = "move_" + std::to_string(k + 1);
+    cases[k].move = draw_move(model, planned, spread, rng);
+  }
+  return cases;
+}
+
 }  // namespace psofnn
 
 namespace psofnn {
@@ -289,7 +332,7 @@ void summarize(RobustnessReport& r) {
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
                                      double settle_band_mm, double vibration_cutoff_hz,
-                                     const std::function<bool()>& keep_going) {
+                                     const std::function<bool()>& keep_going, const MoveReference& reference_for) {
   if (cases.empty()) throw InvalidInputError("robustness: cases: must list at least one case");
   require(std::isfinite(settle_band_mm) && settle_band_mm > 0.0, "robustness: settle_band_mm", "must be finite and > 0",
           settle_band_mm);
@@ -297,7 +340,16 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
   LoopOptions resolved = options;
   if (!resolved.hold_start) resolved.hold_start = reference.duration();
   std::vector<PerturbedScenario> worlds;
-  for (const ScenarioPerturbation& c : cases) worlds.push_back(perturb(model, resolved, c));
+  std::vector<std::unique_ptr<Trajectory>> moved(cases.size());  // the references of the cases' own moves
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    worlds.push_back(perturb(model, resolved, cases[i]));
+    if (!cases[i].move) continue;
+    if (!reference_for) {
+      throw InvalidInputError("robustness: case '" + cases[i].name +
+                              "': a move needs the method's reference rule (run it through Plan::robustness)");
+    }
+    moved[i] = reference_for(*cases[i].move);
+  }
   RobustnessReport report;
   report.cases.resize(cases.size());
   std::vector<std::string> errors(cases.size());
@@ -306,7 +358,7 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
 #pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < count; ++i) {
     try {
-      ControlLoop loop(worlds[i].model, reference, controller, worlds[i].options);
+      ControlLoop loop(worlds[i].model, moved[i] ? *moved[i] : reference, controller, worlds[i].options);
       // The calling thread (OpenMP's thread 0) asks keep_going after each cycle; the others see its answer.
       const bool asks = keep_going && omp_get_thread_num() == 0;
       loop.run(worlds[i].options.steps, [&] {

@@ -8,7 +8,7 @@ import numpy.typing
 import os
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class PlanWarning(UserWarning):
     """
     A plan came back, with something its user should know.
@@ -1721,6 +1721,42 @@ class ControlLoop:
     @property
     def reference(self) -> Trajectory:
         ...
+class Move:
+    """
+    A rest-to-rest joint move, e.g. Move(q_start=[0, 0.3, -0.6], q_goal=[1, 0.9, -1.2], duration=1.5).
+    """
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def validate(self, robot: Robot) -> None:
+        """
+        raises ValueError naming the field unless the move is finite and within the robot's joint limits
+        """
+    @property
+    def duration(self) -> float:
+        """
+        time from start to goal [s]
+        """
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def q_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint positions at the goal [rad or m]
+        """
+    @q_goal.setter
+    def q_goal(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
+    @property
+    def q_start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
+        """
+        joint positions at the start [rad or m]
+        """
+    @q_start.setter
+    def q_start(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None) -> None:
+        ...
 class ScenarioPerturbation:
     """
     One change of a plan's scenario; unset (None) fields keep the scenario's value. Keywords set the
@@ -1780,6 +1816,14 @@ class ScenarioPerturbation:
         """
     @extra_hold.setter
     def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def move(self) -> Move | None:
+        """
+        another move in place of the plan's (its reference by the plan's method), or None
+        """
+    @move.setter
+    def move(self, arg0: Move | None) -> None:
         ...
     @property
     def noise_scale(self) -> float:
@@ -2032,9 +2076,9 @@ class ScenarioFamily:
         ...
     def __repr__(self) -> str:
         ...
-    def draw(self, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
+    def draw(self, robot: Robot, planned: Move) -> list[ScenarioPerturbation]:
         """
-        the scenario set (nominal first)
+        the scenario set (nominal first) of a plan of `planned`
         """
     def validate(self, dof: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
@@ -2061,6 +2105,22 @@ class ScenarioFamily:
         """
     @extra_hold.setter
     def extra_hold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def move_spread(self) -> float:
+        """
+        how far a drawn move reaches beyond the planned move's span [rad]
+        """
+    @move_spread.setter
+    def move_spread(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def moves(self) -> int:
+        """
+        drawn scenarios tuning_1 .. tuning_<moves> also make another move (0 .. count - 1)
+        """
+    @moves.setter
+    def moves(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def payload(self) -> tuple[float, float]:
@@ -2517,9 +2577,14 @@ class Plan:
         """
     def __repr__(self) -> str:
         ...
+    def reference_for(self, move: Move) -> Trajectory:
+        """
+        the reference the plan's method makes for another move (a B-spline keeps its tuned offsets, scaled per joint by the travels; the other references are made afresh)
+        """
     def robustness(self, cases: collections.abc.Sequence[ScenarioPerturbation] | None = None, settle_band_mm: typing.SupportsFloat | typing.SupportsIndex = 0.1, vibration_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> RobustnessReport:
         """
-        Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()). Returns a
+        Re-simulates the plan, unchanged, in each perturbed scenario (default: held_out_cases()); a case
+        with a move (held_out_moves()) tracks reference_for(move). Returns a
         RobustnessReport: its cases (name, description, faulted, first_fault, fault_time, metrics), faults,
         and the mean and worst over the cases of the tool metrics (tool_rms_mm, tool_peak_mm,
         jitter_peak_mm, jitter_rms_mm, static_error_mm) and max_rms_error (worst joint) [rad]; to_dict() for
@@ -2723,6 +2788,10 @@ def evaluate(log: LoopLog, robot: Robot, hold_start: typing.SupportsFloat | typi
 def held_out_cases(dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
     """
     the documented held-out perturbation set (disjoint from the default ScenarioFamily)
+    """
+def held_out_moves(robot: Robot, planned: Move, count: typing.SupportsInt | typing.SupportsIndex = 5, seed: typing.SupportsInt | typing.SupportsIndex = 1, spread: typing.SupportsFloat | typing.SupportsIndex = 0.3) -> list[ScenarioPerturbation]:
+    """
+    count other moves around `planned` (move_1, ...), from a stream no tuning family draws from
     """
 def load_perturbations(path: str | os.PathLike | str | bytes, dof: typing.SupportsInt | typing.SupportsIndex) -> list[ScenarioPerturbation]:
     """

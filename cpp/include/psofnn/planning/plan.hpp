@@ -56,11 +56,16 @@ struct Plan {
   LoopLog simulate(const DisturbanceOptions& disturbances) const;
   //! The same, asking keep_going after every cycle; throws InterruptedError when it returns false.
   LoopLog simulate(const DisturbanceOptions& disturbances, const std::function<bool()>& keep_going) const;
-  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); keep_going as
-  //! for evaluate_robustness.
+  //! The plan, unchanged, in each perturbed scenario (default: held_out_cases()); a case with a
+  //! move runs reference_for(move); keep_going as for evaluate_robustness.
   RobustnessReport robustness(const std::vector<ScenarioPerturbation>& cases = {}, double settle_band_mm = kSettleBandMm,
                               double vibration_cutoff_hz = kVibrationCutoffHz,
                               const std::function<bool()>& keep_going = {}) const;
+  //! The reference the plan's method makes for another move (ends within the joint limits): a
+  //! B-spline keeps the tuned offsets from its quintic, each joint's scaled by the ratio of the
+  //! travels; an S-curve, ZVD or quintic is made for the move afresh. For the planned move it is the
+  //! plan's own reference.
+  std::unique_ptr<Trajectory> reference_for(const Move& move) const;
   //! The loop simulate() runs, before its first cycle (to run it in parts, e.g. checking for Ctrl-C).
   std::unique_ptr<ControlLoop> make_loop(const DisturbanceOptions& disturbances) const;
 };  // saved and loaded by psofnn/io/plan_file.hpp

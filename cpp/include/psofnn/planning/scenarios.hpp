@@ -1,16 +1,19 @@
 #pragma once
-//! Perturbed worlds of one move: a ScenarioPerturbation changes the plant (payload, joint stiffness
+//! Perturbed worlds of a move: a ScenarioPerturbation changes the plant (payload, joint stiffness
 //! and damping, motor friction), the ripple (amplitude, phase, frequency), the encoders (noise
-//! stream and level, resolution, delay), the hold, and adds events in the hold (a bump, a payload
-//! change). The planner tunes over a ScenarioFamily drawn from a seed; a plan is judged on
-//! held-out perturbations outside that family (held_out_cases()).
+//! stream and level, resolution, delay), the hold, the move itself, and adds events in the hold (a
+//! bump, a payload change). The planner tunes over a ScenarioFamily drawn from a seed; a plan is
+//! judged on held-out perturbations outside that family (held_out_cases()) and on other moves
+//! (held_out_moves()).
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "psofnn/control/control_loop.hpp"
+#include "psofnn/planning/move.hpp"
 
 namespace psofnn {
 
@@ -63,6 +66,9 @@ struct ScenarioPerturbation {
   //! Measurement delay [cycles], in [0, kMaxSensorDelayCycles]
   std::optional<int> delay_cycles;
   double noise_scale = 1.0;  //!< factor on the link and motor encoder noise sigma [-], in [0, kMaxNoiseScale]
+  //! Another move in place of the plan's: the method's reference rule makes its reference; the hold
+  //! keeps its length and the ripple stops at the new move's end
+  std::optional<Move> move;
 
   //! Throws InvalidInputError naming `where`.<field> for a wrong size or value.
   void validate(int dof, const std::string& where = "perturbation") const;
@@ -77,8 +83,9 @@ struct PerturbedScenario {
 };
 
 //! Applies p to the plant `model` and the loop options of a move (their sine disturbances are the
-//! ripple). Joints without flexibility ignore the stiffness and damping scales. A bump or payload
-//! change needs options.hold_start (the move's end) set and must start within the run.
+//! ripple). Joints without flexibility ignore the stiffness and damping scales. A bump, a payload
+//! change or another move needs options.hold_start (the move's end) set; the events must start
+//! within the run, the move's ends lie within the joint limits.
 PerturbedScenario perturb(const RobotModel& model, const LoopOptions& options, const ScenarioPerturbation& p);
 
 //! Most scenarios a family holds (each multiplies every evaluation's simulated moves).
@@ -101,12 +108,17 @@ struct ScenarioFamily {
   Interval ripple_phase{-0.7853981633974483, 0.7853981633974483};  //!< ripple phase offset [rad]
   Interval ripple_frequency_scale{0.9, 1.1};  //!< ripple frequency factor [-]
   double extra_hold = 0.0;  //!< longer hold of every drawn scenario [s]
+  //! Drawn scenarios tuning_1 .. tuning_<moves> also make another move (draw_move() around the
+  //! planned one, from a stream of their own), in [0, count - 1]: 0 tunes for the planned move only
+  int moves = 0;
+  double move_spread = 0.3;  //!< how far a drawn move reaches beyond the planned move's span [rad]
 
   //! Throws InvalidInputError naming family.<field>.
   void validate(int dof) const;
   //! count perturbations: an empty one (the nominal scenario, named "nominal") and count - 1 draws
-  //! named "tuning_<k>", each with a sensor seed of its own. The same for the same options.
-  std::vector<ScenarioPerturbation> draw(int dof) const;
+  //! named "tuning_<k>", each with a sensor seed of its own, the first `moves` with a move around
+  //! `planned`. The same for the same options.
+  std::vector<ScenarioPerturbation> draw(const RobotModel& model, const Move& planned) const;
 };
 
 //! The documented held-out set, disjoint from the default ScenarioFamily: payload 0 and 0.3 kg,
@@ -118,6 +130,14 @@ struct ScenarioFamily {
 //! their order, so results of the earlier set compare case by case. See docs/tutorial.md, "Robust
 //! planning and held-out robustness".
 std::vector<ScenarioPerturbation> held_out_cases(int dof);
+
+//! count held-out moves "move_1" .. around `planned` (draw_move() with `spread`), from a stream no
+//! tuning family draws from; nothing else changed.
+std::vector<ScenarioPerturbation> held_out_moves(const RobotModel& model, const Move& planned, int count = 5,
+                                                 std::uint64_t seed = 1, double spread = 0.3);
+
+//! The reference a plan's method makes for another move (Plan::reference_for).
+using MoveReference = std::function<std::unique_ptr<Trajectory>(const Move&)>;
 
 //! The outcome of one perturbed run.
 struct CaseResult {
@@ -147,14 +167,16 @@ struct RobustnessReport {
 };
 
 //! Runs the controller unchanged on the reference in each perturbed scenario (cases in parallel,
-//! each run deterministic). Throws InvalidInputError for an invalid or empty case list.
+//! each run deterministic); a case with a move runs reference_for(move) instead. Throws
+//! InvalidInputError for an invalid or empty case list, or a move without reference_for.
 //! keep_going, when set, is called on the calling thread every 1,000 cycles; once it returns
 //! false the evaluation stops and throws InterruptedError.
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
                                      double settle_band_mm = kSettleBandMm,
                                      double vibration_cutoff_hz = kVibrationCutoffHz,
-                                     const std::function<bool()>& keep_going = {});
+                                     const std::function<bool()>& keep_going = {},
+                                     const MoveReference& reference_for = {});
 
 // The cases file is read and written by psofnn/io/cases_file.hpp.
 
