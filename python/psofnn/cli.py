@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 from . import robots
-from ._core import Plan, Planner, Robot, __version__, load_perturbations
+from ._core import Move, Plan, Planner, Robot, __version__, held_out_moves, load_perturbations
 from .planner import check_move, measure_planner, options_from_dict, plan_move
 from .sweeps import MAX_CELLS
 from .yaml_files import load_file
@@ -111,9 +111,14 @@ def robustness(args) -> int:
     from .robustness import case_rows, case_table, write_csv
 
     saved = Plan.load(args.plan)
-    cases = load_perturbations(args.cases, saved.robot.dof) if args.cases else None
+    if args.moves is not None:
+        planned = Move(q_start=saved.q_start, q_goal=saved.q_goal, duration=saved.duration)
+        cases, what = held_out_moves(saved.robot, planned, args.moves), "other moves"
+    else:
+        cases = load_perturbations(args.cases, saved.robot.dof) if args.cases else None
+        what = "perturbed cases"
     report = saved.robustness(cases).to_dict()
-    title = f"{args.plan}: {len(report['cases'])} perturbed cases"
+    title = f"{args.plan}: {len(report['cases'])} {what}"
     print(f"{saved!r}\n{case_table(report, title)}")
     if args.csv:
         write_csv(args.csv, case_rows(report))
@@ -220,7 +225,11 @@ def main(argv=None) -> int:
                                      "psofnn.held_out_cases) and prints fault or not and the metrics per case, "
                                      "then the mean and the worst. Exit status 1 when any case faults.")
     rob.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
-    rob.add_argument("--cases", help="YAML list of perturbations, e.g. - {name: heavy, payload: 0.3}")
+    chosen = rob.add_mutually_exclusive_group()
+    chosen.add_argument("--cases", help="YAML list of perturbations, e.g. - {name: heavy, payload: 0.3}")
+    chosen.add_argument("--moves", type=int, metavar="N",
+                        help="instead, N other moves around the plan's (psofnn.held_out_moves), each on the "
+                             "reference the plan's method makes for it")
     rob.add_argument("--csv", help="write one row per case to this CSV file")
     rob.set_defaults(func=robustness)
     swp = sub.add_parser("sweep", help="plan a grid of cells (robots x moves x methods x seeds x budgets x ...) "

@@ -105,6 +105,14 @@ def test_cli_robustness_reads_a_cases_file_and_fails_on_a_fault(pid_plan, tmp_pa
     cases.write_text("- {name: x, payload: [1, 2]}\n")
     assert cli.main(["robustness", str(path), "--cases", str(cases)]) == 2
     assert "cases.yaml[0].payload" in capsys.readouterr().err
+    assert cli.main(["robustness", str(path), "--moves", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "2 other moves" in out and "| move_1 | no |" in out and "| move_2 | no |" in out
+    assert cli.main(["robustness", str(path), "--moves", "0"]) == 2
+    assert "held_out_moves: count: must be in [1, 256], got 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["robustness", str(path), "--moves", "2", "--cases", str(cases)])
+    assert "not allowed with argument" in capsys.readouterr().err
 
 
 def test_cases_file_round_trips():
