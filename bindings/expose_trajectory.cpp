@@ -189,16 +189,22 @@ void expose_trajectory(py::module_& m) {
       });
 
   py::class_<ShapedTrajectory, Trajectory>(
-      m, "ShapedTrajectory", "ZVD input shaping of a base trajectory for one mode (frequency, damping).")
-      .def(py::init<const Trajectory&, double, double>(), py::arg("base"), py::arg("frequency_hz"),
-           py::arg("damping_ratio"))
+      m, "ShapedTrajectory",
+      "Input shaping of a base trajectory for one mode (frequency, damping): shaper 'zvd' or 'ei' "
+      "(extra-insensitive, 5 % vibration at the design frequency, at most 5 % over about 0.8 to 1.2 times it).")
+      .def(py::init([](const Trajectory& base, double frequency_hz, double damping_ratio, const std::string& shaper) {
+             return ShapedTrajectory(base, frequency_hz, damping_ratio, shaper_from_string(shaper));
+           }),
+           py::arg("base"), py::arg("frequency_hz"), py::arg("damping_ratio"), py::arg("shaper") = "zvd")
+      .def_property_readonly("shaper", [](const ShapedTrajectory& t) { return to_string(t.shaper()); })
       .def_property_readonly("amplitudes", &ShapedTrajectory::amplitudes, "Impulse amplitudes (sum 1).")
       .def_property_readonly("impulse_times", &ShapedTrajectory::impulse_times, "Impulse times [s].")
       .def_property_readonly("depth", &ShapedTrajectory::depth, "shapers in this reference, itself included (at most 4)")
       .def("__repr__", [](const ShapedTrajectory& t) {
         const auto& a = t.amplitudes();
-        return describe(t, "ShapedTrajectory", ", amplitudes=[" + format_value(a[0]) + ", " +
-                                                   format_value(a[1]) + ", " + format_value(a[2]) + "]");
+        return describe(t, "ShapedTrajectory", ", shaper=" + to_string(t.shaper()) + ", amplitudes=[" +
+                                                   format_value(a[0]) + ", " + format_value(a[1]) + ", " +
+                                                   format_value(a[2]) + "]");
       });
 
   py::class_<LimitViolation>(m, "LimitViolation", "A joint limit a trajectory exceeds.")

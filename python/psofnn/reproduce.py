@@ -102,6 +102,7 @@ STUDY = (
     Method("computed_torque_shaped", "computed_torque+bspline", "computed torque + B-spline shaping", "baseline"),
     Method("scurve", "scurve", "S-curve + PID", "baseline"),
     Method("zvd", "zvd", "ZVD-shaped quintic + PID", "baseline"),
+    Method("ei", "ei", "EI-shaped quintic + PID (robust over the tuning payloads)", "baseline"),
     Method("pid_model", "pid", "PID + model: flatness feed-forward, torque feedback, payload estimate", "baseline",
            _model_based("pid")),
     Method("pso_nn_model", "pso_nn", "PSO-NN + model: flatness feed-forward, torque feedback, payload estimate",
@@ -325,7 +326,7 @@ HELD_OUT_GOALS = (("tool_rms", "geomean", 0.8), ("jitter", "geomean", 1.0),
                   ("tool_rms", "worst", 1.25), ("jitter", "worst", 1.25))
 HELD_OUT_RULE = ("Per method and seed, each held-out case's value divided by the reference's on the same case and "
                  "seed (an untuned method's one run against every seed). The reference, per metric and statistic: "
-                 "the PID variant (PID, PID + shaping, PID + link-side PD, S-curve, ZVD) without a held-out fault "
+                 "the PID variant (PID, PID + shaping, PID + link-side PD, S-curve, ZVD, EI) without a held-out fault "
                  "whose own statistic of the metric over the cases (median over the seeds) is lowest. A case on "
                  "which the plan faults has the ratio inf (worse than any goal); a reference value of 0 gives 1 "
                  "when the plan's is 0 too, else inf; the geometric mean is inf when a ratio is inf, 0 when one is "

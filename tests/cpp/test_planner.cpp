@@ -49,7 +49,7 @@ Eigen::VectorXd random_point(const PlanProblem& problem, std::mt19937_64& rng) {
 
 TEST(PlanMethod, EveryValidMethodsNameReadsBack) {
   for (const std::string& name : plan_method_presets()) EXPECT_EQ(plan_method_from_string(name).name(), name);
-  int valid = 0;  // 4 controllers x (quintic, bspline), pid on scurve and zvd, and the untuned fnn
+  int valid = 0;  // 4 controllers x (quintic, bspline), pid on scurve, zvd and ei, and the untuned fnn
   for (const auto& [controller, c] : kControllerKindNames) {
     EXPECT_EQ(controller_kind_from_string(controller), c);
     for (const auto& [reference, r] : kReferenceKindNames) {
@@ -62,7 +62,7 @@ TEST(PlanMethod, EveryValidMethodsNameReadsBack) {
       }
     }
   }
-  EXPECT_EQ(valid, 11);
+  EXPECT_EQ(valid, 12);
   // Composites are named by their parts.
   EXPECT_EQ(plan_method_from_string("pid+bspline").name(), "pid+bspline");
   EXPECT_EQ((PlanMethod{ControllerKind::Fnn, ReferenceKind::Quintic, true}).name(), "fnn+quintic");
@@ -179,7 +179,7 @@ TEST(Planner, TunedMethodsShareTheBudgetAndNeverLoseToTheirInitialGuess) {
 }
 
 TEST(Planner, SavedPlanReplaysBitForBitThroughTheLoopConfig) {
-  for (const char* method : {"pso_nn", "pid", "pid+bspline", "computed_torque", "fnn", "scurve", "zvd"}) {
+  for (const char* method : {"pso_nn", "pid", "pid+bspline", "computed_torque", "fnn", "scurve", "zvd", "ei"}) {
     const Plan p = plan(method, 3, 2);
     const std::string path = ::testing::TempDir() + "plan_" + std::string(method) + ".yaml";
     io::save_plan(p, path);
@@ -268,7 +268,7 @@ TEST(Planner, FirstModeOfASingleFlexibleJointIsItsSpringOverItsInertia) {
 }
 
 TEST(Planner, EveryReferenceArrivesAtTheDuration) {
-  for (const char* method : {"pso_nn", "pid", "scurve", "zvd"}) {
+  for (const char* method : {"pso_nn", "pid", "scurve", "zvd", "ei"}) {
     const auto ref = Planner(testing::paper3(), small(method)).reference(kStart, kGoal, kDuration);
     EXPECT_NEAR(ref->duration(), kDuration, 1e-12) << method;
     TrajectorySample s;

@@ -563,6 +563,31 @@ TEST(ShapedTrajectory, SuppressesResidualVibrationOfTheDesignMode) {
   EXPECT_LT(residual_vibration(shaped, 1.1 * f, zeta, settle), 0.05 * detuned);
 }
 
+// EI leaves 5 % at its design frequency and at most about that over 0.8 to 1.2 times it, where ZVD
+// leaves more at the band's ends; simulated, a step through each on a detuned mode.
+TEST(ShapedTrajectory, EiKeepsTheVibrationLowOverAWiderBandThanZvd) {
+  const double f = 4.0, zeta = 0.01;
+  const QuinticTrajectory step(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 0.002);
+  const ShapedTrajectory ei(step, f, zeta, Shaper::Ei), zvd(step, f, zeta);
+  const ShaperImpulses undamped = shaper_impulses(Shaper::Ei, f, 0.0);
+  EXPECT_NEAR(undamped.amplitudes[0], 1.05 / 4, 1e-15);
+  EXPECT_NEAR(undamped.amplitudes[1], 0.95 / 2, 1e-15);
+  EXPECT_NEAR(ei.amplitudes()[0] + ei.amplitudes()[1] + ei.amplitudes()[2], 1.0, 1e-15);
+  EXPECT_EQ(ei.impulse_times(), zvd.impulse_times());
+  const double settle = ei.duration();
+  const auto fraction = [&](const Trajectory& shaped, double ratio) {
+    return residual_vibration(shaped, ratio * f, zeta, settle) / residual_vibration(step, ratio * f, zeta, settle);
+  };
+  // 5 % of the step's ringing as it was when the last impulse came (the unshaped one has decayed by
+  // then, exp(-zeta w Td) = 0.94, so the simulated fraction is 5.3 %).
+  EXPECT_NEAR(fraction(ei, 1.0), 0.05 / std::exp(-zeta * 2 * kPi * f * ei.impulse_times()[2]), 5e-4);
+  for (double ratio : {0.8, 1.2}) {
+    EXPECT_LT(fraction(ei, ratio), 0.055) << ratio;
+    EXPECT_GT(fraction(zvd, ratio), 0.08) << ratio;
+  }
+  EXPECT_LT(fraction(ei, 0.85), 0.01);  // one of its two zeros
+}
+
 TEST(ShapedTrajectory, RejectsBadInput) {
   const QuinticTrajectory base(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 1.0);
   for (double bad : {0.0, -2.0, kNaN, std::numeric_limits<double>::infinity()}) {
@@ -571,6 +596,9 @@ TEST(ShapedTrajectory, RejectsBadInput) {
   for (double bad : {-0.1, 1.0, 2.0, kNaN}) {
     expect_invalid([&] { ShapedTrajectory(base, 3.0, bad); }, "damping_ratio: must lie in [0, 1)");
   }
+  expect_invalid([&] { ShapedTrajectory(base, 3.0, 0.5, Shaper::Ei); }, "damping_ratio: must lie in [0, 0.5) for EI");
+  EXPECT_EQ(shaper_from_string("ei"), Shaper::Ei);
+  expect_invalid([] { shaper_from_string("zv"); }, "shaper");
 }
 
 // ---------------------------------------------------------------------------------------------

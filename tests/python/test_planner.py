@@ -101,7 +101,7 @@ def test_options_keywords_nested_settings_and_repr(robot):
 
 
 def test_method_is_a_preset_or_its_parts():
-    assert pf.METHODS == ("pso_nn", "pid", "pid_link", "computed_torque", "fnn", "scurve", "zvd")
+    assert pf.METHODS == ("pso_nn", "pid", "pid_link", "computed_torque", "fnn", "scurve", "zvd", "ei")
     for name in pf.METHODS:
         assert pf.PlannerOptions(method=name).method == name
     shaped = pf.PlannerOptions(controller="computed_torque", reference="bspline")
@@ -161,6 +161,29 @@ def test_saved_plan_loads_back_and_replays_identically(robot, tmp_path):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     with pytest.raises(ValueError, match="cannot write"):
         p.save(str(tmp_path / "missing" / "plan.yaml"))
+
+
+def test_the_ei_method_shapes_for_the_middle_of_the_payloads_it_is_tuned_over(robot, tmp_path):
+    p = plan(robot, "ei")
+    assert isinstance(p.trajectory, pf.ShapedTrajectory) and p.trajectory.shaper == "ei"
+    # the plant's 0.1 kg lies inside the family's 0.05-0.2 kg: the design covers the family's range
+    assert pf.PlannerOptions().loop.plant.payload == 0.1 and pf.ScenarioFamily().payload == (0.05, 0.2)
+    modes = [pf.Planner(robot.with_payload(m)).first_mode(MOVE["q_goal"])["frequency_hz"] for m in (0.05, 0.2)]
+    # the damped period of the mean mode (damping ratio about 0.01)
+    assert p.trajectory.impulse_times[2] == pytest.approx(2.0 / sum(modes), rel=1e-4)
+    path = tmp_path / "plan.yaml"
+    p.save(str(path))
+    assert "shaper: ei" in path.read_text()
+    back = pf.Plan.load(str(path))
+    assert back.method == "ei"
+    np.testing.assert_array_equal(back.simulate().q, p.simulate().q)
+    # Another move keeps the design's ratio to the nominal mode at its goal.
+    other = pf.Move(q_start=MOVE["q_start"], q_goal=[0.5, 1.2, -0.8], duration=MOVE["duration"])
+    moved = p.reference_for(other)
+    nominal = pf.Planner(robot).first_mode
+    ratio = nominal(other.q_goal)["frequency_hz"] / nominal(MOVE["q_goal"])["frequency_hz"]
+    assert moved.shaper == "ei" and moved.impulse_times[2] == pytest.approx(p.trajectory.impulse_times[2] / ratio,
+                                                                            rel=1e-3)
 
 
 def test_a_plan_warns_when_its_cost_is_above_the_untuned_pids_or_its_loop_faults(robot, tmp_path):

@@ -155,6 +155,22 @@ def test_zvd_amplitudes_sum_to_one_and_are_half_a_damped_period_apart():
         assert shaped.duration == pytest.approx(1.0 + period, rel=1e-14)
 
 
+def test_ei_tolerates_a_wider_frequency_error_than_zvd():
+    f, zeta = 4.0, 0.01
+    step = pf.QuinticTrajectory([0.0], [1.0], 0.002)
+    ei, zvd = pf.ShapedTrajectory(step, f, zeta, shaper="ei"), pf.ShapedTrajectory(step, f, zeta)
+    assert ei.shaper == "ei" and zvd.shaper == "zvd" and "shaper=ei" in repr(ei)
+
+    def fraction(shaped, ratio):
+        return (residual_vibration(shaped, ratio * f, zeta, ei.duration) /
+                residual_vibration(step, ratio * f, zeta, ei.duration))
+    # 5 % of the ringing as it was at the last impulse (the unshaped step's has decayed by then)
+    assert fraction(ei, 1.0) == pytest.approx(0.05 / math.exp(-zeta * 2 * math.pi * f * ei.impulse_times[2]), abs=5e-4)
+    assert fraction(ei, 0.8) < 0.055 < 0.08 < fraction(zvd, 0.8)
+    with pytest.raises(ValueError, match="shaper: must be one of zvd, ei, got 'zv'"):
+        pf.ShapedTrajectory(step, f, zeta, shaper="zv")
+
+
 def residual_vibration(traj, frequency_hz, zeta, settle, dt=2e-4):
     """Peak |x - 1| after `settle` of x'' = w^2 (u - x) - 2 zeta w x', RK4, u = joint 0 of traj."""
     w = 2 * math.pi * frequency_hz

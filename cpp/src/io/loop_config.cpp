@@ -297,9 +297,10 @@ SCurveSpec read_reference_fields(const Key& key, const RobotModel& model, std::i
 }
 
 ShapedSpec read_reference_fields(const Key& key, const RobotModel& model, std::in_place_type_t<ShapedSpec>) {
-  key.map({"type", "base", "frequency_hz", "damping_ratio"});
+  key.map({"type", "base", "frequency_hz", "damping_ratio", "shaper"});
   auto base = std::make_shared<const ReferenceSpec>(read_reference_spec(key.required("base"), model));
-  return {std::move(base), key.required("frequency_hz").number(), key.number_or("damping_ratio", 0.0)};
+  const Shaper shaper = key.has("shaper") ? shaper_from_string(key["shaper"].text(), key["shaper"].path()) : Shaper::Zvd;
+  return {std::move(base), key.required("frequency_hz").number(), key.number_or("damping_ratio", 0.0), shaper};
 }
 
 void write_reference_fields(YAML::Node& node, const QuinticSpec& spec, const RobotModel&) {
@@ -332,6 +333,8 @@ void write_reference_fields(YAML::Node& node, const SCurveSpec& spec, const Robo
 void write_reference_fields(YAML::Node& node, const ShapedSpec& spec, const RobotModel& model) {
   node["frequency_hz"] = number_node(spec.frequency_hz);
   node["damping_ratio"] = number_node(spec.damping_ratio);
+  // The ZVD is the default, so files without the key stay as they were.
+  if (spec.shaper != Shaper::Zvd) node["shaper"] = to_string(spec.shaper);
   node["base"] = write_reference_spec(*spec.base, model);
 }
 

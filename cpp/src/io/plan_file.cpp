@@ -12,7 +12,7 @@ namespace psofnn::io {
 
 namespace {
 
-// The kind of a loaded reference (a shaped one is the ZVD's); none for a reference the planner does not build.
+// The kind of a loaded reference (a shaped one is the ZVD's or the EI's); none for a reference the planner does not build.
 std::optional<ReferenceKind> reference_kind(const Trajectory& reference) {
   return std::visit(
       [](const auto& spec) -> std::optional<ReferenceKind> {
@@ -20,7 +20,9 @@ std::optional<ReferenceKind> reference_kind(const Trajectory& reference) {
         if constexpr (std::is_same_v<Spec, QuinticSpec>) return ReferenceKind::Quintic;
         if constexpr (std::is_same_v<Spec, BSplineSpec>) return ReferenceKind::BSpline;
         if constexpr (std::is_same_v<Spec, SCurveSpec>) return ReferenceKind::SCurve;
-        if constexpr (std::is_same_v<Spec, ShapedSpec>) return ReferenceKind::Zvd;
+        if constexpr (std::is_same_v<Spec, ShapedSpec>) {
+          return spec.shaper == Shaper::Ei ? ReferenceKind::Ei : ReferenceKind::Zvd;
+        }
         return std::nullopt;
       },
       reference.spec());

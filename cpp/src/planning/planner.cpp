@@ -88,13 +88,19 @@ std::unique_ptr<Trajectory> Planner::reference(const Eigen::Ref<const Eigen::Vec
                                                const Eigen::Ref<const Eigen::VectorXd>& qf, double duration) const {
   check_move(q0, qf, duration, 0.0);
   const Eigen::VectorXd a = q0, b = qf;
-  return method_reference(*model_, options_.method.reference, a, b, duration, reference_interior(a, b));
+  return method_reference(*model_, options_.method.reference, a, b, duration, reference_interior(a, b),
+                          shaper_payloads());
 }
 
 Eigen::MatrixXd Planner::reference_interior(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) const {
   return options_.method.reference == ReferenceKind::BSpline
              ? BSplineTrajectory::quintic_interior(q0, qf, options_.interior_points)
              : Eigen::MatrixXd(0, q0.size());
+}
+
+Interval Planner::shaper_payloads() const {
+  const double plant = options_.loop.plant.payload;
+  return {std::min(plant, options_.family.payload.min), std::max(plant, options_.family.payload.max)};
 }
 
 LoopOptions Planner::loop_options(double duration, double hold) const {
@@ -198,7 +204,8 @@ PlanProblem Planner::problem(const Eigen::Ref<const Eigen::VectorXd>& q_start,
   p->baseline = p->scenarios.front().baseline;
   aggregate(baseline_costs, options_.family.worst_weight, p->baseline_cost);
 
-  p->reference = method_reference(*model_, options_.method.reference, p->q0, p->qf, duration, p->quintic_interior);
+  p->reference = method_reference(*model_, options_.method.reference, p->q0, p->qf, duration, p->quintic_interior,
+                                  shaper_payloads());
   if (!shaping) require_within_limits(*p->reference, *model_, p->loop.period);
   p->controller = initial_controller(p->q0);
   p->tunes = options_.method.tuned;

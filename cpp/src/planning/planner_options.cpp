@@ -14,7 +14,8 @@ const Named<PlanMethod> kPresets[] = {
     {"computed_torque", {ControllerKind::ComputedTorque, ReferenceKind::Quintic, true}},
     {"fnn", {ControllerKind::Fnn, ReferenceKind::Quintic, false}},
     {"scurve", {ControllerKind::Pid, ReferenceKind::SCurve, true}},
-    {"zvd", {ControllerKind::Pid, ReferenceKind::Zvd, true}}};
+    {"zvd", {ControllerKind::Pid, ReferenceKind::Zvd, true}},
+    {"ei", {ControllerKind::Pid, ReferenceKind::Ei, true}}};
 
 constexpr Named<FnnSearch> kSearches[] = {
     {"all", FnnSearch::All}, {"membership", FnnSearch::Membership}, {"gains", FnnSearch::Gains}};
@@ -62,7 +63,7 @@ void PlanMethod::validate(const std::string& prefix) const {
     fail("tuned", "false is only available for controller fnn on reference quintic (the fnn preset), got controller '" +
                       to_string(controller) + "', reference '" + to_string(reference) + "'");
   }
-  if ((reference == ReferenceKind::SCurve || reference == ReferenceKind::Zvd) && controller != ControllerKind::Pid) {
+  if (reference != ReferenceKind::Quintic && reference != ReferenceKind::BSpline && controller != ControllerKind::Pid) {
     fail("reference", "'" + to_string(reference) + "' is only tracked by controller pid, got controller '" +
                           to_string(controller) + "'");
   }

@@ -21,22 +21,34 @@ std::unique_ptr<Trajectory> scurve(const RobotModel& model, const Eigen::VectorX
                                             duration);
 }
 
-std::unique_ptr<Trajectory> zvd(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration,
-                                const Mode& mode) {
-  const double delay = 1.0 / (mode.frequency_hz * std::sqrt(1.0 - mode.damping_ratio * mode.damping_ratio));
-  require(duration > delay, "duration", "must exceed the ZVD delay " + format_value(delay) + " s of the first mode",
+std::unique_ptr<Trajectory> shaped(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf, double duration,
+                                   const Mode& mode, Shaper shaper) {
+  const double delay = shaper_impulses(shaper, mode.frequency_hz, mode.damping_ratio).times.back();
+  require(duration > delay, "duration",
+          "must exceed the " + to_string(shaper) + " shaper's delay " + format_value(delay) + " s of the first mode",
           duration);
   return std::make_unique<ShapedTrajectory>(QuinticTrajectory(q0, qf, duration - delay), mode.frequency_hz,
-                                            mode.damping_ratio);
+                                            mode.damping_ratio, shaper);
+}
+
+Mode robust_mode(const RobotModel& model, const Eigen::VectorXd& qf, const Interval& payloads) {
+  Mode mean;
+  for (const double mass : {payloads.min, payloads.max}) {
+    const Mode m = first_mode(mass > 0.0 ? model.with_tool_payload(mass) : model, qf);
+    mean.frequency_hz += 0.5 * m.frequency_hz;
+    mean.damping_ratio += 0.5 * m.damping_ratio;
+  }
+  return mean;
 }
 
 std::unique_ptr<Trajectory> method_reference(const RobotModel& model, ReferenceKind kind, const Eigen::VectorXd& q0,
                                              const Eigen::VectorXd& qf, double duration,
-                                             const Eigen::MatrixXd& interior) {
+                                             const Eigen::MatrixXd& interior, const Interval& payloads) {
   switch (kind) {
     case ReferenceKind::BSpline: return bspline(q0, qf, duration, interior);
     case ReferenceKind::SCurve: return scurve(model, q0, qf, duration);
-    case ReferenceKind::Zvd: return zvd(q0, qf, duration, first_mode(model, qf));
+    case ReferenceKind::Zvd: return shaped(q0, qf, duration, first_mode(model, qf), Shaper::Zvd);
+    case ReferenceKind::Ei: return shaped(q0, qf, duration, robust_mode(model, qf, payloads), Shaper::Ei);
     case ReferenceKind::Quintic: break;
   }
   return quintic(q0, qf, duration);
@@ -67,7 +79,19 @@ void transfer_interior(const Eigen::MatrixXd& interior, const Eigen::MatrixXd& p
 std::unique_ptr<Trajectory> reference_for_move(const RobotModel& model, ReferenceKind kind, const Trajectory& planned,
                                                const Move& move) {
   const Eigen::VectorXd q0 = move.q_start, qf = move.q_goal;
-  if (kind != ReferenceKind::BSpline) return method_reference(model, kind, q0, qf, move.duration, Eigen::MatrixXd());
+  if (kind == ReferenceKind::Ei) {
+    const auto* shaper = dynamic_cast<const ShapedTrajectory*>(&planned);
+    if (shaper == nullptr) throw InvalidInputError("reference: the plan's method shapes an EI, but its reference is none");
+    // The planned goal's nominal mode over the design mode, carried to the new goal.
+    const Mode planned_nominal = first_mode(model, Eigen::VectorXd(planned.goal()));
+    const Mode nominal = first_mode(model, qf);
+    const Mode design{shaper->frequency_hz() * (nominal.frequency_hz / planned_nominal.frequency_hz),
+                      shaper->damping_ratio() * (nominal.damping_ratio / planned_nominal.damping_ratio)};
+    return shaped(q0, qf, move.duration, design, Shaper::Ei);
+  }
+  if (kind != ReferenceKind::BSpline) {
+    return method_reference(model, kind, q0, qf, move.duration, Eigen::MatrixXd(), Interval());
+  }
   const auto* spline = dynamic_cast<const BSplineTrajectory*>(&planned);
   if (spline == nullptr) {
     throw InvalidInputError("reference: the plan's method shapes a B-spline, but its reference is none");

@@ -484,9 +484,9 @@ class SCurveTrajectory(Trajectory):
         """
 class ShapedTrajectory(Trajectory):
     """
-    ZVD input shaping of a base trajectory for one mode (frequency, damping).
+    Input shaping of a base trajectory for one mode (frequency, damping): shaper 'zvd' or 'ei' (extra-insensitive, 5 % vibration at the design frequency, at most 5 % over about 0.8 to 1.2 times it).
     """
-    def __init__(self, base: Trajectory, frequency_hz: typing.SupportsFloat | typing.SupportsIndex, damping_ratio: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, base: Trajectory, frequency_hz: typing.SupportsFloat | typing.SupportsIndex, damping_ratio: typing.SupportsFloat | typing.SupportsIndex, shaper: str = 'zvd') -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -505,6 +505,9 @@ class ShapedTrajectory(Trajectory):
         """
         Impulse times [s].
         """
+    @property
+    def shaper(self) -> str:
+        ...
 class LimitViolation:
     """
     A joint limit a trajectory exceeds.
@@ -2806,5 +2809,5 @@ def perturbations_to_yaml(cases: collections.abc.Sequence[ScenarioPerturbation])
     the cases file text
     """
 MAX_DOF: int = 12
-METHODS: tuple = ('pso_nn', 'pid', 'pid_link', 'computed_torque', 'fnn', 'scurve', 'zvd')
+METHODS: tuple = ('pso_nn', 'pid', 'pid_link', 'computed_torque', 'fnn', 'scurve', 'zvd', 'ei')
 __version__: str = '0.1.0'

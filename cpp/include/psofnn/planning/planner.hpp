@@ -76,6 +76,8 @@ class Planner {
   PidOptions pid(const Eigen::Ref<const Eigen::VectorXd>& q_start, bool link_feedback) const;
   // The B-spline reference's interior points on the quintic from q0 to qf; none for other references.
   Eigen::MatrixXd reference_interior(const Eigen::VectorXd& q0, const Eigen::VectorXd& qf) const;
+  // The tool payloads the EI reference is designed over: the nominal one and the family's range [kg].
+  Interval shaper_payloads() const;
 
   std::shared_ptr<const RobotModel> model_;
   PlannerOptions options_;

@@ -27,6 +27,7 @@ enum class ReferenceKind {
   BSpline,  //!< B-spline starting as the quintic, its interior control points searched by the PSO
   SCurve,   //!< jerk-limited double-S profile at the model's limits, stretched to the duration
   Zvd,      //!< ZVD-shaped quintic for the first mode at the goal
+  Ei,       //!< EI-shaped quintic for the middle of the first mode's range over the family's payloads
 };
 
 inline constexpr Named<ControllerKind> kControllerKindNames[] = {{"fnn", ControllerKind::Fnn},
@@ -36,13 +37,14 @@ inline constexpr Named<ControllerKind> kControllerKindNames[] = {{"fnn", Control
 inline constexpr Named<ReferenceKind> kReferenceKindNames[] = {{"quintic", ReferenceKind::Quintic},
                                                                {"bspline", ReferenceKind::BSpline},
                                                                {"scurve", ReferenceKind::SCurve},
-                                                               {"zvd", ReferenceKind::Zvd}};
+                                                               {"zvd", ReferenceKind::Zvd},
+                                                               {"ei", ReferenceKind::Ei}};
 
 std::string to_string(ControllerKind controller);
 //! "fnn", "pid", "pid_link", "computed_torque"; InvalidInputError otherwise.
 ControllerKind controller_kind_from_string(const std::string& name);
 std::string to_string(ReferenceKind reference);
-//! "quintic", "bspline", "scurve", "zvd"; InvalidInputError otherwise.
+//! "quintic", "bspline", "scurve", "zvd", "ei"; InvalidInputError otherwise.
 ReferenceKind reference_kind_from_string(const std::string& name);
 
 //! What a plan tunes and tracks: orthogonal choices of controller and reference. Every tuned method
