@@ -287,13 +287,14 @@ void expose_controllers(py::module_& m) {
       "network: a FuzzyNeuralNetwork (2 dof inputs, dof outputs), a list of one per joint (2 inputs, 1 output), or "
       "None: rules, seed, error_range, rate_range and per_joint make it; "
       "learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; "
-      "ki: link-side integral gains [N m/(rad s)] (None: no integral action). " + std::string(kCollocatedDoc);
+      "ki: link-side integral gains [N m/(rad s)] (None: no integral action); rate_cutoff_hz: a first-order low-pass "
+      "on the network's rate inputs [Hz] (0: none). " + std::string(kCollocatedDoc);
   py::class_<FnnController, Controller>(m, "FnnController",
                                         "Collocated PD plus the FNN's torque, learning by feedback-error learning.")
       .def(py::init([](const PyRobot& robot, const py::object& kp, const py::object& kd, double learning_rate,
                        const py::object& network, int rules, std::uint64_t seed, double error_range, double rate_range,
                        bool per_joint, bool gravity, const std::optional<LearningRule>& learning, bool projection,
-                       const py::object& ki, const py::kwargs& collocated) {
+                       const py::object& ki, double rate_cutoff_hz, const py::kwargs& collocated) {
              const int n = robot.model().dof();
              FnnControllerOptions o;
              o.collocated = collocated_from(collocated, n);
@@ -304,6 +305,7 @@ void expose_controllers(py::module_& m) {
              if (!ki.is_none()) o.ki = gains(ki, n, "ki");
              if (learning) o.learning = *learning;
              o.projection = projection;
+             o.rate_cutoff_hz = rate_cutoff_hz;
              if (py::isinstance<FuzzyNeuralNetwork>(network)) {
                return std::make_unique<FnnController>(robot.model(), network.cast<const FuzzyNeuralNetwork&>(), o);
              }
@@ -321,7 +323,7 @@ void expose_controllers(py::module_& m) {
            py::arg("per_joint") = FnnNetworkOptions().per_joint,
            py::arg("gravity_feedforward") = FnnControllerOptions().gravity_feedforward, py::arg("learning") = py::none(),
            py::arg("projection") = FnnControllerOptions().projection,
-           py::arg("ki") = py::none(), fnn_doc.c_str())
+           py::arg("ki") = py::none(), py::arg("rate_cutoff_hz") = FnnControllerOptions().rate_cutoff_hz, fnn_doc.c_str())
       .def_property_readonly("payload", &FnnController::payload, "The payload estimate [kg] (0 without an estimator).")
       .def_property_readonly("fnn_torque", [](const FnnController& c) { return to_array(c.fnn_torque()); },
                              "The network's last output [N m].")

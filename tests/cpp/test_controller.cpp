@@ -225,6 +225,38 @@ TEST(FnnController, APerJointNetworkSeesOnlyItsJointsErrorAndRate) {
   EXPECT_NE(fnn.fnn_torque()[1], y[1]);
 }
 
+// The network's rate inputs through the first-order low-pass, from 0 at reset; the errors unfiltered.
+TEST(FnnController, RateCutoffLowPassesTheNetworksRateInputsOnly) {
+  const RobotModel model = paper3();
+  std::vector<FuzzyNeuralNetwork> nets = per_joint_networks(3);
+  FnnControllerOptions o = fnn_options(0.0);
+  o.rate_cutoff_hz = 20.0;
+  FnnController fnn(model, nets, o);
+  const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), VectorJ::Zero(3));
+  Measurement m = on_reference(model, ref, VectorJ::Zero(3));
+  m.q += vec({0.01, -0.02, 0.005});
+  m.qd += vec({-0.1, 0.05, 0.2});
+  const double dt = 1e-3, a = 1.0 - std::exp(-2.0 * M_PI * 20.0 * dt);
+  const auto expect_rate = [&](double fraction) {
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector2d x(ref.q[j] - m.q[j], fraction * (ref.qd[j] - m.qd[j]));
+      EXPECT_NEAR(fnn.fnn_torque()[j], nets[j].forward(x)[0], 1e-12) << j;
+    }
+  };
+  fnn.compute(ref, m, dt);
+  expect_rate(a);
+  fnn.compute(ref, m, dt);
+  expect_rate(1.0 - (1.0 - a) * (1.0 - a));
+  for (int k = 0; k < 2000; ++k) fnn.compute(ref, m, dt);
+  expect_rate(1.0);  // settled: the unfiltered input
+  fnn.reset();
+  fnn.compute(ref, m, dt);
+  expect_rate(a);
+  o.rate_cutoff_hz = -1.0;
+  EXPECT_NE(testing::invalid_input([&] { FnnController(model, nets, o); }).find("controller.rate_cutoff_hz"),
+            std::string::npos);
+}
+
 TEST(FnnController, PerJointParametersRunByKindAndRoundTripThroughTheSpecAndTheFile) {
   const RobotModel model = paper3();
   FnnController fnn(model, per_joint_networks(3), fnn_options(0.01));

@@ -68,6 +68,23 @@ def test_python_and_psofnn_rt_give_identical_logs(tmp_path, psofnn_rt, control_c
         assert_same_log(pf.LoopLog.from_csv(str(csv)), pf.ControlLoop.from_yaml(str(config)).run())
 
 
+def test_a_low_passed_rate_input_runs_the_same_in_python_and_psofnn_rt(tmp_path, psofnn_rt, control_config,
+                                                                         assert_same_log, robot):
+    text = control_config("paper3_fnn").read_text().replace("  learning_rate: 0.001\n",
+                                                             "  learning_rate: 0.001\n  rate_cutoff_hz: 20\n")
+    config = tmp_path / "rate_filtered.yaml"
+    config.write_text(text.replace("../../../data/paper3.yaml", str(pf.robots.preset_path("paper3"))))
+    csv = tmp_path / "log.csv"
+    done = subprocess.run([str(psofnn_rt), str(config), "--csv", str(csv)], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    filtered = pf.ControlLoop.from_yaml(str(config)).run()
+    assert_same_log(pf.LoopLog.from_csv(str(csv)), filtered)
+    assert not np.array_equal(filtered.tau, pf.ControlLoop.from_yaml(str(control_config("paper3_fnn"))).run().tau)
+    assert "rate_cutoff_hz: 20" in pf.FnnController(robot, kp=40, kd=1, rate_cutoff_hz=20.0).to_yaml()
+    with pytest.raises(ValueError, match=r"controller\.rate_cutoff_hz: must be in \[0, 1e6\] Hz, got -1"):
+        pf.FnnController(robot, kp=40, kd=1, rate_cutoff_hz=-1.0)
+
+
 def test_log_csv_reads_back_bit_for_bit_and_names_a_bad_header(control_config, tmp_path, assert_same_log):
     log = pf.ControlLoop.from_yaml(str(control_config("paper3_pid"))).run(50)
     path = tmp_path / "log.csv"

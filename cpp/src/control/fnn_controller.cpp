@@ -21,6 +21,8 @@ void FnnControllerOptions::validate(int dof, const std::string& where) const {
   learning.validate(where + ".learning");
   require(std::isfinite(projection_weight_range) && projection_weight_range > 0.0,
           where + ".learning.weight_range", "must be finite and > 0", projection_weight_range);
+  require(std::isfinite(rate_cutoff_hz) && rate_cutoff_hz >= 0.0 && rate_cutoff_hz <= kMaxRateCutoff,
+          where + ".rate_cutoff_hz", "must be in [0, 1e6] Hz", rate_cutoff_hz);
 }
 
 const std::vector<OptionField<FnnControllerOptions>>& FnnControllerOptions::fields() {
@@ -46,7 +48,9 @@ const std::vector<OptionField<FnnControllerOptions>>& FnnControllerOptions::fiel
       {"learning.projection", [](O& o) -> bool& { return o.projection; }, Absent::Default,
        "project the learned network onto its box"},
       {"learning.weight_range", [](O& o) -> double& { return o.projection_weight_range; }, Absent::Default,
-       "a learned weight stays within this x tau_max of its configured value [-]"}};
+       "a learned weight stays within this x tau_max of its configured value [-]"},
+      {"rate_cutoff_hz", [](O& o) -> double& { return o.rate_cutoff_hz; }, Absent::Default,
+       "first-order low-pass on the network's rate inputs (0: none) [Hz]"}};
     CollocatedOptions::append_fields(t);
     return t;
   }();
@@ -116,6 +120,7 @@ FnnController::FnnController(const RobotModel& nominal, std::vector<FuzzyNeuralN
     networks_[k].set_learning_rule(options_.learning);
   }
   integral_.setZero(n_);
+  rate_.setZero(n_);
   x_.setZero(2 * n_);
   tau_max_ = nominal.tau_max();
   fnn_torque_.setZero(n_);
@@ -197,11 +202,17 @@ void FnnController::reset() {
   fnn_torque_.setZero();
   tau_.setZero();
   integral_.setZero();
+  rate_.setZero();
 }
 
 const VectorJ& FnnController::compute(const TrajectorySample& reference, const Measurement& measured, double dt) {
   x_.head(n_) = reference.q - measured.q;
-  x_.tail(n_) = reference.qd - measured.qd;
+  if (options_.rate_cutoff_hz > 0.0) {
+    rate_ += (1.0 - std::exp(-2.0 * M_PI * options_.rate_cutoff_hz * dt)) * (reference.qd - measured.qd - rate_);
+  } else {
+    rate_ = reference.qd - measured.qd;
+  }
+  x_.tail(n_) = rate_;
   if (per_joint()) {
     for (int j = 0; j < n_; ++j) {
       inputs_[j] << x_[j], x_[n_ + j];

@@ -891,6 +891,14 @@ class FnnControllerOptions:
     def projection_weight_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def rate_cutoff_hz(self) -> float:
+        """
+        first-order low-pass on the network's rate inputs (0: none) [Hz]
+        """
+    @rate_cutoff_hz.setter
+    def rate_cutoff_hz(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def torque_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"] | None:
         """
         joint-torque rate feedback gain [s]; given with torque_kp
@@ -1439,9 +1447,9 @@ class FnnController(Controller):
     """
     Collocated PD plus the FNN's torque, learning by feedback-error learning.
     """
-    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, per_joint: bool = False, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None, **kwargs) -> None:
+    def __init__(self, robot: Robot, kp: typing.Any, kd: typing.Any, learning_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, network: typing.Any = None, rules: typing.SupportsInt | typing.SupportsIndex = 15, seed: typing.SupportsInt | typing.SupportsIndex = 0, error_range: typing.SupportsFloat | typing.SupportsIndex = 0.05, rate_range: typing.SupportsFloat | typing.SupportsIndex = 0.5, per_joint: bool = False, gravity_feedforward: bool = True, learning: LearningRule | None = None, projection: bool = True, ki: typing.Any = None, rate_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 0.0, **kwargs) -> None:
         """
-        network: a FuzzyNeuralNetwork (2 dof inputs, dof outputs), a list of one per joint (2 inputs, 1 output), or None: rules, seed, error_range, rate_range and per_joint make it; learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action). Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
+        network: a FuzzyNeuralNetwork (2 dof inputs, dof outputs), a list of one per joint (2 inputs, 1 output), or None: rules, seed, error_range, rate_range and per_joint make it; learning: a LearningRule (None: the default robust rule); projection: keep the learned network in its box; ki: link-side integral gains [N m/(rad s)] (None: no integral action); rate_cutoff_hz: a first-order low-pass on the network's rate inputs [Hz] (0: none). Keywords of the motor-side law: flatness_feedforward (the reference's inverse dynamics through the spring), torque_kp [-] / torque_kd [s] (joint-torque feedback), payload_estimate, payload_rate [1/s], payload_max [kg] (an online tool payload estimate for the feed-forward).
         """
     @property
     def fnn_torque(self) -> numpy.typing.NDArray[numpy.float64]:

@@ -36,6 +36,9 @@ struct FnnControllerOptions {
   //! Link-side integral gains, integrated as the Pid's [N m/(rad s)]; empty: no integral action.
   VectorJ ki;
   CollocatedOptions collocated;  //!< flatness feed-forward, joint-torque feedback, payload estimate
+  //! Cut-off of a first-order low-pass on the network's rate inputs qd_ref - qd, against encoder
+  //! noise (docs/decisions.md, "The FNN on seven joints"), in [0, kMaxRateCutoff]; 0: unfiltered [Hz]
+  double rate_cutoff_hz = 0.0;
 
   void validate(int dof, const std::string& where = "controller") const;
   bool integral() const { return ki.size() > 0; }
@@ -55,11 +58,16 @@ struct FnnControllerSpec {
   void validate(const RobotModel& nominal, const std::string& where = "controller") const;
 };
 
+//! Highest rate-input cut-off a controller accepts [Hz].
+inline constexpr double kMaxRateCutoff = 1e6;
+
 //! Torque scale of an output weight whose joint has no torque limit [N m].
 inline constexpr double kUnlimitedWeightScale = 10.0;
 
 //! The collocated PD of CollocatedPd plus the FNN's torque y(x), fed forward through the spring.
-//! x = (q_ref - q, qd_ref - qd): link-side errors and rates of every joint. The paper's coupled
+//! x = (q_ref - q, qd_ref - qd): link-side errors and rates of every joint, the rates low-passed
+//! (y += (1 - exp(-2 pi f dt)) (u - y), from 0 at reset) when options().rate_cutoff_hz = f > 0;
+//! the PD and the integral see the unfiltered measurement. The paper's coupled
 //! network maps all of x to every joint's torque (2 dof inputs, dof outputs); a per-joint network j
 //! maps (x_j, x_{dof+j}) to joint j's torque, so M rules cover each joint's plane as densely on
 //! seven joints as on one, and the parameters grow linearly with the joints at a fixed density.
@@ -130,6 +138,7 @@ class FnnController final : public Controller {
   std::vector<Eigen::VectorXd> inputs_, errors_, own_, box_lower_, box_upper_;  // per network
   Eigen::VectorXd x_;
   VectorJ tau_max_, fnn_torque_, tau_, integral_;
+  VectorJ rate_;  // the network's rate inputs, low-passed when rate_cutoff_hz > 0
 };
 
 //! The controller of a spec (make_controller of controller_spec.hpp dispatches here).
