@@ -496,6 +496,9 @@ TEST(Controllers, ComputeAllocatesNothing) {
   FnnController fnn(model, network(3), fnn_options(0.01));
   FnnController fnn_i(model, network(3), fnn_options(0.01, vec({20, 20, 5})));
   FnnController fnn_joint(model, per_joint_networks(3), fnn_all_options);
+  FnnControllerOptions filtered_options = fnn_options(0.01);
+  filtered_options.rate_cutoff_hz = 20.0;
+  FnnController fnn_filtered(model, network(3), filtered_options);
   const TrajectorySample ref = sample(vec({0.2, 0.5, -0.7}), vec({0.1, 0.2, 0.3}), vec({0.1, 0.1, 0.1}));
   Measurement m = on_reference(model, ref, VectorJ::Zero(3));
   m.q[0] += 0.01;
@@ -509,7 +512,9 @@ TEST(Controllers, ComputeAllocatesNothing) {
     pid_all.compute(ref, m, 1e-3);
     fnn_all.compute(ref, m, 1e-3);
     fnn_joint.compute(ref, m, 1e-3);
+    fnn_filtered.compute(ref, m, 1e-3);
   }
+  fnn_filtered.reset();
   fnn_joint.set_parameters(fnn_joint.parameters());
   fnn_joint.reset();
   pid_all.set_parameters(pid_all.parameters());

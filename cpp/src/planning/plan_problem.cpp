@@ -50,7 +50,7 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
   // Each is checked once per plan, or once per evaluation when the PSO shapes it.
   if (layout.interior_points > 0 || !w.reference_checked) {
     for (std::size_t k = 0; k < scenarios.size(); ++k) {
-      if (k > 0 && !scenarios[k].move) continue;
+      if (reference_slot(k) != k) continue;
       scenarios[k].cost->reference_limits(w.loops[k]->reference(), scenarios[k].loop.period, w.sample,
                                           w.reference_out[k]);
     }
@@ -60,7 +60,7 @@ void PlanProblem::Impl::evaluate(Worker& w) const {
     ControlLoop& loop = *w.loops[k];
     loop.reset();
     loop.run_until_fault(scenarios[k].loop.steps);
-    const std::vector<std::uint8_t>& out = w.reference_out[scenarios[k].move ? k : 0];
+    const std::vector<std::uint8_t>& out = w.reference_out[reference_slot(k)];
     w.costs[k] = run_cost(loop, *scenarios[k].cost, out, options.settle_band_mm, options.vibration_cutoff_hz);
   }
   aggregate(w.costs, options.family.worst_weight, w.total);
@@ -84,7 +84,7 @@ Worker PlanProblem::Impl::make_worker(const Trajectory& trajectory, const Contro
   w.reference_out.resize(scenarios.size());
   for (std::size_t k = 0; k < scenarios.size(); ++k) {
     // [0] serves every scenario on the planned move, each as long as its own run.
-    std::vector<std::uint8_t>& out = w.reference_out[scenarios[k].move ? k : 0];
+    std::vector<std::uint8_t>& out = w.reference_out[reference_slot(k)];
     out.resize(std::max(out.size(), static_cast<std::size_t>(scenarios[k].loop.steps)));
     w.interiors[k] = scenarios[k].quintic_interior;
   }

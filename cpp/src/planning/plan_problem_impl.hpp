@@ -64,6 +64,8 @@ struct PlanProblem::Impl {
   std::vector<planning_detail::Worker> workers;
   bool tunes = false;
 
+  // Which of a worker's reference_out scenario k uses: its own when it has a move, else [0].
+  std::size_t reference_slot(std::size_t k) const { return scenarios[k].move ? k : 0; }
   // Runs every scenario on worker w with its controller parameters and interior set; aggregates.
   void evaluate(planning_detail::Worker& w) const;
   // A worker with a loop per scenario over these reference and controller (allocates).

@@ -99,8 +99,9 @@ std::unique_ptr<Trajectory> reference_for_move(const RobotModel& model, Referenc
   const int k = spline->interior_count();
   const Eigen::VectorXd p0 = spline->start(), pf = spline->goal();
   const Eigen::MatrixXd planned_quintic = BSplineTrajectory::quintic_interior(p0, pf, k);
-  Eigen::MatrixXd interior = BSplineTrajectory::quintic_interior(q0, qf, k);
-  transfer_interior(spline->interior(), planned_quintic, Eigen::MatrixXd(interior), travel_scale(p0, pf, move), interior);
+  const Eigen::MatrixXd move_quintic = BSplineTrajectory::quintic_interior(q0, qf, k);
+  Eigen::MatrixXd interior(k, q0.size());
+  transfer_interior(spline->interior(), planned_quintic, move_quintic, travel_scale(p0, pf, move), interior);
   return bspline(q0, qf, move.duration, interior);
 }
 
