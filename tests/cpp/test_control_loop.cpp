@@ -442,7 +442,10 @@ TEST(SafeState, ResetClearsEveryDetectorAndTheSpeedFilter) {
 }
 
 TEST(SafeState, SafeStateIsAllocationFree) {
+  // A stuck motor encoder (the joint observer), a NaN link encoder and two stuck encoders of one joint.
   auto loop = config("paper3_fnn.yaml", "faults: [{type: sensor_stuck, encoder: motor, joint: 2, start: 0.2},"
+                                        " {type: sensor_stuck, encoder: link, joint: 1, start: 0.3},"
+                                        " {type: sensor_stuck, encoder: motor, joint: 1, start: 0.3},"
                                         " {type: sensor_nan, encoder: link, joint: 0, start: 0.5}]\n")
                   .make_loop();
   loop->run(10);

@@ -42,6 +42,9 @@ struct Outcome {
   int fault_cycle = -1;
   double excursion = 0.0;  // largest |q - q(fault cycle)| of any joint after the fault [rad]
   double rest_time = 0.0;  // from the fault until every |qd| stays below kRestSpeed [s]
+  // ... from the fault or the end of the loop's own disturbance torques, whichever is later: what no
+  // hold short of a brake can stop while an external torque drives the arm [s]
+  double rest_unforced = 0.0;
   double limit_overrun = 0.0;  // largest excursion beyond a joint limit over the run [rad]
   double final_range = 0.0;  // largest peak-to-peak q of any joint in the last 0.5 s [rad]
 };
@@ -63,11 +66,17 @@ Outcome run_case(const std::string& loop_name, const Case& c) {
   o.faulted = log.fault_cycle >= 0;
   o.fault_cycle = o.faulted ? log.fault_cycle : from;
   const std::vector<JointLimits> limits = loop_config.robot->limits();
+  double forced_until = 0.0;
+  for (const TorqueDisturbance& d : config(loop_name, c.config).options.disturbances.torques) {
+    forced_until = std::max(forced_until, std::min(d.stop, log.size * log.period));
+  }
+  const int unforced = std::max(o.fault_cycle, static_cast<int>(std::lround(forced_until / log.period)));
   for (int j = 0; j < log.dof; ++j) {
     o.excursion = std::max(o.excursion, testing::drift(log, j, o.fault_cycle));
     int moving = log.size - 1;
     while (moving > o.fault_cycle && std::abs(log.qd(moving, j)) < kRestSpeed) --moving;
     o.rest_time = std::max(o.rest_time, (moving + 1 - o.fault_cycle) * log.period);
+    o.rest_unforced = std::max(o.rest_unforced, std::max(0, moving + 1 - unforced) * log.period);
     const auto end = log.q.col(j).segment(log.size - 500, 500);
     o.final_range = std::max(o.final_range, end.maxCoeff() - end.minCoeff());
     const double q_max = log.q.col(j).head(log.size).maxCoeff(), q_min = log.q.col(j).head(log.size).minCoeff();
@@ -129,8 +138,7 @@ std::vector<Case> sensor_cases(const RobotModel& model) {
   return cases;
 }
 
-// Both encoders of one joint fail together. Both freezing unnoticed is not detected by anything
-// that measures the joint (docs/safety.md): measured, not held.
+// Both encoders of one joint fail together (both freezing: recognized by the whole joint's model).
 std::vector<Case> double_cases(const RobotModel& model) {
   std::vector<Case> cases;
   for (int j = 0; j < model.dof(); ++j) {
@@ -141,7 +149,6 @@ std::vector<Case> double_cases(const RobotModel& model) {
         c.kind = "both encoders " + std::string(name_of(kSensorFaultKindNames, kind));
         c.label = c.kind + " joint " + std::to_string(j) + " at " + std::to_string(start) + " s";
         c.faults = {fault(kind, false, j, start), fault(kind, true, j, start)};
-        c.held = kind != SensorFaultKind::Stuck;
         cases.push_back(c);
       }
     }
@@ -211,7 +218,7 @@ void expect_safe(const Case& c, const Outcome& o) {
 // The worst excursion per kind over a loop's cases, printed for docs/safety.md.
 void run_matrix(const std::string& loop_name, const std::vector<Case>& cases) {
   struct Worst {
-    double excursion = 0.0, rest_time = 0.0;
+    double excursion = 0.0, rest_time = 0.0, rest_unforced = 0.0;
     int faulted = 0, cases = 0;
     bool held = true;
   };
@@ -223,12 +230,13 @@ void run_matrix(const std::string& loop_name, const std::vector<Case>& cases) {
     w.excursion = std::max(w.excursion, o.faulted ? o.excursion : 0.0);
     w.held = c.held;
     w.rest_time = std::max(w.rest_time, o.faulted ? o.rest_time : 0.0);
+    w.rest_unforced = std::max(w.rest_unforced, o.faulted ? o.rest_unforced : 0.0);
     w.faulted += o.faulted;
     ++w.cases;
   }
   for (const auto& [kind, w] : worst) {
-    std::printf("| %s | %s%s | %d of %d | %.3f rad | %.2f s |\n", loop_name.c_str(), kind.c_str(),
-                w.held ? "" : " (measured only)", w.faulted, w.cases, w.excursion, w.rest_time);
+    std::printf("| %s | %s%s | %d of %d | %.3f rad | %.2f s | %.2f s |\n", loop_name.c_str(), kind.c_str(),
+                w.held ? "" : " (measured only)", w.faulted, w.cases, w.excursion, w.rest_time, w.rest_unforced);
   }
 }
 

@@ -24,6 +24,7 @@
 #include "psofnn/control/controller_spec.hpp"
 #include "psofnn/control/flatness_feedforward.hpp"
 #include "psofnn/control/fnn_controller.hpp"
+#include "psofnn/control/joint_observer.hpp"
 #include "psofnn/control/option_fields.hpp"
 #include "psofnn/control/payload_estimator.hpp"
 #include "psofnn/control/pid.hpp"

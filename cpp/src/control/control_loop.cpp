@@ -158,9 +158,10 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   stuck_cycles_ = cycles(options_.safety.stuck_time, options_.period);
   saturation_cycles_ = cycles(options_.safety.saturation_time, options_.period);
   brake_cycles_ = cycles(options_.safety.brake_delay, options_.period);
-  for (JointFlags* f : {&link_distrusted_, &motor_distrusted_}) f->setConstant(n_, false);
+  for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
+  hold_observers_.resize(n_);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
-  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_, &hold_q_, &hold_theta_, &hold_gravity_,
+  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_, &hold_q_, &hold_theta_, &hold_gravity_, &hold_inertia_,
                      &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &rigid_inertia_}) {
     v->setZero(n_);
   }
@@ -177,7 +178,7 @@ void ControlLoop::reset() {
   log_.clear();
   disturbance_.reset();
   next_payload_ = 0;
-  for (JointFlags* f : {&link_distrusted_, &motor_distrusted_}) f->setConstant(false);
+  for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero();
   frozen_partner_q_.setZero();
   frozen_partner_theta_.setZero();
@@ -228,9 +229,11 @@ std::int32_t ControlLoop::check_measurement(std::int32_t faults) {
       const double motion = 0.5 * tau_max_[j] / springs_.stiffness[j] + options_.sensors.quantization;
       link_stuck |= sensors_.frozen_q[j] > 0 && std::abs(sensors_.measured.theta[j] - frozen_partner_q_[j]) > motion;
       motor_stuck |= sensors_.frozen_theta[j] > 0 && std::abs(sensors_.measured.q[j] - frozen_partner_theta_[j]) > motion;
-      // ... or while the motor model, on its own since the value froze, moved that far: then a link
-      // encoder frozen as well is not trusted either (nothing measures the joint).
-      if (sensors_.frozen_theta[j] > 0 && std::abs(observer_theta_[j] - sensors_.measured.theta[j]) > motion) {
+      // ... or while the motor model, on its own since the value froze, moved that far (with the link
+      // encoder frozen as well, the whole joint's model by kRigidStuckMotion): then both are not
+      // trusted (nothing measures the joint).
+      const double model_motion = sensors_.frozen_q[j] > 0 ? kRigidStuckMotion + options_.sensors.quantization : motion;
+      if (sensors_.frozen_theta[j] > 0 && std::abs(observer_theta_[j] - sensors_.measured.theta[j]) > model_motion) {
         motor_stuck = true;
         link_stuck |= sensors_.frozen_q[j] > 0;
       }
@@ -292,6 +295,7 @@ void ControlLoop::enter_safe_state(std::int32_t faults) {
     hold_q_[j] = link_distrusted_[j] && springs_.flexible[j] ? last_valid_.theta[j] : last_valid_.q[j];
   }
   hold_gravity_ = nominal_.gravity_torques(hold_q_);
+  hold_inertia_ = nominal_.mass_matrix(hold_q_).diagonal();
   for (int j = 0; j < n_; ++j) {
     hold_theta_[j] = motor_distrusted_[j] && springs_.flexible[j] ? hold_q_[j] + hold_gravity_[j] / springs_.stiffness[j]
                                                           : last_valid_.theta[j];
@@ -307,7 +311,7 @@ void ControlLoop::enter_safe_state(std::int32_t faults) {
 // failed, so that it is current when a stuck encoder is recognized later.
 void ControlLoop::track_motor_model() {
   const double dt = options_.period;
-  bool have_model = false;
+  bool have_model = false, have_gravity = false;
   for (int j = 0; j < n_; ++j) {
     if (!springs_.flexible[j]) {
       // A rigid joint's model, J qdd = tau - g(q) (J the diagonal of M + B at the last trusted
@@ -317,10 +321,10 @@ void ControlLoop::track_motor_model() {
         observer_thetad_[j] = sensors_.measured.qd[j];
         continue;
       }
-      if (!have_model) {
+      if (!have_gravity) {
         rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
         nominal_.gravity_torques(last_valid_.q);
-        have_model = true;
+        have_model = have_gravity = true;
       }
       observer_thetad_[j] += dt * (tau_[j] - nominal_.gravity[j]) / rigid_inertia_[j];
       observer_theta_[j] += dt * observer_thetad_[j];
@@ -329,6 +333,20 @@ void ControlLoop::track_motor_model() {
     if (sensors_.motor_ok[j] && sensors_.frozen_theta[j] == 0) {
       observer_theta_[j] = sensors_.measured.theta[j];
       observer_thetad_[j] = sensors_.measured.thetad[j];
+    } else if (sensors_.link_ok[j] && sensors_.motor_ok[j] && sensors_.frozen_q[j] > 0) {
+      // Both encoders repeat their values: the whole joint's model, (B + M) qdd = tau - K (theta - q),
+      // the load the spring carried when they froze (at rest, what it holds). What the deflection's
+      // quanta cannot resolve does not move it.
+      if (!have_model) {
+        rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
+        have_model = true;
+      }
+      const double load = springs_.stiffness[j] * (sensors_.measured.theta[j] - sensors_.measured.q[j]);
+      const double unresolved = springs_.stiffness[j] * options_.sensors.quantization;
+      const double push = tau_[j] - load;
+      const double beyond = std::copysign(std::max(0.0, std::abs(push) - unresolved), push);
+      observer_thetad_[j] += dt * beyond / rigid_inertia_[j];
+      observer_theta_[j] += dt * observer_thetad_[j];
     } else if (sensors_.link_ok[j]) {
       const double spring =
           springs_.stiffness[j] * (observer_theta_[j] - sensors_.measured.q[j]) + springs_.damping[j] * (observer_thetad_[j] - sensors_.measured.qd[j]);
@@ -364,10 +382,13 @@ ControlLoop::HoldOutcome ControlLoop::hold_joint(int j) {
   const SafetyOptions& o = options_.safety;
   if (o.mode == SafeMode::ZeroTorque) return HoldOutcome::Unheld;
   double theta = sensors_.measured.theta[j], thetad = sensors_.measured.thetad[j];
+  JointObserver* observer = nullptr;
+  observing_[j] = observing_[j] && !sensors_.motor_ok[j];
   if (!sensors_.motor_ok[j]) {
     if (!springs_.flexible[j] || !sensors_.link_ok[j]) return HoldOutcome::Unheld;
-    theta = observer_theta_[j];
-    thetad = observer_thetad_[j];
+    observer = &hold_observer(j);
+    theta = hold_theta_[j] + observer->state[0];
+    thetad = observer->state[1];
   }
   // The stop is achieved: the brake takes over once the held motor is still (a brake on a moving
   // motor would leave its link ringing on the lightly damped spring).
@@ -380,7 +401,23 @@ ControlLoop::HoldOutcome ControlLoop::hold_joint(int j) {
   }
   tau_[j] = std::clamp(hold_gravity_[j] + safe_kp_[j] * (hold_theta_[j] - theta) - safe_kd_[j] * thetad,
                        -tau_max_[j], tau_max_[j]);
+  if (observer != nullptr) observer->update(tau_[j] - hold_gravity_[j], sensors_.measured.q[j] - hold_q_[j]);
   return HoldOutcome::Held;
+}
+
+// The observer of a held joint whose motor encoder failed, designed at the hold's inertia and started
+// from the motor model (current until the encoder failed or froze) and the link encoder.
+JointObserver& ControlLoop::hold_observer(int j) {
+  JointObserver& observer = hold_observers_[j];
+  if (observing_[j]) return observer;
+  observer.design(springs_.rotor_inertia[j], hold_inertia_[j], springs_.stiffness[j], springs_.damping[j],
+                  options_.period);
+  JointObserver::Vector5d x;
+  x << observer_theta_[j] - hold_theta_[j], observer_thetad_[j], sensors_.measured.q[j] - hold_q_[j],
+      sensors_.measured.qd[j], 0.0;
+  observer.start(x);
+  observing_[j] = true;
+  return observer;
 }
 
 void ControlLoop::record(double t, std::int32_t faults) {

@@ -17,7 +17,9 @@ controller:
 reference: {type: quintic, q0: [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0], qf: [0.6, 0.8, 0.3, -0.8, 0.3, 0.5, 0.4], duration: 1.5}
 period: 0.001
 steps: 3000
-# The hold's defaults (20 N m/rad, 1 N m s/rad) suit paper3's joints; this arm's hold uses the PID's gains.
+# The hold's defaults (20 N m/rad, 1 N m s/rad) suit paper3's joints; this arm's hold uses the PID's
+# gains but on the last wrist joint (2.3e-4 kg m^2), where they would let the loop's 0.05 N m
+# disturbance swing it 0.16 rad: there 20 Hz, damping ratio 0.7.
 safety:
-  kp: [2677.66, 4013.23, 982.301, 1042.89, 157.085, 10.5194, 0.330483]
-  kd: [85.2327, 127.745, 31.2676, 33.1961, 5.00016, 0.334842, 0.0105196]
+  kp: [2677.66, 4013.23, 982.301, 1042.89, 157.085, 10.5194, 3.67]
+  kd: [85.2327, 127.745, 31.2676, 33.1961, 5.00016, 0.334842, 0.041]

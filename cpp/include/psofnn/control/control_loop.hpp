@@ -10,6 +10,7 @@
 
 #include "psofnn/control/controller.hpp"
 #include "psofnn/control/disturbances.hpp"
+#include "psofnn/control/joint_observer.hpp"
 #include "psofnn/control/metrics.hpp"
 #include "psofnn/control/option_fields.hpp"
 #include "psofnn/control/plant.hpp"
@@ -20,9 +21,9 @@ namespace psofnn {
 enum class SafeMode {
   //! A controlled stop, then the brakes (stop category 1): each joint holds the motor angle of the
   //! fault cycle with a motor-side PD and gravity feed-forward, on an encoder still trusted (the
-  //! motor encoder; for a flexible joint whose motor encoder failed, a motor model driven by the
-  //! link encoder), until brake_delay has passed and it is still, or its motion monitor trips; then
-  //! its brake holds it. A joint with no trusted encoder is braked at once.
+  //! motor encoder; for a flexible joint whose motor encoder failed, a JointObserver corrected by
+  //! the link encoder), until brake_delay has passed and it is still, or its motion monitor trips;
+  //! then its brake holds it. A joint with no trusted encoder is braked at once.
   Hold,
   ZeroTorque,  //!< motor torque off and every brake engaged at the fault (stop category 0)
 };
@@ -149,6 +150,7 @@ class ControlLoop {
   enum class HoldOutcome { Held, Unheld, Tripped, Done };
   void safe_torque();
   HoldOutcome hold_joint(int j);
+  JointObserver& hold_observer(int j);
   void record(double t, std::int32_t faults);
   int run_cycles(int steps, bool stop_at_fault, const std::function<bool()>* keep_going = nullptr);
 
@@ -172,11 +174,13 @@ class ControlLoop {
   Measurement last_valid_;  // the last values of the encoders still trusted
   // Per joint and encoder side: distrusted until reset() (stuck or implausible).
   JointFlags link_distrusted_, motor_distrusted_;
+  std::vector<JointObserver> hold_observers_;  // the held motor of a joint whose motor encoder failed
+  JointFlags observing_;                         // its observer runs (designed and started)
   JointCounts stuck_q_, stuck_theta_, saturated_;
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   std::vector<JointLimits> limits_;
   VectorJ qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
-  VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, observer_theta_, observer_thetad_, rigid_inertia_;
+  VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, hold_inertia_, observer_theta_, observer_thetad_, rigid_inertia_;
   int stuck_cycles_ = 0, saturation_cycles_ = 0, brake_cycles_ = 0;
   int cycle_ = 0;
   bool safe_ = false;
