@@ -111,6 +111,8 @@ py::dict case_dict(const CaseResult& c) {
   d["faulted"] = c.faulted;
   d["first_fault"] = fault_name(c.first_fault);
   d["fault_time"] = c.fault_time;
+  d["end_speed"] = c.end_speed;
+  d["limit_excess"] = c.limit_excess;
   d["metrics"] = metrics_dict(c.metrics);
   return d;
 }
@@ -150,7 +152,12 @@ void expose_planning_results(py::module_& m) {
                              "the fault that did it ('none' when none)")
       .def_readonly("fault_time", &CaseResult::fault_time, "its time [s]; -1 when none")
       .def_readonly("metrics", &CaseResult::metrics, "the metrics of the whole run")
-      .def("to_dict", &case_dict, "name, description, faulted, first_fault, fault_time and metrics as a dict")
+      .def_readonly("end_speed", &CaseResult::end_speed,
+                    "largest |qd| of any joint over the run's last 0.1 s [rad/s]")
+      .def_readonly("limit_excess", &CaseResult::limit_excess,
+                    "largest excursion of any joint beyond its position limits [rad]; 0 inside")
+      .def("to_dict", &case_dict,
+           "name, description, faulted, first_fault, fault_time, metrics, end_speed and limit_excess as a dict")
       .def("__repr__", [](const CaseResult& c) {
         return "<psofnn.CaseResult " + c.perturbation.name + (c.faulted ? " faulted: " + std::string(fault_name(c.first_fault)) : "") +
                " tool_rms_mm=" + format_value(c.metrics.tool_rms_mm) + ">";

@@ -194,6 +194,8 @@ def _plan_cell(cell):
     row = _row(cell["key"], cell["seed"], plan)
     for prefix, r in (("held_out", report), ("held_out_moves", moves)):
         row[f"{prefix}_faults"] = r.faults
+        row[f"{prefix}_end_speed"] = max(c.end_speed for c in r.cases)
+        row[f"{prefix}_limit_excess"] = max(c.limit_excess for c in r.cases)
         for key in ("tool_rms_mm", "jitter_peak_mm"):
             row[f"{prefix}_mean_{key}"] = float(getattr(r.mean, key))
     return {"row": row, "warnings": list(plan.warnings), "history": [float(h) for h in plan.history],
@@ -635,7 +637,19 @@ def _held_out_markdown(study):
             "(psofnn.held_out_cases; per case: robustness.md, robustness.csv). Median over the seeds of the "
             "mean over the cases; faults summed over the seeds.", "",
             "| method | plans with a held-out fault | held-out faults (cases x seeds) | mean tool RMS [mm] | "
-            "mean vibration peak [mm] |", "|" + "---|" * 5] + _held_out_rows(study, "held_out", cases)
+            "mean vibration peak [mm] |", "|" + "---|" * 5] + _held_out_rows(study, "held_out", cases) + \
+        ["", _end_state_line(study)]
+
+
+def _end_state_line(study):
+    """How the held-out runs of every plan ended: the largest joint speed in a run's last 0.1 s and the
+    largest excursion beyond a joint limit, over every method, seed and case (moves included)."""
+    rows = [r for rows in study.rows_by_key.values() for r in rows]
+    speed = max(r[f"{h}_end_speed"] for r in rows for h in ("held_out", "held_out_moves"))
+    excess = max(r[f"{h}_limit_excess"] for r in rows for h in ("held_out", "held_out_moves"))
+    return (f"Every held-out run (cases and moves, every method and seed) ends with its joints below "
+            f"{speed:.3g} rad/s over its last 0.1 s, " +
+            ("inside the joint limits." if excess <= 0.0 else f"but one leaves a joint limit by {excess:.3g} rad."))
 
 
 def _moves_markdown(study):

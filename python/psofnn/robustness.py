@@ -12,7 +12,8 @@ SUMMARY_COLUMNS = ("tool_rms_mm", "tool_peak_mm", "jitter_peak_mm", "jitter_rms_
 
 
 def case_rows(report):
-    """One flat dict per case: name, faulted, first_fault, fault_time_s and the tool metrics [mm]."""
+    """One flat dict per case: name, faulted, first_fault, fault_time_s, the tool metrics [mm], and how
+    the run ended (the joints' largest speed over its last 0.1 s, their largest excursion beyond a limit)."""
     rows = []
     for case in report["cases"]:
         m = case["metrics"]
@@ -20,6 +21,8 @@ def case_rows(report):
                "fault_time_s": case["fault_time"] if case["faulted"] else None}
         row.update({key: float(m[key]) for key in SUMMARY_COLUMNS})
         row["max_rms_error_mrad"] = 1e3 * float(max(m["rms_error"]))
+        row["end_speed_rad_s"] = float(case["end_speed"])
+        row["limit_excess_rad"] = float(case["limit_excess"])
         rows.append(row)
     return rows
 

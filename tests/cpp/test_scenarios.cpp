@@ -482,6 +482,12 @@ TEST(Robustness, ReportsEveryCaseWithMeanAndWorst) {
   }
   EXPECT_NEAR(r.mean.tool_rms_mm, mean, 1e-12 * mean);
   EXPECT_EQ(r.worst.tool_rms_mm, worst);
+  // How a run ended: the unchanged one's largest speed over its last kEndWindow, from its log.
+  const LoopLog log = plan.simulate();
+  const int window = static_cast<int>(std::lround(kEndWindow / log.period));
+  EXPECT_EQ(r.cases[0].end_speed, log.qd.middleRows(log.size - window, window).cwiseAbs().maxCoeff());
+  EXPECT_EQ(r.cases[0].limit_excess, 0.0);
+  EXPECT_GT(r.cases[2].end_speed, 0.0);
   EXPECT_EQ(plan.robustness().cases.size(), held_out_cases(3).size());
   EXPECT_NE(testing::invalid_input([&] { evaluate_robustness(*plan.robot, *plan.trajectory, *plan.controller,
                                                     plan.loop_options, {}); })

@@ -172,7 +172,7 @@ def _held_out(per_seed, fault_seeds=()):
     for seed, cases in enumerate(per_seed):
         faulted = seed in fault_seeds
         report = {"cases": [{"name": f"case{c}", "faulted": faulted and c == 0, "first_fault": "none",
-                             "fault_time": 0.0, "metrics": {"tool_rms_mm": tool, "tool_peak_mm": tool,
+                             "fault_time": 0.0, "end_speed": 0.0, "limit_excess": 0.0, "metrics": {"tool_rms_mm": tool, "tool_peak_mm": tool,
                                                             "jitter_peak_mm": jitter, "jitter_rms_mm": jitter,
                                                             "static_error_mm": 0.0, "rms_error": [0.0]}}
                             for c, (tool, jitter) in enumerate(cases)]}

@@ -162,7 +162,8 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   hold_observers_.resize(n_);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
   for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_, &hold_q_, &hold_theta_, &hold_gravity_, &hold_inertia_,
-                     &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &rigid_inertia_}) {
+                     &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_,
+                     &frozen_speed_, &rigid_inertia_}) {
     v->setZero(n_);
   }
   reset();
@@ -180,8 +181,7 @@ void ControlLoop::reset() {
   next_payload_ = 0;
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero();
-  frozen_partner_q_.setZero();
-  frozen_partner_theta_.setZero();
+  for (VectorJ* v : {&frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) v->setZero();
   observer_theta_ = plant_.theta();
   observer_thetad_.setZero();
   cycle_ = 0;
@@ -229,14 +229,14 @@ std::int32_t ControlLoop::check_measurement(std::int32_t faults) {
       const double motion = 0.5 * tau_max_[j] / springs_.stiffness[j] + options_.sensors.quantization;
       link_stuck |= sensors_.frozen_q[j] > 0 && std::abs(sensors_.measured.theta[j] - frozen_partner_q_[j]) > motion;
       motor_stuck |= sensors_.frozen_theta[j] > 0 && std::abs(sensors_.measured.q[j] - frozen_partner_theta_[j]) > motion;
-      // ... or while the motor model, on its own since the value froze, moved that far (with the link
-      // encoder frozen as well, the whole joint's model by kRigidStuckMotion): then both are not
-      // trusted (nothing measures the joint).
-      const double model_motion = sensors_.frozen_q[j] > 0 ? kRigidStuckMotion + options_.sensors.quantization : motion;
-      if (sensors_.frozen_theta[j] > 0 && std::abs(observer_theta_[j] - sensors_.measured.theta[j]) > model_motion) {
+      // ... or while the motor model, on its own since the value froze, moved that far: then a link
+      // encoder frozen as well is not trusted either (nothing measures the joint).
+      if (sensors_.frozen_theta[j] > 0 && std::abs(observer_theta_[j] - sensors_.measured.theta[j]) > motion) {
         motor_stuck = true;
         link_stuck |= sensors_.frozen_q[j] > 0;
       }
+      // ... or both repeat their values while the whole joint's model moved by kRigidStuckMotion.
+      if (std::abs(frozen_motion_[j]) > kRigidStuckMotion + options_.sensors.quantization) link_stuck = motor_stuck = true;
     }
     if (link_stuck || motor_stuck) faults |= bit(FaultCode::SensorStuck);
     if (link_stuck) link_distrusted_[j] = true;
@@ -330,23 +330,10 @@ void ControlLoop::track_motor_model() {
       observer_theta_[j] += dt * observer_thetad_[j];
       continue;
     }
+    track_frozen_joint(j, have_model);
     if (sensors_.motor_ok[j] && sensors_.frozen_theta[j] == 0) {
       observer_theta_[j] = sensors_.measured.theta[j];
       observer_thetad_[j] = sensors_.measured.thetad[j];
-    } else if (sensors_.link_ok[j] && sensors_.motor_ok[j] && sensors_.frozen_q[j] > 0) {
-      // Both encoders repeat their values: the whole joint's model, (B + M) qdd = tau - K (theta - q),
-      // the load the spring carried when they froze (at rest, what it holds). What the deflection's
-      // quanta cannot resolve does not move it.
-      if (!have_model) {
-        rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
-        have_model = true;
-      }
-      const double load = springs_.stiffness[j] * (sensors_.measured.theta[j] - sensors_.measured.q[j]);
-      const double unresolved = springs_.stiffness[j] * options_.sensors.quantization;
-      const double push = tau_[j] - load;
-      const double beyond = std::copysign(std::max(0.0, std::abs(push) - unresolved), push);
-      observer_thetad_[j] += dt * beyond / rigid_inertia_[j];
-      observer_theta_[j] += dt * observer_thetad_[j];
     } else if (sensors_.link_ok[j]) {
       const double spring =
           springs_.stiffness[j] * (observer_theta_[j] - sensors_.measured.q[j]) + springs_.damping[j] * (observer_thetad_[j] - sensors_.measured.qd[j]);
@@ -354,6 +341,27 @@ void ControlLoop::track_motor_model() {
       observer_theta_[j] += dt * observer_thetad_[j];
     }
   }
+}
+
+// While both encoders of a flexible joint repeat their values, the whole joint's model,
+// (B + M) qdd = tau - K (theta - q), from rest at the cycle they froze, with the load the spring
+// carried then (at rest, what it holds). What the deflection's quanta cannot resolve does not move
+// it, so that a joint at rest on quantized encoders is not taken for a stuck one.
+void ControlLoop::track_frozen_joint(int j, bool& have_inertia) {
+  if (!(sensors_.link_ok[j] && sensors_.motor_ok[j] && sensors_.frozen_q[j] > 0 && sensors_.frozen_theta[j] > 0) ||
+      stuck_cycles_ == std::numeric_limits<int>::max()) {
+    frozen_motion_[j] = frozen_speed_[j] = 0.0;
+    return;
+  }
+  if (!have_inertia) {
+    rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
+    have_inertia = true;
+  }
+  const double load = springs_.stiffness[j] * (sensors_.measured.theta[j] - sensors_.measured.q[j]);
+  const double unresolved = springs_.stiffness[j] * options_.sensors.quantization;
+  const double push = tau_[j] - load;
+  frozen_speed_[j] += options_.period * std::copysign(std::max(0.0, std::abs(push) - unresolved), push) / rigid_inertia_[j];
+  frozen_motion_[j] += options_.period * frozen_speed_[j];
 }
 
 void ControlLoop::safe_torque() {

@@ -329,6 +329,19 @@ void summarize(RobustnessReport& r) {
 
 }  // namespace
 
+namespace {
+// How the run ended: the joints' largest speed over its last kEndWindow and their largest excursion
+// beyond a position limit, so that a report shows a joint left spinning or outside its range.
+void end_state(const LoopLog& log, const std::vector<JointLimits>& limits, CaseResult& r) {
+  const int window = std::min(log.size, std::max(1, static_cast<int>(std::lround(kEndWindow / log.period))));
+  for (int j = 0; j < log.dof; ++j) {
+    r.end_speed = std::max(r.end_speed, log.qd.col(j).segment(log.size - window, window).cwiseAbs().maxCoeff());
+    const auto q = log.q.col(j).head(log.size);
+    r.limit_excess = std::max({r.limit_excess, q.maxCoeff() - limits[j].q_max, limits[j].q_min - q.minCoeff()});
+  }
+}
+}  // namespace
+
 RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                                      const LoopOptions& options, const std::vector<ScenarioPerturbation>& cases,
                                      double settle_band_mm, double vibration_cutoff_hz,
@@ -372,6 +385,7 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
       r.faulted = loop.log().fault_cycle >= 0;
       r.first_fault = loop.log().first_fault;
       r.fault_time = r.faulted ? loop.log().fault_cycle * worlds[i].options.period : -1.0;
+      end_state(loop.log(), worlds[i].model.limits(), r);
     } catch (const std::exception& e) {  // exceptions must not leave an OpenMP region
       errors[i] = e.what();
     }

@@ -2012,11 +2012,16 @@ class CaseResult:
         ...
     def to_dict(self) -> dict:
         """
-        name, description, faulted, first_fault, fault_time and metrics as a dict
+        name, description, faulted, first_fault, fault_time, metrics, end_speed and limit_excess as a dict
         """
     @property
     def description(self) -> str:
         ...
+    @property
+    def end_speed(self) -> float:
+        """
+        largest |qd| of any joint over the run's last 0.1 s [rad/s]
+        """
     @property
     def fault_time(self) -> float:
         """
@@ -2031,6 +2036,11 @@ class CaseResult:
     def first_fault(self) -> str:
         """
         the fault that did it ('none' when none)
+        """
+    @property
+    def limit_excess(self) -> float:
+        """
+        largest excursion of any joint beyond its position limits [rad]; 0 inside
         """
     @property
     def metrics(self) -> Metrics:

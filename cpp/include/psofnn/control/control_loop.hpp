@@ -147,6 +147,7 @@ class ControlLoop {
   std::int32_t check_command(const VectorJ& tau);
   void enter_safe_state(std::int32_t faults);
   void track_motor_model();
+  void track_frozen_joint(int j, bool& have_inertia);
   enum class HoldOutcome { Held, Unheld, Tripped, Done };
   void safe_torque();
   HoldOutcome hold_joint(int j);
@@ -178,6 +179,7 @@ class ControlLoop {
   JointFlags observing_;                         // its observer runs (designed and started)
   JointCounts stuck_q_, stuck_theta_, saturated_;
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
+  VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   std::vector<JointLimits> limits_;
   VectorJ qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
   VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, hold_inertia_, observer_theta_, observer_thetad_, rigid_inertia_;

@@ -146,7 +146,12 @@ struct CaseResult {
   FaultCode first_fault = FaultCode::None; //!< the fault that did it
   double fault_time = -1.0;                //!< its time [s]; -1 when none
   Metrics metrics;                         //!< section 6 metrics of the whole run
+  double end_speed = 0.0;     //!< largest |qd| of any joint over the run's last kEndWindow [rad/s]
+  double limit_excess = 0.0;  //!< largest excursion of any joint beyond its position limits [rad]; 0 inside
 };
+
+//! The end of a run whose end_speed is judged [s] (or the whole run when shorter).
+constexpr double kEndWindow = 0.1;
 
 //! Mean and worst over the cases of the scalar tool metrics.
 struct RobustnessSummary {
