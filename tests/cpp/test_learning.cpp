@@ -136,9 +136,10 @@ INSTANTIATE_TEST_SUITE_P(LearningRule, SavedPsoNnPlan, ::testing::ValuesIn(saved
                          });
 
 // The same plans given a learning rate 100 x the PSO's largest keep their networks finite and in
-// their boxes. Two stay fault-free. The nominal plan's arm falls into a limit cycle at full torque:
-// its link 3 passes 8 qd_max at 1.92 s, and over_speed sends the loop to its safe state, which
-// stops the arm within 0.5 rad of where it was (0.12, 0.19, 0.38 rad measured) and holds it still.
+// their boxes. Two arms fall into a limit cycle at full torque (the nominal plan's link 3 passes 8
+// qd_max; the K = 4 plan's chatters at 4.7 qd_max): the saturation check sees the command at the
+// limits in most cycles and sends the loop to its safe state, which stops the arm within 0.5 rad of
+// where it was and, once the move's ripple has ended, holds it still. The third stays fault-free.
 TEST(LearningRule, LargeLearningRateStaysBounded) {
   for (const std::string& plan : saved_plans()) {
     SCOPED_TRACE(plan);
@@ -150,13 +151,15 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
     EXPECT_TRUE(((net.parameters() - net.learning_lower()).array() >= 0.0).all());
     EXPECT_TRUE(((net.learning_upper() - net.parameters()).array() >= 0.0).all());
     const LoopLog& log = loop->log();
-    if (plan.find("30x60_nominal") == std::string::npos) {
+    if (plan.find("previous_rule") != std::string::npos) {
       EXPECT_EQ(log.fault_cycle, -1) << fault_name(log.first_fault);
       continue;
     }
-    ASSERT_EQ(log.first_fault, FaultCode::OverSpeed) << fault_name(log.first_fault);
-    EXPECT_GT(log.fault_cycle, 1000);
-    const int rest = log.fault_cycle + 1000;  // 1 s after the fault
+    ASSERT_EQ(log.first_fault, FaultCode::Saturation) << fault_name(log.first_fault);
+    // 1 s after the fault and after the plan's ripple, which no hold short of a brake stops
+    double forced_until = 0.0;
+    for (const TorqueDisturbance& d : config.options.disturbances.torques) forced_until = std::max(forced_until, d.stop);
+    const int rest = std::max(log.fault_cycle, static_cast<int>(std::lround(forced_until / log.period))) + 1000;
     for (int j = 0; j < log.dof; ++j) {
       EXPECT_LT(testing::drift(log, j, log.fault_cycle), 0.5) << j;
       EXPECT_LT(log.qd.col(j).tail(log.size - rest).cwiseAbs().maxCoeff(), 0.01) << j;

@@ -28,6 +28,11 @@ constexpr double kStandstillSpeed = 0.05;
 // counts as stuck [rad].
 constexpr double kRigidStuckMotion = 0.01;
 
+// The saturation check's threshold on the low-passed share of cycles at the limit: a command held
+// there from rest reaches it after saturation_time (1 - exp(-1)); chattering at the limit in more than
+// 63 % of the cycles reaches it too.
+constexpr double kSaturatedShare = 0.63212055882855767;
+
 // Cycles in `time` (at least one); inf (check off) gives the largest int.
 int cycles(double time, double period) {
   const double n = std::ceil(time / period - 1e-9);
@@ -156,14 +161,14 @@ ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, c
   safe_kp_ = per_joint_or(options_.safety.kp, n_, 20.0);
   safe_kd_ = per_joint_or(options_.safety.kd, n_, 1.0);
   stuck_cycles_ = cycles(options_.safety.stuck_time, options_.period);
-  saturation_cycles_ = cycles(options_.safety.saturation_time, options_.period);
+  saturation_gain_ = -std::expm1(-options_.period / options_.safety.saturation_time);
   brake_cycles_ = cycles(options_.safety.brake_delay, options_.period);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
   hold_observers_.resize(n_);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero(n_);
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero(n_);
   for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_, &hold_q_, &hold_theta_, &hold_gravity_, &hold_inertia_,
                      &observer_theta_, &observer_thetad_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_,
-                     &frozen_speed_, &rigid_inertia_}) {
+                     &frozen_speed_, &rigid_inertia_, &saturated_share_}) {
     v->setZero(n_);
   }
   reset();
@@ -180,7 +185,8 @@ void ControlLoop::reset() {
   disturbance_.reset();
   next_payload_ = 0;
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &saturated_}) c->setZero();
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero();
+  saturated_share_.setZero();
   for (VectorJ* v : {&frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) v->setZero();
   observer_theta_ = plant_.theta();
   observer_thetad_.setZero();
@@ -280,8 +286,11 @@ std::int32_t ControlLoop::check_command(const VectorJ& tau) {
   std::int32_t faults = 0;
   for (int j = 0; j < n_; ++j) {
     if (std::abs(tau[j]) > tau_max_[j] * slack) faults |= bit(FaultCode::ControllerLimit);
-    saturated_[j] = std::abs(tau[j]) >= tau_max_[j] * (1.0 - 1e-9) ? saturated_[j] + 1 : 0;
-    if (saturated_[j] >= saturation_cycles_) faults |= bit(FaultCode::Saturation);
+    // The share of cycles at the limit, low-passed over saturation_time: held there that long, or
+    // chattering between the limits (a limit cycle a run of saturated cycles would not show).
+    const double at_limit = std::abs(tau[j]) >= tau_max_[j] * (1.0 - 1e-9) ? 1.0 : 0.0;
+    saturated_share_[j] += saturation_gain_ * (at_limit - saturated_share_[j]);
+    if (saturated_share_[j] >= kSaturatedShare) faults |= bit(FaultCode::Saturation);
   }
   return faults;
 }

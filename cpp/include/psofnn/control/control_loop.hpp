@@ -48,7 +48,9 @@ struct SafetyOptions {
   double stuck_torque = 0.5;    //!< [-], in (0, 1]
   double speed_limit = 8.0;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
   double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
-  double saturation_time = 0.2; //!< Saturation when a joint's command stays at +-tau_max this long [s], > 0
+  //! Saturation when a joint's command stays at +-tau_max this long, or chatters there: its share of
+  //! cycles at the limit, low-passed with this time constant, reaches 1 - 1/e [s], > 0
+  double saturation_time = 0.2;
   //! The hold's motion monitor brakes a joint whose held angle (encoder or motor model) leaves its
   //! hold target by more than this [rad], > 0
   double monitor_angle = 0.25;
@@ -177,13 +179,15 @@ class ControlLoop {
   JointFlags link_distrusted_, motor_distrusted_;
   std::vector<JointObserver> hold_observers_;  // the held motor of a joint whose motor encoder failed
   JointFlags observing_;                         // its observer runs (designed and started)
-  JointCounts stuck_q_, stuck_theta_, saturated_;
+  JointCounts stuck_q_, stuck_theta_;
+  VectorJ saturated_share_;  // the share of cycles at +-tau_max, low-passed over saturation_time
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   std::vector<JointLimits> limits_;
   VectorJ qd_max_, tau_max_, safe_kp_, safe_kd_, deflection_max_;
   VectorJ tau_, hold_q_, hold_theta_, hold_gravity_, hold_inertia_, observer_theta_, observer_thetad_, rigid_inertia_;
-  int stuck_cycles_ = 0, saturation_cycles_ = 0, brake_cycles_ = 0;
+  int stuck_cycles_ = 0, brake_cycles_ = 0;
+  double saturation_gain_ = 0.0;
   int cycle_ = 0;
   bool safe_ = false;
   bool halted_ = false;
