@@ -4,7 +4,7 @@
 // and every joint stays inside its joint limits. The worst
 // excursion from the fault-cycle angle and the worst time until every |qd| stays below 0.01 rad/s
 // are printed per fault kind; docs/safety.md holds them against the goals (0.05 rad, 0.2 rad after
-// a stuck motor encoder, 0.5 rad after a bump or a divergence; at rest within 1.5 s), most of which
+// a stuck motor encoder, 0.5 rad after a bump or a divergence; at rest within 1.5 s), some of which
 // they miss.
 #include <gtest/gtest.h>
 
