@@ -44,7 +44,7 @@ std::vector<Measurement> readings(Sensors& sensors, int cycles) {
   std::vector<Measurement> out;
   for (int k = 0; k < cycles; ++k) {
     sensors.read(k * kPeriod, link_angles(k), motor_angles(k), rest);
-    out.push_back(sensors.measured);
+    out.push_back(sensors.reading.measured);
   }
   return out;
 }

@@ -33,6 +33,7 @@
 #include "psofnn/control/log.hpp"
 #include "psofnn/control/metrics.hpp"
 #include "psofnn/control/plant.hpp"
+#include "psofnn/control/safety_supervisor.hpp"
 #include "psofnn/control/sensors.hpp"
 #include "psofnn/planning/cost.hpp"
 #include "psofnn/planning/decision_layout.hpp"

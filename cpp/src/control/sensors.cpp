@@ -59,22 +59,22 @@ Sensors::Sensors(const SensorOptions& options, const std::vector<SensorFault>& f
   options_.validate();
   delayed_q_.setZero(n_, options_.delay_cycles);
   delayed_theta_.setZero(n_, options_.delay_cycles);
-  for (JointFlags* f : {&link_ok, &motor_ok, &has_previous_q_, &has_previous_theta_}) f->setConstant(n_, false);
-  for (JointCounts* c : {&frozen_q, &frozen_theta}) c->setZero(n_);
-  for (VectorJ* v : {&measured.q, &measured.qd, &measured.theta, &measured.thetad, &previous_q_, &previous_theta_}) {
+  for (JointFlags* f : {&reading.link_ok, &reading.motor_ok, &has_previous_q_, &has_previous_theta_}) f->setConstant(n_, false);
+  for (JointCounts* c : {&reading.frozen_q, &reading.frozen_theta}) c->setZero(n_);
+  for (VectorJ* v : {&reading.measured.q, &reading.measured.qd, &reading.measured.theta, &reading.measured.thetad, &previous_q_, &previous_theta_}) {
     v->setZero(n_);
   }
 }
 
 void Sensors::reset(const VectorJ& q, const VectorJ& theta) {
-  measured.q = q;
-  measured.theta = theta;
-  measured.qd.setZero();
-  measured.thetad.setZero();
+  reading.measured.q = q;
+  reading.measured.theta = theta;
+  reading.measured.qd.setZero();
+  reading.measured.thetad.setZero();
   rng_.seed(options_.seed);
   normal_.reset();
   for (JointFlags* f : {&has_previous_q_, &has_previous_theta_}) f->setConstant(false);
-  for (JointCounts* c : {&frozen_q, &frozen_theta}) c->setZero();
+  for (JointCounts* c : {&reading.frozen_q, &reading.frozen_theta}) c->setZero();
   std::fill(stuck_values_.begin(), stuck_values_.end(), std::numeric_limits<double>::quiet_NaN());
   previous_q_.setZero();
   previous_theta_.setZero();
@@ -106,9 +106,9 @@ std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& t
       std::swap(link, delayed_q_(j, delay_head_));
       std::swap(motor, delayed_theta_(j, delay_head_));
     }
-    measured.q[j] = link;
-    measured.theta[j] = motor;
-    link_ok[j] = motor_ok[j] = true;
+    reading.measured.q[j] = link;
+    reading.measured.theta[j] = motor;
+    reading.link_ok[j] = reading.motor_ok[j] = true;
   }
   if (s.delay_cycles > 0) delay_head_ = (delay_head_ + 1) % s.delay_cycles;
   std::int32_t faults = 0;
@@ -116,11 +116,11 @@ std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& t
     const SensorFault& f = faults_[i];
     if (!active(t, f.start, f.stop)) continue;
     const bool motor = f.motor_side && flexible_[f.joint];  // a rigid joint's one encoder is the link's
-    double& value = motor ? measured.theta[f.joint] : measured.q[f.joint];
+    double& value = motor ? reading.measured.theta[f.joint] : reading.measured.q[f.joint];
     switch (f.kind) {
       case SensorFaultKind::Nan: value = std::numeric_limits<double>::quiet_NaN(); break;
       case SensorFaultKind::Missing:
-        (motor ? motor_ok : link_ok)[f.joint] = false;
+        (motor ? reading.motor_ok : reading.link_ok)[f.joint] = false;
         faults |= bit(FaultCode::SensorMissing);
         break;
       case SensorFaultKind::Stuck:
@@ -133,14 +133,14 @@ std::int32_t Sensors::read_encoders(double t, const VectorJ& q, const VectorJ& t
   }
   for (int j = 0; j < n_; ++j) {
     if (!flexible_[j]) {
-      measured.theta[j] = measured.q[j];
-      motor_ok[j] = link_ok[j];
+      reading.measured.theta[j] = reading.measured.q[j];
+      reading.motor_ok[j] = reading.link_ok[j];
     }
-    if (!std::isfinite(measured.q[j]) || !std::isfinite(measured.theta[j])) {
+    if (!std::isfinite(reading.measured.q[j]) || !std::isfinite(reading.measured.theta[j])) {
       faults |= bit(FaultCode::SensorNan);
-      if (!std::isfinite(measured.q[j])) link_ok[j] = false;
-      if (!std::isfinite(measured.theta[j])) motor_ok[j] = false;
-      if (!flexible_[j]) link_ok[j] = motor_ok[j] = false;
+      if (!std::isfinite(reading.measured.q[j])) reading.link_ok[j] = false;
+      if (!std::isfinite(reading.measured.theta[j])) reading.motor_ok[j] = false;
+      if (!flexible_[j]) reading.link_ok[j] = reading.motor_ok[j] = false;
     }
   }
   return faults;
@@ -166,10 +166,10 @@ void Sensors::estimate_speeds(const Measurement& last_valid) {
     has_previous = true;
   };
   for (int j = 0; j < n_; ++j) {
-    filter(link_ok[j], measured.q[j], measured.qd[j], previous_q_[j], last_valid.q[j], last_valid.qd[j],
-           has_previous_q_[j], frozen_q[j]);
-    filter(motor_ok[j], measured.theta[j], measured.thetad[j], previous_theta_[j], last_valid.theta[j],
-           last_valid.thetad[j], has_previous_theta_[j], frozen_theta[j]);
+    filter(reading.link_ok[j], reading.measured.q[j], reading.measured.qd[j], previous_q_[j], last_valid.q[j], last_valid.qd[j],
+           has_previous_q_[j], reading.frozen_q[j]);
+    filter(reading.motor_ok[j], reading.measured.theta[j], reading.measured.thetad[j], previous_theta_[j], last_valid.theta[j],
+           last_valid.thetad[j], has_previous_theta_[j], reading.frozen_theta[j]);
   }
 }
 

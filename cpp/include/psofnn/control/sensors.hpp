@@ -59,6 +59,15 @@ struct SensorFault {
 //! Largest |offset| of a sensor_jump [rad] and |rate| of a sensor_drift [rad/s].
 inline constexpr double kMaxSensorFaultMagnitude = 1e3;
 
+//! One cycle's encoder readings, as the loop's safety layer sees them.
+struct EncoderReading {
+  Measurement measured;      //!< encoder angles [rad] and speed estimates [rad/s]
+  JointFlags link_ok;        //!< the link encoder's value arrived
+  JointFlags motor_ok;       //!< the motor encoder's value arrived
+  JointCounts frozen_q;      //!< cycles the link encoder has repeated its value [-]
+  JointCounts frozen_theta;  //!< cycles the motor encoder has repeated its value [-]
+};
+
 //! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the measurement
 //! delay, the injected faults and low-passed speed estimates. Allocation-free after construction.
 class Sensors {
@@ -75,12 +84,8 @@ class Sensors {
   //! SensorMissing bits.
   std::int32_t read(double t, const VectorJ& q, const VectorJ& theta, const Measurement& last_valid);
 
-  // This cycle's readings; the loop's plausibility checks replace the values it distrusts.
-  Measurement measured;      //!< encoder angles [rad] and speed estimates [rad/s]
-  JointFlags link_ok;        //!< the link encoder's value arrived
-  JointFlags motor_ok;       //!< the motor encoder's value arrived
-  JointCounts frozen_q;      //!< cycles the link encoder has repeated its value [-]
-  JointCounts frozen_theta;  //!< cycles the motor encoder has repeated its value [-]
+  //! This cycle's readings; the safety supervisor replaces the values it distrusts.
+  EncoderReading reading;
 
  private:
   std::int32_t read_encoders(double t, const VectorJ& q, const VectorJ& theta);
