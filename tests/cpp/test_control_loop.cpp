@@ -441,6 +441,16 @@ TEST(SafeState, ResetClearsEveryDetectorAndTheSpeedFilter) {
   }
 }
 
+// On quantized encoders a joint at rest repeats both values: not a stuck pair (the check of two frozen
+// encoders is off there). A tuned PID plan whose hold the check took for one, at 4096 counts/rev.
+TEST(SafeState, QuantizedEncodersAtRestAreNotStuck) {
+  io::LoopConfig c = config("paper3_pid_plan.yaml");
+  c.options.sensors.quantization = 2.0 * M_PI / 4096.0;
+  auto loop = c.make_loop();
+  loop->run(c.options.steps);
+  EXPECT_EQ(loop->log().fault_cycle, -1) << fault_name(loop->log().first_fault);
+}
+
 TEST(SafeState, SafeStateIsAllocationFree) {
   // A stuck motor encoder (the joint observer), a NaN link encoder and two stuck encoders of one joint.
   auto loop = config("paper3_fnn.yaml", "faults: [{type: sensor_stuck, encoder: motor, joint: 2, start: 0.2},"

@@ -327,12 +327,13 @@ void SafetySupervisor::track_models(const EncoderReading& reading, const VectorJ
 
 // While both encoders of a flexible joint repeat their values, the whole joint's model,
 // (B + M) qdd = tau - K (theta - q), from rest at the cycle they froze, with the load the spring
-// carried then (at rest, what it holds). What the deflection's quanta cannot resolve does not move
-// it, so that a joint at rest on quantized encoders is not taken for a stuck one.
+// carried then (at rest, what it holds). Off on quantized encoders: there a joint at rest repeats
+// both values while its controller's torque moves with the quantized error (with a dead band of K
+// times a quantum, the held-out quantized case faulted 22 of the study's plans falsely).
 void SafetySupervisor::track_frozen_joint(int j, const EncoderReading& reading, const VectorJ& applied,
                                           bool& have_inertia) {
   if (!(reading.link_ok[j] && reading.motor_ok[j] && reading.frozen_q[j] > 0 && reading.frozen_theta[j] > 0) ||
-      stuck_cycles_ == std::numeric_limits<int>::max()) {
+      stuck_cycles_ == std::numeric_limits<int>::max() || quantization_ > 0.0) {
     frozen_motion_[j] = frozen_speed_[j] = 0.0;
     return;
   }
@@ -340,10 +341,8 @@ void SafetySupervisor::track_frozen_joint(int j, const EncoderReading& reading, 
     rigid_inertia_ = nominal_.mass_matrix(last_valid_.q).diagonal() + springs_.rotor_inertia;
     have_inertia = true;
   }
-  const double load = springs_.stiffness[j] * (reading.measured.theta[j] - reading.measured.q[j]);
-  const double unresolved = springs_.stiffness[j] * quantization_;
-  const double push = applied[j] - load;
-  frozen_speed_[j] += period_ * std::copysign(std::max(0.0, std::abs(push) - unresolved), push) / rigid_inertia_[j];
+  const double push = applied[j] - springs_.stiffness[j] * (reading.measured.theta[j] - reading.measured.q[j]);
+  frozen_speed_[j] += period_ * push / rigid_inertia_[j];
   frozen_motion_[j] += period_ * frozen_speed_[j];
 }
 
