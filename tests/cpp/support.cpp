@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <new>
@@ -145,6 +147,12 @@ io::LoopConfig config(const std::string& name, const std::string& extra) {
 
 double drift(const LoopLog& log, int joint, int from) {
   return (log.q.col(joint).segment(from, log.size - from).array() - log.q(from, joint)).abs().maxCoeff();
+}
+
+int undisturbed_from(const LoopOptions& options) {
+  double until = 0.0;
+  for (const TorqueDisturbance& d : options.disturbances.torques) until = std::max(until, d.stop);
+  return static_cast<int>(std::min<double>(options.steps, std::ceil(until / options.period - 1e-9)));
 }
 
 }  // namespace psofnn::testing

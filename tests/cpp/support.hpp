@@ -55,6 +55,9 @@ std::string sensor_fault(const std::string& type, const std::string& encoder, in
 io::LoopConfig config(const std::string& name, const std::string& extra = "");
 //! Largest |q_j(k) - q_j(from)| of the true link angle over rows from..end of the log [rad].
 double drift(const LoopLog& log, int joint, int from);
+//! The cycle from which none of the loop's own torque disturbances acts any more (at most `steps`):
+//! what no hold short of a brake can stop ends there.
+int undisturbed_from(const LoopOptions& options);
 
 //! The message of the InvalidInputError that f throws, or "no exception" (other exceptions propagate).
 template <typename F>

@@ -231,7 +231,7 @@ TEST(ControlLoop, QuantizedEncoders) {
 TEST(ControlLoop, JumpingAndDriftingEncodersReadOffsetValues) {
   // With every check off the loop runs on the wrong readings: they are the true angle plus the
   // offset, or plus the rate times the time since the start.
-  const std::string off = "sensors: {noise: 0}\nsafety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, "
+  const std::string off = "sensors: {noise: 0}\nsafety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, hold_speed_limit: .inf, "
                           "tracking_limit: .inf, saturation_time: .inf}\n";
   auto loop = config("paper3_pid.yaml", off +
                                             "faults: [{type: sensor_jump, encoder: motor, joint: 1, start: 0.2, offset: 0.3},"
@@ -480,7 +480,7 @@ TEST(SafeState, ThresholdsAreValidatedAndCanBeTurnedOff) {
   // Every check off: the bang-bang PID runs on without a fault, as it did before the checks.
   auto loop = config("paper3_pid.yaml",
                      "controller: {type: pid, kp: 1000000, ki: 0, kd: 0}\n"
-                     "safety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, tracking_limit: .inf,"
+                     "safety: {deflection_limit: .inf, stuck_time: .inf, speed_limit: .inf, hold_speed_limit: .inf, tracking_limit: .inf,"
                      " saturation_time: .inf}\n")
                   .make_loop();
   loop->run(3000);

@@ -157,9 +157,7 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
     }
     ASSERT_EQ(log.first_fault, FaultCode::Saturation) << fault_name(log.first_fault);
     // 1 s after the fault and after the plan's ripple, which no hold short of a brake stops
-    double forced_until = 0.0;
-    for (const TorqueDisturbance& d : config.options.disturbances.torques) forced_until = std::max(forced_until, d.stop);
-    const int rest = std::max(log.fault_cycle, static_cast<int>(std::lround(forced_until / log.period))) + 1000;
+    const int rest = std::max(log.fault_cycle, testing::undisturbed_from(config.options)) + 1000;
     for (int j = 0; j < log.dof; ++j) {
       EXPECT_LT(testing::drift(log, j, log.fault_cycle), 0.5) << j;
       EXPECT_LT(log.qd.col(j).tail(log.size - rest).cwiseAbs().maxCoeff(), 0.01) << j;
@@ -173,7 +171,7 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
 TEST(LearningRule, LargeLearningRateRunawayIsReal) {
   io::LoopConfig config = holding(testing::data_path("plans/pso_nn_30x60_nominal.yaml"), 10'000, 10.0);
   SafetyOptions& safety = config.options.safety;
-  safety.speed_limit = safety.tracking_limit = safety.saturation_time = safety.deflection_limit = safety.stuck_time =
+  safety.speed_limit = safety.hold_speed_limit = safety.tracking_limit = safety.saturation_time = safety.deflection_limit = safety.stuck_time =
       std::numeric_limits<double>::infinity();
   std::unique_ptr<ControlLoop> loop = config.make_loop();
   loop->run(10'000);

@@ -54,6 +54,7 @@ Outcome run_case(const std::string& loop_name, const Case& c) {
   io::LoopConfig loop_config = config(loop_name, c.config);
   const double start = !c.faults.empty() ? c.faults.front().start : !c.torques.empty() ? c.torques.front().start : 0.0;
   const int from = static_cast<int>(std::lround(start / loop_config.options.period));
+  const int undisturbed = testing::undisturbed_from(loop_config.options);  // before the case's own torques
   loop_config.options.faults = c.faults;
   loop_config.options.disturbances.torques.insert(loop_config.options.disturbances.torques.end(), c.torques.begin(),
                                              c.torques.end());
@@ -66,11 +67,7 @@ Outcome run_case(const std::string& loop_name, const Case& c) {
   o.faulted = log.fault_cycle >= 0;
   o.fault_cycle = o.faulted ? log.fault_cycle : from;
   const std::vector<JointLimits> limits = loop_config.robot->limits();
-  double forced_until = 0.0;
-  for (const TorqueDisturbance& d : config(loop_name, c.config).options.disturbances.torques) {
-    forced_until = std::max(forced_until, std::min(d.stop, log.size * log.period));
-  }
-  const int unforced = std::max(o.fault_cycle, static_cast<int>(std::lround(forced_until / log.period)));
+  const int unforced = std::max(o.fault_cycle, undisturbed);
   for (int j = 0; j < log.dof; ++j) {
     o.excursion = std::max(o.excursion, testing::drift(log, j, o.fault_cycle));
     int moving = log.size - 1;

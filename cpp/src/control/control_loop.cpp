@@ -134,7 +134,7 @@ LoopStatus ControlLoop::step() {
   // read -> supervise -> controller -> check the command -> write (the plant's advance below) -> record
   EncoderReading& reading = sensors_.reading;
   std::int32_t faults = sensors_.read(t, plant_.q(), plant_.theta(), supervisor_.last_valid());
-  faults = supervisor_.check_measurement(reading, ref_.q, tau_, faults);
+  faults = supervisor_.check_measurement(reading, ref_.q, t >= reference_->duration(), tau_, faults);
   supervisor_.track_models(reading, tau_);
   const bool was_safe = supervisor_.in_safe_state();
   if (!was_safe) {

@@ -27,10 +27,19 @@ constexpr double kStandstillSpeed = 0.05;
 // counts as stuck [rad].
 constexpr double kRigidStuckMotion = 0.01;
 
-// The saturation check's threshold on the low-passed share of cycles at the limit: a command held
-// there from rest reaches it after saturation_time (1 - exp(-1)); chattering at the limit in more than
-// 63 % of the cycles reaches it too.
-constexpr double kSaturatedShare = 0.63212055882855767;
+// The threshold of a low-passed share of cycles (at the torque limit, or above the hold's speed):
+// a condition held from the start reaches it after the filter's time constant (1 - exp(-1)); one met
+// in more than 63 % of the cycles reaches it too, a short transient does not.
+constexpr double kShareThreshold = 0.63212055882855767;
+
+// The filter's gain per period for a time constant (inf: 0, never).
+double share_gain(double time_constant, double period) { return -std::expm1(-period / time_constant); }
+
+// Updates a low-passed share with this cycle's indicator; true once it reaches kShareThreshold.
+bool low_passed_share(double& share, bool met, double gain) {
+  share += gain * ((met ? 1.0 : 0.0) - share);
+  return share >= kShareThreshold;
+}
 
 // Cycles in `time` (at least one); inf (check off) gives the largest int.
 int cycles(double time, double period) {
@@ -57,6 +66,10 @@ const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
       {"stuck_torque", [](O& o) -> double& { return o.stuck_torque; }, Absent::Default,
        "... while |tau| beyond gravity >= this x tau_max [-]"},
       {"speed_limit", [](O& o) -> double& { return o.speed_limit; }, Absent::Default, "over-speed, x qd_max [-]"},
+      {"hold_speed_limit", [](O& o) -> double& { return o.hold_speed_limit; }, Absent::Default,
+       "over-speed in most cycles once the reference is at rest, x qd_max [-]"},
+      {"hold_speed_time", [](O& o) -> double& { return o.hold_speed_time; }, Absent::Default,
+       "... low-passed over this [s]"},
       {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }, Absent::Default,
        "tracking error fault [rad]"},
       {"saturation_time", [](O& o) -> double& { return o.saturation_time; }, Absent::Default,
@@ -81,6 +94,8 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require(stuck_time > 0.0, where + ".stuck_time", "must be > 0 s (inf: off)", stuck_time);
   require(stuck_torque > 0.0 && stuck_torque <= 1.0, where + ".stuck_torque", "must be in (0, 1]", stuck_torque);
   require(speed_limit > 0.0, where + ".speed_limit", "must be > 0 (inf: off)", speed_limit);
+  require(hold_speed_limit > 0.0, where + ".hold_speed_limit", "must be > 0 (inf: off)", hold_speed_limit);
+  require(hold_speed_time > 0.0, where + ".hold_speed_time", "must be > 0 s", hold_speed_time);
   require(tracking_limit > 0.0, where + ".tracking_limit", "must be > 0 rad (inf: off)", tracking_limit);
   require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
   require(monitor_angle > 0.0, where + ".monitor_angle", "must be > 0 rad (inf: off)", monitor_angle);
@@ -110,11 +125,12 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
   safe_kp_ = per_joint_or(options_.kp, n_, 20.0);
   safe_kd_ = per_joint_or(options_.kd, n_, 1.0);
   stuck_cycles_ = cycles(options_.stuck_time, period_);
-  saturation_gain_ = -std::expm1(-period_ / options_.saturation_time);
+  saturation_gain_ = share_gain(options_.saturation_time, period_);
+  hold_speed_gain_ = share_gain(options_.hold_speed_time, period_);
   brake_cycles_ = cycles(options_.brake_delay, period_);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero(n_);
-  for (VectorJ* v : {&saturated_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
                      &observer_theta_, &observer_thetad_, &rigid_inertia_, &hold_q_, &hold_theta_, &hold_gravity_,
                      &hold_inertia_, &last_valid_.q, &last_valid_.qd, &last_valid_.theta, &last_valid_.thetad}) {
     v->setZero(n_);
@@ -125,7 +141,7 @@ void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
   last_valid_ = first;
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero();
-  for (VectorJ* v : {&saturated_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
     v->setZero();
   }
   observer_theta_ = theta;
@@ -137,7 +153,7 @@ void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
 // Per joint, in this order: the stuck checks, the deflection's plausibility, the checks on a trusted
 // link encoder, and the substitution of what is not trusted. A distrusted encoder stays distrusted
 // until reset().
-std::int32_t SafetySupervisor::check_measurement(EncoderReading& reading, const VectorJ& reference_q,
+std::int32_t SafetySupervisor::check_measurement(EncoderReading& reading, const VectorJ& reference_q, bool holding,
                                                  const VectorJ& applied, std::int32_t faults) {
   gravity_current_ = false;
   for (int j = 0; j < n_; ++j) {
@@ -158,7 +174,7 @@ std::int32_t SafetySupervisor::check_measurement(EncoderReading& reading, const 
     }
     if (link_distrusted_[j]) reading.link_ok[j] = false;
     if (motor_distrusted_[j]) reading.motor_ok[j] = false;
-    if (reading.link_ok[j]) faults |= check_trusted_link(j, reading, reference_q);
+    if (reading.link_ok[j]) faults |= check_trusted_link(j, reading, reference_q, holding);
     keep_or_substitute(j, reading);
   }
   return faults;
@@ -174,26 +190,22 @@ void SafetySupervisor::count_frozen(int j, const EncoderReading& reading, const 
 // Stuck: the value repeated for stuck_time while the joint pushed beyond what holding the arm
 // against gravity needs (checked with the model only when it matters); at rest holding a load, the
 // count starts again.
-bool SafetySupervisor::pushing_while_frozen(int j, int count, const VectorJ& applied) {
+bool SafetySupervisor::pushing_while_frozen(int j, int& count, const VectorJ& applied) {
   if (count < stuck_cycles_) return false;
   if (!gravity_current_) {
     nominal_.gravity_torques(last_valid_.q);
     gravity_current_ = true;
   }
-  return std::abs(applied[j] - nominal_.gravity[j]) >= options_.stuck_torque * tau_max_[j];
+  if (std::abs(applied[j] - nominal_.gravity[j]) >= options_.stuck_torque * tau_max_[j]) return true;
+  count = 0;
+  return false;
 }
 
 void SafetySupervisor::recognize_stuck(int j, const EncoderReading& reading, const VectorJ& applied,
                                        bool& link_stuck, bool& motor_stuck) {
   const bool checks_on = stuck_cycles_ < std::numeric_limits<int>::max();
-  if (reading.link_ok[j]) {
-    link_stuck = pushing_while_frozen(j, stuck_q_[j], applied);
-    if (!link_stuck && stuck_q_[j] >= stuck_cycles_) stuck_q_[j] = 0;
-  }
-  if (springs_.flexible[j] && reading.motor_ok[j]) {
-    motor_stuck = pushing_while_frozen(j, stuck_theta_[j], applied);
-    if (!motor_stuck && stuck_theta_[j] >= stuck_cycles_) stuck_theta_[j] = 0;
-  }
+  link_stuck = reading.link_ok[j] && pushing_while_frozen(j, stuck_q_[j], applied);
+  motor_stuck = springs_.flexible[j] && reading.motor_ok[j] && pushing_while_frozen(j, stuck_theta_[j], applied);
   // A rigid joint's one encoder repeating its value while the joint's model moved by kRigidStuckMotion.
   if (!springs_.flexible[j] && reading.link_ok[j] && reading.frozen_q[j] > 0 && checks_on &&
       std::abs(observer_theta_[j] - reading.measured.q[j]) > kRigidStuckMotion + quantization_) {
@@ -223,13 +235,17 @@ bool SafetySupervisor::implausible(int j, const EncoderReading& reading) const {
          std::abs(reading.measured.theta[j] - reading.measured.q[j]) > deflection_max_[j];
 }
 
-// The joint limit, the runaway speed and (outside the safe state) the tracking error, on a trusted
-// link encoder.
-std::int32_t SafetySupervisor::check_trusted_link(int j, const EncoderReading& reading,
-                                                  const VectorJ& reference_q) const {
+// The joint limit, the runaway speed (tighter once the reference rests) and, outside the safe
+// state, the tracking error, on a trusted link encoder.
+std::int32_t SafetySupervisor::check_trusted_link(int j, const EncoderReading& reading, const VectorJ& reference_q,
+                                                  bool holding) {
   std::int32_t faults = 0;
   if (limits_[j].position_beyond(reading.measured.q[j], options_.joint_limit_margin)) faults |= bit(FaultCode::JointLimit);
-  if (std::abs(reading.measured.qd[j]) > options_.speed_limit * qd_max_[j]) faults |= bit(FaultCode::OverSpeed);
+  const double speed = std::abs(reading.measured.qd[j]);
+  if (speed > options_.speed_limit * qd_max_[j]) faults |= bit(FaultCode::OverSpeed);
+  if (holding && low_passed_share(fast_share_[j], speed > options_.hold_speed_limit * qd_max_[j], hold_speed_gain_)) {
+    faults |= bit(FaultCode::OverSpeed);
+  }
   if (!safe_ && std::abs(reference_q[j] - reading.measured.q[j]) > options_.tracking_limit) {
     faults |= bit(FaultCode::TrackingError);
   }
@@ -263,9 +279,9 @@ std::int32_t SafetySupervisor::check_command(const VectorJ& tau) {
     if (std::abs(tau[j]) > tau_max_[j] * slack) faults |= bit(FaultCode::ControllerLimit);
     // The share of cycles at the limit, low-passed over saturation_time: held there that long, or
     // chattering between the limits (a limit cycle a run of saturated cycles would not show).
-    const double at_limit = std::abs(tau[j]) >= tau_max_[j] * (1.0 - 1e-9) ? 1.0 : 0.0;
-    saturated_share_[j] += saturation_gain_ * (at_limit - saturated_share_[j]);
-    if (saturated_share_[j] >= kSaturatedShare) faults |= bit(FaultCode::Saturation);
+    if (low_passed_share(saturated_share_[j], std::abs(tau[j]) >= tau_max_[j] * (1.0 - 1e-9), saturation_gain_)) {
+      faults |= bit(FaultCode::Saturation);
+    }
   }
   return faults;
 }

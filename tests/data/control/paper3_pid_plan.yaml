@@ -96,6 +96,8 @@ safety:
   stuck_time: 0.05
   stuck_torque: 0.5
   speed_limit: 8
+  hold_speed_limit: 1
+  hold_speed_time: 0.2
   tracking_limit: 1.5
   saturation_time: 0.2
   monitor_angle: 0.25

@@ -96,7 +96,6 @@ class ControlLoop {
   Plant& plant() { return plant_; }
   const RobotModel& model() const { return model_; }
   const Measurement& measurement() const { return sensors_.reading.measured; }
-  const SafetySupervisor& supervisor() const { return supervisor_; }
 
  private:
   void enter_safe_state(std::int32_t faults);

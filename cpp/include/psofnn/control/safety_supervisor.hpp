@@ -42,6 +42,11 @@ struct SafetyOptions {
   double stuck_time = 0.05;
   double stuck_torque = 0.5;    //!< [-], in (0, 1]
   double speed_limit = 8.0;     //!< OverSpeed when a measured link speed exceeds this many times qd_max [-], > 0
+  //! ... or, once the reference has come to rest (its hold), in most of the cycles: the share of
+  //! cycles with a link speed above this many times qd_max, low-passed over hold_speed_time, reaches
+  //! 1 - 1/e [-], > 0. A limit cycle in the hold stays below speed_limit; a bump's transient passes.
+  double hold_speed_limit = 1.0;
+  double hold_speed_time = 0.2;  //!< [s], > 0
   double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
   //! Saturation when a joint's command stays at +-tau_max this long, or chatters there: its share of
   //! cycles at the limit, low-passed with this time constant, reaches 1 - 1/e [s], > 0
@@ -71,10 +76,11 @@ class SafetySupervisor {
   //! reading the run starts from, theta the motor angles it starts at [rad].
   void reset(const Measurement& first, const VectorJ& theta);
   //! This cycle's checks of the reading (`faults`: its own NaN and missing bits; `applied`: the
-  //! command of the last cycle; `reference_q`: the reference's angles [rad]). Distrusted values are
-  //! replaced by the last trusted ones (speed 0). Returns faults with the checks' bits.
-  std::int32_t check_measurement(EncoderReading& reading, const VectorJ& reference_q, const VectorJ& applied,
-                                 std::int32_t faults);
+  //! command of the last cycle; `reference_q`: the reference's angles [rad]; `holding`: the reference
+  //! has come to rest). Distrusted values are replaced by the last trusted ones (speed 0). Returns
+  //! faults with the checks' bits.
+  std::int32_t check_measurement(EncoderReading& reading, const VectorJ& reference_q, bool holding,
+                                 const VectorJ& applied, std::int32_t faults);
   //! The models that stand in for an encoder (after check_measurement, same arguments).
   void track_models(const EncoderReading& reading, const VectorJ& applied);
   //! The checks of a controller's command: its FaultCode bits (0: it may be applied).
@@ -92,11 +98,12 @@ class SafetySupervisor {
  private:
   enum class HoldOutcome { Held, Unheld, Tripped, Done };
   void count_frozen(int j, const EncoderReading& reading, const VectorJ& applied);
-  bool pushing_while_frozen(int j, int count, const VectorJ& applied);
+  bool pushing_while_frozen(int j, int& count, const VectorJ& applied);
   void recognize_stuck(int j, const EncoderReading& reading, const VectorJ& applied, bool& link_stuck,
                        bool& motor_stuck);
   bool implausible(int j, const EncoderReading& reading) const;
-  std::int32_t check_trusted_link(int j, const EncoderReading& reading, const VectorJ& reference_q) const;
+  std::int32_t check_trusted_link(int j, const EncoderReading& reading, const VectorJ& reference_q,
+                                  bool holding);
   void keep_or_substitute(int j, EncoderReading& reading);
   void track_frozen_joint(int j, const EncoderReading& reading, const VectorJ& applied, bool& have_inertia);
   HoldOutcome hold_joint(int j, const EncoderReading& reading, int cycle, VectorJ& tau);
@@ -114,6 +121,7 @@ class SafetySupervisor {
   JointFlags link_distrusted_, motor_distrusted_;
   JointCounts stuck_q_, stuck_theta_;
   VectorJ saturated_share_;  // the share of cycles at +-tau_max, low-passed over saturation_time
+  VectorJ fast_share_;       // in the hold, the share of cycles above hold_speed_limit, low-passed
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   VectorJ observer_theta_, observer_thetad_, rigid_inertia_;  // the motor (or rigid joint's) model
@@ -121,7 +129,7 @@ class SafetySupervisor {
   JointFlags observing_;                         // its observer runs (designed and started)
   VectorJ hold_q_, hold_theta_, hold_gravity_, hold_inertia_;
   int stuck_cycles_ = 0, brake_cycles_ = 0, fault_cycle_ = -1;
-  double saturation_gain_ = 0.0;
+  double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0;
   bool gravity_current_ = false;  // nominal_.gravity holds g(last_valid_.q) of this cycle's check
   bool safe_ = false;
 };
