@@ -1147,6 +1147,22 @@ class SafetyOptions:
     def deflection_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def hold_speed_limit(self) -> float:
+        """
+        over-speed in most cycles once the reference is at rest, x qd_max [-]
+        """
+    @hold_speed_limit.setter
+    def hold_speed_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hold_speed_time(self) -> float:
+        """
+        ... low-passed over this [s]
+        """
+    @hold_speed_time.setter
+    def hold_speed_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def joint_limit_margin(self) -> float:
         """
         slack beyond the joint limits [rad]
