@@ -88,8 +88,8 @@ void def_query(py::class_<PyRobot>& c, const char* name, const char* const (&arg
 }
 
 // A dict is the robot file's content, read by the robot file reader.
-RobotModel from_dict(const py::dict& d) {
-  return io::located("robot dict", [&] { return io::read_robot(to_key(d, "")); });
+RobotModel from_dict(const py::dict& d, std::vector<std::string>& dropped) {
+  return io::located("robot dict", [&] { return io::read_robot(to_key(d, ""), "", &dropped); });
 }
 
 // {name: the per-joint array of that limit} for every limit, in Robot.limits' order.
@@ -133,16 +133,44 @@ std::vector<Part> replaced(const RobotModel& model, Part LinkSpec::*part, const 
   return parts;
 }
 
-// The ModelWarning naming the links a URDF import left out, if any.
-void warn_dropped(const std::string& source, const std::string& base, const std::string& tip,
-                  const std::vector<std::string>& dropped) {
+// The model with from_urdf's overlay keywords applied (flexibility and limit fields, as
+// with_flexibility and with_limits take them); another keyword is a TypeError naming it.
+RobotModel overlaid(const RobotModel& model, const py::kwargs& kwargs) {
+  py::kwargs flexibility, limits;
+  for (const auto& [key, value] : kwargs) {
+    const std::string name = py::cast<std::string>(key);
+    const auto named = [&](const auto& f) { return name == f.first; };
+    if (std::any_of(std::begin(kFlexibilityFields), std::end(kFlexibilityFields), named)) {
+      flexibility[key] = value;
+    } else if (std::any_of(std::begin(kLimitFields), std::end(kLimitFields), named)) {
+      limits[key] = value;
+    } else {
+      std::string known;
+      for (const auto& f : kFlexibilityFields) known += std::string(known.empty() ? "" : ", ") + f.first;
+      for (const auto& f : kLimitFields) known += std::string(", ") + f.first;
+      throw py::type_error("unexpected keyword argument '" + name + "' (known: " + known + ")");
+    }
+  }
+  const RobotModel flexible =
+      flexibility.empty() ? model
+                          : model.with_flexibility(replaced(model, &LinkSpec::flexibility, kFlexibilityFields, flexibility));
+  return limits.empty() ? flexible : flexible.with_limits(replaced(flexible, &LinkSpec::limits, kLimitFields, limits));
+}
+
+// "the chain from 'base' to 'tip'", as the ModelWarning names it.
+std::string chain_between(const std::string& base, const std::string& tip) {
+  return "the chain from '" + io::printable(base) + "' to '" + io::printable(tip) + "'";
+}
+
+// The ModelWarning naming the links a URDF import left out of `chain`, if any.
+void warn_dropped(const std::string& source, const std::string& chain, const std::vector<std::string>& dropped) {
   if (dropped.empty()) return;
   std::string names;
   for (const std::string& name : dropped) names += (names.empty() ? "'" : ", '") + io::printable(name) + "'";
   const bool one = dropped.size() == 1;
   warn("ModelWarning", io::printable(source) + ": " + std::to_string(dropped.size()) + (one ? " link" : " links") +
-                           " branching off the chain from '" + io::printable(base) + "' to '" + io::printable(tip) +
-                           (one ? "' is left out with its mass: " : "' are left out with their mass: ") + names);
+                           " branching off " + chain +
+                           (one ? " is left out with its mass: " : " are left out with their mass: ") + names);
 }
 
 }  // namespace
@@ -155,30 +183,55 @@ Robot.from_yaml, Robot.from_dict, Robot.from_urdf or a preset from psofnn.robots
 one state (1-D arrays) or a batch (k x dof arrays, one state per row) and returns numpy arrays.
 )doc");
   robot
-      .def_static("from_yaml", [](const Path& path) { return PyRobot(io::load_robot(path_string(path))); },
-                  py::arg("path"), "Robot file (YAML, docs/design.md §4 keys).")
-      .def_static("from_yaml_string",
-                  [](const std::string& text) { return PyRobot(io::parse_robot(text)); },
-                  py::arg("text"), "Robot file content as a YAML string.")
-      .def_static("from_dict", [](const py::dict& d) { return PyRobot(from_dict(d)); }, py::arg("d"),
+      .def_static(
+          "from_yaml",
+          [](const Path& path) {
+            std::vector<std::string> dropped;
+            RobotModel model = io::load_robot(path_string(path), &dropped);
+            warn_dropped(path_string(path), "the URDF chain", dropped);
+            return PyRobot(std::move(model));
+          },
+          py::arg("path"),
+          "Robot file (YAML: DH rows, joint frames or a URDF reference with overlays; docs/file-formats.md). "
+          "A URDF it refers to is found relative to the file.")
+      .def_static(
+          "from_yaml_string",
+          [](const std::string& text) {
+            std::vector<std::string> dropped;
+            RobotModel model = io::parse_robot(text, "<string>", "", &dropped);
+            warn_dropped("<string>", "the URDF chain", dropped);
+            return PyRobot(std::move(model));
+          },
+          py::arg("text"), "Robot file content as a YAML string (a URDF reference relative to the working directory).")
+      .def_static(
+          "from_dict",
+          [](const py::dict& d) {
+            std::vector<std::string> dropped;
+            RobotModel model = from_dict(d, dropped);
+            warn_dropped("robot dict", "the URDF chain", dropped);
+            return PyRobot(std::move(model));
+          },
+          py::arg("d"),
                   "Robot from a dict with the robot file's keys (lists or numpy arrays).")
       .def_static(
           "from_urdf",
-          [](const Path& path, const std::string& base, const std::string& tip) {
+          [](const Path& path, const std::string& base, const std::string& tip, const py::kwargs& overlays) {
             std::vector<std::string> dropped;
-            RobotModel model = io::load_urdf(path_string(path), base, tip, &dropped);
-            warn_dropped(path_string(path), base, tip, dropped);
-            return PyRobot(std::move(model));
+            const RobotModel model = io::load_urdf(path_string(path), base, tip, &dropped);
+            warn_dropped(path_string(path), chain_between(base, tip), dropped);
+            return PyRobot(overlaid(model, overlays));
           },
           py::arg("path"), py::arg("base"), py::arg("tip"),
           "Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent. "
-          "Links branching off the chain are left out with their mass, with a ModelWarning naming them.")
+          "Links branching off the chain are left out with their mass, with a ModelWarning naming them. "
+          "Keywords overlay what the URDF lacks, as with_flexibility and with_limits take them: stiffness, "
+          "damping, rotor_inertia, q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.")
       .def_static(
           "from_urdf_string",
           [](const std::string& xml, const std::string& base, const std::string& tip) {
             std::vector<std::string> dropped;
             RobotModel model = io::parse_urdf(xml, base, tip, "<string>", &dropped);
-            warn_dropped("<string>", base, tip, dropped);
+            warn_dropped("<string>", chain_between(base, tip), dropped);
             return PyRobot(std::move(model));
           },
           py::arg("xml"), py::arg("base"), py::arg("tip"))
@@ -199,7 +252,8 @@ one state (1-D arrays) or a batch (k x dof arrays, one state per row) and return
         for (const auto& l : r.model().links()) names.push_back(l.name);
         return names;
       })
-      .def("to_yaml", [](const PyRobot& r) { return io::robot_to_yaml(r.model()); }, "Robot file text (DH robots).")
+      .def("to_yaml", [](const PyRobot& r) { return io::robot_to_yaml(r.model()); }, "Robot file text that from_yaml_string reads back to the same robot, bit for bit (DH rows for "
+           "a DH robot, joint frames for any other).")
       .def("with_payload", [](const PyRobot& r, double mass) { return PyRobot(r.model().with_tool_payload(mass)); },
            py::arg("mass"), "A copy with a point mass [kg] at the tool point.")
       .def("rigid", [](const PyRobot& r) { return PyRobot(r.model().rigid()); }, "A copy without joint flexibility.")

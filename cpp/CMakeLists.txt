@@ -7,7 +7,9 @@ set(include_root ${CMAKE_CURRENT_SOURCE_DIR}/include/psofnn)
 set(stage_root ${CMAKE_CURRENT_BINARY_DIR}/layers)
 
 add_library(psofnn_core STATIC)
-add_library(psofnn::core ALIAS psofnn_core)
+add_library(psofnn::psofnn ALIAS psofnn_core)
+# Installed, the library is psofnn::psofnn as in this tree (psofnnConfig.cmake.in).
+set_target_properties(psofnn_core PROPERTIES EXPORT_NAME psofnn)
 
 set(visible "")
 set(below "")
@@ -45,7 +47,8 @@ target_include_directories(psofnn_io PRIVATE ${urdfdom_INCLUDE_DIRS})
 
 # Users of the library (bindings, psofnn_rt, tests, benchmarks, examples) see every layer.
 set_target_properties(psofnn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(psofnn_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${orocos_kdl_INCLUDE_DIRS})
+target_include_directories(psofnn_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(psofnn_core
   PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp
   PRIVATE ${urdfdom_LIBRARIES})
@@ -58,3 +61,16 @@ if(PSOFNN_SANITIZE)
   # the floating-point dynamics get ASan only, every other file both.
   set_source_files_properties(src/algorithm/dynamics.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=undefined)
 endif()
+
+# `cmake --install`: the headers, the static library and a CMake package (find_package(psofnn)), in the
+# component `devel`, which the Python wheel leaves out.
+install(TARGETS psofnn_core EXPORT psofnnTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT devel)
+install(DIRECTORY include/psofnn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT devel)
+set(package_dir ${CMAKE_INSTALL_LIBDIR}/cmake/psofnn)
+install(EXPORT psofnnTargets NAMESPACE psofnn:: DESTINATION ${package_dir} COMPONENT devel)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/psofnnConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/psofnnConfig.cmake INSTALL_DESTINATION ${package_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/psofnnConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/psofnnConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/psofnnConfigVersion.cmake
+        DESTINATION ${package_dir} COMPONENT devel)

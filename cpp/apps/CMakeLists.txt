@@ -2,12 +2,12 @@
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 add_executable(psofnn_rt psofnn_rt.cpp)
 target_include_directories(psofnn_rt PRIVATE ${CLI11_INCLUDE_DIR})
-target_link_libraries(psofnn_rt PRIVATE psofnn::core yaml-cpp)
+target_link_libraries(psofnn_rt PRIVATE psofnn::psofnn yaml-cpp)
 target_compile_options(psofnn_rt PRIVATE -Wall -Wextra)
 if(SKBUILD)
   # pip install: next to the `psofnn` command in the environment's scripts folder (bin/ of a venv);
   # it finds the package's presets from there, never in this source tree.
-  install(TARGETS psofnn_rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR})
+  install(TARGETS psofnn_rt RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR} COMPONENT python)
 else()
   target_compile_definitions(psofnn_rt PRIVATE PSOFNN_DATA="${PROJECT_SOURCE_DIR}/data")
   install(TARGETS psofnn_rt RUNTIME DESTINATION bin)

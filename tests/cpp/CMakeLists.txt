@@ -6,7 +6,7 @@ set(PSOFNN_TEST_OPTIMIZATION -O1)
 # Shared support (allocation counter, test robots) compiled once, linked into every binary.
 add_library(psofnn_test_support OBJECT support.cpp robots.cpp)
 target_compile_options(psofnn_test_support PRIVATE ${PSOFNN_TEST_OPTIMIZATION})
-target_link_libraries(psofnn_test_support PUBLIC psofnn::core GTest::gtest yaml-cpp)
+target_link_libraries(psofnn_test_support PUBLIC psofnn::psofnn GTest::gtest yaml-cpp)
 target_compile_definitions(psofnn_test_support PUBLIC PSOFNN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
                                                   PSOFNN_PRESETS="${PROJECT_SOURCE_DIR}/data")
 # One binary per concept keeps incremental rebuilds small.
@@ -54,7 +54,7 @@ foreach(page ${PSOFNN_DOC_PAGES})
     file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp.in "${code}\n")
     configure_file(${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp COPYONLY)
     add_executable(${name} ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
-    target_link_libraries(${name} PRIVATE psofnn::core)
+    target_link_libraries(${name} PRIVATE psofnn::psofnn)
     target_compile_options(${name} PRIVATE ${PSOFNN_TEST_OPTIMIZATION})
     add_test(NAME Docs.${stem}_cpp_block_${index}
              COMMAND ${name} ${PROJECT_SOURCE_DIR}/tests/data/plans/pso_nn_30x60_k4.yaml
@@ -64,3 +64,12 @@ foreach(page ${PSOFNN_DOC_PAGES})
     message(FATAL_ERROR "${page}: no cpp block found (the docs' C++ test would test nothing)")
   endif()
 endforeach()
+# The README's first C++ example, built out of tree against the installed package (the sanitizers'
+# flags would have to reach the user's project too, so not in that build).
+if(NOT PSOFNN_SANITIZE)
+  add_test(NAME Package.TheReadmeExampleBuildsAgainstTheInstalledPackage
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DCXX=${CMAKE_CXX_COMPILER}
+                   -DEXAMPLE=${CMAKE_CURRENT_BINARY_DIR}/doc_README_md_1.cpp
+                   -DPLAN=${PROJECT_SOURCE_DIR}/tests/data/plans/pso_nn_30x60_k4.yaml
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_test -P ${CMAKE_CURRENT_SOURCE_DIR}/check_package.cmake)
+endif()

@@ -4,12 +4,17 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <functional>
+#include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/algorithm/kinematics.hpp"
 #include "psofnn/io/robot_file.hpp"
+#include "psofnn/io/yaml.hpp"
 #include "robots.hpp"
+#include "support.hpp"
 
 using namespace psofnn;
 
@@ -165,4 +170,109 @@ TEST(Urdf, BadInputsAreNamed) {
   expect_error(two_links("planar"), "base", "b", "joint 'jb' has an unsupported type");
   expect_error(two_links("revolute"), "base", "b", "link 'b' has no mass");
   EXPECT_THROW(io::load_urdf("/nonexistent.urdf", "a", "b"), InvalidInputError);
+}
+
+// ---- robot files of URDF arms ------------------------------------------------------------------
+
+namespace {
+
+// The iiwa-like test arm's robot file with its flexibility overlay, and its text with `from`
+// replaced by `to` (written next to the URDF so that the reference resolves).
+std::string flex_file_text() { return io::read_file(psofnn::testing::data_path("urdf/iiwa14_like_flex.yaml"), "test"); }
+
+RobotModel flex_file_with(const std::string& from, const std::string& to) {
+  std::string text = flex_file_text();
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos) throw std::logic_error("no '" + from + "' in the robot file");
+  text.replace(at, from.size(), to);
+  return io::parse_robot(text, "arm.yaml", psofnn::testing::data_path("urdf"));
+}
+
+bool same_dynamics(const RobotModel& a, const RobotModel& b) {
+  Dynamics da(a), db(b);
+  Kinematics ka(a), kb(b);
+  std::mt19937_64 rng(5);
+  for (int s = 0; s < 5; ++s) {
+    const VectorJ q = psofnn::testing::random_vector(rng, a.dof(), 1.5), qd = psofnn::testing::random_vector(rng, a.dof(), 1.0);
+    if (da.inverse_dynamics(q, qd, qd) != db.inverse_dynamics(q, qd, qd)) return false;
+    if (da.mass_matrix(q) != db.mass_matrix(q)) return false;
+    if (!ka.tool_pose(q).isApprox(kb.tool_pose(q), 0.0)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(UrdfRobotFile, OverlaysTheUrdfChainAndNamesWhatItLeavesOut) {
+  std::vector<std::string> dropped;
+  const RobotModel m = io::load_robot(psofnn::testing::data_path("urdf/iiwa14_like_flex.yaml"), &dropped);
+  EXPECT_EQ(m.name(), "iiwa14_like_flex");
+  ASSERT_EQ(m.dof(), 7);
+  std::sort(dropped.begin(), dropped.end());
+  EXPECT_EQ(dropped, (std::vector<std::string>{"finger_left", "finger_right"}));
+  // The URDF's limits stay where no overlay replaces them; the overlay adds flexibility and limits.
+  EXPECT_DOUBLE_EQ(m.links()[1].limits.q_max, 2.094395);
+  EXPECT_DOUBLE_EQ(m.links()[6].limits.tau_max, 40.0);
+  EXPECT_DOUBLE_EQ(m.links()[0].limits.qdd_max, 5.0);
+  EXPECT_DOUBLE_EQ(m.links()[5].flexibility.stiffness, 2000.0);
+  EXPECT_DOUBLE_EQ(m.links()[5].flexibility.rotor_inertia, 0.05);
+  // The tool point is the URDF's (0.1 m past the flange); the geometry that of the bare import.
+  EXPECT_LT((m.tool() - Eigen::Vector3d(0, 0, 0.145)).norm(), 1e-15);
+  const RobotModel urdf = io::load_urdf(psofnn::testing::data_path("urdf/iiwa14_like.urdf"), "iiwa_link_0", "tool_point");
+  EXPECT_TRUE(same_dynamics(urdf.rigid(), m.rigid()));
+}
+
+TEST(UrdfRobotFile, IsWrittenAsJointFramesAndReadBackBitForBit) {
+  const RobotModel a = io::load_robot(psofnn::testing::data_path("urdf/iiwa14_like_flex.yaml")).with_tool_payload(0.3);
+  const std::string text = io::robot_to_yaml(a);
+  EXPECT_NE(text.find("pre_rotation"), std::string::npos);
+  EXPECT_EQ(text.find("convention"), std::string::npos);
+  const RobotModel b = io::parse_robot(text);
+  EXPECT_EQ(io::robot_to_yaml(b), text);
+  EXPECT_FALSE(b.has_dh());
+  EXPECT_EQ(b.springs().stiffness, a.springs().stiffness);
+  EXPECT_EQ(b.limit(&JointLimits::jerk_max), a.limit(&JointLimits::jerk_max));
+  EXPECT_TRUE(same_dynamics(a, b));
+}
+
+TEST(UrdfRobotFile, BadEntriesAreNamed) {
+  const auto expect = [](const std::function<void()>& call, const std::string& fragment) {
+    psofnn::testing::expect_invalid(call, fragment);
+  };
+  expect([] { flex_file_with("urdf: iiwa14_like.urdf", "urdf: missing.urdf"); }, "arm.yaml: urdf: URDF file");
+  expect([] { flex_file_with("tip: tool_point", "tip: nowhere"); }, "tip link 'nowhere' not found");
+  expect([] { flex_file_with("base: iiwa_link_0\n", ""); }, "arm.yaml: base: missing required key");
+  expect([] { flex_file_with("name: iiwa_link_2,", "name: elbow,"); },
+         "links[1].name: the URDF chain's link 1 is 'iiwa_link_2'");
+  expect([] { flex_file_with("{name: iiwa_link_7,", "{mass: 2, name: iiwa_link_7,"); }, "links[6].mass: unknown key (known: name, q_min");
+  expect([] { flex_file_with("rotor_inertia: 0.05, qdd_max: 8", "qdd_max: 8"); },
+         "rotor_inertia: must be positive for a flexible joint");
+  expect([] { flex_file_with("  - {name: iiwa_link_7, stiffness: 2000, damping: 1, rotor_inertia: 0.05, qdd_max: 8, jerk_max: 80}\n", ""); },
+         "links: must hold one entry per movable joint of the URDF chain (7), got 6");
+  expect([] { flex_file_with("qdd_max: 5, jerk_max: 50}", "qdd_max: -5, jerk_max: 50}"); }, "qdd_max");
+  expect([] { flex_file_with("name: iiwa14_like_flex", "name: a\nconvention: standard"); }, "convention: unknown key (known: name, gravity, tool, urdf, base, tip, links)");
+  // A URDF given where a robot file is expected says what to write instead.
+  expect([] { io::load_robot(psofnn::testing::data_path("urdf/iiwa14_like.urdf")); },
+         "this is a URDF, not a robot file; a robot file refers to it with the keys urdf");
+}
+
+TEST(UrdfRobotFile, JointFramesAreChecked) {
+  const RobotModel a = io::parse_urdf(with_mass_on_b(two_links("revolute")), "base", "b");
+  const std::string text = io::robot_to_yaml(a);
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const std::size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return t.replace(at, from.size(), to);
+  };
+  psofnn::testing::expect_invalid([&] { io::parse_robot(with("pre_rotation: [[", "pre_rotation: [[2, 0, 0], [")); },
+                                  "3x3");
+  psofnn::testing::expect_invalid([&] { io::parse_robot(with("name: r\n", "name: r\nconvention: standard\n")); },
+                                  "convention: applies to DH rows only");
+  psofnn::testing::expect_invalid([&] { io::parse_robot(with("offset: 0", "offset: nan")); }, "links[0] (a).offset: must be finite");
+  // A matrix that is not a rotation is named.
+  std::vector<JointGeometry> joints = a.joints();
+  joints[1].post_rotation *= 1.01;
+  psofnn::testing::expect_invalid([&] { RobotModel::from_joints("r", joints, a.links()); },
+                                  "links[1] (b).post_rotation: must be a rotation matrix");
 }

@@ -163,3 +163,70 @@ def test_file_functions_take_a_pathlib_path(tmp_path, control_config, psofnn_rt)
     done = subprocess.run([sys.executable, "-m", "psofnn.cli", "--version"], capture_output=True, text=True,
                           check=False)
     assert done.returncode == 0 and done.stdout.strip() == f"psofnn {pf.__version__}"
+
+
+# ---- a URDF arm through the pipeline ------------------------------------------------------------
+
+IIWA = ROOT / "tests" / "data" / "urdf" / "iiwa14_like_flex.yaml"
+IIWA_MOVE = {"q_start": (0.0,) * 7, "q_goal": (0.3, -0.2, 0.25, 0.3, -0.2, 0.3, 0.2), "duration": 1.0, "hold": 0.2}
+
+
+@pytest.fixture(scope="module")
+def iiwa():
+    """The iiwa-like URDF arm made flexible, with acceleration and jerk limits, by its robot file's overlay."""
+    with pytest.warns(pf.ModelWarning, match=r"iiwa14_like_flex.yaml: 2 links branching off the URDF chain are left "
+                                             r"out with their mass: 'finger_left', 'finger_right'"):
+        return pf.Robot.from_yaml(IIWA)
+
+
+def test_a_robot_file_overlays_its_urdf(iiwa):
+    assert iiwa.dof == 7 and iiwa.is_flexible
+    np.testing.assert_array_equal(iiwa.flexibility["stiffness"], [15000, 15000, 8000, 8000, 4000, 2000, 2000])
+    assert iiwa.limits["tau_max"][0] == 320 and iiwa.limits["jerk_max"][6] == 80
+    np.testing.assert_allclose(iiwa.tool, [0, 0, 0.145], atol=1e-15)
+    # Written, it reads back to the same robot bit for bit, with no URDF needed any more.
+    back = pf.Robot.from_yaml_string(iiwa.to_yaml())
+    assert back.to_yaml() == iiwa.to_yaml()
+    q = np.linspace(-0.5, 0.5, 7)
+    np.testing.assert_array_equal(back.mass_matrix(q), iiwa.mass_matrix(q))
+    np.testing.assert_array_equal(back.fk(q), iiwa.fk(q))
+
+
+def test_from_urdf_overlays_as_the_robot_file_does(iiwa):
+    overlay = yaml.safe_load(IIWA.read_text())["links"]
+    keys = {k: [link[k] for link in overlay] for k in ("stiffness", "damping", "rotor_inertia", "qdd_max", "jerk_max")}
+    with pytest.warns(pf.ModelWarning, match="finger_left"):
+        robot = pf.Robot.from_urdf(IIWA.with_name("iiwa14_like.urdf"), "iiwa_link_0", "tool_point", **keys)
+    for name in ("stiffness", "damping", "rotor_inertia"):
+        np.testing.assert_array_equal(robot.flexibility[name], iiwa.flexibility[name])
+    for name, values in iiwa.limits.items():
+        np.testing.assert_array_equal(robot.limits[name], values)
+    np.testing.assert_array_equal(robot.mass_matrix(np.full(7, 0.2)), iiwa.mass_matrix(np.full(7, 0.2)))
+    with pytest.warns(pf.ModelWarning), pytest.raises(TypeError, match="unexpected keyword argument 'stifness'"):
+        pf.Robot.from_urdf(IIWA.with_name("iiwa14_like.urdf"), "iiwa_link_0", "tool_point", stifness=1.0)
+
+
+def test_a_urdf_arm_plan_saves_loads_and_runs_bit_for_bit_in_psofnn_rt(tmp_path, iiwa, psofnn_rt, assert_same_log):
+    plan = pf.Planner(iiwa, method="pid", particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
+    path = tmp_path / "plan.yaml"
+    plan.save(path)
+    loaded = pf.Plan.load(path)
+    assert loaded.to_yaml() == plan.to_yaml()
+    csv = tmp_path / "log.csv"
+    done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    python_log = pf.ControlLoop.from_yaml(path).run()
+    assert_same_log(pf.LoopLog.from_csv(csv), python_log)
+    assert_same_log(loaded.simulate(), python_log)
+
+
+@pytest.mark.parametrize("method", ["scurve", "zvd"])
+def test_the_limited_references_plan_on_a_urdf_arm_with_the_overlay_limits(iiwa, method):
+    plan = pf.Planner(iiwa, method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
+    assert plan.simulate().first_fault == pf.FaultCode.NONE
+    # Without the overlay the URDF arm cannot have these references: an S-curve needs acceleration
+    # and jerk limits, a ZVD shaper a flexible joint's mode.
+    with pytest.warns(pf.ModelWarning, match="finger_left"):
+        bare = pf.Robot.from_urdf(IIWA.with_name("iiwa14_like.urdf"), "iiwa_link_0", "tool_point")
+    with pytest.raises(ValueError, match="qdd_max|jerk_max|no flexible joint"):
+        pf.Planner(bare, method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)

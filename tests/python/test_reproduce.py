@@ -3,6 +3,9 @@ import csv
 import json
 import logging
 import math
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -459,6 +462,31 @@ def test_cli_plan_then_simulate(tmp_path, capsys, assert_same_log):
     assert "RMS joint error" in out and "method='pid'" in out
     assert len(csv_path.read_text().splitlines()) == 1 + 1501
     assert_same_log(pf.LoopLog.from_csv(str(csv_path)), pf.Plan.load(str(tmp_path / "planned.yaml")).simulate())
+
+
+def test_cli_plan_show_and_simulate_a_urdf_arm(tmp_path, capsys, test_data):
+    for name in ("iiwa14_like.urdf", "iiwa14_like_flex.yaml"):
+        shutil.copy(test_data / "urdf" / name, tmp_path / name)
+    config = tmp_path / "move.yaml"
+    config.write_text(yaml.safe_dump({
+        "robot": "iiwa14_like_flex.yaml",
+        "move": {"q_start": [0.0] * 7, "q_goal": [0.3, -0.2, 0.25, 0.3, -0.2, 0.3, 0.2], "duration": 1.0, "hold": 0.2},
+        "options": {"method": "pid", "particles": 2, "iterations": 1}, "out": "planned.yaml"}))
+    with pytest.warns(pf.ModelWarning, match="finger_left"):
+        assert cli.main(["plan", str(config), "--no-progress"]) == 0
+    planned = tmp_path / "planned.yaml"
+    assert cli.main(["simulate", str(planned)]) == 0
+    assert cli.main(["show", str(planned), "--out", str(tmp_path / "show")]) == 0
+    assert "first fault: none" in capsys.readouterr().out
+    # A URDF named where a robot file belongs is refused with what to write instead.
+    config.write_text(config.read_text().replace("iiwa14_like_flex.yaml", "iiwa14_like.urdf"))
+    assert cli.main(["plan", str(config), "--no-progress"]) == 2
+    assert "this is a URDF, not a robot file; a robot file refers to it with the keys urdf" in capsys.readouterr().err
+
+
+def test_python_m_psofnn_is_the_command():
+    done = subprocess.run([sys.executable, "-m", "psofnn", "--version"], capture_output=True, text=True, check=False)
+    assert (done.returncode, done.stdout.strip()) == (0, f"psofnn {pf.__version__}")
 
 
 @pytest.mark.parametrize("config, message", [

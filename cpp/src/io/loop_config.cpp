@@ -18,7 +18,7 @@ using namespace option_table;
 // SensorFault::motor_side as the file spells it.
 constexpr Named<bool> kEncoders[] = {{"link", false}, {"motor", true}};
 RobotModel read_robot_entry(const Key& key, const std::string& base_dir, const std::vector<std::string>& preset_dirs) {
-  if (key.is_map()) return read_robot(key);
+  if (key.is_map()) return read_robot(key, base_dir);
   const std::string name = key.text();
   if (name.find('\0') != std::string::npos) key.fail("the path contains a NUL byte");
   std::error_code error;

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <iterator>
 #include <map>
 #include <set>
 
@@ -22,9 +24,38 @@ Eigen::Matrix3d read_matrix3(const Key& key) {
   return m;
 }
 
-LinkSpec read_link(const Key& key) {
-  key.map({"name", "type", "a", "alpha", "d", "theta", "mass", "com", "inertia", "q_min", "q_max", "qd_max",
-           "qdd_max", "jerk_max", "tau_max", "stiffness", "damping", "rotor_inertia"});
+constexpr std::string_view kLimitKeys[] = {"q_min", "q_max", "qd_max", "qdd_max", "jerk_max", "tau_max"};
+constexpr double JointLimits::*kLimitMembers[] = {&JointLimits::q_min,   &JointLimits::q_max,    &JointLimits::qd_max,
+                                                  &JointLimits::qdd_max, &JointLimits::jerk_max, &JointLimits::tau_max};
+constexpr std::string_view kFlexibilityKeys[] = {"stiffness", "damping", "rotor_inertia"};
+constexpr double JointFlexibility::*kFlexibilityMembers[] = {
+    &JointFlexibility::stiffness, &JointFlexibility::damping, &JointFlexibility::rotor_inertia};
+
+// The keys of one link entry: its own, then the limits and the flexibility every form shares.
+std::vector<std::string_view> link_keys(std::vector<std::string_view> own) {
+  own.insert(own.end(), std::begin(kLimitKeys), std::end(kLimitKeys));
+  own.insert(own.end(), std::begin(kFlexibilityKeys), std::end(kFlexibilityKeys));
+  return own;
+}
+
+// Limits and flexibility present in the entry replace those of `link`.
+void read_limits_and_flexibility(const Key& key, LinkSpec& link) {
+  for (std::size_t i = 0; i < std::size(kLimitKeys); ++i) {
+    link.limits.*kLimitMembers[i] = key.number_or(kLimitKeys[i], link.limits.*kLimitMembers[i]);
+  }
+  for (std::size_t i = 0; i < std::size(kFlexibilityKeys); ++i) {
+    link.flexibility.*kFlexibilityMembers[i] = key.number_or(kFlexibilityKeys[i], link.flexibility.*kFlexibilityMembers[i]);
+  }
+}
+
+void read_inertia(const Key& key, LinkSpec& link) {
+  link.inertia.mass = key.required("mass").number();
+  link.inertia.com = key.required("com").numbers(3);
+  link.inertia.inertia = read_matrix3(key.required("inertia"));
+}
+
+LinkSpec read_dh_link(const Key& key) {
+  key.map(link_keys({"name", "type", "a", "alpha", "d", "theta", "mass", "com", "inertia"}));
   LinkSpec link;
   if (key.has("name")) link.name = key["name"].text();
   if (key.has("type")) link.dh.type = key["type"].choice(kJointTypeNames);
@@ -32,86 +63,178 @@ LinkSpec read_link(const Key& key) {
   link.dh.alpha = key.required("alpha").number();
   link.dh.d = key.required("d").number();
   link.dh.theta = key.number_or("theta", 0.0);
-  link.inertia.mass = key.required("mass").number();
-  link.inertia.com = key.required("com").numbers(3);
-  link.inertia.inertia = read_matrix3(key.required("inertia"));
-  JointLimits& lim = link.limits;
-  lim.q_min = key.number_or("q_min", lim.q_min);
-  lim.q_max = key.number_or("q_max", lim.q_max);
-  lim.qd_max = key.number_or("qd_max", lim.qd_max);
-  lim.qdd_max = key.number_or("qdd_max", lim.qdd_max);
-  lim.jerk_max = key.number_or("jerk_max", lim.jerk_max);
-  lim.tau_max = key.number_or("tau_max", lim.tau_max);
-  JointFlexibility& flex = link.flexibility;
-  flex.stiffness = key.number_or("stiffness", 0.0);
-  flex.damping = key.number_or("damping", 0.0);
-  flex.rotor_inertia = key.number_or("rotor_inertia", 0.0);
+  read_inertia(key, link);
+  read_limits_and_flexibility(key, link);
+  return link;
+}
+
+// A link placed by its joint frame (the form write_robot gives every model not built from DH rows).
+LinkSpec read_framed_link(const Key& key, JointGeometry& geometry) {
+  key.map(link_keys({"name", "joint", "mass", "com", "inertia"}));
+  LinkSpec link;
+  if (key.has("name")) link.name = key["name"].text();
+  const Key joint = key.required("joint");
+  joint.map({"type", "pre_rotation", "pre_translation", "post_rotation", "post_translation", "offset"});
+  if (joint.has("type")) geometry.type = joint["type"].choice(kJointTypeNames);
+  link.dh.type = geometry.type;
+  geometry.pre_rotation = read_matrix3(joint.required("pre_rotation"));
+  geometry.pre_translation = joint.required("pre_translation").numbers(3);
+  geometry.post_rotation = joint.has("post_rotation") ? read_matrix3(joint["post_rotation"]) : Eigen::Matrix3d::Identity();
+  geometry.post_translation = joint.has("post_translation") ? Eigen::Vector3d(joint["post_translation"].numbers(3))
+                                                            : Eigen::Vector3d::Zero();
+  geometry.offset = joint.number_or("offset", 0.0);
+  read_inertia(key, link);
+  read_limits_and_flexibility(key, link);
   return link;
 }
 
 YAML::Node vector3_node(const Eigen::Vector3d& v) { return list_node(v); }
 
-}  // namespace
+YAML::Node matrix3_node(const Eigen::Matrix3d& m) {
+  YAML::Node rows(YAML::NodeType::Sequence);
+  for (int r = 0; r < 3; ++r) rows.push_back(vector3_node(m.row(r).transpose()));
+  rows.SetStyle(YAML::EmitterStyle::Flow);
+  return rows;
+}
 
-RobotModel read_robot(const Key& key) {
-  key.map({"name", "convention", "gravity", "tool", "links"});
-  const std::string name = key.has("name") ? key["name"].text() : std::string("robot");
-  const DhConvention convention = key.has("convention") ? key["convention"].choice(kDhConventionNames) : DhConvention::Standard;
-  const Eigen::Vector3d gravity = key.has("gravity") ? Eigen::Vector3d(key["gravity"].numbers(3)) : Eigen::Vector3d(0, 0, -9.81);
-  const Eigen::Vector3d tool = key.has("tool") ? Eigen::Vector3d(key["tool"].numbers(3)) : Eigen::Vector3d::Zero();
+// The links list of a robot file; at most kMaxDof entries.
+Key links_of(const Key& key) {
   const Key links = key.required("links");
   links.sequence();
   if (links.size() > static_cast<std::size_t>(kMaxDof)) {
     links.fail("at most " + std::to_string(kMaxDof) + " joints are supported, got " + std::to_string(links.size()));
   }
+  return links;
+}
+
+std::string name_or(const Key& key, const std::string& fallback) { return key.has("name") ? key["name"].text() : fallback; }
+Eigen::Vector3d gravity_of(const Key& key) {
+  return key.has("gravity") ? Eigen::Vector3d(key["gravity"].numbers(3)) : Eigen::Vector3d(0, 0, -9.81);
+}
+
+// `urdf: path` (relative to base_dir), `base`, `tip`, and per-link overlays of limits and flexibility.
+RobotModel read_urdf_robot(const Key& key, const std::string& base_dir, std::vector<std::string>* dropped) {
+  key.map({"name", "gravity", "tool", "urdf", "base", "tip", "links"});
+  const std::string file = key["urdf"].text();
+  if (file.find('\0') != std::string::npos) key["urdf"].fail("the path contains a NUL byte");
+  std::filesystem::path path(file);
+  if (path.is_relative() && !base_dir.empty()) path = std::filesystem::path(base_dir) / path;
+  const std::string base = key.required("base").text(), tip = key.required("tip").text();
+  const RobotModel urdf = located(key["urdf"].path(), [&] { return load_urdf(path.string(), base, tip, dropped); });
+  std::vector<LinkSpec> links = urdf.links();
+  if (key.has("links")) {
+    const Key overlays = links_of(key);
+    if (overlays.size() != links.size()) {
+      overlays.fail("must hold one entry per movable joint of the URDF chain (" + std::to_string(links.size()) +
+                    "), got " + std::to_string(overlays.size()));
+    }
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      const Key overlay = overlays.at(i);
+      overlay.map(link_keys({"name"}));
+      if (overlay.has("name") && overlay["name"].text() != links[i].name) {
+        overlay["name"].fail("the URDF chain's link " + std::to_string(i) + " is '" + printable(links[i].name) + "'");
+      }
+      read_limits_and_flexibility(overlay, links[i]);
+    }
+  }
+  const Eigen::Vector3d tool = key.has("tool") ? Eigen::Vector3d(key["tool"].numbers(3)) : urdf.tool();
+  return RobotModel::from_joints(name_or(key, urdf.name()), urdf.joints(), links, tool, gravity_of(key));
+}
+
+RobotModel read_listed_robot(const Key& key) {
+  key.map({"name", "convention", "gravity", "tool", "links"});
+  const std::string name = name_or(key, "robot");
+  const Eigen::Vector3d gravity = gravity_of(key);
+  const Eigen::Vector3d tool = key.has("tool") ? Eigen::Vector3d(key["tool"].numbers(3)) : Eigen::Vector3d::Zero();
+  const Key links = links_of(key);
+  const bool framed = links.size() > 0 && links.at(0).is_map() && links.at(0).has("joint");
+  if (framed && key.has("convention")) key["convention"].fail("applies to DH rows only, and these links give joint frames");
   std::vector<LinkSpec> specs;
-  for (std::size_t i = 0; i < links.size(); ++i) specs.push_back(read_link(links.at(i)));
-  if (key.path().empty()) return RobotModel::from_dh(name, convention, specs, gravity, tool);
-  return located(key.path(), [&] { return RobotModel::from_dh(name, convention, specs, gravity, tool); });
+  std::vector<JointGeometry> joints(links.size());
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    specs.push_back(framed ? read_framed_link(links.at(i), joints[i]) : read_dh_link(links.at(i)));
+  }
+  if (framed) return RobotModel::from_joints(name, joints, specs, tool, gravity);
+  const DhConvention convention = key.has("convention") ? key["convention"].choice(kDhConventionNames) : DhConvention::Standard;
+  return RobotModel::from_dh(name, convention, specs, gravity, tool);
 }
 
-RobotModel parse_robot(std::string_view text, std::string_view source) {
+}  // namespace
+
+RobotModel read_robot(const Key& key, const std::string& base_dir, std::vector<std::string>* dropped) {
+  const auto read = [&] { return key.has("urdf") ? read_urdf_robot(key, base_dir, dropped) : read_listed_robot(key); };
+  if (key.path().empty()) return read();
+  return located(key.path(), read);
+}
+
+RobotModel parse_robot(std::string_view text, std::string_view source, const std::string& base_dir,
+                       std::vector<std::string>* dropped) {
+  const std::string_view start = text.substr(std::min(text.find_first_not_of(" \t\r\n"), text.size()));
+  if (start.substr(0, 5) == "<?xml" || start.substr(0, 7) == "<robot ") {
+    throw InvalidInputError(printable(source) +
+                            ": this is a URDF, not a robot file; a robot file refers to it with the keys urdf (its "
+                            "path), base and tip (docs/file-formats.md)");
+  }
   const YAML::Node root = parse_yaml(text, source);
-  return located(printable(source), [&] { return read_robot(Key(root, "")); });
+  return located(printable(source), [&] { return read_robot(Key(root, ""), base_dir, dropped); });
 }
 
-RobotModel load_robot(const std::string& path) { return parse_robot(read_file(path, "robot file"), path); }
+RobotModel load_robot(const std::string& path, std::vector<std::string>* dropped) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parse_robot(read_file(path, "robot file"), path, dir.empty() ? "." : dir, dropped);
+}
+
+namespace {
+
+// The limits that are finite and, on a flexible joint, its flexibility.
+void write_limits_and_flexibility(const LinkSpec& l, YAML::Node& link) {
+  for (std::size_t i = 0; i < std::size(kLimitKeys); ++i) {
+    const double value = l.limits.*kLimitMembers[i];
+    if (!std::isinf(value)) link[std::string(kLimitKeys[i])] = number_node(value);
+  }
+  if (!l.flexibility.is_flexible()) return;
+  for (std::size_t i = 0; i < std::size(kFlexibilityKeys); ++i) {
+    link[std::string(kFlexibilityKeys[i])] = number_node(l.flexibility.*kFlexibilityMembers[i]);
+  }
+}
+
+YAML::Node joint_node(const JointGeometry& g) {
+  YAML::Node joint(YAML::NodeType::Map);
+  joint["type"] = name_of(kJointTypeNames, g.type);
+  joint["pre_rotation"] = matrix3_node(g.pre_rotation);
+  joint["pre_translation"] = vector3_node(g.pre_translation);
+  joint["post_rotation"] = matrix3_node(g.post_rotation);
+  joint["post_translation"] = vector3_node(g.post_translation);
+  joint["offset"] = number_node(g.offset);
+  return joint;
+}
+
+}  // namespace
 
 YAML::Node write_robot(const RobotModel& model) {
-  if (!model.has_dh()) {
-    throw FailureError("robot '" + printable(model.name()) + "': only DH-built robots can be written as a robot file");
-  }
   YAML::Node root(YAML::NodeType::Map);
   root["name"] = model.name();
-  root["convention"] = name_of(kDhConventionNames, model.convention());
+  if (model.has_dh()) root["convention"] = name_of(kDhConventionNames, model.convention());
   root["gravity"] = vector3_node(model.gravity());
   root["tool"] = vector3_node(model.tool());
   YAML::Node links(YAML::NodeType::Sequence);
-  for (const LinkSpec& l : model.links()) {
+  for (int i = 0; i < model.dof(); ++i) {
+    const LinkSpec& l = model.links()[i];
     YAML::Node link(YAML::NodeType::Map);
     link["name"] = l.name;
-    link["type"] = name_of(kJointTypeNames, l.dh.type);
-    link["a"] = number_node(l.dh.a);
-    link["alpha"] = number_node(l.dh.alpha);
-    link["d"] = number_node(l.dh.d);
-    link["theta"] = number_node(l.dh.theta);
+    if (model.has_dh()) {
+      link["type"] = name_of(kJointTypeNames, l.dh.type);
+      link["a"] = number_node(l.dh.a);
+      link["alpha"] = number_node(l.dh.alpha);
+      link["d"] = number_node(l.dh.d);
+      link["theta"] = number_node(l.dh.theta);
+    } else {
+      link["joint"] = joint_node(model.joints()[i]);
+    }
     link["mass"] = number_node(l.inertia.mass);
     link["com"] = vector3_node(l.inertia.com);
-    YAML::Node inertia(YAML::NodeType::Sequence);
-    for (int r = 0; r < 3; ++r) inertia.push_back(vector3_node(l.inertia.inertia.row(r).transpose()));
-    inertia.SetStyle(YAML::EmitterStyle::Flow);
-    link["inertia"] = inertia;
-    const std::pair<const char*, double> limits[] = {
-        {"q_min", l.limits.q_min},     {"q_max", l.limits.q_max},       {"qd_max", l.limits.qd_max},
-        {"qdd_max", l.limits.qdd_max}, {"jerk_max", l.limits.jerk_max}, {"tau_max", l.limits.tau_max}};
-    for (const auto& [name, value] : limits) {
-      if (!std::isinf(value)) link[name] = number_node(value);
-    }
-    if (l.flexibility.is_flexible()) {
-      link["stiffness"] = number_node(l.flexibility.stiffness);
-      link["damping"] = number_node(l.flexibility.damping);
-      link["rotor_inertia"] = number_node(l.flexibility.rotor_inertia);
-    }
+    link["inertia"] = matrix3_node(l.inertia.inertia);
+    write_limits_and_flexibility(l, link);
     links.push_back(link);
   }
   root["links"] = links;

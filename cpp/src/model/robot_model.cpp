@@ -27,6 +27,17 @@ void require_within(double value, double limit, const std::string& where, const 
   require(std::abs(value) <= limit, where, "magnitude must be at most " + format_value(limit) + " " + unit, value);
 }
 
+// A joint frame's fixed rotation: finite, orthonormal and right-handed to well within what a file's
+// 17 digits or a normalized quaternion leave.
+void require_rotation(const Eigen::Matrix3d& r, const std::string& where) {
+  if (!r.allFinite()) throw InvalidInputError(where + ": must be finite");
+  const double error = (r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (error > 1e-9 || !(r.determinant() > 0.0)) {
+    throw InvalidInputError(where + ": must be a rotation matrix (orthonormal, determinant +1), |R R^T - I| = " +
+                            format_value(error) + ", det " + format_value(r.determinant()));
+  }
+}
+
 void require_within(const Eigen::Ref<const Eigen::MatrixXd>& values, double limit, const std::string& where,
                     const char* unit) {
   if (!values.allFinite()) require_finite(values, where);
@@ -231,8 +242,12 @@ void RobotModel::finalize() {
   require_within(tool_, kMaxLength, "tool", "m");
   for (std::size_t i = 0; i < joints_.size(); ++i) {
     const std::string where = "links[" + std::to_string(i) + "] (" + links_[i].name + ")";
-    require_within(joints_[i].pre_translation, kMaxLength, where + ".origin", "m");
-    require_within(joints_[i].post_translation, kMaxLength, where + ".origin", "m");
+    require_within(joints_[i].pre_translation, kMaxLength, where + ".pre_translation", "m");
+    require_within(joints_[i].post_translation, kMaxLength, where + ".post_translation", "m");
+    const bool revolute = joints_[i].type == JointType::Revolute;
+    require_within(joints_[i].offset, revolute ? kMaxAngle : kMaxLength, where + ".offset", revolute ? "rad" : "m");
+    require_rotation(joints_[i].pre_rotation, where + ".pre_rotation");
+    require_rotation(joints_[i].post_rotation, where + ".post_rotation");
   }
   chain_ = KDL::Chain();
   for (std::size_t i = 0; i < links_.size(); ++i) {

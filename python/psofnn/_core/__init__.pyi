@@ -289,9 +289,9 @@ class Robot:
         Robot from a dict with the robot file's keys (lists or numpy arrays).
         """
     @staticmethod
-    def from_urdf(path: str | os.PathLike | str | bytes, base: str, tip: str) -> Robot:
+    def from_urdf(path: str | os.PathLike | str | bytes, base: str, tip: str, **kwargs) -> Robot:
         """
-        Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent. Links branching off the chain are left out with their mass, with a ModelWarning naming them.
+        Chain from link `base` to link `tip` of a URDF file; fixed joints are merged into their parent. Links branching off the chain are left out with their mass, with a ModelWarning naming them. Keywords overlay what the URDF lacks, as with_flexibility and with_limits take them: stiffness, damping, rotor_inertia, q_min, q_max, qd_max, qdd_max, jerk_max, tau_max.
         """
     @staticmethod
     def from_urdf_string(xml: str, base: str, tip: str) -> Robot:
@@ -299,12 +299,12 @@ class Robot:
     @staticmethod
     def from_yaml(path: str | os.PathLike | str | bytes) -> Robot:
         """
-        Robot file (YAML, docs/design.md §4 keys).
+        Robot file (YAML: DH rows, joint frames or a URDF reference with overlays; docs/file-formats.md). A URDF it refers to is found relative to the file.
         """
     @staticmethod
     def from_yaml_string(text: str) -> Robot:
         """
-        Robot file content as a YAML string.
+        Robot file content as a YAML string (a URDF reference relative to the working directory).
         """
     def __repr__(self) -> str:
         ...
@@ -364,7 +364,7 @@ class Robot:
         """
     def to_yaml(self) -> str:
         """
-        Robot file text (DH robots).
+        Robot file text that from_yaml_string reads back to the same robot, bit for bit (DH rows for a DH robot, joint frames for any other).
         """
     def with_flexibility(self, **kwargs) -> Robot:
         """

@@ -20,7 +20,7 @@ inline constexpr Named<JointType> kJointTypeNames[] = {{"revolute", JointType::R
 //! Largest magnitudes a robot may use; larger values are rejected as input errors (no arm of this
 //! library's scope comes near them, and beyond them the dynamics lose their precision).
 constexpr double kMaxLength = 1e3;       //!< DH a and d, centres of mass, joint origins, tool [m]
-constexpr double kMaxAngle = 100.0;      //!< DH alpha and theta [rad]
+constexpr double kMaxAngle = 100.0;      //!< DH alpha and theta, revolute joint offsets [rad]
 constexpr double kMaxPosition = 1e6;     //!< finite joint limits q_min, q_max [rad or m]
 constexpr double kMaxMass = 1e5;         //!< link mass [kg]
 constexpr double kMaxInertia = 1e5;      //!< inertia tensor entries, rotor inertia [kg m^2]
@@ -172,7 +172,7 @@ class RobotModel {
   //! A copy with new per-joint limits (size dof).
   RobotModel with_limits(const std::vector<JointLimits>& limits) const;
 
-  //! True when built from DH rows (only those can be written as a robot file).
+  //! True when built from DH rows (robot files write these as DH rows, any other model as joint frames).
   bool has_dh() const { return has_dh_; }
   DhConvention convention() const { return convention_; }
   //! Human-readable multi-line summary.
