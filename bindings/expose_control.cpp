@@ -444,7 +444,11 @@ ControlLoop(robot, reference, controller, **options): options are the loop keys 
       .def_property_readonly("period", [](const ControlLoop& l) { return l.options().period; })
       .def_property_readonly("in_safe_state", &ControlLoop::in_safe_state)
       .def_property_readonly("halted", &ControlLoop::halted, "The plant diverged; nothing is integrated until reset().")
-      .def_property_readonly("plant", [](ControlLoop& l) -> Plant& { return l.plant(); },
+      .def_property_readonly("plant",
+                             [](ControlLoop& l) -> Plant& {
+                               if (l.plant() == nullptr) throw py::attribute_error("plant: the loop runs no simulated world");
+                               return *l.plant();
+                             },
                              py::return_value_policy::reference_internal,
                              "The simulated arm the loop drives (its state and brakes).")
       .def("__repr__", [](const ControlLoop& l) {

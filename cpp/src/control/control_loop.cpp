@@ -45,6 +45,12 @@ const LoopOptions& validated(const LoopOptions& options, int dof) {
   return options;
 }
 
+std::unique_ptr<Hardware> checked(std::unique_ptr<Hardware> hardware, int dof) {
+  if (!hardware) throw InvalidInputError("hardware: must be given (got none)");
+  require(hardware->dof() == dof, "hardware.dof", "must match the robot's dof " + std::to_string(dof), hardware->dof());
+  return hardware;
+}
+
 LoopLog allocate_log(int dof, int steps, double period) {
   return allocating("loop log (steps = " + std::to_string(steps) + ", " + std::to_string(dof) + " joints)",
                     LoopLog::bytes(dof, steps), [&] { return LoopLog(dof, steps, period); });
@@ -53,43 +59,46 @@ LoopLog allocate_log(int dof, int steps, double period) {
 
 ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
                          const LoopOptions& options)
+    : ControlLoop(model, reference, controller, options,
+                  std::make_unique<SimulatedWorld>(model, validated(options, model.dof()).plant, options.sensors,
+                                                   options.faults, options.disturbances)) {}
+
+ControlLoop::ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
+                         const LoopOptions& options, std::unique_ptr<Hardware> hardware)
     : n_(model.dof()),
       options_(validated(options, model.dof())),
       model_(model),
       reference_(reference.clone()),
       controller_(controller.clone()),
-      plant_(model, options.plant),
+      hardware_(checked(std::move(hardware), model.dof())),
+      world_(dynamic_cast<SimulatedWorld*>(hardware_.get())),
+      sample_(n_),
+      encoders_(model.springs().flexible, options_.sensors.velocity_cutoff_hz, options_.period),
+      supervisor_(model, options_.safety, options_.sensors.quantization, options_.period),
       evaluator_(model_),
       log_(allocate_log(model.dof(), options.steps, options.period)),
-      sensors_(options_.sensors, options_.faults, model.springs().flexible, options_.period),
-      disturbance_(options_.disturbances.torques, options_.disturbances.seed, n_),
-      supervisor_(model, options_.safety, options_.sensors.quantization, options_.period) {
+      command_(n_) {
   require(reference.dof() == n_, "reference.dof", "must match the robot's dof " + std::to_string(n_), reference.dof());
   require(controller.dof() == n_, "controller.dof", "must match the robot's dof " + std::to_string(n_),
           controller.dof());
   hold_start_ = options_.hold_start.value_or(reference.duration());
-  std::stable_sort(options_.disturbances.payload_changes.begin(), options_.disturbances.payload_changes.end(),
-                   [](const PayloadChange& a, const PayloadChange& b) { return a.time < b.time; });
-  for (const PayloadChange& change : options_.disturbances.payload_changes) {
-    payload_variants_.push_back(plant_.prepare_payload(change.mass));
-  }
-  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap, &tau_}) v->setZero(n_);
+  for (VectorJ* v : {&ref_.q, &ref_.qd, &ref_.qdd, &ref_.jerk, &ref_.snap}) v->setZero(n_);
   reset();
 }
 
 void ControlLoop::reset() {
   reference_->sample(0.0, ref_);
-  plant_.reset(ref_.q);
+  // The robot's start angles land in the sample's buffers, which the first read overwrites.
+  hardware_->reset(ref_.q, sample_.q, sample_.theta);
   controller_->reset();
-  // The sensors' speed filter and every detector start afresh: a run after reset() equals the first.
-  sensors_.reset(plant_.q(), plant_.theta());
-  supervisor_.reset(sensors_.reading.measured, plant_.theta());
+  // The speed filter and every detector start afresh: a run after reset() equals the first.
+  encoders_.reset(sample_.q, sample_.theta);
+  supervisor_.reset(encoders_.reading.measured, sample_.theta);
   log_.clear();
-  disturbance_.reset();
-  next_payload_ = 0;
   cycle_ = 0;
   halted_ = false;
-  tau_.setZero();
+  command_.tau.setZero();
+  command_.brake.setConstant(false);
 }
 
 // The lowest set bit names the fault.
@@ -104,15 +113,8 @@ void ControlLoop::record(double t, std::int32_t faults) {
   log_.t[k] = t;
   log_.q_ref.row(k) = ref_.q.transpose();
   log_.qd_ref.row(k) = ref_.qd.transpose();
-  log_.q.row(k) = plant_.q().transpose();
-  log_.qd.row(k) = plant_.qd().transpose();
-  log_.theta.row(k) = plant_.theta().transpose();
-  log_.tau.row(k) = tau_.transpose();
-  // The plant's own placements at q: its next dynamics call reuses them.
-  Dynamics& dynamics = plant_.dynamics();
-  const FrameOrigins& links = dynamics.frame_origins(plant_.q());
-  log_.tool.row(k) = dynamics.tool_position.transpose();
-  for (int i = 0; i < n_; ++i) log_.links.block<1, 3>(k, 3 * i) = links.row(i);
+  log_.tau.row(k) = command_.tau.transpose();
+  hardware_->record(log_, k);
   log_.faults[k] = faults;
   log_.size = k + 1;
 }
@@ -121,39 +123,36 @@ LoopStatus ControlLoop::step() {
   if (log_.size >= log_.capacity()) return LoopStatus::LogFull;
   const double t = cycle_ * options_.period;
   if (halted_) {
-    tau_.setZero();
+    command_.tau.setZero();
     record(t, 0);
     ++cycle_;
     return LoopStatus::Halted;
   }
   reference_->sample(t, ref_);
-  while (next_payload_ < payload_variants_.size() &&
-         t >= options_.disturbances.payload_changes[next_payload_].time) {
-    plant_.select_payload(payload_variants_[next_payload_++]);
-  }
-  // read -> supervise -> controller -> check the command -> write (the plant's advance below) -> record
-  EncoderReading& reading = sensors_.reading;
-  std::int32_t faults = sensors_.read(t, plant_.q(), plant_.theta(), supervisor_.last_valid());
-  faults = supervisor_.check_measurement(reading, ref_.q, t >= reference_->duration(), tau_, faults);
-  supervisor_.track_models(reading, tau_);
+  // read -> supervise -> controller -> check the command -> record -> write
+  hardware_->read(t, sample_);
+  EncoderReading& reading = encoders_.reading;
+  VectorJ& tau = command_.tau;
+  std::int32_t faults = encoders_.read(sample_, supervisor_.last_valid());
+  faults = supervisor_.check_measurement(reading, ref_.q, t >= reference_->duration(), tau, faults);
+  supervisor_.track_models(reading, tau);
   const bool was_safe = supervisor_.in_safe_state();
   if (!was_safe) {
     if (faults == 0) {
       try {
-        const VectorJ& command = controller_->compute(ref_, reading.measured, options_.period);
-        faults |= supervisor_.check_command(command);
-        if (faults == 0) tau_ = command;
+        const VectorJ& computed = controller_->compute(ref_, reading.measured, options_.period);
+        faults |= supervisor_.check_command(computed);
+        if (faults == 0) tau = computed;
       } catch (...) {
         faults |= bit(FaultCode::ControllerNan);
       }
     }
     if (faults != 0) enter_safe_state(faults);
   }
-  if (supervisor_.in_safe_state()) supervisor_.hold(reading, cycle_, plant_, tau_);
-  disturbance_.sample(t);
+  if (supervisor_.in_safe_state()) supervisor_.hold(reading, cycle_, command_);
   record(t, faults);
   ++cycle_;
-  if (plant_.advance(tau_, disturbance_.motor(), disturbance_.link(), options_.period) != PlantStatus::Ok) {
+  if (hardware_->write(t, options_.period, command_) != HardwareStatus::Ok) {
     log_.faults[log_.size - 1] |= bit(FaultCode::PlantDiverged);
     if (log_.fault_cycle < 0) {
       log_.first_fault = FaultCode::PlantDiverged;

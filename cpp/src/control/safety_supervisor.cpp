@@ -362,12 +362,13 @@ void SafetySupervisor::track_frozen_joint(int j, const EncoderReading& reading, 
   frozen_motion_[j] += period_ * frozen_speed_[j];
 }
 
-void SafetySupervisor::hold(const EncoderReading& reading, int cycle, Plant& plant, VectorJ& tau) {
+void SafetySupervisor::hold(const EncoderReading& reading, int cycle, HardwareCommand& command) {
+  VectorJ& tau = command.tau;
   for (int j = 0; j < n_; ++j) {
-    if (plant.braked()[j]) continue;  // the brake holds, with the torque it was engaged with
+    if (command.brake[j]) continue;  // the brake holds, with the torque it was engaged with
     const HoldOutcome outcome = hold_joint(j, reading, cycle, tau);
     if (outcome == HoldOutcome::Held) continue;
-    plant.engage_brake(j);
+    command.brake[j] = true;
     // At the end of a hold the motor keeps its last torque, so that the brake takes no step of load
     // that would set the spring ringing; otherwise the hold's gravity feed-forward (zero-torque
     // mode: none).

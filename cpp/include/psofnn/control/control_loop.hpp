@@ -1,6 +1,7 @@
 #pragma once
-//! The deterministic fixed-period control cycle: reference -> sensors -> controller -> safety ->
-//! actuator -> plant, with disturbances, injected sensor faults and a preallocated log.
+//! The deterministic fixed-period control cycle: read the robot -> supervise -> controller -> check
+//! the command -> record -> write the robot, with a preallocated log. The robot is a Hardware: the
+//! simulated world (plant, sensors, disturbances, injected faults) unless one is given.
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -9,12 +10,12 @@
 #include <vector>
 
 #include "psofnn/control/controller.hpp"
-#include "psofnn/control/disturbances.hpp"
+#include "psofnn/control/encoder_filter.hpp"
+#include "psofnn/control/hardware.hpp"
 #include "psofnn/control/metrics.hpp"
 #include "psofnn/control/option_fields.hpp"
-#include "psofnn/control/plant.hpp"
 #include "psofnn/control/safety_supervisor.hpp"
-#include "psofnn/control/sensors.hpp"
+#include "psofnn/control/simulated_world.hpp"
 
 namespace psofnn {
 
@@ -54,16 +55,23 @@ const char* status_name(LoopStatus status);
 
 class ControlLoop {
  public:
-  //! Copies the model, clones the reference and the controller; allocates everything.
+  //! Copies the model, clones the reference and the controller; allocates everything. The robot is
+  //! the SimulatedWorld of the options' plant, sensors, faults and disturbances.
   ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
               const LoopOptions& options = LoopOptions());
+  //! As above, around `hardware` (of the model's dof). The options' plant, sensor noise,
+  //! quantization and delay, faults and disturbances describe a simulated world and are not used,
+  //! but sensors.velocity_cutoff_hz sets the speed filter and sensors.quantization tells the
+  //! supervisor the encoders' resolution.
+  ControlLoop(const RobotModel& model, const Trajectory& reference, const Controller& controller,
+              const LoopOptions& options, std::unique_ptr<Hardware> hardware);
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
 
   int dof() const { return n_; }
   const LoopOptions& options() const { return options_; }
-  //! Back to cycle 0: plant at rest at the reference start, log cleared, controller reset,
-  //! noise streams reseeded. Allocation-free.
+  //! Back to cycle 0: the robot at rest at the reference start (a simulated world's noise streams
+  //! reseeded), log cleared, controller, speed filter and supervisor reset. Allocation-free.
   void reset();
   //! One control cycle. Allocation-free, never throws.
   LoopStatus step();
@@ -93,9 +101,13 @@ class ControlLoop {
   const Trajectory& reference() const { return *reference_; }
   //! The reference itself, e.g. to change a BSplineTrajectory's interior between runs.
   Trajectory& mutable_reference() { return *reference_; }
-  Plant& plant() { return plant_; }
+  Hardware& hardware() { return *hardware_; }
+  //! The simulated world's plant; nullptr when the loop runs another Hardware.
+  Plant* plant() { return world_ ? &world_->plant() : nullptr; }
   const RobotModel& model() const { return model_; }
-  const Measurement& measurement() const { return sensors_.reading.measured; }
+  const Measurement& measurement() const { return encoders_.reading.measured; }
+  //! This cycle's command (the last cycle's after step()).
+  const HardwareCommand& command() const { return command_; }
 
  private:
   void enter_safe_state(std::int32_t faults);
@@ -107,18 +119,17 @@ class ControlLoop {
   RobotModel model_;
   std::unique_ptr<Trajectory> reference_;
   std::unique_ptr<Controller> controller_;
-  Plant plant_;
+  std::unique_ptr<Hardware> hardware_;
+  SimulatedWorld* world_;  // hardware_ when it is the simulated world, else nullptr
+  EncoderSample sample_;
+  EncoderFilter encoders_;
+  SafetySupervisor supervisor_;
   MetricsEvaluator evaluator_;
   LoopLog log_;
-  Sensors sensors_;
-  DisturbanceGenerator disturbance_;
-  SafetySupervisor supervisor_;
   double hold_start_;
-  std::vector<int> payload_variants_;  // Plant variant of each payload change
-  std::size_t next_payload_ = 0;
 
   TrajectorySample ref_;
-  VectorJ tau_;  // the command applied this cycle
+  HardwareCommand command_;  // the torques applied and the brakes engaged
   int cycle_ = 0;
   bool halted_ = false;
 };

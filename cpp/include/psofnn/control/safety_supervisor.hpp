@@ -6,10 +6,9 @@
 #include <vector>
 
 #include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/control/hardware.hpp"
 #include "psofnn/control/joint_observer.hpp"
 #include "psofnn/control/option_fields.hpp"
-#include "psofnn/control/plant.hpp"
-#include "psofnn/control/sensors.hpp"
 
 namespace psofnn {
 
@@ -87,9 +86,9 @@ class SafetySupervisor {
   std::int32_t check_command(const VectorJ& tau);
   //! Latches the safe state at `cycle`: the hold targets from the last trusted values.
   void enter_safe_state(int cycle);
-  //! The safe state's torques at `cycle` into tau (which holds the last cycle's); engages the
-  //! plant's brakes as the hold ends.
-  void hold(const EncoderReading& reading, int cycle, Plant& plant, VectorJ& tau);
+  //! The safe state's command at `cycle` (which holds the last cycle's): its torques, and the brake
+  //! of each joint whose hold ends.
+  void hold(const EncoderReading& reading, int cycle, HardwareCommand& command);
 
   bool in_safe_state() const { return safe_; }
   //! The last values of the encoders still trusted.

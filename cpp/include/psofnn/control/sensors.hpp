@@ -1,12 +1,12 @@
 #pragma once
-//! The simulated encoders: noise, quantization, injected faults and the speed estimates.
+//! The simulated encoders: noise, quantization, the measurement delay and injected faults.
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "psofnn/control/controller.hpp"
+#include "psofnn/control/encoder_filter.hpp"
 #include "psofnn/control/option_fields.hpp"
 
 namespace psofnn {
@@ -59,45 +59,25 @@ struct SensorFault {
 //! Largest |offset| of a sensor_jump [rad] and |rate| of a sensor_drift [rad/s].
 inline constexpr double kMaxSensorFaultMagnitude = 1e3;
 
-//! One cycle's encoder readings, as the loop's safety layer sees them.
-struct EncoderReading {
-  Measurement measured;      //!< encoder angles [rad] and speed estimates [rad/s]
-  JointFlags link_ok;        //!< the link encoder's value arrived
-  JointFlags motor_ok;       //!< the motor encoder's value arrived
-  JointCounts frozen_q;      //!< cycles the link encoder has repeated its value [-]
-  JointCounts frozen_theta;  //!< cycles the motor encoder has repeated its value [-]
-};
-
-//! The encoders of every joint, read once per cycle: Gaussian noise, quantization, the measurement
-//! delay, the injected faults and low-passed speed estimates. Allocation-free after construction.
+//! The encoders of every joint of a simulated arm, sampled once per cycle: Gaussian noise,
+//! quantization, the measurement delay and the injected faults. Allocation-free after construction.
 class Sensors {
  public:
   //! `flexible` per joint: a rigid joint has one encoder, read as both.
-  Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible,
-          double period);
-  //! Starts afresh at link angles q and motor angles theta [rad], at rest: noise stream reseeded,
-  //! speed filter and stuck values cleared, the delay line filled with q and theta (the first
-  //! delay_cycles readings).
+  Sensors(const SensorOptions& options, const std::vector<SensorFault>& faults, const JointFlags& flexible);
+  //! Starts afresh at link angles q and motor angles theta [rad]: noise stream reseeded, stuck
+  //! values cleared, the delay line filled with q and theta (the first delay_cycles readings).
   void reset(const VectorJ& q, const VectorJ& theta);
-  //! Reads the encoders at t [s] of a plant at link angles q and motor angles theta [rad]. A value
-  //! that did not arrive holds `last_valid`'s, with speed 0. Returns the cycle's SensorNan and
-  //! SensorMissing bits.
-  std::int32_t read(double t, const VectorJ& q, const VectorJ& theta, const Measurement& last_valid);
-
-  //! This cycle's readings; the safety supervisor replaces the values it distrusts.
-  EncoderReading reading;
+  //! The encoders' sample at t [s] of an arm at link angles q and motor angles theta [rad].
+  void read(double t, const VectorJ& q, const VectorJ& theta, EncoderSample& sample);
 
  private:
-  std::int32_t read_encoders(double t, const VectorJ& q, const VectorJ& theta);
-  void estimate_speeds(const Measurement& last_valid);
   double quantize(double value) const;
 
   SensorOptions options_;
   std::vector<SensorFault> faults_;
   JointFlags flexible_;
   int n_;
-  double period_;
-  double velocity_filter_;  // low-pass coefficient of the speeds, 1 - exp(-2 pi fc period)
   std::mt19937_64 rng_;
   // libstdc++ caches a spare normal value between calls: reset() clears it.
   std::normal_distribution<double> normal_;
@@ -105,8 +85,6 @@ class Sensors {
   // The delay line: per joint, the samples of the last delay_cycles cycles, delay_head_ the oldest.
   Eigen::MatrixXd delayed_q_, delayed_theta_;
   int delay_head_ = 0;
-  VectorJ previous_q_, previous_theta_;
-  JointFlags has_previous_q_, has_previous_theta_;  // the speed filter has a previous value
 };
 
 }  // namespace psofnn
