@@ -136,10 +136,10 @@ INSTANTIATE_TEST_SUITE_P(LearningRule, SavedPsoNnPlan, ::testing::ValuesIn(saved
                          });
 
 // The same plans given a learning rate 100 x the PSO's largest keep their networks finite and in
-// their boxes. Two arms fall into a limit cycle at full torque (the nominal plan's link 3 passes 8
-// qd_max; the K = 4 plan's chatters at 4.7 qd_max): the saturation check sees the command at the
-// limits in most cycles and sends the loop to its safe state, which stops the arm within 0.5 rad of
-// where it was and, once the move's ripple has ended, holds it still. The third stays fault-free.
+// their boxes. Each arm falls into a limit cycle: two at full torque (the nominal plan's link 3
+// passes 8 qd_max; the K = 4 plan's chatters at 4.7 qd_max), which the saturation check sees; the
+// third below the torque limit, which the hold's motion check sees. The safe state stops each arm
+// within 0.5 rad of where it was and, once the move's ripple has ended, holds it still.
 TEST(LearningRule, LargeLearningRateStaysBounded) {
   for (const std::string& plan : saved_plans()) {
     SCOPED_TRACE(plan);
@@ -151,11 +151,10 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
     EXPECT_TRUE(((net.parameters() - net.learning_lower()).array() >= 0.0).all());
     EXPECT_TRUE(((net.learning_upper() - net.parameters()).array() >= 0.0).all());
     const LoopLog& log = loop->log();
-    if (plan.find("previous_rule") != std::string::npos) {
-      EXPECT_EQ(log.fault_cycle, -1) << fault_name(log.first_fault);
-      continue;
-    }
-    ASSERT_EQ(log.first_fault, FaultCode::Saturation) << fault_name(log.first_fault);
+    // The previous rule's plan swings link 3 at up to 1.6 qd_max for the whole hold, in a limit cycle
+    // that never saturates: the hold's motion check catches it 2 s into the hold.
+    const bool previous_rule = plan.find("previous_rule") != std::string::npos;
+    ASSERT_EQ(log.first_fault, previous_rule ? FaultCode::OverSpeed : FaultCode::Saturation) << fault_name(log.first_fault);
     // 1 s after the fault and after the plan's ripple, which no hold short of a brake stops
     const int rest = std::max(log.fault_cycle, testing::undisturbed_from(config.options)) + 1000;
     for (int j = 0; j < log.dof; ++j) {
@@ -171,8 +170,8 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
 TEST(LearningRule, LargeLearningRateRunawayIsReal) {
   io::LoopConfig config = holding(testing::data_path("plans/pso_nn_30x60_nominal.yaml"), 10'000, 10.0);
   SafetyOptions& safety = config.options.safety;
-  safety.speed_limit = safety.hold_speed_limit = safety.tracking_limit = safety.saturation_time = safety.deflection_limit = safety.stuck_time =
-      std::numeric_limits<double>::infinity();
+  safety.speed_limit = safety.hold_speed_limit = safety.hold_motion_limit = safety.tracking_limit = safety.saturation_time =
+      safety.deflection_limit = safety.stuck_time = std::numeric_limits<double>::infinity();
   std::unique_ptr<ControlLoop> loop = config.make_loop();
   loop->run(10'000);
   const LoopLog& log = loop->log();

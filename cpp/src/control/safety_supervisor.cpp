@@ -70,6 +70,10 @@ const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
        "over-speed in most cycles once the reference is at rest, x qd_max [-]"},
       {"hold_speed_time", [](O& o) -> double& { return o.hold_speed_time; }, Absent::Default,
        "... low-passed over this [s]"},
+      {"hold_motion_limit", [](O& o) -> double& { return o.hold_motion_limit; }, Absent::Default,
+       "a sustained oscillation once the reference is at rest: the link speed's RMS, x qd_max [-]"},
+      {"hold_motion_time", [](O& o) -> double& { return o.hold_motion_time; }, Absent::Default,
+       "... above the limit this long [s]"},
       {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }, Absent::Default,
        "tracking error fault [rad]"},
       {"saturation_time", [](O& o) -> double& { return o.saturation_time; }, Absent::Default,
@@ -96,6 +100,8 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require(speed_limit > 0.0, where + ".speed_limit", "must be > 0 (inf: off)", speed_limit);
   require(hold_speed_limit > 0.0, where + ".hold_speed_limit", "must be > 0 (inf: off)", hold_speed_limit);
   require(hold_speed_time > 0.0, where + ".hold_speed_time", "must be > 0 s", hold_speed_time);
+  require(hold_motion_limit > 0.0, where + ".hold_motion_limit", "must be > 0 (inf: off)", hold_motion_limit);
+  require(hold_motion_time > 0.0, where + ".hold_motion_time", "must be > 0 s (inf: off)", hold_motion_time);
   require(tracking_limit > 0.0, where + ".tracking_limit", "must be > 0 rad (inf: off)", tracking_limit);
   require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
   require(monitor_angle > 0.0, where + ".monitor_angle", "must be > 0 rad (inf: off)", monitor_angle);
@@ -127,10 +133,12 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
   stuck_cycles_ = cycles(options_.stuck_time, period_);
   saturation_gain_ = share_gain(options_.saturation_time, period_);
   hold_speed_gain_ = share_gain(options_.hold_speed_time, period_);
+  motion_gain_ = share_gain(kHoldMotionRmsTime, period_);
+  motion_cycles_ = cycles(options_.hold_motion_time, period_);
   brake_cycles_ = cycles(options_.brake_delay, period_);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero(n_);
-  for (VectorJ* v : {&saturated_share_, &fast_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &moving_}) c->setZero(n_);
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
                      &observer_theta_, &observer_thetad_, &rigid_inertia_, &hold_q_, &hold_theta_, &hold_gravity_,
                      &hold_inertia_, &last_valid_.q, &last_valid_.qd, &last_valid_.theta, &last_valid_.thetad}) {
     v->setZero(n_);
@@ -140,8 +148,8 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
 void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
   last_valid_ = first;
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero();
-  for (VectorJ* v : {&saturated_share_, &fast_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &moving_}) c->setZero();
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
     v->setZero();
   }
   observer_theta_ = theta;
@@ -246,10 +254,19 @@ std::int32_t SafetySupervisor::check_trusted_link(int j, const EncoderReading& r
   if (holding && low_passed_share(fast_share_[j], speed > options_.hold_speed_limit * qd_max_[j], hold_speed_gain_)) {
     faults |= bit(FaultCode::OverSpeed);
   }
+  if (holding && sustained_motion(j, speed)) faults |= bit(FaultCode::OverSpeed);
   if (!safe_ && std::abs(reference_q[j] - reading.measured.q[j]) > options_.tracking_limit) {
     faults |= bit(FaultCode::TrackingError);
   }
   return faults;
+}
+
+// Whether joint j's link speed RMS has stayed above hold_motion_limit qd_max for hold_motion_time.
+bool SafetySupervisor::sustained_motion(int j, double speed) {
+  const double limit = options_.hold_motion_limit * qd_max_[j];
+  hold_mean_square_[j] += motion_gain_ * (speed * speed - hold_mean_square_[j]);
+  moving_[j] = hold_mean_square_[j] > limit * limit ? std::min(moving_[j], motion_cycles_ - 1) + 1 : 0;
+  return moving_[j] >= motion_cycles_;
 }
 
 // A trusted value becomes the last valid one; an untrusted one is replaced by it, with speed 0.

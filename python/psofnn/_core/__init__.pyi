@@ -1147,6 +1147,22 @@ class SafetyOptions:
     def deflection_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def hold_motion_limit(self) -> float:
+        """
+        a sustained oscillation once the reference is at rest: the link speed's RMS, x qd_max [-]
+        """
+    @hold_motion_limit.setter
+    def hold_motion_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hold_motion_time(self) -> float:
+        """
+        ... above the limit this long [s]
+        """
+    @hold_motion_time.setter
+    def hold_motion_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def hold_speed_limit(self) -> float:
         """
         over-speed in most cycles once the reference is at rest, x qd_max [-]

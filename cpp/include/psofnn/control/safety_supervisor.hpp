@@ -12,6 +12,9 @@
 
 namespace psofnn {
 
+//! Time constant of the link speed's RMS that the hold's motion check watches [s].
+inline constexpr double kHoldMotionRmsTime = 0.2;
+
 enum class SafeMode {
   //! A controlled stop, then the brakes (stop category 1): each joint holds the motor angle of the
   //! fault cycle with a motor-side PD and gravity feed-forward, on an encoder still trusted (the
@@ -46,6 +49,13 @@ struct SafetyOptions {
   //! 1 - 1/e [-], > 0. A limit cycle in the hold stays below speed_limit; a bump's transient passes.
   double hold_speed_limit = 1.0;
   double hold_speed_time = 0.2;  //!< [s], > 0
+  //! ... or, once the reference has come to rest, when a link speed's RMS (its square low-passed
+  //! with kHoldMotionRmsTime) stays above this many times qd_max for hold_motion_time: a sustained
+  //! oscillation, which a share of cycles misses (a sine of amplitude 1.5 qd_max is above qd_max in
+  //! a third of its cycles) [-], > 0
+  double hold_motion_limit = 0.5;
+  //! [s], > 0. A bump's ringing reaches the same RMS and decays; a limit cycle does not.
+  double hold_motion_time = 2.0;
   double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
   //! Saturation when a joint's command stays at +-tau_max this long, or chatters there: its share of
   //! cycles at the limit, low-passed with this time constant, reaches 1 - 1/e [s], > 0
@@ -104,6 +114,7 @@ class SafetySupervisor {
   std::int32_t check_trusted_link(int j, const EncoderReading& reading, const VectorJ& reference_q,
                                   bool holding);
   void keep_or_substitute(int j, EncoderReading& reading);
+  bool sustained_motion(int j, double speed);
   void track_frozen_joint(int j, const EncoderReading& reading, const VectorJ& applied, bool& have_inertia);
   HoldOutcome hold_joint(int j, const EncoderReading& reading, int cycle, VectorJ& tau);
   JointObserver& hold_observer(int j, const EncoderReading& reading);
@@ -121,14 +132,16 @@ class SafetySupervisor {
   JointCounts stuck_q_, stuck_theta_;
   VectorJ saturated_share_;  // the share of cycles at +-tau_max, low-passed over saturation_time
   VectorJ fast_share_;       // in the hold, the share of cycles above hold_speed_limit, low-passed
+  VectorJ hold_mean_square_;  // in the hold, each link speed's square low-passed over kHoldMotionRmsTime
+  JointCounts moving_;        // cycles each link speed's RMS has stayed above hold_motion_limit qd_max
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   VectorJ observer_theta_, observer_thetad_, rigid_inertia_;  // the motor (or rigid joint's) model
   std::vector<JointObserver> hold_observers_;  // the held motor of a joint whose motor encoder failed
   JointFlags observing_;                         // its observer runs (designed and started)
   VectorJ hold_q_, hold_theta_, hold_gravity_, hold_inertia_;
-  int stuck_cycles_ = 0, brake_cycles_ = 0, fault_cycle_ = -1;
-  double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0;
+  int stuck_cycles_ = 0, brake_cycles_ = 0, motion_cycles_ = 0, fault_cycle_ = -1;
+  double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0, motion_gain_ = 0.0;
   bool gravity_current_ = false;  // nominal_.gravity holds g(last_valid_.q) of this cycle's check
   bool safe_ = false;
 };
