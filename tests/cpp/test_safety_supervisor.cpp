@@ -1,7 +1,7 @@
 // The supervisor's motion checks in the hold: the share of cycles above hold_speed_limit qd_max
-// (a violent swing, at once) and the link speed's RMS held above hold_motion_limit qd_max for
-// hold_motion_time (a sustained oscillation, which the share misses). A bump's decaying ringing and
-// the move itself trip neither.
+// (a violent swing, at once) and the share of cycles with the link speed's RMS above
+// hold_motion_limit qd_max, over hold_motion_time (a sustained oscillation, which the first misses).
+// A bump's decaying ringing and the move itself trip neither.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -60,6 +60,12 @@ TEST(SafetySupervisor, ASustainedOscillationTripsOnceItHasLastedTheMotionTime) {
   const double at_limit = SafetyOptions().hold_motion_limit * kQdMax * std::sqrt(2.0);
   EXPECT_EQ(first_over_speed(sine(0.95 * at_limit), 8.0), -1);
   EXPECT_GT(first_over_speed(sine(1.05 * at_limit), 8.0), 2000);
+  // An oscillation that beats, pausing 0.4 s of every second so that its RMS dips below the limit
+  // each time, is not started afresh at each dip: it trips within 5 s.
+  const auto beating = [](double t) { return std::fmod(t, 1.0) < 0.6 ? 1.5 * kQdMax * std::sin(2 * M_PI * 6.0 * t) : 0.0; };
+  const int beat = first_over_speed(beating, 8.0);
+  EXPECT_GT(beat, 2000);
+  EXPECT_LT(beat, 5000);
   // A shorter motion time trips sooner.
   SafetyOptions quick;
   quick.hold_motion_time = 0.5;

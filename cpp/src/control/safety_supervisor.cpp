@@ -27,7 +27,7 @@ constexpr double kStandstillSpeed = 0.05;
 // counts as stuck [rad].
 constexpr double kRigidStuckMotion = 0.01;
 
-// The threshold of a low-passed share of cycles (at the torque limit, or above the hold's speed):
+// The threshold of a low-passed share of cycles (at the torque limit, above the hold's speed or RMS):
 // a condition held from the start reaches it after the filter's time constant (1 - exp(-1)); one met
 // in more than 63 % of the cycles reaches it too, a short transient does not.
 constexpr double kShareThreshold = 0.63212055882855767;
@@ -73,7 +73,7 @@ const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
       {"hold_motion_limit", [](O& o) -> double& { return o.hold_motion_limit; }, Absent::Default,
        "a sustained oscillation once the reference is at rest: the link speed's RMS, x qd_max [-]"},
       {"hold_motion_time", [](O& o) -> double& { return o.hold_motion_time; }, Absent::Default,
-       "... above the limit this long [s]"},
+       "... in most cycles, their share low-passed over this [s]"},
       {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }, Absent::Default,
        "tracking error fault [rad]"},
       {"saturation_time", [](O& o) -> double& { return o.saturation_time; }, Absent::Default,
@@ -133,12 +133,12 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
   stuck_cycles_ = cycles(options_.stuck_time, period_);
   saturation_gain_ = share_gain(options_.saturation_time, period_);
   hold_speed_gain_ = share_gain(options_.hold_speed_time, period_);
-  motion_gain_ = share_gain(kHoldMotionRmsTime, period_);
-  motion_cycles_ = cycles(options_.hold_motion_time, period_);
+  rms_gain_ = share_gain(kHoldMotionRmsTime, period_);
+  moving_gain_ = share_gain(options_.hold_motion_time, period_);
   brake_cycles_ = cycles(options_.brake_delay, period_);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &moving_}) c->setZero(n_);
-  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero(n_);
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &moving_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
                      &observer_theta_, &observer_thetad_, &rigid_inertia_, &hold_q_, &hold_theta_, &hold_gravity_,
                      &hold_inertia_, &last_valid_.q, &last_valid_.qd, &last_valid_.theta, &last_valid_.thetad}) {
     v->setZero(n_);
@@ -148,8 +148,8 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
 void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
   last_valid_ = first;
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &moving_}) c->setZero();
-  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero();
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &moving_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
     v->setZero();
   }
   observer_theta_ = theta;
@@ -261,12 +261,12 @@ std::int32_t SafetySupervisor::check_trusted_link(int j, const EncoderReading& r
   return faults;
 }
 
-// Whether joint j's link speed RMS has stayed above hold_motion_limit qd_max for hold_motion_time.
+// Whether joint j's link speed RMS has been above hold_motion_limit qd_max in most of the cycles
+// of the last hold_motion_time (a share, so that a beating oscillation's dips do not restart it).
 bool SafetySupervisor::sustained_motion(int j, double speed) {
   const double limit = options_.hold_motion_limit * qd_max_[j];
-  hold_mean_square_[j] += motion_gain_ * (speed * speed - hold_mean_square_[j]);
-  moving_[j] = hold_mean_square_[j] > limit * limit ? std::min(moving_[j], motion_cycles_ - 1) + 1 : 0;
-  return moving_[j] >= motion_cycles_;
+  hold_mean_square_[j] += rms_gain_ * (speed * speed - hold_mean_square_[j]);
+  return low_passed_share(moving_share_[j], hold_mean_square_[j] > limit * limit, moving_gain_);
 }
 
 // A trusted value becomes the last valid one; an untrusted one is replaced by it, with speed 0.

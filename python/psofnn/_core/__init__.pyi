@@ -1157,7 +1157,7 @@ class SafetyOptions:
     @property
     def hold_motion_time(self) -> float:
         """
-        ... above the limit this long [s]
+        ... in most cycles, their share low-passed over this [s]
         """
     @hold_motion_time.setter
     def hold_motion_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:

@@ -50,9 +50,10 @@ struct SafetyOptions {
   double hold_speed_limit = 1.0;
   double hold_speed_time = 0.2;  //!< [s], > 0
   //! ... or, once the reference has come to rest, when a link speed's RMS (its square low-passed
-  //! with kHoldMotionRmsTime) stays above this many times qd_max for hold_motion_time: a sustained
-  //! oscillation, which a share of cycles misses (a sine of amplitude 1.5 qd_max is above qd_max in
-  //! a third of its cycles) [-], > 0
+  //! with kHoldMotionRmsTime) is above this many times qd_max in most of the cycles: their share,
+  //! low-passed over hold_motion_time, reaches 1 - 1/e. A sustained oscillation, which the share of
+  //! cycles above hold_speed_limit misses (a sine of amplitude 1.5 qd_max is above qd_max in a
+  //! third of its cycles) [-], > 0
   double hold_motion_limit = 0.5;
   //! [s], > 0. A bump's ringing reaches the same RMS and decays; a limit cycle does not.
   double hold_motion_time = 2.0;
@@ -133,15 +134,15 @@ class SafetySupervisor {
   VectorJ saturated_share_;  // the share of cycles at +-tau_max, low-passed over saturation_time
   VectorJ fast_share_;       // in the hold, the share of cycles above hold_speed_limit, low-passed
   VectorJ hold_mean_square_;  // in the hold, each link speed's square low-passed over kHoldMotionRmsTime
-  JointCounts moving_;        // cycles each link speed's RMS has stayed above hold_motion_limit qd_max
+  VectorJ moving_share_;      // the share of cycles with that RMS above hold_motion_limit qd_max, low-passed
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   VectorJ observer_theta_, observer_thetad_, rigid_inertia_;  // the motor (or rigid joint's) model
   std::vector<JointObserver> hold_observers_;  // the held motor of a joint whose motor encoder failed
   JointFlags observing_;                         // its observer runs (designed and started)
   VectorJ hold_q_, hold_theta_, hold_gravity_, hold_inertia_;
-  int stuck_cycles_ = 0, brake_cycles_ = 0, motion_cycles_ = 0, fault_cycle_ = -1;
-  double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0, motion_gain_ = 0.0;
+  int stuck_cycles_ = 0, brake_cycles_ = 0, fault_cycle_ = -1;
+  double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0, rms_gain_ = 0.0, moving_gain_ = 0.0;
   bool gravity_current_ = false;  // nominal_.gravity holds g(last_valid_.q) of this cycle's check
   bool safe_ = false;
 };
