@@ -353,3 +353,13 @@ def test_the_motor_side_laws_keywords_build_its_additions_and_name_a_bad_one(rob
         pf.FnnController(robot, kp=1.0, kd=0.1, payload_estimate=True, payload_max=-1.0)
     options = pf.PidOptions(flatness_feedforward=True, payload_rate=4.0)
     assert options.flatness_feedforward and options.payload_rate == 4.0 and options.torque_kp is None
+
+
+def test_returned_arrays_have_the_documented_dtypes(robot):
+    assert robot.fk(np.zeros(3)).dtype == np.float64
+    assert robot.mass_matrix(np.zeros((2, 3), dtype=np.float32)).dtype == np.float64
+    log = pf.Planner(robot, method="pid", particles=2, iterations=1, threads=1).plan(**pf.PAPER3_MOVE).simulate()
+    for name in ("t", "q_ref", "q", "qd", "theta", "tau", "tool", "links"):
+        array = getattr(log, name)
+        assert array.dtype == np.float64 and array.flags["C_CONTIGUOUS"], name
+    assert log.faults.dtype == np.int32
