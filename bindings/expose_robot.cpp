@@ -107,6 +107,18 @@ const Field<JointFlexibility, double> kFlexibilityFields[] = {{"stiffness", &Joi
                                                               {"damping", &JointFlexibility::damping},
                                                               {"rotor_inertia", &JointFlexibility::rotor_inertia}};
 
+// The names of a field table, comma-separated, as a TypeError for an unknown keyword lists them.
+template <typename Part, std::size_t N>
+std::string field_names(const Field<Part, double> (&fields)[N]) {
+  std::string names;
+  for (const auto& f : fields) names += std::string(names.empty() ? "" : ", ") + f.first;
+  return names;
+}
+
+[[noreturn]] void unexpected_keyword(const std::string& name, const std::string& known) {
+  throw py::type_error("unexpected keyword argument '" + name + "' (known: " + known + ")");
+}
+
 // Each joint's `Part` (its flexibility or limits) with the keywords' fields replaced: a number stands for
 // every joint, an array holds one value per joint; the robot's values stay where a keyword is absent.
 // Another keyword is a TypeError naming it; the model's checks name the joint and the field.
@@ -119,11 +131,7 @@ std::vector<Part> replaced(const RobotModel& model, Part LinkSpec::*part, const 
     const std::string name = py::cast<std::string>(key);
     const auto field = std::find_if(std::begin(fields), std::end(fields),
                                     [&](const auto& f) { return name == f.first; });
-    if (field == std::end(fields)) {
-      std::string known;
-      for (const auto& f : fields) known += std::string(known.empty() ? "" : ", ") + f.first;
-      throw py::type_error("unexpected keyword argument '" + name + "' (known: " + known + ")");
-    }
+    if (field == std::end(fields)) unexpected_keyword(name, field_names(fields));
     const int n = model.dof();
     const VectorJ values = py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)
                                ? VectorJ(VectorJ::Constant(n, py::cast<double>(value)))
@@ -145,10 +153,7 @@ RobotModel overlaid(const RobotModel& model, const py::kwargs& kwargs) {
     } else if (std::any_of(std::begin(kLimitFields), std::end(kLimitFields), named)) {
       limits[key] = value;
     } else {
-      std::string known;
-      for (const auto& f : kFlexibilityFields) known += std::string(known.empty() ? "" : ", ") + f.first;
-      for (const auto& f : kLimitFields) known += std::string(", ") + f.first;
-      throw py::type_error("unexpected keyword argument '" + name + "' (known: " + known + ")");
+      unexpected_keyword(name, field_names(kFlexibilityFields) + ", " + field_names(kLimitFields));
     }
   }
   const RobotModel flexible =

@@ -241,6 +241,8 @@ TEST(UrdfRobotFile, BadEntriesAreNamed) {
   };
   expect([] { flex_file_with("urdf: iiwa14_like.urdf", "urdf: missing.urdf"); }, "arm.yaml: urdf: URDF file");
   expect([] { flex_file_with("tip: tool_point", "tip: nowhere"); }, "tip link 'nowhere' not found");
+  expect([] { flex_file_with("urdf: iiwa14_like.urdf", "urdf: \"iiwa\\0.urdf\""); }, "arm.yaml: urdf: URDF file '");
+  expect([] { flex_file_with("urdf: iiwa14_like.urdf", "urdf: \"iiwa\\0.urdf\""); }, ".urdf': the path contains a NUL byte");
   expect([] { flex_file_with("base: iiwa_link_0\n", ""); }, "arm.yaml: base: missing required key");
   expect([] { flex_file_with("name: iiwa_link_2,", "name: elbow,"); },
          "links[1].name: the URDF chain's link 1 is 'iiwa_link_2'");

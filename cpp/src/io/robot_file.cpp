@@ -116,7 +116,6 @@ Eigen::Vector3d gravity_of(const Key& key) {
 RobotModel read_urdf_robot(const Key& key, const std::string& base_dir, std::vector<std::string>* dropped) {
   key.map({"name", "gravity", "tool", "urdf", "base", "tip", "links"});
   const std::string file = key["urdf"].text();
-  if (file.find('\0') != std::string::npos) key["urdf"].fail("the path contains a NUL byte");
   std::filesystem::path path(file);
   if (path.is_relative() && !base_dir.empty()) path = std::filesystem::path(base_dir) / path;
   const std::string base = key.required("base").text(), tip = key.required("tip").text();
