@@ -512,6 +512,7 @@ Ctrl-C stops it too; either way the best plan so far is returned (plan.stopped_e
 
 void expose_planner(py::module_& m) {
   m.attr("METHODS") = py::tuple(py::cast(plan_method_presets()));  // the preset names, the proposed one first
+  m.attr("RUN_ON") = kRunOn;  // how long a robustness run goes on past its end before its end state is judged [s]
   expose_move(m);
   expose_perturbation(m);
   expose_planning_results(m);

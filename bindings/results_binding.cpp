@@ -112,6 +112,8 @@ py::dict case_dict(const CaseResult& c) {
   d["first_fault"] = fault_name(c.first_fault);
   d["fault_time"] = c.fault_time;
   d["end_speed"] = c.end_speed;
+  d["end_range"] = c.end_range;
+  d["run_on_fault"] = fault_name(c.run_on_fault);
   d["limit_excess"] = c.limit_excess;
   d["metrics"] = metrics_dict(c.metrics);
   return d;
@@ -153,11 +155,16 @@ void expose_planning_results(py::module_& m) {
       .def_readonly("fault_time", &CaseResult::fault_time, "its time [s]; -1 when none")
       .def_readonly("metrics", &CaseResult::metrics, "the metrics of the whole run")
       .def_readonly("end_speed", &CaseResult::end_speed,
-                    "largest |qd| of any joint over the run's last 0.1 s [rad/s]")
+                    "largest |qd| of any joint over the last 0.1 s of the run left to itself: 6 s past its end, "
+                    "and a faulted one until its brake's delay and 1.5 s have passed [rad/s]")
+      .def_readonly("end_range", &CaseResult::end_range,
+                    "largest peak-to-peak q of any joint over that run's last 0.5 s [rad]")
+      .def_property_readonly("run_on_fault", [](const CaseResult& c) { return std::string(fault_name(c.run_on_fault)); },
+                             "a first fault in that run-on ('none' when none; not counted in faulted)")
       .def_readonly("limit_excess", &CaseResult::limit_excess,
                     "largest excursion of any joint beyond its position limits [rad]; 0 inside")
       .def("to_dict", &case_dict,
-           "name, description, faulted, first_fault, fault_time, metrics, end_speed and limit_excess as a dict")
+           "name, description, faulted, first_fault, fault_time, metrics, end_speed, end_range, run_on_fault and limit_excess as a dict")
       .def("__repr__", [](const CaseResult& c) {
         return "<psofnn.CaseResult " + c.perturbation.name + (c.faulted ? " faulted: " + std::string(fault_name(c.first_fault)) : "") +
                " tool_rms_mm=" + format_value(c.metrics.tool_rms_mm) + ">";

@@ -42,7 +42,7 @@ import numpy as np
 
 from . import engine as engines
 from . import plots, robots, robustness
-from ._core import Move, Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__, held_out_moves
+from ._core import RUN_ON, Move, Plan, Planner, PlannerOptions, Robot, ScenarioFamily, __version__, held_out_moves
 from .planner import PAPER3_MOVE, quiet_plan
 from .tables import fmt, quartiles, write_csv
 
@@ -336,6 +336,11 @@ HELD_OUT_RULE = ("Per method and seed, each held-out case's value divided by the
 #: Held-out moves of every plan (psofnn.held_out_moves around the scenario's move): each method's
 #: controller, unchanged, on its reference rule's reference of each move.
 HELD_OUT_MOVES = 5
+#: A joint below this speed is at rest: the safe state's goal (docs/safety.md) [rad/s].
+REST_SPEED = 0.01
+#: A joint whose range over a run's last 0.5 s is above this keeps swinging (the safe-state test
+#: matrix's criterion) [rad].
+SWING_RANGE = 0.1
 #: Controllers that make a baseline a "PID variant".
 _PID_CONTROLLERS = ("pid", "pid_link")
 
@@ -642,14 +647,31 @@ def _held_out_markdown(study):
 
 
 def _end_state_line(study):
-    """How the held-out runs of every plan ended: the largest joint speed in a run's last 0.1 s and the
-    largest excursion beyond a joint limit, over every method, seed and case (moves included)."""
-    rows = [r for rows in study.rows_by_key.values() for r in rows]
-    speed = max(r[f"{h}_end_speed"] for r in rows for h in ("held_out", "held_out_moves"))
-    excess = max(r[f"{h}_limit_excess"] for r in rows for h in ("held_out", "held_out_moves"))
-    return (f"Every held-out run (cases and moves, every method and seed) ends with its joints below "
-            f"{speed:.3g} rad/s over its last 0.1 s, " +
-            ("inside the joint limits." if excess <= 0.0 else f"but one leaves a joint limit by {excess:.3g} rad."))
+    """How the held-out runs of every plan ended (cases and moves, every method and seed), each left to
+    itself (Plan.robustness runs it on past its end, and a faulted one until its brake had its delay and
+    1.5 s more): the joints' largest speed over the last 0.1 s and range over the last 0.5 s, and the
+    largest excursion beyond a joint limit."""
+    cases = [c for results in study.by_key.values() for r in results for h in ("held_out", "held_out_moves")
+             for c in robustness.case_rows(r[h])]
+    faulted = [c for c in cases if c["faulted"]]
+    run_on = [c for c in cases if not c["faulted"] and c["run_on_fault"] != "none"]
+    rest = [c for c in cases if not c["faulted"] and c["run_on_fault"] == "none"]
+    moving = [c for c in rest if c["end_speed_rad_s"] > REST_SPEED]
+    swinging = [c for c in rest if c["end_range_rad"] > SWING_RANGE]
+
+    def fastest(runs):
+        return f"{max(c['end_speed_rad_s'] for c in runs):.3g} rad/s" if runs else "-"
+
+    excess = max(c["limit_excess_rad"] for c in cases)
+    return (f"How the {len(cases)} held-out runs (cases and moves, every method and seed) end, each left to itself "
+            f"for {RUN_ON:g} s past its end (and a faulted one until its brake has had its delay and 1.5 s): "
+            f"the {len(faulted)} that fault in the run with every joint below {fastest(faulted)}; {len(run_on)} more "
+            f"fault after it, below {fastest(run_on)}; of the other {len(rest)}, {len(moving)} end with a joint above "
+            f"{REST_SPEED} rad/s (the fastest {fastest(moving)}) and {len(swinging)} swing through more than "
+            f"{SWING_RANGE} rad over the last 0.5 s" +
+            (f" (the largest {max(c['end_range_rad'] for c in swinging):.3g} rad)" if swinging else "") + "; "
+            + ("every one stays inside the joint limits." if excess <= 0.0 else
+               f"one leaves a joint limit by {excess:.3g} rad."))
 
 
 def _moves_markdown(study):

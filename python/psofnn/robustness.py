@@ -13,7 +13,8 @@ SUMMARY_COLUMNS = ("tool_rms_mm", "tool_peak_mm", "jitter_peak_mm", "jitter_rms_
 
 def case_rows(report):
     """One flat dict per case: name, faulted, first_fault, fault_time_s, the tool metrics [mm], and how
-    the run ended (the joints' largest speed over its last 0.1 s, their largest excursion beyond a limit)."""
+    the run ended (left to itself: the joints' largest speed over its last 0.1 s and range over its last 0.5 s, a fault in its run-on,
+    their largest excursion beyond a limit)."""
     rows = []
     for case in report["cases"]:
         m = case["metrics"]
@@ -22,6 +23,8 @@ def case_rows(report):
         row.update({key: float(m[key]) for key in SUMMARY_COLUMNS})
         row["max_rms_error_mrad"] = 1e3 * float(max(m["rms_error"]))
         row["end_speed_rad_s"] = float(case["end_speed"])
+        row["end_range_rad"] = float(case["end_range"])
+        row["run_on_fault"] = case["run_on_fault"]
         row["limit_excess_rad"] = float(case["limit_excess"])
         rows.append(row)
     return rows

@@ -482,10 +482,8 @@ TEST(Robustness, ReportsEveryCaseWithMeanAndWorst) {
   }
   EXPECT_NEAR(r.mean.tool_rms_mm, mean, 1e-12 * mean);
   EXPECT_EQ(r.worst.tool_rms_mm, worst);
-  // How a run ended: the unchanged one's largest speed over its last kEndWindow, from its log.
-  const LoopLog log = plan.simulate();
-  const int window = static_cast<int>(std::lround(kEndWindow / log.period));
-  EXPECT_EQ(r.cases[0].end_speed, log.qd.middleRows(log.size - window, window).cwiseAbs().maxCoeff());
+  // How a run ended (judged on the run left to itself: Robustness.RunIsJudgedLeftToItself).
+  EXPECT_LT(r.cases[0].end_speed, 0.01);
   EXPECT_EQ(r.cases[0].limit_excess, 0.0);
   EXPECT_GT(r.cases[2].end_speed, 0.0);
   EXPECT_EQ(plan.robustness().cases.size(), held_out_cases(3).size());
@@ -493,6 +491,62 @@ TEST(Robustness, ReportsEveryCaseWithMeanAndWorst) {
                                                     plan.loop_options, {}); })
                 .find("at least one case"),
             std::string::npos);
+}
+
+// A run's end state is judged on the run left to itself: kRunOn past its configured end, and a
+// faulted run until its brake has had its delay and kFaultSettle more; the metrics and the fault
+// fields are the configured run's.
+struct RunOn {
+  CaseResult result;
+  Metrics configured;  // of the configured run
+  LoopLog log;         // of the run as judged
+};
+
+RunOn judged_run(const Plan& plan, const LoopOptions& options, int judged_cycles) {
+  std::vector<ScenarioPerturbation> cases(1);
+  cases[0].name = "late";
+  RunOn out{evaluate_robustness(*plan.robot, *plan.trajectory, *plan.controller, options, cases).cases.front(), {},
+            LoopLog(plan.robot->dof(), 1, options.period)};
+  LoopOptions longer = options;
+  longer.steps = judged_cycles;
+  ControlLoop loop(*plan.robot, *plan.trajectory, *plan.controller, longer);
+  loop.run(options.steps);
+  out.configured = loop.evaluate(kSettleBandMm, kVibrationCutoffHz);
+  loop.run(judged_cycles - options.steps);
+  out.log = loop.log();
+  return out;
+}
+
+double end_speed(const LoopLog& log) {
+  const int window = static_cast<int>(std::lround(kEndWindow / log.period));
+  return log.qd.middleRows(log.size - window, window).cwiseAbs().maxCoeff();
+}
+
+TEST(Robustness, RunIsJudgedLeftToItself) {
+  const Plan plan = Planner(testing::paper3(), small("pid", 1)).plan(kStart, kGoal, 1.5, 0.5);
+  const int run_on = static_cast<int>(std::lround(kRunOn / plan.loop_options.period));
+  const int settle =
+      static_cast<int>(std::lround((plan.loop_options.safety.brake_delay + kFaultSettle) / plan.loop_options.period));
+  SensorFault nan;
+  nan.joint = 1;
+  for (const double after_end : {-0.02, 5.0}) {  // in the configured run's last cycles; late in the run-on
+    SCOPED_TRACE(after_end);
+    LoopOptions options = plan.loop_options;
+    nan.start = options.steps * options.period + after_end;
+    options.faults = {nan};
+    const int fault_cycle = static_cast<int>(std::ceil(nan.start / options.period - 1e-9));
+    const RunOn r = judged_run(plan, options, std::max(options.steps + run_on, fault_cycle + settle + 1));
+    ASSERT_GE(r.log.fault_cycle, fault_cycle);
+    const int judged = std::max(options.steps + run_on, r.log.fault_cycle + settle);
+    ASSERT_LE(judged, r.log.size);
+    LoopLog log = r.log;
+    log.size = judged;
+    EXPECT_EQ(r.result.end_speed, end_speed(log));
+    EXPECT_LT(r.result.end_speed, 0.01);  // at rest, braked
+    EXPECT_EQ(r.result.metrics.tool_rms_mm, r.configured.tool_rms_mm);
+    EXPECT_EQ(r.result.faulted, after_end < 0.0);
+    EXPECT_EQ(r.result.run_on_fault != FaultCode::None, after_end > 0.0);
+  }
 }
 
 }  // namespace

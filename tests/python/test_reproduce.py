@@ -90,6 +90,7 @@ def test_reproduce_reports_the_held_out_robustness_of_every_plan(quick):
     assert [(r["method"], r["seed"]) for r in rows] == [(r["method"], r["seed"]) for r in results for _ in range(cases)]
     summary = json.loads((quick / "summary.json").read_text())
     assert "## Held-out robustness" in (quick / "results.md").read_text()
+    assert "held-out runs (cases and moves, every method and seed) end" in (quick / "results.md").read_text()
     for r in results:
         faults = sum(c["faulted"] == "True" for c in rows if (c["method"], c["seed"]) == (r["method"], r["seed"]))
         assert int(r["held_out_faults"]) == faults
@@ -175,7 +176,7 @@ def _held_out(per_seed, fault_seeds=()):
     for seed, cases in enumerate(per_seed):
         faulted = seed in fault_seeds
         report = {"cases": [{"name": f"case{c}", "faulted": faulted and c == 0, "first_fault": "none",
-                             "fault_time": 0.0, "end_speed": 0.0, "limit_excess": 0.0, "metrics": {"tool_rms_mm": tool, "tool_peak_mm": tool,
+                             "fault_time": 0.0, "end_speed": 0.0, "end_range": 0.0, "run_on_fault": "none", "limit_excess": 0.0, "metrics": {"tool_rms_mm": tool, "tool_peak_mm": tool,
                                                             "jitter_peak_mm": jitter, "jitter_rms_mm": jitter,
                                                             "static_error_mm": 0.0, "rms_error": [0.0]}}
                             for c, (tool, jitter) in enumerate(cases)]}

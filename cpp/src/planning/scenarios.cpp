@@ -330,15 +330,42 @@ void summarize(RobustnessReport& r) {
 }  // namespace
 
 namespace {
-// How the run ended: the joints' largest speed over its last kEndWindow and their largest excursion
-// beyond a position limit, so that a report shows a joint left spinning or outside its range.
+// How the run ended: the joints' largest speed over its last kEndWindow, their largest range over
+// its last kEndRangeWindow and their largest excursion beyond a position limit, so that a report
+// shows a joint left spinning, swinging or outside its range.
+int end_cycles(const LoopLog& log, double window) {
+  return std::min(log.size, std::max(1, static_cast<int>(std::lround(window / log.period))));
+}
+
 void end_state(const LoopLog& log, const std::vector<JointLimits>& limits, CaseResult& r) {
-  const int window = std::min(log.size, std::max(1, static_cast<int>(std::lround(kEndWindow / log.period))));
+  const int window = end_cycles(log, kEndWindow), range_window = end_cycles(log, kEndRangeWindow);
   for (int j = 0; j < log.dof; ++j) {
     r.end_speed = std::max(r.end_speed, log.qd.col(j).segment(log.size - window, window).cwiseAbs().maxCoeff());
+    const auto end = log.q.col(j).segment(log.size - range_window, range_window);
+    r.end_range = std::max(r.end_range, end.maxCoeff() - end.minCoeff());
     const auto q = log.q.col(j).head(log.size);
     r.limit_excess = std::max({r.limit_excess, q.maxCoeff() - limits[j].q_max, limits[j].q_min - q.minCoeff()});
   }
+}
+}  // namespace
+
+namespace {
+int cycles(double time, const LoopOptions& o) { return static_cast<int>(std::lround(time / o.period)); }
+
+// The cycles a faulted run is given after its fault before its end state is judged: its brake's
+// delay (when it has one) and kFaultSettle, so that a fault late in a run does not end it before
+// the safe state has had time to stop the arm.
+int settle_cycles(const LoopOptions& o) {
+  return cycles((std::isfinite(o.safety.brake_delay) ? o.safety.brake_delay : 0.0) + kFaultSettle, o);
+}
+
+// The options with a log that has room for the run-on and a fault's settling at its end, as far as
+// the log's limits allow (a run at the limits is judged where its log ends).
+LoopOptions run_on_room(const LoopOptions& o, int dof) {
+  LoopOptions room = o;
+  room.steps = std::min(o.steps + cycles(kRunOn, o) + settle_cycles(o), kMaxLoopSteps);
+  if (LoopLog::bytes(dof, room.steps) > kMaxLogBytes) room.steps = o.steps;
+  return room;
 }
 }  // namespace
 
@@ -371,20 +398,27 @@ RobustnessReport evaluate_robustness(const RobotModel& model, const Trajectory& 
 #pragma omp parallel for schedule(dynamic)
   for (int i = 0; i < count; ++i) {
     try {
-      ControlLoop loop(worlds[i].model, moved[i] ? *moved[i] : reference, controller, worlds[i].options);
+      const LoopOptions& o = worlds[i].options;
+      ControlLoop loop(worlds[i].model, moved[i] ? *moved[i] : reference, controller, run_on_room(o, worlds[i].model.dof()));
       // The calling thread (OpenMP's thread 0) asks keep_going after each cycle; the others see its answer.
       const bool asks = keep_going && omp_get_thread_num() == 0;
-      loop.run(worlds[i].options.steps, [&] {
+      const std::function<bool()> going = [&] {
         if (asks && !stopped && !keep_going()) stopped = true;
         return !stopped.load();
-      });
+      };
+      loop.run(o.steps, going);
       if (stopped) continue;
       CaseResult& r = report.cases[i];
       r.perturbation = cases[i];
-      r.metrics = loop.evaluate(settle_band_mm, vibration_cutoff_hz);
+      r.metrics = loop.evaluate(settle_band_mm, vibration_cutoff_hz);  // of the run as configured
       r.faulted = loop.log().fault_cycle >= 0;
       r.first_fault = loop.log().first_fault;
-      r.fault_time = r.faulted ? loop.log().fault_cycle * worlds[i].options.period : -1.0;
+      r.fault_time = r.faulted ? loop.log().fault_cycle * o.period : -1.0;
+      loop.run(cycles(kRunOn, o), going);
+      const int fault_cycle = loop.log().fault_cycle;
+      if (fault_cycle >= 0) loop.run(std::max(0, fault_cycle + settle_cycles(o) - loop.log().size), going);
+      if (stopped) continue;
+      if (!r.faulted) r.run_on_fault = loop.log().first_fault;
       end_state(loop.log(), worlds[i].model.limits(), r);
     } catch (const std::exception& e) {  // exceptions must not leave an OpenMP region
       errors[i] = e.what();

@@ -8,7 +8,7 @@ import numpy.typing
 import os
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'RUN_ON', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class PlanWarning(UserWarning):
     """
     A plan came back, with something its user should know.
@@ -2044,15 +2044,20 @@ class CaseResult:
         ...
     def to_dict(self) -> dict:
         """
-        name, description, faulted, first_fault, fault_time, metrics, end_speed and limit_excess as a dict
+        name, description, faulted, first_fault, fault_time, metrics, end_speed, end_range, run_on_fault and limit_excess as a dict
         """
     @property
     def description(self) -> str:
         ...
     @property
+    def end_range(self) -> float:
+        """
+        largest peak-to-peak q of any joint over that run's last 0.5 s [rad]
+        """
+    @property
     def end_speed(self) -> float:
         """
-        largest |qd| of any joint over the run's last 0.1 s [rad/s]
+        largest |qd| of any joint over the last 0.1 s of the run left to itself: 6 s past its end, and a faulted one until its brake's delay and 1.5 s have passed [rad/s]
         """
     @property
     def fault_time(self) -> float:
@@ -2086,6 +2091,11 @@ class CaseResult:
     def perturbation(self) -> ScenarioPerturbation:
         """
         what was changed
+        """
+    @property
+    def run_on_fault(self) -> str:
+        """
+        a first fault in that run-on ('none' when none; not counted in faulted)
         """
 class RobustnessReport:
     """
@@ -2860,4 +2870,5 @@ def perturbations_to_yaml(cases: collections.abc.Sequence[ScenarioPerturbation])
     """
 MAX_DOF: int = 12
 METHODS: tuple = ('pso_nn', 'pid', 'pid_link', 'computed_torque', 'fnn', 'scurve', 'zvd', 'ei')
+RUN_ON: float = 6.0
 __version__: str = '0.1.0'

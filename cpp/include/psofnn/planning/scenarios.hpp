@@ -146,12 +146,26 @@ struct CaseResult {
   FaultCode first_fault = FaultCode::None; //!< the fault that did it
   double fault_time = -1.0;                //!< its time [s]; -1 when none
   Metrics metrics;                         //!< section 6 metrics of the whole run
-  double end_speed = 0.0;     //!< largest |qd| of any joint over the run's last kEndWindow [rad/s]
+  //! largest |qd| of any joint over the last kEndWindow of the run left to itself: kRunOn past its
+  //! configured end, and a faulted one until brake_delay + kFaultSettle after its fault [rad/s]
+  double end_speed = 0.0;
+  double end_range = 0.0;  //!< largest peak-to-peak q of any joint over that run's last kEndRangeWindow [rad]
+  FaultCode run_on_fault = FaultCode::None;  //!< a first fault in that run-on (not in `faulted`)
   double limit_excess = 0.0;  //!< largest excursion of any joint beyond its position limits [rad]; 0 inside
 };
 
 //! The end of a run whose end_speed is judged [s] (or the whole run when shorter).
 constexpr double kEndWindow = 0.1;
+//! The end of a run whose end_range is judged [s]: a joint that keeps swinging or turning shows a
+//! range there, one that merely chatters a small one.
+constexpr double kEndRangeWindow = 0.5;
+//! How long a run goes on past its configured end before its end state is judged [s]: time for the
+//! hold's motion check (hold_motion_time 2 s) to see an oscillation that outlasts the run, and for
+//! its brake (brake_delay 2 s) and kFaultSettle. The metrics stay those of the configured run.
+constexpr double kRunOn = 6.0;
+//! How long a faulted run is given after its brake's delay before its end state is judged [s]:
+//! the safe state's goal of rest within 1.5 s (docs/safety.md).
+constexpr double kFaultSettle = 1.5;
 
 //! Mean and worst over the cases of the scalar tool metrics.
 struct RobustnessSummary {
