@@ -27,7 +27,7 @@ ctest: cpp
 # On $(JOBS) workers, one test module per worker (module fixtures are built once); then the tests
 # marked serial, alone.
 PYTEST := PSOFNN_RT=$(abspath $(BUILD))/cpp/apps/psofnn_rt $(PY) -m pytest
-pytest: cpp python $(VENV)/.ray
+pytest: cpp python $(VENV)/.ray $(VENV)/.mujoco
 	$(PYTEST) -n $(JOBS) --dist loadscope -m "not serial"
 	$(PYTEST) -m serial
 
@@ -54,6 +54,11 @@ $(VENV)/.deps: .stamps/apt pyproject.toml Makefile
 # It has no wheel for every Python; without it only the Ray tests are skipped.
 $(VENV)/.ray: $(VENV)/.deps
 	$(PY) -m pip install -q 'ray>=2.52' || echo "warning: Ray could not be installed; tests/python/test_ray.py will be skipped"
+	touch $@
+
+# MuJoCo (the [mujoco] extra) only for the tests of psofnn.mujoco_plant; without it they are skipped.
+$(VENV)/.mujoco: $(VENV)/.deps
+	$(PY) -m pip install -q 'mujoco>=4.1' || echo "warning: MuJoCo could not be installed; tests/python/test_mujoco_plant.py will be skipped"
 	touch $@
 
 # The venv's psofnn is the repaired wheel, the one users install.

@@ -4,6 +4,8 @@
 #include <pybind11/stl.h>
 
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "enum_binding.hpp"
 #include "expose.hpp"
@@ -11,9 +13,11 @@
 #include "numpy.hpp"
 #include "options_binding.hpp"
 #include "results_binding.hpp"
+#include "psofnn/control/recorded_run.hpp"
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
+#include "python_hardware.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
 
@@ -333,6 +337,15 @@ void expose_controllers(py::module_& m) {
                              "Copies of the live networks: one coupled network, or one per joint.");
 }
 
+// A recorded run's array as rows; a ValueError names it unless it is 2-D.
+LoopLog::Rows recorded_rows(const DoubleArray& a, const char* name) {
+  if (a.ndim() != 2) {
+    throw InvalidInputError(std::string("recorded run: ") + name + ": must be a 2-D array (cycles x joints), got " +
+                            std::to_string(a.ndim()) + " dimension(s)");
+  }
+  return rows_of(a);
+}
+
 void expose_log(py::module_& m) {
   expose_enum(m, "FaultCode", "Faults the loop detects (bits of LoopLog.faults).", kFaultCodeNames);
 
@@ -388,6 +401,27 @@ void expose_log(py::module_& m) {
           "A log read back from such a CSV file, streamed (period from t; first fault from the faults column). "
           "A last row cut short while the file was written (the writer was killed) is an error, or, with "
           "drop_partial, left out with a UserWarning saying so.")
+      .def_static(
+          "from_arrays",
+          [](const PyRobot& robot, const DoubleArray& q_ref, const DoubleArray& q, const DoubleArray& qd,
+             const DoubleArray& tau, double period, const std::optional<DoubleArray>& qd_ref,
+             const std::optional<DoubleArray>& theta) {
+            RecordedRun run;
+            run.period = period;
+            run.q_ref = recorded_rows(q_ref, "q_ref");
+            run.q = recorded_rows(q, "q");
+            run.qd = recorded_rows(qd, "qd");
+            run.tau = recorded_rows(tau, "tau");
+            if (qd_ref) run.qd_ref = recorded_rows(*qd_ref, "qd_ref");
+            if (theta) run.theta = recorded_rows(*theta, "theta");
+            return make_log(robot.model(), run);
+          },
+          py::arg("robot"), py::arg("q_ref"), py::arg("q"), py::arg("qd"), py::arg("tau"), py::arg("period"),
+          py::arg("qd_ref") = py::none(), py::arg("theta") = py::none(),
+          "A log of a run recorded elsewhere (another simulator, a robot), so that psofnn.evaluate gives its "
+          "metrics: arrays of shape (cycles, dof), row k at t = k period [s]; qd_ref and theta default to zeros. "
+          "The tool point and link origins come from the robot's kinematics at q. A wrong shape or a value "
+          "that is not finite is a ValueError naming the array.")
       .def("__repr__", [](const LoopLog& l) {
     return "<psofnn.LoopLog dof=" + std::to_string(l.dof) + " size=" + std::to_string(l.size) + "/" +
            std::to_string(l.capacity()) + " period=" + format_value(l.period) + " s first_fault=" +
@@ -403,33 +437,61 @@ void expose_log(py::module_& m) {
         "Every docs/design.md §6 metric of a log (lengths in mm, times in s).");
 }
 
+// What a Python hardware object raised in the last call, raised now.
+void raise_hardware_error(ControlLoop& loop) {
+  if (auto* python = dynamic_cast<PythonHardware*>(&loop.hardware())) python->raise_pending();
+}
+
 void expose_loop(py::module_& m) {
   expose_enum(m, "LoopStatus", "Outcome of ControlLoop.step().", kLoopStatusNames);
 
   py::class_<ControlLoop>(m, "ControlLoop", R"doc(
 Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
 
-ControlLoop(robot, reference, controller, **options): options are the loop keys of a config file
-(period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain dicts/lists.
+ControlLoop(robot, reference, controller, hardware=None, **options): options are the loop keys of a
+config file (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain
+dicts/lists. hardware: None for the simulated world of those options, or a Python object with
+reset(q_start) -> (q, theta), read(t) -> (q, theta), write(t, period, tau, brake) and
+state() -> (q, qd, theta), which the loop's speed filter and safety supervisor then stand in front
+of (its plant, sensor noise, faults and disturbances options are not used; sensors.velocity_cutoff_hz
+and sensors.quantization are). What it raises stops the loop in its safe state and is raised from
+the call that ran the cycle.
 )doc")
       .def(py::init([](const PyRobot& robot, const Trajectory& reference, const Controller& controller,
-                       const py::kwargs& options) {
-             return std::make_unique<ControlLoop>(robot.model(), reference, controller,
-                                                  options_from_dict(options, robot.model().dof()));
+                       const py::object& hardware, const py::kwargs& options) {
+             const LoopOptions o = options_from_dict(options, robot.model().dof());
+             if (hardware.is_none()) return std::make_unique<ControlLoop>(robot.model(), reference, controller, o);
+             auto loop = std::make_unique<ControlLoop>(robot.model(), reference, controller, o,
+                                                       std::make_unique<PythonHardware>(hardware, robot.model()));
+             raise_hardware_error(*loop);
+             return loop;
            }),
-           py::arg("robot"), py::arg("reference"), py::arg("controller"))
+           py::arg("robot"), py::arg("reference"), py::arg("controller"), py::kw_only(),
+           py::arg("hardware") = py::none())
       .def_static("from_yaml", &loop_from_yaml, py::arg("source"),
                   "A loop from a config file path or YAML text (relative robot paths from its folder).")
-      .def("step", &ControlLoop::step)
+      .def("step",
+           [](ControlLoop& loop) {
+             const LoopStatus status = loop.step();
+             raise_hardware_error(loop);
+             return status;
+           },
+           "One cycle; its status. What a Python hardware object raised in it is raised here (the loop has "
+           "halted in its safe state).")
       .def("run",
            [](ControlLoop& loop, std::optional<int> steps) -> const LoopLog& {
              run_interruptible(loop, steps ? *steps : loop.options().steps - loop.log().size);
+             raise_hardware_error(loop);
              return loop.log();
            },
            py::arg("steps") = py::none(), py::return_value_policy::reference_internal,
            "Runs up to `steps` cycles (default: until the log is full) and returns the log. Ctrl-C stops it\n"
            "between two cycles (KeyboardInterrupt; the log keeps the cycles run).")
-      .def("reset", &ControlLoop::reset)
+      .def("reset",
+           [](ControlLoop& loop) {
+             loop.reset();
+             raise_hardware_error(loop);
+           })
       .def_property_readonly("log", &ControlLoop::log, py::return_value_policy::reference_internal)
       .def("evaluate",
            [](ControlLoop& loop, double band, double cutoff) { return Metrics(loop.evaluate(band, cutoff)); },

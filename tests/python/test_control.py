@@ -363,3 +363,27 @@ def test_returned_arrays_have_the_documented_dtypes(robot):
         array = getattr(log, name)
         assert array.dtype == np.float64 and array.flags["C_CONTIGUOUS"], name
     assert log.faults.dtype == np.int32
+
+
+def test_log_from_arrays_is_the_loops_log_and_names_a_bad_array(control_config, robot, assert_same_log):
+    loop = pf.ControlLoop.from_yaml(str(control_config("paper3_pid")))
+    log = loop.run()
+    assert log.fault_cycle < 0
+    back = pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd, log.tau, log.period,
+                                  qd_ref=log.qd_ref, theta=log.theta)
+    assert_same_log(back, log)
+    ours, theirs = (pf.evaluate(x, robot, loop.hold_start).to_dict() for x in (back, log))
+    for key, value in theirs.items():
+        np.testing.assert_array_equal(ours[key], value, err_msg=key)
+    bare = pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd, log.tau, log.period)
+    assert not bare.theta.any() and not bare.qd_ref.any()
+    with pytest.raises(ValueError, match=r"recorded run: qd: must be a 2-D array \(cycles x joints\), got 1"):
+        pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd[:, 0], log.tau, log.period)
+    with pytest.raises(ValueError, match=f"recorded run: tau: must be {log.size} x 3"):
+        pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd, log.tau[:, :2], log.period)
+    tau = log.tau.copy()
+    tau[7, 2] = math.nan
+    with pytest.raises(ValueError, match=r"recorded run: tau\[7, 2\]: must be finite, got nan"):
+        pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd, tau, log.period)
+    with pytest.raises(ValueError, match="recorded run: period: must be finite and > 0, got -0.001"):
+        pf.LoopLog.from_arrays(robot, log.q_ref, log.q, log.qd, log.tau, -0.001)

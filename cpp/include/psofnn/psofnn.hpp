@@ -35,6 +35,7 @@
 #include "psofnn/control/log.hpp"
 #include "psofnn/control/metrics.hpp"
 #include "psofnn/control/plant.hpp"
+#include "psofnn/control/recorded_run.hpp"
 #include "psofnn/control/safety_supervisor.hpp"
 #include "psofnn/control/sensors.hpp"
 #include "psofnn/control/simulated_world.hpp"

@@ -1585,6 +1585,11 @@ class LoopLog:
     The loop's record, one row per cycle, as numpy views.
     """
     @staticmethod
+    def from_arrays(robot: Robot, q_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], period: typing.SupportsFloat | typing.SupportsIndex, qd_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> LoopLog:
+        """
+        A log of a run recorded elsewhere (another simulator, a robot), so that psofnn.evaluate gives its metrics: arrays of shape (cycles, dof), row k at t = k period [s]; qd_ref and theta default to zeros. The tool point and link origins come from the robot's kinematics at q. A wrong shape or a value that is not finite is a ValueError naming the array.
+        """
+    @staticmethod
     def from_csv(path: str | os.PathLike | str | bytes, drop_partial: bool = False) -> LoopLog:
         """
         A log read back from such a CSV file, streamed (period from t; first fault from the faults column). A last row cut short while the file was written (the writer was killed) is an error, or, with drop_partial, left out with a UserWarning saying so.
@@ -1705,15 +1710,21 @@ class ControlLoop:
     """
     Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
     
-    ControlLoop(robot, reference, controller, **options): options are the loop keys of a config file
-    (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain dicts/lists.
+    ControlLoop(robot, reference, controller, hardware=None, **options): options are the loop keys of a
+    config file (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain
+    dicts/lists. hardware: None for the simulated world of those options, or a Python object with
+    reset(q_start) -> (q, theta), read(t) -> (q, theta), write(t, period, tau, brake) and
+    state() -> (q, qd, theta), which the loop's speed filter and safety supervisor then stand in front
+    of (its plant, sensor noise, faults and disturbances options are not used; sensors.velocity_cutoff_hz
+    and sensors.quantization are). What it raises stops the loop in its safe state and is raised from
+    the call that ran the cycle.
     """
     @staticmethod
     def from_yaml(source: typing.Any) -> ControlLoop:
         """
         A loop from a config file path or YAML text (relative robot paths from its folder).
         """
-    def __init__(self, robot: Robot, reference: Trajectory, controller: Controller, **kwargs) -> None:
+    def __init__(self, robot: Robot, reference: Trajectory, controller: Controller, *, hardware: typing.Any = None, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -1729,7 +1740,9 @@ class ControlLoop:
         between two cycles (KeyboardInterrupt; the log keeps the cycles run).
         """
     def step(self) -> LoopStatus:
-        ...
+        """
+        One cycle; its status. What a Python hardware object raised in it is raised here (the loop has halted in its safe state).
+        """
     @property
     def controller(self) -> Controller:
         ...

@@ -1,0 +1,102 @@
+"""A robot written in Python behind ControlLoop's hardware boundary: the same cycle, speed filter and
+safety supervisor as around the simulated world, and what the object gets wrong stops the loop safely."""
+import math
+
+import numpy as np
+import pytest
+
+import psofnn as pf
+
+Q0, QF = [0.0, 0.3, -0.6], [0.8, -0.2, 0.4]
+
+
+class PlantRobot:
+    """psofnn's own simulated arm driven from Python; its link encoder on `nan_joint` reads NaN from
+    `nan_from` [s]."""
+
+    def __init__(self, robot, nan_joint=None, nan_from=math.inf):
+        self.plant, self.nan_joint, self.nan_from = pf.Plant(robot), nan_joint, nan_from
+
+    def reset(self, q_start):
+        self.plant.reset(q_start)
+        return self.plant.q, self.plant.theta
+
+    def read(self, t):
+        q = self.plant.q
+        if t >= self.nan_from - 1e-12:
+            q[self.nan_joint] = math.nan
+        return q, self.plant.theta
+
+    def write(self, t, period, tau, brake):
+        for j in np.flatnonzero(brake):
+            self.plant.engage_brake(int(j))
+        self.plant.advance(tau, period)
+
+    def state(self):
+        return self.plant.q, self.plant.qd, self.plant.theta
+
+
+def _loop(robot, hardware=None, **options):
+    return pf.ControlLoop(robot, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(robot, kp=40, kd=1), hardware=hardware,
+                          period=1e-3, steps=4000, **options)
+
+
+def test_a_python_robot_runs_the_loops_cycle_bit_for_bit(robot, assert_same_log):
+    assert_same_log(_loop(robot, PlantRobot(robot)).run(), _loop(robot).run())
+
+
+def test_a_failed_encoder_of_a_python_robot_is_held_as_in_the_simulated_world(robot, assert_same_log):
+    nan = [{"type": "sensor_nan", "encoder": "link", "joint": 1, "start": 0.8}]
+    python = _loop(robot, PlantRobot(robot, nan_joint=1, nan_from=0.8)).run()
+    assert python.first_fault == pf.FaultCode.SENSOR_NAN
+    assert_same_log(python, _loop(robot, faults=nan).run())
+
+
+class Raising(PlantRobot):
+    def __init__(self, robot, method, after):
+        super().__init__(robot)
+        self.method, self.after = method, after
+
+    def read(self, t):
+        if self.method == "read" and t >= self.after:
+            raise ConnectionError("encoder bus lost")
+        if self.method == "shape" and t >= self.after:
+            return self.plant.q[:2], self.plant.theta
+        return super().read(t)
+
+    def write(self, t, period, tau, brake):
+        if self.method == "write" and t >= self.after:
+            raise ConnectionError("drive bus lost")
+        super().write(t, period, tau, brake)
+
+
+@pytest.mark.parametrize("method, error, match", [
+    ("read", ConnectionError, "encoder bus lost"),
+    ("write", ConnectionError, "drive bus lost"),
+    ("shape", ValueError, r"hardware.read: q: must be 3 values, got shape \(2\)")])
+def test_what_a_python_robot_gets_wrong_halts_the_loop_and_is_raised(robot, method, error, match):
+    loop = _loop(robot, Raising(robot, method, after=0.5))
+    with pytest.raises(error, match=match):
+        loop.run()
+    log = loop.log
+    assert loop.halted and loop.in_safe_state
+    assert abs(log.fault_cycle * log.period - 0.5) < 1e-9
+    expected = pf.FaultCode.PLANT_DIVERGED if method == "write" else pf.FaultCode.SENSOR_MISSING
+    assert log.first_fault == expected
+    loop.run(10)  # halted: nothing more is read or written, and nothing more is raised
+    assert loop.halted
+
+
+def test_a_python_robot_must_have_the_four_methods(robot):
+    class NoState:
+        def reset(self, q_start):
+            return q_start, q_start
+
+        def read(self, t):
+            return None, None
+
+        def write(self, t, period, tau, brake):
+            pass
+
+    with pytest.raises(ValueError, match=r"hardware: must have a method state\(\)"):
+        _loop(robot, NoState())
