@@ -442,6 +442,69 @@ void raise_hardware_error(ControlLoop& loop) {
   if (auto* python = dynamic_cast<PythonHardware*>(&loop.hardware())) python->raise_pending();
 }
 
+// The loop's speed estimator on its own, for a loop written in Python: the previous reading stands
+// in for a value that is not usable, as the supervisor's last valid values do in the loop.
+struct PyEncoderFilter {
+  EncoderFilter filter;
+  EncoderSample sample;
+};
+
+// One side's encoder values into the sample: None, nothing arrived (the value slot keeps `held`);
+// else dof values (NaN kept).
+void sample_side(const std::optional<DoubleArray>& values, int n, const char* name, const VectorJ& held, VectorJ& out,
+                 JointFlags& arrived) {
+  arrived.setConstant(values.has_value());
+  if (!values) {
+    out = held;
+    return;
+  }
+  if (values->ndim() != 1 || values->shape(0) != n) {
+    throw InvalidInputError(std::string("EncoderFilter.read: ") + name + ": must be " + std::to_string(n) + " values");
+  }
+  out = Eigen::Map<const Eigen::VectorXd>(values->data(), n);
+}
+
+void expose_encoder_filter(py::module_& m) {
+  py::class_<PyEncoderFilter>(m, "EncoderFilter", R"doc(
+The loop's encoder filter on its own: each cycle's link and motor encoder values become usable
+values (a NaN or missing one holds the previous reading's, flagged), repetition counts and speed
+estimates (low-passed differences at velocity_cutoff_hz), exactly as ControlLoop makes them.
+)doc")
+      .def(py::init([](const PyRobot& robot, double velocity_cutoff_hz, double period) {
+             const int n = robot.model().dof();
+             return PyEncoderFilter{EncoderFilter(robot.model().springs().flexible, velocity_cutoff_hz, period),
+                                    EncoderSample(n)};
+           }),
+           py::arg("robot"), py::arg("velocity_cutoff_hz") = 200.0, py::arg("period") = 1e-3)
+      .def("reset",
+           [](PyEncoderFilter& f, const DoubleArray& q, const DoubleArray& theta) {
+             const int n = static_cast<int>(f.sample.q.size());
+             f.filter.reset(joint_vector(q, n, "q"), joint_vector(theta, n, "theta"));
+           },
+           py::arg("q"), py::arg("theta"), "Starts afresh at link angles q and motor angles theta [rad], at rest.")
+      .def("read",
+           [](PyEncoderFilter& f, const std::optional<DoubleArray>& q, const std::optional<DoubleArray>& theta) {
+             const int n = static_cast<int>(f.sample.q.size());
+             const Measurement previous = f.filter.reading.measured;
+             sample_side(q, n, "q", previous.q, f.sample.q, f.sample.link_arrived);
+             sample_side(theta, n, "theta", previous.theta, f.sample.theta, f.sample.motor_arrived);
+             const std::int32_t faults = f.filter.read(f.sample, previous);
+             const EncoderReading& r = f.filter.reading;
+             return py::dict(py::arg("q") = to_array(r.measured.q), py::arg("qd") = to_array(r.measured.qd),
+                             py::arg("theta") = to_array(r.measured.theta),
+                             py::arg("thetad") = to_array(r.measured.thetad), py::arg("faults") = faults,
+                             py::arg("link_ok") = Eigen::Matrix<bool, Eigen::Dynamic, 1>(r.link_ok),
+                             py::arg("motor_ok") = Eigen::Matrix<bool, Eigen::Dynamic, 1>(r.motor_ok));
+           },
+           py::arg("q"), py::arg("theta") = py::none(),
+           "One cycle: q and theta [rad] (dof values each, NaN for a failed value, None when nothing arrived; a "
+           "rigid joint's theta is not read). Returns a dict: q, qd, theta, thetad (usable values [rad] and speed "
+           "estimates [rad/s]), faults (FaultCode bits: sensor_nan, sensor_missing), link_ok, motor_ok.")
+      .def("__repr__", [](const PyEncoderFilter& f) {
+        return "<psofnn.EncoderFilter dof=" + std::to_string(f.sample.q.size()) + ">";
+      });
+}
+
 void expose_loop(py::module_& m) {
   expose_enum(m, "LoopStatus", "Outcome of ControlLoop.step().", kLoopStatusNames);
 
@@ -599,6 +662,7 @@ void expose_control(py::module_& m) {
   expose_plant(m);
   expose_controllers(m);
   expose_log(m);
+  expose_encoder_filter(m);
   expose_loop(m);
 }
 

@@ -11,7 +11,7 @@ from ._core import (  # noqa: F401
 from ._core import (  # noqa: F401
     Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
     FaultCode, evaluate, LoopOptions, PlantOptions, SensorOptions, DisturbanceOptions, SafetyOptions,
-    PidOptions, ComputedTorqueOptions, FnnControllerOptions, FnnNetworkOptions, Metrics,
+    PidOptions, ComputedTorqueOptions, FnnControllerOptions, FnnNetworkOptions, Metrics, EncoderFilter,
 )
 from ._core import (  # noqa: F401
     FuzzyNeuralNetwork, LearningRule, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
@@ -19,6 +19,7 @@ from ._core import (  # noqa: F401
 from .pso import TqdmProgress  # noqa: F401
 from ._core import (  # noqa: F401
     Planner, PlannerOptions, Plan, CostWeights, CostBreakdown, RobustnessReport, RobustnessSummary, CaseResult,
+    RUN_ON,
 )
 from ._core import (  # noqa: F401
     Move, ScenarioFamily, ScenarioPerturbation, held_out_cases, held_out_moves, load_perturbations,
@@ -35,11 +36,11 @@ __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTraje
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
             "LoopStatus", "LoopLog", "FaultCode", "evaluate", "LoopOptions", "PlantOptions", "SensorOptions",
             "DisturbanceOptions", "SafetyOptions", "PidOptions", "ComputedTorqueOptions", "FnnControllerOptions",
-            "FnnNetworkOptions", "Metrics"]
+            "FnnNetworkOptions", "Metrics", "EncoderFilter"]
 __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
 __all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "CostBreakdown", "RobustnessReport",
-            "RobustnessSummary", "CaseResult", "PAPER3_MOVE", "METHODS", "plan_move"]
+            "RobustnessSummary", "CaseResult", "RUN_ON", "PAPER3_MOVE", "METHODS", "plan_move"]
 __all__ += ["Move", "ScenarioFamily", "ScenarioPerturbation", "held_out_cases", "held_out_moves",
             "load_perturbations", "parse_perturbations", "perturbations_to_yaml"]
 __all__ += ["run_cells", "sweep"]

@@ -100,3 +100,31 @@ def test_a_python_robot_must_have_the_four_methods(robot):
 
     with pytest.raises(ValueError, match=r"hardware: must have a method state\(\)"):
         _loop(robot, NoState())
+
+
+def test_the_encoder_filter_on_its_own_is_the_documented_filter(robot):
+    """Low-passed differences of consecutive values, bit for bit; a failed value holds the last reading's."""
+    ours = pf.EncoderFilter(robot, velocity_cutoff_hz=200.0, period=1e-3)
+    a = 1.0 - math.exp(-2.0 * math.pi * 200.0 * 1e-3)
+    rng = np.random.default_rng(5)
+    q, theta = np.array(Q0), np.array(Q0) + 0.01
+    ours.reset(q, theta)
+    speed, previous = np.zeros(3), None
+    for k in range(200):
+        q = q + rng.normal(0.0, 1e-4, 3)
+        reading = ours.read(q, theta)
+        speed = np.zeros(3) if previous is None else speed + a * ((q - previous) / 1e-3 - speed)
+        previous = q
+        np.testing.assert_array_equal(reading["qd"], speed)
+        assert reading["faults"] == 0 and reading["link_ok"].all() and reading["motor_ok"].all()
+    failed = q.copy()
+    failed[2] = math.nan
+    reading = ours.read(failed, theta)
+    assert reading["faults"] == int(pf.FaultCode.SENSOR_NAN) and not reading["link_ok"][2]
+    assert reading["q"][2] == q[2] and reading["qd"][2] == 0.0
+    missing = ours.read(None, None)
+    assert missing["faults"] == int(pf.FaultCode.SENSOR_MISSING) and not missing["motor_ok"].any()
+    with pytest.raises(ValueError, match="EncoderFilter.read: q: must be 3 values"):
+        ours.read(q[:2], theta)
+    with pytest.raises(ValueError, match="velocity_cutoff_hz: must be finite and > 0, got -1"):
+        pf.EncoderFilter(robot, velocity_cutoff_hz=-1.0)

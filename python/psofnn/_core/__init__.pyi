@@ -8,7 +8,7 @@ import numpy.typing
 import os
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'RUN_ON', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'EncoderFilter', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'RUN_ON', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
 class PlanWarning(UserWarning):
     """
     A plan came back, with something its user should know.
@@ -1650,6 +1650,24 @@ class LoopLog:
     @property
     def tool(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         ...
+class EncoderFilter:
+    """
+    The loop's encoder filter on its own: each cycle's link and motor encoder values become usable
+    values (a NaN or missing one holds the previous reading's, flagged), repetition counts and speed
+    estimates (low-passed differences at velocity_cutoff_hz), exactly as ControlLoop makes them.
+    """
+    def __init__(self, robot: Robot, velocity_cutoff_hz: typing.SupportsFloat | typing.SupportsIndex = 200.0, period: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def read(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None, theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> dict:
+        """
+        One cycle: q and theta [rad] (dof values each, NaN for a failed value, None when nothing arrived; a rigid joint's theta is not read). Returns a dict: q, qd, theta, thetad (usable values [rad] and speed estimates [rad/s]), faults (FaultCode bits: sensor_nan, sensor_missing), link_ok, motor_ok.
+        """
+    def reset(self, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Starts afresh at link angles q and motor angles theta [rad], at rest.
+        """
 class LoopStatus:
     """
     Outcome of ControlLoop.step().
