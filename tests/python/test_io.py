@@ -4,6 +4,7 @@ import pathlib
 import re
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -206,8 +207,37 @@ def test_from_urdf_overlays_as_the_robot_file_does(iiwa):
         pf.Robot.from_urdf(IIWA.with_name("iiwa14_like.urdf"), "iiwa_link_0", "tool_point", stifness=1.0)
 
 
-def test_a_urdf_arm_plan_saves_loads_and_runs_bit_for_bit_in_psofnn_rt(tmp_path, iiwa, psofnn_rt, assert_same_log):
-    plan = pf.Planner(iiwa, method="pid", particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
+#: The URDF arms every pipeline test runs on: the iiwa-like test arm (a branch its import leaves out)
+#: and the KUKA LBR iiwa URDF that PyBullet ships; per arm its robot file, the URDF's chain and the
+#: warning its import gives.
+URDF_ARMS = {
+    "iiwa14_like": (IIWA, ("iiwa14_like.urdf", "iiwa_link_0", "tool_point"), "finger_left"),
+    "kuka_lbr_iiwa": (IIWA.with_name("kuka_lbr_iiwa_flex.yaml"), ("kuka_lbr_iiwa.urdf", "lbr_iiwa_link_0",
+                                                                  "lbr_iiwa_link_7"), None),
+}
+
+
+def _loaded(path, warning):
+    """A robot file (or URDF) loaded, with the ModelWarning its URDF's branches give, or none."""
+    if warning is None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return path() if callable(path) else pf.Robot.from_yaml(path)
+    with pytest.warns(pf.ModelWarning, match=warning):
+        return path() if callable(path) else pf.Robot.from_yaml(path)
+
+
+@pytest.fixture(scope="module", params=sorted(URDF_ARMS))
+def urdf_arm(request):
+    """(name, the flexible arm of its robot file, its bare URDF chain, the URDF's branch warning)."""
+    path, (urdf, base, tip), warning = URDF_ARMS[request.param]
+    bare = lambda: pf.Robot.from_urdf(IIWA.with_name(urdf), base, tip)  # noqa: E731
+    return request.param, _loaded(path, warning), bare, warning
+
+
+def test_a_urdf_arm_plan_saves_loads_and_runs_bit_for_bit_in_psofnn_rt(tmp_path, urdf_arm, psofnn_rt, assert_same_log):
+    _, arm, _, _ = urdf_arm
+    plan = pf.Planner(arm, method="pid", particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
     path = tmp_path / "plan.yaml"
     plan.save(path)
     loaded = pf.Plan.load(path)
@@ -216,17 +246,17 @@ def test_a_urdf_arm_plan_saves_loads_and_runs_bit_for_bit_in_psofnn_rt(tmp_path,
     done = subprocess.run([str(psofnn_rt), str(path), "--csv", str(csv)], capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr
     python_log = pf.ControlLoop.from_yaml(path).run()
+    assert python_log.first_fault == pf.FaultCode.NONE
     assert_same_log(pf.LoopLog.from_csv(csv), python_log)
     assert_same_log(loaded.simulate(), python_log)
 
 
 @pytest.mark.parametrize("method", ["scurve", "zvd"])
-def test_the_limited_references_plan_on_a_urdf_arm_with_the_overlay_limits(iiwa, method):
-    plan = pf.Planner(iiwa, method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
+def test_the_limited_references_plan_on_a_urdf_arm_with_the_overlay_limits(urdf_arm, method):
+    _, arm, bare, warning = urdf_arm
+    plan = pf.Planner(arm, method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
     assert plan.simulate().first_fault == pf.FaultCode.NONE
     # Without the overlay the URDF arm cannot have these references: an S-curve needs acceleration
     # and jerk limits, a ZVD shaper a flexible joint's mode.
-    with pytest.warns(pf.ModelWarning, match="finger_left"):
-        bare = pf.Robot.from_urdf(IIWA.with_name("iiwa14_like.urdf"), "iiwa_link_0", "tool_point")
     with pytest.raises(ValueError, match="qdd_max|jerk_max|no flexible joint"):
-        pf.Planner(bare, method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)
+        pf.Planner(_loaded(bare, warning), method=method, particles=2, iterations=1, threads=1).plan(**IIWA_MOVE)

@@ -12,12 +12,17 @@ import psofnn as pf
 mujoco = pytest.importorskip("mujoco")
 from psofnn.mujoco_plant import MujocoRobot, mjcf  # noqa: E402  (needs MuJoCo)
 
-STARTS = {"paper3": [0.0, 0.3, -0.6], "arm7_flex": [0.0, 0.5, 0.0, -1.0, 0.0, 0.6, 0.0]}
+STARTS = {"paper3": [0.0, 0.3, -0.6], "arm7_flex": [0.0, 0.5, 0.0, -1.0, 0.0, 0.6, 0.0],
+          "kuka_lbr_iiwa_flex": [0.0, 0.5, 0.0, -1.0, 0.0, 0.6, 0.0]}
 
 
 @pytest.fixture(scope="module", params=sorted(STARTS))
-def arm(request):
-    return request.param, getattr(pf.robots, request.param)()
+def arm(request, test_data):
+    """The presets (DH rows) and the KUKA iiwa URDF made flexible by its robot file (joint frames)."""
+    name = request.param
+    if hasattr(pf.robots, name):
+        return name, getattr(pf.robots, name)()
+    return name, pf.Robot.from_yaml(test_data / "urdf" / f"{name}.yaml")
 
 
 def test_mass_matrix_and_bias_forces_agree_with_psofnn(arm):
@@ -81,8 +86,8 @@ def _loops(control_config, name, hardware, **extra):
     return robot, inside, outside
 
 
-def test_a_loop_closed_around_mujoco_gives_the_same_run(arm, control_config):
-    name, _ = arm
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_a_loop_closed_around_mujoco_gives_the_same_run(name, control_config):
     robot, inside, outside = _loops(control_config, name, lambda robot, payload: MujocoRobot(robot, payload=payload))
     a, b = outside.run(), inside.run()
     assert a.first_fault == b.first_fault == pf.FaultCode.NONE
@@ -103,8 +108,8 @@ class _FailingLinkEncoder(MujocoRobot):
         return q, theta
 
 
-def test_a_fault_is_held_on_mujoco_by_the_same_supervisor(arm, control_config):
-    name, _ = arm
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_a_fault_is_held_on_mujoco_by_the_same_supervisor(name, control_config):
     nan = [{"type": "sensor_nan", "encoder": "link", "joint": 1, "start": 0.5}]
     robot, inside, outside = _loops(control_config, name, lambda robot, payload: _FailingLinkEncoder(robot, payload),
                                     faults=nan)

@@ -44,11 +44,11 @@ def test_the_tool_is_compared_with_the_reference_of_the_tool_point_not_of_the_fl
     assert np.linalg.norm(run["tool_ref"][0] - run["links"][0, -1]) == pytest.approx(0.107)
 
 
-def test_a_urdf_arm_is_compared_at_its_tool_point():
-    with pytest.warns(pf.ModelWarning, match="finger_left"):
-        robot = pf.Robot.from_yaml(ROOT / "tests" / "data" / "urdf" / "iiwa14_like_flex.yaml")
+@pytest.mark.parametrize("name, offset", [("iiwa14_like_flex", 0.145), ("kuka_lbr_iiwa_flex", 0.1)])
+def test_a_urdf_arm_is_compared_at_its_tool_point(name, offset, recwarn):
+    robot = pf.Robot.from_yaml(ROOT / "tests" / "data" / "urdf" / f"{name}.yaml")  # the iiwa-like arm warns of its branch
     move = {"q_start": (0.0,) * 7, "q_goal": (0.3, -0.2, 0.25, 0.3, -0.2, 0.3, 0.2), "duration": 1.0, "hold": 0.2}
     plan = pf.Planner(robot, method="pid", particles=2, iterations=1, threads=1).plan(**move)
     run = show._run(plan)
     assert np.linalg.norm(run["tool"][0] - run["tool_ref"][0]) < 1e-9
-    assert np.linalg.norm(run["tool_ref"][0] - run["links"][0, -1]) == pytest.approx(0.145)
+    assert np.linalg.norm(run["tool_ref"][0] - run["links"][0, -1]) == pytest.approx(offset)
