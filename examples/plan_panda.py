@@ -1,7 +1,8 @@
-"""A URDF arm end to end: the Panda-like arm of examples/panda (a URDF, and a robot file that makes its
-joints elastic and gives the acceleration and jerk limits the URDF lacks), planned with PSO-NN and
-three baselines on a small budget, the PSO-NN plan saved, shown and run in psofnn_rt, whose log is the
-Python loop's bit for bit. The budget is far too small to compare the methods: it shows the pipeline."""
+"""A URDF arm end to end: the Franka Emika Panda of examples/panda (the URDF PyBullet ships, and a
+robot file that makes its joints elastic and gives the acceleration and jerk limits the URDF lacks),
+planned with PSO-NN and three baselines on a small budget, the PSO-NN plan saved, shown and run in
+psofnn_rt, whose log is the Python loop's bit for bit. The budget is far too small to compare the
+methods: it shows the pipeline."""
 import pathlib
 import shutil
 import subprocess

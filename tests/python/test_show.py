@@ -44,10 +44,13 @@ def test_the_tool_is_compared_with_the_reference_of_the_tool_point_not_of_the_fl
     assert np.linalg.norm(run["tool_ref"][0] - run["links"][0, -1]) == pytest.approx(0.107)
 
 
-@pytest.mark.parametrize("name, offset", [("iiwa14_like_flex", 0.145), ("kuka_lbr_iiwa_flex", 0.1)])
-def test_a_urdf_arm_is_compared_at_its_tool_point(name, offset, recwarn):
-    robot = pf.Robot.from_yaml(ROOT / "tests" / "data" / "urdf" / f"{name}.yaml")  # the iiwa-like arm warns of its branch
-    move = {"q_start": (0.0,) * 7, "q_goal": (0.3, -0.2, 0.25, 0.3, -0.2, 0.3, 0.2), "duration": 1.0, "hold": 0.2}
+@pytest.mark.parametrize("path, offset", [("tests/data/urdf/iiwa14_like_flex.yaml", 0.145),
+                                          ("tests/data/urdf/kuka_lbr_iiwa_flex.yaml", 0.1),
+                                          ("examples/panda/panda_flex.yaml", 0.212)])
+def test_a_urdf_arm_is_compared_at_its_tool_point(path, offset, recwarn):
+    robot = pf.Robot.from_yaml(ROOT / path)  # a ModelWarning names the gripper's fingers, where it has them
+    start = np.clip(np.zeros(7), robot.limits["q_min"] + 0.5, robot.limits["q_max"] - 0.5)  # the Panda's elbow
+    move = {"q_start": start, "q_goal": start + (0.3, -0.2, 0.25, 0.3, -0.2, 0.3, 0.2), "duration": 1.0, "hold": 0.2}
     plan = pf.Planner(robot, method="pid", particles=2, iterations=1, threads=1).plan(**move)
     run = show._run(plan)
     assert np.linalg.norm(run["tool"][0] - run["tool_ref"][0]) < 1e-9
