@@ -437,11 +437,6 @@ void expose_log(py::module_& m) {
         "Every docs/design.md §6 metric of a log (lengths in mm, times in s).");
 }
 
-// What a Python hardware object raised in the last call, raised now.
-void raise_hardware_error(ControlLoop& loop) {
-  if (auto* python = dynamic_cast<PythonHardware*>(&loop.hardware())) python->raise_pending();
-}
-
 // The loop's speed estimator on its own, for a loop written in Python: the previous reading stands
 // in for a value that is not usable, as the supervisor's last valid values do in the loop.
 struct PyEncoderFilter {

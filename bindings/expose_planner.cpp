@@ -12,6 +12,7 @@
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
 #include "psofnn/planning/planner.hpp"
+#include "python_hardware.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
 #include "search_record.hpp"
@@ -21,6 +22,18 @@ namespace py = pybind11;
 namespace psofnn::python {
 
 namespace {
+
+// The plan's loop around a Python robot object (ControlLoop's hardware=), its log a copy.
+LoopLog simulate_on(const Plan& p, const py::object& disturbances, const py::object& hardware) {
+  if (!disturbances.is_none()) {
+    throw InvalidInputError("simulate: disturbances: a plan run on hardware has the robot's own, not the plan's");
+  }
+  ControlLoop loop(*p.robot, *p.trajectory, *p.controller, p.loop_options,
+                   std::make_unique<PythonHardware>(hardware, *p.robot));
+  run_interruptible(loop, p.loop_options.steps);
+  raise_hardware_error(loop);
+  return loop.log();
+}
 
 std::string repr_of(const CostWeights& w) {
   std::ostringstream out;
@@ -374,18 +387,21 @@ plain dicts.
 )doc")
       .def(
           "simulate",
-          [](const Plan& p, const py::object& disturbances) {
+          [](const Plan& p, const py::object& disturbances, const py::object& hardware) {
+            if (!hardware.is_none()) return simulate_on(p, disturbances, hardware);
             const DisturbanceOptions d = disturbances.is_none() ? p.loop_options.disturbances
                                                                 : disturbances_from(disturbances, p.robot->dof());
             const std::function<bool()> keep_going = python_keep_going();
             py::gil_scoped_release release;
             return p.simulate(d, keep_going);
           },
-          py::arg("disturbances") = py::none(), R"doc(
+          py::arg("disturbances") = py::none(), py::kw_only(), py::arg("hardware") = py::none(), R"doc(
 Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
 faults; first_fault, fault_cycle). disturbances: None for the plan's own,
 or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-"joint": 1, "start": 2.0}]}. Ctrl-C stops it (KeyboardInterrupt).
+"joint": 1, "start": 2.0}]}. hardware: a robot object for the plan's loop to run on instead of its
+simulated world (as ControlLoop's hardware=; the plan's safety and sensor filter options apply, its
+disturbances do not, so it takes no disturbances). Ctrl-C stops it (KeyboardInterrupt).
 )doc")
       .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })
       .def("save", [](const Plan& p, const Path& path) { io::save_plan(p, path_string(path)); }, py::arg("path"),

@@ -112,6 +112,10 @@ void PythonHardware::record(LoopLog& log, int k) noexcept {
   for (int i = 0; i < n_; ++i) log.links.block<1, 3>(k, 3 * i) = links.row(i);
 }
 
+void raise_hardware_error(ControlLoop& loop) {
+  if (auto* python = dynamic_cast<PythonHardware*>(&loop.hardware())) python->raise_pending();
+}
+
 void PythonHardware::raise_pending() {
   if (!error_) return;
   py::error_already_set e = std::move(*error_);

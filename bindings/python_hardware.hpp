@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "psofnn/algorithm/dynamics.hpp"
+#include "psofnn/control/control_loop.hpp"
 #include "psofnn/control/hardware.hpp"
 #include "psofnn/model/robot_model.hpp"
 
@@ -45,5 +46,8 @@ class PythonHardware final : public Hardware {
   VectorJ q_, qd_, theta_;
   std::optional<pybind11::error_already_set> error_;
 };
+
+//! What a Python hardware object raised in the loop's last call, raised now (nothing for another robot).
+void raise_hardware_error(ControlLoop& loop);
 
 }  // namespace psofnn::python

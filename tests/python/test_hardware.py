@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 import psofnn as pf
 
@@ -128,3 +129,24 @@ def test_the_encoder_filter_on_its_own_is_the_documented_filter(robot):
         ours.read(q[:2], theta)
     with pytest.raises(ValueError, match="velocity_cutoff_hz: must be finite and > 0, got -1"):
         pf.EncoderFilter(robot, velocity_cutoff_hz=-1.0)
+
+
+def test_a_saved_plan_runs_on_a_python_robot(test_data, assert_same_log):
+    """Plan.simulate(hardware=...) is the plan's own loop (its safety, filter, period and steps) around
+    the robot: the same log as the loop config with the robot's conditions (no noise or disturbance)."""
+    path = test_data / "control" / "paper3_pid_plan.yaml"
+    plan = pf.Plan.load(path)
+    config = yaml.safe_load(path.read_text())
+    config["sensors"].update(link_noise=0.0, motor_noise=0.0)
+    config["disturbances"] = {"seed": 0, "torques": [], "payload_changes": []}
+
+    class Loaded(PlantRobot):
+        def __init__(self, robot):
+            super().__init__(robot)
+            self.plant = pf.Plant(robot, payload=config["plant"]["payload"])
+
+    on_robot = plan.simulate(hardware=Loaded(plan.robot))
+    assert on_robot.size == plan.steps
+    assert_same_log(on_robot, pf.ControlLoop.from_yaml(yaml.safe_dump(config)).run())
+    with pytest.raises(ValueError, match="simulate: disturbances: a plan run on hardware has the robot's own"):
+        plan.simulate({"seed": 1}, hardware=Loaded(plan.robot))

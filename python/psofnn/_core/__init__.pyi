@@ -2688,12 +2688,14 @@ class Plan:
         """
         writes the loop config psofnn_rt runs
         """
-    def simulate(self, disturbances: typing.Any = None) -> LoopLog:
+    def simulate(self, disturbances: typing.Any = None, *, hardware: typing.Any = None) -> LoopLog:
         """
         Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
         faults; first_fault, fault_cycle). disturbances: None for the plan's own,
         or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-        "joint": 1, "start": 2.0}]}. Ctrl-C stops it (KeyboardInterrupt).
+        "joint": 1, "start": 2.0}]}. hardware: a robot object for the plan's loop to run on instead of its
+        simulated world (as ControlLoop's hardware=; the plan's safety and sensor filter options apply, its
+        disturbances do not, so it takes no disturbances). Ctrl-C stops it (KeyboardInterrupt).
         """
     def to_yaml(self) -> str:
         ...
