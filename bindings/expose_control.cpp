@@ -449,14 +449,7 @@ struct PyEncoderFilter {
 void sample_side(const std::optional<DoubleArray>& values, int n, const char* name, const VectorJ& held, VectorJ& out,
                  JointFlags& arrived) {
   arrived.setConstant(values.has_value());
-  if (!values) {
-    out = held;
-    return;
-  }
-  if (values->ndim() != 1 || values->shape(0) != n) {
-    throw InvalidInputError(std::string("EncoderFilter.read: ") + name + ": must be " + std::to_string(n) + " values");
-  }
-  out = Eigen::Map<const Eigen::VectorXd>(values->data(), n);
+  out = values ? joint_values(*values, n, std::string("EncoderFilter.read: ") + name) : held;
 }
 
 void expose_encoder_filter(py::module_& m) {

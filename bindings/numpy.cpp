@@ -14,7 +14,7 @@ py::array_t<double> to_array(const std::vector<double>& values) {
 
 Eigen::Map<const RowMatrix> rows_of(const DoubleArray& a) { return {a.data(), a.shape(0), a.shape(1)}; }
 
-VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name) {
+VectorJ joint_values(const DoubleArray& array, int n, const std::string& name) {
   if (array.ndim() != 1) {
     throw InvalidInputError(name + ": expected a 1-D array of " + std::to_string(n) + " values, got " +
                             std::to_string(array.ndim()) + " dimensions");
@@ -22,6 +22,11 @@ VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name) {
   require_size(array.shape(0), n, name);
   VectorJ v(n);
   std::copy(array.data(), array.data() + n, v.data());
+  return v;
+}
+
+VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name) {
+  VectorJ v = joint_values(array, n, name);
   require_finite(v, name);
   return v;
 }

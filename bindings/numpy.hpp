@@ -30,6 +30,8 @@ Eigen::Map<const RowMatrix> rows_of(const DoubleArray& a);
 
 //! A 1-D joint vector of length n from Python, checked for size and finiteness.
 VectorJ joint_vector(const DoubleArray& array, int n, const std::string& name);
+//! As joint_vector, checked for size only: NaN and inf pass (an encoder's failed values).
+VectorJ joint_values(const DoubleArray& array, int n, const std::string& name);
 
 //! f(i) for i < count, each result r x c (c = 0: a vector of r; r = 0 too: a number), written
 //! straight into one array of shape (count, r, c) without the zero sizes; without `batched` the

@@ -13,14 +13,8 @@ namespace psofnn::python {
 
 namespace {
 // `values` as dof numbers (NaN and inf kept: they are a failed encoder's values, for the supervisor).
-VectorJ joint_values(const py::handle& values, int n, const std::string& what) {
-  const auto a = py::cast<DoubleArray>(values);
-  if (a.ndim() != 1 || a.shape(0) != n) {
-    std::string shape;
-    for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
-    throw InvalidInputError(what + ": must be " + std::to_string(n) + " values, got shape (" + shape + ")");
-  }
-  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+VectorJ reply_values(const py::handle& values, int n, const std::string& what) {
+  return joint_values(py::cast<DoubleArray>(values), n, what);
 }
 
 // A reply of `count` items.
@@ -65,8 +59,8 @@ void PythonHardware::guarded(F&& f) noexcept {
 void PythonHardware::reset(const VectorJ& q_start, VectorJ& q, VectorJ& theta) {
   error_.reset();
   const py::tuple items = reply(robot_.attr("reset")(to_array(q_start)), 2, "hardware.reset");
-  q = joint_values(items[0], n_, "hardware.reset: q");
-  theta = joint_values(items[1], n_, "hardware.reset: theta");
+  q = reply_values(items[0], n_, "hardware.reset: q");
+  theta = reply_values(items[1], n_, "hardware.reset: theta");
   q_ = q;
   theta_ = theta;
   qd_.setZero();
@@ -78,11 +72,11 @@ void PythonHardware::read(double t, EncoderSample& sample) noexcept {
   guarded([&] {
     const py::tuple items = reply(robot_.attr("read")(t), 2, "hardware.read");
     if (!items[0].is_none()) {
-      sample.q = joint_values(items[0], n_, "hardware.read: q");
+      sample.q = reply_values(items[0], n_, "hardware.read: q");
       sample.link_arrived.setConstant(true);
     }
     if (!items[1].is_none()) {
-      sample.theta = joint_values(items[1], n_, "hardware.read: theta");
+      sample.theta = reply_values(items[1], n_, "hardware.read: theta");
       sample.motor_arrived.setConstant(true);
     }
   });
@@ -100,16 +94,14 @@ HardwareStatus PythonHardware::write(double t, double period, const HardwareComm
 void PythonHardware::record(LoopLog& log, int k) noexcept {
   guarded([&] {
     const py::tuple items = reply(robot_.attr("state")(), 3, "hardware.state");
-    q_ = joint_values(items[0], n_, "hardware.state: q");
-    qd_ = joint_values(items[1], n_, "hardware.state: qd");
-    theta_ = joint_values(items[2], n_, "hardware.state: theta");
+    q_ = reply_values(items[0], n_, "hardware.state: q");
+    qd_ = reply_values(items[1], n_, "hardware.state: qd");
+    theta_ = reply_values(items[2], n_, "hardware.state: theta");
   });
   log.q.row(k) = q_.transpose();
   log.qd.row(k) = qd_.transpose();
   log.theta.row(k) = theta_.transpose();
-  const FrameOrigins& links = dynamics_.frame_origins(q_);
-  log.tool.row(k) = dynamics_.tool_position.transpose();
-  for (int i = 0; i < n_; ++i) log.links.block<1, 3>(k, 3 * i) = links.row(i);
+  record_placements(dynamics_, q_, log, k);
 }
 
 void raise_hardware_error(ControlLoop& loop) {

@@ -130,7 +130,7 @@ class MujocoRobot:
     but evaluated once per step, not per RK4 stage."""
 
     def __init__(self, robot, payload=0.0, brake_frequency_hz=50.0, brake_torque=None):
-        mujoco = _mujoco()
+        self._mj = mujoco = _mujoco()
         self.robot, self.payload = robot, float(payload)
         self.model = mujoco.MjModel.from_xml_string(mjcf(robot, payload))
         self.data = mujoco.MjData(self.model)
@@ -151,7 +151,7 @@ class MujocoRobot:
 
     def reset(self, q_start):
         """At rest at link angles ``q_start`` [rad], each spring deflected to carry gravity."""
-        mujoco = _mujoco()
+        mujoco = self._mj
         mujoco.mj_resetData(self.model, self.data)
         q = np.asarray(q_start, dtype=float)
         stiffness = self.robot.flexibility["stiffness"]
@@ -166,7 +166,7 @@ class MujocoRobot:
         return self.data.qpos[self._link].copy(), self.data.qpos[self._motor].copy()
 
     def write(self, t, period, tau, brake):
-        mujoco = _mujoco()
+        mujoco = self._mj
         for j in np.flatnonzero(np.asarray(brake) & ~self._braked):
             self._engage(j)
         self.data.qfrc_applied[:] = 0.0
@@ -192,7 +192,7 @@ class MujocoRobot:
             inertia = self.robot.flexibility["rotor_inertia"][j]
         else:
             mass = np.zeros((self.model.nv, self.model.nv))
-            _mujoco().mj_fullM(self.model, self.data, mass)
+            self._mj.mj_fullM(self.model, self.data, mass)
             inertia = 1.0 / np.linalg.inv(mass)[self._motor_dof[j], self._motor_dof[j]]
         self._brake_k[j], self._brake_c[j] = inertia * self._omega ** 2, 2.0 * inertia * self._omega
         self._braked[j] = True

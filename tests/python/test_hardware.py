@@ -74,7 +74,7 @@ class Raising(PlantRobot):
 @pytest.mark.parametrize("method, error, match", [
     ("read", ConnectionError, "encoder bus lost"),
     ("write", ConnectionError, "drive bus lost"),
-    ("shape", ValueError, r"hardware.read: q: must be 3 values, got shape \(2\)")])
+    ("shape", ValueError, "hardware.read: q: expected 3 values, got 2")])
 def test_what_a_python_robot_gets_wrong_halts_the_loop_and_is_raised(robot, method, error, match):
     loop = _loop(robot, Raising(robot, method, after=0.5))
     with pytest.raises(error, match=match):
@@ -125,7 +125,7 @@ def test_the_encoder_filter_on_its_own_is_the_documented_filter(robot):
     assert reading["q"][2] == q[2] and reading["qd"][2] == 0.0
     missing = ours.read(None, None)
     assert missing["faults"] == int(pf.FaultCode.SENSOR_MISSING) and not missing["motor_ok"].any()
-    with pytest.raises(ValueError, match="EncoderFilter.read: q: must be 3 values"):
+    with pytest.raises(ValueError, match="EncoderFilter.read: q: expected 3 values, got 2"):
         ours.read(q[:2], theta)
     with pytest.raises(ValueError, match="velocity_cutoff_hz: must be finite and > 0, got -1"):
         pf.EncoderFilter(robot, velocity_cutoff_hz=-1.0)

@@ -3,8 +3,8 @@
 #include <string>
 #include <utility>
 
-#include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/control/control_loop.hpp"
+#include "psofnn/control/hardware.hpp"
 
 namespace psofnn {
 
@@ -48,9 +48,7 @@ LoopLog make_log(const RobotModel& model, const RecordedRun& run) {
   Dynamics dynamics(model);
   for (int k = 0; k < n; ++k) {
     log.t(k) = k * run.period;
-    const FrameOrigins& links = dynamics.frame_origins(run.q.row(k).transpose());
-    log.tool.row(k) = dynamics.tool_position.transpose();
-    for (int i = 0; i < model.dof(); ++i) log.links.block<1, 3>(k, 3 * i) = links.row(i);
+    record_placements(dynamics, run.q.row(k).transpose(), log, k);
   }
   log.q_ref = run.q_ref;
   log.q = run.q;

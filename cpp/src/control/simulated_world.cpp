@@ -62,11 +62,7 @@ void SimulatedWorld::record(LoopLog& log, int k) noexcept {
   log.q.row(k) = plant_.q().transpose();
   log.qd.row(k) = plant_.qd().transpose();
   log.theta.row(k) = plant_.theta().transpose();
-  // The plant's own placements at q: its next dynamics call reuses them.
-  Dynamics& dynamics = plant_.dynamics();
-  const FrameOrigins& links = dynamics.frame_origins(plant_.q());
-  log.tool.row(k) = dynamics.tool_position.transpose();
-  for (int i = 0; i < plant_.dof(); ++i) log.links.block<1, 3>(k, 3 * i) = links.row(i);
+  record_placements(plant_.dynamics(), plant_.q(), log, k);  // the plant's own: its next dynamics call reuses them
 }
 
 }  // namespace psofnn

@@ -3,6 +3,7 @@
 //! simulated: each cycle the loop reads the encoders, then writes the command.
 #include <cstdint>
 
+#include "psofnn/algorithm/dynamics.hpp"
 #include "psofnn/control/encoder_filter.hpp"
 #include "psofnn/control/log.hpp"
 
@@ -40,5 +41,10 @@ class Hardware {
   //! with what the robot's state was at the last read: a simulated robot's truth.
   virtual void record(LoopLog& log, int k) noexcept = 0;
 };
+
+//! Row k of the log's tool point and link origins at link angles q, from `dynamics`' placements
+//! (which its next dynamics call at q reuses). Allocation-free: what every Hardware's record() and a
+//! recorded run's log share.
+void record_placements(Dynamics& dynamics, const Eigen::Ref<const VectorJ>& q, LoopLog& log, int k);
 
 }  // namespace psofnn
