@@ -474,7 +474,9 @@ TEST(SafeState, ThresholdsAreValidatedAndCanBeTurnedOff) {
            {"{speed_limit: .nan}", "safety.speed_limit: must be > 0 (inf: off), got nan"},
            {"{tracking_limit: 0}", "safety.tracking_limit: must be > 0 rad (inf: off), got 0"},
            {"{saturation_time: -1}", "safety.saturation_time: must be > 0 s (inf: off), got -1"},
-           {"{stuck_time: 0}", "safety.stuck_time: must be > 0 s (inf: off), got 0"}}) {
+           {"{stuck_time: 0}", "safety.stuck_time: must be > 0 s (inf: off), got 0"},
+           {"{hold_growth_limit: 1}", "safety.hold_growth_limit: must be > 1 (inf: off), got 1"},
+           {"{hold_growth_time: .nan}", "safety.hold_growth_time: must be > 0 s (inf: off), got nan"}}) {
     testing::expect_invalid([&, extra = extra] { config("paper3_pid.yaml", "safety: " + extra + "\n"); }, error);
   }
   // Every check off: the bang-bang PID runs on without a fault, as it did before the checks.

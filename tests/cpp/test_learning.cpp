@@ -170,7 +170,7 @@ TEST(LearningRule, LargeLearningRateStaysBounded) {
 TEST(LearningRule, LargeLearningRateRunawayIsReal) {
   io::LoopConfig config = holding(testing::data_path("plans/pso_nn_30x60_nominal.yaml"), 10'000, 10.0);
   SafetyOptions& safety = config.options.safety;
-  safety.speed_limit = safety.hold_speed_limit = safety.hold_motion_limit = safety.tracking_limit = safety.saturation_time =
+  safety.speed_limit = safety.hold_speed_limit = safety.hold_motion_limit = safety.hold_growth_limit = safety.tracking_limit = safety.saturation_time =
       safety.deflection_limit = safety.stuck_time = std::numeric_limits<double>::infinity();
   std::unique_ptr<ControlLoop> loop = config.make_loop();
   loop->run(10'000);

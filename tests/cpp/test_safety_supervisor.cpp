@@ -1,7 +1,9 @@
 // The supervisor's motion checks in the hold: the share of cycles above hold_speed_limit qd_max
 // (a violent swing, at once) and the share of cycles with the link speed's RMS above
 // hold_motion_limit qd_max, over hold_motion_time (a sustained oscillation, which the first misses).
-// A bump's decaying ringing and the move itself trip neither.
+// A bump's decaying ringing and the move itself trip neither. The growth check: a link speed RMS
+// that grows by hold_growth_limit in every 0.5 s window for hold_growth_time (an instability,
+// stopped while it is small); growth that stops, slow growth and noise below the floor do not.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,6 +84,41 @@ TEST(SafetySupervisor, ABumpsDecayingRingingAndTheMoveDoNotTrip) {
   EXPECT_GT(first_over_speed([](double) { return 0.9 * kQdMax; }, 4.0, true), 0);
 }
 
+// A 6 Hz oscillation of joint 2 whose amplitude starts at `start` qd_max and grows by `per_window`
+// every kHoldGrowthWindow, up to `ceiling` qd_max.
+std::function<double(double)> growing(double start, double per_window, double ceiling = INFINITY) {
+  return [=](double t) {
+    const double amplitude = std::min(ceiling, start * std::pow(per_window, t / kHoldGrowthWindow));
+    return amplitude * kQdMax * std::sin(2.0 * M_PI * 6.0 * t);
+  };
+}
+
+TEST(SafetySupervisor, AGrowingOscillationTripsWhileItIsSmall) {
+  // The second move's ZVD instability grew 1.6 x per window. From 0.004 qd_max (RMS 0.0028), its
+  // RMS passes the floor (0.01 qd_max) in the fourth window, grows in three more, and trips at the
+  // end of the seventh, at an RMS of 0.076 qd_max, far below the motion check's 0.5.
+  EXPECT_EQ(first_over_speed(growing(0.004, 1.6), 8.0), 3499);
+  // The motion check alone trips more than 3 s later, once the RMS has been above 0.5 qd_max in
+  // most cycles of its 2 s.
+  SafetyOptions motion_only;
+  motion_only.hold_growth_limit = INFINITY;
+  EXPECT_GT(first_over_speed(growing(0.004, 1.6), 12.0, true, motion_only), 3499 + 3000);
+  // A shorter growth time trips sooner; before the reference rests, nothing trips.
+  SafetyOptions quick;
+  quick.hold_growth_time = 1.0;
+  EXPECT_EQ(first_over_speed(growing(0.004, 1.6), 8.0, true, quick), 2499);
+  EXPECT_EQ(first_over_speed(growing(0.004, 1.6), 4.0, false), -1);
+}
+
+TEST(SafetySupervisor, GrowthThatStopsIsSlowOrIsBelowTheFloorDoesNotTrip) {
+  // Growth for 1.5 s (a swap's transient), then a steady 0.3 qd_max, below the motion limit.
+  EXPECT_EQ(first_over_speed(growing(0.3 / 1.6 / 1.6 / 1.6, 1.6, 0.3), 10.0), -1);
+  // Growth by 1.1 x per window, slower than the limit of 1.2 x, up to 0.5 qd_max RMS.
+  EXPECT_EQ(first_over_speed(growing(0.05, 1.1, 0.6), 10.0), -1);
+  // Growth below the floor: an RMS from 0.0001 to 0.007 qd_max.
+  EXPECT_EQ(first_over_speed(growing(1.4e-4, 1.6, 0.01), 10.0), -1);
+}
+
 TEST(SafetySupervisor, TheStudysLimitCycleOnQuantizedEncodersFaultsAndComesToRest) {
   const io::LoopConfig c = testing::config("paper3_pso_nn_quantized_plan.yaml");
   auto loop = c.make_loop();
@@ -100,6 +137,30 @@ TEST(SafetySupervisor, TheStudysLimitCycleOnQuantizedEncodersFaultsAndComesToRes
   swinging->run(c.options.steps);
   EXPECT_EQ(swinging->log().first_fault, FaultCode::None);
   EXPECT_GT(swinging->log().qd.bottomRows(100).col(2).cwiseAbs().maxCoeff(), 3.0);
+}
+
+// The second move's ZVD seed-1 plan after the held-out instrument swap (0.3 kg, 0.5 s into the
+// hold): joint 1 (the base) grows unstable, 1.6 x per 0.5 s from about 1 s after the swap.
+TEST(SafetySupervisor, AnInstabilityAfterAnInstrumentSwapIsStoppedWhileItIsSmall) {
+  const auto swing_before_fault = [](const LoopLog& log) {
+    const int from = std::max(0, log.fault_cycle - 500);
+    const auto q1 = log.q.col(0).segment(from, log.fault_cycle - from);
+    return q1.maxCoeff() - q1.minCoeff();
+  };
+  const io::LoopConfig c = testing::config("paper3_move2_zvd_swap_plan.yaml");
+  auto loop = c.make_loop();
+  loop->run(c.options.steps);
+  const LoopLog& log = loop->log();
+  ASSERT_EQ(log.first_fault, FaultCode::OverSpeed);
+  EXPECT_LT(log.fault_cycle * c.options.period, 7.5);
+  EXPECT_LT(swing_before_fault(log), 0.05);
+  EXPECT_LT(log.qd.bottomRows(100).cwiseAbs().maxCoeff(), 0.01);
+  // The motion check alone waits for a swing eight times larger.
+  auto late = testing::config("paper3_move2_zvd_swap_plan.yaml", "safety: {hold_growth_limit: .inf}").make_loop();
+  late->run(c.options.steps);
+  ASSERT_EQ(late->log().first_fault, FaultCode::OverSpeed);
+  EXPECT_GT(late->log().fault_cycle * c.options.period, 10.0);
+  EXPECT_GT(swing_before_fault(late->log()), 0.3);
 }
 
 }  // namespace

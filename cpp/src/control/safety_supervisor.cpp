@@ -74,6 +74,10 @@ const std::vector<OptionField<SafetyOptions>>& SafetyOptions::fields() {
        "a sustained oscillation once the reference is at rest: the link speed's RMS, x qd_max [-]"},
       {"hold_motion_time", [](O& o) -> double& { return o.hold_motion_time; }, Absent::Default,
        "... in most cycles, their share low-passed over this [s]"},
+      {"hold_growth_limit", [](O& o) -> double& { return o.hold_growth_limit; }, Absent::Default,
+       "a growing oscillation once the reference is at rest: the link speed's RMS over 0.5 s, x the one before [-]"},
+      {"hold_growth_time", [](O& o) -> double& { return o.hold_growth_time; }, Absent::Default,
+       "... growing in every window this long [s]"},
       {"tracking_limit", [](O& o) -> double& { return o.tracking_limit; }, Absent::Default,
        "tracking error fault [rad]"},
       {"saturation_time", [](O& o) -> double& { return o.saturation_time; }, Absent::Default,
@@ -102,6 +106,8 @@ void SafetyOptions::validate(int dof, const std::string& where) const {
   require(hold_speed_time > 0.0, where + ".hold_speed_time", "must be > 0 s", hold_speed_time);
   require(hold_motion_limit > 0.0, where + ".hold_motion_limit", "must be > 0 (inf: off)", hold_motion_limit);
   require(hold_motion_time > 0.0, where + ".hold_motion_time", "must be > 0 s (inf: off)", hold_motion_time);
+  require(hold_growth_limit > 1.0, where + ".hold_growth_limit", "must be > 1 (inf: off)", hold_growth_limit);
+  require(hold_growth_time > 0.0, where + ".hold_growth_time", "must be > 0 s (inf: off)", hold_growth_time);
   require(tracking_limit > 0.0, where + ".tracking_limit", "must be > 0 rad (inf: off)", tracking_limit);
   require(saturation_time > 0.0, where + ".saturation_time", "must be > 0 s (inf: off)", saturation_time);
   require(monitor_angle > 0.0, where + ".monitor_angle", "must be > 0 rad (inf: off)", monitor_angle);
@@ -135,10 +141,12 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
   hold_speed_gain_ = share_gain(options_.hold_speed_time, period_);
   rms_gain_ = share_gain(kHoldMotionRmsTime, period_);
   moving_gain_ = share_gain(options_.hold_motion_time, period_);
+  window_cycles_ = cycles(kHoldGrowthWindow, period_);
+  growth_windows_ = cycles(options_.hold_growth_time, kHoldGrowthWindow);
   brake_cycles_ = cycles(options_.brake_delay, period_);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
-  for (JointCounts* c : {&stuck_q_, &stuck_theta_}) c->setZero(n_);
-  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &moving_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
+  for (JointCounts* c : {&stuck_q_, &stuck_theta_, &growing_windows_}) c->setZero(n_);
+  for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &moving_share_, &window_square_, &last_window_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_,
                      &observer_theta_, &observer_thetad_, &rigid_inertia_, &hold_q_, &hold_theta_, &hold_gravity_,
                      &hold_inertia_, &last_valid_.q, &last_valid_.qd, &last_valid_.theta, &last_valid_.thetad}) {
     v->setZero(n_);
@@ -152,6 +160,7 @@ void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
   for (VectorJ* v : {&saturated_share_, &fast_share_, &hold_mean_square_, &moving_share_, &frozen_partner_q_, &frozen_partner_theta_, &frozen_motion_, &frozen_speed_}) {
     v->setZero();
   }
+  restart_growth();
   observer_theta_ = theta;
   observer_thetad_.setZero();
   fault_cycle_ = -1;
@@ -164,6 +173,11 @@ void SafetySupervisor::reset(const Measurement& first, const VectorJ& theta) {
 std::int32_t SafetySupervisor::check_measurement(EncoderReading& reading, const VectorJ& reference_q, bool holding,
                                                  const VectorJ& applied, std::int32_t faults) {
   gravity_current_ = false;
+  if (holding) {
+    ++hold_cycle_;
+  } else if (hold_cycle_ > 0) {
+    restart_growth();
+  }
   for (int j = 0; j < n_; ++j) {
     count_frozen(j, reading, applied);
     bool link_stuck = false, motor_stuck = false;
@@ -255,6 +269,7 @@ std::int32_t SafetySupervisor::check_trusted_link(int j, const EncoderReading& r
     faults |= bit(FaultCode::OverSpeed);
   }
   if (holding && sustained_motion(j, speed)) faults |= bit(FaultCode::OverSpeed);
+  if (holding && sustained_growth(j, speed)) faults |= bit(FaultCode::OverSpeed);
   if (!safe_ && std::abs(reference_q[j] - reading.measured.q[j]) > options_.tracking_limit) {
     faults |= bit(FaultCode::TrackingError);
   }
@@ -267,6 +282,29 @@ bool SafetySupervisor::sustained_motion(int j, double speed) {
   const double limit = options_.hold_motion_limit * qd_max_[j];
   hold_mean_square_[j] += rms_gain_ * (speed * speed - hold_mean_square_[j]);
   return low_passed_share(moving_share_[j], hold_mean_square_[j] > limit * limit, moving_gain_);
+}
+
+// Whether joint j's link speed RMS has grown by hold_growth_limit in each of the last
+// hold_growth_time's windows, above the floor that noise and quantization reach. The first window of
+// a hold has none before it to grow from.
+bool SafetySupervisor::sustained_growth(int j, double speed) {
+  window_square_[j] += speed * speed;
+  if (hold_cycle_ % window_cycles_ != 0) return false;
+  const double mean_square = window_square_[j] / window_cycles_;
+  const double ratio = options_.hold_growth_limit, floor = kHoldGrowthFloor * qd_max_[j];
+  const bool grew = mean_square > ratio * ratio * last_window_[j] && mean_square > floor * floor;
+  window_square_[j] = 0.0;
+  last_window_[j] = mean_square;
+  growing_windows_[j] = grew ? growing_windows_[j] + 1 : 0;
+  return growing_windows_[j] >= growth_windows_;
+}
+
+// The growth check starts over when the reference rests again.
+void SafetySupervisor::restart_growth() {
+  hold_cycle_ = 0;
+  window_square_.setZero();
+  last_window_.setConstant(std::numeric_limits<double>::infinity());
+  growing_windows_.setZero();
 }
 
 // A trusted value becomes the last valid one; an untrusted one is replaced by it, with speed 0.

@@ -95,6 +95,8 @@ safety:
   hold_speed_time: 0.2
   hold_motion_limit: 0.5
   hold_motion_time: 2
+  hold_growth_limit: 1.2
+  hold_growth_time: 2
   tracking_limit: 1.5
   saturation_time: 0.2
   monitor_angle: 0.25

@@ -14,6 +14,10 @@ namespace psofnn {
 
 //! Time constant of the link speed's RMS that the hold's motion check watches [s].
 inline constexpr double kHoldMotionRmsTime = 0.2;
+//! Window of the link speed's RMS that the hold's growth check compares with the one before [s].
+inline constexpr double kHoldGrowthWindow = 0.5;
+//! RMS below which the growth check ignores a window, x qd_max [-]: quantization and noise.
+inline constexpr double kHoldGrowthFloor = 0.01;
 
 enum class SafeMode {
   //! A controlled stop, then the brakes (stop category 1): each joint holds the motor angle of the
@@ -57,6 +61,13 @@ struct SafetyOptions {
   double hold_motion_limit = 0.5;
   //! [s], > 0. A bump's ringing reaches the same RMS and decays; a limit cycle does not.
   double hold_motion_time = 2.0;
+  //! ... or, once the reference has come to rest, when a link speed's RMS over kHoldGrowthWindow
+  //! grows: above this many times the window before, and above kHoldGrowthFloor qd_max, in every
+  //! window for hold_growth_time. An instability, stopped while it is still small (the motion check
+  //! waits for its size) [-], > 1
+  double hold_growth_limit = 1.2;
+  //! [s], > 0. A bump, an instrument swap or a beating chatter grows for one or two windows.
+  double hold_growth_time = 2.0;
   double tracking_limit = 1.5;  //!< TrackingError when |q_ref - q| measured exceeds this [rad], > 0
   //! Saturation when a joint's command stays at +-tau_max this long, or chatters there: its share of
   //! cycles at the limit, low-passed with this time constant, reaches 1 - 1/e [s], > 0
@@ -116,6 +127,8 @@ class SafetySupervisor {
                                   bool holding);
   void keep_or_substitute(int j, EncoderReading& reading);
   bool sustained_motion(int j, double speed);
+  bool sustained_growth(int j, double speed);
+  void restart_growth();
   void track_frozen_joint(int j, const EncoderReading& reading, const VectorJ& applied, bool& have_inertia);
   HoldOutcome hold_joint(int j, const EncoderReading& reading, int cycle, VectorJ& tau);
   JointObserver& hold_observer(int j, const EncoderReading& reading);
@@ -135,6 +148,8 @@ class SafetySupervisor {
   VectorJ fast_share_;       // in the hold, the share of cycles above hold_speed_limit, low-passed
   VectorJ hold_mean_square_;  // in the hold, each link speed's square low-passed over kHoldMotionRmsTime
   VectorJ moving_share_;      // the share of cycles with that RMS above hold_motion_limit qd_max, low-passed
+  VectorJ window_square_, last_window_;  // in the hold, each link speed's summed square in this window, the last one's mean
+  JointCounts growing_windows_;          // consecutive windows whose RMS grew by hold_growth_limit
   VectorJ frozen_partner_q_, frozen_partner_theta_;  // the other encoder's value when one froze
   VectorJ frozen_motion_, frozen_speed_;  // the whole joint's model while both encoders repeat
   VectorJ observer_theta_, observer_thetad_, rigid_inertia_;  // the motor (or rigid joint's) model
@@ -142,6 +157,7 @@ class SafetySupervisor {
   JointFlags observing_;                         // its observer runs (designed and started)
   VectorJ hold_q_, hold_theta_, hold_gravity_, hold_inertia_;
   int stuck_cycles_ = 0, brake_cycles_ = 0, fault_cycle_ = -1;
+  int window_cycles_ = 0, growth_windows_ = 0, hold_cycle_ = 0;  // growth check: window length, windows, cycles held
   double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0, rms_gain_ = 0.0, moving_gain_ = 0.0;
   bool gravity_current_ = false;  // nominal_.gravity holds g(last_valid_.q) of this cycle's check
   bool safe_ = false;
