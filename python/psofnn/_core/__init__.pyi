@@ -1147,6 +1147,22 @@ class SafetyOptions:
     def deflection_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def hold_growth_limit(self) -> float:
+        """
+        a growing oscillation once the reference is at rest: the link speed's RMS over 0.5 s, x the one before [-]
+        """
+    @hold_growth_limit.setter
+    def hold_growth_limit(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hold_growth_time(self) -> float:
+        """
+        ... growing in every window this long [s]
+        """
+    @hold_growth_time.setter
+    def hold_growth_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def hold_motion_limit(self) -> float:
         """
         a sustained oscillation once the reference is at rest: the link speed's RMS, x qd_max [-]
