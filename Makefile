@@ -10,7 +10,7 @@ JOBS    ?= 2
 export CCACHE_BASEDIR ?= $(CURDIR)
 export CXX
 APT_PACKAGES := build-essential cmake ninja-build ccache python3-venv python3-dev \
-  libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev iproute2
+  libeigen3-dev liborocos-kdl-dev liburdfdom-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libcli11-dev zlib1g-dev iproute2
 
 .PHONY: run test deps python cpp ctest pytest examples sanitize bench stubs wheel clean
 

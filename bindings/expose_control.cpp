@@ -499,9 +499,13 @@ void expose_loop(py::module_& m) {
   py::class_<ControlLoop>(m, "ControlLoop", R"doc(
 Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
 
-ControlLoop(robot, reference, controller, hardware=None, **options): options are the loop keys of a
-config file (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain
-dicts/lists. hardware: None for the simulated world of those options, or a Python object with
+ControlLoop(robot, reference, controller, hardware=None, hardware_timeout=1.0, **options): options are
+the loop keys of a config file (period, steps, hold_start, plant, sensors, disturbances, faults,
+safety) as plain dicts/lists. hardware: None for the simulated world of those options; an endpoint,
+"udp:HOST:PORT" or "shm:NAME", for a robot in another process that answers the hardware packets
+(psofnn_rt --serve, or a real robot's bridge; each request waits up to hardware_timeout s for its
+reply, and one that does not come is a missing sample, or an unconfirmed command that halts the
+loop); or a Python object with
 reset(q_start) -> (q, theta), read(t) -> (q, theta), write(t, period, tau, brake) and
 state() -> (q, qd, theta), which the loop's speed filter and safety supervisor then stand in front
 of (its plant, sensor noise, faults and disturbances options are not used; sensors.velocity_cutoff_hz
@@ -509,16 +513,16 @@ and sensors.quantization are). What it raises stops the loop in its safe state a
 the call that ran the cycle.
 )doc")
       .def(py::init([](const PyRobot& robot, const Trajectory& reference, const Controller& controller,
-                       const py::object& hardware, const py::kwargs& options) {
+                       const py::object& hardware, double hardware_timeout, const py::kwargs& options) {
              const LoopOptions o = options_from_dict(options, robot.model().dof());
              if (hardware.is_none()) return std::make_unique<ControlLoop>(robot.model(), reference, controller, o);
              auto loop = std::make_unique<ControlLoop>(robot.model(), reference, controller, o,
-                                                       std::make_unique<PythonHardware>(hardware, robot.model()));
+                                                       hardware_from(hardware, robot.model(), hardware_timeout));
              raise_hardware_error(*loop);
              return loop;
            }),
            py::arg("robot"), py::arg("reference"), py::arg("controller"), py::kw_only(),
-           py::arg("hardware") = py::none())
+           py::arg("hardware") = py::none(), py::arg("hardware_timeout") = 1.0)
       .def_static("from_yaml", &loop_from_yaml, py::arg("source"),
                   "A loop from a config file path or YAML text (relative robot paths from its folder).")
       .def("step",

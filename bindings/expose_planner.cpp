@@ -24,12 +24,12 @@ namespace psofnn::python {
 namespace {
 
 // The plan's loop around a Python robot object (ControlLoop's hardware=), its log a copy.
-LoopLog simulate_on(const Plan& p, const py::object& disturbances, const py::object& hardware) {
+LoopLog simulate_on(const Plan& p, const py::object& disturbances, const py::object& hardware, double timeout) {
   if (!disturbances.is_none()) {
     throw InvalidInputError("simulate: disturbances: a plan run on hardware has the robot's own, not the plan's");
   }
   ControlLoop loop(*p.robot, *p.trajectory, *p.controller, p.loop_options,
-                   std::make_unique<PythonHardware>(hardware, *p.robot));
+                   hardware_from(hardware, *p.robot, timeout));
   run_interruptible(loop, p.loop_options.steps);
   raise_hardware_error(loop);
   return loop.log();
@@ -387,20 +387,21 @@ plain dicts.
 )doc")
       .def(
           "simulate",
-          [](const Plan& p, const py::object& disturbances, const py::object& hardware) {
-            if (!hardware.is_none()) return simulate_on(p, disturbances, hardware);
+          [](const Plan& p, const py::object& disturbances, const py::object& hardware, double hardware_timeout) {
+            if (!hardware.is_none()) return simulate_on(p, disturbances, hardware, hardware_timeout);
             const DisturbanceOptions d = disturbances.is_none() ? p.loop_options.disturbances
                                                                 : disturbances_from(disturbances, p.robot->dof());
             const std::function<bool()> keep_going = python_keep_going();
             py::gil_scoped_release release;
             return p.simulate(d, keep_going);
           },
-          py::arg("disturbances") = py::none(), py::kw_only(), py::arg("hardware") = py::none(), R"doc(
+          py::arg("disturbances") = py::none(), py::kw_only(), py::arg("hardware") = py::none(),
+          py::arg("hardware_timeout") = 1.0, R"doc(
 Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
 faults; first_fault, fault_cycle). disturbances: None for the plan's own,
 or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-"joint": 1, "start": 2.0}]}. hardware: a robot object for the plan's loop to run on instead of its
-simulated world (as ControlLoop's hardware=; the plan's safety and sensor filter options apply, its
+"joint": 1, "start": 2.0}]}. hardware: a robot object or an endpoint for the plan's loop to run on
+instead of its simulated world (as ControlLoop's hardware= and hardware_timeout=; the plan's safety and sensor filter options apply, its
 disturbances do not, so it takes no disturbances). Ctrl-C stops it (KeyboardInterrupt).
 )doc")
       .def("to_yaml", [](const Plan& p) { return io::plan_to_yaml(p); })

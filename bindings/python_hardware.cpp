@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "numpy.hpp"
+#include "psofnn/io/remote_hardware.hpp"
 
 namespace py = pybind11;
 
@@ -113,6 +114,14 @@ void PythonHardware::raise_pending() {
   py::error_already_set e = std::move(*error_);
   error_.reset();
   throw e;
+}
+
+std::unique_ptr<Hardware> hardware_from(const py::object& hardware, const RobotModel& model, double timeout) {
+  if (py::isinstance<py::str>(hardware)) {
+    return std::make_unique<io::RemoteHardware>(
+        model, io::open_transport(hardware.cast<std::string>(), io::TransportRole::Loop, "hardware"), timeout);
+  }
+  return std::make_unique<PythonHardware>(hardware, model);
 }
 
 }  // namespace psofnn::python

@@ -3,6 +3,7 @@
 // simulator runs under the library's speed filter and safety supervisor without C++.
 #include <pybind11/pybind11.h>
 
+#include <memory>
 #include <optional>
 
 #include "psofnn/algorithm/dynamics.hpp"
@@ -49,5 +50,9 @@ class PythonHardware final : public Hardware {
 
 //! What a Python hardware object raised in the loop's last call, raised now (nothing for another robot).
 void raise_hardware_error(ControlLoop& loop);
+
+//! The robot a binding's hardware= names: an endpoint string ("udp:HOST:PORT", "shm:NAME") for a
+//! robot in another process (each request waiting up to `timeout` [s]), else a Python robot object.
+std::unique_ptr<Hardware> hardware_from(const pybind11::object& hardware, const RobotModel& model, double timeout);
 
 }  // namespace psofnn::python

@@ -42,7 +42,7 @@ foreach(layer IN LISTS PSOFNN_LAYERS)
        CONTENT "$<JOIN:$<TARGET_PROPERTY:psofnn_${layer},INCLUDE_DIRECTORIES>,\n>\n")
   set(below psofnn_${layer})
 endforeach()
-target_link_libraries(psofnn_io PRIVATE yaml-cpp)
+target_link_libraries(psofnn_io PRIVATE yaml-cpp ZLIB::ZLIB)
 target_include_directories(psofnn_io PRIVATE ${urdfdom_INCLUDE_DIRS})
 
 # Users of the library (bindings, psofnn_rt, tests, benchmarks, examples) see every layer.
@@ -51,7 +51,7 @@ target_include_directories(psofnn_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(psofnn_core
   PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp
-  PRIVATE ${urdfdom_LIBRARIES})
+  PRIVATE ${urdfdom_LIBRARIES} ZLIB::ZLIB)
 target_compile_definitions(psofnn_core PUBLIC PSOFNN_VERSION="${PROJECT_VERSION}")
 # The FNN's kernels are cloned for wider vector units; without contraction every clone rounds alike.
 set_source_files_properties(src/learning/fnn.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,8 +1,11 @@
 // psofnn_rt: runs a loop config (YAML) with no Python, optionally paced in real time, prints
 // cycle-time statistics and streams the log as CSV (flushed every 100 ms, so a killed run keeps
-// all but its last 100 ms).
-// Exit status: 0 ran without fault, 1 ran but the loop recorded a fault, 2 bad usage or config,
-// 130 stopped by SIGINT or SIGTERM (after the current cycle; statistics and CSV cover the cycles run).
+// all but its last 100 ms). With --hardware the loop runs a robot in another process (over UDP or
+// shared memory) instead of its simulated world; with --serve this process is that robot: the
+// config's simulated world, answering a loop's requests until SIGINT or SIGTERM.
+// Exit status: 0 ran without fault (--serve: stopped), 1 ran but the loop recorded a fault, 2 bad
+// usage or config, 130 stopped by SIGINT or SIGTERM (after the current cycle; statistics and CSV
+// cover the cycles run).
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
@@ -23,6 +26,7 @@
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
+#include "psofnn/io/remote_hardware.hpp"
 
 namespace {
 
@@ -145,14 +149,35 @@ std::vector<std::string> preset_dirs(const std::string& data_dir) {
                                         installed);
 }
 
+// The config's simulated world as a robot for a loop in another process.
+int serve(const psofnn::io::LoopConfig& config, const std::string& endpoint, double watchdog) {
+  const psofnn::LoopOptions& o = config.options;
+  psofnn::SimulatedWorld world(*config.robot, o.plant, o.sensors, o.faults, o.disturbances);
+  auto transport = psofnn::io::open_transport(endpoint, psofnn::io::TransportRole::Robot, "--serve");
+  install_stop_handlers();
+  std::printf("serving %s\n", transport->endpoint().c_str());
+  std::fflush(stdout);
+  const std::int64_t answered = psofnn::io::serve_robot(world, *transport, watchdog, [] { return stop_signal == 0; });
+  std::printf("answered %lld requests\n", static_cast<long long>(answered));
+  return 0;
+}
+
+void print_link(const psofnn::io::RemoteHardware& robot) {
+  const psofnn::io::LinkCounts& c = robot.counts();
+  std::printf("link %s: requests %lld  lost %lld  late %lld  corrupt %lld\n", robot.endpoint().c_str(),
+              static_cast<long long>(c.requests), static_cast<long long>(c.lost), static_cast<long long>(c.late),
+              static_cast<long long>(c.corrupt));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Runs a psofnn loop config (robot, plant, controller, reference) with no Python."};
   app.set_version_flag("--version", std::string("psofnn_rt ") + PSOFNN_VERSION);
-  std::string config_path, csv_path, data_dir;
+  std::string config_path, csv_path, data_dir, hardware, serve_at;
   int steps = 0;
   bool realtime = false;
+  double timeout = 1.0, watchdog = 1.0;
   app.add_option("config", config_path, "loop config YAML (for instance a saved plan)")->required();
   app.add_option("--steps", steps, "cycles to run (default: the config's steps)")
       ->check(CLI::Range(1, psofnn::kMaxLoopSteps));
@@ -161,6 +186,20 @@ int main(int argc, char** argv) {
   app.add_option("--data-dir", data_dir,
                  "folder of robot presets (<name>.yaml); searched before $PSOFNN_DATA_DIR and the installed "
                  "package's presets");
+  auto* hardware_option = app.add_option("--hardware", hardware,
+                                         "run the robot at udp:HOST:PORT or shm:NAME (a psofnn_rt --serve, or a "
+                                         "real robot's bridge) instead of the config's simulated world");
+  app.add_option("--hardware-timeout", timeout, "how long each request waits for the robot's reply [s]")
+      ->check(CLI::PositiveNumber)
+      ->needs(hardware_option);
+  auto* serve_option = app.add_option("--serve", serve_at,
+                                      "be the robot: serve the config's simulated world at udp:HOST:PORT (port 0: any "
+                                      "free one, printed) or shm:NAME until SIGINT or SIGTERM");
+  app.add_option("--watchdog", watchdog, "with --serve: brake the robot when its loop is silent this long [s]")
+      ->check(CLI::PositiveNumber)
+      ->needs(serve_option);
+  serve_option->excludes(hardware_option);
+  for (const char* name : {"--csv", "--steps", "--realtime"}) serve_option->excludes(app.get_option(name));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -170,14 +209,26 @@ int main(int argc, char** argv) {
   try {
     // Read as Plan.load reads it: a saved plan's `plan:` map is checked too.
     psofnn::io::LoopConfig config = psofnn::io::load_plan_config(config_path, preset_dirs(data_dir)).loop;
+    if (!serve_at.empty()) return serve(config, serve_at, watchdog);
     if (steps > 0) config.options.steps = steps;
-    auto loop = config.make_loop();
+    psofnn::io::RemoteHardware* remote = nullptr;
+    std::unique_ptr<psofnn::ControlLoop> loop;
+    if (hardware.empty()) {
+      loop = config.make_loop();
+    } else {
+      auto robot = std::make_unique<psofnn::io::RemoteHardware>(
+          *config.robot, psofnn::io::open_transport(hardware, psofnn::io::TransportRole::Loop, "--hardware"), timeout);
+      remote = robot.get();
+      loop = std::make_unique<psofnn::ControlLoop>(*config.robot, *config.reference, *config.controller, config.options,
+                                                   std::move(robot));
+    }
     // Started before SCHED_FIFO is entered, so the writer thread keeps the normal scheduler.
     std::unique_ptr<psofnn::io::LogCsvStream> csv;
     if (!csv_path.empty()) csv = std::make_unique<psofnn::io::LogCsvStream>(loop->log(), csv_path, 0.1, "--csv");
     install_stop_handlers();
     if (realtime) enter_realtime();
     print_statistics(run(*loop, realtime, csv.get()), realtime);
+    if (remote != nullptr) print_link(*remote);
     const LoopLog& log = loop->log();
     if (csv) csv->finish();
     if (stop_signal != 0) {
@@ -186,7 +237,7 @@ int main(int argc, char** argv) {
     if (log.first_fault != psofnn::FaultCode::None) {
       std::printf("fault: %s at cycle %d (t = %.6f s); %s\n", psofnn::fault_name(log.first_fault), log.fault_cycle,
                   log.t[log.fault_cycle],
-                  loop->halted() ? "the plant diverged and the loop halted (nothing integrated after it)"
+                  loop->halted() ? "the loop halted (nothing sent to the robot after it)"
                                  : "the loop ran on in its safe state");
     }
     if (stop_signal != 0) return 130;

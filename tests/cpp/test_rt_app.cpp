@@ -1,5 +1,6 @@
-// psofnn_rt against the library: the same config gives the same log, bit for bit; bad configs
-// give a message naming the key and exit status 2.
+// psofnn_rt against the library: the same config gives the same log, bit for bit, in one process
+// or as a loop and a served robot in two; bad configs give a message naming the key and exit
+// status 2.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -159,6 +160,55 @@ TEST_F(RtApp, KilledRunKeepsItsStreamedRows) {
   auto loop = whole.make_loop();
   loop->run(kept.size);
   EXPECT_TRUE(testing::same_log(loop->log(), kept));
+}
+
+// psofnn_rt --serve in one process, psofnn_rt --hardware in another: the log of one process.
+TEST_F(RtApp, ALoopAgainstAServedWorldInAnotherProcessGivesTheSameLog) {
+  const std::string config = testing::data_path("control/paper3_fnn.yaml");
+  auto own = io::load_loop_config(config).make_loop();
+  own->run(own->options().steps);
+  for (const std::string at : {"shm:rt-test-" + std::to_string(getpid()), std::string("udp:127.0.0.1:0")}) {
+    SCOPED_TRACE(at);
+    const fs::path served = dir_ / "served.txt";
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      const std::string exe = rt_path().string();
+      if (!std::freopen(served.c_str(), "w", stdout)) _exit(127);
+      execl(exe.c_str(), exe.c_str(), config.c_str(), "--serve", at.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // The robot prints where it serves (the port it bound) once it is ready.
+    std::string line;
+    for (int waited = 0; waited < 100 && line.rfind("serving ", 0) != 0; ++waited) {
+      usleep(50000);
+      std::ifstream in(served);
+      std::getline(in, line);
+    }
+    ASSERT_EQ(line.rfind("serving ", 0), 0u) << line;
+    const std::string endpoint = line.substr(8);
+    const fs::path csv = dir_ / "remote.csv";
+    const Result r = run_rt(config + " --hardware " + endpoint + " --csv " + csv.string());
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("link " + endpoint + ": requests 6001  lost 0  late 0  corrupt 0"), std::string::npos)
+        << r.output;
+    EXPECT_TRUE(testing::same_log(own->log(), io::load_log_csv(csv.string())));
+    kill(child, SIGTERM);
+    int status = 0;
+    waitpid(child, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    std::ifstream in(served);
+    const std::string output((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(output.find("answered 6001 requests"), std::string::npos) << output;
+  }
+  Result r = run_rt(config + " --hardware tcp:x");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--hardware: must be udp:HOST:PORT or shm:NAME, got 'tcp:x'"), std::string::npos) << r.output;
+  r = run_rt(config + " --serve shm:a --hardware shm:a");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("excludes"), std::string::npos) << r.output;
+  r = run_rt(config + " --hardware shm:nobody-here --hardware-timeout 0");
+  EXPECT_EQ(r.status, 2);
 }
 
 TEST_F(RtApp, RobotPathIsRelativeToTheConfigAndPresetsResolve) {

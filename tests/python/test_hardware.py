@@ -1,6 +1,8 @@
 """A robot written in Python behind ControlLoop's hardware boundary: the same cycle, speed filter and
 safety supervisor as around the simulated world, and what the object gets wrong stops the loop safely."""
 import math
+import signal
+import subprocess
 
 import numpy as np
 import pytest
@@ -150,3 +152,40 @@ def test_a_saved_plan_runs_on_a_python_robot(test_data, assert_same_log):
     assert_same_log(on_robot, pf.ControlLoop.from_yaml(yaml.safe_dump(config)).run())
     with pytest.raises(ValueError, match="simulate: disturbances: a plan run on hardware has the robot's own"):
         plan.simulate({"seed": 1}, hardware=Loaded(plan.robot))
+
+
+@pytest.fixture
+def served_plan(psofnn_rt, test_data):
+    """psofnn_rt --serve of a saved plan's simulated world on a free UDP port: (plan path, endpoint)."""
+    path = test_data / "control" / "paper3_pid_plan.yaml"
+    server = subprocess.Popen([str(psofnn_rt), str(path), "--serve", "udp:127.0.0.1:0"], stdout=subprocess.PIPE,
+                              text=True)
+    try:
+        line = server.stdout.readline()
+        assert line.startswith("serving udp:127.0.0.1:"), line
+        yield path, line.split()[1]
+    finally:
+        server.send_signal(signal.SIGTERM)
+        assert server.wait(timeout=30) == 0
+        assert server.stdout.read().startswith("answered ")
+        server.stdout.close()
+
+
+def test_a_plan_runs_on_a_robot_in_another_process_bit_for_bit(served_plan, assert_same_log):
+    """hardware="udp:HOST:PORT": the plan's loop against its own world served by psofnn_rt --serve
+    gives the log of one process, and again on a second run (the robot is reset)."""
+    path, endpoint = served_plan
+    plan = pf.Plan.load(path)
+    own = plan.simulate()
+    assert_same_log(plan.simulate(hardware=endpoint), own)
+    assert_same_log(plan.simulate(hardware=endpoint, hardware_timeout=5.0), own)
+
+
+def test_an_endpoint_that_names_no_robot_is_a_clear_error(robot):
+    with pytest.raises(ValueError, match=r"hardware: must be udp:HOST:PORT or shm:NAME, got 'tcp:x'"):
+        _loop(robot, hardware="tcp:x")
+    with pytest.raises(ValueError, match=r"hardware: no robot serves /dev/shm/psofnn-nobody-here"):
+        _loop(robot, hardware="shm:nobody-here")
+    with pytest.raises(ValueError, match=r"hardware.timeout: must be finite and > 0 s, got -1"):
+        pf.ControlLoop(robot, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(robot, kp=40, kd=1), hardware="udp:127.0.0.1:9",
+                       hardware_timeout=-1.0)

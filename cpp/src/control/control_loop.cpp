@@ -152,10 +152,12 @@ LoopStatus ControlLoop::step() {
   if (supervisor_.in_safe_state()) supervisor_.hold(reading, cycle_, command_);
   record(t, faults);
   ++cycle_;
-  if (hardware_->write(t, options_.period, command_) != HardwareStatus::Ok) {
-    log_.faults[log_.size - 1] |= bit(FaultCode::PlantDiverged);
+  const HardwareStatus written = hardware_->write(t, options_.period, command_);
+  if (written != HardwareStatus::Ok) {
+    const FaultCode fault = written == HardwareStatus::Lost ? FaultCode::HardwareLost : FaultCode::PlantDiverged;
+    log_.faults[log_.size - 1] |= bit(fault);
     if (log_.fault_cycle < 0) {
-      log_.first_fault = FaultCode::PlantDiverged;
+      log_.first_fault = fault;
       log_.fault_cycle = cycle_ - 1;
     }
     halted_ = true;

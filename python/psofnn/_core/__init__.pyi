@@ -1548,9 +1548,12 @@ class FaultCode:
       TRACKING_ERROR
     
       SATURATION
+    
+      HARDWARE_LOST
     """
     CONTROLLER_LIMIT: typing.ClassVar[FaultCode]
     CONTROLLER_NAN: typing.ClassVar[FaultCode]
+    HARDWARE_LOST: typing.ClassVar[FaultCode]
     JOINT_LIMIT: typing.ClassVar[FaultCode]
     NONE: typing.ClassVar[FaultCode]
     OVER_SPEED: typing.ClassVar[FaultCode]
@@ -1744,9 +1747,13 @@ class ControlLoop:
     """
     Fixed-period cycle: reference -> sensors -> controller -> safety -> actuator -> plant.
     
-    ControlLoop(robot, reference, controller, hardware=None, **options): options are the loop keys of a
-    config file (period, steps, hold_start, plant, sensors, disturbances, faults, safety) as plain
-    dicts/lists. hardware: None for the simulated world of those options, or a Python object with
+    ControlLoop(robot, reference, controller, hardware=None, hardware_timeout=1.0, **options): options are
+    the loop keys of a config file (period, steps, hold_start, plant, sensors, disturbances, faults,
+    safety) as plain dicts/lists. hardware: None for the simulated world of those options; an endpoint,
+    "udp:HOST:PORT" or "shm:NAME", for a robot in another process that answers the hardware packets
+    (psofnn_rt --serve, or a real robot's bridge; each request waits up to hardware_timeout s for its
+    reply, and one that does not come is a missing sample, or an unconfirmed command that halts the
+    loop); or a Python object with
     reset(q_start) -> (q, theta), read(t) -> (q, theta), write(t, period, tau, brake) and
     state() -> (q, qd, theta), which the loop's speed filter and safety supervisor then stand in front
     of (its plant, sensor noise, faults and disturbances options are not used; sensors.velocity_cutoff_hz
@@ -1758,7 +1765,7 @@ class ControlLoop:
         """
         A loop from a config file path or YAML text (relative robot paths from its folder).
         """
-    def __init__(self, robot: Robot, reference: Trajectory, controller: Controller, *, hardware: typing.Any = None, **kwargs) -> None:
+    def __init__(self, robot: Robot, reference: Trajectory, controller: Controller, *, hardware: typing.Any = None, hardware_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -2704,13 +2711,13 @@ class Plan:
         """
         writes the loop config psofnn_rt runs
         """
-    def simulate(self, disturbances: typing.Any = None, *, hardware: typing.Any = None) -> LoopLog:
+    def simulate(self, disturbances: typing.Any = None, *, hardware: typing.Any = None, hardware_timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> LoopLog:
         """
         Runs the plan and returns its LoopLog (numpy arrays t, q_ref, qd_ref, q, qd, theta, tau, tool, links,
         faults; first_fault, fault_cycle). disturbances: None for the plan's own,
         or a dict in the loop config's format, e.g. {"seed": 3, "torques": [{"type": "step", "amplitude": 0.2,
-        "joint": 1, "start": 2.0}]}. hardware: a robot object for the plan's loop to run on instead of its
-        simulated world (as ControlLoop's hardware=; the plan's safety and sensor filter options apply, its
+        "joint": 1, "start": 2.0}]}. hardware: a robot object or an endpoint for the plan's loop to run on
+        instead of its simulated world (as ControlLoop's hardware= and hardware_timeout=; the plan's safety and sensor filter options apply, its
         disturbances do not, so it takes no disturbances). Ctrl-C stops it (KeyboardInterrupt).
         """
     def to_yaml(self) -> str:

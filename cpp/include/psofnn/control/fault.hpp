@@ -20,6 +20,7 @@ enum class FaultCode : std::int32_t {
   OverSpeed = 256,      //!< a measured link speed exceeded safety.speed_limit qd_max
   TrackingError = 512,  //!< a measured link angle left the reference by more than safety.tracking_limit
   Saturation = 1024,    //!< a joint's command stayed at +-tau_max for safety.saturation_time
+  HardwareLost = 2048,  //!< the robot did not confirm a command in time: the loop halts
 };
 inline constexpr Named<FaultCode> kFaultCodeNames[] = {
     {"none", FaultCode::None},
@@ -33,7 +34,8 @@ inline constexpr Named<FaultCode> kFaultCodeNames[] = {
     {"sensor_implausible", FaultCode::SensorImplausible},
     {"over_speed", FaultCode::OverSpeed},
     {"tracking_error", FaultCode::TrackingError},
-    {"saturation", FaultCode::Saturation}};
+    {"saturation", FaultCode::Saturation},
+    {"hardware_lost", FaultCode::HardwareLost}};
 
 //! Human-readable name of one fault bit ("sensor_nan", ...), "none" for None.
 inline const char* fault_name(FaultCode code) { return name_of(kFaultCodeNames, code); }

@@ -22,6 +22,7 @@ struct HardwareCommand {
 enum class HardwareStatus {
   Ok,        //!< the command was applied
   Diverged,  //!< a simulated robot's state left the finite range: nothing is integrated any more
+  Lost,      //!< the robot did not confirm the command (a link to another process failed)
 };
 
 //! A robot behind the loop. read() and write() alternate, one of each per cycle; both are
