@@ -150,10 +150,10 @@ std::vector<std::string> preset_dirs(const std::string& data_dir) {
 }
 
 // The config's simulated world as a robot for a loop in another process.
-int serve(const psofnn::io::LoopConfig& config, const std::string& endpoint, double watchdog) {
+int serve(const psofnn::io::LoopConfig& config, const std::string& endpoint, double watchdog, double spin) {
   const psofnn::LoopOptions& o = config.options;
   psofnn::SimulatedWorld world(*config.robot, o.plant, o.sensors, o.faults, o.disturbances);
-  auto transport = psofnn::io::open_transport(endpoint, psofnn::io::TransportRole::Robot, "--serve");
+  auto transport = psofnn::io::open_transport(endpoint, psofnn::io::TransportRole::Robot, "--serve", spin);
   install_stop_handlers();
   std::printf("serving %s\n", transport->endpoint().c_str());
   std::fflush(stdout);
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
   std::string config_path, csv_path, data_dir, hardware, serve_at;
   int steps = 0;
   bool realtime = false;
-  double timeout = 1.0, watchdog = 1.0;
+  double timeout = 1.0, watchdog = 1.0, spin = psofnn::io::kDefaultSpin;
   app.add_option("config", config_path, "loop config YAML (for instance a saved plan)")->required();
   app.add_option("--steps", steps, "cycles to run (default: the config's steps)")
       ->check(CLI::Range(1, psofnn::kMaxLoopSteps));
@@ -198,6 +198,11 @@ int main(int argc, char** argv) {
   app.add_option("--watchdog", watchdog, "with --serve: brake the robot when its loop is silent this long [s]")
       ->check(CLI::PositiveNumber)
       ->needs(serve_option);
+  app.add_option("--spin", spin,
+                 "with --serve shm:NAME: poll this long for the next request before sleeping [s]; longer than "
+                 "the period for a loop paced in real time (it holds a core)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->needs(serve_option);
   serve_option->excludes(hardware_option);
   for (const char* name : {"--csv", "--steps", "--realtime"}) serve_option->excludes(app.get_option(name));
   try {
@@ -209,7 +214,7 @@ int main(int argc, char** argv) {
   try {
     // Read as Plan.load reads it: a saved plan's `plan:` map is checked too.
     psofnn::io::LoopConfig config = psofnn::io::load_plan_config(config_path, preset_dirs(data_dir)).loop;
-    if (!serve_at.empty()) return serve(config, serve_at, watchdog);
+    if (!serve_at.empty()) return serve(config, serve_at, watchdog, spin);
     if (steps > 0) config.options.steps = steps;
     psofnn::io::RemoteHardware* remote = nullptr;
     std::unique_ptr<psofnn::ControlLoop> loop;

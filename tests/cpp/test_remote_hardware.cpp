@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <random>
 #include <thread>
 
 #include "psofnn/control/control_loop.hpp"
@@ -84,6 +85,29 @@ TEST(HardwarePacket, EveryFieldReadsBackAndACorruptPacketIsRefused) {
   write_packet(odd, other);
   EXPECT_EQ(read_packet(other.data(), other.size(), q), PacketError::Dof);
   EXPECT_STREQ(packet_error_name(PacketError::Checksum), "checksum mismatch");
+}
+
+// 10^5 seeded damaged packets: random bytes, truncations and single flipped bits (anywhere, the
+// checksum and padding included) are each refused.
+TEST(HardwarePacket, RandomTruncatedAndFlippedBytesAreNeverTakenForAPacket) {
+  PacketBytes valid{};
+  write_packet(filled_packet(), valid);
+  std::mt19937_64 rng(20261225);
+  Packet out;
+  int taken = 0;
+  for (int i = 0; i < 100'000; ++i) {
+    PacketBytes bytes = valid;
+    std::size_t size = bytes.size();
+    if (i % 3 == 0) {
+      for (unsigned char& c : bytes) c = static_cast<unsigned char>(rng());
+    } else if (i % 3 == 1) {
+      size = rng() % bytes.size();
+    } else {
+      bytes[rng() % bytes.size()] ^= static_cast<unsigned char>(1u << (rng() % 8));
+    }
+    if (read_packet(bytes.data(), size, out) == PacketError::None) ++taken;
+  }
+  EXPECT_EQ(taken, 0);
 }
 
 std::string shm_endpoint(const std::string& tag) { return "shm:test-" + tag + "-" + std::to_string(getpid()); }
@@ -303,6 +327,8 @@ TEST(Transport, BadEndpointsAreNamed) {
     testing::expect_invalid([&] { open_transport(endpoint, role, "--hardware"); }, "--hardware: ");
     testing::expect_invalid([&] { open_transport(endpoint, role, "--hardware"); }, error);
   }
+  testing::expect_invalid([] { open_transport("shm:x", TransportRole::Robot, "--serve", -1.0); },
+                          "--serve.spin: must be in [0, 1] s, got -1");
   // A region in use is not taken over; it is removed with its robot.
   const std::string name = shm_endpoint("twice");
   {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 #include "psofnn/io/log_csv.hpp"
@@ -162,6 +163,39 @@ TEST_F(RtApp, KilledRunKeepsItsStreamedRows) {
   EXPECT_TRUE(testing::same_log(loop->log(), kept));
 }
 
+// A psofnn_rt --serve process: its pid and the endpoint it printed once ready (-1 and the output
+// when it printed none within 5 s).
+struct Server {
+  pid_t pid = -1;
+  std::string endpoint;
+};
+
+Server serve(const std::string& config, const std::string& at, const fs::path& output) {
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string exe = rt_path().string();
+    if (!std::freopen(output.c_str(), "w", stdout)) _exit(127);
+    execl(exe.c_str(), exe.c_str(), config.c_str(), "--serve", at.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string line;
+  for (int waited = 0; waited < 100 && line.rfind("serving ", 0) != 0; ++waited) {
+    usleep(50000);
+    std::ifstream in(output);
+    std::getline(in, line);
+  }
+  return {child, line.rfind("serving ", 0) == 0 ? line.substr(8) : line};
+}
+
+// Stops a server with SIGTERM; its exit status and what it printed.
+Result stop(const Server& server, const fs::path& output) {
+  kill(server.pid, SIGTERM);
+  int status = 0;
+  waitpid(server.pid, &status, 0);
+  std::ifstream in(output);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, std::string((std::istreambuf_iterator<char>(in)), {})};
+}
+
 // psofnn_rt --serve in one process, psofnn_rt --hardware in another: the log of one process.
 TEST_F(RtApp, ALoopAgainstAServedWorldInAnotherProcessGivesTheSameLog) {
   const std::string config = testing::data_path("control/paper3_fnn.yaml");
@@ -170,36 +204,18 @@ TEST_F(RtApp, ALoopAgainstAServedWorldInAnotherProcessGivesTheSameLog) {
   for (const std::string at : {"shm:rt-test-" + std::to_string(getpid()), std::string("udp:127.0.0.1:0")}) {
     SCOPED_TRACE(at);
     const fs::path served = dir_ / "served.txt";
-    const pid_t child = fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      const std::string exe = rt_path().string();
-      if (!std::freopen(served.c_str(), "w", stdout)) _exit(127);
-      execl(exe.c_str(), exe.c_str(), config.c_str(), "--serve", at.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    // The robot prints where it serves (the port it bound) once it is ready.
-    std::string line;
-    for (int waited = 0; waited < 100 && line.rfind("serving ", 0) != 0; ++waited) {
-      usleep(50000);
-      std::ifstream in(served);
-      std::getline(in, line);
-    }
-    ASSERT_EQ(line.rfind("serving ", 0), 0u) << line;
-    const std::string endpoint = line.substr(8);
+    const Server server = serve(config, at, served);
+    ASSERT_GT(server.pid, 0);
     const fs::path csv = dir_ / "remote.csv";
-    const Result r = run_rt(config + " --hardware " + endpoint + " --csv " + csv.string());
+    const Result r = run_rt(config + " --hardware " + server.endpoint + " --csv " + csv.string());
     EXPECT_EQ(r.status, 0) << r.output;
-    EXPECT_NE(r.output.find("link " + endpoint + ": requests 6001  lost 0  late 0  corrupt 0"), std::string::npos)
+    EXPECT_NE(r.output.find("link " + server.endpoint + ": requests 6001  lost 0  late 0  corrupt 0"),
+              std::string::npos)
         << r.output;
     EXPECT_TRUE(testing::same_log(own->log(), io::load_log_csv(csv.string())));
-    kill(child, SIGTERM);
-    int status = 0;
-    waitpid(child, &status, 0);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-    std::ifstream in(served);
-    const std::string output((std::istreambuf_iterator<char>(in)), {});
-    EXPECT_NE(output.find("answered 6001 requests"), std::string::npos) << output;
+    const Result stopped = stop(server, served);
+    EXPECT_EQ(stopped.status, 0);
+    EXPECT_NE(stopped.output.find("answered 6001 requests"), std::string::npos) << stopped.output;
   }
   Result r = run_rt(config + " --hardware tcp:x");
   EXPECT_EQ(r.status, 2);
@@ -209,6 +225,63 @@ TEST_F(RtApp, ALoopAgainstAServedWorldInAnotherProcessGivesTheSameLog) {
   EXPECT_NE(r.output.find("excludes"), std::string::npos) << r.output;
   r = run_rt(config + " --hardware shm:nobody-here --hardware-timeout 0");
   EXPECT_EQ(r.status, 2);
+}
+
+// Paced at 1 kHz against a served world: a robot paused (SIGSTOP) for less than the timeout only
+// delays the run (the same log); one killed (SIGKILL) mid-run faults it (sensor_missing, then the
+// unconfirmed write halts it) with the CSV complete up to the halt; one restarted on the same port
+// serves the next run as the first.
+TEST_F(RtApp, ARobotPausedKilledOrRestartedMidRun) {
+  const std::string config = testing::data_path("control/paper3_pid.yaml");
+  auto own = io::load_loop_config(config).make_loop();
+  own->run(own->options().steps);
+  const fs::path served = dir_ / "served.txt", csv = dir_ / "paced.csv";
+  Server server = serve(config, "udp:127.0.0.1:0", served);
+  ASSERT_GT(server.pid, 0);
+  const auto paced = [&](const std::string& timeout, const std::function<void()>& meanwhile) {
+    const pid_t loop = fork();
+    if (loop == 0) {
+      const std::string exe = rt_path().string(), out = (dir_ / "loop.txt").string(), file = csv.string();
+      if (!std::freopen(out.c_str(), "w", stdout)) _exit(127);
+      execl(exe.c_str(), exe.c_str(), config.c_str(), "--realtime", "--hardware", server.endpoint.c_str(),
+            "--hardware-timeout", timeout.c_str(), "--csv", file.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    usleep(1'000'000);  // a third of the 3 s run
+    meanwhile();
+    int status = 0;
+    waitpid(loop, &status, 0);
+    std::ifstream in(dir_ / "loop.txt");
+    return Result{WIFEXITED(status) ? WEXITSTATUS(status) : -1, std::string((std::istreambuf_iterator<char>(in)), {})};
+  };
+  Result r = paced("2", [&] {
+    kill(server.pid, SIGSTOP);
+    usleep(300'000);
+    kill(server.pid, SIGCONT);
+  });
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("lost 0  late 0  corrupt 0"), std::string::npos) << r.output;
+  EXPECT_TRUE(testing::same_log(own->log(), io::load_log_csv(csv.string())));
+  r = paced("0.1", [&] {
+    kill(server.pid, SIGKILL);
+    waitpid(server.pid, nullptr, 0);
+  });
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("fault: sensor_missing"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the loop halted"), std::string::npos) << r.output;
+  const LoopLog cut = io::load_log_csv(csv.string());
+  EXPECT_GT(cut.fault_cycle, 500);
+  EXPECT_EQ(cut.size, cut.fault_cycle + 1);  // the halted cycle is the last
+  EXPECT_TRUE(cut.faults[cut.fault_cycle] & static_cast<std::int32_t>(FaultCode::HardwareLost));
+  for (int k = 0; k < cut.fault_cycle; ++k) ASSERT_EQ(cut.q.row(k), own->log().q.row(k)) << k;
+  // A new robot on the same port.
+  const std::string port = server.endpoint;
+  server = serve(config, port, served);
+  ASSERT_EQ(server.endpoint, port);
+  r = run_rt(config + " --hardware " + port + " --csv " + csv.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(testing::same_log(own->log(), io::load_log_csv(csv.string())));
+  EXPECT_EQ(stop(server, served).status, 0);
 }
 
 TEST_F(RtApp, RobotPathIsRelativeToTheConfigAndPresetsResolve) {

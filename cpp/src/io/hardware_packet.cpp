@@ -61,7 +61,9 @@ void write_packet(const Packet& p, PacketBytes& bytes) noexcept {
 }
 
 PacketError read_packet(const unsigned char* b, std::size_t size, Packet& p) noexcept {
-  if (size != static_cast<std::size_t>(kPacketBytes) || get<std::uint32_t>(b, kMagicAt) != kPacketMagic) {
+  // The last word lies outside the checksum: it must be the zero padding it is.
+  if (size != static_cast<std::size_t>(kPacketBytes) || get<std::uint32_t>(b, kMagicAt) != kPacketMagic ||
+      get<std::uint32_t>(b, kChecksumAt + 4) != 0) {
     return PacketError::Magic;
   }
   if (get<std::uint16_t>(b, kVersionAt) != kPacketVersion) return PacketError::Version;
@@ -88,7 +90,7 @@ PacketError read_packet(const unsigned char* b, std::size_t size, Packet& p) noe
 const char* packet_error_name(PacketError error) noexcept {
   switch (error) {
     case PacketError::None: return "none";
-    case PacketError::Magic: return "not a psofnn packet (size or magic)";
+    case PacketError::Magic: return "not a psofnn packet (size, magic or padding)";
     case PacketError::Version: return "another packet version";
     case PacketError::Kind: return "unknown kind";
     case PacketError::Dof: return "dof out of range";

@@ -2,12 +2,13 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <linux/futex.h>
 #include <netdb.h>
 #include <poll.h>
-#include <sched.h>
 #include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -131,6 +132,12 @@ struct Region {
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free && std::atomic<std::uint32_t>::is_always_lock_free,
               "a shared memory mailbox needs lock-free atomics");
 
+// The sequence word doubles as a futex (shared, not private: the two ends are two processes), so
+// that a waiting end sleeps in the kernel until the other posts, instead of polling.
+long futex(std::atomic<std::uint32_t>& word, int op, std::uint32_t value, const timespec* timeout) {
+  return syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, value, timeout, nullptr, 0);
+}
+
 void post(Mailbox& box, const PacketBytes& bytes) {
   const std::uint32_t s = box.sequence.load(std::memory_order_relaxed);
   box.sequence.store(s + 1, std::memory_order_relaxed);
@@ -139,6 +146,7 @@ void post(Mailbox& box, const PacketBytes& bytes) {
   std::memcpy(word, bytes.data(), bytes.size());
   for (int i = 0; i < kWords; ++i) box.words[i].store(word[i], std::memory_order_relaxed);
   box.sequence.store(s + 2, std::memory_order_release);
+  futex(box.sequence, FUTEX_WAKE, 1, nullptr);
 }
 
 // A new, whole message (sequence changed from `seen`, even, the same before and after the copy).
@@ -156,8 +164,9 @@ bool take(Mailbox& box, std::uint32_t& seen, PacketBytes& bytes) {
 
 class ShmTransport final : public Transport {
  public:
-  ShmTransport(const std::string& name, TransportRole role, const std::string& key, const std::string& endpoint)
-      : role_(role), name_(name), path_("/psofnn-" + name) {
+  ShmTransport(const std::string& name, TransportRole role, double spin, const std::string& key,
+               const std::string& endpoint)
+      : role_(role), name_(name), path_("/psofnn-" + name), spin_ns_(static_cast<std::int64_t>(spin * 1e9)) {
     const int flags = role == TransportRole::Robot ? O_RDWR | O_CREAT | O_EXCL : O_RDWR;
     const int fd = shm_open(path_.c_str(), flags, 0600);
     if (fd < 0) {
@@ -199,20 +208,21 @@ class ShmTransport final : public Transport {
     return true;
   }
 
-  // Spins with yields for the first 0.1 ms (a lock-step partner answers within microseconds), then
-  // sleeps 50 us between looks, so that an idle end does not hold a core.
+  // Looks for the spin time (a lock-step partner answers within microseconds), then sleeps on the
+  // sequence word's futex until the other end posts or the time is up.
   std::size_t receive(PacketBytes& bytes, double timeout) noexcept override {
+    Mailbox& box = inbox();
     const std::int64_t start = now_ns(), deadline = deadline_after(timeout);
     for (;;) {
-      if (take(inbox(), seen_, bytes)) return bytes.size();
+      if (take(box, seen_, bytes)) return bytes.size();
       const std::int64_t now = now_ns();
       if (now > deadline) return 0;
-      if (now - start < 100'000) {
-        sched_yield();
-      } else {
-        const timespec nap{0, 50'000};
-        nanosleep(&nap, nullptr);
-      }
+      if (now - start < spin_ns_) continue;
+      const std::uint32_t current = box.sequence.load(std::memory_order_acquire);
+      if (current != seen_ && (current & 1u) == 0) continue;  // posted meanwhile
+      const std::int64_t left = deadline - now;
+      const timespec wait{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+      futex(box.sequence, FUTEX_WAIT, current, &wait);
     }
   }
 
@@ -225,6 +235,7 @@ class ShmTransport final : public Transport {
   std::string name_, path_;
   Region* region_ = nullptr;
   std::uint32_t seen_ = 0;
+  std::int64_t spin_ns_;
 };
 
 bool valid_shm_name(const std::string& name) {
@@ -237,11 +248,13 @@ bool valid_shm_name(const std::string& name) {
 
 }  // namespace
 
-std::unique_ptr<Transport> open_transport(const std::string& endpoint, TransportRole role, const std::string& key) {
+std::unique_ptr<Transport> open_transport(const std::string& endpoint, TransportRole role, const std::string& key,
+                                          double spin) {
+  require(spin >= 0.0 && spin <= 1.0, key + ".spin", "must be in [0, 1] s", spin);
   if (endpoint.rfind("shm:", 0) == 0) {
     const std::string name = endpoint.substr(4);
     if (!valid_shm_name(name)) refuse(key, endpoint, "shm:NAME needs a name of letters, digits, '_', '-', '.'");
-    return std::make_unique<ShmTransport>(name, role, key, endpoint);
+    return std::make_unique<ShmTransport>(name, role, spin, key, endpoint);
   }
   if (endpoint.rfind("udp:", 0) == 0) {
     const std::string rest = endpoint.substr(4);

@@ -9,6 +9,9 @@
 
 namespace psofnn::io {
 
+//! How long a shared-memory end polls before it sleeps, by default [s].
+inline constexpr double kDefaultSpin = 20e-6;
+
 //! Which end of the link a process is.
 enum class TransportRole {
   Robot,  //!< answers: binds the UDP port, or creates the shared memory region
@@ -32,8 +35,10 @@ class Transport {
 //! robot: any free port) or "shm:NAME" (letters, digits, '_', '-', '.'; the region /dev/shm/psofnn-
 //! NAME, which the robot creates and removes again, and refuses to take over while it exists).
 //! Throws InvalidInputError naming `key` and the endpoint when it cannot be parsed, bound, created
-//! or opened.
+//! or opened. `spin` [s], in [0, 1]: how long a shared-memory end polls before it sleeps in the kernel
+//! until the other end posts; waking from that sleep costs an idle machine ~0.1 ms, so a robot paced
+//! by a real-time loop spins longer than the loop's period (holding a core).
 std::unique_ptr<Transport> open_transport(const std::string& endpoint, TransportRole role,
-                                          const std::string& key = "hardware");
+                                          const std::string& key = "hardware", double spin = kDefaultSpin);
 
 }  // namespace psofnn::io
