@@ -17,6 +17,7 @@
 #include "psofnn/io/log_csv.hpp"
 #include "psofnn/io/loop_config.hpp"
 #include "psofnn/io/plan_file.hpp"
+#include "psofnn/io/remote_hardware.hpp"
 #include "python_hardware.hpp"
 #include "python_node.hpp"
 #include "robot_binding.hpp"
@@ -620,6 +621,32 @@ void expose_safety_options(py::module_& m) {
           "hold or zero_torque");
 }
 
+// A Python robot object served to a loop in another process; returns the requests answered once a
+// signal (Ctrl-C, or SIGTERM turned into KeyboardInterrupt) stops it; what the object raised, raised.
+std::int64_t serve_python_robot(const PyRobot& robot, const py::object& hardware, const std::string& endpoint,
+                                double watchdog, double spin, const py::object& ready) {
+  PythonHardware served(hardware, robot.model());
+  auto transport = io::open_transport(endpoint, io::TransportRole::Robot, "endpoint", spin);
+  if (!ready.is_none()) ready(transport->endpoint());
+  const std::function<bool()> keep_going = python_keep_going();
+  const std::int64_t answered =
+      io::serve_robot(served, *transport, watchdog, [&] { return !served.failed() && keep_going(); });
+  served.raise_pending();
+  return answered;
+}
+
+void expose_serving(py::module_& m) {
+  m.def("serve_robot", &serve_python_robot, py::arg("robot"), py::arg("hardware"), py::arg("endpoint"), py::kw_only(),
+        py::arg("watchdog") = 1.0, py::arg("spin") = io::kDefaultSpin, py::arg("ready") = py::none(), R"doc(
+Serves `hardware`, a Python robot object of `robot`'s dof (reset, read, write, state: as ControlLoop's
+hardware=), to a loop in another process at `endpoint` ("udp:HOST:PORT", port 0 for any free one, or
+"shm:NAME") in the hardware packets' lock step, until Ctrl-C (or a SIGTERM the caller turns into
+KeyboardInterrupt). ready(endpoint) is called once it listens, with the port it bound. A loop silent
+for `watchdog` s mid-run gets the robot braked; `spin` [s]: how long a shared-memory end polls before
+it sleeps. Returns the requests answered; what the object raised is raised.
+)doc");
+}
+
 void expose_loop_options(py::module_& m) {
   expose_plant_options(m);
   expose_sensor_options(m);
@@ -656,6 +683,7 @@ void expose_control(py::module_& m) {
   expose_log(m);
   expose_encoder_filter(m);
   expose_loop(m);
+  expose_serving(m);
 }
 
 }  // namespace psofnn::python

@@ -12,6 +12,7 @@ from ._core import (  # noqa: F401
     Plant, PlantStatus, Controller, Pid, ComputedTorque, FnnController, ControlLoop, LoopStatus, LoopLog,
     FaultCode, evaluate, LoopOptions, PlantOptions, SensorOptions, DisturbanceOptions, SafetyOptions,
     PidOptions, ComputedTorqueOptions, FnnControllerOptions, FnnNetworkOptions, Metrics, EncoderFilter,
+    serve_robot,
 )
 from ._core import (  # noqa: F401
     FuzzyNeuralNetwork, LearningRule, AdaptivePso, PsoResult, PsoProgress, BenchmarkFunction, benchmarks,
@@ -36,7 +37,7 @@ __all__ += ["Trajectory", "QuinticTrajectory", "BSplineTrajectory", "SCurveTraje
 __all__ += ["Plant", "PlantStatus", "Controller", "Pid", "ComputedTorque", "FnnController", "ControlLoop",
             "LoopStatus", "LoopLog", "FaultCode", "evaluate", "LoopOptions", "PlantOptions", "SensorOptions",
             "DisturbanceOptions", "SafetyOptions", "PidOptions", "ComputedTorqueOptions", "FnnControllerOptions",
-            "FnnNetworkOptions", "Metrics", "EncoderFilter"]
+            "FnnNetworkOptions", "Metrics", "EncoderFilter", "serve_robot"]
 __all__ += ["FuzzyNeuralNetwork", "LearningRule", "AdaptivePso", "PsoResult", "PsoProgress", "BenchmarkFunction", "benchmarks",
             "TqdmProgress"]
 __all__ += ["Planner", "PlannerOptions", "Plan", "CostWeights", "CostBreakdown", "RobustnessReport",

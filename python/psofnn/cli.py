@@ -4,6 +4,7 @@ import argparse
 import json
 import logging
 import os
+import signal
 import sys
 
 import numpy as np
@@ -178,6 +179,20 @@ def _configure_logging(level):
         logger.addHandler(handler)
 
 
+def serve_mujoco(args) -> int:
+    """MuJoCo's arm behind the hardware packets, for psofnn_rt --hardware (the [mujoco] extra)."""
+    from ._core import serve_robot
+    from .mujoco_plant import MujocoRobot
+
+    plan = Plan.load(args.plan)
+    arm = MujocoRobot(plan.robot, payload=(load_file(args.plan, "plan").get("plant") or {}).get("payload", 0.0))
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # a stop like Ctrl-C: the count is printed
+    answered = serve_robot(plan.robot, arm, args.at, watchdog=args.watchdog, spin=args.spin,
+                           ready=lambda endpoint: print(f"serving {endpoint}", flush=True))
+    print(f"answered {answered} requests")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="psofnn", description=__doc__)
     parser.add_argument("--version", action="version", version=f"psofnn {__version__}")
@@ -245,6 +260,13 @@ def main(argv=None) -> int:
     shw.add_argument("plan", help="plan YAML (a loop config written by Plan.save)")
     shw.add_argument("--out", default=".", help="output folder (default: the current one)")
     shw.set_defaults(func=show)
+    srv = sub.add_parser("serve-mujoco", help="serve MuJoCo's arm, built from a saved plan's robot, to a loop in "
+                         "another process (psofnn_rt --hardware) until Ctrl-C or SIGTERM")
+    srv.add_argument("plan", help="plan YAML (a loop config written by Plan.save); its robot and payload")
+    srv.add_argument("--at", required=True, help="udp:HOST:PORT (port 0: any free one, printed) or shm:NAME")
+    srv.add_argument("--watchdog", type=float, default=1.0, help="brake the arm when its loop is silent this long [s]")
+    srv.add_argument("--spin", type=float, default=2e-5, help="with shm:NAME: poll this long before sleeping [s]")
+    srv.set_defaults(func=serve_mujoco)
     ben = sub.add_parser("bench", help="time the planner with 1 and 2 threads and a plan's simulation")
     ben.add_argument("--method", default="pso_nn", help="a preset (psofnn.METHODS) or controller+reference")
     ben.add_argument("--particles", type=int, default=8)

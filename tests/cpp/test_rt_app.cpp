@@ -228,8 +228,8 @@ TEST_F(RtApp, ALoopAgainstAServedWorldInAnotherProcessGivesTheSameLog) {
 }
 
 // Paced at 1 kHz against a served world: a robot paused (SIGSTOP) for less than the timeout only
-// delays the run (the same log); one killed (SIGKILL) mid-run faults it (sensor_missing, then the
-// unconfirmed write halts it) with the CSV complete up to the halt; one restarted on the same port
+// delays the run (the same log); one killed (SIGKILL) mid-run faults it (its unconfirmed write halts
+// it) with the CSV complete up to the halt; one restarted on the same port
 // serves the next run as the first.
 TEST_F(RtApp, ARobotPausedKilledOrRestartedMidRun) {
   const std::string config = testing::data_path("control/paper3_pid.yaml");
@@ -266,8 +266,12 @@ TEST_F(RtApp, ARobotPausedKilledOrRestartedMidRun) {
     kill(server.pid, SIGKILL);
     waitpid(server.pid, nullptr, 0);
   });
+  // Killed between a read and its write, the write alone is lost (hardware_lost first); otherwise the
+  // read (sensor_missing), then the write.
   EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_NE(r.output.find("fault: sensor_missing"), std::string::npos) << r.output;
+  EXPECT_TRUE(r.output.find("fault: sensor_missing") != std::string::npos ||
+              r.output.find("fault: hardware_lost") != std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("the loop halted"), std::string::npos) << r.output;
   const LoopLog cut = io::load_log_csv(csv.string());
   EXPECT_GT(cut.fault_cycle, 500);

@@ -3,6 +3,7 @@ safety supervisor as around the simulated world, and what the object gets wrong 
 import math
 import signal
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -189,3 +190,52 @@ def test_an_endpoint_that_names_no_robot_is_a_clear_error(robot):
     with pytest.raises(ValueError, match=r"hardware.timeout: must be finite and > 0 s, got -1"):
         pf.ControlLoop(robot, pf.QuinticTrajectory(Q0, QF, 1.5), pf.Pid(robot, kp=40, kd=1), hardware="udp:127.0.0.1:9",
                        hardware_timeout=-1.0)
+
+
+SERVE_FAILING_ROBOT = """
+import math, sys
+import numpy as np
+import psofnn as pf
+
+class Robot:
+    def __init__(self, robot):
+        self.plant, self.reads = pf.Plant(robot, payload=0.1), 0
+    def reset(self, q_start):
+        self.plant.reset(q_start)
+        return self.plant.q, self.plant.theta
+    def read(self, t):
+        self.reads += 1
+        if self.reads > 200:
+            raise RuntimeError("encoder bus down")
+        return self.plant.q, self.plant.theta
+    def write(self, t, period, tau, brake):
+        self.plant.advance(tau, period)
+    def state(self):
+        return self.plant.q, self.plant.qd, self.plant.theta
+
+robot = pf.Plan.load(sys.argv[1]).robot
+pf.serve_robot(robot, Robot(robot), "udp:127.0.0.1:0", ready=lambda e: print("serving", e, flush=True))
+"""
+
+
+def test_a_served_python_robot_that_raises_halts_the_loop_and_the_server_raises(psofnn_rt, test_data, tmp_path):
+    """pf.serve_robot: a Python robot object behind the hardware packets. When it raises, its sample
+    is missing and serving stops, so the loop in the other process faults (sensor_missing) and halts
+    (its write unconfirmed); serve_robot raises what the object raised."""
+    path = test_data / "control" / "paper3_pid_plan.yaml"
+    script = tmp_path / "serve.py"
+    script.write_text(SERVE_FAILING_ROBOT)
+    server = subprocess.Popen([sys.executable, str(script), str(path)], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)
+    line = server.stdout.readline()
+    assert line.startswith("serving udp:127.0.0.1:"), line + server.stderr.read()
+    run = subprocess.run([str(psofnn_rt), str(path), "--hardware", line.split()[1]], capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert "fault: sensor_missing at cycle 200" in run.stdout
+    assert "the loop halted" in run.stdout
+    assert "lost 1" in run.stdout
+    assert server.wait(timeout=30) == 1
+    assert "RuntimeError: encoder bus down" in server.stderr.read()
+    server.stdout.close()
+    server.stderr.close()

@@ -2,6 +2,10 @@
 psofnn's dynamics and plant to round-off, and a plan's loop closed around it through the hardware
 boundary gives the same run."""
 import math
+import pathlib
+import signal
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -126,3 +130,29 @@ def test_mjcf_refuses_a_bad_payload_and_names_it():
     with pytest.raises(ValueError, match="mjcf: payload: must be finite and >= 0, got -1.0"):
         mjcf(pf.robots.paper3(), payload=-1.0)
     assert "payload" in mjcf(pf.robots.paper3(), payload=0.2)
+
+
+def test_mujoco_served_to_a_loop_in_another_process_runs_as_in_one(test_data, psofnn_rt, tmp_path):
+    """psofnn serve-mujoco behind the hardware packets: psofnn_rt --hardware against it logs what the
+    plan's loop around the same MuJoCo arm logs in one process, bit for bit."""
+    path = test_data / "control" / "paper3_pid_plan.yaml"
+    plan = pf.Plan.load(path)
+    payload = yaml.safe_load(path.read_text())["plant"]["payload"]
+    here = plan.simulate(hardware=MujocoRobot(plan.robot, payload=payload))
+    command = [str(pathlib.Path(sys.executable).parent / "psofnn"), "serve-mujoco", str(path), "--at", "udp:127.0.0.1:0"]
+    server = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
+    try:
+        line = server.stdout.readline()
+        assert line.startswith("serving udp:127.0.0.1:"), line
+        csv = tmp_path / "log.csv"
+        run = subprocess.run([str(psofnn_rt), str(path), "--hardware", line.split()[1], "--csv", str(csv)],
+                             capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0, run.stdout + run.stderr
+        there = pf.LoopLog.from_csv(str(csv))
+        for name in ("q", "qd", "theta", "tau", "tool", "faults"):
+            assert np.array_equal(getattr(here, name), getattr(there, name)), name
+    finally:
+        server.send_signal(signal.SIGTERM)
+        assert server.wait(timeout=30) == 0
+        assert server.stdout.read().startswith("answered 6003 requests")
+        server.stdout.close()

@@ -8,7 +8,7 @@ import numpy.typing
 import os
 import typing
 from . import benchmarks
-__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'EncoderFilter', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'RUN_ON', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml']
+__all__: list[str] = ['AdaptivePso', 'BSplineTrajectory', 'BenchmarkFunction', 'CaseResult', 'ComputedTorque', 'ComputedTorqueOptions', 'ControlLoop', 'Controller', 'CostBreakdown', 'CostWeights', 'DisturbanceOptions', 'EncoderFilter', 'FaultCode', 'FnnController', 'FnnControllerOptions', 'FnnNetworkOptions', 'FuzzyNeuralNetwork', 'LearningRule', 'LimitViolation', 'LoopLog', 'LoopOptions', 'LoopStatus', 'MAX_DOF', 'METHODS', 'Metrics', 'ModelWarning', 'Move', 'Pid', 'PidOptions', 'Plan', 'PlanWarning', 'Planner', 'PlannerOptions', 'Plant', 'PlantOptions', 'PlantStatus', 'PsoProgress', 'PsoResult', 'QuinticTrajectory', 'RUN_ON', 'Robot', 'RobustnessReport', 'RobustnessSummary', 'SCurveTrajectory', 'SafetyOptions', 'ScenarioFamily', 'ScenarioPerturbation', 'SensorOptions', 'ShapedTrajectory', 'Trajectory', 'benchmarks', 'check_limits', 'evaluate', 'held_out_cases', 'held_out_moves', 'load_perturbations', 'parse_perturbations', 'perturbations_to_yaml', 'serve_robot']
 class PlanWarning(UserWarning):
     """
     A plan came back, with something its user should know.
@@ -2923,6 +2923,15 @@ def parse_perturbations(text: str, dof: typing.SupportsInt | typing.SupportsInde
 def perturbations_to_yaml(cases: collections.abc.Sequence[ScenarioPerturbation]) -> str:
     """
     the cases file text
+    """
+def serve_robot(robot: Robot, hardware: typing.Any, endpoint: str, *, watchdog: typing.SupportsFloat | typing.SupportsIndex = 1.0, spin: typing.SupportsFloat | typing.SupportsIndex = 2e-05, ready: typing.Any = None) -> int:
+    """
+    Serves `hardware`, a Python robot object of `robot`'s dof (reset, read, write, state: as ControlLoop's
+    hardware=), to a loop in another process at `endpoint` ("udp:HOST:PORT", port 0 for any free one, or
+    "shm:NAME") in the hardware packets' lock step, until Ctrl-C (or a SIGTERM the caller turns into
+    KeyboardInterrupt). ready(endpoint) is called once it listens, with the port it bound. A loop silent
+    for `watchdog` s mid-run gets the robot braked; `spin` [s]: how long a shared-memory end polls before
+    it sleeps. Returns the requests answered; what the object raised is raised.
     """
 MAX_DOF: int = 12
 METHODS: tuple = ('pso_nn', 'pid', 'pid_link', 'computed_torque', 'fnn', 'scurve', 'zvd', 'ei')
