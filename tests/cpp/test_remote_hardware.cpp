@@ -321,6 +321,7 @@ TEST(Transport, BadEndpointsAreNamed) {
            {"udp:127.0.0.1:0", TransportRole::Loop, "a robot may bind port 0"},
            {"udp:127.0.0.1:70000", TransportRole::Robot, "got 'udp:127.0.0.1:70000'"},
            {"udp::5000", TransportRole::Loop, "needs a host"},
+           {"udp:0.0.0.0:0", TransportRole::Robot, "a robot listens on loopback only (127.0.0.0/8)"},
            {"shm:a/b", TransportRole::Robot, "shm:NAME needs a name of letters, digits"},
            {"shm:", TransportRole::Robot, "shm:NAME needs a name"},
            {"shm:nobody-" + std::to_string(getpid()), TransportRole::Loop, "no robot serves /dev/shm/psofnn-nobody-"}}) {

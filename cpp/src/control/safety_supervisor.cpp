@@ -142,7 +142,7 @@ SafetySupervisor::SafetySupervisor(const RobotModel& nominal, const SafetyOption
   rms_gain_ = share_gain(kHoldMotionRmsTime, period_);
   moving_gain_ = share_gain(options_.hold_motion_time, period_);
   window_cycles_ = cycles(kHoldGrowthWindow, period_);
-  growth_windows_ = cycles(options_.hold_growth_time, kHoldGrowthWindow);
+  windows_to_trip_ = cycles(options_.hold_growth_time, kHoldGrowthWindow);
   brake_cycles_ = cycles(options_.brake_delay, period_);
   for (JointFlags* f : {&link_distrusted_, &motor_distrusted_, &observing_}) f->setConstant(n_, false);
   for (JointCounts* c : {&stuck_q_, &stuck_theta_, &growing_windows_}) c->setZero(n_);
@@ -296,7 +296,7 @@ bool SafetySupervisor::sustained_growth(int j, double speed) {
   window_square_[j] = 0.0;
   last_window_[j] = mean_square;
   growing_windows_[j] = grew ? growing_windows_[j] + 1 : 0;
-  return growing_windows_[j] >= growth_windows_;
+  return growing_windows_[j] >= windows_to_trip_;
 }
 
 // The growth check starts over when the reference rests again.

@@ -56,6 +56,10 @@ class UdpTransport final : public Transport {
     }
     std::memcpy(&address_, found->ai_addr, sizeof address_);
     freeaddrinfo(found);
+    // A robot obeys whoever sends it a Write: it listens on this machine only.
+    if (role == TransportRole::Robot && (ntohl(address_.sin_addr.s_addr) >> 24) != 127) {
+      refuse(key, endpoint, "a robot listens on loopback only (127.0.0.0/8)");
+    }
     socket_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (socket_ < 0) refuse(key, endpoint, "cannot open a UDP socket (" + system_error() + ")");
     const bool ok = role == TransportRole::Robot

@@ -157,7 +157,7 @@ class SafetySupervisor {
   JointFlags observing_;                         // its observer runs (designed and started)
   VectorJ hold_q_, hold_theta_, hold_gravity_, hold_inertia_;
   int stuck_cycles_ = 0, brake_cycles_ = 0, fault_cycle_ = -1;
-  int window_cycles_ = 0, growth_windows_ = 0, hold_cycle_ = 0;  // growth check: window length, windows, cycles held
+  int window_cycles_ = 0, windows_to_trip_ = 0, hold_cycle_ = 0;  // growth check: window length, windows, cycles held
   double saturation_gain_ = 0.0, hold_speed_gain_ = 0.0, rms_gain_ = 0.0, moving_gain_ = 0.0;
   bool gravity_current_ = false;  // nominal_.gravity holds g(last_valid_.q) of this cycle's check
   bool safe_ = false;

@@ -32,7 +32,7 @@ class Transport {
 };
 
 //! The transport of an endpoint: "udp:HOST:PORT" (an IPv4 address or a host name; port 0 for a
-//! robot: any free port) or "shm:NAME" (letters, digits, '_', '-', '.'; the region /dev/shm/psofnn-
+//! robot: any free port; a robot binds a loopback address only, since it obeys whoever writes to it) or "shm:NAME" (letters, digits, '_', '-', '.'; the region /dev/shm/psofnn-
 //! NAME, which the robot creates and removes again, and refuses to take over while it exists).
 //! Throws InvalidInputError naming `key` and the endpoint when it cannot be parsed, bound, created
 //! or opened. `spin` [s], in [0, 1]: how long a shared-memory end polls before it sleeps in the kernel
